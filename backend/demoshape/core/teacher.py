@@ -28,9 +28,11 @@ def response_probabilities(
         raise ValueError("sigma must be a positive number")
     centre = np.asarray(aim, dtype=np.float64)[..., None] + bias
     edges = np.arange(n_bins + 1, dtype=np.float64)
-    # The mass of the outermost intervals computed as 1 - cdf keeps accuracy in the far tail.
-    cdf = ndtr((edges - centre) / sigma)
-    mass = np.diff(cdf, axis=-1)
+    z = (edges - centre) / sigma
+    lower, upper = z[..., :-1], z[..., 1:]
+    # Above the mean, differences of the survival function keep accuracy in the far tail,
+    # so the matrix stays symmetric to the last digit.
+    mass = np.where(lower > 0, ndtr(-lower) - ndtr(-upper), ndtr(upper) - ndtr(lower))
     total = mass.sum(axis=-1, keepdims=True)
     far = total[..., 0] <= 1e-300
     if np.any(far):

@@ -1,0 +1,68 @@
+import numpy as np
+import pytest
+
+from demoshape.core.binning import Binning, OutOfRangeError, OutsideRule
+
+PAPER = Binning(0.3, 1.5, 0.2)
+
+
+def test_paper_binning_has_six_intervals_with_expected_edges() -> None:
+    assert PAPER.n_bins == 6
+    np.testing.assert_allclose(PAPER.edges, [0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.5])
+    np.testing.assert_allclose(PAPER.centres, [0.4, 0.6, 0.8, 1.0, 1.2, 1.4])
+
+
+@pytest.mark.parametrize(
+    ("value", "expected"),
+    [(0.3, 0), (0.49, 0), (0.5, 1), (0.9, 3), (1.1, 4), (1.3, 5), (1.4999, 5), (1.5, 5)],
+)
+def test_intervals_are_left_closed_and_the_top_edge_is_in_the_last(
+    value: float, expected: int
+) -> None:
+    assert PAPER.index(value) == expected
+
+
+def test_outside_values_raise_by_default() -> None:
+    with pytest.raises(OutOfRangeError, match="outside the valid range"):
+        PAPER.index([0.4, 1.6])
+
+
+def test_clip_rule_assigns_outside_values_to_edge_intervals() -> None:
+    binning = Binning(0.3, 1.5, 0.2, outside=OutsideRule.CLIP)
+    assert binning.index([0.0, 0.28, 3.0]).tolist() == [0, 0, 5]
+
+
+def test_ignore_rule_skips_outside_values_when_counting() -> None:
+    binning = Binning(0.3, 1.5, 0.2, outside="ignore")  # type: ignore[arg-type]
+    assert binning.index([0.2, 0.4]).tolist() == [-1, 0]
+    assert binning.counts([0.2, 0.4, 0.45, 1.5, 9.0]).tolist() == [2, 0, 0, 0, 0, 1]
+
+
+def test_tolerance_widens_the_valid_range() -> None:
+    binning = Binning(0.3, 1.5, 0.2, tolerance=0.025)
+    assert binning.index(0.28) == 0
+    assert binning.contains([0.28, 0.27]).tolist() == [True, False]
+
+
+def test_counts_sum_to_number_of_values() -> None:
+    values = np.linspace(0.3, 1.5, 37)
+    assert PAPER.counts(values).sum() == 37
+
+
+def test_normalised_feature_is_value_over_interval_length() -> None:
+    np.testing.assert_allclose(PAPER.normalise([0.4, 1.0]), [2.0, 5.0])
+    np.testing.assert_allclose(PAPER.position([0.3, 1.5]), [0.0, 6.0])
+
+
+@pytest.mark.parametrize(
+    ("low", "high", "width"),
+    [(0.0, 1.0, 0.0), (1.0, 0.0, 0.1), (0.0, 1.0, 0.3), (0.0, float("nan"), 0.1)],
+)
+def test_invalid_binnings_are_rejected(low: float, high: float, width: float) -> None:
+    with pytest.raises(ValueError):
+        Binning(low, high, width)
+
+
+def test_non_finite_values_are_rejected() -> None:
+    with pytest.raises(ValueError, match="finite"):
+        PAPER.index(float("nan"))
