@@ -31,7 +31,7 @@ def _root() -> None:
     """Active demonstration collection: solve, train, simulate and run studies."""
 
 
-class UsageFailure(Exception):
+class UsageError(Exception):
     """A bad argument: reported on one line, exit code 2."""
 
 
@@ -39,7 +39,7 @@ class UsageFailure(Exception):
 def _usage_errors() -> Iterator[None]:
     try:
         yield
-    except (UsageFailure, ValueError) as exc:
+    except (UsageError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(code=2) from None
 
@@ -70,25 +70,25 @@ def build_problem(
 ) -> CollectionProblem:
     """The MDP parameters from the shared CLI options (see the module docstring for errors)."""
     if bins < 1:
-        raise UsageFailure("--bins must be at least 1")
+        raise UsageError("--bins must be at least 1")
     if not sigma > 0:
-        raise UsageFailure("--sigma must be positive")
+        raise UsageError("--sigma must be positive")
     if target is not None and target_counts is not None:
-        raise UsageFailure("give either --target or --target-counts, not both")
+        raise UsageError("give either --target or --target-counts, not both")
     if target_counts is not None:
         try:
             values = [float(part) for part in target_counts.split(",")]
         except ValueError:
-            raise UsageFailure("--target-counts must be comma-separated whole numbers") from None
+            raise UsageError("--target-counts must be comma-separated whole numbers") from None
         counts = targets.validated_counts(values, bins)
         if horizon is not None and int(counts.sum()) != horizon:
-            raise UsageFailure(
+            raise UsageError(
                 f"--target-counts sum to {int(counts.sum())}, but --horizon is {horizon}"
             )
         return CollectionProblem(tuple(int(c) for c in counts), sigma)
     horizon = 2 * bins if horizon is None else horizon
     if horizon < 1:
-        raise UsageFailure("--horizon must be at least 1")
+        raise UsageError("--horizon must be at least 1")
     probabilities = targets.named(target or "uniform", bins)
     counts = targets.largest_remainder(probabilities, horizon)
     return CollectionProblem(tuple(int(c) for c in counts), sigma)
@@ -108,11 +108,12 @@ def solve(
     as_json: JsonOption = False,
 ) -> None:
     """Solve the optimal collection policy exactly by backward induction."""
-    from demoshape.planning.exact import Objective, solve as solve_exact
+    from demoshape.planning.exact import Objective
+    from demoshape.planning.exact import solve as solve_exact
 
     with _usage_errors():
         if objective not in {o.value for o in Objective}:
-            raise UsageFailure("--objective must be 'deviation' or 'paper'")
+            raise UsageError("--objective must be 'deviation' or 'paper'")
         problem = build_problem(bins, horizon, sigma, target, target_counts)
         policy = solve_exact(problem, objective)
     result: dict[str, Any] = {
@@ -140,3 +141,131 @@ def solve(
 def main() -> None:
     """Entry point of the console script."""
     app()
+
+
+PlotOption = Annotated[
+    Path | None, typer.Option("--plot", help="Write the figures to this PNG file.")
+]
+
+
+@app.command()
+def simulate(
+    planner: Annotated[
+        str | None,
+        typer.Option(
+            "--planner", help="natural, greedy, exact or ppo:FILE (default: the paper table)."
+        ),
+    ] = None,
+    bins: BinsOption = 10,
+    horizon: HorizonOption = None,
+    sigma: SigmaOption = 0.5,
+    target: TargetOption = None,
+    target_counts: CountsOption = None,
+    trials: Annotated[int, typer.Option("--trials", help="Independent trials.")] = 30,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the pool and the draws.")] = 0,
+    as_json: JsonOption = False,
+    plot: PlotOption = None,
+) -> None:
+    """Simulated collection (paper §IV-A): natural vs active e_dev, and the sigma_d sweep."""
+    from demoshape.analysis import figures, simulated_collection
+    from demoshape.settings import PathSettings
+
+    cache = PathSettings().cache_dir
+    with _usage_errors():
+        if trials < 1:
+            raise UsageError("--trials must be at least 1")
+        if planner is None:
+            report, results, sweep = simulated_collection.paper_experiment(seed, trials, cache)
+        else:
+            problem = build_problem(bins, horizon, sigma, target, target_counts)
+            report, trials_run = simulated_collection.run_planner(
+                planner, problem, trials, seed, cache
+            )
+    if plot is not None:
+        if planner is None:
+            figures.paper_figures(results, sweep, plot)
+        else:
+            figures.planner_figure(planner, problem, trials_run, plot)
+        report["plot"] = str(plot)
+    _emit(report, as_json, _render_simulation)
+
+
+def _render_simulation(report: dict[str, Any]) -> str:
+    if "planner" in report:
+        return (
+            f"{report['planner']}: e_dev {report['deviation_mean']:.4f} "
+            f"(SD {report['deviation_sd']:.4f}) over {report['trials']} trials"
+        )
+    lines = [
+        f"Simulated collection, N={report['bins']}, T={report['horizon']}, "
+        f"sigma_d={report['sigma']}, {report['trials']} trials, seed {report['seed']}",
+        "",
+        f"{'target':<9} {'natural M (SD)':<17} {'active M (SD)':<17} {'t':>7} {'df':>4} "
+        f"{'p':>9} {'d':>6}  {'exact E':>7}   paper natural / active",
+    ]
+    for kind, row in report["targets"].items():
+        nat, act, test = row["natural"], row["active"], row["test"]
+        t, p, d = (
+            test[key] if test[key] is not None else float("nan") for key in ("t", "p", "cohens_d")
+        )
+        lines.append(
+            f"{kind:<9} {nat['mean']:.4f} ({nat['sd']:.4f})  {act['mean']:.4f} ({act['sd']:.4f})  "
+            f"{t:7.2f} {test['df']:4.0f} {p:9.2e} {d:6.2f}  {row['active_expected']:7.4f}   "
+            f"{row['paper']['natural_mean']:.4f} / {row['paper']['active_mean']:.4f}"
+        )
+    lines += [
+        "",
+        "exact E: the exact policy's expected e_dev (eq. 6), of which the trials' mean is a sample",
+        "",
+        "Sensitivity: active e_dev M (SD) [exact E] by sigma_d",
+    ]
+    sigmas = [entry["sigma"] for entry in next(iter(report["sensitivity"].values()))]
+    lines.append(f"{'target':<9} " + " ".join(f"{s:>24}" for s in sigmas))
+    for kind, entries in report["sensitivity"].items():
+        cells = (f"{e['mean']:.4f} ({e['sd']:.4f}) [{e['expected']:.4f}]" for e in entries)
+        lines.append(f"{kind:<9} " + " ".join(cells))
+    if "plot" in report:
+        lines += ["", f"figures written to {report['plot']}"]
+    return "\n".join(lines)
+
+
+@app.command("train-ppo")
+def train_ppo(
+    out: Annotated[Path, typer.Option("--out", help="Write the model file here.")],
+    bins: BinsOption = 10,
+    horizon: HorizonOption = None,
+    sigma: SigmaOption = 0.5,
+    target: TargetOption = None,
+    target_counts: CountsOption = None,
+    episodes: Annotated[
+        int | None, typer.Option("--episodes", help="Training budget (default: documented).")
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Training seed.")] = 0,
+    as_json: JsonOption = False,
+) -> None:
+    """Train the PPO planner (stable-baselines3) and save it with its metadata."""
+    from demoshape.planning import ppo
+
+    with _usage_errors():
+        problem = build_problem(bins, horizon, sigma, target, target_counts)
+        budget = ppo.DEFAULT_EPISODES if episodes is None else episodes
+        if budget < 1:
+            raise UsageError("--episodes must be at least 1")
+        model = ppo.train_ppo(problem, episodes=budget, seed=seed, progress=not as_json)
+    checksum = model.save(out)
+    result = {
+        "file": str(out),
+        "checksum": checksum,
+        "problem": problem.describe(),
+        "episodes": budget,
+        "seed": seed,
+        "seconds": model.metadata["training_seconds"],
+    }
+    _emit(
+        result,
+        as_json,
+        lambda r: (
+            f"trained {r['episodes']} episodes in {r['seconds']:.1f} s; "
+            f"model written to {r['file']}"
+        ),
+    )

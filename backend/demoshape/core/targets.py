@@ -7,10 +7,9 @@ the upper edge), integrated over each interval and renormalised over the N inter
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtr
 
 
@@ -73,12 +72,12 @@ def bimodal(
     return _validated(mass)
 
 
-def custom(probabilities: Sequence[float]) -> NDArray[np.float64]:
+def custom(probabilities: ArrayLike) -> NDArray[np.float64]:
     """Custom target from non-negative weights (normalised to sum to 1)."""
     return _validated(np.asarray(probabilities, dtype=np.float64))
 
 
-def largest_remainder(probabilities: Sequence[float], horizon: int) -> NDArray[np.int64]:
+def largest_remainder(probabilities: ArrayLike, horizon: int) -> NDArray[np.int64]:
     """Integer target counts n_targ summing to ``horizon`` (Hamilton's largest-remainder rule).
 
     Each interval first gets ``floor(p_i * T)``; the demonstrations left over go one each to
@@ -97,7 +96,7 @@ def largest_remainder(probabilities: Sequence[float], horizon: int) -> NDArray[n
     return counts
 
 
-def validated_counts(counts: Sequence[int], n_bins: int | None = None) -> NDArray[np.int64]:
+def validated_counts(counts: ArrayLike, n_bins: int | None = None) -> NDArray[np.int64]:
     """Custom target counts, checked: whole, non-negative, not all zero, N of them if given."""
     arr = np.asarray(counts)
     if arr.ndim != 1 or arr.size == 0:

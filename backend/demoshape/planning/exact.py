@@ -17,6 +17,7 @@ import hashlib
 import io
 import json
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
@@ -25,9 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from demoshape.core.reward import deviation, final_reward, intermediate_reward
 from demoshape.planning.problem import CollectionProblem
-from demoshape.planning.states import CountIndex
+from demoshape.planning.states import CountIndex, LayerBlocks
 
 FORMAT = "demoshape-exact-policy/1"
 _CHUNK = 1 << 18
@@ -134,14 +134,6 @@ class SolvedPolicy:
         return policy
 
 
-def _layer_counts(index: CountIndex, k: int) -> list[NDArray[np.int64]]:
-    size = index.layer_size(k)
-    return [
-        index.unrank(k, np.arange(start, min(start + _CHUNK, size), dtype=np.int64))
-        for start in range(0, size, _CHUNK)
-    ]
-
-
 def solve(problem: CollectionProblem, objective: Objective | str) -> SolvedPolicy:
     """Backward induction: V_k(s) = opt_a sum_j P[a, j] W_{k+1}(s + e_j) (eq. 3-6).
 
@@ -150,19 +142,19 @@ def solve(problem: CollectionProblem, objective: Objective | str) -> SolvedPolic
     """
     objective = Objective(objective)
     started = time.perf_counter()
-    n, horizon, target = problem.n_bins, problem.horizon, problem.target
+    horizon = problem.horizon
     p_transposed = np.ascontiguousarray(problem.transitions.T)
-    index = CountIndex(n, horizon)
-    action_dtype = np.uint8 if n <= 256 else np.uint16
+    layers = LayerBlocks(problem.target)
+    index = layers.index
+    action_dtype = np.uint8 if problem.n_bins <= 256 else np.uint16
 
     dev_next = np.empty(index.layer_size(horizon))
     ret_next = np.empty_like(dev_next)
-    start = 0
-    for counts in _layer_counts(index, horizon):
-        stop = start + counts.shape[0]
-        dev_next[start:stop] = deviation(counts, target)
-        ret_next[start:stop] = final_reward(counts, target)
-        start = stop
+    for m in layers.blocks(horizon):
+        rows = slice(layers.block_start(m), layers.block_start(m) + layers.block_size(m))
+        gap = layers.gap(horizon, m)
+        dev_next[rows] = gap / (2.0 * horizon)
+        ret_next[rows] = -gap
 
     actions: list[NDArray[np.integer[Any]]] = [np.empty(0, dtype=action_dtype)] * horizon
     for k in range(horizon - 1, -1, -1):
@@ -170,23 +162,21 @@ def solve(problem: CollectionProblem, objective: Objective | str) -> SolvedPolic
         dev_here = np.empty(size)
         ret_here = np.empty(size)
         chosen: NDArray[np.integer[Any]] = np.empty(size, dtype=action_dtype)
-        start = 0
-        for counts in _layer_counts(index, k):
-            stop = start + counts.shape[0]
-            successors = index.successor_ranks(counts)
-            q_dev = dev_next[successors] @ p_transposed
-            q_ret = ret_next[successors] @ p_transposed
-            if objective is Objective.DEVIATION:
-                best = np.argmin(np.round(q_dev, _TIE_DECIMALS), axis=1)
-            else:
-                best = np.argmax(np.round(q_ret, _TIE_DECIMALS), axis=1)
-            rows = np.arange(counts.shape[0])
-            chosen[start:stop] = best
-            dev_here[start:stop] = q_dev[rows, best]
-            ret_here[start:stop] = q_ret[rows, best]
+        for m in layers.blocks(k):
+            for start, successors in _chunks(layers, m):
+                rows = slice(start, start + successors.shape[0])
+                q_dev = dev_next[successors] @ p_transposed
+                q_ret = ret_next[successors] @ p_transposed
+                if objective is Objective.DEVIATION:
+                    best = np.argmin(np.round(q_dev, _TIE_DECIMALS), axis=1)
+                else:
+                    best = np.argmax(np.round(q_ret, _TIE_DECIMALS), axis=1)
+                chosen[rows] = best
+                dev_here[rows] = np.take_along_axis(q_dev, best[:, None], axis=1)[:, 0]
+                ret_here[rows] = np.take_along_axis(q_ret, best[:, None], axis=1)[:, 0]
             if k > 0:
-                ret_here[start:stop] += intermediate_reward(counts, target)
-            start = stop
+                block = slice(layers.block_start(m), layers.block_start(m) + layers.block_size(m))
+                ret_here[block] -= layers.overshoot(k, m)
         actions[k] = chosen
         dev_next, ret_next = dev_here, ret_here
 
@@ -199,6 +189,14 @@ def solve(problem: CollectionProblem, objective: Objective | str) -> SolvedPolic
         seconds=time.perf_counter() - started,
         index=index,
     )
+
+
+def _chunks(layers: LayerBlocks, m: int) -> Iterator[tuple[int, NDArray[np.int64]]]:
+    """Block m's successor ranks in pieces of at most ``_CHUNK`` rows, with their first rank."""
+    ranks = layers.successor_ranks(m)
+    first = layers.block_start(m)
+    for offset in range(0, ranks.shape[0], _CHUNK):
+        yield first + offset, ranks[offset : offset + _CHUNK]
 
 
 class ExactPlanner:

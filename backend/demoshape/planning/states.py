@@ -78,3 +78,93 @@ class CountIndex:
             ranks -= column[c]
             prefixes[:, j] = c - (j - 1)
         return np.diff(prefixes, axis=1)
+
+
+class LayerBlocks:
+    """Per-state data of every layer of an N-interval problem, laid out for backward induction.
+
+    The count vectors of sum k, in rank order, fall into blocks m = 0..k: block m holds the
+    vectors whose first N - 1 counts sum to m (the last count is k - m), ranks starting at
+    C(m + N - 2, N - 1), its rows in the rank order of the (N - 1)-interval vectors of sum m.
+    This class keeps, for the N - 1 first intervals and every m, the rows' L1 gap to the target,
+    their overshoot above it, and the rank offsets of their successors; all are built by
+    concatenating the tables of one interval fewer, so nothing is ranked or unranked one by one.
+    """
+
+    def __init__(self, target: NDArray[np.int64]) -> None:
+        self.target = np.asarray(target, dtype=np.int64)
+        self.n_bins = int(self.target.size)
+        self.horizon = int(self.target.sum())
+        self.index = CountIndex(self.n_bins, self.horizon)
+        self._gap, self._overshoot, self._offsets = self._inner_tables()
+
+    def _inner_tables(
+        self,
+    ) -> tuple[list[NDArray[np.int16]], list[NDArray[np.int16]], list[NDArray[np.int32]]]:
+        horizon = self.horizon
+        empty = np.zeros(0, dtype=np.int16)
+        # Zero intervals: one (empty) vector of sum 0, none of larger sums.
+        gap = [np.zeros(1, dtype=np.int16)] + [empty] * horizon
+        overshoot = list(gap)
+        offsets = [np.zeros((1, 0), dtype=np.int32)] + [np.zeros((0, 0), dtype=np.int32)] * horizon
+        binom = self.index._binom
+        for n in range(self.n_bins - 1):
+            t = int(self.target[n])
+            new_gap, new_over, new_offsets = [], [], []
+            for m in range(horizon + 1):
+                blocks = range(m + 1)
+                new_gap.append(
+                    np.concatenate([gap[b] + abs(t - (m - b)) for b in blocks]).astype(np.int16)
+                )
+                new_over.append(
+                    np.concatenate([overshoot[b] + max(0, m - b - t) for b in blocks]).astype(
+                        np.int16
+                    )
+                )
+                width = n + 1
+                parts = []
+                for b in blocks:
+                    part = np.zeros((offsets[b].shape[0], width), dtype=np.int32)
+                    if n > 0:
+                        part[:, :n] = offsets[b] + binom[b + n - 1, n - 1]
+                    parts.append(part)
+                new_offsets.append(np.concatenate(parts))
+            gap, overshoot, offsets = new_gap, new_over, new_offsets
+        return gap, overshoot, offsets
+
+    def blocks(self, k: int) -> range:
+        """The block numbers m of layer k."""
+        return range(k + 1)
+
+    def block_start(self, m: int) -> int:
+        """Rank of the first vector of block m (the same in every layer that has it)."""
+        n = self.n_bins
+        return int(self.index._binom[m + n - 2, n - 1]) if n > 1 else 0
+
+    def block_size(self, m: int) -> int:
+        """Number of vectors in block m."""
+        return int(self._gap[m].shape[0])
+
+    def gap(self, k: int, m: int) -> NDArray[np.int64]:
+        """sum_i |n_targ^i - n^i| of each vector of block m in layer k."""
+        last = abs(int(self.target[-1]) - (k - m))
+        return self._gap[m].astype(np.int64) + last
+
+    def overshoot(self, k: int, m: int) -> NDArray[np.int64]:
+        """sum_i max(0, n^i - n_targ^i) of each vector of block m in layer k."""
+        last = max(0, (k - m) - int(self.target[-1]))
+        return self._overshoot[m].astype(np.int64) + last
+
+    def successor_ranks(self, m: int) -> NDArray[np.int64]:
+        """Ranks in layer k + 1 of each vector of block m plus e_i, shape (size, N).
+
+        Adding to the last interval keeps the rank; adding to interval i < N - 1 moves the
+        vector to block m + 1, shifted by C(m + N - 2, N - 2) plus its inner offset.
+        """
+        n = self.n_bins
+        size = self.block_size(m)
+        own = self.block_start(m) + np.arange(size, dtype=np.int64)
+        ranks = np.repeat(own[:, None], n, axis=1)
+        if n > 1:
+            ranks[:, :-1] += self._offsets[m] + int(self.index._binom[m + n - 2, n - 2])
+        return ranks
