@@ -175,7 +175,20 @@ def simulate(
         if trials < 1:
             raise UsageError("--trials must be at least 1")
         if planner is None:
-            report, results, sweep = simulated_collection.paper_experiment(seed, trials, cache)
+            if target is not None or target_counts is not None:
+                raise UsageError("--target and --target-counts apply with --planner only")
+            if bins < 1:
+                raise UsageError("--bins must be at least 1")
+            if not sigma > 0:
+                raise UsageError("--sigma must be positive")
+            report, results, sweep = simulated_collection.paper_experiment(
+                seed,
+                trials,
+                cache,
+                n_bins=bins,
+                horizon=2 * bins if horizon is None else horizon,
+                sigma=sigma,
+            )
         else:
             problem = build_problem(bins, horizon, sigma, target, target_counts)
             report, trials_run = simulated_collection.run_planner(

@@ -16,9 +16,8 @@ def test_matches_eq_4_integrated_numerically_and_renormalised() -> None:
     n, sigma = 5, 0.8
     p = transition_matrix(n, sigma)
     for a in range(n):
-        mass = np.array(
-            [quad(lambda x: norm.pdf(x, a + 0.5, sigma), k, k + 1)[0] for k in range(n)]
-        )
+        centre = a + 0.5
+        mass = np.array([quad(norm.pdf, k, k + 1, args=(centre, sigma))[0] for k in range(n)])
         np.testing.assert_allclose(p[a], mass / mass.sum(), rtol=1e-9)
 
 

@@ -133,22 +133,29 @@ class TargetResult:
 
 
 def paper_experiment(
-    seed: int, trials: int, cache_dir: Path | None
+    seed: int,
+    trials: int,
+    cache_dir: Path | None,
+    *,
+    n_bins: int = PAPER_BINS,
+    horizon: int = PAPER_HORIZON,
+    sigma: float = PAPER_SIGMA,
 ) -> tuple[dict[str, Any], list[TargetResult], dict[str, dict[float, Summary]]]:
     """The whole §IV-A experiment: the table of figure 3 and the sweep of figure 5.
 
     Active collection uses the exact policy (objective ``deviation``) solved for each sigma_d;
-    the report gives, beside the trials' mean, that policy's exact expected e_dev.
+    the report gives, beside the trials' mean, that policy's exact expected e_dev. The
+    defaults are the paper's: N = 10, T = 20, the table at sigma_d = 0.5.
     """
     if trials < 2:
         raise ValueError("--trials must be at least 2 for the paired t-test")
     pool_rng, *natural_rngs = _streams(seed, 1 + len(targets.TARGET_KINDS))
-    pool = synthetic_pool(PAPER_BINS, pool_rng)
+    pool = synthetic_pool(n_bins, pool_rng)
     results: list[TargetResult] = []
     sweep: dict[str, dict[float, Summary]] = {}
     expected: dict[str, dict[float, float]] = {}
     for i, kind in enumerate(targets.TARGET_KINDS):
-        counts = targets.largest_remainder(targets.named(kind, PAPER_BINS), PAPER_HORIZON)
+        counts = targets.largest_remainder(targets.named(kind, n_bins), horizon)
         natural = natural_trials(
             pool,
             CollectionProblem(tuple(int(c) for c in counts), PAPER_SIGMA),
@@ -157,15 +164,15 @@ def paper_experiment(
         )
         sweep[kind] = {}
         expected[kind] = {}
-        for j, sigma in enumerate(SENSITIVITY_SIGMAS):
-            problem = CollectionProblem(tuple(int(c) for c in counts), sigma)
+        for j, sweep_sigma in enumerate(sorted({*SENSITIVITY_SIGMAS, sigma})):
+            problem = CollectionProblem(tuple(int(c) for c in counts), sweep_sigma)
             policy = load_or_solve(problem, Objective.DEVIATION, cache_dir)
-            expected[kind][sigma] = policy.expected_deviation
+            expected[kind][sweep_sigma] = policy.expected_deviation
             planner = ExactPlanner(policy)
             stream = np.random.default_rng(np.random.SeedSequence([seed, i, j]))
             active = active_trials(planner, problem, trials, stream)
-            sweep[kind][sigma] = active.summary()
-            if sigma == PAPER_SIGMA:
+            sweep[kind][sweep_sigma] = active.summary()
+            if sweep_sigma == sigma:
                 results.append(
                     TargetResult(
                         kind,
@@ -178,16 +185,16 @@ def paper_experiment(
     report = {
         "seed": seed,
         "trials": trials,
-        "bins": PAPER_BINS,
-        "horizon": PAPER_HORIZON,
-        "sigma": PAPER_SIGMA,
+        "bins": n_bins,
+        "horizon": horizon,
+        "sigma": sigma,
         "pool": pool.tolist(),
         "targets": {
             r.kind: {
                 "target_counts": list(r.problem.target_counts),
                 "natural": r.natural.summary().as_dict(),
                 "active": r.active.summary().as_dict(),
-                "active_expected": expected[r.kind][PAPER_SIGMA],
+                "active_expected": expected[r.kind][sigma],
                 "test": r.comparison.as_dict(),
                 "paper": {
                     "natural_mean": PAPER_NATURAL_DEVIATION[r.kind],
