@@ -163,6 +163,15 @@ def simulate(
     target_counts: CountsOption = None,
     trials: Annotated[int, typer.Option("--trials", help="Independent trials.")] = 30,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the pool and the draws.")] = 0,
+    teacher_bias_sd: Annotated[
+        float, typer.Option("--teacher-bias-sd", help="Teacher bias ~ Normal(0, B^2).")
+    ] = 0.0,
+    teacher_sigma_range: Annotated[
+        str | None,
+        typer.Option(
+            "--teacher-sigma-range", help="Teacher spread ~ Uniform(LO,HI); default sigma."
+        ),
+    ] = None,
     as_json: JsonOption = False,
     plot: PlotOption = None,
 ) -> None:
@@ -191,8 +200,11 @@ def simulate(
             )
         else:
             problem = build_problem(bins, horizon, sigma, target, target_counts)
+            teachers = simulated_collection.TeacherPopulation(
+                teacher_bias_sd, *_spread_range(teacher_sigma_range, sigma)
+            )
             report, trials_run = simulated_collection.run_planner(
-                planner, problem, trials, seed, cache
+                planner, problem, trials, seed, cache, teachers
             )
     if plot is not None:
         if planner is None:
@@ -201,6 +213,16 @@ def simulate(
             figures.planner_figure(planner, problem, trials_run, plot)
         report["plot"] = str(plot)
     _emit(report, as_json, _render_simulation)
+
+
+def _spread_range(text: str | None, sigma: float) -> tuple[float, float]:
+    if text is None:
+        return sigma, sigma
+    try:
+        low, high = (float(part) for part in text.split(","))
+    except ValueError:
+        raise UsageError("--teacher-sigma-range must be two numbers LO,HI") from None
+    return low, high
 
 
 def _render_simulation(report: dict[str, Any]) -> str:

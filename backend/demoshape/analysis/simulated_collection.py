@@ -11,7 +11,7 @@ suggest: 60 % of the values near 15 % of the range, 40 % near 85 %, almost none 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,12 +21,13 @@ from numpy.typing import NDArray
 from demoshape.analysis.stats import Comparison, Summary, paired, summarise
 from demoshape.core import targets
 from demoshape.core.reward import deviation
+from demoshape.planning.adaptive import OraclePlanner
 from demoshape.planning.base import Planner
 from demoshape.planning.cache import load_or_solve
 from demoshape.planning.exact import ExactPlanner, Objective
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.registry import make_planner
-from demoshape.planning.rollout import collect_active
+from demoshape.planning.rollout import SimulatedTeacher, collect_active
 
 POOL_SIZE = 40
 PAPER_BINS = 10
@@ -95,28 +96,75 @@ def _streams(seed: int, count: int) -> list[np.random.Generator]:
     return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(count)]
 
 
+@dataclass(frozen=True)
+class TeacherPopulation:
+    """Simulated teachers: bias ~ Normal(0, bias_sd^2), spread ~ Uniform(low, high).
+
+    Both in interval units; the paper's model is bias_sd = 0 and low = high = sigma_d.
+    """
+
+    bias_sd: float
+    spread_low: float
+    spread_high: float
+
+    def __post_init__(self) -> None:
+        if not self.bias_sd >= 0:
+            raise ValueError("the teacher bias sd must not be negative")
+        if not 0 < self.spread_low <= self.spread_high:
+            raise ValueError("the teacher spread range must be positive and LO <= HI")
+
+    def draw(self, rng: np.random.Generator) -> SimulatedTeacher:
+        """One teacher."""
+        bias = float(rng.normal(0.0, self.bias_sd)) if self.bias_sd > 0 else 0.0
+        return SimulatedTeacher(bias, float(rng.uniform(self.spread_low, self.spread_high)))
+
+
 def run_planner(
-    spec: str, problem: CollectionProblem, trials: int, seed: int, cache_dir: Path | None
+    spec: str,
+    problem: CollectionProblem,
+    trials: int,
+    seed: int,
+    cache_dir: Path | None,
+    teachers: TeacherPopulation | None = None,
 ) -> tuple[dict[str, Any], Trials]:
-    """``simulate --planner``: e_dev of one planner over ``trials`` episodes."""
+    """``simulate --planner``: e_dev of one planner over ``trials`` episodes.
+
+    Each trial draws its teacher from ``teachers`` (default: the paper's fixed model) from a
+    stream that depends on the seed alone, so runs of different planners with one seed meet the
+    same teachers and can be compared trial by trial. ``oracle`` is solved for each teacher.
+    """
     if trials < 1:
         raise ValueError("--trials must be at least 1")
-    pool_rng, run_rng = _streams(seed, 2)
-    planner = make_planner(spec, problem, cache_dir=cache_dir)
-    if planner.name == "natural":
-        result = natural_trials(synthetic_pool(problem.n_bins, pool_rng), problem, trials, run_rng)
+    population = teachers or TeacherPopulation(0.0, problem.sigma, problem.sigma)
+    pool_rng, teacher_rng, run_rng = _streams(seed, 3)
+    drawn = [population.draw(teacher_rng) for _ in range(trials)]
+    if spec == "oracle":
+        runs = [
+            collect_active(OraclePlanner(problem, t.bias, t.spread), problem, run_rng, t)
+            for t in drawn
+        ]
+        checksum = "per-teacher"
     else:
-        result = active_trials(planner, problem, trials, run_rng)
+        planner = make_planner(spec, problem, cache_dir=cache_dir)
+        checksum = planner.checksum
+        if planner.name == "natural":
+            pool = synthetic_pool(problem.n_bins, pool_rng)
+            runs = natural_trials(pool, problem, trials, run_rng).positions
+        else:
+            runs = [collect_active(planner, problem, run_rng, t) for t in drawn]
+    result = _trials(runs, problem)
     summary = result.summary()
     report = {
         "planner": spec,
-        "planner_checksum": planner.checksum,
+        "planner_checksum": checksum,
         "problem": problem.describe(),
+        "teachers": asdict(population),
         "trials": trials,
         "seed": seed,
         "deviation_mean": summary.mean,
         "deviation_sd": summary.sd,
         "per_trial": result.deviations.tolist(),
+        "per_trial_teacher": [asdict(t) for t in drawn],
     }
     return report, result
 

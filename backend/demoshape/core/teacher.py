@@ -29,10 +29,14 @@ def response_probabilities(
     centre = np.asarray(aim, dtype=np.float64)[..., None] + bias
     edges = np.arange(n_bins + 1, dtype=np.float64)
     z = (edges - centre) / sigma
-    lower, upper = z[..., :-1], z[..., 1:]
+    cdf, survival = ndtr(z), ndtr(-z)
     # Above the mean, differences of the survival function keep accuracy in the far tail,
     # so the matrix stays symmetric to the last digit.
-    mass = np.where(lower > 0, ndtr(-lower) - ndtr(-upper), ndtr(upper) - ndtr(lower))
+    mass = np.where(
+        z[..., :-1] > 0,
+        survival[..., :-1] - survival[..., 1:],
+        cdf[..., 1:] - cdf[..., :-1],
+    )
     total = mass.sum(axis=-1, keepdims=True)
     far = total[..., 0] <= 1e-300
     if np.any(far):

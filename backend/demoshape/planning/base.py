@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,3 +31,48 @@ class Planner(Protocol):
     def next_interval(self, counts: NDArray[np.int64]) -> int | None:
         """The interval to ask for after the demonstrations counted in ``counts``."""
         ...
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One demonstration as a planner saw it: where it asked to aim, where it landed.
+
+    Both are positions along the binned axis in interval units (0 at the lower edge of the
+    valid range, N at the upper edge).
+    """
+
+    aim: float
+    position: float
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Where the robot asks the teacher to aim and the interval it hopes for.
+
+    ``belief`` and ``expected_deviation`` are what a model-learning planner believed when it
+    decided (JSON-ready), for the record.
+    """
+
+    aim: float
+    interval: int
+    belief: dict[str, Any] | None = None
+    expected_deviation: float | None = None
+
+
+@runtime_checkable
+class AimingPlanner(Planner, Protocol):
+    """A planner that may aim anywhere and may learn from the teacher's history."""
+
+    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> Decision:
+        """The decision after the demonstrations counted in ``counts`` and seen in ``history``."""
+        ...
+
+
+def decide(
+    planner: Planner, counts: NDArray[np.int64], history: Sequence[Observation]
+) -> Decision | None:
+    """Ask any planner for a decision: the paper's planners aim at the interval's centre."""
+    if isinstance(planner, AimingPlanner):
+        return planner.decide(counts, history)
+    interval = planner.next_interval(counts)
+    return None if interval is None else Decision(aim=interval + 0.5, interval=interval)

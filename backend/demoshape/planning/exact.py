@@ -1,14 +1,7 @@
-"""The optimal collection policy by backward induction over every count vector (paper §III-B.5).
+"""The exact planner: the optimal policy over every count vector (paper §III-B.5), its file.
 
-Two objectives:
-
-* ``deviation``: minimise the expected final e_dev (eq. 6);
-* ``paper``: maximise the expected return of eq. 5 with gamma = 1, the intermediate reward after
-  each demonstration k < T and the final one after the T-th.
-
-Both expected values are computed for the solved policy in the same pass, exactly, from the
-value function. States are visited layer by layer (sum of counts k = T - 1 down to 0) in chunks,
-so memory stays bounded by two layers of values and one chunk of work.
+The policy comes from :func:`demoshape.planning.induction.backward_induction`; it is saved to and
+loaded from a checksummed file so that a server never solves on a request.
 """
 
 from __future__ import annotations
@@ -17,30 +10,20 @@ import hashlib
 import io
 import json
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass, field
-from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from demoshape.planning.induction import Objective, backward_induction
 from demoshape.planning.problem import CollectionProblem
-from demoshape.planning.states import CountIndex, LayerBlocks
+from demoshape.planning.states import CountIndex
+
+__all__ = ["ExactPlanner", "Objective", "SolvedPolicy", "solve"]
 
 FORMAT = "demoshape-exact-policy/1"
-_CHUNK = 1 << 18
-# Values that agree to this many decimals count as a tie, broken toward the lower interval,
-# so the policy does not depend on rounding noise of the platform's BLAS.
-_TIE_DECIMALS = 12
-
-
-class Objective(StrEnum):
-    """What the exact solver optimises."""
-
-    DEVIATION = "deviation"
-    PAPER = "paper"
 
 
 @dataclass(frozen=True)
@@ -135,68 +118,18 @@ class SolvedPolicy:
 
 
 def solve(problem: CollectionProblem, objective: Objective | str) -> SolvedPolicy:
-    """Backward induction: V_k(s) = opt_a sum_j P[a, j] W_{k+1}(s + e_j) (eq. 3-6).
-
-    For ``deviation``, W_T is e_dev (eq. 6) and W_k = V_k. For ``paper``, W_k(s) = r_k(s) +
-    V_k(s) with r_k of eq. 5 (intermediate for k < T, final for k = T) and V_T = 0.
-    """
-    objective = Objective(objective)
+    """The optimal policy of ``problem`` over all count vectors (see :func:`backward_induction`)."""
     started = time.perf_counter()
-    horizon = problem.horizon
-    p_transposed = np.ascontiguousarray(problem.transitions.T)
-    layers = LayerBlocks(problem.target)
-    index = layers.index
-    action_dtype = np.uint8 if problem.n_bins <= 256 else np.uint16
-
-    dev_next = np.empty(index.layer_size(horizon))
-    ret_next = np.empty_like(dev_next)
-    for m in layers.blocks(horizon):
-        rows = slice(layers.block_start(m), layers.block_start(m) + layers.block_size(m))
-        gap = layers.gap(horizon, m)
-        dev_next[rows] = gap / (2.0 * horizon)
-        ret_next[rows] = -gap
-
-    actions: list[NDArray[np.integer[Any]]] = [np.empty(0, dtype=action_dtype)] * horizon
-    for k in range(horizon - 1, -1, -1):
-        size = index.layer_size(k)
-        dev_here = np.empty(size)
-        ret_here = np.empty(size)
-        chosen: NDArray[np.integer[Any]] = np.empty(size, dtype=action_dtype)
-        for m in layers.blocks(k):
-            for start, successors in _chunks(layers, m):
-                rows = slice(start, start + successors.shape[0])
-                q_dev = dev_next[successors] @ p_transposed
-                q_ret = ret_next[successors] @ p_transposed
-                if objective is Objective.DEVIATION:
-                    best = np.argmin(np.round(q_dev, _TIE_DECIMALS), axis=1)
-                else:
-                    best = np.argmax(np.round(q_ret, _TIE_DECIMALS), axis=1)
-                chosen[rows] = best
-                dev_here[rows] = np.take_along_axis(q_dev, best[:, None], axis=1)[:, 0]
-                ret_here[rows] = np.take_along_axis(q_ret, best[:, None], axis=1)[:, 0]
-            if k > 0:
-                block = slice(layers.block_start(m), layers.block_start(m) + layers.block_size(m))
-                ret_here[block] -= layers.overshoot(k, m)
-        actions[k] = chosen
-        dev_next, ret_next = dev_here, ret_here
-
+    result = backward_induction(problem.target, problem.transitions, problem.horizon, objective)
     return SolvedPolicy(
         problem=problem,
-        objective=objective,
-        actions=tuple(actions),
-        expected_deviation=float(dev_next[0]),
-        expected_return=float(ret_next[0]),
+        objective=Objective(objective),
+        actions=result.actions,
+        expected_deviation=result.expected_deviation,
+        expected_return=result.expected_return,
         seconds=time.perf_counter() - started,
-        index=index,
+        index=result.index,
     )
-
-
-def _chunks(layers: LayerBlocks, m: int) -> Iterator[tuple[int, NDArray[np.int64]]]:
-    """Block m's successor ranks in pieces of at most ``_CHUNK`` rows, with their first rank."""
-    ranks = layers.successor_ranks(m)
-    first = layers.block_start(m)
-    for offset in range(0, ranks.shape[0], _CHUNK):
-        yield first + offset, ranks[offset : offset + _CHUNK]
 
 
 class ExactPlanner:

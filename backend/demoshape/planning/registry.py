@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from demoshape.planning.adaptive import AdaptivePlanner
 from demoshape.planning.base import Planner
 from demoshape.planning.baselines import GreedyPlanner, NaturalPlanner
 from demoshape.planning.cache import load_or_solve
 from demoshape.planning.exact import ExactPlanner, Objective
 from demoshape.planning.problem import CollectionProblem
 
-PLANNER_NAMES = ("natural", "greedy", "exact", "ppo:FILE")
+PLANNER_NAMES = ("natural", "greedy", "exact", "adaptive", "oracle", "ppo:FILE")
 
 
 def make_planner(
@@ -22,8 +23,9 @@ def make_planner(
 ) -> Planner:
     """The planner that ``spec`` names, for ``problem``.
 
-    ``exact`` loads the cached policy or solves it; ``ppo:FILE`` loads a trained model, which
-    must have been trained for ``problem``.
+    ``exact`` loads the cached policy or solves it; ``adaptive`` learns the teacher as it goes;
+    ``ppo:FILE`` loads a trained model, which must have been trained for ``problem``. The
+    ``oracle`` exists only inside simulations, which know their teacher.
     """
     if spec == "natural":
         return NaturalPlanner()
@@ -31,6 +33,10 @@ def make_planner(
         return GreedyPlanner(problem)
     if spec == "exact":
         return ExactPlanner(load_or_solve(problem, objective, cache_dir))
+    if spec == "adaptive":
+        return AdaptivePlanner(problem, objective=objective)
+    if spec == "oracle":
+        raise ValueError("the oracle needs the simulated teacher's bias and spread")
     if spec.startswith("ppo:") and len(spec) > 4:
         from demoshape.planning.ppo import PPOPlanner
 
