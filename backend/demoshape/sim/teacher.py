@@ -1,0 +1,136 @@
+"""Simulated human teachers of the ball-throwing task (paper §IV-B), seeded.
+
+A teacher has a preferred (natural) landing distance, a bias and a spread. Asked to hit a
+target area (active collection), they aim at its distance; otherwise (natural collection)
+they aim at their comfortable distance inside the valid area. The realised intent is the aim
+plus the bias plus Gaussian noise; the teacher then produces the parametric throw
+(:mod:`demoshape.sim.parametric`) in their own style whose ball lands there, and the throw is
+flown in pybullet.
+
+Population defaults: the natural distance is drawn from N(1.00 m, 0.13 m) and the natural
+spread is 0.14 m, the mean and the spread of the 17 participants' natural-condition means
+and within-participant standard deviation in the paper's forward data (rounded). The aiming
+spread (0.10 m) and the bias scale (0.05 m) are assumptions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from types import TracebackType
+
+import numpy as np
+from numpy.typing import NDArray
+
+from demoshape.sim.kinematics import hand_trajectory
+from demoshape.sim.parametric import ThrowStyle, effort_for_distance, swing_trajectory
+from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator, ThrowConfig
+
+VALID_RANGE_M = (0.3, 1.5)
+"""The valid landing area of the forward task (§IV-B.1)."""
+
+
+@dataclass(frozen=True)
+class TeacherProfile:
+    """A teacher's habits: comfortable distance, bias, spreads (m) and throwing style."""
+
+    natural_distance_m: float = 1.0
+    bias_m: float = 0.0
+    natural_spread_m: float = 0.14
+    aim_spread_m: float = 0.10
+    style: ThrowStyle = field(default_factory=ThrowStyle)
+
+    def __post_init__(self) -> None:
+        for name in ("natural_distance_m", "bias_m", "natural_spread_m", "aim_spread_m"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite")
+        if self.natural_spread_m < 0 or self.aim_spread_m < 0:
+            raise ValueError("spreads must not be negative")
+
+
+def draw_profile(rng: np.random.Generator) -> TeacherProfile:
+    """A teacher drawn from the population described in the module docstring."""
+    low, high = VALID_RANGE_M
+    natural = float(np.clip(rng.normal(1.0, 0.13), low + 0.1, high - 0.1))
+    style = replace(
+        ThrowStyle(),
+        shoulder_pitch_rad=ThrowStyle().shoulder_pitch_rad + float(rng.uniform(-0.08, 0.08)),
+        elbow_roll_rad=ThrowStyle().elbow_roll_rad + float(rng.uniform(-0.08, 0.08)),
+        swing_start=int(rng.integers(4, 14)),
+    )
+    return TeacherProfile(
+        natural_distance_m=natural, bias_m=float(rng.normal(0.0, 0.05)), style=style
+    )
+
+
+@dataclass(frozen=True)
+class Throw:
+    """A demonstration: joints (30 x 6), hand poses (30 x 6, as recorded), where it landed.
+
+    ``intended_distance_m`` is where the teacher meant the ball to land (aim, bias, noise).
+    """
+
+    joint_trajectory: NDArray[np.float64]
+    hand_trajectory: NDArray[np.float64]
+    landing_distance_m: float
+    intended_distance_m: float
+
+
+class SimulatedTeacher:
+    """A seeded teacher who demonstrates throws; same seed and calls, same throws.
+
+    Without a ``profile`` one is drawn from the population (:func:`draw_profile`) with the
+    teacher's own generator. ``demonstrate(d)`` is an active-collection throw at a target
+    area ``d`` metres in front of the robot; ``demonstrate(None)`` a natural one into the
+    valid area, at the teacher's comfortable distance (drawn inside [0.4 m, 1.4 m]).
+    """
+
+    def __init__(
+        self,
+        seed: int,
+        profile: TeacherProfile | None = None,
+        config: ThrowConfig = DEFAULT_CONFIG,
+    ) -> None:
+        self._rng = np.random.default_rng(seed)
+        self.profile = profile if profile is not None else draw_profile(self._rng)
+        self.config = config
+        self._simulator = BallisticSimulator(config)
+
+    def intended_distance(self, target_distance_m: float | None) -> float:
+        """Draw where the next throw is meant to land: at the target, or where comfortable."""
+        p = self.profile
+        if target_distance_m is None:
+            aim, spread = p.natural_distance_m, p.natural_spread_m
+        else:
+            if not math.isfinite(target_distance_m):
+                raise ValueError("the target distance must be finite")
+            aim, spread = target_distance_m, p.aim_spread_m
+        return float(aim + p.bias_m + self._rng.normal(0.0, spread))
+
+    def demonstrate(self, target_distance_m: float | None = None) -> Throw:
+        """One throw aimed at ``target_distance_m`` (m from the robot), or a natural one."""
+        intended = self.intended_distance(target_distance_m)
+        effort = effort_for_distance(intended, self.profile.style, self.config)
+        joints = swing_trajectory(effort, self.profile.style)
+        outcome = self._simulator.throw(joints)
+        return Throw(
+            joint_trajectory=joints,
+            hand_trajectory=hand_trajectory(joints, self.config.posture),
+            landing_distance_m=outcome.landing_distance_m,
+            intended_distance_m=intended,
+        )
+
+    def close(self) -> None:
+        """Release the teacher's pybullet client."""
+        self._simulator.close()
+
+    def __enter__(self) -> SimulatedTeacher:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

@@ -1,0 +1,31 @@
+"""Shared fixtures of the sim tests: the paper's recordings when ../shared holds them."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from demoshape.sim.paperdata import RecordedThrow, read_condition
+from demoshape.sim.rollout import BallisticSimulator
+
+PAPER_FORWARD = (
+    Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "paper-ballthrow" / "forward"
+)
+needs_paper_data = pytest.mark.skipif(
+    not PAPER_FORWARD.exists(), reason="the paper's recordings (../shared) are not present"
+)
+
+
+@pytest.fixture(scope="session")
+def paper_throws() -> list[RecordedThrow]:
+    """All forward throws of both conditions (408 when the data are complete)."""
+    return read_condition(PAPER_FORWARD / "natural") + read_condition(PAPER_FORWARD / "active")
+
+
+@pytest.fixture
+def simulator() -> Iterator[BallisticSimulator]:
+    """A fresh ball simulator, closed after the test."""
+    with BallisticSimulator() as sim:
+        yield sim

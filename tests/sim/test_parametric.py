@@ -1,0 +1,66 @@
+"""The parametric throw and its inversion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from demoshape.sim.kinematics import ARM_JOINTS
+from demoshape.sim.parametric import (
+    N_SAMPLES,
+    WIND_UP_STEPS,
+    ThrowStyle,
+    effort_for_distance,
+    landing_range,
+    swing_trajectory,
+)
+from demoshape.sim.rollout import BallisticSimulator, closed_form_landing_distance, release_of
+from demoshape.sim.urdf import joint_specs
+
+
+def test_shape_and_joint_limits() -> None:
+    specs = joint_specs()
+    for effort in (0.0, 0.5, 1.0):
+        q = swing_trajectory(effort)
+        assert q.shape == (N_SAMPLES, 6)
+        for j, name in enumerate(ARM_JOINTS):
+            assert np.all(q[:, j] >= specs[name].lower)
+            assert np.all(q[:, j] <= specs[name].upper)
+
+
+def test_release_is_at_the_release_pose_for_any_effort() -> None:
+    style = ThrowStyle()
+    for effort in (0.2, 0.6, 1.0):
+        q = swing_trajectory(effort, style)
+        release = release_of(q)
+        assert release.index == style.swing_start + len(WIND_UP_STEPS)
+        assert q[release.index, 0] == pytest.approx(style.shoulder_pitch_rad)
+        assert q[release.index, 3] == pytest.approx(style.elbow_roll_rad)
+
+
+def test_landing_grows_with_effort_and_covers_the_valid_area() -> None:
+    landings = [closed_form_landing_distance(swing_trajectory(e)) for e in np.linspace(0, 1, 11)]
+    assert np.all(np.diff(landings) > 0)
+    low, high = landing_range()
+    assert low < 0.3 and high > 1.8
+
+
+@pytest.mark.parametrize("distance", [0.3, 0.75, 1.2, 1.5])
+def test_inverted_throw_lands_at_the_distance(distance: float) -> None:
+    effort = effort_for_distance(distance)
+    q = swing_trajectory(effort)
+    assert closed_form_landing_distance(q) == pytest.approx(distance, abs=1e-4)
+    with BallisticSimulator() as sim:
+        assert sim.landing_distance(q) == pytest.approx(distance, abs=0.01)
+
+
+def test_unreachable_distances_clip_the_effort() -> None:
+    assert effort_for_distance(-5.0) == 0.0
+    assert effort_for_distance(50.0) == 1.0
+
+
+def test_rejects_bad_effort_and_style() -> None:
+    with pytest.raises(ValueError, match="effort"):
+        swing_trajectory(1.5)
+    with pytest.raises(ValueError, match="fit"):
+        swing_trajectory(0.5, ThrowStyle(swing_start=27))
