@@ -259,14 +259,14 @@ def write_paper_data(dataset: PaperDataset | Iterable[ParticipantData], root: Pa
     digits, so reading the files back gives the same float64 values.
     """
     root = Path(root)
-    participants = dataset.participants if isinstance(dataset, PaperDataset) else tuple(dataset)
-    PaperDataset(participants)
+    if not isinstance(dataset, PaperDataset):
+        dataset = PaperDataset(tuple(dataset))
     if root.exists() and (not root.is_dir() or any(root.iterdir())):
         raise FileExistsError(f"{root} exists and is not an empty directory")
     root.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{root.name}-", dir=root.parent))
     try:
-        for data in participants:
+        for data in dataset.participants:
             folder = staging / data.condition.value
             if data.pilot:
                 folder = folder / PILOT_DIR

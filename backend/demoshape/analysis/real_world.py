@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,6 +31,9 @@ from demoshape.analysis.stats import Comparison, Summary, independent, paired, s
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
 from demoshape.core.reward import deviation
+
+# A condition key: a Condition or its name.
+ConditionKey = TypeVar("ConditionKey", bound=str)
 
 BALL_RADIUS = 0.025
 PAPER_BINNING = Binning(0.3, 1.5, 0.2, OutsideRule.IGNORE, tolerance=BALL_RADIUS)
@@ -94,7 +97,7 @@ class DeviationAnalysis:
 
 
 def analyse_deviation(
-    landing: Mapping[Condition | str, Mapping[int, ArrayLike]],
+    landing: Mapping[ConditionKey, Mapping[int, ArrayLike]],
     binning: Binning = PAPER_BINNING,
     target: ArrayLike | None = None,
 ) -> DeviationAnalysis:

@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from demoshape.analysis.paper_data import Condition
 from demoshape.analysis.real_world import (
     PAPER_BINNING,
+    ConditionKey,
     DeviationAnalysis,
     ItemComparison,
     analyse_deviation,
@@ -71,8 +72,9 @@ def _deviation_section(analysis: DeviationAnalysis) -> list[str]:
 
 def _histogram_section(
     directory: Path,
-    landing: Mapping[Condition | str, Mapping[int, ArrayLike]],
+    landing: Mapping[ConditionKey, Mapping[int, ArrayLike]],
     binning: Binning,
+    target: ArrayLike | None,
 ) -> list[str]:
     lines = ["## Landing distances of all demonstrations (fig. 6c/6d)", ""]
     for condition, blocks in landing.items():
@@ -80,9 +82,10 @@ def _histogram_section(
         arrays: list[NDArray[np.float64]] = [
             np.asarray(v, dtype=np.float64) for v in blocks.values()
         ]
-        target = sum((uniform_target(binning, a.size) for a in arrays), np.zeros(binning.n_bins))
+        per_block = (uniform_target(binning, a.size) if target is None else target for a in arrays)
+        total = sum((np.asarray(t, dtype=np.float64) for t in per_block), np.zeros(binning.n_bins))
         landing_histogram(
-            name, np.concatenate(arrays), binning, target, directory / f"landing_{name}.png"
+            name, np.concatenate(arrays), binning, total, directory / f"landing_{name}.png"
         )
         lines += [f"![{name}](landing_{name}.png)", ""]
     return lines
@@ -124,24 +127,26 @@ def _landing_error_section(errors: Mapping[str, Mapping[str, ArrayLike]]) -> lis
 
 def write_report(
     directory: Path,
-    landing: Mapping[Condition | str, Mapping[int, ArrayLike]],
+    landing: Mapping[ConditionKey, Mapping[int, ArrayLike]],
     *,
     binning: Binning = PAPER_BINNING,
+    target: ArrayLike | None = None,
     questionnaire: Sequence[ItemComparison] = (),
     landing_errors: Mapping[str, Mapping[str, ArrayLike]] | None = None,
     title: str = "Real-world data collection",
 ) -> Path:
     """Write ``report.md`` and its PNG figures to ``directory``; returns the report's path.
 
-    ``landing`` maps a condition to each participant's landing distances (§V-B.1);
+    ``landing`` maps a condition to each participant's landing distances (§V-B.1), with
+    ``target`` the counts per interval of one block (default: uniform over the block);
     ``landing_errors`` maps a BC test set to each condition's e_dist per target (§V-B.2).
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    analysis = analyse_deviation(landing, binning)
+    analysis = analyse_deviation(landing, binning, target)
     deviation_bars(analysis, directory / "deviation.png")
     lines = [f"# {title}", "", *_deviation_section(analysis)]
-    lines += _histogram_section(directory, landing, binning)
+    lines += _histogram_section(directory, landing, binning, target)
     if questionnaire:
         lines += _questionnaire_section(questionnaire)
     if landing_errors:
