@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from demoshape.sim.paperdata import RecordedThrow, read_condition
+from demoshape.analysis.paper_data import Demonstration, read_paper_data
 from demoshape.sim.rollout import BallisticSimulator
 
 PAPER_FORWARD = (
@@ -19,9 +19,10 @@ needs_paper_data = pytest.mark.skipif(
 
 
 @pytest.fixture(scope="session")
-def paper_throws() -> list[RecordedThrow]:
+def paper_throws() -> list[Demonstration]:
     """All forward throws of both conditions (408 when the data are complete)."""
-    return read_condition(PAPER_FORWARD / "natural") + read_condition(PAPER_FORWARD / "active")
+    dataset = read_paper_data(PAPER_FORWARD)
+    return [demo for data in dataset.participants for demo in data.demonstrations]
 
 
 @pytest.fixture

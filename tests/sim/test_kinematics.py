@@ -8,6 +8,7 @@ import numpy as np
 import pybullet
 import pytest
 
+from demoshape.analysis.paper_data import Demonstration
 from demoshape.sim.calibration import fit_leg_posture
 from demoshape.sim.kinematics import (
     RECORDED_POSTURE,
@@ -18,7 +19,6 @@ from demoshape.sim.kinematics import (
     rotation_to_naoqi_angles,
 )
 from demoshape.sim.model import PepperModel, load_pepper
-from demoshape.sim.paperdata import RecordedThrow
 from sim.conftest import needs_paper_data
 
 STRAIGHT = LegPosture()
@@ -111,7 +111,7 @@ def _rz(a: float) -> np.ndarray:
 
 
 @needs_paper_data
-def test_reproduces_the_recorded_hand_poses(paper_throws: list[RecordedThrow]) -> None:
+def test_reproduces_the_recorded_hand_poses(paper_throws: list[Demonstration]) -> None:
     """FK of the recorded joints against the recorded hand (FRAME_ROBOT, floor origin)."""
     errors = np.concatenate(
         [np.linalg.norm(hand_positions(t.joints) - t.hand[:, :3], axis=1) for t in paper_throws]
@@ -146,7 +146,7 @@ def test_posture_fit_recovers_a_known_posture() -> None:
 
 
 @needs_paper_data
-def test_recorded_posture_is_the_fitted_one(paper_throws: list[RecordedThrow]) -> None:
+def test_recorded_posture_is_the_fitted_one(paper_throws: list[Demonstration]) -> None:
     fit = fit_leg_posture([t.joints for t in paper_throws], [t.hand for t in paper_throws])
     assert fit.posture.knee_pitch == pytest.approx(RECORDED_POSTURE.knee_pitch, abs=1e-3)
     assert fit.posture.hip_pitch == pytest.approx(RECORDED_POSTURE.hip_pitch, abs=1e-3)

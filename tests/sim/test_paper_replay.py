@@ -2,32 +2,30 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from scipy.stats import spearmanr
 
+from demoshape.analysis.paper_data import Demonstration
 from demoshape.sim.calibration import fit_sample_period
-from demoshape.sim.paperdata import RecordedThrow, read_blocks
 from demoshape.sim.release import SAMPLE_PERIOD_S, ReleaseRule
 from demoshape.sim.rollout import BallisticSimulator, ThrowConfig, closed_form_landing_distance
 from sim.conftest import needs_paper_data
 
 
 @needs_paper_data
-def test_reads_every_recorded_throw(paper_throws: list[RecordedThrow]) -> None:
+def test_reads_every_recorded_throw(paper_throws: list[Demonstration]) -> None:
     assert len(paper_throws) == 2 * 17 * 12
     assert all(t.joints.shape == (30, 6) and t.hand.shape == (30, 6) for t in paper_throws)
 
 
 @needs_paper_data
 def test_replayed_throws_land_in_a_plausible_range(
-    paper_throws: list[RecordedThrow], simulator: BallisticSimulator
+    paper_throws: list[Demonstration], simulator: BallisticSimulator
 ) -> None:
     sample = paper_throws[::8]
     simulated = np.array([simulator.landing_distance(t.joints) for t in sample])
-    measured = np.array([t.landing_distance_m for t in sample])
+    measured = np.array([t.landing_distance for t in sample])
     assert np.all(np.isfinite(simulated))
     assert np.mean((simulated > 0.0) & (simulated < 3.0)) > 0.9
     assert abs(np.median(simulated - measured)) < 0.1
@@ -35,9 +33,9 @@ def test_replayed_throws_land_in_a_plausible_range(
 
 
 @needs_paper_data
-def test_the_time_base_is_the_calibrated_one(paper_throws: list[RecordedThrow]) -> None:
+def test_the_time_base_is_the_calibrated_one(paper_throws: list[Demonstration]) -> None:
     fit = fit_sample_period(
-        [t.joints for t in paper_throws], [t.landing_distance_m for t in paper_throws]
+        [t.joints for t in paper_throws], [t.landing_distance for t in paper_throws]
     )
     assert fit.period_s == pytest.approx(SAMPLE_PERIOD_S, rel=0.01)
     assert fit.median_abs_error_m < 0.25
@@ -46,11 +44,11 @@ def test_the_time_base_is_the_calibrated_one(paper_throws: list[RecordedThrow]) 
 
 @needs_paper_data
 def test_releasing_at_the_last_sample_cannot_explain_the_recordings(
-    paper_throws: list[RecordedThrow],
+    paper_throws: list[Demonstration],
 ) -> None:
     last = ThrowConfig(rule=ReleaseRule.LAST_SAMPLE)
     landings = [closed_form_landing_distance(t.joints, last) for t in paper_throws[::4]]
-    assert np.median(landings) < 0.3 < np.median([t.landing_distance_m for t in paper_throws])
+    assert np.median(landings) < 0.3 < np.median([t.landing_distance for t in paper_throws])
 
 
 def test_calibration_recovers_a_known_period() -> None:
@@ -62,13 +60,3 @@ def test_calibration_recovers_a_known_period() -> None:
     fit = fit_sample_period(trajectories, landings)
     assert fit.period_s == pytest.approx(0.09, rel=1e-3)
     assert fit.median_abs_error_m < 1e-3
-
-
-def test_read_blocks(tmp_path: Path) -> None:
-    path = tmp_path / "robot_trajs_sub_1.csv"
-    path.write_text("inf inf inf\n1 2 3\n4 5 6\ninf inf inf\n7 8 9\n")
-    blocks = read_blocks(path)
-    assert [b.tolist() for b in blocks] == [[[1, 2, 3], [4, 5, 6]], [[7, 8, 9]]]
-    path.write_text("1 2 3\n")
-    with pytest.raises(ValueError, match="separator"):
-        read_blocks(path)
