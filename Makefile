@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 setup: $(STAMP)
 
 run: setup
-	$(BIN)/demoshape simulate
+	$(BIN)/demoshape serve
 
 lint: setup
 	$(BIN)/ruff check .

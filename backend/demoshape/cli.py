@@ -177,9 +177,9 @@ def simulate(
 ) -> None:
     """Simulated collection (paper §IV-A): natural vs active e_dev, and the sigma_d sweep."""
     from demoshape.analysis import figures, simulated_collection
-    from demoshape.settings import PathSettings
+    from demoshape.settings import Settings
 
-    cache = PathSettings().cache_dir
+    cache = Settings().cache_dir
     with _usage_errors():
         if trials < 1:
             raise UsageError("--trials must be at least 1")
@@ -304,3 +304,35 @@ def train_ppo(
             f"model written to {r['file']}"
         ),
     )
+
+
+@app.command()
+def serve(
+    host: Annotated[str, typer.Option("--host", help="Interface to listen on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option("--port", help="TCP port.")] = 8000,
+) -> None:
+    """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first."""
+    from demoshape.web.server import serve as run_server
+
+    with _usage_errors():
+        if not 0 < port < 65536:
+            raise UsageError("--port must be between 1 and 65535")
+    run_server(host, port)
+
+
+token_app = typer.Typer(help="API tokens for scripts (Authorization: Bearer <token>).")
+app.add_typer(token_app, name="token")
+
+
+@token_app.command("create")
+def token_create(
+    name: Annotated[str, typer.Argument(help="What the token is for, e.g. 'analysis-script'.")],
+) -> None:
+    """Issue a named API token on ``DATABASE_URL`` and print it (shown only once)."""
+    from demoshape.web.server import create_token
+
+    with _usage_errors():
+        if not name.strip():
+            raise UsageError("the token needs a name")
+        value = create_token(name.strip())
+    typer.echo(value)

@@ -1,20 +1,30 @@
-"""Application settings from the environment (``DEMOSHAPE_*``) via pydantic-settings."""
+"""Application settings from the environment: ``DATABASE_URL`` and ``DEMOSHAPE_*``."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
+from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
-class PathSettings(BaseSettings):
-    """Where the app keeps its files: ``DEMOSHAPE_DATA_DIR`` (default ``./var``)."""
+class Settings(BaseSettings):
+    """``DATABASE_URL`` and the ``DEMOSHAPE_*`` variables."""
 
     model_config = SettingsConfigDict(env_prefix="DEMOSHAPE_", extra="ignore")
 
-    data_dir: Path = Path("var")
+    database_url: str = Field(
+        default="sqlite:///./var/demoshape.db", validation_alias="DATABASE_URL"
+    )
+    data_dir: Path = Path("./var")
+    api_token: str | None = None
+    admin_username: str = "admin"
+    admin_password: str | None = None
+    public_url: str = ""
+    sqlite_synchronous: Literal["NORMAL", "FULL"] = "NORMAL"
 
     @property
     def cache_dir(self) -> Path:
-        """Solved policies and other derived files that can be rebuilt."""
+        """Solved policies and other files that can be rebuilt from the protocol."""
         return self.data_dir / "cache"

@@ -1,1 +1,1 @@
-"""store."""
+"""Storage: SQLAlchemy 2 models, engine set-up, Alembic migrations and repositories."""

@@ -1,1 +1,1 @@
-"""web."""
+"""The HTTP API (FastAPI) over the study domain."""

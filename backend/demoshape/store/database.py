@@ -1,0 +1,103 @@
+"""Engine and session set-up: SQLite by default (WAL, foreign keys, busy timeout), any URL.
+
+Writes on SQLite start with ``BEGIN IMMEDIATE`` so that a writer never fails upgrading a read
+lock, and the writers of one process queue on a lock (a hand-off in microseconds) rather than
+on SQLite's busy handler, which sleeps in steps of milliseconds.
+
+``synchronous`` is ``NORMAL`` by default: in WAL mode a commit then survives any crash of the
+process (SIGKILL included) but not a power cut; ``FULL`` also fsyncs every commit (about 4 ms
+on a laptop SSD).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from contextlib import AbstractContextManager, contextmanager, nullcontext
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy import Engine, create_engine, event
+from sqlalchemy.engine import make_url
+from sqlalchemy.orm import Session, sessionmaker
+
+BUSY_TIMEOUT_MS = 10_000
+
+
+def sqlite_file(url: str) -> Path | None:
+    """The database file of a SQLite URL (``None`` for other databases or in-memory)."""
+    parsed = make_url(url)
+    if parsed.get_backend_name() != "sqlite" or parsed.database in (None, "", ":memory:"):
+        return None
+    return Path(parsed.database)
+
+
+def _sqlite_engine(url: str, begin: str, synchronous: str) -> Engine:
+    database = sqlite_file(url)
+    if database is not None:
+        database.parent.mkdir(parents=True, exist_ok=True)
+    engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000})
+
+    @event.listens_for(engine, "connect")
+    def _on_connect(dbapi_connection: Any, _record: Any) -> None:
+        # Let SQLAlchemy's "begin" event below issue BEGIN, not the driver.
+        dbapi_connection.isolation_level = None
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute(f"PRAGMA synchronous={synchronous}")
+        cursor.execute("PRAGMA foreign_keys=ON")
+        cursor.execute(f"PRAGMA busy_timeout={BUSY_TIMEOUT_MS}")
+        # Checkpoints run in the background (demoshape.store.checkpoint), not in a commit.
+        cursor.execute("PRAGMA wal_autocheckpoint=0")
+        cursor.close()
+
+    @event.listens_for(engine, "begin")
+    def _on_begin(connection: Any) -> None:
+        connection.exec_driver_sql(begin)
+
+    return engine
+
+
+def is_sqlite(url: str) -> bool:
+    """Whether ``url`` names a SQLite database."""
+    return make_url(url).get_backend_name() == "sqlite"
+
+
+def make_engine(url: str, *, for_writes: bool, synchronous: str = "NORMAL") -> Engine:
+    """An engine for ``url``; on SQLite, ``for_writes`` takes the write lock at BEGIN."""
+    if synchronous not in ("NORMAL", "FULL"):
+        raise ValueError("synchronous is NORMAL or FULL")
+    if is_sqlite(url):
+        return _sqlite_engine(url, "BEGIN IMMEDIATE" if for_writes else "BEGIN", synchronous)
+    return create_engine(url, pool_pre_ping=True)
+
+
+class Database:
+    """The application's engines: one for read transactions, one for write transactions."""
+
+    def __init__(self, url: str, synchronous: str = "NORMAL") -> None:
+        self.url = url
+        self.read_engine = make_engine(url, for_writes=False, synchronous=synchronous)
+        self.write_engine = make_engine(url, for_writes=True, synchronous=synchronous)
+        self._write_lock: AbstractContextManager[object] = (
+            threading.Lock() if is_sqlite(url) else nullcontext()
+        )
+        self._reads = sessionmaker(self.read_engine, expire_on_commit=False)
+        self._writes = sessionmaker(self.write_engine, expire_on_commit=False)
+
+    @contextmanager
+    def reading(self) -> Iterator[Session]:
+        """A session for reads only; its transaction is rolled back when it closes."""
+        with self._reads() as session:
+            yield session
+
+    @contextmanager
+    def writing(self) -> Iterator[Session]:
+        """A write transaction, committed when the block ends without an exception."""
+        with self._write_lock, self._writes() as session, session.begin():
+            yield session
+
+    def dispose(self) -> None:
+        """Close every pooled connection."""
+        self.read_engine.dispose()
+        self.write_engine.dispose()

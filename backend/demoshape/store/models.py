@@ -1,0 +1,169 @@
+"""The database schema as typed SQLAlchemy 2 models.
+
+Nothing recorded about a session is overwritten: a wrong demonstration is marked void (once,
+with a reason) and re-entered as a new row pointing at it, and every session step (pause,
+resume, withdraw, end of familiarisation) is an appended event. The participant's lock version
+is bumped by every write to its session, so two concurrent writers cannot both succeed.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any, ClassVar
+
+from sqlalchemy import JSON, Boolean, Float, ForeignKey, Integer, String, Text, UniqueConstraint
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+from demoshape.store.types import UTCDateTime
+
+
+class Base(DeclarativeBase):
+    """Declarative base of every model."""
+
+    type_annotation_map: ClassVar[dict[Any, Any]] = {
+        datetime: UTCDateTime(),
+        dict[str, Any]: JSON,
+        list[Any]: JSON,
+    }
+
+
+class User(Base):
+    """An experimenter account (the admin is created on first run)."""
+
+    __tablename__ = "users"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    username: Mapped[str] = mapped_column(String(80), unique=True)
+    password_hash: Mapped[str] = mapped_column(String(255))
+    created_at: Mapped[datetime]
+
+
+class ApiToken(Base):
+    """A Bearer token for experimenter endpoints; only its sha256 is stored."""
+
+    __tablename__ = "api_tokens"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    token_sha256: Mapped[str] = mapped_column(String(64), unique=True)
+    name: Mapped[str] = mapped_column(String(120))
+    user_id: Mapped[int | None] = mapped_column(ForeignKey("users.id"))
+    created_at: Mapped[datetime]
+
+
+class Study(Base):
+    """A study: a name and its versioned protocol."""
+
+    __tablename__ = "studies"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    created_at: Mapped[datetime]
+    protocols: Mapped[list[ProtocolVersion]] = relationship(
+        back_populates="study", order_by="ProtocolVersion.version"
+    )
+
+
+class ProtocolVersion(Base):
+    """One version of a study's protocol, as canonical JSON with its sha256."""
+
+    __tablename__ = "protocol_versions"
+    __table_args__ = (UniqueConstraint("study_id", "version"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    study_id: Mapped[int] = mapped_column(ForeignKey("studies.id"), index=True)
+    version: Mapped[int] = mapped_column(Integer)
+    body: Mapped[dict[str, Any]]
+    checksum: Mapped[str] = mapped_column(String(64))
+    created_at: Mapped[datetime]
+    study: Mapped[Study] = relationship(back_populates="protocols")
+
+
+class Participant(Base):
+    """A pseudonymous participant with their counterbalanced orders."""
+
+    __tablename__ = "participants"
+    __table_args__ = (UniqueConstraint("study_id", "ordinal"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    study_id: Mapped[int] = mapped_column(ForeignKey("studies.id"), index=True)
+    protocol_version_id: Mapped[int] = mapped_column(ForeignKey("protocol_versions.id"))
+    ordinal: Mapped[int] = mapped_column(Integer)
+    code: Mapped[str] = mapped_column(String(32), unique=True)
+    condition_order: Mapped[list[Any]]
+    task_order: Mapped[list[Any]]
+    questionnaire_order: Mapped[list[Any]]
+    questionnaire_token: Mapped[str] = mapped_column(String(64), unique=True)
+    override_reason: Mapped[str | None] = mapped_column(Text)
+    enrolled_at: Mapped[datetime]
+    lock_version: Mapped[int] = mapped_column(Integer)
+    protocol: Mapped[ProtocolVersion] = relationship()
+
+
+class Demographics(Base):
+    """Optional demographics, kept apart from the pseudonymous session data."""
+
+    __tablename__ = "demographics"
+
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), primary_key=True)
+    age_bracket: Mapped[str | None] = mapped_column(String(40))
+    gender: Mapped[str | None] = mapped_column(String(40))
+    coding_experience: Mapped[str | None] = mapped_column(String(40))
+    ball_throwing_experience: Mapped[str | None] = mapped_column(String(40))
+
+
+class Demonstration(Base):
+    """One throw: a practice throw or a block demonstration, with the planner's decision."""
+
+    __tablename__ = "demonstrations"
+    __table_args__ = (UniqueConstraint("participant_id", "idempotency_key"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), index=True)
+    step_index: Mapped[int] = mapped_column(Integer)
+    phase: Mapped[str] = mapped_column(String(20))
+    task: Mapped[str] = mapped_column(String(40))
+    condition: Mapped[str | None] = mapped_column(String(40))
+    attempt: Mapped[int] = mapped_column(Integer)
+    landing_distance_m: Mapped[float | None] = mapped_column(Float)
+    valid: Mapped[bool] = mapped_column(Boolean)
+    interval: Mapped[int | None] = mapped_column(Integer)
+    robot_base_position_m: Mapped[float] = mapped_column(Float)
+    counts_before: Mapped[list[Any] | None] = mapped_column(JSON)
+    target_interval: Mapped[int | None] = mapped_column(Integer)
+    robot_to_target_m: Mapped[float | None] = mapped_column(Float)
+    base_offset_m: Mapped[float | None] = mapped_column(Float)
+    planner_name: Mapped[str | None] = mapped_column(String(40))
+    planner_checksum: Mapped[str | None] = mapped_column(String(64))
+    # Trajectories are read only by exports, so session queries leave them out.
+    has_trajectory: Mapped[bool] = mapped_column(Boolean)
+    joints: Mapped[list[Any] | None] = mapped_column(JSON, deferred=True)
+    hand_poses: Mapped[list[Any] | None] = mapped_column(JSON, deferred=True)
+    created_at: Mapped[datetime]
+    idempotency_key: Mapped[str | None] = mapped_column(String(200))
+    request_sha256: Mapped[str | None] = mapped_column(String(64))
+    replaces_id: Mapped[int | None] = mapped_column(ForeignKey("demonstrations.id"))
+    voided_at: Mapped[datetime | None]
+    void_reason: Mapped[str | None] = mapped_column(Text)
+
+
+class SessionEvent(Base):
+    """An appended session event: pause, resume, withdraw, familiarisation ended."""
+
+    __tablename__ = "session_events"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), index=True)
+    kind: Mapped[str] = mapped_column(String(40))
+    step_index: Mapped[int] = mapped_column(Integer)
+    reason: Mapped[str | None] = mapped_column(Text)
+    created_at: Mapped[datetime]
+
+
+class QuestionnaireResponse(Base):
+    """The participant's single questionnaire submission."""
+
+    __tablename__ = "questionnaire_responses"
+
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), primary_key=True)
+    answers: Mapped[dict[str, Any]]
+    submitted_at: Mapped[datetime]

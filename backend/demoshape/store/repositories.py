@@ -1,0 +1,171 @@
+"""Queries and writes over the models, one function per question the application asks."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from sqlalchemy import func, select, update
+from sqlalchemy.orm import Session, undefer
+from sqlalchemy.orm.attributes import set_committed_value
+
+from demoshape.store.models import (
+    ApiToken,
+    Demographics,
+    Demonstration,
+    Participant,
+    ProtocolVersion,
+    QuestionnaireResponse,
+    SessionEvent,
+    Study,
+    User,
+)
+
+
+def study(session: Session, study_id: int) -> Study | None:
+    """The study with ``study_id``."""
+    return session.get(Study, study_id)
+
+
+def studies(session: Session) -> Sequence[Study]:
+    """Every study, oldest first."""
+    return session.scalars(select(Study).order_by(Study.id)).all()
+
+
+def latest_protocol(session: Session, study_id: int) -> ProtocolVersion | None:
+    """The study's newest protocol version."""
+    query = (
+        select(ProtocolVersion)
+        .where(ProtocolVersion.study_id == study_id)
+        .order_by(ProtocolVersion.version.desc())
+        .limit(1)
+    )
+    return session.scalars(query).first()
+
+
+def all_latest_protocols(session: Session) -> Sequence[ProtocolVersion]:
+    """The newest protocol version of every study."""
+    newest = (
+        select(ProtocolVersion.study_id, func.max(ProtocolVersion.version).label("version"))
+        .group_by(ProtocolVersion.study_id)
+        .subquery()
+    )
+    query = select(ProtocolVersion).join(
+        newest,
+        (ProtocolVersion.study_id == newest.c.study_id)
+        & (ProtocolVersion.version == newest.c.version),
+    )
+    return session.scalars(query).all()
+
+
+def participant(session: Session, participant_id: int) -> Participant | None:
+    """The participant with ``participant_id``."""
+    return session.get(Participant, participant_id)
+
+
+def participant_by_questionnaire_token(session: Session, token: str) -> Participant | None:
+    """The participant whose questionnaire link carries ``token``."""
+    query = select(Participant).where(Participant.questionnaire_token == token)
+    return session.scalars(query).first()
+
+
+def participants(session: Session, study_id: int) -> Sequence[Participant]:
+    """The study's participants in enrolment order."""
+    query = select(Participant).where(Participant.study_id == study_id)
+    return session.scalars(query.order_by(Participant.ordinal)).all()
+
+
+def participant_count(session: Session, study_id: int) -> int:
+    """How many participants the study has enrolled (withdrawn ones included)."""
+    query = select(func.count()).where(Participant.study_id == study_id)
+    return int(session.scalar(query) or 0)
+
+
+def next_ordinal(session: Session, study_id: int) -> int:
+    """The enrolment number of the study's next participant (1-based)."""
+    query = select(func.max(Participant.ordinal)).where(Participant.study_id == study_id)
+    return int(session.scalar(query) or 0) + 1
+
+
+def withdrawn_ids(session: Session, study_id: int) -> set[int]:
+    """Ids of the study's participants who withdrew."""
+    query = (
+        select(SessionEvent.participant_id)
+        .join(Participant, Participant.id == SessionEvent.participant_id)
+        .where(Participant.study_id == study_id, SessionEvent.kind == "withdraw")
+    )
+    return set(session.scalars(query).all())
+
+
+def bump_lock(session: Session, record: Participant) -> bool:
+    """Advance the participant's lock version if nobody else did; ``False`` on a conflict."""
+    query = (
+        update(Participant)
+        .where(Participant.id == record.id, Participant.lock_version == record.lock_version)
+        .values(lock_version=record.lock_version + 1)
+        .execution_options(synchronize_session=False)
+    )
+    changed = session.execute(query).rowcount  # type: ignore[attr-defined]
+    if changed == 1:
+        # Keep the loaded object in step with the row, without marking it for another UPDATE.
+        set_committed_value(record, "lock_version", record.lock_version + 1)
+    return bool(changed == 1)
+
+
+def demonstrations(session: Session, participant_id: int) -> Sequence[Demonstration]:
+    """The participant's demonstrations (voided ones included) in the order they were made."""
+    query = select(Demonstration).where(Demonstration.participant_id == participant_id)
+    return session.scalars(query.order_by(Demonstration.id)).all()
+
+
+def study_demonstrations(session: Session, study_id: int) -> Sequence[Demonstration]:
+    """Every demonstration of the study's participants, in the order they were made."""
+    query = (
+        select(Demonstration)
+        .options(undefer(Demonstration.joints), undefer(Demonstration.hand_poses))
+        .join(Participant, Participant.id == Demonstration.participant_id)
+        .where(Participant.study_id == study_id)
+        .order_by(Demonstration.id)
+    )
+    return session.scalars(query).all()
+
+
+def events(session: Session, participant_id: int) -> Sequence[SessionEvent]:
+    """The participant's session events in order."""
+    query = select(SessionEvent).where(SessionEvent.participant_id == participant_id)
+    return session.scalars(query.order_by(SessionEvent.id)).all()
+
+
+def study_events(session: Session, study_id: int) -> Sequence[SessionEvent]:
+    """Every session event of the study's participants, in order."""
+    query = (
+        select(SessionEvent)
+        .join(Participant, Participant.id == SessionEvent.participant_id)
+        .where(Participant.study_id == study_id)
+        .order_by(SessionEvent.id)
+    )
+    return session.scalars(query).all()
+
+
+def questionnaire_response(session: Session, participant_id: int) -> QuestionnaireResponse | None:
+    """The participant's questionnaire submission, if any."""
+    return session.get(QuestionnaireResponse, participant_id)
+
+
+def demographics(session: Session, participant_id: int) -> Demographics | None:
+    """The participant's demographics, if recorded."""
+    return session.get(Demographics, participant_id)
+
+
+def user_by_name(session: Session, username: str) -> User | None:
+    """The account called ``username``."""
+    return session.scalars(select(User).where(User.username == username)).first()
+
+
+def user_count(session: Session) -> int:
+    """How many accounts exist."""
+    return int(session.scalar(select(func.count()).select_from(User)) or 0)
+
+
+def token_by_sha256(session: Session, digest: str) -> ApiToken | None:
+    """The API token whose sha256 is ``digest``."""
+    return session.scalars(select(ApiToken).where(ApiToken.token_sha256 == digest)).first()

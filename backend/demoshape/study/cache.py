@@ -1,0 +1,49 @@
+"""A per-process cache of participants' session records, validated by their lock version.
+
+Every write to a session advances the participant's lock version in the same transaction, so
+records cached at version v are exactly what the database holds while the row still says v,
+whichever process wrote last. A request then reads one row instead of the whole session.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+from demoshape.store.models import Demonstration, SessionEvent
+
+
+@dataclass
+class SessionRecords:
+    """A participant's demonstrations (in order), events (in order) and whether they answered."""
+
+    demonstrations: list[Demonstration]
+    events: list[SessionEvent]
+    answered: bool
+
+    def copy(self) -> SessionRecords:
+        """A copy whose lists can be appended to without touching this one."""
+        return SessionRecords(list(self.demonstrations), list(self.events), self.answered)
+
+
+class RecordsCache:
+    """Records by participant id, each tagged with the lock version they were read at."""
+
+    def __init__(self) -> None:
+        self._entries: dict[int, tuple[int, SessionRecords]] = {}
+        self._lock = threading.Lock()
+
+    def get(self, participant_id: int, lock_version: int) -> SessionRecords | None:
+        """A copy of the cached records, if they are of ``lock_version``."""
+        with self._lock:
+            entry = self._entries.get(participant_id)
+        if entry is None or entry[0] != lock_version:
+            return None
+        return entry[1].copy()
+
+    def put(self, participant_id: int, lock_version: int, records: SessionRecords) -> None:
+        """Remember ``records`` as of ``lock_version`` (a newer version wins over an older)."""
+        with self._lock:
+            entry = self._entries.get(participant_id)
+            if entry is None or entry[0] <= lock_version:
+                self._entries[participant_id] = (lock_version, records.copy())

@@ -1,0 +1,28 @@
+"""Domain errors; the web layer maps each to an HTTP problem."""
+
+from __future__ import annotations
+
+
+class StudyError(Exception):
+    """Base of the study domain's errors."""
+
+
+class NotFoundError(StudyError):
+    """An id that does not exist."""
+
+
+class StateConflictError(StudyError):
+    """A step that the session's (or the study's) state does not allow."""
+
+
+class InvalidInputError(StudyError):
+    """Input that is well-formed but wrong for this protocol; ``field`` names the culprit."""
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(message)
+        self.field = field
+        self.message = message
+
+
+class PlannerUnavailableError(StudyError):
+    """The protocol's planner file is missing or does not match the protocol's checksum."""

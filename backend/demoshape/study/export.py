@@ -1,0 +1,324 @@
+"""Exports of a study: long-format CSV, JSON with everything, and the paper's zip layout.
+
+Demographics are kept apart from the pseudonymous data and are in none of the exports.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import zipfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from demoshape.core.reward import deviation
+from demoshape.store import repositories as repo
+from demoshape.store.models import Demonstration, Participant, SessionEvent
+from demoshape.study.protocol import Protocol
+from demoshape.study.service import StudyService
+from demoshape.study.session import State, derive
+from demoshape.study.steps import StepKind
+
+JSON_SCHEMA = "demoshape-export/1"
+PAPER_SCHEMA = "demoshape-paper-export/1"
+CSV_COLUMNS = (
+    "study_id",
+    "participant_code",
+    "participant_ordinal",
+    "demonstration_id",
+    "phase",
+    "task",
+    "condition",
+    "condition_position",
+    "step_index",
+    "attempt",
+    "landing_distance_m",
+    "valid",
+    "interval",
+    "robot_base_position_m",
+    "counts_before",
+    "target_interval",
+    "robot_to_target_m",
+    "base_offset_m",
+    "planner_name",
+    "planner_checksum",
+    "created_at",
+    "voided_at",
+    "void_reason",
+    "replaces_id",
+)
+
+
+@dataclass(frozen=True)
+class StudyRecords:
+    """Everything stored about one study, read in one transaction."""
+
+    study_id: int
+    name: str
+    created_at: str
+    protocol_version: int
+    protocol_checksum: str
+    protocol: Protocol
+    participants: tuple[Participant, ...]
+    states: dict[int, State]
+    demonstrations: dict[int, list[Demonstration]]
+    events: dict[int, list[SessionEvent]]
+    answers: dict[int, tuple[dict[str, Any], str]]
+
+
+def read_study(service: StudyService, study_id: int) -> StudyRecords:
+    """Read the study's records (raises NotFoundError for an unknown id)."""
+    info = service.study(study_id)
+    study, version = info.study, info.version
+    protocol = service.protocol_of(version)
+    with service.database.reading() as session:
+        participants = tuple(repo.participants(session, study_id))
+        demos: dict[int, list[Demonstration]] = {p.id: [] for p in participants}
+        for demo in repo.study_demonstrations(session, study_id):
+            demos[demo.participant_id].append(demo)
+        events: dict[int, list[SessionEvent]] = {p.id: [] for p in participants}
+        for event in repo.study_events(session, study_id):
+            events[event.participant_id].append(event)
+        answers: dict[int, tuple[dict[str, Any], str]] = {}
+        for p in participants:
+            response = repo.questionnaire_response(session, p.id)
+            if response is not None:
+                answers[p.id] = (response.answers, response.submitted_at.isoformat())
+        states = {
+            p.id: derive(
+                service.protocol_of(p.protocol),
+                p,
+                demos[p.id],
+                events[p.id],
+                p.id in answers,
+                service.clock(),
+            ).state
+            for p in participants
+        }
+    return StudyRecords(
+        study_id=study.id,
+        name=study.name,
+        created_at=study.created_at.isoformat(),
+        protocol_version=version.version,
+        protocol_checksum=version.checksum,
+        protocol=protocol,
+        participants=participants,
+        states=states,
+        demonstrations=demos,
+        events=events,
+        answers=answers,
+    )
+
+
+def _block_distances(
+    protocol: Protocol, demos: Sequence[Demonstration], task: str, condition: str
+) -> list[Demonstration] | None:
+    """The block's valid, non-voided demonstrations in order, if the block is complete."""
+    kept = [
+        d
+        for d in demos
+        if d.phase == StepKind.BLOCK.value
+        and d.task == task
+        and d.condition == condition
+        and d.valid
+        and d.voided_at is None
+    ]
+    return kept if len(kept) == protocol.demonstrations_per_block else None
+
+
+def _deviations(records: StudyRecords, participant: Participant) -> dict[str, dict[str, float]]:
+    protocol = records.protocol
+    result: dict[str, dict[str, float]] = {}
+    for condition in participant.condition_order:
+        for task in participant.task_order:
+            kept = _block_distances(
+                protocol, records.demonstrations[participant.id], task, condition
+            )
+            if kept is None:
+                continue
+            counts = [0] * protocol.binning().n_bins
+            for demo in kept:
+                counts[int(demo.interval or 0)] += 1
+            e_dev = float(deviation(counts, protocol.target_counts()))
+            result.setdefault(condition, {})[task] = e_dev
+    return result
+
+
+def _demonstration_json(demo: Demonstration) -> dict[str, Any]:
+    return {
+        "id": demo.id,
+        "phase": demo.phase,
+        "task": demo.task,
+        "condition": demo.condition,
+        "step_index": demo.step_index,
+        "attempt": demo.attempt,
+        "landing_distance_m": demo.landing_distance_m,
+        "valid": demo.valid,
+        "interval": demo.interval,
+        "robot_base_position_m": demo.robot_base_position_m,
+        "decision": {
+            "counts_before": demo.counts_before,
+            "target_interval": demo.target_interval,
+            "robot_to_target_m": demo.robot_to_target_m,
+            "base_offset_m": demo.base_offset_m,
+            "planner_name": demo.planner_name,
+            "planner_checksum": demo.planner_checksum,
+        },
+        "joints": demo.joints,
+        "hand_poses": demo.hand_poses,
+        "created_at": demo.created_at.isoformat(),
+        "voided_at": demo.voided_at.isoformat() if demo.voided_at else None,
+        "void_reason": demo.void_reason,
+        "replaces_id": demo.replaces_id,
+    }
+
+
+def to_json(records: StudyRecords) -> dict[str, Any]:
+    """Everything: study, protocol, participants, events, answers, demonstrations, decisions."""
+    participants = []
+    for p in records.participants:
+        answers = records.answers.get(p.id)
+        participants.append(
+            {
+                "id": p.id,
+                "ordinal": p.ordinal,
+                "code": p.code,
+                "condition_order": p.condition_order,
+                "task_order": p.task_order,
+                "override_reason": p.override_reason,
+                "questionnaire_order": p.questionnaire_order,
+                "enrolled_at": p.enrolled_at.isoformat(),
+                "state": records.states[p.id].value,
+                "e_dev": _deviations(records, p),
+                "questionnaire": None
+                if answers is None
+                else {"answers": answers[0], "submitted_at": answers[1]},
+                "events": [
+                    {
+                        "kind": e.kind,
+                        "step_index": e.step_index,
+                        "reason": e.reason,
+                        "created_at": e.created_at.isoformat(),
+                    }
+                    for e in records.events[p.id]
+                ],
+                "demonstrations": [_demonstration_json(d) for d in records.demonstrations[p.id]],
+            }
+        )
+    return {
+        "schema_version": JSON_SCHEMA,
+        "study": {"id": records.study_id, "name": records.name, "created_at": records.created_at},
+        "protocol": {
+            "version": records.protocol_version,
+            "checksum": records.protocol_checksum,
+            "body": records.protocol.model_dump(mode="json"),
+        },
+        "participants": participants,
+    }
+
+
+def to_csv(records: StudyRecords) -> str:
+    """One row per demonstration (practice, invalid and voided ones included)."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    for p in records.participants:
+        for d in records.demonstrations[p.id]:
+            position = p.condition_order.index(d.condition) + 1 if d.condition else ""
+            writer.writerow(
+                [
+                    records.study_id,
+                    p.code,
+                    p.ordinal,
+                    d.id,
+                    d.phase,
+                    d.task,
+                    d.condition or "",
+                    position,
+                    d.step_index,
+                    d.attempt,
+                    "" if d.landing_distance_m is None else repr(d.landing_distance_m),
+                    int(d.valid),
+                    "" if d.interval is None else d.interval,
+                    repr(d.robot_base_position_m),
+                    "" if d.counts_before is None else " ".join(map(str, d.counts_before)),
+                    "" if d.target_interval is None else d.target_interval,
+                    "" if d.robot_to_target_m is None else repr(d.robot_to_target_m),
+                    "" if d.base_offset_m is None else repr(d.base_offset_m),
+                    d.planner_name or "",
+                    d.planner_checksum or "",
+                    d.created_at.isoformat(),
+                    d.voided_at.isoformat() if d.voided_at else "",
+                    d.void_reason or "",
+                    d.replaces_id or "",
+                ]
+            )
+    return out.getvalue()
+
+
+def _number(value: float) -> str:
+    return f"{value:.18e}"
+
+
+def _trajectory_file(rows_per_demo: Sequence[Sequence[Sequence[float]]]) -> str:
+    lines: list[str] = []
+    for rows in rows_per_demo:
+        lines.append(" ".join(["inf"] * 6))
+        lines.extend(" ".join(_number(v) for v in row) for row in rows)
+    return "\n".join(lines) + "\n"
+
+
+def paper_files(records: StudyRecords) -> dict[str, bytes]:
+    """The paper's layout: ``<task>/<condition>/landing_dists_sub_K.csv`` and trajectories.
+
+    K is the participant's enrolment number; only complete blocks of participants who have
+    not withdrawn are written; trajectory files only when every demonstration has both.
+    """
+    files: dict[str, bytes] = {}
+    for p in records.participants:
+        if records.states[p.id] is State.WITHDRAWN:
+            continue
+        for condition in p.condition_order:
+            for task in p.task_order:
+                kept = _block_distances(
+                    records.protocol, records.demonstrations[p.id], task, condition
+                )
+                if kept is None:
+                    continue
+                folder = f"{task}/{condition}"
+                distances = "".join(
+                    _number(float(d.landing_distance_m or 0.0)) + "\n" for d in kept
+                )
+                files[f"{folder}/landing_dists_sub_{p.ordinal}.csv"] = distances.encode()
+                if all(d.joints is not None and d.hand_poses is not None for d in kept):
+                    joints = _trajectory_file([d.joints or [] for d in kept])
+                    hands = _trajectory_file([d.hand_poses or [] for d in kept])
+                    files[f"{folder}/robot_trajs_sub_{p.ordinal}.csv"] = joints.encode()
+                    files[f"{folder}/robot_hand_trajs_sub_{p.ordinal}.csv"] = hands.encode()
+    return files
+
+
+def to_paper_zip(records: StudyRecords) -> bytes:
+    """A zip of :func:`paper_files` with ``manifest.json`` (schema, checksums of everything)."""
+    files = paper_files(records)
+    manifest = {
+        "schema_version": PAPER_SCHEMA,
+        "study_id": records.study_id,
+        "protocol_version": records.protocol_version,
+        "protocol_checksum": records.protocol_checksum,
+        "participants": {
+            str(p.ordinal): p.code
+            for p in records.participants
+            if records.states[p.id] is not State.WITHDRAWN
+        },
+        "files": {path: hashlib.sha256(data).hexdigest() for path, data in sorted(files.items())},
+    }
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for path, data in sorted(files.items()):
+            archive.writestr(path, data)
+        archive.writestr("manifest.json", json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    return buffer.getvalue()

@@ -1,0 +1,110 @@
+"""The next instruction: where the robot stands and, when active, which interval to aim for.
+
+Natural collection: the robot stays at its natural position. Active collection: the planner
+picks interval i from the block's counts; the robot stands so that the fixed target landing
+area lies at interval i's centre from it, clamped to its base travel limits (see
+:class:`~demoshape.study.protocol.Geometry`). The offset is from where the robot is now.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from demoshape.planning.base import Planner
+from demoshape.planning.baselines import NaturalPlanner
+from demoshape.study.session import FamiliarisationStatus, SessionView
+from demoshape.study.steps import StepKind
+
+_NATURAL = NaturalPlanner()
+# Positions are reported to the tenth of a millimetre, which also hides float noise.
+_DECIMALS = 4
+
+
+@dataclass(frozen=True)
+class Instruction:
+    """What to do next; the placement fields are set for familiarisation and blocks."""
+
+    state: str
+    step_index: int | None = None
+    task: str | None = None
+    condition: str | None = None
+    demonstration_number: int | None = None
+    demonstrations_needed: int | None = None
+    counts: tuple[int, ...] | None = None
+    target_interval: int | None = None
+    target_interval_m: tuple[float, float] | None = None
+    base_position_m: float | None = None
+    base_offset_m: float | None = None
+    robot_to_target_m: float | None = None
+    clamped: bool = False
+    planner_name: str | None = None
+    planner_checksum: str | None = None
+    familiarisation: FamiliarisationStatus | None = None
+
+
+def _direction(view: SessionView, task: str) -> int:
+    return next(t.direction for t in view.protocol.tasks if t.id == task)
+
+
+def next_instruction(view: SessionView, active_planner: Planner | None) -> Instruction:
+    """The instruction in effect for the session's current step.
+
+    ``active_planner`` is needed only when the current step is an active block.
+    """
+    current = view.current
+    if current is None or current.step.kind is StepKind.QUESTIONNAIRE:
+        index = None if current is None else current.step.index
+        return Instruction(state=view.state.value, step_index=index)
+    step = current.step
+    geometry = view.protocol.geometry
+    task = str(step.task)
+    here = view.robot_base_position_m
+    area = geometry.target_area_x(_direction(view, task))
+    if step.kind is StepKind.FAMILIARISATION:
+        base = geometry.natural_base_x
+        return Instruction(
+            state=view.state.value,
+            step_index=step.index,
+            task=task,
+            base_position_m=round(base, _DECIMALS),
+            base_offset_m=round(base - here, _DECIMALS),
+            robot_to_target_m=round(abs(area - base), _DECIMALS),
+            familiarisation=current.familiarisation,
+        )
+    counts = view.counts(step)
+    planner: Planner = _NATURAL
+    if step.condition == "active":
+        if active_planner is None:
+            raise ValueError("an active block needs the protocol's planner")
+        planner = active_planner
+    interval = planner.next_interval(np.asarray(counts, dtype=np.int64))
+    desired = geometry.natural_base_x
+    bounds: tuple[float, float] | None = None
+    if interval is not None:
+        binning = view.protocol.binning()
+        edges = binning.edges
+        bounds = (
+            round(float(edges[interval]), _DECIMALS),
+            round(float(edges[interval + 1]), _DECIMALS),
+        )
+        desired = area - _direction(view, task) * float(binning.centres[interval])
+    base = min(max(desired, geometry.travel_min), geometry.travel_max)
+    return Instruction(
+        state=view.state.value,
+        step_index=step.index,
+        task=task,
+        condition=step.condition,
+        demonstration_number=current.valid + 1,
+        demonstrations_needed=view.protocol.demonstrations_per_block,
+        counts=counts,
+        target_interval=interval,
+        target_interval_m=bounds,
+        base_position_m=round(base, _DECIMALS),
+        base_offset_m=round(base - here, _DECIMALS),
+        robot_to_target_m=round(abs(area - base), _DECIMALS),
+        clamped=abs(base - desired) > 1e-9,
+        planner_name=planner.name,
+        planner_checksum=planner.checksum,
+    )

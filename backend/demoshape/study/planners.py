@@ -1,0 +1,138 @@
+"""The protocol's planners: solved or checked once at study creation, loaded from disk after.
+
+Exact policies live in ``<data_dir>/cache/exact-<problem key>-<objective>.npz``. A request
+never solves anything: :meth:`PlannerCache.get` only loads a file and checks its checksum.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import math
+import threading
+from pathlib import Path
+
+from demoshape.planning import cache
+from demoshape.planning.base import Planner
+from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
+from demoshape.study.errors import InvalidInputError, PlannerUnavailableError
+from demoshape.study.protocol import PlannerSpec, Protocol
+
+# The exact solver visits every count vector: C(T + N, N) of them; beyond this it is too slow.
+MAX_EXACT_STATES = 5_000_000
+
+
+def policy_path(data_dir: Path, protocol: Protocol) -> Path:
+    """Where the exact policy of ``protocol`` is cached (shared with the command line's cache)."""
+    return cache.policy_path(data_dir / "cache", protocol.problem(), protocol.planner.objective)
+
+
+def file_sha256(path: Path) -> str:
+    """sha256 of a file's bytes."""
+    digest = hashlib.sha256()
+    with path.open("rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
+    """Make the protocol's planner available on disk; return the protocol with its checksum.
+
+    Exact: solve the policy unless a valid cached file exists. PPO: the model file must load
+    and be trained for the protocol's problem; its sha256 is recorded. Raises
+    :class:`InvalidInputError` for an unusable model or an exact problem too large to solve,
+    :class:`PlannerUnavailableError` when the planner differs from the protocol's checksum.
+    """
+    spec = protocol.planner
+    if spec.kind == "exact":
+        problem = protocol.problem()
+        if math.comb(problem.horizon + problem.n_bins, problem.n_bins) > MAX_EXACT_STATES:
+            raise InvalidInputError(
+                "protocol.demonstrations_per_block",
+                "too many intervals and demonstrations for the exact planner; use a PPO model",
+            )
+        path = policy_path(data_dir, protocol)
+        checksum = _cached_policy_checksum(path, protocol)
+        if checksum is None:
+            checksum = solve(protocol.problem(), Objective(spec.objective)).save(path)
+    else:
+        model = Path(str(spec.model_path))
+        field = "protocol.planner.model_path"
+        if not model.is_file():
+            raise InvalidInputError(field, f"the PPO model file {model} does not exist")
+        checksum = file_sha256(model)
+        try:
+            planner = load_ppo(model)
+        except PlannerUnavailableError as exc:
+            raise InvalidInputError(field, str(exc)) from exc
+        _check_ppo_problem(planner, protocol)
+    if spec.checksum is not None and spec.checksum != checksum:
+        raise PlannerUnavailableError("the planner does not match the protocol's checksum")
+    return protocol.model_copy(update={"planner": spec.model_copy(update={"checksum": checksum})})
+
+
+def load_ppo(model: Path) -> Planner:
+    """Load a PPO model file with ``demoshape.planning.ppo`` (imported only when needed)."""
+    try:
+        ppo = importlib.import_module("demoshape.planning.ppo")
+        planner: Planner = ppo.PPOPlanner.from_file(model)
+    except Exception as exc:  # any failure to load means the file is not a usable model
+        raise PlannerUnavailableError(f"{model} is not a usable PPO model: {exc}") from exc
+    return planner
+
+
+def _check_ppo_problem(planner: Planner, protocol: Protocol) -> None:
+    trained_for = getattr(planner, "problem", None)
+    if trained_for is not None and trained_for != protocol.problem():
+        raise InvalidInputError(
+            "protocol.planner.model_path", "the PPO model was trained for another problem"
+        )
+
+
+def _cached_policy_checksum(path: Path, protocol: Protocol) -> str | None:
+    if not path.is_file():
+        return None
+    try:
+        policy = SolvedPolicy.load(path)
+    except ValueError:
+        return None
+    if policy.problem != protocol.problem() or policy.objective.value != protocol.planner.objective:
+        return None
+    return policy.checksum()
+
+
+class PlannerCache:
+    """Planners loaded from disk, one per planner checksum, shared across requests."""
+
+    def __init__(self, data_dir: Path) -> None:
+        self.data_dir = data_dir
+        self._planners: dict[str, Planner] = {}
+        self._lock = threading.Lock()
+
+    def get(self, protocol: Protocol) -> Planner:
+        """The active condition's planner of ``protocol`` (loaded on first use)."""
+        spec: PlannerSpec = protocol.planner
+        if spec.checksum is None:
+            raise PlannerUnavailableError("the protocol's planner was never prepared")
+        with self._lock:
+            planner = self._planners.get(spec.checksum)
+            if planner is None:
+                planner = self._load(protocol, spec.checksum)
+                self._planners[spec.checksum] = planner
+            return planner
+
+    def _load(self, protocol: Protocol, checksum: str) -> Planner:
+        if protocol.planner.kind == "exact":
+            path = policy_path(self.data_dir, protocol)
+            try:
+                exact = ExactPlanner.from_file(path)
+            except (OSError, ValueError) as exc:
+                raise PlannerUnavailableError(f"the exact policy {path} is unusable") from exc
+            if exact.checksum != checksum:
+                raise PlannerUnavailableError(f"{path} is not the protocol's policy")
+            return exact
+        model = Path(str(protocol.planner.model_path))
+        if not model.is_file() or file_sha256(model) != checksum:
+            raise PlannerUnavailableError(f"the PPO model file {model} is missing or changed")
+        return load_ppo(model)

@@ -1,0 +1,76 @@
+"""What an experimenter submits for one throw, and the checks the protocol puts on it."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+from demoshape.study.errors import InvalidInputError
+from demoshape.study.protocol import Protocol
+
+# The paper's trajectories: 30 samples of 6 values (joints, or hand pose).
+TRAJECTORY_SHAPE = (30, 6)
+
+
+@dataclass(frozen=True)
+class Throw:
+    """One measured throw.
+
+    ``landing_distance_m`` is ``None`` for a ball that missed the landing area unmeasured.
+    ``robot_base_position_m`` is where the robot actually stood, when not where instructed.
+    """
+
+    landing_distance_m: float | None
+    robot_base_position_m: float | None = None
+    joints: tuple[tuple[float, ...], ...] | None = None
+    hand_poses: tuple[tuple[float, ...], ...] | None = None
+
+    def fingerprint(self) -> str:
+        """sha256 of the throw's content, to tell a retry from a different submission."""
+        text = json.dumps(asdict(self), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _check_trajectory(field: str, rows: Sequence[Sequence[float]] | None) -> None:
+    if rows is None:
+        return
+    if len(rows) != TRAJECTORY_SHAPE[0] or any(len(r) != TRAJECTORY_SHAPE[1] for r in rows):
+        raise InvalidInputError(field, "a trajectory has 30 rows of 6 numbers")
+    if not all(math.isfinite(v) for row in rows for v in row):
+        raise InvalidInputError(field, "trajectory values must be finite numbers")
+
+
+def check_throw(protocol: Protocol, throw: Throw) -> None:
+    """Raise :class:`InvalidInputError` unless the throw is plausible under ``protocol``."""
+    distance = throw.landing_distance_m
+    if distance is not None and not (
+        math.isfinite(distance) and 0.0 <= distance <= protocol.feature.plausible_max
+    ):
+        raise InvalidInputError(
+            "landing_distance_m",
+            f"a landing distance lies in [0, {protocol.feature.plausible_max:g}] m",
+        )
+    base = throw.robot_base_position_m
+    geometry = protocol.geometry
+    if base is not None and not (
+        math.isfinite(base) and geometry.travel_min <= base <= geometry.travel_max
+    ):
+        raise InvalidInputError(
+            "robot_base_position_m",
+            f"the robot travels within [{geometry.travel_min:g}, {geometry.travel_max:g}] m",
+        )
+    _check_trajectory("joints", throw.joints)
+    _check_trajectory("hand_poses", throw.hand_poses)
+
+
+def classify(protocol: Protocol, distance: float | None) -> tuple[bool, int | None]:
+    """Whether a landing distance is inside the valid area, and its interval if so."""
+    if distance is None:
+        return False, None
+    binning = protocol.binning()
+    if not bool(binning.contains(distance)):
+        return False, None
+    return True, int(binning.index(distance))

@@ -1,0 +1,74 @@
+"""The FastAPI application factory."""
+
+from __future__ import annotations
+
+import gc
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from starlette.concurrency import run_in_threadpool
+
+from demoshape.settings import Settings
+from demoshape.store.checkpoint import WalCheckpointer
+from demoshape.store.database import Database, sqlite_file
+from demoshape.study.service import StudyService
+from demoshape.web import problems
+from demoshape.web.routes import auth, health, participants, questionnaire, studies
+from demoshape.web.startup import StartupReport, prepare
+
+
+def announce(report: StartupReport) -> None:
+    """Print the admin's credentials the one time they are generated, and planner problems."""
+    for problem in report.planner_problems:
+        print(f"demoshape: planner unavailable for {problem}", flush=True)
+    if report.admin_password is not None:
+        print(
+            f"demoshape: created the admin '{report.admin_username}' with password "
+            f"'{report.admin_password}' (shown only now)",
+            flush=True,
+        )
+    elif report.admin_created:
+        print(
+            f"demoshape: created the admin '{report.admin_username}' with the password "
+            "from DEMOSHAPE_ADMIN_PASSWORD",
+            flush=True,
+        )
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The app on ``settings`` (default: from the environment); start-up migrates the DB."""
+    settings = settings or Settings()
+    database = Database(settings.database_url, settings.sqlite_synchronous)
+    service = StudyService(database, settings.data_dir)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        report = await run_in_threadpool(prepare, settings, service)
+        announce(report)
+        # Everything loaded so far (numpy, scipy, the planners, the ORM) lives as long as the
+        # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
+        gc.collect()
+        gc.freeze()
+        database_file = sqlite_file(settings.database_url)
+        checkpointer = None if database_file is None else WalCheckpointer(database_file)
+        if checkpointer is not None:
+            checkpointer.start()
+        yield
+        if checkpointer is not None:
+            checkpointer.stop()
+        database.dispose()
+
+    app = FastAPI(
+        title="demoshape study server",
+        description="Per-participant sessions with counterbalanced conditions, planner-guided "
+        "demonstrations, questionnaires and exports (Hou et al., §IV-B).",
+        version="1",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.service = service
+    problems.install(app)
+    for module in (health, auth, studies, participants, questionnaire):
+        app.include_router(module.router)
+    return app

@@ -1,0 +1,150 @@
+"""Domain records to response bodies."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from demoshape.store.models import Demonstration, Participant, ProtocolVersion, Study
+from demoshape.study.instructions import Instruction
+from demoshape.study.service import SessionSnapshot
+from demoshape.study.session import StepStatus
+from demoshape.web.schemas import (
+    DecisionOut,
+    DemonstrationOut,
+    FamiliarisationOut,
+    InstructionOut,
+    ParticipantOut,
+    SessionOut,
+    StepOut,
+    StudyOut,
+)
+
+
+def study_out(study: Study, version: ProtocolVersion, enrolled: bool) -> StudyOut:
+    """A study with its current protocol."""
+    return StudyOut(
+        id=study.id,
+        name=study.name,
+        created_at=study.created_at,
+        protocol_version=version.version,
+        protocol_checksum=version.checksum,
+        protocol=version.body,
+        frozen=enrolled,
+    )
+
+
+def questionnaire_url(public_url: str, participant: Participant) -> str:
+    """The link that opens this participant's questionnaire (and nothing else)."""
+    return f"{public_url.rstrip('/')}/questionnaire/{participant.questionnaire_token}"
+
+
+def participant_out(snapshot: SessionSnapshot, public_url: str) -> ParticipantOut:
+    """A participant with their orders and questionnaire link."""
+    p = snapshot.participant
+    return ParticipantOut(
+        id=p.id,
+        study_id=p.study_id,
+        ordinal=p.ordinal,
+        code=p.code,
+        condition_order=list(p.condition_order),
+        task_order=list(p.task_order),
+        override_reason=p.override_reason,
+        questionnaire_order=list(p.questionnaire_order),
+        questionnaire_url=questionnaire_url(public_url, p),
+        enrolled_at=p.enrolled_at,
+        state=snapshot.view.state.value,
+    )
+
+
+def demonstration_out(demo: Demonstration) -> DemonstrationOut:
+    """A stored demonstration with its decision."""
+    return DemonstrationOut(
+        id=demo.id,
+        participant_id=demo.participant_id,
+        phase=demo.phase,
+        task=demo.task,
+        condition=demo.condition,
+        step_index=demo.step_index,
+        attempt=demo.attempt,
+        landing_distance_m=demo.landing_distance_m,
+        valid=demo.valid,
+        interval=demo.interval,
+        robot_base_position_m=demo.robot_base_position_m,
+        decision=DecisionOut(
+            counts_before=demo.counts_before,
+            target_interval=demo.target_interval,
+            robot_to_target_m=demo.robot_to_target_m,
+            base_offset_m=demo.base_offset_m,
+            planner_name=demo.planner_name,
+            planner_checksum=demo.planner_checksum,
+        ),
+        has_trajectory=demo.has_trajectory,
+        created_at=demo.created_at,
+        voided_at=demo.voided_at,
+        void_reason=demo.void_reason,
+        replaces_id=demo.replaces_id,
+    )
+
+
+def instruction_out(instruction: Instruction) -> InstructionOut:
+    """The next instruction, with the direction the robot has to move in."""
+    offset = instruction.base_offset_m
+    move: Literal["forward", "backward", "stay"] | None = None
+    if offset is not None:
+        move = "stay" if abs(offset) < 1e-9 else ("forward" if offset > 0 else "backward")
+    fam = instruction.familiarisation
+    return InstructionOut(
+        state=instruction.state,
+        step_index=instruction.step_index,
+        task=instruction.task,
+        condition=instruction.condition,
+        demonstration_number=instruction.demonstration_number,
+        demonstrations_needed=instruction.demonstrations_needed,
+        counts=None if instruction.counts is None else list(instruction.counts),
+        target_interval=instruction.target_interval,
+        target_interval_m=instruction.target_interval_m,
+        base_position_m=instruction.base_position_m,
+        base_offset_m=offset,
+        move=move,
+        robot_to_target_m=instruction.robot_to_target_m,
+        clamped=instruction.clamped,
+        planner_name=instruction.planner_name,
+        planner_checksum=instruction.planner_checksum,
+        familiarisation=None
+        if fam is None
+        else FamiliarisationOut(
+            throws=fam.throws,
+            consecutive_valid=fam.consecutive_valid,
+            needed=fam.needed,
+            started_at=fam.started_at,
+            elapsed_s=fam.elapsed_s,
+            time_limit_s=fam.time_limit_s,
+            ended=None if fam.ended is None else fam.ended.value,
+        ),
+    )
+
+
+def _step_out(status: StepStatus) -> StepOut:
+    return StepOut(
+        index=status.step.index,
+        kind=status.step.kind.value,
+        task=status.step.task,
+        condition=status.step.condition,
+        complete=status.complete,
+        valid=status.valid,
+        attempts=status.attempts,
+    )
+
+
+def session_out(snapshot: SessionSnapshot) -> SessionOut:
+    """The session's state, progress and next instruction."""
+    view = snapshot.view
+    return SessionOut(
+        participant_id=snapshot.participant.id,
+        code=snapshot.participant.code,
+        state=view.state.value,
+        current_step=None if view.current is None else _step_out(view.current),
+        steps=[_step_out(s) for s in view.steps],
+        robot_base_position_m=view.robot_base_position_m,
+        next=instruction_out(snapshot.instruction),
+    )

@@ -1,0 +1,129 @@
+"""A participant's session: state, throws, corrections, familiarisation, pause, withdraw."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Response
+
+from demoshape.study.records import Throw
+from demoshape.study.service import Recorded
+from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
+from demoshape.web.deps import Experimenter, IdempotencyKey, ServiceDep, SettingsDep
+from demoshape.web.routes.ids import DemonstrationId, ParticipantId
+from demoshape.web.schemas import (
+    CorrectionIn,
+    DemonstrationIn,
+    DemonstrationOut,
+    ParticipantOut,
+    ReasonIn,
+    SessionOut,
+    SubmissionOut,
+)
+
+router = APIRouter(prefix="/api/participants", tags=["sessions"], dependencies=[Experimenter])
+
+
+def _throw(body: DemonstrationIn) -> Throw:
+    trajectory = body.trajectory
+    return Throw(
+        landing_distance_m=body.landing_distance_m,
+        robot_base_position_m=body.robot_base_position_m,
+        joints=None if trajectory is None else tuple(tuple(r) for r in trajectory.joints),
+        hand_poses=None if trajectory is None else tuple(tuple(r) for r in trajectory.hand_poses),
+    )
+
+
+def _submission(recorded: Recorded) -> SubmissionOut:
+    return SubmissionOut(
+        demonstration=demonstration_out(recorded.demonstration),
+        next=instruction_out(recorded.snapshot.instruction),
+        state=recorded.snapshot.view.state.value,
+    )
+
+
+def _reason(body: ReasonIn | None) -> str | None:
+    return None if body is None else body.reason
+
+
+@router.get("/{participant_id}")
+def get_participant(
+    participant_id: ParticipantId, service: ServiceDep, settings: SettingsDep
+) -> ParticipantOut:
+    """The participant with orders and questionnaire link."""
+    return participant_out(service.session(participant_id), settings.public_url)
+
+
+@router.get("/{participant_id}/session")
+def get_session(participant_id: ParticipantId, service: ServiceDep) -> SessionOut:
+    """The session's state, progress and the next instruction."""
+    return session_out(service.session(participant_id))
+
+
+@router.post("/{participant_id}/demonstrations", status_code=201)
+def submit_demonstration(
+    participant_id: ParticipantId,
+    body: DemonstrationIn,
+    service: ServiceDep,
+    response: Response,
+    idempotency_key: IdempotencyKey = None,
+) -> SubmissionOut:
+    """Record a throw (committed before the response) and return the next instruction.
+
+    A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
+    demonstration (header ``Idempotent-Replayed: true``).
+    """
+    recorded = service.record(participant_id, _throw(body), idempotency_key)
+    if recorded.replayed:
+        response.headers["Idempotent-Replayed"] = "true"
+    return _submission(recorded)
+
+
+@router.get("/{participant_id}/demonstrations")
+def list_demonstrations(
+    participant_id: ParticipantId, service: ServiceDep
+) -> list[DemonstrationOut]:
+    """Every demonstration of the participant, voided ones included, in order."""
+    return [demonstration_out(d) for d in service.session(participant_id).view.demonstrations]
+
+
+@router.post("/{participant_id}/demonstrations/{demonstration_id}/correction", status_code=201)
+def correct_demonstration(
+    participant_id: ParticipantId,
+    demonstration_id: DemonstrationId,
+    body: CorrectionIn,
+    service: ServiceDep,
+) -> SubmissionOut:
+    """Void a demonstration with a reason and optionally re-enter it (nothing is overwritten)."""
+    throw = None if body.re_enter is None else _throw(body.re_enter)
+    return _submission(service.correct(participant_id, demonstration_id, body.reason, throw))
+
+
+@router.post("/{participant_id}/familiarisation/end")
+def end_familiarisation(
+    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+) -> SessionOut:
+    """The experimenter ends the current familiarisation step."""
+    return session_out(service.end_familiarisation(participant_id, _reason(body)))
+
+
+@router.post("/{participant_id}/pause")
+def pause(
+    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+) -> SessionOut:
+    """Pause the session."""
+    return session_out(service.pause(participant_id, _reason(body)))
+
+
+@router.post("/{participant_id}/resume")
+def resume(
+    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+) -> SessionOut:
+    """Resume a paused session."""
+    return session_out(service.resume(participant_id, _reason(body)))
+
+
+@router.post("/{participant_id}/withdraw")
+def withdraw(
+    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+) -> SessionOut:
+    """Withdraw the participant (final)."""
+    return session_out(service.withdraw(participant_id, _reason(body)))

@@ -1,0 +1,282 @@
+"""Request and response bodies of the API."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from demoshape.study.protocol import PRESETS, Protocol
+
+# Wide sanity bounds; the protocol's plausible range is checked by the study domain.
+Distance = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=1000.0)]
+Position = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1000.0, le=1000.0)]
+TrajectoryValue = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1e6, le=1e6)]
+TrajectoryRow = Annotated[list[TrajectoryValue], Field(min_length=6, max_length=6)]
+Trajectory30 = Annotated[list[TrajectoryRow], Field(min_length=30, max_length=30)]
+Reason = Annotated[str, Field(strict=True, min_length=1, max_length=1000)]
+ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40)]
+
+
+class _In(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class StudyIn(_In):
+    """A study from a preset or from a full protocol."""
+
+    preset: Literal["paper-ballthrow"] | None = None
+    protocol: Protocol | None = None
+    name: Annotated[str, Field(strict=True, min_length=1, max_length=200)] | None = None
+
+    @model_validator(mode="after")
+    def _one_source(self) -> StudyIn:
+        if (self.preset is None) == (self.protocol is None):
+            raise ValueError("give exactly one of 'preset' and 'protocol'")
+        return self
+
+    def resolved_protocol(self) -> Protocol:
+        """The protocol given, or the preset's."""
+        if self.protocol is not None:
+            return self.protocol
+        return PRESETS[str(self.preset)]()
+
+
+class ProtocolIn(_In):
+    """A replacement protocol (allowed until the first participant is enrolled)."""
+
+    protocol: Protocol
+
+
+class StudyOut(BaseModel):
+    """A study and its current protocol."""
+
+    id: int
+    name: str
+    created_at: datetime
+    protocol_version: int
+    protocol_checksum: str
+    protocol: dict[str, Any]
+    frozen: bool
+
+
+class DemographicsIn(_In):
+    """Optional demographics, stored apart from the session data."""
+
+    age_bracket: ShortText | None = None
+    gender: ShortText | None = None
+    coding_experience: ShortText | None = None
+    ball_throwing_experience: ShortText | None = None
+
+
+class ParticipantIn(_In):
+    """Enrolment; orders given by hand override counterbalancing and need a reason."""
+
+    condition_order: Annotated[list[ShortText], Field(max_length=10)] | None = None
+    task_order: Annotated[list[ShortText], Field(max_length=10)] | None = None
+    override_reason: Reason | None = None
+    demographics: DemographicsIn | None = None
+
+    @model_validator(mode="after")
+    def _override_complete(self) -> ParticipantIn:
+        given = (self.condition_order is not None, self.task_order is not None)
+        if any(given) and not all(given):
+            raise ValueError("an override gives both condition_order and task_order")
+        if all(given) and self.override_reason is None:
+            raise ValueError("an order override needs an override_reason")
+        if not any(given) and self.override_reason is not None:
+            raise ValueError("override_reason without an override")
+        return self
+
+
+class ParticipantOut(BaseModel):
+    """A participant (pseudonymous) with their orders and questionnaire link."""
+
+    id: int
+    study_id: int
+    ordinal: int
+    code: str
+    condition_order: list[str]
+    task_order: list[str]
+    override_reason: str | None
+    questionnaire_order: list[str]
+    questionnaire_url: str
+    enrolled_at: datetime
+    state: str
+
+
+class TrajectoryIn(_In):
+    """The paper's 30 x 6 joint values and 30 x 6 hand poses of a throw."""
+
+    joints: Trajectory30
+    hand_poses: Trajectory30
+
+
+class DemonstrationIn(_In):
+    """One throw: the landing distance from the robot (``null``: missed, not measured)."""
+
+    landing_distance_m: Distance | None
+    robot_base_position_m: Position | None = None
+    trajectory: TrajectoryIn | None = None
+
+
+class CorrectionIn(_In):
+    """Void a demonstration with a reason, optionally re-entering it."""
+
+    reason: Reason
+    re_enter: DemonstrationIn | None = None
+
+
+class ReasonIn(_In):
+    """An optional reason for a session step."""
+
+    reason: Reason | None = None
+
+
+class DecisionOut(BaseModel):
+    """The planner's decision in effect for a demonstration."""
+
+    counts_before: list[int] | None
+    target_interval: int | None
+    robot_to_target_m: float | None
+    base_offset_m: float | None
+    planner_name: str | None
+    planner_checksum: str | None
+
+
+class DemonstrationOut(BaseModel):
+    """A stored demonstration."""
+
+    id: int
+    participant_id: int
+    phase: str
+    task: str
+    condition: str | None
+    step_index: int
+    attempt: int
+    landing_distance_m: float | None
+    valid: bool
+    interval: int | None
+    robot_base_position_m: float
+    decision: DecisionOut
+    has_trajectory: bool
+    created_at: datetime
+    voided_at: datetime | None
+    void_reason: str | None
+    replaces_id: int | None
+
+
+class FamiliarisationOut(BaseModel):
+    """Familiarisation progress against its rule."""
+
+    throws: int
+    consecutive_valid: int
+    needed: int
+    started_at: datetime | None
+    elapsed_s: float
+    time_limit_s: float
+    ended: str | None
+
+
+class InstructionOut(BaseModel):
+    """The next instruction: where the robot stands and, when active, the interval to aim at."""
+
+    state: str
+    step_index: int | None
+    task: str | None
+    condition: str | None
+    demonstration_number: int | None
+    demonstrations_needed: int | None
+    counts: list[int] | None
+    target_interval: int | None
+    target_interval_m: tuple[float, float] | None
+    base_position_m: float | None
+    base_offset_m: float | None
+    move: Literal["forward", "backward", "stay"] | None
+    robot_to_target_m: float | None
+    clamped: bool
+    planner_name: str | None
+    planner_checksum: str | None
+    familiarisation: FamiliarisationOut | None
+
+
+class StepOut(BaseModel):
+    """One session step with its progress."""
+
+    index: int
+    kind: str
+    task: str | None
+    condition: str | None
+    complete: bool
+    valid: int
+    attempts: int
+
+
+class SessionOut(BaseModel):
+    """The session: state, progress and the next instruction."""
+
+    participant_id: int
+    code: str
+    state: str
+    current_step: StepOut | None
+    steps: list[StepOut]
+    robot_base_position_m: float
+    next: InstructionOut
+
+
+class SubmissionOut(BaseModel):
+    """The stored demonstration and the next instruction."""
+
+    demonstration: DemonstrationOut
+    next: InstructionOut
+    state: str
+
+
+class LikertItemOut(BaseModel):
+    """A questionnaire item."""
+
+    id: str
+    text: str
+
+
+class QuestionnaireOut(BaseModel):
+    """The participant's questionnaire, items in their stored order."""
+
+    participant_code: str
+    items: list[LikertItemOut]
+    scale_min: int
+    scale_max: int
+    low_label: str
+    high_label: str
+    open: bool
+    submitted: bool
+    answers: dict[str, int] | None
+
+
+class QuestionnaireIn(_In):
+    """Every item's score."""
+
+    answers: dict[
+        Annotated[str, Field(max_length=40)], Annotated[int, Field(strict=True, ge=1, le=10)]
+    ]
+
+
+class LoginIn(_In):
+    """Experimenter credentials."""
+
+    username: Annotated[str, Field(strict=True, min_length=1, max_length=80)]
+    password: Annotated[str, Field(strict=True, min_length=1, max_length=200)]
+
+
+class TokenIn(_In):
+    """A name for a new API token."""
+
+    name: Annotated[str, Field(strict=True, min_length=1, max_length=120)]
+
+
+class TokenOut(BaseModel):
+    """A new API token; shown once."""
+
+    token: str
+    name: str

@@ -1,0 +1,185 @@
+"""Submit-and-next round trip against a real uvicorn server, 8 participants at once.
+
+Starts ``demoshape.web.server.serve`` in a child process on a fresh SQLite file (the embedded
+default, WAL, synchronous=FULL) on a free loopback port, enrols the participants of a
+``paper-ballthrow`` study and lets each participant's thread submit throws until the whole
+session is done (the questionnaire and the end of familiarisation are not timed). Prints the
+p50 and p99 of ``POST /api/participants/{id}/demonstrations`` and exits 1 if p99 >= 25 ms.
+
+    .venv/bin/python benchmarks/api_roundtrip.py [--participants 8] [--think-ms 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import http.client
+import json
+import os
+import random
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+TOKEN = "benchmark-token"
+FLOOR_P99_MS = 25.0
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def _start(root: Path, port: int) -> subprocess.Popen[bytes]:
+    env = os.environ | {
+        "DATABASE_URL": f"sqlite:///{root / 'demoshape.db'}",
+        "DEMOSHAPE_DATA_DIR": str(root / "data"),
+        "DEMOSHAPE_API_TOKEN": TOKEN,
+        "DEMOSHAPE_ADMIN_PASSWORD": "benchmark",
+    }
+    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
+    process = subprocess.Popen(
+        [sys.executable, "-c", code], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/api/health").status_code == 200:
+                return process
+        except httpx.TransportError:
+            time.sleep(0.1)
+    process.kill()
+    raise SystemExit("the server did not start")
+
+
+class _Connection:
+    """A keep-alive HTTP/1.1 connection (the stdlib client: little CPU next to the server)."""
+
+    def __init__(self, port: int) -> None:
+        self._http = http.client.HTTPConnection("127.0.0.1", port)
+        self._headers = {"Authorization": f"Bearer {TOKEN}", "Content-Type": "application/json"}
+
+    def call(
+        self, method: str, path: str, body: Any = None, headers: dict[str, str] | None = None
+    ) -> Any:
+        payload = None if body is None else json.dumps(body)
+        self._http.request(method, path, payload, self._headers | (headers or {}))
+        response = self._http.getresponse()
+        data = response.read()
+        if response.status >= 400:
+            raise RuntimeError(f"{method} {path}: {response.status} {data!r}")
+        return json.loads(data)
+
+    def close(self) -> None:
+        self._http.close()
+
+
+def _participant(
+    connection: _Connection, pid: int, token: str, seed: int, think_s: float
+) -> list[float]:
+    """Run one whole session; returns the timed round trips in milliseconds.
+
+    ``think_s`` is a pause (uniform in [0, 2 think_s]) before each throw, as an experimenter
+    measuring a throw would leave; 0 submits back to back.
+    """
+    rng = random.Random(seed)
+    timings: list[float] = []
+    session = connection.call("GET", f"/api/participants/{pid}/session")
+    state, instruction = session["state"], session["next"]
+    k = 0
+    while state != "done":
+        if state == "familiarisation":
+            connection.call("POST", f"/api/participants/{pid}/familiarisation/end")
+        elif state == "questionnaire":
+            items = connection.call("GET", f"/api/questionnaire/{token}")["items"]
+            answers = {item["id"]: rng.randint(1, 5) for item in items}
+            connection.call("POST", f"/api/questionnaire/{token}", {"answers": answers})
+        else:
+            bounds = instruction.get("target_interval_m") or [0.3, 1.5]
+            distance = round(rng.uniform(bounds[0] - 0.1, bounds[1] + 0.1), 3)
+            if think_s > 0:
+                time.sleep(rng.uniform(0, 2 * think_s))
+            started = time.perf_counter()
+            body = connection.call(
+                "POST",
+                f"/api/participants/{pid}/demonstrations",
+                {"landing_distance_m": distance},
+                {"Idempotency-Key": f"{pid}-{k}"},
+            )
+            timings.append((time.perf_counter() - started) * 1000)
+            k += 1
+            state, instruction = body["state"], body["next"]
+            continue
+        session = connection.call("GET", f"/api/participants/{pid}/session")
+        state, instruction = session["state"], session["next"]
+    return timings
+
+
+def main() -> None:
+    """Run the benchmark and print the result."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--participants", type=int, default=8)
+    parser.add_argument(
+        "--think-ms", type=float, default=0.0, help="mean pause before each throw (0: none)"
+    )
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        port = _free_port()
+        server = _start(Path(tmp), port)
+        try:
+            headers = {"Authorization": f"Bearer {TOKEN}"}
+            base = f"http://127.0.0.1:{port}"
+            with httpx.Client(base_url=base, headers=headers) as admin:
+                study = admin.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
+                people = [
+                    admin.post(f"/api/studies/{study['id']}/participants").json()
+                    for _ in range(args.participants)
+                ]
+            results: list[list[float]] = [[] for _ in people]
+            barrier = threading.Barrier(len(people))
+
+            def run(index: int) -> None:
+                person = people[index]
+                token = person["questionnaire_url"].rsplit("/", 1)[1]
+                connection = _Connection(port)
+                try:
+                    connection.call("GET", "/api/health")
+                    barrier.wait()
+                    results[index] = _participant(
+                        connection, person["id"], token, index, args.think_ms / 1000
+                    )
+                finally:
+                    connection.close()
+
+            threads = [threading.Thread(target=run, args=(i,)) for i in range(len(people))]
+            started = time.perf_counter()
+            for thread in threads:
+                thread.start()
+            for thread in threads:
+                thread.join()
+            elapsed = time.perf_counter() - started
+        finally:
+            server.terminate()
+            server.wait(timeout=10)
+    timings = sorted(t for per in results for t in per)
+    p50 = statistics.median(timings)
+    p99 = timings[min(len(timings) - 1, round(0.99 * (len(timings) - 1)))]
+    print(
+        f"participants={len(people)} think={args.think_ms:g}ms submissions={len(timings)} "
+        f"wall={elapsed:.1f}s load={os.getloadavg()[0]:.1f} "
+        f"p50={p50:.1f}ms p99={p99:.1f}ms max={timings[-1]:.1f}ms"
+    )
+    if p99 >= FLOOR_P99_MS:
+        raise SystemExit(f"p99 {p99:.1f} ms is not under the {FLOOR_P99_MS:g} ms floor")
+
+
+if __name__ == "__main__":
+    main()

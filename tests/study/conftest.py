@@ -1,0 +1,43 @@
+"""Domain fixtures: a study service over a freshly migrated SQLite file and a settable clock."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+import pytest
+
+from demoshape.store.database import Database
+from demoshape.store.migrate import upgrade
+from demoshape.study.service import StudyService
+
+
+class Clock:
+    """A clock the test moves by hand."""
+
+    def __init__(self) -> None:
+        self.now = datetime(2026, 5, 4, 9, 0, tzinfo=UTC)
+
+    def __call__(self) -> datetime:
+        return self.now
+
+    def advance(self, seconds: float) -> None:
+        """Move the clock forward."""
+        self.now += timedelta(seconds=seconds)
+
+
+@pytest.fixture
+def clock() -> Clock:
+    """The service's clock."""
+    return Clock()
+
+
+@pytest.fixture
+def service(tmp_path: Path, clock: Clock) -> Iterator[StudyService]:
+    """A service on a migrated database under ``tmp_path``."""
+    url = f"sqlite:///{tmp_path / 'demoshape.db'}"
+    upgrade(url)
+    database = Database(url)
+    yield StudyService(database, tmp_path / "data", clock)
+    database.dispose()

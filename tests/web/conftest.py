@@ -1,0 +1,40 @@
+"""API fixtures: an app over a fresh SQLite file migrated by the real migrations."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from demoshape.settings import Settings
+from demoshape.web.app import create_app
+
+TOKEN = "test-token-0123456789"
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
+
+
+def settings_for(tmp_path: Path) -> Settings:
+    """Settings on a database file and data directory under ``tmp_path``."""
+    return Settings(
+        database_url=f"sqlite:///{tmp_path / 'demoshape.db'}",
+        data_dir=tmp_path / "data",
+        api_token=TOKEN,
+        admin_password="correct horse battery",
+    )
+
+
+@pytest.fixture
+def client(tmp_path: Path) -> Iterator[TestClient]:
+    """A client of a fresh app (start-up runs the migrations)."""
+    with TestClient(create_app(settings_for(tmp_path)), headers=AUTH) as test_client:
+        yield test_client
+
+
+@pytest.fixture
+def study_id(client: TestClient) -> int:
+    """A study of the paper's protocol."""
+    response = client.post("/api/studies", json={"preset": "paper-ballthrow"})
+    assert response.status_code == 201, response.text
+    return int(response.json()["id"])

@@ -1,0 +1,225 @@
+"""Property-based bad input on every write route: never a 500, and a refusal writes nothing."""
+
+from __future__ import annotations
+
+import math
+import sqlite3
+from collections.abc import Iterator
+from json import dumps
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+import pytest
+from fastapi.testclient import TestClient
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from demoshape.web.app import create_app
+from web.conftest import AUTH, settings_for
+
+TABLES = (
+    "studies",
+    "protocol_versions",
+    "participants",
+    "demographics",
+    "demonstrations",
+    "session_events",
+    "questionnaire_responses",
+    "users",
+    "api_tokens",
+)
+
+json_values = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(2**70), max_value=2**70)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=20),
+    lambda children: (
+        st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=12), children, max_size=4)
+    ),
+    max_leaves=12,
+)
+bad_numbers = st.one_of(
+    st.just(math.nan),
+    st.just(math.inf),
+    st.just(-math.inf),
+    st.floats(max_value=-1e-9, allow_nan=False, allow_infinity=False),
+    st.floats(min_value=10.0001, allow_nan=False, allow_infinity=False),
+    st.text(max_size=8),
+    st.booleans(),
+    st.lists(st.floats(), max_size=2),
+    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
+)
+throw_bodies = st.one_of(
+    json_values,
+    st.fixed_dictionaries({"landing_distance_m": bad_numbers}),
+    st.fixed_dictionaries(
+        {"landing_distance_m": st.floats(0.0, 10.0)}, optional={"extra": json_values}
+    ).filter(lambda body: "extra" in body),
+    st.fixed_dictionaries(
+        {"landing_distance_m": st.floats(0.0, 10.0), "robot_base_position_m": bad_numbers}
+    ),
+    st.fixed_dictionaries(
+        {
+            "landing_distance_m": st.floats(0.0, 10.0),
+            "trajectory": st.fixed_dictionaries(
+                {
+                    "joints": st.lists(st.lists(st.floats(), max_size=7), max_size=31),
+                    "hand_poses": json_values,
+                }
+            ),
+        }
+    ),
+)
+header_values = st.text(st.characters(min_codepoint=0x20, max_codepoint=0x7E), max_size=300)
+ids = st.one_of(
+    st.integers(min_value=-(2**70), max_value=2**70), st.text(min_size=1, max_size=10)
+).map(lambda value: quote(str(value), safe=""))
+
+
+class Api:
+    """A client, the database file, and a participant in a block and one withdrawn."""
+
+    def __init__(self, root: Path) -> None:
+        self.db = root / "demoshape.db"
+        self.client = TestClient(create_app(settings_for(root)), headers=AUTH)
+        self.client.__enter__()
+        study = self.client.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
+        self.study_id = study["id"]
+        self.pid = self.client.post(f"/api/studies/{self.study_id}/participants").json()["id"]
+        self.client.post(f"/api/participants/{self.pid}/familiarisation/end")
+        response = self.client.post(
+            f"/api/participants/{self.pid}/demonstrations", json={"landing_distance_m": 0.7}
+        )
+        self.demo_id = response.json()["demonstration"]["id"]
+        gone = self.client.post(f"/api/studies/{self.study_id}/participants").json()
+        self.withdrawn = gone["id"]
+        self.token = gone["questionnaire_url"].rsplit("/", 1)[1]
+        self.client.post(f"/api/participants/{self.withdrawn}/withdraw", json={"reason": "ill"})
+
+    def counts(self) -> tuple[int, ...]:
+        """Rows in every table, and the participants' lock versions."""
+        with sqlite3.connect(self.db) as connection:
+            rows = tuple(
+                connection.execute(f"SELECT count(*) FROM {t}").fetchone()[0] for t in TABLES
+            )
+            locks = tuple(v for (v,) in connection.execute("SELECT lock_version FROM participants"))
+        return rows + locks
+
+    def check(
+        self, method: str, url: str, json: Any = None, headers: dict[str, str] | None = None
+    ) -> int:
+        """Send a request; assert no 500, problem+json on errors and no write on a refusal.
+
+        The body is encoded by Python's json, which writes NaN and Infinity as JavaScript does.
+        """
+        before = self.counts()
+        response = self.client.request(
+            method,
+            url,
+            content=dumps(json),
+            headers={"Content-Type": "application/json", **(headers or {})},
+        )
+        assert response.status_code < 500, response.text
+        if response.status_code >= 400:
+            assert response.headers["content-type"].startswith("application/problem+json")
+            assert self.counts() == before
+        return int(response.status_code)
+
+
+@pytest.fixture(scope="module")
+def api(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Api]:
+    """One app for the module's examples (refusals leave it unchanged)."""
+    built = Api(tmp_path_factory.mktemp("bad-input"))
+    yield built
+    built.client.__exit__(None, None, None)
+
+
+common = settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+
+
+@common
+@given(body=throw_bodies, key=st.one_of(st.none(), header_values))
+def test_demonstrations(api: Api, body: Any, key: str | None) -> None:
+    headers = {} if key is None else {"Idempotency-Key": key}
+    for pid in (api.pid, api.withdrawn):
+        api.check("POST", f"/api/participants/{pid}/demonstrations", json=body, headers=headers)
+
+
+@common
+@given(body=throw_bodies)
+def test_demonstration_body_must_be_a_number_that_makes_sense(api: Api, body: Any) -> None:
+    status = api.check("POST", f"/api/participants/{api.pid}/demonstrations", json=body)
+    distance = body.get("landing_distance_m") if isinstance(body, dict) else None
+    if isinstance(distance, float) and not (math.isfinite(distance) and 0 <= distance <= 10):
+        assert status == 422
+
+
+@common
+@given(pid=ids, body=json_values)
+def test_unknown_ids(api: Api, pid: str, body: Any) -> None:
+    if pid in (str(api.pid), str(api.withdrawn)):
+        return
+    for suffix in ("demonstrations", "pause", "resume", "withdraw", "familiarisation/end"):
+        status = api.check("POST", f"/api/participants/{pid}/{suffix}", json=body)
+        assert status in (404, 405, 422)  # 405: ids such as ".." leave the route
+
+
+@common
+@given(
+    did=ids,
+    body=st.one_of(
+        json_values, st.fixed_dictionaries({"reason": json_values, "re_enter": throw_bodies})
+    ),
+)
+def test_corrections(api: Api, did: Any, body: Any) -> None:
+    api.check("POST", f"/api/participants/{api.pid}/demonstrations/{did}/correction", json=body)
+    bad = {"reason": "typo", "re_enter": body}
+    api.check(
+        "POST", f"/api/participants/{api.pid}/demonstrations/{api.demo_id}/correction", json=bad
+    )
+
+
+@common
+@given(body=json_values)
+def test_studies_and_protocols(api: Api, body: Any) -> None:
+    api.check("POST", "/api/studies", json=body)
+    api.check("POST", "/api/studies", json={"protocol": body})
+    api.check("PUT", f"/api/studies/{api.study_id}/protocol", json={"protocol": body})
+
+
+@common
+@given(body=json_values)
+def test_enrolment(api: Api, body: Any) -> None:
+    if isinstance(body, dict) and not body:
+        return  # an empty body is a valid enrolment
+    api.check("POST", f"/api/studies/{api.study_id}/participants", json=body)
+
+
+@common
+@given(
+    answers=st.one_of(
+        json_values,
+        st.dictionaries(
+            st.sampled_from(
+                ["landing_distance_diversity", "arm_average_velocity", "hand_final_position", "x"]
+            ),
+            json_values,
+        ),
+    ),
+    token=st.text(max_size=70),
+)
+def test_questionnaire(api: Api, answers: Any, token: str) -> None:
+    api.check("POST", f"/api/questionnaire/{api.token}", json={"answers": answers})
+    api.check("POST", f"/api/questionnaire/{quote(token, safe='')}", json={"answers": answers})
+
+
+@common
+@given(body=json_values)
+def test_auth(api: Api, body: Any) -> None:
+    api.check("POST", "/api/auth/login", json=body)
+    api.check("POST", "/api/tokens", json=body if not isinstance(body, dict) else {"name": body})

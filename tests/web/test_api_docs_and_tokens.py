@@ -1,0 +1,38 @@
+"""OpenAPI, health, and tokens issued outside the server (the CLI's way)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from demoshape.web.app import create_app
+from demoshape.web.server import create_token
+from web.conftest import settings_for
+
+
+def test_openapi_lists_the_contract_routes(client: TestClient) -> None:
+    assert client.get("/docs").status_code == 200
+    paths = client.get("/openapi.json").json()["paths"]
+    for route in (
+        "/api/studies",
+        "/api/studies/{study_id}/participants",
+        "/api/participants/{participant_id}/session",
+        "/api/participants/{participant_id}/demonstrations",
+        "/api/studies/{study_id}/export",
+    ):
+        assert route in paths
+    assert client.get("/api/health").json()["status"] == "ok"
+
+
+def test_a_token_made_outside_the_server_authenticates(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    settings = settings_for(tmp_path)
+    monkeypatch.setenv("DATABASE_URL", settings.database_url)
+    token = create_token("lab script")
+    with TestClient(create_app(settings)) as client:
+        headers = {"Authorization": f"Bearer {token}"}
+        assert client.get("/api/studies", headers=headers).status_code == 200
+        assert client.get("/api/studies").status_code == 401
