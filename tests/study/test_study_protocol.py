@@ -36,12 +36,15 @@ def test_the_paper_preset_is_the_papers_protocol() -> None:
         (0.5, True, 1),
         (0.9, True, 3),
         (1.5, True, 5),
-        (0.29, False, None),
-        (1.51, False, None),
+        (0.28, True, 0),
+        (1.52, True, 5),
+        (0.27, False, None),
+        (1.53, False, None),
         (None, False, None),
     ],
 )
 def test_valid_area(distance: float | None, valid: bool, interval: int | None) -> None:
+    """The valid area plus the ball's radius: a ball touching the line counts (§V-B.1)."""
     assert classify(paper_ballthrow(), distance) == (valid, interval)
 
 

@@ -134,6 +134,7 @@ class Demonstration(Base):
     base_offset_m: Mapped[float | None] = mapped_column(Float)
     planner_name: Mapped[str | None] = mapped_column(String(40))
     planner_checksum: Mapped[str | None] = mapped_column(String(64))
+    planner_belief: Mapped[dict[str, Any] | None] = mapped_column(JSON)
     # Trajectories are read only by exports, so session queries leave them out.
     has_trajectory: Mapped[bool] = mapped_column(Boolean)
     joints: Mapped[list[Any] | None] = mapped_column(JSON, deferred=True)

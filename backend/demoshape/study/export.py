@@ -166,6 +166,7 @@ def _demonstration_json(demo: Demonstration) -> dict[str, Any]:
             "base_offset_m": demo.base_offset_m,
             "planner_name": demo.planner_name,
             "planner_checksum": demo.planner_checksum,
+            "planner_belief": demo.planner_belief,
         },
         "joints": demo.joints,
         "hand_poses": demo.hand_poses,

@@ -1,9 +1,11 @@
 """The next instruction: where the robot stands and, when active, which interval to aim for.
 
 Natural collection: the robot stays at its natural position. Active collection: the planner
-picks interval i from the block's counts; the robot stands so that the fixed target landing
-area lies at interval i's centre from it, clamped to its base travel limits (see
-:class:`~demoshape.study.protocol.Geometry`). The offset is from where the robot is now.
+decides from the block's counts (and, if it learns the teacher, the block's throws so far)
+where the teacher should aim; the robot stands so that the fixed target landing area lies at
+that distance from it (interval i's centre for the paper's planners), clamped to its base
+travel limits (see :class:`~demoshape.study.protocol.Geometry`). The offset is from where the
+robot is now.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from demoshape.planning.base import Planner
+from demoshape.planning.base import Observation, Planner, decide
 from demoshape.planning.baselines import NaturalPlanner
 from demoshape.study.session import FamiliarisationStatus, SessionView
 from demoshape.study.steps import StepKind
@@ -41,6 +43,7 @@ class Instruction:
     clamped: bool = False
     planner_name: str | None = None
     planner_checksum: str | None = None
+    planner_belief: dict[str, float] | None = None
     familiarisation: FamiliarisationStatus | None = None
 
 
@@ -79,17 +82,20 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         if active_planner is None:
             raise ValueError("an active block needs the protocol's planner")
         planner = active_planner
-    interval = planner.next_interval(np.asarray(counts, dtype=np.int64))
+    binning = view.protocol.binning()
+    decision = decide(planner, np.asarray(counts, dtype=np.int64), _history(view, step.index))
     desired = geometry.natural_base_x
     bounds: tuple[float, float] | None = None
-    if interval is not None:
-        binning = view.protocol.binning()
+    interval: int | None = None
+    if decision is not None:
+        interval = decision.interval
         edges = binning.edges
         bounds = (
             round(float(edges[interval]), _DECIMALS),
             round(float(edges[interval + 1]), _DECIMALS),
         )
-        desired = area - _direction(view, task) * float(binning.centres[interval])
+        aim_m = binning.low + decision.aim * binning.width
+        desired = area - _direction(view, task) * aim_m
     base = min(max(desired, geometry.travel_min), geometry.travel_max)
     return Instruction(
         state=view.state.value,
@@ -107,4 +113,21 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         clamped=abs(base - desired) > 1e-9,
         planner_name=planner.name,
         planner_checksum=planner.checksum,
+        planner_belief=None if decision is None else decision.belief,
     )
+
+
+def _history(view: SessionView, step_index: int) -> list[Observation]:
+    """The block's measured throws as (aim, landing) positions in interval units."""
+    binning = view.protocol.binning()
+    return [
+        Observation(
+            float(binning.position(demo.robot_to_target_m)),
+            float(binning.position(demo.landing_distance_m)),
+        )
+        for demo in view.demonstrations
+        if demo.step_index == step_index
+        and demo.voided_at is None
+        and demo.robot_to_target_m is not None
+        and demo.landing_distance_m is not None
+    ]

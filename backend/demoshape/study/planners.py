@@ -13,6 +13,7 @@ import threading
 from pathlib import Path
 
 from demoshape.planning import cache
+from demoshape.planning.adaptive import AdaptivePlanner, aim_grid
 from demoshape.planning.base import Planner
 from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
 from demoshape.study.errors import InvalidInputError, PlannerUnavailableError
@@ -40,12 +41,15 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     """Make the protocol's planner available on disk; return the protocol with its checksum.
 
     Exact: solve the policy unless a valid cached file exists. PPO: the model file must load
-    and be trained for the protocol's problem; its sha256 is recorded. Raises
+    and be trained for the protocol's problem; its sha256 is recorded. Adaptive: nothing to
+    prepare; its checksum names its problem and aim grid. Raises
     :class:`InvalidInputError` for an unusable model or an exact problem too large to solve,
     :class:`PlannerUnavailableError` when the planner differs from the protocol's checksum.
     """
     spec = protocol.planner
-    if spec.kind == "exact":
+    if spec.kind == "adaptive":
+        checksum = adaptive_planner(protocol).checksum
+    elif spec.kind == "exact":
         problem = protocol.problem()
         if math.comb(problem.horizon + problem.n_bins, problem.n_bins) > MAX_EXACT_STATES:
             raise InvalidInputError(
@@ -53,9 +57,8 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
                 "too many intervals and demonstrations for the exact planner; use a PPO model",
             )
         path = policy_path(data_dir, protocol)
-        checksum = _cached_policy_checksum(path, protocol)
-        if checksum is None:
-            checksum = solve(protocol.problem(), Objective(spec.objective)).save(path)
+        cached = _cached_policy_checksum(path, protocol)
+        checksum = cached or solve(protocol.problem(), Objective(spec.objective)).save(path)
     else:
         model = Path(str(spec.model_path))
         field = "protocol.planner.model_path"
@@ -70,6 +73,34 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     if spec.checksum is not None and spec.checksum != checksum:
         raise PlannerUnavailableError("the planner does not match the protocol's checksum")
     return protocol.model_copy(update={"planner": spec.model_copy(update={"checksum": checksum})})
+
+
+def adaptive_planner(protocol: Protocol) -> AdaptivePlanner:
+    """The adaptive planner of ``protocol``, aiming where the robot can stand for every task.
+
+    The aim is the robot-to-target distance in interval units; the robot's travel limits
+    bound it, and a margin of one interval beyond the valid range is all it ever needs.
+    """
+    geometry, feature = protocol.geometry, protocol.feature
+    low, high = -1.0, protocol.binning().n_bins + 1.0
+    for task in protocol.tasks:
+        area = geometry.target_area_x(task.direction)
+        reach = sorted(
+            task.direction * (area - base) for base in (geometry.travel_min, geometry.travel_max)
+        )
+        low = max(low, (reach[0] - feature.low) / feature.interval)
+        high = min(high, (reach[1] - feature.low) / feature.interval)
+    if high < low:
+        raise InvalidInputError(
+            "protocol.geometry", "the robot cannot reach any aim point for every task"
+        )
+    # Every throw is measured in a study, valid or not: the likelihood is not truncated.
+    return AdaptivePlanner(
+        protocol.problem(),
+        aim_grid(protocol.binning().n_bins, low, high),
+        truncated=False,
+        objective=protocol.planner.objective,
+    )
 
 
 def load_ppo(model: Path) -> Planner:
@@ -123,6 +154,11 @@ class PlannerCache:
             return planner
 
     def _load(self, protocol: Protocol, checksum: str) -> Planner:
+        if protocol.planner.kind == "adaptive":
+            adaptive = adaptive_planner(protocol)
+            if adaptive.checksum != checksum:
+                raise PlannerUnavailableError("the adaptive planner differs from the protocol's")
+            return adaptive
         if protocol.planner.kind == "exact":
             path = policy_path(self.data_dir, protocol)
             try:

@@ -34,7 +34,11 @@ class Task(_Frozen):
 
 
 class Feature(_Frozen):
-    """The binned feature: its valid range, interval length and the largest plausible value."""
+    """The binned feature: its valid range, interval length and the largest plausible value.
+
+    ``tolerance`` widens the valid range on both sides: a throw that lands within it of an edge
+    counts in the edge interval (the paper's data count a ball that touches the boundary line).
+    """
 
     name: Identifier = "landing_distance"
     unit: Literal["m"] = "m"
@@ -42,6 +46,7 @@ class Feature(_Frozen):
     high: PositiveMetres
     interval: PositiveMetres
     plausible_max: PositiveMetres
+    tolerance: Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0)] = 0.0
 
     @model_validator(mode="after")
     def _consistent(self) -> Feature:
@@ -65,9 +70,14 @@ class Target(_Frozen):
 
 
 class PlannerSpec(_Frozen):
-    """The active condition's planner; ``checksum`` is filled in when the study is created."""
+    """The active condition's planner; ``checksum`` is filled in when the study is created.
 
-    kind: Literal["exact", "ppo"]
+    ``exact`` follows the paper's policy (solved once, cached on disk); ``ppo`` a trained model
+    file; ``adaptive`` learns this teacher's bias and spread and aims anywhere the robot's travel
+    allows, re-planning at each demonstration (fast enough for the request path).
+    """
+
+    kind: Literal["exact", "ppo", "adaptive"]
     objective: Literal["deviation", "paper"] = "deviation"
     model_path: Annotated[str, Field(min_length=1, max_length=4096)] | None = None
     checksum: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")] | None = None
@@ -169,8 +179,9 @@ class Protocol(_Frozen):
 
     def binning(self) -> Binning:
         """The feature's intervals; values outside the valid range are invalid throws."""
+        feature = self.feature
         return Binning(
-            self.feature.low, self.feature.high, self.feature.interval, OutsideRule.ERROR
+            feature.low, feature.high, feature.interval, OutsideRule.ERROR, feature.tolerance
         )
 
     def target_counts(self) -> tuple[int, ...]:
@@ -205,7 +216,8 @@ def paper_ballthrow() -> Protocol:
         ],
         conditions=["natural", "active"],
         demonstrations_per_block=12,
-        feature=Feature(low=0.3, high=1.5, interval=0.2, plausible_max=10.0),
+        # The ball's radius: its published data count a throw 2 cm short of the area (§V-B.1).
+        feature=Feature(low=0.3, high=1.5, interval=0.2, plausible_max=10.0, tolerance=0.025),
         target=Target(kind="uniform"),
         sigma_d=0.5,
         planner=PlannerSpec(kind="exact", objective="deviation"),
@@ -236,4 +248,15 @@ def paper_ballthrow() -> Protocol:
     )
 
 
-PRESETS = {"paper-ballthrow": paper_ballthrow}
+def paper_ballthrow_adaptive() -> Protocol:
+    """The paper's protocol with the adaptive planner in the active condition."""
+    protocol = paper_ballthrow()
+    return protocol.model_copy(
+        update={
+            "name": protocol.name + " (adaptive planner)",
+            "planner": PlannerSpec(kind="adaptive", objective="deviation"),
+        }
+    )
+
+
+PRESETS = {"paper-ballthrow": paper_ballthrow, "paper-ballthrow-adaptive": paper_ballthrow_adaptive}

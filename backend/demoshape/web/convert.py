@@ -77,6 +77,7 @@ def demonstration_out(demo: Demonstration) -> DemonstrationOut:
             base_offset_m=demo.base_offset_m,
             planner_name=demo.planner_name,
             planner_checksum=demo.planner_checksum,
+            planner_belief=demo.planner_belief,
         ),
         has_trajectory=demo.has_trajectory,
         created_at=demo.created_at,
@@ -110,6 +111,7 @@ def instruction_out(instruction: Instruction) -> InstructionOut:
         clamped=instruction.clamped,
         planner_name=instruction.planner_name,
         planner_checksum=instruction.planner_checksum,
+        planner_belief=instruction.planner_belief,
         familiarisation=None
         if fam is None
         else FamiliarisationOut(

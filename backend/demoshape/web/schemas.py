@@ -26,7 +26,7 @@ class _In(BaseModel):
 class StudyIn(_In):
     """A study from a preset or from a full protocol."""
 
-    preset: Literal["paper-ballthrow"] | None = None
+    preset: Literal["paper-ballthrow", "paper-ballthrow-adaptive"] | None = None
     protocol: Protocol | None = None
     name: Annotated[str, Field(strict=True, min_length=1, max_length=200)] | None = None
 
@@ -143,6 +143,11 @@ class DecisionOut(BaseModel):
     base_offset_m: float | None
     planner_name: str | None
     planner_checksum: str | None
+    planner_belief: dict[str, float] | None = Field(
+        default=None,
+        description="What the adaptive planner believed about the teacher when it decided: "
+        "bias and spread (mean, sd) in interval units, and the throws it had seen.",
+    )
 
 
 class DemonstrationOut(BaseModel):
@@ -198,6 +203,10 @@ class InstructionOut(BaseModel):
     clamped: bool
     planner_name: str | None
     planner_checksum: str | None
+    planner_belief: dict[str, float] | None = Field(
+        default=None,
+        description="The adaptive planner's current belief about the teacher (interval units).",
+    )
     familiarisation: FamiliarisationOut | None
 
 

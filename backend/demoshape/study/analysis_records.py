@@ -1,0 +1,107 @@
+"""The records the analysis (paper §V-B) and behavioural cloning (§IV-B.5) need, from the DB.
+
+Only complete blocks count (the protocol's number of valid, non-voided demonstrations), and
+only of participants who did not withdraw, as in the paper-layout export.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from demoshape.analysis.study_analysis import AnswerRecord, BlockRecord, StudyData
+from demoshape.store import repositories as repo
+from demoshape.study.errors import NotFoundError, StateConflictError
+from demoshape.study.export import StudyRecords, block_demonstrations, read_study
+from demoshape.study.service import StudyInfo, StudyService
+from demoshape.study.session import State
+
+
+def study_named(service: StudyService, name: str) -> StudyInfo:
+    """The one study called ``name`` (NotFoundError if none, StateConflictError if several)."""
+    with service.database.reading() as session:
+        ids = [s.id for s in repo.studies(session) if s.name == name]
+    if not ids:
+        raise NotFoundError(f"there is no study named {name!r}")
+    if len(ids) > 1:
+        raise StateConflictError(f"{len(ids)} studies are named {name!r} (ids {ids})")
+    return service.study(ids[0])
+
+
+def study_data(records: StudyRecords) -> StudyData:
+    """The analysis input of a study read by :func:`demoshape.study.export.read_study`."""
+    protocol = records.protocol
+    tasks = tuple(t.id for t in protocol.tasks)
+    blocks: list[BlockRecord] = []
+    answers: list[AnswerRecord] = []
+    excluded = dict.fromkeys(tasks, 0)
+    for p in records.participants:
+        withdrawn = records.states[p.id] is State.WITHDRAWN
+        for condition in p.condition_order:
+            for task in p.task_order:
+                kept = block_demonstrations(protocol, records.demonstrations[p.id], task, condition)
+                if kept is None or withdrawn:
+                    excluded[task] += 1
+                    continue
+                distances = tuple(float(d.landing_distance_m or 0.0) for d in kept)
+                blocks.append(BlockRecord(p.ordinal, task, condition, distances))
+        response = records.answers.get(p.id)
+        if response is not None and not withdrawn:
+            scores = {str(k): float(v) for k, v in response[0].items()}
+            answers.append(AnswerRecord(p.ordinal, str(p.condition_order[0]), scores))
+    return StudyData(
+        study_id=records.study_id,
+        name=records.name,
+        protocol_checksum=records.protocol_checksum,
+        tasks=tasks,
+        binning=protocol.binning(),
+        target=protocol.target_counts(),
+        participants={p.ordinal: p.code for p in records.participants},
+        blocks=tuple(blocks),
+        answers=tuple(answers),
+        excluded_blocks=excluded,
+    )
+
+
+def read_study_data(service: StudyService, study_id: int) -> StudyData:
+    """Read a study and build its analysis input (NotFoundError for an unknown id)."""
+    return study_data(read_study(service, study_id))
+
+
+@dataclass(frozen=True, eq=False)
+class TrainingDemonstration:
+    """A stored demonstration as behavioural cloning reads it (x_targ = its landing)."""
+
+    participant: int
+    landing_distance: float
+    joints: NDArray[np.float64]
+    hand: NDArray[np.float64]
+
+
+def training_pools(
+    records: StudyRecords,
+) -> dict[str, dict[str, list[TrainingDemonstration]]]:
+    """Per task and condition, the complete blocks' demonstrations that have trajectories."""
+    pools: dict[str, dict[str, list[TrainingDemonstration]]] = {}
+    for p in records.participants:
+        if records.states[p.id] is State.WITHDRAWN:
+            continue
+        for condition in p.condition_order:
+            for task in p.task_order:
+                kept = block_demonstrations(
+                    records.protocol, records.demonstrations[p.id], task, condition
+                )
+                for d in kept or []:
+                    if d.joints is None or d.hand_poses is None:
+                        continue
+                    pools.setdefault(task, {}).setdefault(condition, []).append(
+                        TrainingDemonstration(
+                            p.ordinal,
+                            float(d.landing_distance_m or 0.0),
+                            np.asarray(d.joints, dtype=np.float64),
+                            np.asarray(d.hand_poses, dtype=np.float64),
+                        )
+                    )
+    return pools
