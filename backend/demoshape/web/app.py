@@ -13,8 +13,8 @@ from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, sqlite_file
 from demoshape.study.service import StudyService
-from demoshape.web import problems
-from demoshape.web.routes import auth, health, participants, questionnaire, studies
+from demoshape.web import pages, problems
+from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
 from demoshape.web.startup import StartupReport, prepare
 
 
@@ -69,6 +69,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.service = service
     problems.install(app)
-    for module in (health, auth, studies, participants, questionnaire):
+    for module in (health, auth, studies, participants, questionnaire, analysis):
         app.include_router(module.router)
+    pages.install(app)
     return app

@@ -1,0 +1,190 @@
+"""The analysis of a stored study (paper §V-B, figure 6), over plain records.
+
+The study layer (:mod:`demoshape.study.analysis_records`) gathers a :class:`StudyData`: per
+task the complete blocks of the participants who did not withdraw, each block's valid,
+non-voided landing distances in order, the protocol's intervals and target, and the
+questionnaire answers with the condition each participant met first. This module imports
+neither the web nor the store.
+
+Per task: e_dev (eq. 6) per participant and condition over the protocol's intervals
+(left-closed, top edge in the last, the protocol's tolerance at the edges), mean and
+population SD per condition, paired t-test natural vs active and Cohen's d (the mean
+difference over the RMS of the two sample SDs; :mod:`demoshape.analysis.stats`). The
+questionnaire: per item, an independent-samples t-test between the groups by the condition
+met first (§V-B.1). BC (§V-B.2): the landing error e_dist per test set and condition with a
+paired t-test natural vs active over the targets, when models were evaluated.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from demoshape.analysis.real_world import (
+    DeviationAnalysis,
+    ItemComparison,
+    QuestionnaireResponse,
+    analyse_deviation,
+    analyse_questionnaire,
+)
+from demoshape.analysis.stats import paired, summarise
+from demoshape.core.binning import Binning, OutsideRule
+
+LandingErrors = Mapping[str, Mapping[str, Sequence[float]]]
+"""Per BC test set, each condition's landing errors e_dist (m), one per target."""
+
+
+@dataclass(frozen=True)
+class BlockRecord:
+    """A participant's complete block: the valid, non-voided landing distances in order."""
+
+    participant: int
+    task: str
+    condition: str
+    landing_distances: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class AnswerRecord:
+    """A participant's questionnaire answers and the condition they met first."""
+
+    participant: int
+    first_condition: str
+    answers: Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class StudyData:
+    """What the analysis of one study needs (see the module docstring).
+
+    ``participants`` maps enrolment numbers to pseudonymous codes; ``excluded_blocks`` counts
+    the blocks left out per task (incomplete, or of a participant who withdrew).
+    """
+
+    study_id: int
+    name: str
+    protocol_checksum: str
+    tasks: tuple[str, ...]
+    binning: Binning
+    target: tuple[int, ...]
+    participants: Mapping[int, str]
+    blocks: tuple[BlockRecord, ...]
+    answers: tuple[AnswerRecord, ...] = ()
+    excluded_blocks: Mapping[str, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class TaskAnalysis:
+    """One task's e_dev analysis, or ``None`` when it has no complete block."""
+
+    task: str
+    deviation: DeviationAnalysis | None
+    blocks: int
+    excluded_blocks: int
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready fields."""
+        return {
+            "task": self.task,
+            "blocks": self.blocks,
+            "excluded_blocks": self.excluded_blocks,
+            "deviation": None if self.deviation is None else self.deviation.as_dict(),
+        }
+
+
+@dataclass(frozen=True)
+class StudyAnalysis:
+    """Everything ``demoshape analyze`` and the API report about one study."""
+
+    data: StudyData
+    tasks: tuple[TaskAnalysis, ...]
+    questionnaire: tuple[ItemComparison, ...]
+    bc: Mapping[str, LandingErrors] | None
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready fields (participant keys are enrolment numbers as strings).
+
+        A degenerate test (e.g. every paired difference equal) can give an infinite or NaN
+        statistic; JSON has neither, so those become null.
+        """
+        result: dict[str, Any] = _finite(
+            {
+                "study": {
+                    "id": self.data.study_id,
+                    "name": self.data.name,
+                    "protocol_checksum": self.data.protocol_checksum,
+                },
+                "participants": {str(k): v for k, v in sorted(self.data.participants.items())},
+                "tasks": {t.task: t.as_dict() for t in self.tasks},
+                "questionnaire": [item.as_dict() for item in self.questionnaire],
+                "bc": None if self.bc is None else {t: bc_summary(e) for t, e in self.bc.items()},
+            }
+        )
+        return result
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with every non-finite float inside it replaced by ``None``."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+def landing_by_condition(data: StudyData, task: str) -> dict[str, dict[int, list[float]]]:
+    """One task's landing distances: condition -> participant -> the block's distances."""
+    result: dict[str, dict[int, list[float]]] = {}
+    for block in data.blocks:
+        if block.task == task:
+            result.setdefault(block.condition, {})[block.participant] = list(
+                block.landing_distances
+            )
+    return result
+
+
+def analysis_binning(data: StudyData) -> Binning:
+    """The protocol's intervals, counting values beyond the tolerance in no interval."""
+    return replace(data.binning, outside=OutsideRule.IGNORE)
+
+
+def analyse_task(data: StudyData, task: str) -> TaskAnalysis:
+    """§V-B.1 for one task: e_dev per participant and condition, natural vs active."""
+    landing = landing_by_condition(data, task)
+    blocks = sum(len(v) for v in landing.values())
+    excluded = data.excluded_blocks.get(task, 0)
+    if not landing:
+        return TaskAnalysis(task, None, 0, excluded)
+    deviation = analyse_deviation(landing, analysis_binning(data), data.target)
+    return TaskAnalysis(task, deviation, blocks, excluded)
+
+
+def bc_summary(errors: LandingErrors) -> dict[str, Any]:
+    """§V-B.2: e_dist M and population SD per test set and condition, paired t natural - active."""
+    result: dict[str, Any] = {}
+    for test_set, per in errors.items():
+        comparison = None
+        if {"natural", "active"} <= set(per):
+            comparison = paired(per["natural"], per["active"]).as_dict()
+        result[test_set] = {
+            "summaries": {c: summarise(v).as_dict() for c, v in per.items()},
+            "comparison": comparison,
+        }
+    return result
+
+
+def analyse_study(data: StudyData, bc: Mapping[str, LandingErrors] | None = None) -> StudyAnalysis:
+    """The whole analysis; ``bc`` maps a task to its BC landing errors when evaluated."""
+    responses = [
+        QuestionnaireResponse(a.participant, a.first_condition, a.answers) for a in data.answers
+    ]
+    return StudyAnalysis(
+        data,
+        tuple(analyse_task(data, task) for task in data.tasks),
+        tuple(analyse_questionnaire(responses)),
+        bc,
+    )

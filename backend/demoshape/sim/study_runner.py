@@ -1,0 +1,323 @@
+"""``simulate-study``: a whole study with simulated teachers, through the study server's API.
+
+Each simulated participant is enrolled on a running server and walks their whole session
+over the same REST endpoints the dashboard uses: practice throws until the familiarisation
+rule is met, then every block of both conditions and both tasks, and the questionnaire. The
+teacher (:class:`~demoshape.sim.teacher.SimulatedTeacher`) aims at the target area when the
+robot asks for an interval (the instruction's ``robot_to_target_m``) and at their comfortable
+distance otherwise; every throw is flown in pybullet and sent with its joint and hand
+trajectories. The study's export is then analysed as in §V-B.1: e_dev per task, natural vs
+active, paired t-test and Cohen's d (:func:`demoshape.analysis.real_world.analyse_deviation`).
+
+The simulated throws are forward throws; a backward task's landing distance is the same
+distance measured from the robot against its x axis, so the teacher is the same.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import httpx
+import numpy as np
+
+from demoshape.analysis.real_world import (
+    BALL_RADIUS,
+    QuestionnaireResponse,
+    analyse_deviation,
+    analyse_questionnaire,
+)
+from demoshape.core import targets
+from demoshape.core.binning import Binning, OutsideRule
+from demoshape.sim.teacher import SimulatedTeacher, Throw
+
+SESSION_THROW_LIMIT = 1000
+"""A session of the paper's protocol takes about 60 throws; this many means it is stuck."""
+PRACTICE_LIMIT = 30
+"""Practice throws after which the experimenter ends a familiarisation step by hand."""
+_RETRIES = 3
+# Plausible questionnaire means on a 1-5 scale: the paper's participants rated the diversity of
+# landing distances as more important than the arm's speed or the hand's final position.
+_ITEM_MEANS = {"landing_distance_diversity": 4.2}
+_DEFAULT_ITEM_MEAN = 3.2
+
+
+class StudyRunError(RuntimeError):
+    """The server refused a step of the simulated study (the message says which)."""
+
+
+@dataclass(frozen=True)
+class Api:
+    """The study server's REST API on an authenticated client, with retried requests.
+
+    Submissions carry an Idempotency-Key, so a retry after a dropped connection cannot store
+    a throw twice.
+    """
+
+    client: httpx.Client
+
+    def call(
+        self,
+        method: str,
+        path: str,
+        body: Any = None,
+        key: str | None = None,
+        expected: tuple[int, ...] = (200, 201),
+    ) -> Any:
+        """The decoded JSON answer of one request; a refusal raises :class:`StudyRunError`."""
+        headers = {} if key is None else {"Idempotency-Key": key}
+        for attempt in range(_RETRIES):
+            try:
+                response = self.client.request(method, path, json=body, headers=headers)
+                break
+            except httpx.TransportError:
+                if attempt == _RETRIES - 1:
+                    raise
+                time.sleep(0.2 * (attempt + 1))
+        if response.status_code not in expected:
+            raise StudyRunError(
+                f"{method} {path} answered {response.status_code}: {response.text[:300]}"
+            )
+        return response.json()
+
+
+@contextmanager
+def api_client(server_url: str, token: str | None, timeout_s: float = 30.0) -> Iterator[Api]:
+    """An :class:`Api` on ``server_url`` with ``Authorization: Bearer token``."""
+    headers = {} if token is None else {"Authorization": f"Bearer {token}"}
+    with httpx.Client(base_url=server_url.rstrip("/"), headers=headers, timeout=timeout_s) as c:
+        yield Api(c)
+
+
+def teacher_seeds(seed: int, participants: int) -> list[int]:
+    """Independent teacher seeds derived from the study's seed, one per participant."""
+    children = np.random.SeedSequence(seed).spawn(participants)
+    return [int(child.generate_state(1)[0]) for child in children]
+
+
+def demonstration_body(throw: Throw, base_position_m: float | None) -> dict[str, Any]:
+    """The API body of a simulated throw: landing distance, where the robot stood, trajectory."""
+    body: dict[str, Any] = {
+        "landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4),
+        "trajectory": {
+            "joints": throw.joint_trajectory.tolist(),
+            "hand_poses": throw.hand_trajectory.tolist(),
+        },
+    }
+    if base_position_m is not None:
+        body["robot_base_position_m"] = float(base_position_m)
+    return body
+
+
+def aim_of(instruction: Mapping[str, Any]) -> float | None:
+    """Where the teacher aims: the target area when the robot asks for an interval, else None."""
+    if instruction.get("condition") == "active" and instruction.get("target_interval") is not None:
+        return float(instruction["robot_to_target_m"])
+    return None
+
+
+def questionnaire_answers(
+    items: list[str], scale_min: int, scale_max: int, rng: np.random.Generator
+) -> dict[str, int]:
+    """Seeded Likert scores around plausible item means (see ``_ITEM_MEANS``)."""
+    stretch = (scale_max - scale_min) / 4
+    answers = {}
+    for item in items:
+        mean = scale_min + (_ITEM_MEANS.get(item, _DEFAULT_ITEM_MEAN) - 1) * stretch
+        score = round(mean + rng.normal(0.0, 0.8 * stretch))
+        answers[item] = int(min(max(score, scale_min), scale_max))
+    return answers
+
+
+def _answer_questionnaire(api: Api, participant_id: int, rng: np.random.Generator) -> None:
+    participant = api.call("GET", f"/api/participants/{participant_id}")
+    token = str(participant["questionnaire_url"]).rsplit("/", 1)[1]
+    form = api.call("GET", f"/api/questionnaire/{token}")
+    items = [str(item["id"]) for item in form["items"]]
+    answers = questionnaire_answers(items, int(form["scale_min"]), int(form["scale_max"]), rng)
+    api.call("POST", f"/api/questionnaire/{token}", {"answers": answers})
+
+
+def run_session(api: Api, participant_id: int, teacher: SimulatedTeacher, seed: int) -> int:
+    """Walk one participant's session to its end; returns the number of throws submitted."""
+    rng = np.random.default_rng(seed)
+    throws = 0
+    practice = 0
+    session = api.call("GET", f"/api/participants/{participant_id}/session")
+    while session["state"] != "done":
+        state = session["state"]
+        instruction = session["next"]
+        if state == "questionnaire":
+            _answer_questionnaire(api, participant_id, rng)
+        elif state == "familiarisation" and practice >= PRACTICE_LIMIT:
+            api.call("POST", f"/api/participants/{participant_id}/familiarisation/end", {})
+            practice = 0
+        elif state in ("familiarisation", "block"):
+            if throws >= SESSION_THROW_LIMIT:
+                raise StudyRunError(f"participant {participant_id} never finished the session")
+            throw = teacher.demonstrate(aim_of(instruction))
+            # The answer carries the session's state and next instruction: no extra GET.
+            session = api.call(
+                "POST",
+                f"/api/participants/{participant_id}/demonstrations",
+                demonstration_body(throw, instruction.get("base_position_m")),
+                key=f"sim-{participant_id}-{throws}",
+            )
+            throws += 1
+            practice = practice + 1 if state == "familiarisation" else 0
+            continue
+        else:
+            raise StudyRunError(f"participant {participant_id} is {state}; cannot continue")
+        session = api.call("GET", f"/api/participants/{participant_id}/session")
+    return throws
+
+
+def _binning(protocol: Mapping[str, Any]) -> Binning:
+    feature = protocol["feature"]
+    return Binning(
+        float(feature["low"]),
+        float(feature["high"]),
+        float(feature["interval"]),
+        OutsideRule.IGNORE,
+        tolerance=BALL_RADIUS,
+    )
+
+
+def _target(protocol: Mapping[str, Any], binning: Binning) -> list[int]:
+    target = protocol["target"]
+    if target["kind"] == "counts":
+        return [int(c) for c in target["counts"]]
+    probabilities = targets.named(str(target["kind"]), binning.n_bins)
+    counts = targets.largest_remainder(probabilities, int(protocol["demonstrations_per_block"]))
+    return [int(c) for c in counts]
+
+
+def _block_landings(
+    participant: Mapping[str, Any], task: str, condition: str
+) -> list[float] | None:
+    kept = [
+        float(d["landing_distance_m"])
+        for d in participant["demonstrations"]
+        if d["phase"] == "block"
+        and d["task"] == task
+        and d["condition"] == condition
+        and d["valid"]
+        and d["voided_at"] is None
+    ]
+    return kept or None
+
+
+def analyse_export(export: Mapping[str, Any]) -> dict[str, Any]:
+    """e_dev natural vs active per task (§V-B.1) and the questionnaire, from a JSON export."""
+    protocol = export["protocol"]["body"]
+    binning = _binning(protocol)
+    target = _target(protocol, binning)
+    tasks: dict[str, Any] = {}
+    for task in protocol["tasks"]:
+        landing: dict[str, dict[int, list[float]]] = {}
+        for condition in protocol["conditions"]:
+            for participant in export["participants"]:
+                kept = _block_landings(participant, task["id"], condition)
+                if kept is not None:
+                    landing.setdefault(condition, {})[int(participant["ordinal"])] = kept
+        if landing:
+            tasks[task["id"]] = analyse_deviation(landing, binning, target).as_dict()
+    responses = [
+        QuestionnaireResponse(
+            participant=int(p["ordinal"]),
+            first_condition=p["condition_order"][0],
+            answers=p["questionnaire"]["answers"],
+        )
+        for p in export["participants"]
+        if p["questionnaire"] is not None
+    ]
+    return {
+        "tasks": tasks,
+        "questionnaire": [item.as_dict() for item in analyse_questionnaire(responses)],
+    }
+
+
+def run_simulated_study(
+    server_url: str,
+    token: str | None,
+    participants: int,
+    seed: int,
+    study_id: int | None = None,
+) -> dict[str, Any]:
+    """Run ``participants`` simulated sessions on the server and analyse the study's export.
+
+    Creates a ``paper-ballthrow`` study unless ``study_id`` names one. Same seed and a fresh
+    study, same throws. Returns the study, the participants, counts, timing and the analysis
+    (see :func:`analyse_export`).
+    """
+    if participants < 1:
+        raise ValueError("--participants must be at least 1")
+    started = time.perf_counter()
+    with api_client(server_url, token) as api:
+        if study_id is None:
+            created = api.call("POST", "/api/studies", {"preset": "paper-ballthrow"})
+            study_id = int(created["id"])
+        else:
+            api.call("GET", f"/api/studies/{study_id}")
+        enrolled: list[int] = []
+        submitted = 0
+        for teacher_seed in teacher_seeds(seed, participants):
+            participant = api.call("POST", f"/api/studies/{study_id}/participants", {})
+            enrolled.append(int(participant["id"]))
+            with SimulatedTeacher(teacher_seed) as teacher:
+                submitted += run_session(api, enrolled[-1], teacher, teacher_seed)
+        export = api.call("GET", f"/api/studies/{study_id}/export?format=json")
+    elapsed = time.perf_counter() - started
+    stored = sum(len(p["demonstrations"]) for p in export["participants"])
+    return {
+        "server": server_url,
+        "study_id": study_id,
+        "seed": seed,
+        "participants": enrolled,
+        "demonstrations_submitted": submitted,
+        "demonstrations_in_export": stored,
+        "seconds": elapsed,
+        "analysis": analyse_export(export),
+    }
+
+
+def _cell(summary: Mapping[str, Any] | None) -> str:
+    if summary is None:
+        return "-"
+    return f"{summary['mean']:.3f} ({summary['sd']:.3f}, n={summary['n']})"
+
+
+def _number(value: float | None, digits: int) -> str:
+    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def _p_value(value: float | None) -> str:
+    if value is not None and 0 <= value < 0.001:
+        return "<.001"
+    return _number(value, 3)
+
+
+def render_table(result: Mapping[str, Any]) -> str:
+    """The analysis table of a :func:`run_simulated_study` result, for the terminal."""
+    lines = [
+        f"study {result['study_id']}: {len(result['participants'])} simulated participants, "
+        f"{result['demonstrations_submitted']} throws submitted, "
+        f"{result['demonstrations_in_export']} in the export ({result['seconds']:.1f} s)",
+        "e_dev (eq. 6), natural vs active: mean (population SD), paired t-test, Cohen's d",
+        f"{'task':<10} {'natural':<24} {'active':<24} {'t':>7} {'df':>4} {'p':>8} {'d':>6}",
+    ]
+    for task, analysis in result["analysis"]["tasks"].items():
+        summaries = analysis["summaries"]
+        comparison = analysis["comparison"] or {}
+        df = comparison.get("df")
+        lines.append(
+            f"{task:<10} {_cell(summaries.get('natural')):<24} "
+            f"{_cell(summaries.get('active')):<24} {_number(comparison.get('t'), 2):>7} "
+            f"{_number(df, 0):>4} {_p_value(comparison.get('p')):>8} "
+            f"{_number(comparison.get('cohens_d'), 2):>6}"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,31 @@
+"""A study's analysis (paper §V-B, figure 6): e_dev, the questionnaire and BC results."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, HTTPException
+
+from demoshape.analysis.study_analysis import analyse_study
+from demoshape.study import bc_runs
+from demoshape.study.analysis_records import read_study_data
+from demoshape.web.deps import Experimenter, ServiceDep
+from demoshape.web.routes.ids import StudyId
+
+router = APIRouter(prefix="/api/studies", tags=["analysis"], dependencies=[Experimenter])
+
+
+@router.get("/{study_id}/analysis")
+def study_analysis(study_id: StudyId, service: ServiceDep) -> dict[str, Any]:
+    """Per task e_dev per participant and condition, M and population SD, paired t-test and
+    Cohen's d; the questionnaire by the condition met first; BC landing errors when
+    ``demoshape evaluate-bc`` ran on the study's default models folder."""
+    data = read_study_data(service, study_id)
+    models = bc_runs.default_models_dir(service.data_dir, study_id)
+    bc = None
+    if (models / bc_runs.EVALUATION).is_file():
+        try:
+            bc = bc_runs.read_evaluation(models, data.name)
+        except bc_runs.BCRunError as exc:
+            raise HTTPException(500, f"the stored BC evaluation is unusable: {exc}") from exc
+    return analyse_study(data, bc).as_dict()

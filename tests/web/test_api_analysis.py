@@ -1,0 +1,107 @@
+"""GET /api/studies/{id}/analysis: the stored study's analysis as JSON (§V-B)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
+
+from demoshape.analysis.paper_data import (
+    Condition,
+    Demonstration,
+    ParticipantData,
+    write_paper_data,
+)
+from demoshape.study import bc_runs
+from demoshape.study.paper_import import import_paper_data
+from demoshape.study.service import StudyService
+from demoshape.web.app import create_app
+from demoshape.web.routes import analysis
+
+from .conftest import AUTH, settings_for
+
+ROUTE = "/api/studies/{study_id}/analysis"
+# Natural heaps the throws in the first intervals of [0.3, 1.5], active spreads them.
+HEAPED = {1: [0.35] * 6 + [0.55] * 6, 2: [0.35, 0.55, 0.75] * 4, 3: [0.35] * 12}
+SPREAD = [0.31, 0.35, 0.55, 0.6, 0.75, 0.8, 0.95, 1.0, 1.15, 1.2, 1.35, 1.5]
+
+
+def with_analysis(app: FastAPI) -> FastAPI:
+    """The app with the analysis router (until app.py includes it)."""
+    if not any(getattr(r, "path", None) == ROUTE for r in app.routes):
+        app.include_router(analysis.router)
+    return app
+
+
+@pytest.fixture
+def api(tmp_path: Path) -> Iterator[TestClient]:
+    app = with_analysis(create_app(settings_for(tmp_path)))
+    with TestClient(app, headers=AUTH) as test_client:
+        yield test_client
+
+
+def imported(client: TestClient, tmp_path: Path) -> int:
+    ramp = np.linspace(0.0, 1.0, 30)[:, None] * np.ones(6)
+    people = [
+        ParticipantData(k, condition, tuple(Demonstration(d, ramp, ramp) for d in values))
+        for k in (1, 2, 3)
+        for condition, values in ((Condition.NATURAL, HEAPED[k]), (Condition.ACTIVE, SPREAD))
+    ]
+    write_paper_data(people, tmp_path / "paper" / "forward")
+    service: StudyService = client.app.state.service  # type: ignore[attr-defined]
+    return import_paper_data(service, tmp_path / "paper", study_name="api").study_id
+
+
+def test_the_analysis_of_an_imported_study(api: TestClient, tmp_path: Path) -> None:
+    study_id = imported(api, tmp_path)
+    response = api.get(f"/api/studies/{study_id}/analysis")
+    assert response.status_code == 200, response.text
+    body = response.json()
+    deviation = body["tasks"]["forward"]["deviation"]
+    # Against (2, ..., 2): (6, 6, 0, 0, 0, 0) 16 / 24, (4, 4, 4, 0, 0, 0) 12 / 24,
+    # (12, 0, ..., 0) 20 / 24; spread: 0.
+    assert deviation["deviations"]["natural"] == {"1": 16 / 24, "2": 12 / 24, "3": 20 / 24}
+    assert deviation["summaries"]["active"] == {"mean": 0.0, "sd": 0.0, "n": 3}
+    assert deviation["binning"]["tolerance"] == 0.025
+    assert body["study"]["name"] == "api"
+    assert body["bc"] is None
+
+
+def test_bc_results_in_the_default_models_folder_are_included(
+    api: TestClient, tmp_path: Path
+) -> None:
+    study_id = imported(api, tmp_path)
+    folder = bc_runs.default_models_dir(tmp_path / "data", study_id)
+    folder.mkdir(parents=True)
+    evaluation = {
+        "schema_version": bc_runs.EVALUATION_SCHEMA,
+        "study": {"name": "api"},
+        "tasks": {
+            "forward": [{"name": "unseen", "errors": {"natural": [0.4, 0.6], "active": [0.1, 0.2]}}]
+        },
+    }
+    (folder / bc_runs.EVALUATION).write_text(json.dumps(evaluation))
+    bc = api.get(f"/api/studies/{study_id}/analysis").json()["bc"]
+    assert bc["forward"]["unseen"]["summaries"]["natural"]["mean"] == pytest.approx(0.5)
+    assert bc["forward"]["unseen"]["comparison"]["df"] == 1
+
+    (folder / bc_runs.EVALUATION).write_text("{")
+    broken = api.get(f"/api/studies/{study_id}/analysis")
+    assert broken.status_code == 500
+    assert broken.headers["content-type"] == "application/problem+json"
+    assert "evaluation.json:1" in broken.json()["detail"]
+
+
+def test_unknown_studies_and_missing_tokens(api: TestClient) -> None:
+    missing = api.get("/api/studies/99/analysis")
+    assert missing.status_code == 404
+    assert missing.headers["content-type"] == "application/problem+json"
+    assert missing.json()["detail"] == "there is no study 99"
+    assert api.get("/api/studies/0/analysis").status_code == 422
+    anonymous = api.get("/api/studies/1/analysis", headers={"Authorization": ""})
+    assert anonymous.status_code == 401
