@@ -6,7 +6,6 @@ only of participants who did not withdraw, as in the paper-layout export.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,13 +13,10 @@ from numpy.typing import NDArray
 
 from demoshape.analysis.study_analysis import AnswerRecord, BlockRecord, StudyData
 from demoshape.store import repositories as repo
-from demoshape.store.models import Demonstration
 from demoshape.study.errors import NotFoundError, StateConflictError
-from demoshape.study.export import StudyRecords, read_study
-from demoshape.study.protocol import Protocol
+from demoshape.study.export import StudyRecords, block_demonstrations, read_study
 from demoshape.study.service import StudyInfo, StudyService
 from demoshape.study.session import State
-from demoshape.study.steps import StepKind
 
 
 def study_named(service: StudyService, name: str) -> StudyInfo:
@@ -32,22 +28,6 @@ def study_named(service: StudyService, name: str) -> StudyInfo:
     if len(ids) > 1:
         raise StateConflictError(f"{len(ids)} studies are named {name!r} (ids {ids})")
     return service.study(ids[0])
-
-
-def block_demonstrations(
-    protocol: Protocol, demonstrations: Sequence[Demonstration], task: str, condition: str
-) -> list[Demonstration] | None:
-    """A block's valid, non-voided demonstrations in order, if the block is complete."""
-    kept = [
-        d
-        for d in demonstrations
-        if d.phase == StepKind.BLOCK.value
-        and d.task == task
-        and d.condition == condition
-        and d.valid
-        and d.voided_at is None
-    ]
-    return kept if len(kept) == protocol.demonstrations_per_block else None
 
 
 def study_data(records: StudyRecords) -> StudyData:

@@ -113,10 +113,10 @@ def read_study(service: StudyService, study_id: int) -> StudyRecords:
     )
 
 
-def _block_distances(
+def block_demonstrations(
     protocol: Protocol, demos: Sequence[Demonstration], task: str, condition: str
 ) -> list[Demonstration] | None:
-    """The block's valid, non-voided demonstrations in order, if the block is complete."""
+    """A block's valid, non-voided demonstrations in order, if the block is complete."""
     kept = [
         d
         for d in demos
@@ -134,7 +134,7 @@ def _deviations(records: StudyRecords, participant: Participant) -> dict[str, di
     result: dict[str, dict[str, float]] = {}
     for condition in participant.condition_order:
         for task in participant.task_order:
-            kept = _block_distances(
+            kept = block_demonstrations(
                 protocol, records.demonstrations[participant.id], task, condition
             )
             if kept is None:
@@ -284,7 +284,7 @@ def paper_files(records: StudyRecords) -> dict[str, bytes]:
             continue
         for condition in p.condition_order:
             for task in p.task_order:
-                kept = _block_distances(
+                kept = block_demonstrations(
                     records.protocol, records.demonstrations[p.id], task, condition
                 )
                 if kept is None:
