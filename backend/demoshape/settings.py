@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
 class Settings(BaseSettings):
-    """``DATABASE_URL`` and the ``DEMOSHAPE_*`` variables."""
+    """``DATABASE_URL`` and the ``DEMOSHAPE_*`` variables (``DEMOSHAPE_VIZ_PORT=0``: no 3D page)."""
 
     model_config = SettingsConfigDict(env_prefix="DEMOSHAPE_", extra="ignore")
 
@@ -23,6 +23,8 @@ class Settings(BaseSettings):
     admin_password: str | None = None
     public_url: str = ""
     sqlite_synchronous: Literal["NORMAL", "FULL"] = "NORMAL"
+    viz_port: Annotated[int, Field(ge=0, le=65535)] = 8081
+    viz_host: str = "127.0.0.1"
 
     @property
     def cache_dir(self) -> Path:

@@ -22,6 +22,7 @@ def settings_for(tmp_path: Path) -> Settings:
         data_dir=tmp_path / "data",
         api_token=TOKEN,
         admin_password="correct horse battery",
+        viz_port=0,
     )
 
 

@@ -38,6 +38,7 @@ class Server:
             "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
             "DEMOSHAPE_API_TOKEN": TOKEN,
             "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
+            "DEMOSHAPE_VIZ_PORT": "0",
         }
         code = f"from demoshape.web.server import serve; serve('127.0.0.1', {self.port})"
         log = (self.root / "server.log").open("ab")

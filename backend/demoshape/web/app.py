@@ -13,6 +13,7 @@ from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, sqlite_file
 from demoshape.study.service import StudyService
+from demoshape.viz import start_viz
 from demoshape.web import pages, problems
 from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
 from demoshape.web.startup import StartupReport, prepare
@@ -46,6 +47,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         report = await run_in_threadpool(prepare, settings, service)
         announce(report)
+        viz = None
+        if settings.viz_port:
+            viz = await run_in_threadpool(start_viz, service, settings.viz_port, settings.viz_host)
+            print(f"demoshape: 3D page on {viz.url}", flush=True)
+        app.state.viz = viz
         # Everything loaded so far (numpy, scipy, the planners, the ORM) lives as long as the
         # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
         gc.collect()
@@ -55,6 +61,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if checkpointer is not None:
             checkpointer.start()
         yield
+        if viz is not None:
+            viz.stop()
         if checkpointer is not None:
             checkpointer.stop()
         database.dispose()

@@ -1,0 +1,167 @@
+"""The live 3D page: a viser server that follows one participant's session.
+
+Started with the study server (:func:`start_viz`), it polls the study service every
+:data:`POLL_PERIOD_S` for the selected participant and redraws when the session changes, so
+an accepted demonstration shows within a second. The experimenter picks the study and the
+participant in the page's dropdowns; until they do, the page follows the newest participant
+of the newest study. The dashboard can select a participant with :meth:`VizHandle.select`.
+Viser serves its bundled client: the page needs no internet.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+import viser
+
+from demoshape.study.errors import StudyError
+from demoshape.study.service import StudyService
+from demoshape.viz.scene import VizScene
+from demoshape.viz.state import VizState, state_of
+
+POLL_PERIOD_S = 0.25
+LIST_PERIOD_S = 1.0
+"""How often the study and participant lists are refreshed."""
+_NONE = "(none)"
+
+
+class VizHandle:
+    """A running 3D page: its port, the participant it follows, and :meth:`stop`."""
+
+    def __init__(self, service: StudyService, port: int, host: str = "127.0.0.1") -> None:
+        self.service = service
+        self.server = viser.ViserServer(host=host, port=port, label="demoshape", verbose=False)
+        self.scene = VizScene(self.server)
+        self.state: VizState | None = None
+        self._studies: dict[str, int] = {}
+        self._participants: dict[str, int] = {}
+        self._study_id: int | None = None
+        self._participant_id: int | None = None
+        self._follow_newest = True
+        self._listed_at = 0.0
+        self._lock = threading.Lock()
+        self._stopped = threading.Event()
+        self.scene.study_dropdown.on_update(self._on_study)
+        self.scene.participant_dropdown.on_update(self._on_participant)
+        self._poller = threading.Thread(target=self._poll_loop, name="viz-poller", daemon=True)
+        self._poller.start()
+
+    @property
+    def port(self) -> int:
+        """The port the page is served on (the one asked for, or the next free one)."""
+        return self.server.get_port()
+
+    @property
+    def url(self) -> str:
+        """The page's address on this machine."""
+        return f"http://{self.server.get_host()}:{self.port}"
+
+    @property
+    def participant_id(self) -> int | None:
+        """The participant followed."""
+        return self._participant_id
+
+    def select(self, participant_id: int) -> None:
+        """Follow ``participant_id`` (and its study) from now on; unknown ids raise NotFound."""
+        snapshot = self.service.session(participant_id)
+        with self._lock:
+            self._follow_newest = False
+            self._study_id = snapshot.participant.study_id
+            self._participant_id = participant_id
+            self._listed_at = 0.0
+
+    def stop(self) -> None:
+        """Stop polling, the animator and the viser server."""
+        self._stopped.set()
+        self._poller.join(timeout=5.0)
+        self.scene.close()
+        self.server.stop()
+
+    # -- GUI callbacks ---------------------------------------------------------------------
+
+    def _on_study(self, event: viser.GuiEvent[Any]) -> None:
+        if event.client is None:
+            return
+        study_id = self._studies.get(self.scene.study_dropdown.value)
+        with self._lock:
+            self._follow_newest = False
+            self._study_id = study_id
+            self._participant_id = None
+            self._listed_at = 0.0
+
+    def _on_participant(self, event: viser.GuiEvent[Any]) -> None:
+        if event.client is None:
+            return
+        with self._lock:
+            self._follow_newest = False
+            self._participant_id = self._participants.get(self.scene.participant_dropdown.value)
+
+    # -- polling ---------------------------------------------------------------------------
+
+    def _poll_loop(self) -> None:
+        while not self._stopped.is_set():
+            try:
+                self.poll()
+            except StudyError:
+                # The participant or study went away between two polls; choose again.
+                with self._lock:
+                    self._participant_id = None
+            self._stopped.wait(POLL_PERIOD_S)
+
+    def poll(self) -> None:
+        """One poll: refresh the lists when due, then redraw the session if it changed."""
+        if time.monotonic() - self._listed_at >= LIST_PERIOD_S:
+            self._refresh_lists()
+        participant_id = self._participant_id
+        if participant_id is None:
+            return
+        previous = self.state
+        known = previous.latest if previous and previous.participant_id == participant_id else None
+        state = state_of(self.service, self.service.session(participant_id), known)
+        if state != previous:
+            self.scene.show(state, previous)
+            self.state = state
+
+    def _refresh_lists(self) -> None:
+        infos = self.service.studies()
+        studies = {f"{i.study.id} · {i.study.name[:40]}": i.study.id for i in infos}
+        with self._lock:
+            if self._follow_newest and infos:
+                self._study_id = infos[-1].study.id
+            study_id = self._study_id
+        participants: dict[str, int] = {}
+        if study_id is not None:
+            participants = {
+                f"{s.participant.code} (#{s.participant.ordinal}, {s.view.state.value})": (
+                    s.participant.id
+                )
+                for s in self.service.participants(study_id)
+            }
+        with self._lock:
+            if participants and (self._follow_newest or self._participant_id is None):
+                self._participant_id = max(participants.values())
+            self._studies, self._participants = studies, participants
+            chosen_study, chosen = self._study_id, self._participant_id
+            self._listed_at = time.monotonic()
+        _choose(self.scene.study_dropdown, studies, chosen_study)
+        _choose(self.scene.participant_dropdown, participants, chosen)
+
+
+def _choose(
+    dropdown: viser.GuiDropdownHandle[str], options: dict[str, int], chosen: int | None
+) -> None:
+    """Show ``options`` in ``dropdown`` with the label of ``chosen`` selected."""
+    labels = tuple(options) or (_NONE,)
+    if dropdown.options != labels:
+        dropdown.options = labels
+    label = next((k for k, v in options.items() if v == chosen), labels[0])
+    if dropdown.value != label:
+        # viser types the dropdown's value as read-only; it is assignable (and synchronised).
+        dropdown.value = label  # type: ignore[misc]
+
+
+def start_viz(service: StudyService, port: int, host: str = "127.0.0.1") -> VizHandle:
+    """Start the 3D page on ``port`` (0: any free port)."""
+    return VizHandle(service, port, host)

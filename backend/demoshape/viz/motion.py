@@ -1,0 +1,161 @@
+"""The animation of one throw: the arm's swing, the ball's flight, the move to the next spot.
+
+Timeline from the moment a throw is drawn: the arm replays the joint trajectory (one sample
+every :data:`~demoshape.sim.release.SAMPLE_PERIOD_S`), the ball leaves the hand at the
+release and flies the simulated (pybullet) flight of that trajectory; without a trajectory it
+flies a parabola from a typical release point to the measured landing point. Then the arm
+returns to rest while the base drives to the next commanded position.
+
+The simulated throws fly along the robot's +x axis. For a task thrown against x (direction
+-1) the robot is drawn turned around at its base position, so that arm, flight and landing
+area agree: the flight is mirrored about the base.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from demoshape.sim.ballistics import BALL_RADIUS_M
+from demoshape.sim.release import SAMPLE_PERIOD_S
+from demoshape.sim.rollout import BallisticSimulator
+from demoshape.viz.state import LatestThrow
+
+REST_ARM = np.array([1.55, -0.12, 1.2, 0.52, 0.0, 0.6])
+"""The right arm hanging at rest (RShoulderPitch ... RHand)."""
+MOVE_SPEED_M_S = 0.3
+"""How fast the base is drawn driving to its next position."""
+MIN_MOVE_S = 0.6
+"""Shortest drawn move (also the time the arm takes back to rest)."""
+FLIGHT_SAMPLES = 40
+"""Points kept of a flight for drawing (the simulation steps every millisecond)."""
+_PARABOLA_RELEASE = np.array([0.15, -0.15, 0.95])
+_PARABOLA_APEX_M = 0.25
+_PARABOLA_TIME_S = 0.6
+
+
+@dataclass(frozen=True)
+class Pose:
+    """The drawn robot and ball at one instant (``ball`` None: still in the hand).
+
+    ``yaw`` (rad) turns the robot about z: 0 faces +x, pi faces -x.
+    """
+
+    base_x: float
+    yaw: float
+    arm: NDArray[np.float64]
+    ball: NDArray[np.float64] | None
+
+
+def facing(direction: int) -> float:
+    """The yaw of a robot throwing in ``direction`` along x."""
+    return 0.0 if direction > 0 else float(np.pi)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A throw from ``throw_base_m``, then the move to ``next_base_m`` facing ``next_direction``."""
+
+    direction: int
+    throw_base_m: float
+    next_base_m: float
+    next_direction: int
+    arm: NDArray[np.float64]
+    flight_times_s: NDArray[np.float64]
+    flight_positions: NDArray[np.float64]
+
+    @property
+    def throw_end_s(self) -> float:
+        """When both the swing and the flight are over."""
+        swing = (len(self.arm) - 1) * SAMPLE_PERIOD_S
+        flight = float(self.flight_times_s[-1]) if len(self.flight_times_s) else 0.0
+        return max(swing, flight)
+
+    @property
+    def move_s(self) -> float:
+        """How long the drive to the next position takes."""
+        turn = 0.0 if self.direction == self.next_direction else 2 * MIN_MOVE_S
+        return max(MIN_MOVE_S, turn, abs(self.next_base_m - self.throw_base_m) / MOVE_SPEED_M_S)
+
+    @property
+    def duration_s(self) -> float:
+        """The whole animation's length."""
+        return self.throw_end_s + self.move_s
+
+    def pose_at(self, t: float) -> Pose:
+        """The pose ``t`` seconds into the animation (clamped to its ends)."""
+        ball: NDArray[np.float64] | None = None
+        if len(self.flight_times_s) and t >= self.flight_times_s[0]:
+            ball = np.array(
+                [np.interp(t, self.flight_times_s, self.flight_positions[:, k]) for k in range(3)]
+            )
+        if t <= self.throw_end_s:
+            sample = min(t / SAMPLE_PERIOD_S, len(self.arm) - 1)
+            rows = np.arange(len(self.arm))
+            arm = np.array([np.interp(sample, rows, self.arm[:, k]) for k in range(6)])
+            return Pose(self.throw_base_m, facing(self.direction), arm, ball)
+        s = min((t - self.throw_end_s) / self.move_s, 1.0)
+        eased = 0.5 - 0.5 * np.cos(np.pi * s)
+        arm_s = min((t - self.throw_end_s) / MIN_MOVE_S, 1.0)
+        arm = self.arm[-1] + (REST_ARM - self.arm[-1]) * arm_s
+        base = self.throw_base_m + (self.next_base_m - self.throw_base_m) * float(eased)
+        start, end = facing(self.direction), facing(self.next_direction)
+        return Pose(base, start + (end - start) * float(eased), arm, ball)
+
+
+def _world(local: NDArray[np.float64], base_x: float, direction: int) -> NDArray[np.float64]:
+    """Points of the robot's frame at the origin, placed at ``base_x`` facing ``direction``."""
+    world = np.array(local, dtype=np.float64)
+    world[:, 0] = base_x + direction * local[:, 0]
+    world[:, 1] = direction * local[:, 1]
+    return world
+
+
+def _thinned(
+    times: NDArray[np.float64], positions: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    keep = np.unique(np.linspace(0, len(times) - 1, FLIGHT_SAMPLES).round().astype(int))
+    return times[keep], positions[keep]
+
+
+def parabola(landing_distance_m: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Times and points (robot frame) of a drawn arc from a release point to the landing."""
+    s = np.linspace(0.0, 1.0, FLIGHT_SAMPLES)
+    end = np.array([landing_distance_m, _PARABOLA_RELEASE[1], BALL_RADIUS_M])
+    points = _PARABOLA_RELEASE + s[:, None] * (end - _PARABOLA_RELEASE)
+    points[:, 2] += 4 * _PARABOLA_APEX_M * s * (1 - s)
+    return s * _PARABOLA_TIME_S, points
+
+
+def throw_motion(
+    throw: LatestThrow, next_base_m: float, next_direction: int, simulator: BallisticSimulator
+) -> Motion:
+    """The animation of ``throw``, then the move to ``next_base_m`` facing ``next_direction``."""
+    times = np.zeros(0)
+    local = np.zeros((0, 3))
+    if throw.joints is not None:
+        arm = np.asarray(throw.joints, dtype=np.float64)
+        outcome = simulator.throw(arm)
+        times, local = _thinned(
+            outcome.release.time_s + outcome.flight.times_s, outcome.flight.positions
+        )
+    else:
+        arm = REST_ARM[None, :].copy()
+        if throw.landing_distance_m is not None:
+            times, local = parabola(throw.landing_distance_m)
+    positions = _world(local, throw.base_position_m, throw.direction)
+    return Motion(
+        throw.direction, throw.base_position_m, next_base_m, next_direction, arm, times, positions
+    )
+
+
+def move_motion(
+    from_direction: int, from_base_m: float, to_direction: int, to_base_m: float
+) -> Motion:
+    """Only the drive (and turn) from one position to another, the arm at rest."""
+    rest = REST_ARM[None, :].copy()
+    return Motion(
+        from_direction, from_base_m, to_base_m, to_direction, rest, np.zeros(0), np.zeros((0, 3))
+    )

@@ -1,0 +1,114 @@
+"""What the 3D page shows of one session, read from the study service.
+
+A :class:`VizState` is a plain, comparable value: the page redraws only when it changes. The
+frame is the robot's world frame of the protocol (:class:`~demoshape.study.protocol.Geometry`):
+x along the robot's forward axis from its natural position, z up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sqlalchemy import select
+
+from demoshape.store.models import Demonstration
+from demoshape.study.protocol import Protocol
+from demoshape.study.service import SessionSnapshot, StudyService
+from demoshape.study.steps import StepKind
+
+
+@dataclass(frozen=True)
+class LatestThrow:
+    """The session's latest demonstration: where the robot stood, where the ball landed."""
+
+    id: int
+    task: str
+    direction: int
+    base_position_m: float
+    landing_distance_m: float | None
+    valid: bool
+    joints: tuple[tuple[float, ...], ...] | None
+
+
+@dataclass(frozen=True)
+class VizState:
+    """One participant's session as drawn: the block's histogram, the commanded position."""
+
+    participant_id: int
+    code: str
+    state: str
+    task: str
+    direction: int
+    condition: str | None
+    commanded_base_m: float
+    counts: tuple[int, ...]
+    target_counts: tuple[int, ...]
+    target_interval: int | None
+    valid_range_m: tuple[float, float]
+    interval_m: float
+    target_area_x_m: float
+    latest: LatestThrow | None
+
+
+def _direction(protocol: Protocol, task: str) -> int:
+    return next(t.direction for t in protocol.tasks if t.id == task)
+
+
+def _joints(service: StudyService, demonstration_id: int) -> tuple[tuple[float, ...], ...] | None:
+    """The stored joint trajectory (a deferred column, so read in its own query)."""
+    with service.database.reading() as session:
+        rows = session.scalar(
+            select(Demonstration.joints).where(Demonstration.id == demonstration_id)
+        )
+    return None if rows is None else tuple(tuple(float(v) for v in row) for row in rows)
+
+
+def state_of(
+    service: StudyService, snapshot: SessionSnapshot, known: LatestThrow | None = None
+) -> VizState:
+    """The drawn state of a session; ``known`` (the last throw drawn) saves re-reading joints."""
+    view = snapshot.view
+    protocol = view.protocol
+    instruction = snapshot.instruction
+    live = [d for d in view.demonstrations if d.voided_at is None]
+    latest: LatestThrow | None = None
+    if live:
+        demo = live[-1]
+        if known is not None and known.id == demo.id:
+            latest = known
+        else:
+            latest = LatestThrow(
+                id=demo.id,
+                task=demo.task,
+                direction=_direction(protocol, demo.task),
+                base_position_m=demo.robot_base_position_m,
+                landing_distance_m=demo.landing_distance_m,
+                valid=demo.valid,
+                joints=_joints(service, demo.id) if demo.has_trajectory else None,
+            )
+    current = view.current
+    # The block on show: the current one, else the latest block with throws.
+    block = current.step if current is not None and current.step.kind is StepKind.BLOCK else None
+    if block is None:
+        block = next(
+            (s.step for s in reversed(view.steps) if s.step.kind is StepKind.BLOCK and s.attempts),
+            None,
+        )
+    task = instruction.task or (latest.task if latest else protocol.tasks[0].id)
+    commanded = instruction.base_position_m
+    return VizState(
+        participant_id=snapshot.participant.id,
+        code=snapshot.participant.code,
+        state=view.state.value,
+        task=task,
+        direction=_direction(protocol, task),
+        condition=block.condition if block is not None else None,
+        commanded_base_m=view.robot_base_position_m if commanded is None else commanded,
+        counts=view.counts(block) if block is not None else (0,) * protocol.binning().n_bins,
+        target_counts=protocol.target_counts(),
+        target_interval=instruction.target_interval,
+        valid_range_m=(protocol.feature.low, protocol.feature.high),
+        interval_m=protocol.feature.interval,
+        target_area_x_m=protocol.geometry.target_area_x(_direction(protocol, task)),
+        latest=latest,
+    )

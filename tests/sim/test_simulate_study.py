@@ -1,0 +1,155 @@
+"""simulate-study end to end against a real uvicorn server on a fresh SQLite file."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+
+import httpx
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from demoshape.cli import app
+from demoshape.sim import study_runner
+from demoshape.sim.study_runner import (
+    aim_of,
+    questionnaire_answers,
+    render_table,
+    run_simulated_study,
+    teacher_seeds,
+)
+from web.conftest import AUTH, TOKEN
+from web.server import Server
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """One study server for the module, on its own database file."""
+    running = Server(tmp_path_factory.mktemp("simulate-study"))
+    running.start()
+    yield running
+    running.stop()
+
+
+def test_two_participants_end_to_end(server: Server) -> None:
+    result = run_simulated_study(server.url, TOKEN, participants=2, seed=7)
+    assert len(result["participants"]) == 2
+    export = httpx.get(
+        f"{server.url}/api/studies/{result['study_id']}/export?format=json", headers=AUTH
+    ).json()
+    demos = [d for p in export["participants"] for d in p["demonstrations"]]
+    # Every submitted throw is in the export, with its trajectory and the commanded position.
+    assert len(demos) == result["demonstrations_submitted"] == result["demonstrations_in_export"]
+    assert all(len(d["joints"]) == 30 and len(d["hand_poses"]) == 30 for d in demos)
+    for participant in export["participants"]:
+        assert participant["state"] == "done"
+        assert participant["questionnaire"] is not None
+        blocks = [d for d in participant["demonstrations"] if d["phase"] == "block" and d["valid"]]
+        assert len(blocks) == 2 * 2 * 12
+        active = [d for d in blocks if d["condition"] == "active"]
+        assert {d["robot_base_position_m"] for d in active} != {0.0}
+        assert set(participant["e_dev"]) == {"natural", "active"}
+    tasks = result["analysis"]["tasks"]
+    assert set(tasks) == {"forward", "backward"}
+    for analysis in tasks.values():
+        assert analysis["summaries"]["natural"]["n"] == 2
+        assert analysis["comparison"]["df"] == 1.0
+    assert "forward" in render_table(result)
+
+
+def test_same_seed_same_throws(server: Server) -> None:
+    first = run_simulated_study(server.url, TOKEN, participants=1, seed=11)
+    second = run_simulated_study(server.url, TOKEN, participants=1, seed=11)
+    assert first["analysis"]["tasks"] == second["analysis"]["tasks"]
+    assert first["study_id"] != second["study_id"]
+
+
+def test_long_practice_is_ended_by_the_experimenter(
+    server: Server, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(study_runner, "PRACTICE_LIMIT", 1)
+    result = run_simulated_study(server.url, TOKEN, participants=1, seed=5)
+    export = httpx.get(
+        f"{server.url}/api/studies/{result['study_id']}/export?format=json", headers=AUTH
+    ).json()
+    (participant,) = export["participants"]
+    ended = [e for e in participant["events"] if e["kind"] == "familiarisation_ended"]
+    practice = [d for d in participant["demonstrations"] if d["phase"] == "familiarisation"]
+    assert len(ended) == len(practice) == 2
+    assert participant["state"] == "done"
+
+
+def test_cli_json_into_an_existing_study(server: Server) -> None:
+    study = httpx.post(
+        f"{server.url}/api/studies", json={"preset": "paper-ballthrow"}, headers=AUTH
+    ).json()
+    result = CliRunner().invoke(
+        app,
+        [
+            "simulate-study",
+            "--server",
+            server.url,
+            "--participants",
+            "1",
+            "--seed",
+            "3",
+            "--study",
+            str(study["id"]),
+            "--json",
+        ],
+        env={"DEMOSHAPE_API_TOKEN": TOKEN},
+    )
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["study_id"] == study["id"]
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--participants", "0"], "--participants must be at least 1"),
+        (["--token", "wrong"], "401"),
+        (["--study", "999"], "404"),
+    ],
+)
+def test_cli_errors_are_one_line(server: Server, arguments: list[str], message: str) -> None:
+    result = CliRunner().invoke(
+        app,
+        ["simulate-study", "--server", server.url, "--participants", "1", *arguments],
+        env={"DEMOSHAPE_API_TOKEN": TOKEN},
+    )
+    assert result.exit_code == 2
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_cli_unreachable_server() -> None:
+    result = CliRunner().invoke(
+        app,
+        ["simulate-study", "--server", "http://127.0.0.1:9", "--participants", "1"],
+        env={"DEMOSHAPE_API_TOKEN": TOKEN},
+    )
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: cannot reach")
+
+
+def test_teacher_seeds_are_distinct_and_reproducible() -> None:
+    assert teacher_seeds(5, 4) == teacher_seeds(5, 4)
+    assert len(set(teacher_seeds(5, 4))) == 4
+
+
+def test_aim_follows_the_instruction() -> None:
+    active = {"condition": "active", "target_interval": 2, "robot_to_target_m": 0.8}
+    assert aim_of(active) == 0.8
+    assert (
+        aim_of({"condition": "natural", "target_interval": None, "robot_to_target_m": 0.9}) is None
+    )
+    assert aim_of({"condition": None, "robot_to_target_m": 0.9}) is None
+
+
+def test_questionnaire_answers_on_the_scale() -> None:
+    answers = questionnaire_answers(["a", "b"], 1, 5, np.random.default_rng(0))
+    assert set(answers) == {"a", "b"}
+    assert all(1 <= v <= 5 for v in answers.values())
