@@ -4,8 +4,11 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+FRONTEND_BUILD := frontend/dist/index.html
+FRONTEND_SOURCES := $(shell find frontend/src -type f 2>/dev/null) frontend/index.html \
+	frontend/questionnaire.html frontend/vite.config.ts frontend/tsconfig.json frontend/package.json
 
-.PHONY: run test lint types pytest setup clean
+.PHONY: run test lint types pytest setup frontend browser clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -19,7 +22,21 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 setup: $(STAMP)
 
-run: setup
+frontend/node_modules/.package-lock.json: frontend/package-lock.json
+	cd frontend && npm ci --no-audit --no-fund --loglevel=error
+
+$(FRONTEND_BUILD): frontend/node_modules/.package-lock.json $(FRONTEND_SOURCES)
+	cd frontend && npm run --silent build
+
+frontend: $(FRONTEND_BUILD)
+
+# The browser tests drive Debian's Chromium; install it when the machine lacks it.
+browser:
+	@command -v chromium >/dev/null || (apt-get update -qq && apt-get install -y -qq chromium)
+
+run: setup frontend
+	@echo "demoshape: demo without a robot, in a second terminal:"
+	@echo "  DEMOSHAPE_API_TOKEN=\$$($(BIN)/demoshape token create demo) $(BIN)/demoshape simulate-study --server http://127.0.0.1:8000 --participants 17 --seed 0"
 	$(BIN)/demoshape serve
 
 lint: setup
@@ -29,10 +46,10 @@ lint: setup
 types: setup
 	$(BIN)/mypy
 
-pytest: setup
+pytest: setup frontend browser
 	$(BIN)/pytest -n 2
 
 test: lint types pytest
 
 clean:
-	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache
+	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache frontend/node_modules frontend/dist
