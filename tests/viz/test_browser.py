@@ -14,20 +14,8 @@ from playwright.sync_api import sync_playwright
 from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.study.service import StudyService
 from demoshape.viz import VizHandle
+from e2e.conftest import ARGS, CHROMIUM, screenshot_directory
 from viz.conftest import enrol_active_first, practise, record_aimed, wait_for
-
-CHROMIUM = Path("/usr/bin/chromium")
-SCREENSHOT = Path(__file__).resolve().parents[2] / "docs" / "screenshots" / "viz.png"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 
 pytestmark = pytest.mark.slow
 
@@ -36,7 +24,9 @@ def _pixels(png: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
 
-def test_page_loads_offline_and_draws_the_robot(viz: VizHandle, service: StudyService) -> None:
+def test_page_loads_offline_and_draws_the_robot(
+    viz: VizHandle, service: StudyService, tmp_path: Path
+) -> None:
     pid = enrol_active_first(service)
     wait_for(lambda: viz.state is not None and viz.state.participant_id == pid, 3.0)
     practise(service, pid)
@@ -66,8 +56,7 @@ def test_page_loads_offline_and_draws_the_robot(viz: VizHandle, service: StudySe
         without_robot = page.screenshot()
         viz.scene.robot_frame.visible = True
         browser.close()
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    SCREENSHOT.write_bytes(with_robot)
+    (screenshot_directory(tmp_path) / "viz.png").write_bytes(with_robot)
     # The robot is drawn: hiding it changes a sizeable patch of the canvas.
     changed = np.abs(_pixels(with_robot) - _pixels(without_robot)).sum(axis=2) > 30
     assert changed.sum() > 2_000

@@ -1,0 +1,97 @@
+"""The built frontend (``frontend/dist``): the dashboard at ``/``, the questionnaire page.
+
+``npm run build`` in ``frontend/`` (``make run`` does it) writes ``frontend/dist``; the
+directory is looked up relative to the repository, or taken from ``DEMOSHAPE_FRONTEND_DIR``.
+When it is missing the pages answer 503 with the command that builds it; the API is unaffected.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated
+
+from fastapi import APIRouter, FastAPI, Request
+from fastapi import Path as PathParam
+from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse, Response
+
+# backend/demoshape/web/pages.py -> the repository root is three levels above ``web``.
+_REPO = Path(__file__).resolve().parents[3]
+
+_MISSING = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>Frontend not built</title></head>
+<body style="font-family: system-ui, sans-serif; margin: 2rem">
+<h1>The frontend is not built</h1>
+<p>Run <code>make run</code> to build the frontend (or <code>npm ci &amp;&amp; npm run build</code>
+in <code>frontend/</code>), then reload this page.</p>
+<p>The API is available: <a href="/docs">API docs</a>.</p>
+</body></html>
+"""
+
+_VIZ_OFF = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>3D view off</title></head>
+<body style="font-family: system-ui, sans-serif; margin: 2rem">
+<h1>The 3D view is off</h1>
+<p>Start the server with <code>DEMOSHAPE_VIZ_PORT</code> set to a port (not 0) to get it.</p>
+<p><a href="/">Back to the dashboard</a></p>
+</body></html>
+"""
+
+Token = Annotated[str, PathParam(min_length=1, max_length=64)]
+
+
+def frontend_dir() -> Path:
+    """Where the built frontend lives."""
+    configured = os.environ.get("DEMOSHAPE_FRONTEND_DIR")
+    return Path(configured) if configured else _REPO / "frontend" / "dist"
+
+
+def _page(name: str) -> Response:
+    page = frontend_dir() / name
+    if not page.is_file():
+        return HTMLResponse(_MISSING, status_code=503, headers={"Cache-Control": "no-store"})
+    return FileResponse(page, media_type="text/html", headers={"Cache-Control": "no-cache"})
+
+
+router = APIRouter(include_in_schema=False)
+
+
+@router.get("/", response_class=HTMLResponse)
+def dashboard() -> Response:
+    """The experimenter dashboard."""
+    return _page("index.html")
+
+
+@router.get("/questionnaire/{token}", response_class=HTMLResponse)
+def questionnaire_page(token: Token) -> Response:
+    """The participant's questionnaire page (it reads its token from the URL)."""
+    return _page("questionnaire.html")
+
+
+@router.get("/assets/{name}")
+def asset(
+    name: Annotated[str, PathParam(max_length=200, pattern=r"^[A-Za-z0-9._-]+$")],
+) -> Response:
+    """A built, content-hashed asset (cached for a year)."""
+    assets = (frontend_dir() / "assets").resolve()
+    path = (assets / name).resolve()
+    if name.startswith(".") or path.parent != assets or not path.is_file():
+        return Response("not found", status_code=404, media_type="text/plain")
+    return FileResponse(path, headers={"Cache-Control": "public, max-age=31536000, immutable"})
+
+
+@router.get("/viz", response_class=HTMLResponse)
+def viz(request: Request) -> Response:
+    """The live 3D page, which viser serves on its own port: a redirect there."""
+    handle = getattr(request.app.state, "viz", None)
+    if handle is None:
+        return HTMLResponse(_VIZ_OFF, status_code=503, headers={"Cache-Control": "no-store"})
+    host = request.url.hostname or "127.0.0.1"
+    if ":" in host:
+        host = f"[{host}]"
+    return RedirectResponse(f"{request.url.scheme}://{host}:{int(handle.port)}/", status_code=307)
+
+
+def install(app: FastAPI) -> None:
+    """Serve the pages and assets (after the API routes)."""
+    app.include_router(router)

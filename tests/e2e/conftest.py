@@ -1,0 +1,153 @@
+"""End-to-end fixtures: a real uvicorn server on a fresh SQLite file, real Chromium via Playwright.
+
+Needs Debian's ``chromium`` (``make browser``) and the built frontend (``make frontend``).
+Screenshots go to ``docs/screenshots/`` when ``DEMOSHAPE_SCREENSHOTS=1`` (else to a temp dir).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+from PIL import Image
+from playwright.sync_api import (
+    Browser,
+    BrowserContext,
+    Page,
+    Playwright,
+    ViewportSize,
+    expect,
+    sync_playwright,
+)
+
+from web.conftest import AUTH, TOKEN
+from web.server import Server
+
+CHROMIUM = Path("/usr/bin/chromium")
+REPO = Path(__file__).resolve().parents[2]
+DIST = REPO / "frontend" / "dist"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+DESKTOP: ViewportSize = {"width": 1280, "height": 800}
+PHONE: ViewportSize = {"width": 390, "height": 844}
+TIMEOUT_MS = 20_000
+expect.set_options(timeout=TIMEOUT_MS)
+
+
+def _require() -> None:
+    if not CHROMIUM.exists():
+        pytest.fail("Chromium is missing: run `make browser` (apt-get install chromium)")
+    if not (DIST / "index.html").is_file():
+        pytest.fail("the frontend is not built: run `make frontend`")
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """One server per test worker, on its own fresh database."""
+    _require()
+    running = Server(tmp_path_factory.mktemp("e2e-server"))
+    running.start()
+    yield running
+    running.stop()
+
+
+@pytest.fixture
+def api(server: Server) -> Iterator[httpx.Client]:
+    """An authenticated API client of ``server``."""
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30.0) as client:
+        yield client
+
+
+@pytest.fixture(scope="session")
+def playwright() -> Iterator[Playwright]:
+    with sync_playwright() as running:
+        yield running
+
+
+@pytest.fixture(scope="session")
+def browser(playwright: Playwright) -> Iterator[Browser]:
+    _require()
+    launched = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+    yield launched
+    launched.close()
+
+
+def new_context(browser: Browser, *, signed_in: bool, **options: Any) -> BrowserContext:
+    """A fresh context (empty localStorage); ``signed_in`` stores the API token first."""
+    context = browser.new_context(**({"viewport": DESKTOP} | options))
+    context.set_default_timeout(TIMEOUT_MS)
+    if signed_in:
+        context.add_init_script(
+            f"if (!localStorage.getItem('demoshape.token')) "
+            f"localStorage.setItem('demoshape.token', '{TOKEN}');"
+        )
+    return context
+
+
+@pytest.fixture
+def context(browser: Browser) -> Iterator[BrowserContext]:
+    """A signed-in desktop context."""
+    created = new_context(browser, signed_in=True)
+    yield created
+    created.close()
+
+
+@pytest.fixture
+def page(context: BrowserContext) -> Page:
+    return context.new_page()
+
+
+@pytest.fixture(scope="session")
+def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Where screenshots go."""
+    return screenshot_directory(tmp_path_factory.mktemp("screenshots"))
+
+
+def screenshot_directory(fallback: Path) -> Path:
+    """``docs/screenshots`` when ``DEMOSHAPE_SCREENSHOTS=1``, else ``fallback``."""
+    if os.environ.get("DEMOSHAPE_SCREENSHOTS") == "1":
+        target = REPO / "docs" / "screenshots"
+        target.mkdir(parents=True, exist_ok=True)
+        return target
+    return fallback
+
+
+def screenshot(page: Page, directory: Path, name: str) -> None:
+    """``name-desktop.png`` and ``name-phone.png`` of the page as it is now."""
+    viewport = page.viewport_size or DESKTOP
+    for label, size in (("desktop", DESKTOP), ("phone", PHONE)):
+        page.set_viewport_size(size)
+        page.evaluate("() => { window.scrollTo(0, 0); return new Promise(requestAnimationFrame); }")
+        path = directory / f"{name}-{label}.png"
+        page.screenshot(path=str(path), animations="disabled")
+        _shrink(path)
+    page.set_viewport_size(viewport)
+
+
+def _shrink(path: Path) -> None:
+    """A 128-colour palette PNG: a third of the size, and still sharp for flat UI colours."""
+    with Image.open(path) as image:
+        small = image.convert("RGB").quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+    small.save(path, optimize=True)
+
+
+def study_with_participant(api: httpx.Client) -> tuple[int, dict[str, Any]]:
+    """A paper-preset study and one enrolled participant, over the API."""
+    study = api.post("/api/studies", json={"preset": "paper-ballthrow"})
+    assert study.status_code == 201, study.text
+    study_id = int(study.json()["id"])
+    participant = api.post(f"/api/studies/{study_id}/participants", json={})
+    assert participant.status_code == 201, participant.text
+    return study_id, participant.json()
