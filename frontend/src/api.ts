@@ -172,12 +172,50 @@ export interface ExportParticipant {
   id: number;
   code: string;
   state: string;
-  e_dev: Record<string, Record<string, number | null>> | null;
   demonstrations: { phase: string; valid: boolean; voided_at: string | null }[];
 }
 
 export interface ExportJson {
   participants: ExportParticipant[];
+}
+
+export interface Summary {
+  mean: number | null;
+  sd: number | null;
+  n: number;
+}
+
+/** A t-test natural vs active; a degenerate test has null statistics. */
+export interface Comparison {
+  t: number | null;
+  df: number | null;
+  p: number | null;
+  cohens_d: number | null;
+}
+
+export interface TaskAnalysis {
+  task: string;
+  blocks: number;
+  excluded_blocks: number;
+  deviation: {
+    deviations: Record<string, Record<string, number | null>>;
+    summaries: Record<string, Summary>;
+    paired_participants: number[];
+    comparison: Comparison | null;
+  } | null;
+}
+
+export interface ComparedGroups {
+  summaries: Record<string, Summary>;
+  comparison: Comparison | null;
+}
+
+/** GET /api/studies/{id}/analysis (participant keys are enrolment numbers as strings). */
+export interface StudyAnalysis {
+  participants: Record<string, string>;
+  tasks: Record<string, TaskAnalysis>;
+  questionnaire: (ComparedGroups & { item: string })[];
+  bc: Record<string, Record<string, ComparedGroups>> | null;
 }
 
 const TOKEN_KEY = "demoshape.token";
@@ -255,6 +293,7 @@ export const api = {
   enrol: (studyId: number, body: Record<string, unknown>) =>
     call<Participant>(`/api/studies/${studyId}/participants`, { method: "POST", body }),
   exportJson: (studyId: number) => call<ExportJson>(`/api/studies/${studyId}/export?format=json`),
+  analysis: (studyId: number) => call<StudyAnalysis>(`/api/studies/${studyId}/analysis`),
   participant: (id: number) => call<Participant>(`/api/participants/${id}`),
   session: (id: number) => call<Session>(`/api/participants/${id}/session`),
   demonstrations: (id: number) => call<Demonstration[]>(`/api/participants/${id}/demonstrations`),

@@ -124,14 +124,17 @@ def screenshot_directory(fallback: Path) -> Path:
     return fallback
 
 
-def screenshot(page: Page, directory: Path, name: str) -> None:
-    """``name-desktop.png`` and ``name-phone.png`` of the page as it is now."""
+def screenshot(page: Page, directory: Path, name: str, selector: str | None = None) -> None:
+    """``name-desktop.png`` and ``name-phone.png`` of the page (or of ``selector``) as it is now."""
     viewport = page.viewport_size or DESKTOP
     for label, size in (("desktop", DESKTOP), ("phone", PHONE)):
         page.set_viewport_size(size)
         page.evaluate("() => { window.scrollTo(0, 0); return new Promise(requestAnimationFrame); }")
         path = directory / f"{name}-{label}.png"
-        page.screenshot(path=str(path), animations="disabled")
+        if selector is None:
+            page.screenshot(path=str(path), animations="disabled")
+        else:
+            page.locator(selector).screenshot(path=str(path), animations="disabled")
         _shrink(path)
     page.set_viewport_size(viewport)
 

@@ -11,6 +11,7 @@ import httpx
 from playwright.sync_api import Browser, Page, expect
 
 from e2e.conftest import PHONE, new_context, screenshot
+from e2e.test_analysis import fixed
 from web.server import Server
 
 
@@ -221,12 +222,17 @@ def test_whole_participant(
     assert not missed[0]["valid"]
     assert any(d["phase"] == "familiarisation" and not d["valid"] for d in demos)
 
-    # The overview shows progress and e_dev per condition and task, as the export has them.
+    # The overview shows progress and e_dev per condition and task, as the analysis has them.
+    deviations = {
+        task: body["deviation"]["deviations"]
+        for task, body in api.get(f"/api/studies/{study_id}/analysis").json()["tasks"].items()
+    }
+    ordinal = str(participant["ordinal"])
     page.goto(f"{server.url}/#/studies/{study_id}")
     row = page.locator(f'#participants tr[data-participant="{participant["code"]}"]')
     expect(row).to_contain_text("48/48")
-    expect(row).to_contain_text(f"{record['e_dev']['active']['forward']:.3f}")
-    expect(row).to_contain_text(f"{record['e_dev']['natural']['backward']:.3f}")
+    expect(row).to_contain_text(fixed(deviations["forward"]["active"][ordinal]))
+    expect(row).to_contain_text(fixed(deviations["backward"]["natural"][ordinal]))
     screenshot(page, shots, "study")
     page.goto(f"{server.url}/#/studies")
     expect(page.locator(f'a[href="#/studies/{study_id}"]')).to_have_text(exported["study"]["name"])

@@ -1,6 +1,6 @@
 // Studies: list, create (preset or protocol form), overview with enrolment, progress, e_dev, exports.
 
-import { ApiError, api, raw, type ExportJson, type Participant, type Protocol, type Study } from "../api";
+import { ApiError, api, raw, type ComparedGroups, type Comparison, type ExportJson, type Participant, type Protocol, type Study, type StudyAnalysis, type Summary } from "../api";
 import { h, replace } from "../dom";
 
 function errorText(error: unknown): string {
@@ -242,28 +242,94 @@ function enrolForm(study: Study, onEnrolled: (p: Participant) => void): HTMLElem
   return form;
 }
 
-function fmt(value: number | null | undefined): string {
-  return value === null || value === undefined ? "—" : value.toFixed(3);
+function fmt(value: number | null | undefined, digits = 3): string {
+  return value === null || value === undefined ? "—" : value.toFixed(digits);
 }
 
-function overviewTable(study: Study, participants: Participant[], exported: ExportJson): HTMLElement {
+const NOT_YET = "not enough data yet";
+
+function meanSd(summary: Summary | undefined): string {
+  return summary === undefined ? "—" : `${fmt(summary.mean)} (${fmt(summary.sd)})`;
+}
+
+function tText(c: Comparison | null): string {
+  if (c === null || c.t === null || c.df === null) return "—";
+  return `t(${Number.isInteger(c.df) ? c.df : c.df.toFixed(1)}) = ${c.t.toFixed(2)}`;
+}
+
+function pText(c: Comparison | null): string {
+  if (c === null || c.p === null) return "—";
+  return c.p < 0.001 ? "< 0.001" : c.p.toFixed(3);
+}
+
+/** Natural M (SD), active M (SD), t(df), p, d, n: the cells of one row of a comparison table. */
+function comparisonCells(groups: ComparedGroups | null, n: number): HTMLElement[] {
+  const c = groups?.comparison ?? null;
+  return [
+    h("td", { class: "num" }, meanSd(groups?.summaries.natural)),
+    h("td", { class: "num" }, meanSd(groups?.summaries.active)),
+    h("td", { class: "num" }, tText(c)),
+    h("td", { class: "num" }, pText(c)),
+    h("td", { class: "num" }, fmt(c?.cohens_d, 2)),
+    h("td", { class: "num" }, n),
+  ];
+}
+
+function comparisonTable(id: string, first: string, groups: [string, string], rows: HTMLElement[]): HTMLElement {
+  return h(
+    "div",
+    { class: "scroll" },
+    h(
+      "table",
+      { class: "table", id },
+      h("thead", {}, h("tr", {}, h("th", {}, first), h("th", {}, `${groups[0]} M (SD)`), h("th", {}, `${groups[1]} M (SD)`), h("th", {}, "t(df)"), h("th", {}, "p"), h("th", {}, "d"), h("th", {}, "n"))),
+      h("tbody", {}, rows),
+    ),
+  );
+}
+
+function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElement {
+  const taskRows = study.protocol.tasks.map((task) => {
+    const deviation = analysis.tasks[task.id]?.deviation ?? null;
+    const n = deviation?.paired_participants.length ?? 0;
+    return h("tr", { "data-task": task.id }, h("td", {}, task.label), comparisonCells(deviation, n));
+  });
+  const pending = study.protocol.tasks.some((t) => (analysis.tasks[t.id]?.deviation?.comparison ?? null) === null);
+  const items = new Map((study.protocol.questionnaire?.items ?? []).map((i) => [i.id, i.text]));
+  const itemRows = analysis.questionnaire.map((item) => {
+    const n = Object.values(item.summaries).reduce((sum, s) => sum + s.n, 0);
+    return h("tr", { "data-item": item.item }, h("td", { title: items.get(item.item) ?? null }, item.item), comparisonCells(item, n));
+  });
+  const bcRows = Object.entries(analysis.bc ?? {}).flatMap(([task, sets]) =>
+    Object.entries(sets).map(([set, groups]) => h("tr", {}, h("td", {}, `${task} · ${set}`), comparisonCells(groups, groups.summaries.natural?.n ?? 0))),
+  );
+  return h(
+    "section",
+    { class: "card", "aria-labelledby": "analysis-title", id: "analysis" },
+    h("h2", { id: "analysis-title" }, "Analysis"),
+    h("p", { class: "muted" }, "e_dev per task: natural vs active, paired t-test over the participants with both blocks complete; population SD; Cohen's d."),
+    comparisonTable("analysis-tasks", "Task", ["natural", "active"], taskRows),
+    pending ? h("p", { class: "muted", id: "analysis-pending" }, `${NOT_YET}: the paired test needs two participants with complete natural and active blocks of a task.`) : null,
+    h("h3", {}, "Questionnaire (by the condition met first)"),
+    itemRows.length === 0
+      ? h("p", { class: "muted", id: "questionnaire-pending" }, `${NOT_YET}: no questionnaire answered.`)
+      : [
+          comparisonTable("analysis-questionnaire", "Item", ["natural first", "active first"], itemRows),
+          analysis.questionnaire.some((i) => i.comparison === null) ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`) : null,
+        ],
+    bcRows.length === 0 ? null : [h("h3", {}, "Behavioural cloning (landing error e_dist, m)"), comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows)],
+  );
+}
+
+function overviewTable(study: Study, participants: Participant[], exported: ExportJson, analysis: StudyAnalysis): HTMLElement {
   const protocol = study.protocol;
   const byId = new Map(exported.participants.map((p) => [p.id, p]));
   const columns = protocol.conditions.flatMap((c) => protocol.tasks.map((t) => [c, t.id] as const));
   const total = columns.length * protocol.demonstrations_per_block;
-  const sums = columns.map(() => ({ sum: 0, n: 0 }));
   const rows = participants.map((p) => {
     const record = byId.get(p.id);
     const done = record?.demonstrations.filter((d) => d.phase === "block" && d.valid && d.voided_at === null).length ?? 0;
-    const cells = columns.map(([c, t], i) => {
-      const value = record?.e_dev?.[c]?.[t] ?? null;
-      const sum = sums[i];
-      if (value !== null && sum !== undefined) {
-        sum.sum += value;
-        sum.n += 1;
-      }
-      return h("td", { class: "num" }, fmt(value));
-    });
+    const cells = columns.map(([c, t]) => h("td", { class: "num" }, fmt(analysis.tasks[t]?.deviation?.deviations[c]?.[String(p.ordinal)])));
     return h(
       "tr",
       { "data-participant": p.code },
@@ -283,16 +349,16 @@ function overviewTable(study: Study, participants: Participant[], exported: Expo
     h(
       "thead",
       {},
-      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length }, "e_dev (lower is closer to the target)"), h("th", { rowspan: 2 }, "")),
+      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length }, "e_dev of complete blocks (lower is closer to the target)"), h("th", { rowspan: 2 }, "")),
       h("tr", {}, columns.map(([c, t]) => h("th", {}, `${c} · ${t}`))),
     ),
     h("tbody", {}, rows),
-    h("tfoot", {}, h("tr", {}, h("th", { colspan: 6 }, "Mean over participants"), sums.map((s) => h("td", { class: "num" }, s.n ? fmt(s.sum / s.n) : "—")), h("td", {}))),
+    h("tfoot", {}, h("tr", {}, h("th", { colspan: 6 }, "M (SD) over participants"), columns.map(([c, t]) => h("td", { class: "num" }, meanSd(analysis.tasks[t]?.deviation?.summaries[c]))), h("td", {}))),
   );
 }
 
 export async function renderStudy(view: HTMLElement, studyId: number): Promise<() => void> {
-  const [study, participants, exported] = await Promise.all([api.study(studyId), api.participants(studyId), api.exportJson(studyId)]);
+  const [study, participants, exported, analysis] = await Promise.all([api.study(studyId), api.participants(studyId), api.exportJson(studyId), api.analysis(studyId)]);
   const protocol = study.protocol;
   const status = h("p", { role: "status", "aria-live": "polite", class: "muted" });
   const enrolled = h("div", { id: "enrolled", role: "status", "aria-live": "polite" });
@@ -346,8 +412,9 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
       "section",
       { class: "card", "aria-labelledby": "participants-title" },
       h("h2", { id: "participants-title" }, `Participants (${participants.length})`),
-      participants.length === 0 ? h("p", { class: "muted" }, "Nobody enrolled yet.") : h("div", { class: "scroll" }, overviewTable(study, participants, exported)),
+      participants.length === 0 ? h("p", { class: "muted" }, "Nobody enrolled yet.") : h("div", { class: "scroll" }, overviewTable(study, participants, exported, analysis)),
     ),
+    analysisSection(study, analysis),
   );
   return () => undefined;
 }
