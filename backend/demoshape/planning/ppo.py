@@ -9,13 +9,13 @@ the exact optimum's expected e_dev. The choices here:
 * observation: counts / T, the remaining deficit max(0, n_targ - n) / T of every interval and
   the fraction of steps left: the state of eq. 1 made explicit for the network;
 * reward: -e_dev (eq. 6) at the end of the episode, the quantity the planner is judged by
-  (eq. 5, ``reward="paper"``, is an option; it trained worse in our runs);
+  (eq. 5, ``reward="paper"``, is an option: 1.05-1.07x at the default budget, seeds 0-1);
 * 128 episodes stepped at once by a numpy-vectorised SB3 ``VecEnv`` (lockstep: every episode
   lasts T steps), one episode per env per rollout (n_steps = T, 128 T samples per update,
   ten epochs of minibatches of 64); SB3's other defaults (64x64 tanh MLP, GAE lambda 0.95,
-  clip 0.2, no entropy bonus); one torch thread (two were 2.7x slower on this machine);
-* DEFAULT_EPISODES = 20,000: 1.02-1.05x the exact optimum over three seeds, in about two
-  minutes of training on this 2-core machine (the paper's 4000 episodes reach 1.13x).
+  clip 0.2, no entropy bonus); one torch thread (two took 2.7x as long, other jobs running).
+* DEFAULT_EPISODES = 20,000: 1.02-1.06x the exact optimum over seeds 0-4 (mean 1.04x), in
+  about two minutes of training on this 2-core machine (the paper's 4000 episodes: 1.13x).
 
 The saved model is the actor alone (numpy arrays and JSON metadata in one npz), so loading and
 querying need neither torch nor SB3; a query is the deterministic policy, the argmax of the
@@ -263,7 +263,9 @@ def train_ppo(
             seed=seed,
             device="cpu",
         )
-        model.learn(total_timesteps=episodes * problem.horizon, progress_bar=progress)
+        per_rollout = settings.n_envs * settings.episodes_per_rollout
+        whole = -(-episodes // per_rollout) * per_rollout  # the bar then ends at 100 %
+        model.learn(total_timesteps=whole * problem.horizon, progress_bar=progress)
         seconds = time.perf_counter() - started
     finally:
         torch.set_num_threads(threads)
