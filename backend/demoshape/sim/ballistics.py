@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from types import TracebackType
 
 import numpy as np
 import pybullet
 from numpy.typing import ArrayLike, NDArray
+
+from demoshape.sim.resource import PybulletResource
 
 BALL_DIAMETER_M = 0.05
 BALL_RADIUS_M = BALL_DIAMETER_M / 2
@@ -49,7 +50,7 @@ def projectile_landing(
     return point, t
 
 
-class BallFlightSimulator:
+class BallFlightSimulator(PybulletResource):
     """A private pybullet DIRECT client holding the ball; one flight at a time.
 
     Deterministic: every flight starts from a reset ball state in the same world.
@@ -111,14 +112,3 @@ class BallFlightSimulator:
         if self._client >= 0:
             pybullet.disconnect(physicsClientId=self._client)
             self._client = -1
-
-    def __enter__(self) -> BallFlightSimulator:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

@@ -8,7 +8,6 @@ position along its x axis (§IV-B.1), the robot facing the world's +x axis from 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import TracebackType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -16,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from demoshape.sim.ballistics import TIME_STEP_S, BallFlightSimulator, Flight, projectile_landing
 from demoshape.sim.kinematics import RECORDED_POSTURE, LegPosture, hand_positions
 from demoshape.sim.release import SAMPLE_PERIOD_S, Release, ReleaseRule, release_from_hand_path
+from demoshape.sim.resource import PybulletResource
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ def closed_form_landing_distance(
     return float(point[0])
 
 
-class BallisticSimulator:
+class BallisticSimulator(PybulletResource):
     """Throws the ball in pybullet from joint trajectories; owns a DIRECT client.
 
     For BC evaluation, pass the policy's 30 x 5 joint targets (an RHand column is optional).
@@ -103,14 +103,3 @@ class BallisticSimulator:
     def close(self) -> None:
         """Release the pybullet client."""
         self._flight.close()
-
-    def __enter__(self) -> BallisticSimulator:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

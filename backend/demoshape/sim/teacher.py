@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from types import TracebackType
 
 import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.sim.kinematics import hand_trajectory
 from demoshape.sim.parametric import ThrowStyle, effort_for_distance, swing_trajectory
+from demoshape.sim.resource import PybulletResource
 from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator, ThrowConfig
 
 VALID_RANGE_M = (0.3, 1.5)
@@ -76,7 +76,7 @@ class Throw:
     intended_distance_m: float
 
 
-class SimulatedTeacher:
+class SimulatedTeacher(PybulletResource):
     """A seeded teacher who demonstrates throws; same seed and calls, same throws.
 
     Without a ``profile`` one is drawn from the population (:func:`draw_profile`) with the
@@ -123,14 +123,3 @@ class SimulatedTeacher:
     def close(self) -> None:
         """Release the teacher's pybullet client."""
         self._simulator.close()
-
-    def __enter__(self) -> SimulatedTeacher:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
