@@ -76,7 +76,8 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   const feedback = h("p", { id: "feedback", role: "status", "aria-live": "polite" });
   const form = h(
     "form",
-    { class: "card entry", id: "entry", "aria-label": "Landing distance" },
+    // Hidden until the session has loaded: an Enter before then would have nowhere to go.
+    { class: "card entry", id: "entry", "aria-label": "Landing distance", hidden: true },
     h("label", { for: "distance", class: "big-label" }, "Landing distance (m)"),
     h("div", { class: "entry-row" }, input, record),
     help,
