@@ -1,0 +1,59 @@
+# demoshape: the study server (API, dashboard, questionnaire) and its 3D page, CPU only.
+#   docker build -t demoshape .
+#   docker run -p 8000:8000 -p 8081:8081 -v demoshape-data:/data demoshape
+# docker-compose.yml runs it with a named volume, or on PostgreSQL (README, "Deployment").
+
+# Stage 1: the pages (Vite + TypeScript) -> /frontend/dist
+FROM node:20-bookworm-slim AS frontend
+WORKDIR /frontend
+COPY frontend/package.json frontend/package-lock.json ./
+RUN npm ci --no-audit --no-fund --loglevel=error
+COPY frontend/ ./
+RUN npm run build
+
+# Stage 2: the server on a slim Python with the CPU build of torch
+FROM python:3.11-slim-bookworm
+ENV PYTHONUNBUFFERED=1 \
+    PYTHONDONTWRITEBYTECODE=1 \
+    PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1
+WORKDIR /app
+
+# pg_dump and pg_restore for `demoshape backup` / `restore` on PostgreSQL (the compose file's 15).
+# hadolint ignore=DL3008
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends postgresql-client-15 \
+    && rm -rf /var/lib/apt/lists/*
+
+# torch first, from the CPU index, so that nothing pulls a CUDA build (pyproject pins 2.13.0).
+RUN pip install --no-cache-dir torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu
+
+# The other dependencies, listed from pyproject.toml: this layer survives source edits.
+COPY pyproject.toml ./
+RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" > /tmp/requirements.txt \
+    && pip install --no-cache-dir -r /tmp/requirements.txt \
+    && rm /tmp/requirements.txt
+
+# The project, installed in place: the server finds migrations/ and frontend/dist beside backend/.
+COPY README.md alembic.ini ./
+COPY migrations/ migrations/
+COPY backend/ backend/
+RUN pip install --no-cache-dir --no-deps -e .
+COPY --from=frontend /frontend/dist/ frontend/dist/
+
+# An unprivileged user owns /data: the SQLite database, the policy cache, backups.
+RUN useradd --create-home --uid 10001 --user-group demoshape \
+    && mkdir -p /data \
+    && chown demoshape:demoshape /data
+ENV DATABASE_URL=sqlite:////data/demoshape.db \
+    DEMOSHAPE_DATA_DIR=/data \
+    DEMOSHAPE_VIZ_HOST=0.0.0.0 \
+    DEMOSHAPE_VIZ_PORT=8081
+USER 10001:10001
+WORKDIR /data
+
+# 8000: API, dashboard and questionnaire; 8081: the 3D page (viser).
+EXPOSE 8000 8081
+HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \
+    CMD ["python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=4)"]
+CMD ["demoshape", "serve", "--host", "0.0.0.0", "--port", "8000"]

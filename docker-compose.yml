@@ -1,0 +1,90 @@
+# demoshape in containers (README, "Deployment"):
+#   docker compose up                       the app on SQLite in the volume demoshape-data:
+#                                           dashboard and API on :8000, 3D page on :8081
+#   docker compose --profile postgres up    PostgreSQL too, and a second app on it (app-postgres):
+#                                           dashboard and API on :8001, 3D page on :8082
+#   docker compose --profile postgres up app-postgres    only PostgreSQL and the app on it
+# Secrets come from the environment (or an .env file beside this one): DEMOSHAPE_ADMIN_PASSWORD,
+# DEMOSHAPE_API_TOKEN, POSTGRES_PASSWORD. Unset, the admin's password is generated and printed
+# once in the app's log, and PostgreSQL's is the dev-only default below.
+name: demoshape
+
+x-app: &app
+  build: .
+  image: demoshape:latest
+  restart: unless-stopped
+  healthcheck:
+    test:
+      - CMD
+      - python
+      - -c
+      - import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=4)
+    interval: 30s
+    timeout: 5s
+    retries: 3
+    start_period: 60s
+
+# Passed through from the host when set there (a name without a value), left unset otherwise.
+x-app-environment: &app-environment
+  DEMOSHAPE_ADMIN_USERNAME:
+  DEMOSHAPE_ADMIN_PASSWORD:
+  DEMOSHAPE_API_TOKEN:
+  DEMOSHAPE_PUBLIC_URL:
+  DEMOSHAPE_DATA_DIR: /data
+  DEMOSHAPE_VIZ_HOST: 0.0.0.0
+
+services:
+  app:
+    <<: *app
+    environment:
+      <<: *app-environment
+      DATABASE_URL: sqlite:////data/demoshape.db
+      DEMOSHAPE_VIZ_PORT: "8081"
+    ports:
+      - "8000:8000"
+      - "8081:8081"
+    volumes:
+      - demoshape-data:/data
+
+  app-postgres:
+    <<: *app
+    profiles: [postgres]
+    depends_on:
+      postgres:
+        condition: service_healthy
+    environment:
+      <<: *app-environment
+      # A password with URL-reserved characters (@ : / % ...) must be percent-encoded here.
+      DATABASE_URL: postgresql+psycopg://demoshape:${POSTGRES_PASSWORD:-demoshape-dev}@postgres:5432/demoshape
+      # The dashboard redirects /viz to this port on the same host: keep both sides equal.
+      DEMOSHAPE_VIZ_PORT: "8082"
+    ports:
+      - "8001:8000"
+      - "8082:8082"
+    volumes:
+      - app-postgres-data:/data
+
+  postgres:
+    image: postgres:15-bookworm
+    profiles: [postgres]
+    restart: unless-stopped
+    environment:
+      POSTGRES_USER: demoshape
+      POSTGRES_DB: demoshape
+      # dev-only default: set POSTGRES_PASSWORD for anything reachable by others.
+      POSTGRES_PASSWORD: ${POSTGRES_PASSWORD:-demoshape-dev}
+    volumes:
+      - postgres-data:/var/lib/postgresql/data
+    healthcheck:
+      test: ["CMD-SHELL", "pg_isready -U demoshape -d demoshape"]
+      interval: 10s
+      timeout: 5s
+      retries: 5
+      start_period: 10s
+
+volumes:
+  # The SQLite database, the policy cache and backups of the app on SQLite.
+  demoshape-data:
+  # The policy cache and backups of the app on PostgreSQL (its data is in postgres-data).
+  app-postgres-data:
+  postgres-data:

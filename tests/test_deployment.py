@@ -1,0 +1,398 @@
+"""The container files (Dockerfile, docker-compose.yml, .dockerignore) against the code.
+
+Docker does not run here, so these read the files and check what can drift from the
+application: the services the README names, the ports and environment variables the settings
+know, the data volume, the health checks, the PostgreSQL profile's URL and the CPU torch.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import inspect
+import json
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import pytest
+from sqlalchemy.engine import make_url
+
+from demoshape import cli
+from demoshape.settings import Settings
+from demoshape.store.database import sqlite_file
+
+# PyYAML is a dev dependency; without it (an older venv) these tests are skipped, not failed.
+yaml = pytest.importorskip("yaml")
+
+ROOT = Path(__file__).resolve().parents[1]
+TORCH_CPU_INDEX = "https://download.pytorch.org/whl/cpu"
+APP_SERVICES = ("app", "app-postgres")
+
+
+# --- reading the files ---------------------------------------------------------------------
+
+
+def compose() -> dict[str, Any]:
+    data = yaml.safe_load((ROOT / "docker-compose.yml").read_text())
+    assert isinstance(data, dict)
+    return data
+
+
+def services() -> dict[str, dict[str, Any]]:
+    return dict(compose()["services"])
+
+
+def environment(service: dict[str, Any]) -> dict[str, str | None]:
+    """A service's environment as a mapping (a name without a value: passed through)."""
+    raw = service.get("environment", {})
+    if isinstance(raw, list):
+        named = (item.partition("=") for item in raw)
+        return {name: value if sep else None for name, sep, value in named}
+    return {name: None if value is None else str(value) for name, value in raw.items()}
+
+
+def interpolated(value: str) -> str:
+    """``value`` as Compose interpolates it with no variable set (every default taken)."""
+    return re.sub(r"\$\{[A-Za-z_][A-Za-z0-9_]*:-([^}]*)\}", r"\1", value)
+
+
+def published(service: dict[str, Any]) -> dict[int, int]:
+    """Container port -> host port, from the short ``"HOST:CONTAINER"`` syntax."""
+    mapping = {}
+    for entry in service.get("ports", []):
+        host, container = str(entry).rsplit(":", 1)
+        mapping[int(container)] = int(host.rsplit(":", 1)[-1])
+    return mapping
+
+
+def dockerfile() -> list[tuple[str, str]]:
+    """The Dockerfile's instructions as (KEYWORD, arguments), continuations joined."""
+    instructions: list[tuple[str, str]] = []
+    pending = ""
+    for line in (ROOT / "Dockerfile").read_text().splitlines():
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        if stripped.endswith("\\"):
+            pending += stripped[:-1] + " "
+            continue
+        keyword, _, rest = (pending + stripped).partition(" ")
+        instructions.append((keyword.upper(), rest.strip()))
+        pending = ""
+    assert not pending, "the Dockerfile ends inside a continued line"
+    return instructions
+
+
+def final_stage() -> list[tuple[str, str]]:
+    """The instructions of the last stage (the image that runs)."""
+    instructions = dockerfile()
+    start = max(i for i, (keyword, _) in enumerate(instructions) if keyword == "FROM")
+    return instructions[start:]
+
+
+def dockerfile_env() -> dict[str, str]:
+    env: dict[str, str] = {}
+    for keyword, rest in final_stage():
+        if keyword == "ENV":
+            for pair in shlex.split(rest):
+                name, _, value = pair.partition("=")
+                env[name] = value
+    return env
+
+
+def exec_form(rest: str) -> list[str]:
+    value = json.loads(rest)
+    assert isinstance(value, list), f"not the exec (JSON) form: {rest}"
+    return [str(part) for part in value]
+
+
+def settings_env_names() -> set[str]:
+    """The environment variables that ``Settings`` reads."""
+    prefix = Settings.model_config.get("env_prefix", "")
+    names = set()
+    for name, field in Settings.model_fields.items():
+        alias = field.validation_alias
+        names.add(alias if isinstance(alias, str) else f"{prefix}{name}".upper())
+    return names
+
+
+def default(field: str) -> Any:
+    return Settings.model_fields[field].default
+
+
+def serve_port_default() -> int:
+    port = inspect.signature(cli.serve).parameters["port"].default
+    assert isinstance(port, int)
+    return port
+
+
+def readme_deployment() -> str:
+    text = (ROOT / "README.md").read_text()
+    match = re.search(r"^## Deployment\b.*?(?=^## |\Z)", text, flags=re.M | re.S)
+    assert match, "the README has no '## Deployment' section"
+    return match.group(0)
+
+
+# --- docker-compose.yml --------------------------------------------------------------------
+
+
+def test_the_services_the_readme_names_are_the_compose_services() -> None:
+    section = readme_deployment()
+    table = set(re.findall(r"^\| `([a-z0-9-]+)` \|", section, flags=re.M))
+    assert table == set(services())
+    defined = services()
+    profiles = {p for service in defined.values() for p in service.get("profiles", [])}
+    commands = re.findall(r"^(docker compose [^#\n]*?)\s*(?:#.*)?$", section, flags=re.M)
+    assert any(" up" in command for command in commands)
+    for command in commands:
+        words = shlex.split(command)[2:]
+        for i, word in enumerate(words):
+            if word == "--profile":
+                assert words[i + 1] in profiles, command
+        for verb in ("up", "run", "exec", "stop", "logs", "cp"):
+            if verb in words:
+                # The first word after the verb and its flags is a service (or service:path).
+                rest = [w for w in words[words.index(verb) + 1 :] if not w.startswith("-")]
+                if rest:
+                    assert rest[0].split(":")[0] in defined, command
+
+
+def test_plain_up_is_the_app_on_sqlite_and_the_postgres_profile_adds_the_rest() -> None:
+    defined = services()
+    assert "profiles" not in defined["app"]
+    assert defined["app-postgres"]["profiles"] == ["postgres"]
+    assert defined["postgres"]["profiles"] == ["postgres"]
+
+
+def test_the_app_publishes_the_server_and_3d_page_ports_of_the_settings_defaults() -> None:
+    app = services()["app"]
+    viz = int(environment(app).get("DEMOSHAPE_VIZ_PORT") or default("viz_port"))
+    assert viz == default("viz_port")
+    assert published(app) == {serve_port_default(): serve_port_default(), viz: viz}
+
+
+def test_both_apps_can_run_at_once_and_keep_the_3d_port_equal_on_both_sides() -> None:
+    hosts: list[int] = []
+    for name in APP_SERVICES:
+        service = services()[name]
+        ports = published(service)
+        viz = int(environment(service).get("DEMOSHAPE_VIZ_PORT") or default("viz_port"))
+        # The dashboard's /viz redirects to the container's 3D port on the same host name.
+        assert ports[viz] == viz, name
+        assert serve_port_default() in ports, name
+        hosts += ports.values()
+    assert len(hosts) == len(set(hosts)), "two services publish the same host port"
+
+
+def test_the_apps_set_only_variables_the_settings_read() -> None:
+    known = settings_env_names()
+    for name in APP_SERVICES:
+        unknown = set(environment(services()[name])) - known
+        assert not unknown, f"{name}: {sorted(unknown)} are not settings"
+
+
+def test_the_secrets_are_passed_through_not_written_in_the_file() -> None:
+    for name in APP_SERVICES:
+        env = environment(services()[name])
+        for secret in ("DEMOSHAPE_ADMIN_PASSWORD", "DEMOSHAPE_API_TOKEN"):
+            # No value: the container gets the host's variable, or none (an empty string
+            # would be an empty password).
+            assert secret in env, name
+            assert env[secret] is None, name
+
+
+def test_plain_up_needs_no_variable_set() -> None:
+    text = (ROOT / "docker-compose.yml").read_text()
+    references = re.findall(r"\$\{([^}]*)\}", text)
+    assert references
+    # Compose interpolates the whole file, profiles or not: a required ${VAR:?} would stop
+    # `docker compose up` on SQLite too.
+    assert all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*:-[^}]*", ref) for ref in references)
+
+
+def test_the_sqlite_app_keeps_its_database_in_the_named_volume_at_the_data_dir() -> None:
+    declared = compose()["volumes"]
+    app = services()["app"]
+    env = environment(app)
+    data_dir = env["DEMOSHAPE_DATA_DIR"]
+    assert data_dir
+    database = sqlite_file(interpolated(env["DATABASE_URL"] or ""))
+    assert database is not None and database.is_absolute()
+    assert database.parent == Path(data_dir)
+    mounts = dict(reversed(str(m).split(":")[:2]) for m in app["volumes"])
+    assert mounts[data_dir] in declared
+    assert data_dir == dockerfile_env()["DEMOSHAPE_DATA_DIR"]
+
+
+def test_every_service_mounts_declared_volumes() -> None:
+    declared = set(compose()["volumes"])
+    for name, service in services().items():
+        for mount in service.get("volumes", []):
+            source = str(mount).split(":")[0]
+            assert source in declared, f"{name}: {source} is not a declared named volume"
+
+
+def test_every_service_has_a_health_check() -> None:
+    defined = services()
+    for name in APP_SERVICES:
+        test = defined[name]["healthcheck"]["test"]
+        assert test[0] == "CMD" and test[1] == "python", name
+        assert f"http://127.0.0.1:{serve_port_default()}/api/health" in test[-1], name
+        # The check is a real program: it must at least compile.
+        compile(test[-1], f"{name} healthcheck", "exec")
+    test = defined["postgres"]["healthcheck"]["test"]
+    assert "pg_isready" in " ".join(test)
+
+
+def test_the_postgres_profile_points_its_app_at_the_postgres_service() -> None:
+    defined = services()
+    app, postgres = defined["app-postgres"], defined["postgres"]
+    assert app["depends_on"]["postgres"]["condition"] == "service_healthy"
+    url_text = environment(app)["DATABASE_URL"] or ""
+    db_env = environment(postgres)
+    # The same password expression on both sides, so that one variable sets both.
+    assert (db_env["POSTGRES_PASSWORD"] or "") in url_text
+    url = make_url(interpolated(url_text))
+    assert url.drivername == "postgresql+psycopg"
+    assert url.host == "postgres"
+    assert url.port == 5432
+    assert url.username == db_env["POSTGRES_USER"]
+    assert url.database == db_env["POSTGRES_DB"]
+    assert url.password == interpolated(db_env["POSTGRES_PASSWORD"] or "")
+    assert "postgres-data:/var/lib/postgresql/data" in postgres["volumes"]
+
+
+def test_the_image_can_back_up_the_postgres_service() -> None:
+    major = re.match(r"postgres:(\d+)", services()["postgres"]["image"])
+    assert major
+    runs = " ".join(rest for keyword, rest in final_stage() if keyword == "RUN")
+    # pg_dump refuses a server newer than itself: the client matches the compose file's server.
+    assert f"postgresql-client-{major.group(1)}" in runs
+
+
+# --- Dockerfile ----------------------------------------------------------------------------
+
+
+def test_the_dockerfile_builds_the_frontend_then_a_slim_python_311() -> None:
+    stages = [rest.split() for keyword, rest in dockerfile() if keyword == "FROM"]
+    assert stages[0] == ["node:20-bookworm-slim", "AS", "frontend"]
+    assert stages[-1][0] == "python:3.11-slim-bookworm"
+    copies = [rest for keyword, rest in final_stage() if keyword == "COPY"]
+    assert any(c.startswith("--from=frontend ") and "frontend/dist" in c for c in copies)
+    runs = [rest for keyword, rest in dockerfile() if keyword == "RUN"]
+    assert any("npm ci" in run for run in runs)
+    assert any("npm run build" in run for run in runs)
+
+
+def test_the_image_installs_the_cpu_torch_that_pyproject_pins() -> None:
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    pins = [d for d in pyproject["project"]["dependencies"] if d.startswith("torch")]
+    assert pins == ["torch==2.13.0"]
+    runs = [rest for keyword, rest in final_stage() if keyword == "RUN"]
+    torch = [run for run in runs if "torch==" in run]
+    assert len(torch) == 1
+    assert pins[0] in torch[0].split()
+    assert f"--index-url {TORCH_CPU_INDEX}" in torch[0]
+    # Before the project's other requirements, so that pip finds torch already satisfied.
+    assert runs.index(torch[0]) < next(i for i, r in enumerate(runs) if "-e ." in r)
+
+
+def test_the_image_runs_as_a_user_that_is_not_root() -> None:
+    users = [rest for keyword, rest in final_stage() if keyword == "USER"]
+    assert users, "no USER: the server would run as root"
+    user = users[-1].split(":")[0]
+    assert user not in ("root", "0")
+
+
+def test_the_image_serves_on_all_interfaces_on_the_exposed_ports() -> None:
+    instructions = final_stage()
+    exposes = [rest.split() for keyword, rest in instructions if keyword == "EXPOSE"]
+    exposed = {int(port) for ports in exposes for port in ports}
+    env = dockerfile_env()
+    assert exposed == {serve_port_default(), int(env["DEMOSHAPE_VIZ_PORT"])}
+    assert int(env["DEMOSHAPE_VIZ_PORT"]) == default("viz_port")
+    assert env["DEMOSHAPE_VIZ_HOST"] == "0.0.0.0"
+    command = exec_form(next(rest for keyword, rest in instructions if keyword == "CMD"))
+    assert command[:2] == ["demoshape", "serve"]
+    assert command[command.index("--host") + 1] == "0.0.0.0"
+    assert int(command[command.index("--port") + 1]) == serve_port_default()
+
+
+def test_the_image_sets_only_settings_and_python_variables() -> None:
+    known = settings_env_names()
+    for name in dockerfile_env():
+        assert name in known or name.startswith(("PYTHON", "PIP_")), name
+    env = dockerfile_env()
+    database = sqlite_file(env["DATABASE_URL"])
+    assert database is not None and database.parent == Path(env["DEMOSHAPE_DATA_DIR"])
+
+
+def test_the_image_has_a_health_check_on_the_health_endpoint() -> None:
+    checks = [rest for keyword, rest in final_stage() if keyword == "HEALTHCHECK"]
+    assert len(checks) == 1
+    command = exec_form(checks[0][checks[0].index("CMD ") + 4 :])
+    assert command[:2] == ["python", "-c"]
+    assert f"http://127.0.0.1:{serve_port_default()}/api/health" in command[2]
+    compile(command[2], "HEALTHCHECK", "exec")
+
+
+def test_the_project_is_installed_in_place_beside_migrations_and_the_pages() -> None:
+    # demoshape finds migrations/ and frontend/dist relative to backend/ (store.migrate,
+    # web.pages): an editable install of the copied tree keeps them where it looks.
+    instructions = final_stage()
+    workdir = next(rest for keyword, rest in instructions if keyword == "WORKDIR")
+    copies = [rest.split() for keyword, rest in instructions if keyword == "COPY"]
+    targets = {Path(workdir, parts[-1]).resolve() for parts in copies}
+    for needed in ("backend", "migrations", "frontend/dist"):
+        assert Path(workdir, needed).resolve() in targets, needed
+    assert any(keyword == "RUN" and "-e ." in rest for keyword, rest in instructions)
+
+
+# --- .dockerignore -------------------------------------------------------------------------
+
+
+def ignored(path: str, patterns: list[str]) -> bool:
+    return any(
+        fnmatch.fnmatch(path, pattern) or path.startswith(pattern.rstrip("/") + "/")
+        for pattern in patterns
+    )
+
+
+def test_the_dockerignore_leaves_out_local_state_but_not_the_sources() -> None:
+    lines = (ROOT / ".dockerignore").read_text().splitlines()
+    patterns = [line.strip() for line in lines if line.strip() and not line.startswith("#")]
+    assert not any(p.startswith("!") for p in patterns)
+    for local in (".venv", ".git", "var", "frontend/node_modules", "frontend/dist", ".mypy_cache"):
+        assert ignored(local, patterns), local
+    sources = [rest.split()[:-1] for keyword, rest in dockerfile() if keyword == "COPY"]
+    for parts in sources:
+        if parts[0].startswith("--from="):
+            continue
+        for source in parts:
+            assert not ignored(source.rstrip("/"), patterns), source
+
+
+# --- hadolint, when installed (a dev dependency) -------------------------------------------
+
+
+def hadolint() -> str | None:
+    beside = Path(sys.executable).parent / "hadolint"
+    return str(beside) if beside.is_file() else shutil.which("hadolint")
+
+
+@pytest.mark.skipif(hadolint() is None, reason="hadolint is not installed")
+def test_hadolint_finds_nothing() -> None:
+    binary = hadolint()
+    assert binary is not None
+    result = subprocess.run(
+        [binary, "--no-color", str(ROOT / "Dockerfile")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
