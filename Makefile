@@ -8,7 +8,7 @@ FRONTEND_BUILD := frontend/dist/index.html
 FRONTEND_SOURCES := $(shell find frontend/src -type f 2>/dev/null) frontend/index.html \
 	frontend/questionnaire.html frontend/vite.config.ts frontend/tsconfig.json frontend/package.json
 
-.PHONY: run test lint types pytest setup frontend browser clean
+.PHONY: run test lint types pytest setup frontend browser postgres clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,12 @@ frontend: $(FRONTEND_BUILD)
 browser:
 	@command -v chromium >/dev/null || (apt-get update -qq && apt-get install -y -qq chromium)
 
+# The storage and API tests also run on PostgreSQL: without DEMOSHAPE_TEST_POSTGRES_URL they
+# start a throwaway cluster with Debian's server programs; install them when they are missing.
+postgres:
+	@ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || \
+		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql)
+
 run: setup frontend
 	@echo "demoshape: demo without a robot, in a second terminal:"
 	@echo "  DEMOSHAPE_API_TOKEN=\$$($(BIN)/demoshape token create demo) $(BIN)/demoshape simulate-study --server http://127.0.0.1:8000 --participants 17 --seed 0"
@@ -46,7 +52,7 @@ lint: setup
 types: setup
 	$(BIN)/mypy
 
-pytest: setup frontend browser
+pytest: setup frontend browser postgres
 	$(BIN)/pytest -n 2
 
 test: lint types pytest

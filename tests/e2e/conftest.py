@@ -21,7 +21,6 @@ from playwright.sync_api import (
     Playwright,
     ViewportSize,
     expect,
-    sync_playwright,
 )
 
 from web.conftest import AUTH, TOKEN
@@ -68,12 +67,6 @@ def api(server: Server) -> Iterator[httpx.Client]:
     """An authenticated API client of ``server``."""
     with httpx.Client(base_url=server.url, headers=AUTH, timeout=30.0) as client:
         yield client
-
-
-@pytest.fixture(scope="session")
-def playwright() -> Iterator[Playwright]:
-    with sync_playwright() as running:
-        yield running
 
 
 @pytest.fixture(scope="session")

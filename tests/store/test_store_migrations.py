@@ -1,4 +1,4 @@
-"""The real migrations on a fresh SQLite file match the models; the engine's pragmas hold."""
+"""The real migrations match the models on SQLite and PostgreSQL; SQLite's pragmas hold."""
 
 from __future__ import annotations
 
@@ -19,8 +19,8 @@ def _url(tmp_path: Path) -> str:
     return f"sqlite:///{tmp_path / 'nested' / 'demoshape.db'}"
 
 
-def test_migrations_create_exactly_the_models(tmp_path: Path) -> None:
-    url = _url(tmp_path)
+def test_migrations_create_exactly_the_models(empty_database_url: str) -> None:
+    url = empty_database_url
     assert not is_at_head(url)
     upgrade(url)
     assert is_at_head(url)
@@ -46,10 +46,8 @@ def test_sqlite_runs_in_wal_with_foreign_keys_and_a_busy_timeout(tmp_path: Path)
     assert sqlite_file("postgresql+psycopg://db/demoshape") is None
 
 
-def test_timestamps_come_back_as_the_same_utc_instant(tmp_path: Path) -> None:
-    url = _url(tmp_path)
-    upgrade(url)
-    database = Database(url)
+def test_timestamps_come_back_as_the_same_utc_instant(database_url: str) -> None:
+    database = Database(database_url)
     local = datetime(2026, 3, 1, 12, 30, tzinfo=timezone(timedelta(hours=2)))
     with database.writing() as session:
         session.add(Study(name="s", created_at=local))
@@ -61,10 +59,8 @@ def test_timestamps_come_back_as_the_same_utc_instant(tmp_path: Path) -> None:
     database.dispose()
 
 
-def test_a_failed_write_transaction_leaves_nothing(tmp_path: Path) -> None:
-    url = _url(tmp_path)
-    upgrade(url)
-    database = Database(url)
+def test_a_failed_write_transaction_leaves_nothing(database_url: str) -> None:
+    database = Database(database_url)
     try:
         with database.writing() as session:
             session.add(Study(name="half", created_at=datetime.now(UTC)))

@@ -1,4 +1,4 @@
-"""Domain fixtures: a study service over a freshly migrated SQLite file and a settable clock."""
+"""Domain fixtures: a study service over a freshly migrated database and a settable clock."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 
 from demoshape.store.database import Database
-from demoshape.store.migrate import upgrade
 from demoshape.study.service import StudyService
 
 
@@ -34,10 +33,8 @@ def clock() -> Clock:
 
 
 @pytest.fixture
-def service(tmp_path: Path, clock: Clock) -> Iterator[StudyService]:
-    """A service on a migrated database under ``tmp_path``."""
-    url = f"sqlite:///{tmp_path / 'demoshape.db'}"
-    upgrade(url)
-    database = Database(url)
+def service(tmp_path: Path, database_url: str, clock: Clock) -> Iterator[StudyService]:
+    """A service on a migrated database of each backend, with its files under ``tmp_path``."""
+    database = Database(database_url)
     yield StudyService(database, tmp_path / "data", clock)
     database.dispose()

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from playwright.sync_api import sync_playwright
+from playwright.sync_api import Playwright
 
 from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.study.service import StudyService
@@ -25,7 +25,7 @@ def _pixels(png: bytes) -> np.ndarray:
 
 
 def test_page_loads_offline_and_draws_the_robot(
-    viz: VizHandle, service: StudyService, tmp_path: Path
+    viz: VizHandle, service: StudyService, playwright: Playwright, tmp_path: Path
 ) -> None:
     pid = enrol_active_first(service)
     wait_for(lambda: viz.state is not None and viz.state.participant_id == pid, 3.0)
@@ -36,8 +36,8 @@ def test_page_loads_offline_and_draws_the_robot(
     wait_for(lambda: viz.state is not None and getattr(viz.state.latest, "id", 0) == last, 1.0)
     wait_for(lambda: not viz.scene.animating, 10.0)
     requests: list[str] = []
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+    browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+    try:
         page = browser.new_page(viewport={"width": 1280, "height": 800})
         page.on("request", lambda request: requests.append(request.url))
         page.goto(viz.url)
@@ -55,6 +55,7 @@ def test_page_loads_offline_and_draws_the_robot(
         time.sleep(1.5)
         without_robot = page.screenshot()
         viz.scene.robot_frame.visible = True
+    finally:
         browser.close()
     (screenshot_directory(tmp_path) / "viz.png").write_bytes(with_robot)
     # The robot is drawn: hiding it changes a sizeable patch of the canvas.

@@ -1,4 +1,4 @@
-"""API fixtures: an app over a fresh SQLite file migrated by the real migrations."""
+"""API fixtures: an app over a fresh database (SQLite and PostgreSQL), migrated at start-up."""
 
 from __future__ import annotations
 
@@ -15,10 +15,10 @@ TOKEN = "test-token-0123456789"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 
 
-def settings_for(tmp_path: Path) -> Settings:
-    """Settings on a database file and data directory under ``tmp_path``."""
+def settings_for(tmp_path: Path, database_url: str | None = None) -> Settings:
+    """Settings on ``database_url`` (default: a SQLite file), with files under ``tmp_path``."""
     return Settings(
-        database_url=f"sqlite:///{tmp_path / 'demoshape.db'}",
+        database_url=database_url or f"sqlite:///{tmp_path / 'demoshape.db'}",
         data_dir=tmp_path / "data",
         api_token=TOKEN,
         admin_password="correct horse battery",
@@ -27,9 +27,10 @@ def settings_for(tmp_path: Path) -> Settings:
 
 
 @pytest.fixture
-def client(tmp_path: Path) -> Iterator[TestClient]:
-    """A client of a fresh app (start-up runs the migrations)."""
-    with TestClient(create_app(settings_for(tmp_path)), headers=AUTH) as test_client:
+def client(tmp_path: Path, empty_database_url: str) -> Iterator[TestClient]:
+    """A client of a fresh app on each backend (start-up runs the migrations)."""
+    app = create_app(settings_for(tmp_path, empty_database_url))
+    with TestClient(app, headers=AUTH) as test_client:
         yield test_client
 
 

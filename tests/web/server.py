@@ -23,10 +23,14 @@ def free_port() -> int:
 
 
 class Server:
-    """``demoshape.web.server.serve`` in a child process, on a database under ``root``."""
+    """``demoshape.web.server.serve`` in a child process, with its files under ``root``.
 
-    def __init__(self, root: Path) -> None:
+    Its database is ``database_url``, by default a SQLite file under ``root``.
+    """
+
+    def __init__(self, root: Path, database_url: str | None = None) -> None:
         self.root = root
+        self.database_url = database_url or f"sqlite:///{root / 'demoshape.db'}"
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.process: subprocess.Popen[bytes] | None = None
@@ -34,7 +38,7 @@ class Server:
     def start(self, timeout: float = 30.0) -> None:
         """Start the server and wait until it answers."""
         env = os.environ | {
-            "DATABASE_URL": f"sqlite:///{self.root / 'demoshape.db'}",
+            "DATABASE_URL": self.database_url,
             "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
             "DEMOSHAPE_API_TOKEN": TOKEN,
             "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",

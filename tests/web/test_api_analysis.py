@@ -39,8 +39,8 @@ def with_analysis(app: FastAPI) -> FastAPI:
 
 
 @pytest.fixture
-def api(tmp_path: Path) -> Iterator[TestClient]:
-    app = with_analysis(create_app(settings_for(tmp_path)))
+def api(tmp_path: Path, empty_database_url: str) -> Iterator[TestClient]:
+    app = with_analysis(create_app(settings_for(tmp_path, empty_database_url)))
     with TestClient(app, headers=AUTH) as test_client:
         yield test_client
 

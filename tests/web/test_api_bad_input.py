@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sqlite3
 from collections.abc import Iterator
 from json import dumps
 from pathlib import Path
@@ -12,9 +11,11 @@ from urllib.parse import quote
 
 import pytest
 from fastapi.testclient import TestClient
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
+from sqlalchemy import create_engine, text
 
+from databases import BACKENDS, fresh_database
 from demoshape.web.app import create_app
 from web.conftest import AUTH, settings_for
 
@@ -80,11 +81,14 @@ ids = st.one_of(
 
 
 class Api:
-    """A client, the database file, and a participant in a block and one withdrawn."""
+    """A client, an engine of its own on the app's database, and two participants.
 
-    def __init__(self, root: Path) -> None:
-        self.db = root / "demoshape.db"
-        self.client = TestClient(create_app(settings_for(root)), headers=AUTH)
+    One participant is in a block, the other withdrawn.
+    """
+
+    def __init__(self, root: Path, database_url: str) -> None:
+        self.engine = create_engine(database_url)
+        self.client = TestClient(create_app(settings_for(root, database_url)), headers=AUTH)
         self.client.__enter__()
         study = self.client.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
         self.study_id = study["id"]
@@ -101,11 +105,13 @@ class Api:
 
     def counts(self) -> tuple[int, ...]:
         """Rows in every table, and the participants' lock versions."""
-        with sqlite3.connect(self.db) as connection:
+        with self.engine.connect() as connection:
             rows = tuple(
-                connection.execute(f"SELECT count(*) FROM {t}").fetchone()[0] for t in TABLES
+                connection.execute(text(f"SELECT count(*) FROM {t}")).scalar_one() for t in TABLES
             )
-            locks = tuple(v for (v,) in connection.execute("SELECT lock_version FROM participants"))
+            locks = tuple(
+                connection.scalars(text("SELECT lock_version FROM participants ORDER BY id"))
+            )
         return rows + locks
 
     def check(
@@ -129,12 +135,15 @@ class Api:
         return int(response.status_code)
 
 
-@pytest.fixture(scope="module")
-def api(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Api]:
-    """One app for the module's examples (refusals leave it unchanged)."""
-    built = Api(tmp_path_factory.mktemp("bad-input"))
-    yield built
-    built.client.__exit__(None, None, None)
+@pytest.fixture(scope="module", params=BACKENDS)
+def api(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Api]:
+    """One app per backend for the module's examples (refusals leave it unchanged)."""
+    root = tmp_path_factory.mktemp("bad-input")
+    with fresh_database(request.param, root, request) as url:
+        built = Api(root, url)
+        yield built
+        built.client.__exit__(None, None, None)
+        built.engine.dispose()
 
 
 common = settings(
@@ -161,6 +170,7 @@ def test_demonstration_body_must_be_a_number_that_makes_sense(api: Api, body: An
 
 @common
 @given(pid=ids, body=json_values)
+@example(pid=str(2**31), body={})  # past PostgreSQL's INTEGER
 def test_unknown_ids(api: Api, pid: str, body: Any) -> None:
     if pid in (str(api.pid), str(api.withdrawn)):
         return

@@ -27,9 +27,9 @@ def test_openapi_lists_the_contract_routes(client: TestClient) -> None:
 
 
 def test_a_token_made_outside_the_server_authenticates(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, empty_database_url: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    settings = settings_for(tmp_path)
+    settings = settings_for(tmp_path, empty_database_url)
     monkeypatch.setenv("DATABASE_URL", settings.database_url)
     token = create_token("lab script")
     with TestClient(create_app(settings)) as client:

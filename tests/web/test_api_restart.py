@@ -1,4 +1,4 @@
-"""SIGKILL a real server mid-session; after a restart on the same file nothing is lost."""
+"""SIGKILL a real server mid-session; after a restart on the same database nothing is lost."""
 
 from __future__ import annotations
 
@@ -17,9 +17,9 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture
-def server(tmp_path: Path) -> Iterator[Server]:
-    """A server that is always stopped at the end."""
-    running = Server(tmp_path)
+def server(tmp_path: Path, empty_database_url: str) -> Iterator[Server]:
+    """A server on each backend, always stopped at the end."""
+    running = Server(tmp_path, empty_database_url)
     running.start()
     yield running
     running.stop()

@@ -1,4 +1,4 @@
-"""Engine and session set-up: SQLite by default (WAL, foreign keys, busy timeout), any URL.
+"""Engine and session set-up: SQLite by default (WAL, foreign keys, busy timeout), or PostgreSQL.
 
 Writes on SQLite start with ``BEGIN IMMEDIATE`` so that a writer never fails upgrading a read
 lock, and the writers of one process queue on a lock (a hand-off in microseconds) rather than
@@ -7,6 +7,11 @@ on SQLite's busy handler, which sleeps in steps of milliseconds.
 ``synchronous`` is ``NORMAL`` by default: in WAL mode a commit then survives any crash of the
 process (SIGKILL included) but not a power cut; ``FULL`` also fsyncs every commit (about 4 ms
 on a laptop SSD).
+
+PostgreSQL (``postgresql+psycopg://user:password@host/dbname``) uses the same models and
+migrations; only the engine options differ: a pool checked before use, sized for the server's
+request threads, and READ COMMITTED transactions, in which a participant's lock-version bump
+that lost a race updates no row (a conflict) rather than failing as a serialization error.
 """
 
 from __future__ import annotations
@@ -22,6 +27,10 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
 BUSY_TIMEOUT_MS = 10_000
+# Connections each PostgreSQL engine keeps, and how many more it opens under load (the app
+# has two engines; uvicorn runs up to 40 request threads).
+PG_POOL_SIZE = 10
+PG_MAX_OVERFLOW = 10
 
 
 def sqlite_file(url: str) -> Path | None:
@@ -58,6 +67,16 @@ def _sqlite_engine(url: str, begin: str, synchronous: str) -> Engine:
     return engine
 
 
+def _postgres_engine(url: str) -> Engine:
+    return create_engine(
+        url,
+        pool_pre_ping=True,
+        pool_size=PG_POOL_SIZE,
+        max_overflow=PG_MAX_OVERFLOW,
+        isolation_level="READ COMMITTED",
+    )
+
+
 def is_sqlite(url: str) -> bool:
     """Whether ``url`` names a SQLite database."""
     return make_url(url).get_backend_name() == "sqlite"
@@ -69,6 +88,8 @@ def make_engine(url: str, *, for_writes: bool, synchronous: str = "NORMAL") -> E
         raise ValueError("synchronous is NORMAL or FULL")
     if is_sqlite(url):
         return _sqlite_engine(url, "BEGIN IMMEDIATE" if for_writes else "BEGIN", synchronous)
+    if make_url(url).get_backend_name() == "postgresql":
+        return _postgres_engine(url)
     return create_engine(url, pool_pre_ping=True)
 
 

@@ -6,6 +6,9 @@ from typing import Annotated
 
 from fastapi import Path
 
-StudyId = Annotated[int, Path(ge=1, le=2**53, description="A study id.")]
-ParticipantId = Annotated[int, Path(ge=1, le=2**53, description="A participant id.")]
-DemonstrationId = Annotated[int, Path(ge=1, le=2**53, description="A demonstration id.")]
+# The largest value of an INTEGER column on PostgreSQL (32 bits; SQLite's are 64).
+MAX_ID = 2**31 - 1
+
+StudyId = Annotated[int, Path(ge=1, le=MAX_ID, description="A study id.")]
+ParticipantId = Annotated[int, Path(ge=1, le=MAX_ID, description="A participant id.")]
+DemonstrationId = Annotated[int, Path(ge=1, le=MAX_ID, description="A demonstration id.")]
