@@ -338,6 +338,69 @@ def token_create(
     typer.echo(value)
 
 
+@contextmanager
+def _backup_errors() -> Iterator[None]:
+    """A backup or restore that cannot go ahead as a usage error (exit code 2)."""
+    from demoshape.store.backup import BackupError
+
+    try:
+        yield
+    except BackupError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _studies(count: int) -> str:
+    return f"{count} {'study' if count == 1 else 'studies'}"
+
+
+@app.command()
+def backup(
+    to: Annotated[Path, typer.Option("--to", help="The backup file (replaced atomically).")],
+    as_json: JsonOption = False,
+) -> None:
+    """Back up ``DATABASE_URL``: SQLite's online backup, or pg_dump's custom format.
+
+    Safe while the server runs.
+    """
+    from demoshape.settings import Settings
+    from demoshape.store.backup import backup as run_backup
+
+    with _usage_errors(), _backup_errors():
+        result = run_backup(Settings().database_url, to)
+    _emit(
+        result.as_dict(),
+        as_json,
+        lambda r: f"backed up {_studies(r['studies'])} ({r['database']}) to {r['file']}",
+    )
+
+
+@app.command()
+def restore(
+    file: Annotated[Path, typer.Argument(help="A file written by 'demoshape backup'.")],
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace a database that already holds studies.")
+    ] = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Replace ``DATABASE_URL`` with a backup (checked first), then migrate it to head.
+
+    Stop the server first.
+    """
+    from demoshape.settings import Settings
+    from demoshape.store.backup import restore as run_restore
+
+    with _usage_errors(), _backup_errors():
+        result = run_restore(Settings().database_url, file, force=force)
+    _emit(
+        result.as_dict(),
+        as_json,
+        lambda r: (
+            f"restored {_studies(r['studies'])} ({r['database']}) from {r['file']}"
+            + (f", replacing {r['replaced_studies']}" if r["replaced_studies"] else "")
+        ),
+    )
+
+
 @app.command("simulate-study")
 def simulate_study(
     server: Annotated[str, typer.Option("--server", help="The study server's URL.")],

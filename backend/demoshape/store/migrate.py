@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 
 from alembic import command
@@ -27,13 +28,28 @@ def upgrade(url: str) -> None:
     command.upgrade(alembic_config(url), "head")
 
 
+@cache
+def _scripts() -> ScriptDirectory:
+    # Read once: the migration scripts do not change while the process runs.
+    return ScriptDirectory(str(MIGRATIONS_DIR))
+
+
+def head_revisions() -> frozenset[str]:
+    """The newest migrations' revisions."""
+    return frozenset(_scripts().get_heads())
+
+
+def is_known(revision: str) -> bool:
+    """Whether ``revision`` is one of this version's migrations."""
+    return revision in {script.revision for script in _scripts().walk_revisions()}
+
+
 def is_at_head(url: str) -> bool:
     """Whether the database at ``url`` has every migration applied."""
-    heads = set(ScriptDirectory.from_config(alembic_config(url)).get_heads())
     engine = make_engine(url, for_writes=False)
     try:
         with engine.connect() as connection:
-            current = set(MigrationContext.configure(connection).get_current_heads())
+            current = frozenset(MigrationContext.configure(connection).get_current_heads())
     finally:
         engine.dispose()
-    return current == heads
+    return current == head_revisions()

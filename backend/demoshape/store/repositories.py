@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sqlalchemy import func, select, update
+from sqlalchemy import ColumnElement, Subquery, bindparam, func, select, update
 from sqlalchemy.orm import Session, undefer
 from sqlalchemy.orm.attributes import set_committed_value
 
@@ -26,6 +26,15 @@ def study(session: Session, study_id: int) -> Study | None:
     return session.get(Study, study_id)
 
 
+def locked_study(session: Session, study_id: int) -> Study | None:
+    """The study with its row locked to the end of the transaction (``SELECT ... FOR UPDATE``).
+
+    Enrolments in one study then take turns on PostgreSQL, so each sees the ones before it;
+    SQLite's writers take turns anyway (the clause is left out there).
+    """
+    return session.scalars(select(Study).where(Study.id == study_id).with_for_update()).first()
+
+
 def studies(session: Session) -> Sequence[Study]:
     """Every study, oldest first."""
     return session.scalars(select(Study).order_by(Study.id)).all()
@@ -42,19 +51,36 @@ def latest_protocol(session: Session, study_id: int) -> ProtocolVersion | None:
     return session.scalars(query).first()
 
 
-def all_latest_protocols(session: Session) -> Sequence[ProtocolVersion]:
-    """The newest protocol version of every study."""
+def _newest_versions() -> tuple[Subquery, ColumnElement[bool]]:
     newest = (
         select(ProtocolVersion.study_id, func.max(ProtocolVersion.version).label("version"))
         .group_by(ProtocolVersion.study_id)
         .subquery()
     )
-    query = select(ProtocolVersion).join(
-        newest,
-        (ProtocolVersion.study_id == newest.c.study_id)
-        & (ProtocolVersion.version == newest.c.version),
+    on = (ProtocolVersion.study_id == newest.c.study_id) & (
+        ProtocolVersion.version == newest.c.version
     )
-    return session.scalars(query).all()
+    return newest, on
+
+
+def all_latest_protocols(session: Session) -> Sequence[ProtocolVersion]:
+    """The newest protocol version of every study."""
+    return session.scalars(select(ProtocolVersion).join(*_newest_versions())).all()
+
+
+# Built once: the health check runs it at every poll, and building costs more than running.
+_LATEST_KEYS = (
+    select(ProtocolVersion.study_id, ProtocolVersion.id, ProtocolVersion.checksum)
+    .join(*_newest_versions())
+    .order_by(ProtocolVersion.study_id)
+)
+
+
+def latest_protocol_keys(session: Session) -> list[tuple[int, int, str]]:
+    """Study id, row id and checksum of every study's newest protocol (not the body)."""
+    return [
+        (study_id, row_id, checksum) for study_id, row_id, checksum in session.execute(_LATEST_KEYS)
+    ]
 
 
 def participant(session: Session, participant_id: int) -> Participant | None:
@@ -96,18 +122,31 @@ def withdrawn_ids(session: Session, study_id: int) -> set[int]:
     return set(session.scalars(query).all())
 
 
+_PARTICIPANTS = Participant.__table__
+# Built once, in Core: every write to a session runs them, and the ORM's statement building,
+# compile-cache look-up and autoflush cost several times the statements themselves.
+_LOCK_VERSION = select(_PARTICIPANTS.c.lock_version).where(_PARTICIPANTS.c.id == bindparam("id"))
+_BUMP_LOCK = (
+    update(_PARTICIPANTS)
+    .where(_PARTICIPANTS.c.id == bindparam("id"), _PARTICIPANTS.c.lock_version == bindparam("seen"))
+    .values(lock_version=bindparam("next"))
+)
+
+
+def lock_version(session: Session, participant_id: int) -> int | None:
+    """The participant's lock version as stored (``None``: no such participant)."""
+    version = session.execute(_LOCK_VERSION, {"id": participant_id}).scalar()
+    return None if version is None else int(version)
+
+
 def bump_lock(session: Session, record: Participant) -> bool:
     """Advance the participant's lock version if nobody else did; ``False`` on a conflict."""
-    query = (
-        update(Participant)
-        .where(Participant.id == record.id, Participant.lock_version == record.lock_version)
-        .values(lock_version=record.lock_version + 1)
-        .execution_options(synchronize_session=False)
-    )
-    changed = session.execute(query).rowcount  # type: ignore[attr-defined]
+    seen = record.lock_version
+    result = session.execute(_BUMP_LOCK, {"id": record.id, "seen": seen, "next": seen + 1})
+    changed = result.rowcount  # type: ignore[attr-defined]
     if changed == 1:
         # Keep the loaded object in step with the row, without marking it for another UPDATE.
-        set_committed_value(record, "lock_version", record.lock_version + 1)
+        set_committed_value(record, "lock_version", seen + 1)
     return bool(changed == 1)
 
 

@@ -28,6 +28,16 @@ def policy_path(data_dir: Path, protocol: Protocol) -> Path:
     return cache.policy_path(data_dir / "cache", protocol.problem(), protocol.planner.objective)
 
 
+def planner_file(data_dir: Path, protocol: Protocol) -> Path | None:
+    """The file the protocol's planner is loaded from (``None``: the adaptive one needs none)."""
+    spec = protocol.planner
+    if spec.kind == "adaptive":
+        return None
+    if spec.kind == "exact":
+        return policy_path(data_dir, protocol)
+    return Path(str(spec.model_path))
+
+
 def file_sha256(path: Path) -> str:
     """sha256 of a file's bytes."""
     digest = hashlib.sha256()

@@ -14,7 +14,7 @@ from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, sqlite_file
 from demoshape.study.service import StudyService
 from demoshape.viz import start_viz
-from demoshape.web import pages, problems
+from demoshape.web import pages, problems, request_log
 from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
 from demoshape.web.startup import StartupReport, prepare
 
@@ -76,8 +76,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.service = service
+    app.state.health = health.HealthChecks(service)
     problems.install(app)
     for module in (health, auth, studies, participants, questionnaire, analysis):
         app.include_router(module.router)
     pages.install(app)
+    request_log.install(app)
     return app

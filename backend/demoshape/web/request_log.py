@@ -1,0 +1,96 @@
+"""One JSON line per HTTP request on the ``demoshape.requests`` logger (stderr by default).
+
+A line holds the time, a request id (also sent back as ``X-Request-ID``), the method, the
+route's template, the status and the duration. Never the path itself, the query string, a
+header or a body: no participant code, questionnaire token or credential reaches the log.
+
+A pure ASGI middleware: no task or stream wrapper per request, a few microseconds in all.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import sys
+import time
+from datetime import UTC, datetime
+from typing import Any
+
+from fastapi import FastAPI
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+LOGGER = logging.getLogger("demoshape.requests")
+
+
+class JsonFormatter(logging.Formatter):
+    """A record as one JSON object: its time, then its ``fields`` (or level and message)."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        """The record's JSON line."""
+        fields = getattr(record, "fields", None) or {
+            "level": record.levelname.lower(),
+            "message": record.getMessage(),
+        }
+        stamp = datetime.fromtimestamp(record.created, UTC).isoformat(timespec="milliseconds")
+        return json.dumps({"time": stamp, **fields}, separators=(",", ":"))
+
+
+class StderrHandler(logging.Handler):
+    """Writes each record to ``sys.stderr`` as it is at the time (tests replace it)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        """Write the formatted record and a newline."""
+        try:
+            sys.stderr.write(self.format(record) + "\n")
+            sys.stderr.flush()
+        except Exception:
+            self.handleError(record)
+
+
+class RequestLog:
+    """ASGI middleware logging each HTTP request when its response is done."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Pass the request on, tagging the response with the request id, then log it."""
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        request_id = os.urandom(8).hex()
+        header = (b"x-request-id", request_id.encode())
+        status = 500  # unless a response starts: the app raised
+        start = time.perf_counter()
+
+        async def send_tagged(message: Message) -> None:
+            nonlocal status
+            if message["type"] == "http.response.start":
+                status = message["status"]
+                message = {**message, "headers": [*message.get("headers", ()), header]}
+            await send(message)
+
+        try:
+            await self.app(scope, receive, send_tagged)
+        finally:
+            fields: dict[str, Any] = {
+                "request_id": request_id,
+                "method": scope["method"],
+                # The router sets "route" on a match; an unmatched path is not logged at all.
+                "route": getattr(scope.get("route"), "path", None),
+                "status": status,
+                "duration_ms": round((time.perf_counter() - start) * 1000, 3),
+            }
+            LOGGER.info("request", extra={"fields": fields})
+
+
+def install(app: FastAPI) -> None:
+    """Log ``app``'s requests; the logger gets the JSON stderr handler unless it has one."""
+    if not LOGGER.handlers:
+        handler = StderrHandler()
+        handler.setFormatter(JsonFormatter())
+        LOGGER.addHandler(handler)
+        LOGGER.setLevel(logging.INFO)
+        LOGGER.propagate = False
+    app.add_middleware(RequestLog)

@@ -1,0 +1,74 @@
+"""/api/health: ok, or 503 naming the failed check (database, migrations, planner files)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import pytest
+from alembic import command
+from fastapi.testclient import TestClient
+from sqlalchemy.exc import OperationalError
+from sqlalchemy.orm import Session
+
+from demoshape.settings import Settings
+from demoshape.store.migrate import alembic_config
+from demoshape.study import planners
+from demoshape.study.service import StudyService
+
+
+def test_a_healthy_server_says_ok(client: TestClient, study_id: int, database_backend: str) -> None:
+    response = client.get("/api/health", headers={"Authorization": ""})
+    assert response.status_code == 200
+    body = response.json()
+    assert body["status"] == "ok"
+    assert body["database"] == database_backend
+    assert body["failed"] == []
+    assert set(body["checks"]) == {"database", "migrations", "planners"}
+    assert all(check["ok"] for check in body["checks"].values())
+
+
+def test_a_missing_planner_file_degrades_the_server_and_is_named(
+    client: TestClient, study_id: int
+) -> None:
+    adaptive = client.post("/api/studies", json={"preset": "paper-ballthrow-adaptive"})
+    assert adaptive.status_code == 201
+    service: StudyService = client.app.state.service  # type: ignore[attr-defined]
+    protocol = service.protocol_of(service.study(study_id).version)
+    path = planners.planner_file(service.data_dir, protocol)
+    assert path is not None
+    path.unlink()
+    response = client.get("/api/health")
+    assert response.status_code == 503
+    body = response.json()
+    assert body["status"] == "degraded"
+    assert body["failed"] == ["planners"]
+    assert body["checks"]["planners"]["detail"] == f"study {study_id}: {path} is missing"
+
+
+def test_a_database_behind_the_newest_migration_is_unavailable(client: TestClient) -> None:
+    settings: Settings = client.app.state.settings  # type: ignore[attr-defined]
+    command.stamp(alembic_config(settings.database_url), "0001")
+    response = client.get("/api/health")
+    assert response.status_code == 503
+    body = response.json()
+    assert body["status"] == "unavailable"
+    assert body["failed"] == ["migrations"]
+    assert body["checks"]["migrations"]["detail"] == "at 0001, the newest is 0002"
+    assert "planners" not in body["checks"]
+
+
+def test_a_database_that_does_not_answer_is_unavailable(
+    client: TestClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    @contextmanager
+    def unreachable() -> Iterator[Session]:
+        raise OperationalError("SELECT 1", {}, Exception("connection refused"))
+        yield  # pragma: no cover
+
+    service: StudyService = client.app.state.service  # type: ignore[attr-defined]
+    monkeypatch.setattr(service.database, "reading", unreachable)
+    response = client.get("/api/health")
+    assert response.status_code == 503
+    assert response.json()["failed"] == ["database"]
+    assert response.json()["checks"]["database"]["detail"] == "Exception: connection refused"

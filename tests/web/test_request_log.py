@@ -1,0 +1,81 @@
+"""Request logs: one JSON line per request, with the route's template and no participant data."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+from fastapi.testclient import TestClient
+
+from web.conftest import TOKEN
+from web.server import Server
+from web.walk import walk
+
+FIELDS = {"time", "request_id", "method", "route", "status", "duration_ms"}
+
+
+def _log_lines(text: str) -> list[dict[str, Any]]:
+    """Every line of ``text`` as JSON (fails on a line that is not)."""
+    return [json.loads(line) for line in text.splitlines()]
+
+
+def test_each_request_is_one_json_line_without_participant_data(
+    client: TestClient, study_id: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    enrolled = client.post(f"/api/studies/{study_id}/participants", json={}).json()
+    pid, code = enrolled["id"], enrolled["code"]
+    token = enrolled["questionnaire_url"].rsplit("/", 1)[1]
+    capsys.readouterr()
+
+    assert client.get(f"/api/questionnaire/{token}", headers={"Authorization": ""}).is_success
+    page = client.get(f"/questionnaire/{token}")  # 503 when the frontend is not built
+    early = client.post(f"/api/questionnaire/{token}", json={"answers": {"q1": 3}})
+    assert early.status_code in (409, 422)
+    submitted = client.post(
+        f"/api/participants/{pid}/demonstrations",
+        json={"landing_distance_m": 0.8765},
+        headers={"Idempotency-Key": "key-4242"},
+    )
+    assert submitted.status_code == 201
+    walk(client, pid, seed=3, stop_after=3)
+    client.get(f"/api/studies/{study_id}/export", params={"format": "csv", "code": code})
+    client.get(f"/api/studies/{study_id}", headers={"Authorization": "Bearer wrong-secret-77"})
+    client.get(f"/no/such/page/{token}")
+    err = capsys.readouterr().err
+
+    lines = _log_lines(err)
+    assert len(lines) == 4 + 2 * 3 + 3  # the walk reads the session before each throw
+    assert all(set(line) == FIELDS for line in lines)
+    assert len({line["request_id"] for line in lines}) == len(lines)
+    assert submitted.headers["x-request-id"] in {line["request_id"] for line in lines}
+    routes = [(line["method"], line["route"], line["status"]) for line in lines]
+    assert routes[:4] == [
+        ("GET", "/api/questionnaire/{token}", 200),
+        ("GET", "/questionnaire/{token}", page.status_code),
+        ("POST", "/api/questionnaire/{token}", early.status_code),
+        ("POST", "/api/participants/{participant_id}/demonstrations", 201),
+    ]
+    assert routes[-3:] == [
+        ("GET", "/api/studies/{study_id}/export", 200),
+        ("GET", "/api/studies/{study_id}", 401),
+        ("GET", None, 404),
+    ]
+    for secret in (token, code, "0.8765", "key-4242", "wrong-secret", TOKEN, "format", "csv"):
+        assert secret not in err
+
+
+def test_the_server_writes_json_lines_and_no_access_log(tmp_path: Path) -> None:
+    server = Server(tmp_path)
+    server.start()
+    try:
+        assert httpx.get(f"{server.url}/api/health?probe=1").status_code == 200
+    finally:
+        server.stop()
+    log = (tmp_path / "server.log").read_text()
+    requests = _log_lines("\n".join(line for line in log.splitlines() if line.startswith("{")))
+    assert {(r["route"], r["status"]) for r in requests} == {("/api/health", 200)}
+    assert "HTTP/1.1" not in log  # uvicorn's access log is off
+    assert "probe" not in log
