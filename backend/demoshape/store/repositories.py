@@ -122,27 +122,22 @@ def withdrawn_ids(session: Session, study_id: int) -> set[int]:
     return set(session.scalars(query).all())
 
 
-_PARTICIPANTS = Participant.__table__
-# Built once, in Core: every write to a session runs them, and the ORM's statement building,
-# compile-cache look-up and autoflush cost several times the statements themselves.
-_LOCK_VERSION = select(_PARTICIPANTS.c.lock_version).where(_PARTICIPANTS.c.id == bindparam("id"))
+_PARTICIPANTS = Participant.metadata.tables[Participant.__tablename__]
+# Built once, in Core: every write to a session runs it, and the ORM's statement building,
+# compile-cache look-up and autoflush cost several times the statement itself.
 _BUMP_LOCK = (
     update(_PARTICIPANTS)
-    .where(_PARTICIPANTS.c.id == bindparam("id"), _PARTICIPANTS.c.lock_version == bindparam("seen"))
+    .where(
+        _PARTICIPANTS.c.id == bindparam("pid"), _PARTICIPANTS.c.lock_version == bindparam("seen")
+    )
     .values(lock_version=bindparam("next"))
 )
-
-
-def lock_version(session: Session, participant_id: int) -> int | None:
-    """The participant's lock version as stored (``None``: no such participant)."""
-    version = session.execute(_LOCK_VERSION, {"id": participant_id}).scalar()
-    return None if version is None else int(version)
 
 
 def bump_lock(session: Session, record: Participant) -> bool:
     """Advance the participant's lock version if nobody else did; ``False`` on a conflict."""
     seen = record.lock_version
-    result = session.execute(_BUMP_LOCK, {"id": record.id, "seen": seen, "next": seen + 1})
+    result = session.execute(_BUMP_LOCK, {"pid": record.id, "seen": seen, "next": seen + 1})
     changed = result.rowcount  # type: ignore[attr-defined]
     if changed == 1:
         # Keep the loaded object in step with the row, without marking it for another UPDATE.
