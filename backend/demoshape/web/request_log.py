@@ -4,7 +4,8 @@ A line holds the time, a request id (also sent back as ``X-Request-ID``), the me
 route's template, the status and the duration. Never the path itself, the query string, a
 header or a body: no participant code, questionnaire token or credential reaches the log.
 
-A pure ASGI middleware: no task or stream wrapper per request, a few microseconds in all.
+A pure ASGI middleware, without BaseHTTPMiddleware's task and streams per request: what it
+costs (tens of microseconds, on the event loop) is mostly the log record and its JSON.
 """
 
 from __future__ import annotations
