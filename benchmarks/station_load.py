@@ -1,0 +1,479 @@
+"""A multi-station lab under load: 8 stations x 12 demonstrations, on SQLite or PostgreSQL.
+
+Starts the real server (``demoshape.web.server.serve``, uvicorn, one process, the 3D page off) in
+a child process on a fresh database, creates one ``paper-ballthrow`` study and enrols one
+participant per station. Each station is a thread with its own keep-alive HTTP/1.1 connection
+(stdlib client) that runs its participant through the first task's familiarisation (throws
+until 3 valid in a row) and the first 12-demonstration block (natural or active, as
+counterbalancing gives it), the way the station's operator would: every throw is one
+``POST /api/participants/{id}/demonstrations`` with the landing distance and the throw's 30 x 6
+joint and hand trajectories, and the response carries the next instruction. Every submission's
+round trip is timed (familiarisation and block, invalid throws included).
+
+Pacing: ``--pace-s`` is the mean time between a station's throws (each pause uniform in
+[0.5, 1.5] x that, and the stations start at random offsets within one pause), like stations
+where a person throws and the operator enters the distance; ``--pace-s 0`` submits back to back,
+all stations released at once. ``--pace both`` runs both.
+
+Databases (``--databases sqlite,postgres``; the runs alternate between them with the same
+seed, so both get the same throws under the same machine load): SQLite is a fresh file per run
+(the embedded default); PostgreSQL a fresh database per run, dropped afterwards, on the server
+``--database-url`` names (its user must be allowed to create databases, for example
+``postgresql+psycopg://u:p@host/postgres``) or, without it, on a throwaway cluster of Debian's
+server programs (``/usr/lib/postgresql/*/bin``) with the default durability settings (fsync and
+synchronous_commit on), run as the ``postgres`` user when started as root and removed afterwards.
+The last lines are a table of all runs pooled (nearest-rank p99).
+
+    .venv/bin/python benchmarks/station_load.py                            # SQLite, both pacings
+    .venv/bin/python benchmarks/station_load.py --databases sqlite,postgres --runs 3
+    .venv/bin/python benchmarks/station_load.py --database-url URL --pace back-to-back --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import http.client
+import json
+import os
+import random
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+TOKEN = "station-load-token"
+VALID_AREA_M = (0.3, 1.5)
+PG_ROOT = Path("/usr/lib/postgresql")
+PG_USER = "postgres"
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+# --- a throwaway PostgreSQL cluster ---------------------------------------------------------
+
+
+def _as_postgres(command: list[str]) -> list[str]:
+    return ["runuser", "-u", PG_USER, "--", *command] if os.geteuid() == 0 else command
+
+
+@contextmanager
+def postgres_cluster() -> Iterator[str]:
+    """A new cluster on a free loopback port with the default durability; yields its URL."""
+    found = sorted(PG_ROOT.glob("*/bin/initdb"), key=lambda p: int(p.parent.parent.name))
+    if not found:
+        raise SystemExit(
+            f"no PostgreSQL server programs under {PG_ROOT} (apt-get install postgresql)"
+        )
+    programs = found[-1].parent
+    root = Path(tempfile.mkdtemp(prefix="station-load-pg-"))
+    if os.geteuid() == 0:
+        shutil.chown(root, PG_USER, PG_USER)
+    data, log, port = root / "data", root / "server.log", _free_port()
+
+    def run(*command: str) -> None:
+        subprocess.run(_as_postgres(list(command)), check=True, capture_output=True, timeout=120)
+
+    try:
+        initdb = [f"--pgdata={data}", f"--username={PG_USER}", "--auth=trust", "--locale=C.UTF-8"]
+        run(str(programs / "initdb"), *initdb)
+        options = f"-p {port} -k {root} -c listen_addresses=127.0.0.1"
+        run(str(programs / "pg_ctl"), f"--pgdata={data}", f"--log={log}", f"-o{options}", "start")
+        try:
+            yield f"postgresql+psycopg://{PG_USER}@127.0.0.1:{port}/postgres"
+        finally:
+            run(str(programs / "pg_ctl"), f"--pgdata={data}", "--mode=fast", "stop")
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+# --- the server and the stations ------------------------------------------------------------
+
+
+@contextmanager
+def server(database_url: str, data_dir: Path) -> Iterator[tuple[int, subprocess.Popen[bytes]]]:
+    """The study server on ``database_url`` on a free loopback port."""
+    port = _free_port()
+    env = os.environ | {
+        "DATABASE_URL": database_url,
+        "DEMOSHAPE_DATA_DIR": str(data_dir),
+        "DEMOSHAPE_API_TOKEN": TOKEN,
+        "DEMOSHAPE_ADMIN_PASSWORD": "station-load",
+        "DEMOSHAPE_VIZ_PORT": "0",
+    }
+    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
+    log = (data_dir / "server.log").open("wb")
+    process = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=log, stderr=log)
+    try:
+        deadline = time.monotonic() + 120
+        while True:
+            if process.poll() is not None or time.monotonic() > deadline:
+                raise SystemExit(
+                    "the server did not start:\n" + (data_dir / "server.log").read_text()
+                )
+            try:
+                if Connection(port).call("GET", "/api/health")["status"] == "ok":
+                    break
+            except (OSError, RuntimeError, http.client.HTTPException):
+                time.sleep(0.2)
+        yield port, process
+    finally:
+        process.terminate()
+        process.wait(timeout=30)
+        log.close()
+
+
+class Connection:
+    """A keep-alive HTTP/1.1 connection (the stdlib client: little CPU next to the server).
+
+    uvicorn closes a connection idle for 5 s (its ``timeout_keep_alive``): after a longer pause
+    the next request opens a new connection first, as a browser would (``reconnects`` counts
+    them; the connect is part of that request's round trip).
+    """
+
+    IDLE_S = 4.5
+
+    def __init__(self, port: int) -> None:
+        self._http = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+        self._headers = {"Authorization": f"Bearer {TOKEN}", "Content-Type": "application/json"}
+        self._last = time.monotonic()
+        self.reconnects = 0
+
+    def call(
+        self, method: str, path: str, body: Any = None, headers: dict[str, str] | None = None
+    ) -> Any:
+        payload = None if body is None else json.dumps(body)
+        if time.monotonic() - self._last > self.IDLE_S:
+            self._http.close()  # the next request connects again
+            self.reconnects += 1
+        self._http.request(method, path, payload, self._headers | (headers or {}))
+        response = self._http.getresponse()
+        data = response.read()
+        self._last = time.monotonic()
+        if response.status >= 400:
+            raise RuntimeError(f"{method} {path}: {response.status} {data!r}")
+        return json.loads(data)
+
+    def close(self) -> None:
+        self._http.close()
+
+
+def _trajectory(rng: random.Random) -> dict[str, list[list[float]]]:
+    def rows() -> list[list[float]]:
+        return [[round(rng.uniform(-2, 2), 4) for _ in range(6)] for _ in range(30)]
+
+    return {"joints": rows(), "hand_poses": rows()}
+
+
+def _throw(rng: random.Random, instruction: dict[str, Any]) -> float:
+    """A landing distance: about the interval asked for (the valid area in familiarisation)."""
+    low, high = instruction.get("target_interval_m") or VALID_AREA_M
+    if rng.random() < 0.1:  # a throw outside the valid area: stored, does not count
+        return round(rng.choice([rng.uniform(0.05, 0.28), rng.uniform(1.55, 2.0)]), 3)
+    return round(rng.uniform(low - 0.1, high + 0.1), 3)
+
+
+@dataclass
+class StationResult:
+    """One station's timed submissions (ms) and how many were familiarisation throws."""
+
+    timings: list[float]
+    familiarisation: int
+    block_state: str
+    reconnects: int
+
+
+def run_station(
+    port: int, pid: int, seed: int, pace_s: float, trajectories: bool, start: threading.Barrier
+) -> StationResult:
+    """Familiarisation and the first block of participant ``pid`` over one connection."""
+    rng = random.Random(seed)
+    connection = Connection(port)
+    timings: list[float] = []
+    familiarisation = 0
+    try:
+        session = connection.call("GET", f"/api/participants/{pid}/session")
+        state, instruction = session["state"], session["next"]
+        start.wait()
+        if pace_s > 0:
+            time.sleep(rng.uniform(0, pace_s))
+        block_step: int | None = None
+        k = 0
+        while True:
+            if state == "block" and block_step in (None, instruction["step_index"]):
+                block_step = instruction["step_index"]
+            elif state != "familiarisation" or block_step is not None:
+                break  # the first block is complete (or the session left it)
+            if pace_s > 0:
+                time.sleep(rng.uniform(0.5 * pace_s, 1.5 * pace_s))
+            body: dict[str, Any] = {"landing_distance_m": _throw(rng, instruction)}
+            if trajectories:
+                body["trajectory"] = _trajectory(rng)
+            started = time.perf_counter()
+            answer = connection.call(
+                "POST",
+                f"/api/participants/{pid}/demonstrations",
+                body,
+                {"Idempotency-Key": f"station-{pid}-{k}"},
+            )
+            timings.append((time.perf_counter() - started) * 1000)
+            familiarisation += state == "familiarisation"
+            k += 1
+            state, instruction = answer["state"], answer["next"]
+        return StationResult(timings, familiarisation, state, connection.reconnects)
+    finally:
+        connection.close()
+
+
+def _cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _run_queue_seconds(pid: int) -> float:
+    """Time the server's threads spent runnable but waiting for a CPU (Linux schedstat)."""
+    total = 0
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            total += int((task / "schedstat").read_text().split()[1])
+        except (FileNotFoundError, IndexError, ValueError):
+            continue  # a thread that ended, or no schedstat on this kernel
+    return total / 1e9
+
+
+def one_run(
+    database_url: str, root: Path, stations: int, pace_s: float, trajectories: bool, seed: int
+) -> dict[str, Any]:
+    """Start a server on ``database_url``, run the stations, return the measurements."""
+    with server(database_url, root) as (port, process):
+        admin = Connection(port)
+        study = admin.call("POST", "/api/studies", {"preset": "paper-ballthrow"})
+        people = [
+            admin.call("POST", f"/api/studies/{study['id']}/participants", {})
+            for _ in range(stations)
+        ]
+        admin.close()
+        results: list[StationResult | None] = [None] * stations
+        errors: list[BaseException] = []
+        barrier = threading.Barrier(stations + 1)
+
+        def work(index: int) -> None:
+            try:
+                results[index] = run_station(
+                    port, people[index]["id"], seed * 1000 + index, pace_s, trajectories, barrier
+                )
+            except BaseException as exc:
+                errors.append(exc)
+                barrier.abort()
+
+        threads = [threading.Thread(target=work, args=(i,)) for i in range(stations)]
+        for thread in threads:
+            thread.start()
+        barrier.wait()
+        cpu_before, waited_before = _cpu_seconds(process.pid), _run_queue_seconds(process.pid)
+        started = time.perf_counter()
+        for thread in threads:
+            thread.join()
+        wall = time.perf_counter() - started
+        cpu = _cpu_seconds(process.pid) - cpu_before
+        waited = _run_queue_seconds(process.pid) - waited_before
+    if errors:
+        log = (root / "server.log").read_text(errors="replace")
+        raise SystemExit(f"a station failed: {errors[0]}\nthe server's log:\n{log[-20000:]}")
+    done = [r for r in results if r is not None]
+    timings = [t for r in done for t in r.timings]
+    conditions = [p["condition_order"][0] for p in people]
+    return {
+        "timings": timings,
+        "submissions": len(timings),
+        "familiarisation_submissions": sum(r.familiarisation for r in done),
+        "reconnects": sum(r.reconnects for r in done),
+        "wall_s": wall,
+        "server_cpu_s": cpu,
+        "server_run_queue_s": waited,
+        "first_blocks": {c: conditions.count(c) for c in sorted(set(conditions))},
+        "after_block": sorted({r.block_state for r in done}),
+    }
+
+
+def percentile(sorted_ms: list[float], q: float) -> float:
+    """Nearest-rank percentile of sorted values (as benchmarks/api_roundtrip.py)."""
+    return sorted_ms[min(len(sorted_ms) - 1, round(q * (len(sorted_ms) - 1)))]
+
+
+def summary(timings: list[float]) -> dict[str, float]:
+    ordered = sorted(timings)
+    return {
+        "p50_ms": statistics.median(ordered),
+        "p99_ms": percentile(ordered, 0.99),
+        "max_ms": ordered[-1],
+    }
+
+
+def main() -> None:
+    """Run the load; print one line per run, then a table of all runs pooled."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--databases",
+        default="sqlite",
+        help="comma-separated: sqlite, postgres (runs alternate between them; default sqlite)",
+    )
+    parser.add_argument(
+        "--database-url",
+        help="for postgres: a server whose user may create databases (default: a throwaway "
+        "cluster)",
+    )
+    parser.add_argument("--stations", type=int, default=8)
+    parser.add_argument(
+        "--pace", choices=["station", "back-to-back", "both"], default="both", help="pacing"
+    )
+    parser.add_argument(
+        "--pace-s", type=float, default=5.0, help="mean seconds between a station's throws"
+    )
+    parser.add_argument("--runs", type=int, default=1, help="runs per pacing and database")
+    parser.add_argument("--no-trajectory", action="store_true", help="send distances only")
+    parser.add_argument("--json", action="store_true", help="print JSON (with every timing)")
+    args = parser.parse_args()
+    databases = [name.strip() for name in args.databases.split(",") if name.strip()]
+    if not databases or set(databases) - {"sqlite", "postgres"}:
+        parser.error("--databases takes sqlite and/or postgres")
+    if args.database_url and "postgres" not in databases:
+        databases = ["postgres"]
+    paces = {"station": [args.pace_s], "back-to-back": [0.0], "both": [args.pace_s, 0.0]}
+    needs_cluster = "postgres" in databases and not args.database_url
+    runs: list[dict[str, Any]] = []
+    with (
+        tempfile.TemporaryDirectory(prefix="station-load-") as tmp,
+        postgres_cluster() if needs_cluster else _given(args.database_url) as postgres,
+    ):
+        for pace_s in paces[args.pace]:
+            for run in range(args.runs):
+                # Alternating databases within a run (same seed, so the same throws) keeps a
+                # change in the machine's load from favouring one of them.
+                for database in databases:
+                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}")
+                    root.mkdir()
+                    fresh = (
+                        _fresh_database(postgres)
+                        if database == "postgres" and postgres
+                        else _given(f"sqlite:///{root / 'demoshape.db'}")
+                    )
+                    with fresh as url:
+                        assert url is not None
+                        result = one_run(
+                            url, root, args.stations, pace_s, not args.no_trajectory, seed=run
+                        )
+                    line = _describe(database, args.stations, pace_s, result)
+                    runs.append(line | {"timings_ms": [round(t, 3) for t in result["timings"]]})
+                    if not args.json:
+                        print(_render(line), flush=True)
+    pooled = []
+    for pace_s in paces[args.pace]:
+        for database in databases:
+            timings = [
+                t
+                for line in runs
+                if line["database"] == database and line["pace_s"] == pace_s
+                for t in line["timings_ms"]
+            ]
+            total = {"timings": timings, "submissions": len(timings)}
+            pooled.append(_describe(database, args.stations, pace_s, total) | {"runs": args.runs})
+    if args.json:
+        print(json.dumps({"runs": runs, "pooled": pooled}, indent=2))
+        return
+    print("\n| database | pacing | runs | submissions | p50 | p99 | max |")
+    print("|---|---|---|---|---|---|---|")
+    for line in pooled:
+        pace = "back to back" if line["pace_s"] == 0 else f"a throw every {line['pace_s']:g} s"
+        print(
+            f"| {line['database']} | {pace} | {line['runs']} | {line['submissions']} | "
+            f"{line['p50_ms']:.1f} ms | {line['p99_ms']:.1f} ms | {line['max_ms']:.1f} ms |"
+        )
+
+
+@contextmanager
+def _given(value: str | None) -> Iterator[str | None]:
+    yield value
+
+
+@contextmanager
+def _fresh_database(server_url: str) -> Iterator[str]:
+    """A new database on the PostgreSQL server at ``server_url``, dropped afterwards."""
+    import psycopg
+    from sqlalchemy.engine import make_url
+
+    url = make_url(server_url)
+    libpq = url.set(drivername="postgresql").render_as_string(hide_password=False)
+    name = f"station_load_{os.getpid()}_{time.monotonic_ns()}"
+    with psycopg.connect(libpq, autocommit=True) as connection:
+        connection.execute(f'CREATE DATABASE "{name}" TEMPLATE template0')
+    try:
+        yield url.set(drivername="postgresql+psycopg", database=name).render_as_string(
+            hide_password=False
+        )
+    finally:
+        with psycopg.connect(libpq, autocommit=True) as connection:
+            connection.execute(f'DROP DATABASE "{name}" WITH (FORCE)')
+
+
+def _describe(
+    database: str, stations: int, pace_s: float, result: dict[str, Any]
+) -> dict[str, Any]:
+    line = {
+        "database": database,
+        "stations": stations,
+        "pace_s": pace_s,
+        "submissions": result["submissions"],
+        "load": round(os.getloadavg()[0], 1),
+    } | summary(result["timings"])
+    for key in (
+        "familiarisation_submissions",
+        "reconnects",
+        "wall_s",
+        "server_cpu_s",
+        "first_blocks",
+    ):
+        if key in result:
+            line[key] = result[key]
+    if "server_cpu_s" in result:
+        # Per submission when back to back; paced, idle time's background work is in it too.
+        line["server_cpu_ms_per_submission"] = 1000 * result["server_cpu_s"] / result["submissions"]
+        line["server_cpu_percent"] = 100 * result["server_cpu_s"] / result["wall_s"]
+        # Runnable but not running: the share of the round trips that other jobs took.
+        waited = result["server_run_queue_s"]
+        line["server_run_queue_ms_per_submission"] = 1000 * waited / result["submissions"]
+    return line
+
+
+def _render(line: dict[str, Any]) -> str:
+    pace = "back-to-back" if line["pace_s"] == 0 else f"pace={line['pace_s']:g}s"
+    text = (
+        f"{line['database']} stations={line['stations']} {pace} submissions={line['submissions']} "
+    )
+    text += (
+        f"(familiarisation {line['familiarisation_submissions']}, first blocks "
+        f"{line['first_blocks']}, reconnects {line['reconnects']}) wall={line['wall_s']:.1f}s "
+        f"server-cpu={line['server_cpu_ms_per_submission']:.1f}ms/submission "
+        f"({line['server_cpu_percent']:.0f}% of a core) "
+        f"waiting-for-cpu={line['server_run_queue_ms_per_submission']:.1f}ms/submission "
+    )
+    return text + (
+        f"load={line['load']} p50={line['p50_ms']:.1f}ms p99={line['p99_ms']:.1f}ms "
+        f"max={line['max_ms']:.1f}ms"
+    )
+
+
+if __name__ == "__main__":
+    main()
