@@ -46,9 +46,13 @@ def _start(root: Path, port: int) -> subprocess.Popen[bytes]:
         "DEMOSHAPE_ADMIN_PASSWORD": "benchmark",
     }
     code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
-    process = subprocess.Popen(
-        [sys.executable, "-c", code], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
-    )
+    # A file, not a pipe: nobody reads the server's output (one log line per request) while
+    # it runs, and a full pipe would block the server.
+    log = root / "server.log"
+    with log.open("wb") as output:
+        process = subprocess.Popen(
+            [sys.executable, "-c", code], env=env, stdout=output, stderr=subprocess.STDOUT
+        )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         try:
@@ -57,7 +61,7 @@ def _start(root: Path, port: int) -> subprocess.Popen[bytes]:
         except httpx.TransportError:
             time.sleep(0.1)
     process.kill()
-    raise SystemExit("the server did not start")
+    raise SystemExit(f"the server did not start:\n{log.read_text()[-2000:]}")
 
 
 class _Connection:

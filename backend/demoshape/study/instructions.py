@@ -120,10 +120,12 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
 def _history(view: SessionView, step_index: int) -> list[Observation]:
     """The block's measured throws as (aim, landing) positions in interval units."""
     binning = view.protocol.binning()
+    low, width = binning.low, binning.width
+    # Binning.position in plain floats (the same IEEE operations, without numpy's per-call cost).
     return [
         Observation(
-            float(binning.position(demo.robot_to_target_m)),
-            float(binning.position(demo.landing_distance_m)),
+            (demo.robot_to_target_m - low) / width,
+            (demo.landing_distance_m - low) / width,
         )
         for demo in view.demonstrations
         if demo.step_index == step_index

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from functools import lru_cache
 from typing import Annotated, Literal
 
 import numpy as np
@@ -180,9 +181,7 @@ class Protocol(_Frozen):
     def binning(self) -> Binning:
         """The feature's intervals; values outside the valid range are invalid throws."""
         feature = self.feature
-        return Binning(
-            feature.low, feature.high, feature.interval, OutsideRule.ERROR, feature.tolerance
-        )
+        return _binning(feature.low, feature.high, feature.interval, feature.tolerance)
 
     def target_counts(self) -> tuple[int, ...]:
         """n_targ: the target number of demonstrations per interval in one block."""
@@ -204,6 +203,12 @@ class Protocol(_Frozen):
     def checksum(self) -> str:
         """sha256 of the canonical JSON."""
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+
+@lru_cache(maxsize=64)
+def _binning(low: float, high: float, width: float, tolerance: float) -> Binning:
+    # Binning is frozen and checks itself when built: every request asks for it several times.
+    return Binning(low, high, width, OutsideRule.ERROR, tolerance)
 
 
 def paper_ballthrow() -> Protocol:

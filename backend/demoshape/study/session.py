@@ -135,17 +135,19 @@ def derive(
 ) -> SessionView:
     """The session's state from the participant's records (ordered by id)."""
     steps = plan_steps(protocol, participant.condition_order, participant.task_order)
+    # One pass over the records (a request derives the session twice, each time from all of it).
+    live_by_step: dict[int, list[Demonstration]] = {}
+    for demo in demonstrations:
+        if demo.voided_at is None:
+            live_by_step.setdefault(demo.step_index, []).append(demo)
+    ended_steps = {e.step_index for e in events if e.kind == EventKind.FAMILIARISATION_ENDED}
     statuses: list[StepStatus] = []
     for step in steps:
-        live = [d for d in demonstrations if d.step_index == step.index and d.voided_at is None]
+        live = live_by_step.get(step.index, [])
         valid = sum(1 for d in live if d.valid)
         fam: FamiliarisationStatus | None = None
         if step.kind is StepKind.FAMILIARISATION:
-            ended = any(
-                e.kind == EventKind.FAMILIARISATION_ENDED and e.step_index == step.index
-                for e in events
-            )
-            fam = _familiarisation(protocol, live, ended, now)
+            fam = _familiarisation(protocol, live, step.index in ended_steps, now)
             complete = fam.ended is not None
         elif step.kind is StepKind.BLOCK:
             complete = valid >= protocol.demonstrations_per_block
