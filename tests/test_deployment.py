@@ -20,14 +20,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 from sqlalchemy.engine import make_url
 
 from demoshape import cli
 from demoshape.settings import Settings
 from demoshape.store.database import sqlite_file
-
-# PyYAML is a dev dependency; without it (an older venv) these tests are skipped, not failed.
-yaml = pytest.importorskip("yaml")
 
 ROOT = Path(__file__).resolve().parents[1]
 TORCH_CPU_INDEX = "https://download.pytorch.org/whl/cpu"
