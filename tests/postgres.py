@@ -139,8 +139,9 @@ def remove_abandoned(programs: Path) -> None:
     """Stop and delete the clusters whose test process no longer runs."""
     for root in Path(tempfile.gettempdir()).glob(f"{DIR_PREFIX}*"):
         owner = root / OWNER_FILE
-        if not owner.is_file() or _alive(int(owner.read_text())):
-            continue
+        pid = owner.read_text().strip() if owner.is_file() else ""
+        if not pid.isdigit() or _alive(int(pid)):
+            continue  # in use, or still being made
         if (root / "data" / "postmaster.pid").exists():
             # Not checked: the server may have died with its test process.
             subprocess.run(
