@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, cast, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -68,11 +68,19 @@ class AimingPlanner(Planner, Protocol):
         ...
 
 
+# Whether a planner class is an AimingPlanner: isinstance against a runtime-checkable Protocol
+# looks up every member at each call (tens of µs on the request path); classes do not change.
+_AIMING: dict[type, bool] = {}
+
+
 def decide(
     planner: Planner, counts: NDArray[np.int64], history: Sequence[Observation]
 ) -> Decision | None:
     """Ask any planner for a decision: the paper's planners aim at the interval's centre."""
-    if isinstance(planner, AimingPlanner):
-        return planner.decide(counts, history)
+    aiming = _AIMING.get(type(planner))
+    if aiming is None:
+        aiming = _AIMING[type(planner)] = isinstance(planner, AimingPlanner)
+    if aiming:
+        return cast(AimingPlanner, planner).decide(counts, history)
     interval = planner.next_interval(counts)
     return None if interval is None else Decision(aim=interval + 0.5, interval=interval)
