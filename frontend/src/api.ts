@@ -130,6 +130,8 @@ export interface Session {
   steps: Step[];
   robot_base_position_m: number;
   next: Instruction;
+  /** Advances with every write to the participant; sent back as If-Match. */
+  version: number;
 }
 
 export interface Demonstration {
@@ -154,6 +156,12 @@ export interface Submission {
   demonstration: Demonstration;
   next: Instruction;
   state: string;
+  version: number;
+}
+
+/** The If-Match header of a write made from the session at ``version``. */
+export function ifMatch(version: number): Record<string, string> {
+  return { "If-Match": `"${version}"` };
 }
 
 export interface QuestionnaireView {
@@ -297,14 +305,16 @@ export const api = {
   participant: (id: number) => call<Participant>(`/api/participants/${id}`),
   session: (id: number) => call<Session>(`/api/participants/${id}/session`),
   demonstrations: (id: number) => call<Demonstration[]>(`/api/participants/${id}/demonstrations`),
-  correct: (id: number, demonstrationId: number, reason: string, reEnter: number | null | undefined) =>
+  correct: (id: number, version: number, demonstrationId: number, reason: string, reEnter: number | null | undefined) =>
     call<Submission>(`/api/participants/${id}/demonstrations/${demonstrationId}/correction`, {
       method: "POST",
+      headers: ifMatch(version),
       body: reEnter === undefined ? { reason } : { reason, re_enter: { landing_distance_m: reEnter } },
     }),
-  step: (id: number, action: "familiarisation/end" | "pause" | "resume" | "withdraw", reason?: string) =>
+  step: (id: number, version: number, action: "familiarisation/end" | "pause" | "resume" | "withdraw", reason?: string) =>
     call<Session>(`/api/participants/${id}/${action}`, {
       method: "POST",
+      headers: ifMatch(version),
       body: reason === undefined ? {} : { reason },
     }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),

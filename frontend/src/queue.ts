@@ -1,12 +1,17 @@
 // Entries that could not be sent yet, kept in localStorage and retried with their
 // Idempotency-Key: a retry of an entry the server did store is answered with the original.
+// Each carries the session version it was typed against (If-Match): if another station or
+// tab acted on the participant meanwhile, the server refuses it (412) rather than storing a
+// throw made under an instruction that no longer holds.
 
-import { ApiError, raw, type Submission } from "./api";
+import { ApiError, ifMatch, raw, type Submission } from "./api";
 
 export interface Pending {
   key: string;
   participantId: number;
   landing_distance_m: number | null;
+  /** The session version this entry expects to find (absent in entries of older pages). */
+  expectedVersion?: number;
   createdAt: string;
   lastError: string | null;
 }
@@ -81,10 +86,12 @@ async function flushOnce(): Promise<FlushResult> {
     try {
       const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
         method: "POST",
-        headers: { "Idempotency-Key": entry.key },
+        headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
         body: { landing_distance_m: entry.landing_distance_m },
       });
-      result.sent.push((await response.json()) as Submission);
+      const submission = (await response.json()) as Submission;
+      knowVersion(entry.participantId, submission.version);
+      result.sent.push(submission);
       update(entry.key, () => null);
     } catch (error) {
       const failure = error instanceof ApiError ? error : new ApiError(0, String(error));
@@ -93,7 +100,8 @@ async function flushOnce(): Promise<FlushResult> {
         update(entry.key, (e) => ({ ...e, lastError: failure.message }));
         break;
       }
-      // The server refused the entry itself (e.g. 409: the session moved on): drop it, tell.
+      // The server refused the entry itself (409: the session's state moved on; 412: another
+      // station acted first): drop it, tell.
       update(entry.key, () => null);
       result.rejected.push({ entry, error: failure });
     }
@@ -119,12 +127,26 @@ export function flush(): Promise<FlushResult> {
   return flushing;
 }
 
-/** Queue a throw (persisted before anything is sent), then try to send the queue. */
-export function enqueue(participantId: number, distance: number | null): Pending {
+/** The newest session version of ``participantId`` this page knows: from a load or a send. */
+const known = new Map<number, number>();
+
+export function knowVersion(participantId: number, version: number): void {
+  known.set(participantId, Math.max(version, known.get(participantId) ?? version));
+}
+
+/**
+ * Queue a throw (persisted before anything is sent), then try to send the queue.
+ * It expects the newest version known, advanced by one for each entry of this participant
+ * still waiting ahead of it (every stored throw advances the version by one).
+ */
+export function enqueue(participantId: number, distance: number | null, version: number): Pending {
+  knowVersion(participantId, version);
+  const ahead = pending().filter((p) => p.participantId === participantId).length;
   const entry: Pending = {
     key: newKey(),
     participantId,
     landing_distance_m: distance,
+    expectedVersion: (known.get(participantId) ?? version) + ahead,
     createdAt: new Date().toISOString(),
     lastError: null,
   };

@@ -83,15 +83,20 @@ def latest_protocol_keys(session: Session) -> list[tuple[int, int, str]]:
     ]
 
 
-def participant(session: Session, participant_id: int) -> Participant | None:
-    """The participant with ``participant_id``."""
-    return session.get(Participant, participant_id)
+def participant(session: Session, participant_id: int, *, lock: bool = False) -> Participant | None:
+    """The participant with ``participant_id``; ``lock`` holds its row (see :func:`locked_study`).
+
+    Writes to one participant then take turns on PostgreSQL as they do on SQLite.
+    """
+    return session.get(Participant, participant_id, with_for_update=lock)
 
 
-def participant_by_questionnaire_token(session: Session, token: str) -> Participant | None:
-    """The participant whose questionnaire link carries ``token``."""
+def participant_by_questionnaire_token(
+    session: Session, token: str, *, lock: bool = False
+) -> Participant | None:
+    """The participant whose questionnaire link carries ``token`` (``lock``: as above)."""
     query = select(Participant).where(Participant.questionnaire_token == token)
-    return session.scalars(query).first()
+    return session.scalars(query.with_for_update() if lock else query).first()
 
 
 def participants(session: Session, study_id: int) -> Sequence[Participant]:

@@ -15,6 +15,18 @@ class StateConflictError(StudyError):
     """A step that the session's (or the study's) state does not allow."""
 
 
+class StaleVersionError(StudyError):
+    """A write made from a version of the session that is no longer the current one."""
+
+    def __init__(self, expected: int, current: int) -> None:
+        super().__init__(
+            f"the session changed since version {expected} (now {current}): "
+            "another station or tab acted on it; reload and try again"
+        )
+        self.expected = expected
+        self.current = current
+
+
 class InvalidInputError(StudyError):
     """Input that is well-formed but wrong for this protocol; ``field`` names the culprit."""
 

@@ -35,6 +35,7 @@ from demoshape.study.counterbalance import Assignment, assign
 from demoshape.study.errors import (
     InvalidInputError,
     NotFoundError,
+    StaleVersionError,
     StateConflictError,
     StudyError,
 )
@@ -190,7 +191,7 @@ class StudyService:
     ) -> Participant:
         """Enrol a participant with counterbalanced (or overridden, with a reason) orders."""
         with self.database.writing() as session:
-            self._study(session, study_id)
+            self._study(session, study_id, lock=True)
             version = self._latest(session, study_id)
             protocol = self.protocol_of(version)
             conditions: list[str] = list(protocol.conditions)
@@ -252,14 +253,22 @@ class StudyService:
 
     # -- demonstrations --------------------------------------------------------------------
 
-    def record(self, participant_id: int, throw: Throw, key: str | None = None) -> Recorded:
+    def record(
+        self,
+        participant_id: int,
+        throw: Throw,
+        key: str | None = None,
+        expected_version: int | None = None,
+    ) -> Recorded:
         """Store a throw in the current familiarisation step or block.
 
         With an idempotency ``key`` already used for this participant, nothing is stored and
         the original demonstration is returned (``replayed``) if the content is the same.
+        Given ``expected_version``, a session that has moved on since is refused
+        (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
         """
         with self.database.writing() as session:
-            participant = self._participant(session, participant_id)
+            participant = self._participant(session, participant_id, lock=True)
             records = self._cached_records(session, participant, remember=False)
             if key is not None:
                 earlier = next(
@@ -271,6 +280,7 @@ class StudyService:
                             "Idempotency-Key", "this key was used for a different submission"
                         )
                     return Recorded(earlier, self._derive(participant, records), True)
+            _check_version(participant, expected_version)
             snapshot = self._derive(participant, records)
             check_throw(snapshot.view.protocol, throw)
             demo = self._new_demonstration(snapshot, throw, key)
@@ -282,7 +292,12 @@ class StudyService:
         return Recorded(demo, self._derive(participant, records))
 
     def correct(
-        self, participant_id: int, demonstration_id: int, reason: str, throw: Throw | None
+        self,
+        participant_id: int,
+        demonstration_id: int,
+        reason: str,
+        throw: Throw | None,
+        expected_version: int | None = None,
     ) -> Recorded:
         """Void a demonstration with a reason and, given a throw, re-enter it in its place.
 
@@ -291,7 +306,8 @@ class StudyService:
         if not reason.strip():
             raise InvalidInputError("reason", "a correction needs a reason")
         with self.database.writing() as session:
-            participant = self._participant(session, participant_id)
+            participant = self._participant(session, participant_id, lock=True)
+            _check_version(participant, expected_version)
             snapshot = self._snapshot(session, participant)
             view = snapshot.view
             self._check_active(view)
@@ -351,10 +367,13 @@ class StudyService:
 
     # -- session steps ---------------------------------------------------------------------
 
-    def end_familiarisation(self, participant_id: int, reason: str | None) -> SessionSnapshot:
+    def end_familiarisation(
+        self, participant_id: int, reason: str | None, expected_version: int | None = None
+    ) -> SessionSnapshot:
         """The experimenter ends the current familiarisation step."""
         with self.database.writing() as session:
-            participant = self._participant(session, participant_id)
+            participant = self._participant(session, participant_id, lock=True)
+            _check_version(participant, expected_version)
             view = self._snapshot(session, participant).view
             if view.state is not State.FAMILIARISATION or view.current is None:
                 raise StateConflictError(
@@ -369,17 +388,23 @@ class StudyService:
             )
             return self._snapshot(session, participant)
 
-    def pause(self, participant_id: int, reason: str | None) -> SessionSnapshot:
+    def pause(
+        self, participant_id: int, reason: str | None, expected_version: int | None = None
+    ) -> SessionSnapshot:
         """Pause the session (no throws are accepted until it resumes)."""
-        return self._transition(participant_id, EventKind.PAUSE, reason)
+        return self._transition(participant_id, EventKind.PAUSE, reason, expected_version)
 
-    def resume(self, participant_id: int, reason: str | None) -> SessionSnapshot:
+    def resume(
+        self, participant_id: int, reason: str | None, expected_version: int | None = None
+    ) -> SessionSnapshot:
         """Resume a paused session."""
-        return self._transition(participant_id, EventKind.RESUME, reason)
+        return self._transition(participant_id, EventKind.RESUME, reason, expected_version)
 
-    def withdraw(self, participant_id: int, reason: str | None) -> SessionSnapshot:
+    def withdraw(
+        self, participant_id: int, reason: str | None, expected_version: int | None = None
+    ) -> SessionSnapshot:
         """Withdraw the participant (final; they no longer count for counterbalancing)."""
-        return self._transition(participant_id, EventKind.WITHDRAW, reason)
+        return self._transition(participant_id, EventKind.WITHDRAW, reason, expected_version)
 
     # -- questionnaire ---------------------------------------------------------------------
 
@@ -393,7 +418,7 @@ class StudyService:
     def submit_questionnaire(self, token: str, answers: Mapping[str, int]) -> QuestionnaireResponse:
         """Store the participant's one submission; every item is required."""
         with self.database.writing() as session:
-            participant = self._by_token(session, token)
+            participant = self._by_token(session, token, lock=True)
             view = self._snapshot(session, participant).view
             questionnaire = view.protocol.questionnaire
             if repo.questionnaire_response(session, participant.id) is not None:
@@ -413,8 +438,8 @@ class StudyService:
 
     # -- internals -------------------------------------------------------------------------
 
-    def _study(self, session: Session, study_id: int) -> Study:
-        study = repo.study(session, study_id)
+    def _study(self, session: Session, study_id: int, *, lock: bool = False) -> Study:
+        study = repo.locked_study(session, study_id) if lock else repo.study(session, study_id)
         if study is None:
             raise NotFoundError(f"there is no study {study_id}")
         return study
@@ -425,14 +450,16 @@ class StudyService:
             raise NotFoundError(f"study {study_id} has no protocol")
         return version
 
-    def _participant(self, session: Session, participant_id: int) -> Participant:
-        participant = repo.participant(session, participant_id)
+    def _participant(
+        self, session: Session, participant_id: int, *, lock: bool = False
+    ) -> Participant:
+        participant = repo.participant(session, participant_id, lock=lock)
         if participant is None:
             raise NotFoundError(f"there is no participant {participant_id}")
         return participant
 
-    def _by_token(self, session: Session, token: str) -> Participant:
-        participant = repo.participant_by_questionnaire_token(session, token)
+    def _by_token(self, session: Session, token: str, *, lock: bool = False) -> Participant:
+        participant = repo.participant_by_questionnaire_token(session, token, lock=lock)
         if participant is None:
             raise NotFoundError("this questionnaire link is not valid")
         return participant
@@ -568,10 +595,15 @@ class StudyService:
         session.flush()
 
     def _transition(
-        self, participant_id: int, kind: EventKind, reason: str | None
+        self,
+        participant_id: int,
+        kind: EventKind,
+        reason: str | None,
+        expected_version: int | None,
     ) -> SessionSnapshot:
         with self.database.writing() as session:
-            participant = self._participant(session, participant_id)
+            participant = self._participant(session, participant_id, lock=True)
+            _check_version(participant, expected_version)
             view = self._snapshot(session, participant).view
             allowed = {
                 EventKind.PAUSE: view.state not in (State.PAUSED, State.DONE, State.WITHDRAWN),
@@ -583,6 +615,11 @@ class StudyService:
             index = view.current.step.index if view.current is not None else len(view.steps)
             self._event(session, participant, kind, index, reason)
             return self._snapshot(session, participant)
+
+
+def _check_version(participant: Participant, expected: int | None) -> None:
+    if expected is not None and participant.lock_version != expected:
+        raise StaleVersionError(expected, participant.lock_version)
 
 
 def _protocol_row(

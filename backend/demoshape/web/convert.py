@@ -149,4 +149,5 @@ def session_out(snapshot: SessionSnapshot) -> SessionOut:
         steps=[_step_out(s) for s in view.steps],
         robot_base_position_m=view.robot_base_position_m,
         next=instruction_out(snapshot.instruction),
+        version=snapshot.participant.lock_version,
     )

@@ -15,6 +15,7 @@ from demoshape.study.errors import (
     InvalidInputError,
     NotFoundError,
     PlannerUnavailableError,
+    StaleVersionError,
     StateConflictError,
 )
 
@@ -28,6 +29,7 @@ _TITLES = {
     404: "Not found",
     405: "Method not allowed",
     409: "Conflict with the session's state",
+    412: "The session changed meanwhile",
     422: "Invalid input",
     500: "Internal server error",
     503: "Service unavailable",
@@ -86,6 +88,12 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(StateConflictError)
     async def _conflict(request: Request, exc: StateConflictError) -> JSONResponse:
         return problem(409, str(exc), request)
+
+    @app.exception_handler(StaleVersionError)
+    async def _stale(request: Request, exc: StaleVersionError) -> JSONResponse:
+        errors = [{"field": "If-Match", "message": str(exc), "type": "stale_version"}]
+        headers = {"ETag": f'"{exc.current}"'}
+        return problem(412, str(exc), request, errors, headers)
 
     @app.exception_handler(PlannerUnavailableError)
     async def _planner(request: Request, exc: PlannerUnavailableError) -> JSONResponse:

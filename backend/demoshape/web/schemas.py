@@ -232,6 +232,7 @@ class SessionOut(BaseModel):
     steps: list[StepOut]
     robot_base_position_m: float
     next: InstructionOut
+    version: int = Field(description="The session's version; also its ETag (If-Match).")
 
 
 class SubmissionOut(BaseModel):
@@ -240,6 +241,7 @@ class SubmissionOut(BaseModel):
     demonstration: DemonstrationOut
     next: InstructionOut
     state: str
+    version: int = Field(description="The session's version after this write (its ETag).")
 
 
 class LikertItemOut(BaseModel):

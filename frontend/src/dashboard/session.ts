@@ -120,6 +120,13 @@ export async function renderSession(view: HTMLElement, participantId: number): P
     return loading;
   };
 
+  // What the experimenter sees is what a correction or a step acts on (If-Match).
+  const version = (): number => state?.session.version ?? 0;
+  const failed = (e: unknown): void => {
+    feedback.textContent = errorText(e);
+    void load();
+  };
+
   const mine = (): number => pending().filter((p) => p.participantId === participantId).length;
 
   const validate = (): ReturnType<typeof checkDistance> => {
@@ -134,8 +141,8 @@ export async function renderSession(view: HTMLElement, participantId: number): P
 
   const accepting = (): boolean => state !== null && (state.session.state === "familiarisation" || state.session.state === "block");
 
-  const send = async (distance: number | null): Promise<void> => {
-    enqueue(participantId, distance);
+  const send = async (distance: number | null, version: number): Promise<void> => {
+    enqueue(participantId, distance, version);
     input.value = "";
     validate();
     feedback.textContent = `Sending ${distance === null ? "an invalid throw" : metres(distance, 3)}…`;
@@ -156,12 +163,12 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   form.addEventListener("submit", (event) => {
     event.preventDefault();
     const check = validate();
-    if (check.kind === "ok" && accepting()) void send(check.value);
+    if (check.kind === "ok" && state !== null && accepting()) void send(check.value, state.session.version);
     else if (check.kind === "empty") help.textContent = "Type the landing distance first";
   });
   input.addEventListener("input", () => validate());
   invalid.addEventListener("click", () => {
-    if (accepting()) void send(null);
+    if (state !== null && accepting()) void send(null, state.session.version);
   });
 
   const openVoid = (d: Demonstration): void => {
@@ -198,7 +205,7 @@ export async function renderSession(view: HTMLElement, participantId: number): P
         reEnter = check.value;
       }
       api
-        .correct(participantId, d.id, reason.value.trim(), reEnter)
+        .correct(participantId, version(), d.id, reason.value.trim(), reEnter)
         .then(() => {
           dialog.close();
           feedback.textContent = `Entry #${d.id} voided${reEnter === undefined ? "" : ` and re-entered as ${metres(reEnter, 3)}`}.`;
@@ -206,6 +213,7 @@ export async function renderSession(view: HTMLElement, participantId: number): P
         })
         .catch((e: unknown) => {
           error.textContent = errorText(e);
+          void load();
         });
     });
     replace(dialog, reform);
@@ -299,7 +307,7 @@ export async function renderSession(view: HTMLElement, participantId: number): P
           type: "button",
           id: "end-familiarisation",
           onclick: () => {
-            api.step(participantId, "familiarisation/end", "ended by the experimenter").then(() => load()).catch((e: unknown) => (feedback.textContent = errorText(e)));
+            api.step(participantId, version(), "familiarisation/end", "ended by the experimenter").then(() => load()).catch(failed);
           },
         },
         "End familiarisation now",
@@ -406,7 +414,7 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   const renderControls = (s: State): void => {
     const st = s.session.state;
     const act = (action: "pause" | "resume" | "withdraw", reason?: string): void => {
-      api.step(participantId, action, reason).then(() => load()).catch((e: unknown) => (feedback.textContent = errorText(e)));
+      api.step(participantId, version(), action, reason).then(() => load()).catch(failed);
     };
     replace(
       controls,

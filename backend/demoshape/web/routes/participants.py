@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
 
 from demoshape.study.records import Throw
-from demoshape.study.service import Recorded
+from demoshape.study.service import Recorded, SessionSnapshot
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
 from demoshape.web.deps import Experimenter, IdempotencyKey, ServiceDep, SettingsDep
+from demoshape.web.preconditions import ExpectedVersion, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
 from demoshape.web.schemas import (
     CorrectionIn,
@@ -32,12 +34,20 @@ def _throw(body: DemonstrationIn) -> Throw:
     )
 
 
-def _submission(recorded: Recorded) -> SubmissionOut:
+def _submission(recorded: Recorded, response: Response) -> SubmissionOut:
+    tag(response, recorded.snapshot.participant.lock_version)
     return SubmissionOut(
         demonstration=demonstration_out(recorded.demonstration),
         next=instruction_out(recorded.snapshot.instruction),
         state=recorded.snapshot.view.state.value,
+        version=recorded.snapshot.participant.lock_version,
     )
+
+
+def _stepped(snapshot: SessionSnapshot, response: Response) -> SessionOut:
+    out = session_out(snapshot)
+    tag(response, out.version)
+    return out
 
 
 def _reason(body: ReasonIn | None) -> str | None:
@@ -53,28 +63,36 @@ def get_participant(
 
 
 @router.get("/{participant_id}/session")
-def get_session(participant_id: ParticipantId, service: ServiceDep) -> SessionOut:
-    """The session's state, progress and the next instruction."""
-    return session_out(service.session(participant_id))
+def get_session(
+    participant_id: ParticipantId, service: ServiceDep, response: Response
+) -> SessionOut:
+    """The session's state, progress and the next instruction; its version is the ``ETag``."""
+    return _stepped(service.session(participant_id), response)
 
 
 @router.post("/{participant_id}/demonstrations", status_code=201)
-def submit_demonstration(
+async def submit_demonstration(
     participant_id: ParticipantId,
     body: DemonstrationIn,
     service: ServiceDep,
     response: Response,
+    expected: ExpectedVersion,
     idempotency_key: IdempotencyKey = None,
 ) -> SubmissionOut:
     """Record a throw (committed before the response) and return the next instruction.
 
     A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
-    demonstration (header ``Idempotent-Replayed: true``).
+    demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
+    changed since that version is refused with 412.
     """
-    recorded = service.record(participant_id, _throw(body), idempotency_key)
+    # One hop to a worker thread for the whole write; a sync route would take a second one
+    # to validate the response (the hand-offs cost more CPU than the response does).
+    recorded = await run_in_threadpool(
+        service.record, participant_id, _throw(body), idempotency_key, expected
+    )
     if recorded.replayed:
         response.headers["Idempotent-Replayed"] = "true"
-    return _submission(recorded)
+    return _submission(recorded, response)
 
 
 @router.get("/{participant_id}/demonstrations")
@@ -91,39 +109,58 @@ def correct_demonstration(
     demonstration_id: DemonstrationId,
     body: CorrectionIn,
     service: ServiceDep,
+    response: Response,
+    expected: ExpectedVersion,
 ) -> SubmissionOut:
     """Void a demonstration with a reason and optionally re-enter it (nothing is overwritten)."""
     throw = None if body.re_enter is None else _throw(body.re_enter)
-    return _submission(service.correct(participant_id, demonstration_id, body.reason, throw))
+    recorded = service.correct(participant_id, demonstration_id, body.reason, throw, expected)
+    return _submission(recorded, response)
 
 
 @router.post("/{participant_id}/familiarisation/end")
 def end_familiarisation(
-    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+    participant_id: ParticipantId,
+    service: ServiceDep,
+    response: Response,
+    expected: ExpectedVersion,
+    body: ReasonIn | None = None,
 ) -> SessionOut:
     """The experimenter ends the current familiarisation step."""
-    return session_out(service.end_familiarisation(participant_id, _reason(body)))
+    return _stepped(service.end_familiarisation(participant_id, _reason(body), expected), response)
 
 
 @router.post("/{participant_id}/pause")
 def pause(
-    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+    participant_id: ParticipantId,
+    service: ServiceDep,
+    response: Response,
+    expected: ExpectedVersion,
+    body: ReasonIn | None = None,
 ) -> SessionOut:
     """Pause the session."""
-    return session_out(service.pause(participant_id, _reason(body)))
+    return _stepped(service.pause(participant_id, _reason(body), expected), response)
 
 
 @router.post("/{participant_id}/resume")
 def resume(
-    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+    participant_id: ParticipantId,
+    service: ServiceDep,
+    response: Response,
+    expected: ExpectedVersion,
+    body: ReasonIn | None = None,
 ) -> SessionOut:
     """Resume a paused session."""
-    return session_out(service.resume(participant_id, _reason(body)))
+    return _stepped(service.resume(participant_id, _reason(body), expected), response)
 
 
 @router.post("/{participant_id}/withdraw")
 def withdraw(
-    participant_id: ParticipantId, service: ServiceDep, body: ReasonIn | None = None
+    participant_id: ParticipantId,
+    service: ServiceDep,
+    response: Response,
+    expected: ExpectedVersion,
+    body: ReasonIn | None = None,
 ) -> SessionOut:
     """Withdraw the participant (final)."""
-    return session_out(service.withdraw(participant_id, _reason(body)))
+    return _stepped(service.withdraw(participant_id, _reason(body), expected), response)
