@@ -13,6 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
 from demoshape.planning.problem import CollectionProblem
+from demoshape.study.text import NoNul
 
 SCHEMA_VERSION: Literal["demoshape-protocol/1"] = "demoshape-protocol/1"
 
@@ -30,7 +31,7 @@ class Task(_Frozen):
     """A task; ``direction`` is +1 when the ball flies along the robot's x axis, -1 against."""
 
     id: Identifier
-    label: Annotated[str, Field(min_length=1, max_length=200)]
+    label: Annotated[str, Field(min_length=1, max_length=200), NoNul]
     direction: Literal[1, -1]
 
 
@@ -80,7 +81,7 @@ class PlannerSpec(_Frozen):
 
     kind: Literal["exact", "ppo", "adaptive"]
     objective: Literal["deviation", "paper"] = "deviation"
-    model_path: Annotated[str, Field(min_length=1, max_length=4096)] | None = None
+    model_path: Annotated[str, Field(min_length=1, max_length=4096), NoNul] | None = None
     checksum: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")] | None = None
 
     @model_validator(mode="after")
@@ -126,7 +127,7 @@ class LikertItem(_Frozen):
     """One questionnaire item."""
 
     id: Identifier
-    text: Annotated[str, Field(min_length=1, max_length=500)]
+    text: Annotated[str, Field(min_length=1, max_length=500), NoNul]
 
 
 class Questionnaire(_Frozen):
@@ -151,7 +152,7 @@ class Protocol(_Frozen):
     """Everything a study fixes before its first participant (paper §IV-B)."""
 
     schema_version: Literal["demoshape-protocol/1"] = SCHEMA_VERSION
-    name: Annotated[str, Field(min_length=1, max_length=200)]
+    name: Annotated[str, Field(min_length=1, max_length=200), NoNul]
     tasks: Annotated[list[Task], Field(min_length=1, max_length=10)]
     conditions: Annotated[list[Condition], Field(min_length=1, max_length=2)]
     demonstrations_per_block: Annotated[int, Field(ge=1, le=100)]

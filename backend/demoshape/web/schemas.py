@@ -8,6 +8,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from demoshape.study.protocol import PRESETS, Protocol
+from demoshape.study.text import NoNul
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
 Distance = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=1000.0)]
@@ -15,8 +16,8 @@ Position = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1000.0, 
 TrajectoryValue = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1e6, le=1e6)]
 TrajectoryRow = Annotated[list[TrajectoryValue], Field(min_length=6, max_length=6)]
 Trajectory30 = Annotated[list[TrajectoryRow], Field(min_length=30, max_length=30)]
-Reason = Annotated[str, Field(strict=True, min_length=1, max_length=1000)]
-ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40)]
+Reason = Annotated[str, Field(strict=True, min_length=1, max_length=1000), NoNul]
+ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40), NoNul]
 
 
 class _In(BaseModel):
@@ -28,7 +29,7 @@ class StudyIn(_In):
 
     preset: Literal["paper-ballthrow", "paper-ballthrow-adaptive"] | None = None
     protocol: Protocol | None = None
-    name: Annotated[str, Field(strict=True, min_length=1, max_length=200)] | None = None
+    name: Annotated[str, Field(strict=True, min_length=1, max_length=200), NoNul] | None = None
 
     @model_validator(mode="after")
     def _one_source(self) -> StudyIn:
@@ -269,21 +270,21 @@ class QuestionnaireIn(_In):
     """Every item's score."""
 
     answers: dict[
-        Annotated[str, Field(max_length=40)], Annotated[int, Field(strict=True, ge=1, le=10)]
+        Annotated[str, Field(max_length=40), NoNul], Annotated[int, Field(strict=True, ge=1, le=10)]
     ]
 
 
 class LoginIn(_In):
     """Experimenter credentials."""
 
-    username: Annotated[str, Field(strict=True, min_length=1, max_length=80)]
-    password: Annotated[str, Field(strict=True, min_length=1, max_length=200)]
+    username: Annotated[str, Field(strict=True, min_length=1, max_length=80), NoNul]
+    password: Annotated[str, Field(strict=True, min_length=1, max_length=200), NoNul]
 
 
 class TokenIn(_In):
     """A name for a new API token."""
 
-    name: Annotated[str, Field(strict=True, min_length=1, max_length=120)]
+    name: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
 
 
 class TokenOut(BaseModel):
