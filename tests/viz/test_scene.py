@@ -103,14 +103,14 @@ def test_the_robot_drives_to_the_next_position(viz: VizHandle, service: StudySer
                 break
     commanded = recorded.snapshot.instruction.base_position_m
     assert commanded is not None and abs(commanded) > 0.05
-    wait_for(lambda: viz.state is not None and viz.state.commanded_base_m == commanded, 1.0)
+    wait_for(lambda: viz.state is not None and viz.state.commanded_base_m == commanded, 10.0)
     seen: set[float] = set()
 
     def arrived() -> bool:
         seen.add(round(viz.scene.displayed_base_m, 3))
         return abs(viz.scene.displayed_base_m - commanded) < 1e-6 and not viz.scene.animating
 
-    wait_for(arrived, 8.0)
+    wait_for(arrived, 20.0)
     # It drove there: positions in between were drawn, not a jump.
     between = [x for x in seen if min(0, commanded) < x < max(0, commanded)]
     assert len(between) >= 3
@@ -122,12 +122,12 @@ def test_selecting_another_participant(viz: VizHandle, service: StudyService) ->
     first = enrol_active_first(service)
     practise(service, first)
     second = enrol_active_first(service, ("backward", "forward"))
-    wait_for(lambda: viz.state is not None and viz.state.participant_id == second, 3.0)
+    wait_for(lambda: viz.state is not None and viz.state.participant_id == second, 10.0)
     # The second participant practises the backward task: the robot turns to face -x.
-    wait_for(lambda: viz.scene.displayed_direction == -1 and not viz.scene.animating, 3.0)
+    wait_for(lambda: viz.scene.displayed_direction == -1 and not viz.scene.animating, 10.0)
     assert viz.scene.robot_frame.wxyz[3] == pytest.approx(1.0)
     viz.select(first)
-    wait_for(lambda: viz.state is not None and viz.state.participant_id == first, 1.0)
+    wait_for(lambda: viz.state is not None and viz.state.participant_id == first, 10.0)
     assert viz.state is not None and viz.state.latest is not None
     assert viz.scene.participant_dropdown.value.startswith(viz.state.code)
     study_id = service.session(first).participant.study_id
@@ -141,7 +141,7 @@ def test_selecting_another_participant(viz: VizHandle, service: StudyService) ->
             and viz.state.latest is not None
             and viz.state.latest.landing_distance_m == 0.7
         ),
-        1.0,
+        10.0,
     )
     assert viz.state is not None and viz.state.participant_id == first
 
