@@ -5,6 +5,9 @@ default, WAL, synchronous=FULL) on a free loopback port, enrols the participants
 ``paper-ballthrow`` study and lets each participant's thread submit throws until the whole
 session is done (the questionnaire and the end of familiarisation are not timed). Prints the
 p50 and p99 of ``POST /api/participants/{id}/demonstrations`` and exits 1 if p99 >= 25 ms.
+Also prints the CPU time the server and this client spent per timed submission (their other
+requests included; the server's is read from ``/proc``, so only on Linux): on a 2-core machine
+the two share the cores.
 
     .venv/bin/python benchmarks/api_roundtrip.py [--participants 8] [--think-ms 0]
 """
@@ -16,6 +19,7 @@ import http.client
 import json
 import os
 import random
+import resource
 import socket
 import statistics
 import subprocess
@@ -30,6 +34,20 @@ import httpx
 
 TOKEN = "benchmark-token"
 FLOOR_P99_MS = 25.0
+
+
+def _server_cpu_s(pid: int) -> float | None:
+    """User + system CPU seconds of process ``pid`` so far (``None`` without ``/proc``)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _client_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _free_port() -> int:
@@ -164,22 +182,32 @@ def main() -> None:
                     connection.close()
 
             threads = [threading.Thread(target=run, args=(i,)) for i in range(len(people))]
+            server_before, client_before = _server_cpu_s(server.pid), _client_cpu_s()
             started = time.perf_counter()
             for thread in threads:
                 thread.start()
             for thread in threads:
                 thread.join()
             elapsed = time.perf_counter() - started
+            server_after, client_after = _server_cpu_s(server.pid), _client_cpu_s()
         finally:
             server.terminate()
             server.wait(timeout=10)
     timings = sorted(t for per in results for t in per)
     p50 = statistics.median(timings)
     p99 = timings[min(len(timings) - 1, round(0.99 * (len(timings) - 1)))]
+    per_submission = 1000 / len(timings)
+    server_cpu = (
+        "n/a"
+        if server_before is None or server_after is None
+        else f"{(server_after - server_before) * per_submission:.2f}ms"
+    )
     print(
         f"participants={len(people)} think={args.think_ms:g}ms submissions={len(timings)} "
         f"wall={elapsed:.1f}s load={os.getloadavg()[0]:.1f} "
-        f"p50={p50:.1f}ms p99={p99:.1f}ms max={timings[-1]:.1f}ms"
+        f"p50={p50:.1f}ms p99={p99:.1f}ms max={timings[-1]:.1f}ms "
+        f"cpu/submission: server={server_cpu} "
+        f"client={(client_after - client_before) * per_submission:.2f}ms"
     )
     if p99 >= FLOOR_P99_MS:
         raise SystemExit(f"p99 {p99:.1f} ms is not under the {FLOOR_P99_MS:g} ms floor")

@@ -128,8 +128,8 @@ def withdrawn_ids(session: Session, study_id: int) -> set[int]:
 
 
 _PARTICIPANTS = Participant.metadata.tables[Participant.__tablename__]
-# Built once, in Core: every write to a session runs it, and the ORM's statement building,
-# compile-cache look-up and autoflush cost several times the statement itself.
+# Built once, in Core: every write to a session runs them, and the ORM's statement building,
+# compile-cache look-up and autoflush cost several times the statements themselves.
 _BUMP_LOCK = (
     update(_PARTICIPANTS)
     .where(
@@ -137,6 +137,19 @@ _BUMP_LOCK = (
     )
     .values(lock_version=bindparam("next"))
 )
+
+
+_LOCK_VERSION = (
+    select(_PARTICIPANTS.c.lock_version)
+    .where(_PARTICIPANTS.c.id == bindparam("pid"))
+    .with_for_update()
+)
+
+
+def locked_lock_version(session: Session, participant_id: int) -> int | None:
+    """The participant's stored lock version, holding its row as ``participant(lock=True)``."""
+    version = session.execute(_LOCK_VERSION, {"pid": participant_id}).scalar()
+    return None if version is None else int(version)
 
 
 def bump_lock(session: Session, record: Participant) -> bool:

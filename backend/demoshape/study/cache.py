@@ -2,7 +2,9 @@
 
 Every write to a session advances the participant's lock version in the same transaction, so
 records cached at version v are exactly what the database holds while the row still says v,
-whichever process wrote last. A request then reads one row instead of the whole session.
+whichever process wrote last. A request then reads one row instead of the whole session, and
+a submission only the row's lock version. Cached objects are never modified: a write merges a
+copy of the participant into its own session.
 """
 
 from __future__ import annotations
@@ -10,20 +12,23 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass
 
-from demoshape.store.models import Demonstration, SessionEvent
+from demoshape.store.models import Demonstration, Participant, SessionEvent
 
 
 @dataclass
 class SessionRecords:
-    """A participant's demonstrations (in order), events (in order) and whether they answered."""
+    """A participant's row, demonstrations and events (in order), and whether they answered."""
 
+    participant: Participant
     demonstrations: list[Demonstration]
     events: list[SessionEvent]
     answered: bool
 
     def copy(self) -> SessionRecords:
         """A copy whose lists can be appended to without touching this one."""
-        return SessionRecords(list(self.demonstrations), list(self.events), self.answered)
+        return SessionRecords(
+            self.participant, list(self.demonstrations), list(self.events), self.answered
+        )
 
 
 class RecordsCache:

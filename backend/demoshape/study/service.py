@@ -248,7 +248,7 @@ class StudyService:
         """The participant's session state and the instruction in effect."""
         with self.database.reading() as session:
             participant = self._participant(session, participant_id)
-            records = self._cached_records(session, participant, remember=True)
+            records = self._cached_records(session, participant)
             return self._derive(participant, records)
 
     # -- demonstrations --------------------------------------------------------------------
@@ -268,8 +268,8 @@ class StudyService:
         (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
         """
         with self.database.writing() as session:
-            participant = self._participant(session, participant_id, lock=True)
-            records = self._cached_records(session, participant, remember=False)
+            records = self._records_for_write(session, participant_id)
+            participant = records.participant
             if key is not None:
                 earlier = next(
                     (d for d in records.demonstrations if d.idempotency_key == key), None
@@ -469,24 +469,34 @@ class StudyService:
 
     def _records(self, session: Session, participant: Participant) -> SessionRecords:
         return SessionRecords(
+            participant,
             list(repo.demonstrations(session, participant.id)),
             list(repo.events(session, participant.id)),
             repo.questionnaire_response(session, participant.id) is not None,
         )
 
-    def _cached_records(
-        self, session: Session, participant: Participant, *, remember: bool
-    ) -> SessionRecords:
-        """The records from the cache, or the database (cached when ``remember``).
-
-        Write transactions pass ``remember=False``: a rollback expires what they loaded, so
-        they cache their records only once committed.
-        """
+    def _cached_records(self, session: Session, participant: Participant) -> SessionRecords:
+        """The records from the cache, or the database (then cached)."""
         records = self._records_cache.get(participant.id, participant.lock_version)
         if records is None:
             records = self._records(session, participant)
-            if remember:
-                self._records_cache.put(participant.id, participant.lock_version, records)
+            self._records_cache.put(participant.id, participant.lock_version, records)
+        return records
+
+    def _records_for_write(self, session: Session, participant_id: int) -> SessionRecords:
+        """The participant (in ``session``, its row held) and their records, for a write.
+
+        When the cache holds the row's lock version, the participant is merged from it: one
+        single-column read instead of the ORM's load of the row. Nothing read here is cached:
+        a rollback expires it, so the caller caches its records only once committed.
+        """
+        version = repo.locked_lock_version(session, participant_id)
+        if version is None:
+            raise NotFoundError(f"there is no participant {participant_id}")
+        records = self._records_cache.get(participant_id, version)
+        if records is None:
+            return self._records(session, self._participant(session, participant_id, lock=True))
+        records.participant = session.merge(records.participant, load=False)
         return records
 
     def _snapshot(self, session: Session, participant: Participant) -> SessionSnapshot:

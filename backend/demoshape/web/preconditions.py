@@ -29,8 +29,12 @@ def etag(version: int) -> str:
     return f'"{version}"'
 
 
-def expected_version(if_match: IfMatchHeader = None) -> int | None:
-    """The version ``If-Match`` names, or ``None`` when the write is unconditional."""
+async def expected_version(if_match: IfMatchHeader = None) -> int | None:
+    """The version ``If-Match`` names, or ``None`` when the write is unconditional.
+
+    ``async`` only so that FastAPI runs it on the event loop: a plain function dependency
+    costs a hop to a worker thread and back on every write.
+    """
     if if_match is None or if_match == "*":
         return None
     return int(if_match.strip('"'))
