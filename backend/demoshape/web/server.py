@@ -20,7 +20,9 @@ def serve(host: str, port: int) -> None:
     settings = Settings()
     app = create_app(settings)
     print(f"demoshape: serving on http://{host}:{port} (API docs at /docs)", flush=True)
-    uvicorn.run(app, host=host, port=port, log_level="warning", access_log=False)
+    # asyncio's own loop, even where uvloop is installed: with the routes' work in worker
+    # threads, uvloop measured no less CPU a request here.
+    uvicorn.run(app, host=host, port=port, log_level="warning", access_log=False, loop="asyncio")
 
 
 def create_token(name: str) -> str:
