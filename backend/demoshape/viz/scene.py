@@ -116,6 +116,7 @@ class VizScene:
         self._lock = threading.Lock()
         self._wake = threading.Event()
         self._stopped = threading.Event()
+        self._posed_arm: NDArray[np.float64] | None = None
         self._apply(Pose(0.0, 0.0, REST_ARM, None))
         self._animator = threading.Thread(target=self._animate, name="viz-animator", daemon=True)
         self._animator.start()
@@ -219,12 +220,16 @@ class VizScene:
         self._wake.set()
 
     def _apply(self, pose: Pose) -> None:
-        values = {
-            "KneePitch": RECORDED_POSTURE.knee_pitch,
-            "HipPitch": RECORDED_POSTURE.hip_pitch,
-            **dict(zip(TRAJECTORY_JOINTS, pose.arm, strict=True)),
-        }
-        self.robot.update_cfg(np.array([values.get(name, 0.0) for name in self._joint_names]))
+        # The robot's forward kinematics cost ~3 ms a frame (holding the GIL the server's
+        # requests need); the arm is still for most of an animation, so pose it only when it moved.
+        if self._posed_arm is None or not np.array_equal(pose.arm, self._posed_arm):
+            values = {
+                "KneePitch": RECORDED_POSTURE.knee_pitch,
+                "HipPitch": RECORDED_POSTURE.hip_pitch,
+                **dict(zip(TRAJECTORY_JOINTS, pose.arm, strict=True)),
+            }
+            self.robot.update_cfg(np.array([values.get(name, 0.0) for name in self._joint_names]))
+            self._posed_arm = pose.arm.copy()
         # The valid landing area is measured from the robot: it travels and turns with it.
         for frame in (self.robot_frame, self.valid_area):
             frame.position = (pose.base_x, 0.0, 0.0)
