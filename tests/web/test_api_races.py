@@ -145,6 +145,23 @@ def test_a_retry_of_a_stored_throw_is_replayed_not_refused(server: Server) -> No
         assert len(_demonstrations(api, pid)) == 1
 
 
+def test_a_double_click_raced_from_two_connections_stores_once(server: Server) -> None:
+    """The same entry sent twice at once (a retry racing the original) is stored once."""
+    with _client(server) as api, _client(server) as first, _client(server) as second:
+        pid = _participant(api)
+        path = f"/api/participants/{pid}/demonstrations"
+        for round_ in range(ROUNDS):
+            headers = {"Idempotency-Key": f"double-{round_}"}
+            body = {"landing_distance_m": 0.6 + 0.05 * round_}
+            responses = _race([_post(c, path, body, headers) for c in (first, second)])
+            assert [r.status_code for r in responses] == [201, 201], [r.text for r in responses]
+            replayed = [r.headers.get("Idempotent-Replayed") for r in responses]
+            assert replayed.count("true") == 1 and replayed.count(None) == 1, replayed
+            ids = {r.json()["demonstration"]["id"] for r in responses}
+            assert len(ids) == 1
+        assert len(_demonstrations(api, pid)) == ROUNDS
+
+
 def test_a_malformed_if_match_is_a_field_error(server: Server) -> None:
     with _client(server) as api:
         pid = _participant(api)
