@@ -242,7 +242,10 @@ class StudyService:
         """The study's participants with their sessions."""
         with self.database.reading() as session:
             self._study(session, study_id)
-            return [self._snapshot(session, p) for p in repo.participants(session, study_id)]
+            return [
+                self._derive(p, self._cached_records(session, p))
+                for p in repo.participants(session, study_id)
+            ]
 
     def session(self, participant_id: int) -> SessionSnapshot:
         """The participant's session state and the instruction in effect."""
