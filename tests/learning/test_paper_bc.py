@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from demoshape import sim
 from demoshape.analysis.paper_data import Condition, Demonstration, read_paper_data
 from demoshape.learning.bc import BCConfig, train_bc
 from demoshape.learning.dataset import transitions
@@ -56,7 +57,6 @@ def test_training_on_the_natural_pool_shrinks_the_loss_and_rolls_out() -> None:
 
 def test_evaluation_with_the_simulated_pepper() -> None:
     """The policy rolled out through the simulator's FK and thrown in its ballistics."""
-    sim = pytest.importorskip("demoshape.sim")
     pool = read_paper_data(FORWARD).condition(Condition.ACTIVE)[:4]
     data = transitions(d for p in pool for d in p.demonstrations)
     policy = train_bc(

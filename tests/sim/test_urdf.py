@@ -7,6 +7,7 @@ import xml.etree.ElementTree as ET
 
 import pybullet
 import pytest
+import yourdfpy
 
 from demoshape.sim.model import load_pepper
 from demoshape.sim.urdf import chain_to, joint_specs, urdf_path
@@ -90,7 +91,6 @@ def test_real_dimensions() -> None:
 
 
 def test_yourdfpy_loads_the_same_joints() -> None:
-    yourdfpy = pytest.importorskip("yourdfpy")
     robot = yourdfpy.URDF.load(str(urdf_path()), build_scene_graph=True, load_meshes=False)
     for name, (lower, upper) in EXPECTED_LIMITS.items():
         joint = robot.joint_map[name]
