@@ -31,3 +31,33 @@ def test_create_from_the_protocol_form(page: Page, server: Server, api: httpx.Cl
     assert protocol["planner"]["kind"] == "adaptive"
     assert protocol["conditions"] == ["natural", "active"]
     assert protocol["questionnaire"]["items"]
+
+
+def test_enrol_with_an_overridden_order(page: Page, server: Server, api: httpx.Client) -> None:
+    study = api.post("/api/studies", json={"preset": "paper-ballthrow"})
+    assert study.status_code == 201, study.text
+    study_id = study.json()["id"]
+    path = f"/api/studies/{study_id}/participants"
+    page.goto(f"{server.url}/#/studies/{study_id}")
+    page.get_by_text("Override the counterbalanced orders (needs a reason)").click()
+    error = page.locator(".enrol-form .error")
+
+    page.locator("#override-conditions-1").select_option("active")
+    page.locator("#override-conditions-2").select_option("active")
+    page.locator("#enrol").click()
+    expect(error).to_contain_text("Condition order: each of natural → active exactly once")
+    page.locator("#override-conditions-2").select_option("natural")
+    page.locator("#enrol").click()
+    expect(error).to_contain_text("Task order: choose every position")
+    page.locator("#override-tasks-1").select_option("backward")
+    page.locator("#override-tasks-2").select_option("forward")
+    page.locator("#enrol").click()
+    expect(error).to_contain_text("Give the reason for the override")
+    assert api.get(path).json() == []
+
+    page.locator("#override-reason").fill("the robot's battery favours active first")
+    page.locator("#enrol").click()
+    expect(page.locator("#enrolled")).to_contain_text("Conditions: active → natural")
+    (participant,) = api.get(path).json()
+    assert participant["condition_order"] == ["active", "natural"]
+    assert participant["task_order"] == ["backward", "forward"]

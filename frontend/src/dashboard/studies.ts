@@ -184,12 +184,38 @@ function orderText(items: string[]): string {
   return items.join(" → ");
 }
 
+interface OrderPicker {
+  element: HTMLElement;
+  /** The chosen order, or null when nothing is chosen (counterbalanced). */
+  order: () => string[] | null;
+  /** Why the choice is not a complete order (every item once), or null when it is one. */
+  problem: () => string | null;
+}
+
+/** One select per position, each offering the items: an order is every item exactly once. */
+function orderPicker(id: string, label: string, items: string[]): OrderPicker {
+  const selects = items.map((_, i) =>
+    h("select", { id: `${id}-${i + 1}`, "aria-label": `${label}, position ${i + 1}` }, h("option", { value: "" }, "(counterbalanced)"), items.map((item) => h("option", { value: item }, item))),
+  );
+  const chosen = (): string[] => selects.map((s) => s.value);
+  return {
+    element: h("fieldset", { class: "field", id }, h("legend", {}, label), ...selects.map((s, i) => h("label", {}, `${i + 1}. `, s))),
+    order: () => (chosen().every((v) => v === "") ? null : chosen()),
+    problem: () => {
+      const values = chosen();
+      if (values.some((v) => v === "")) return `${label}: choose every position (or none, for the counterbalanced order)`;
+      if (new Set(values).size !== values.length) return `${label}: each of ${orderText(items)} exactly once`;
+      return null;
+    },
+  };
+}
+
 function enrolForm(study: Study, onEnrolled: (p: Participant) => void): HTMLElement {
   const error = h("p", { class: "error", role: "alert" });
   const select = (id: string, label: string, options: string[]): HTMLElement =>
     h("div", { class: "field" }, h("label", { for: id }, label), h("select", { id }, h("option", { value: "" }, "(not given)"), options.map((o) => h("option", { value: o }, o))));
-  const conditions = h("input", { id: "override-conditions", placeholder: orderText(study.protocol.conditions) });
-  const tasks = h("input", { id: "override-tasks", placeholder: orderText(study.protocol.tasks.map((t) => t.id)) });
+  const conditions = orderPicker("override-conditions", "Condition order", study.protocol.conditions);
+  const tasks = orderPicker("override-tasks", "Task order", study.protocol.tasks.map((t) => t.id));
   const reason = h("input", { id: "override-reason" });
   const form = h(
     "form",
@@ -211,7 +237,7 @@ function enrolForm(study: Study, onEnrolled: (p: Participant) => void): HTMLElem
       "details",
       {},
       h("summary", {}, "Override the counterbalanced orders (needs a reason)"),
-      h("div", { class: "grid" }, h("div", { class: "field" }, h("label", { for: conditions.id }, "Condition order (comma-separated)"), conditions), h("div", { class: "field" }, h("label", { for: tasks.id }, "Task order (comma-separated)"), tasks), h("div", { class: "field" }, h("label", { for: reason.id }, "Reason"), reason)),
+      h("div", { class: "grid" }, conditions.element, tasks.element, h("div", { class: "field" }, h("label", { for: reason.id }, "Reason (required for an override)"), reason)),
     ),
     error,
     h("button", { type: "submit", class: "primary", id: "enrol" }, "Enrol a participant"),
@@ -225,11 +251,17 @@ function enrolForm(study: Study, onEnrolled: (p: Participant) => void): HTMLElem
       if (value(id)) demographics[key] = value(id);
     }
     if (Object.keys(demographics).length > 0) body.demographics = demographics;
-    const list = (text: string): string[] => text.split(/[,→>\s]+/).filter(Boolean);
-    if (conditions.value.trim() || tasks.value.trim()) {
-      body.condition_order = list(conditions.value);
-      body.task_order = list(tasks.value);
-      body.override_reason = reason.value.trim() || undefined;
+    const conditionOrder = conditions.order();
+    const taskOrder = tasks.order();
+    if (conditionOrder !== null || taskOrder !== null) {
+      const problem = [conditions.problem(), tasks.problem()].find((p) => p !== null) ?? (reason.value.trim() ? null : "Give the reason for the override");
+      if (problem !== null) {
+        error.textContent = problem;
+        return;
+      }
+      body.condition_order = conditionOrder;
+      body.task_order = taskOrder;
+      body.override_reason = reason.value.trim();
     }
     error.textContent = "";
     api
