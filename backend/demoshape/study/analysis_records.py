@@ -14,7 +14,12 @@ from numpy.typing import NDArray
 from demoshape.analysis.study_analysis import AnswerRecord, BlockRecord, StudyData
 from demoshape.store import repositories as repo
 from demoshape.study.errors import NotFoundError, StateConflictError
-from demoshape.study.export import StudyRecords, block_demonstrations, read_study
+from demoshape.study.export import (
+    StudyRecords,
+    block_demonstrations,
+    complete_blocks,
+    read_study,
+)
 from demoshape.study.service import StudyInfo, StudyService
 from demoshape.study.session import State
 
@@ -85,23 +90,16 @@ def training_pools(
 ) -> dict[str, dict[str, list[TrainingDemonstration]]]:
     """Per task and condition, the complete blocks' demonstrations that have trajectories."""
     pools: dict[str, dict[str, list[TrainingDemonstration]]] = {}
-    for p in records.participants:
-        if records.states[p.id] is State.WITHDRAWN:
-            continue
-        for condition in p.condition_order:
-            for task in p.task_order:
-                kept = block_demonstrations(
-                    records.protocol, records.demonstrations[p.id], task, condition
+    for p, task, condition, kept in complete_blocks(records):
+        for d in kept:
+            if d.joints is None or d.hand_poses is None:
+                continue
+            pools.setdefault(task, {}).setdefault(condition, []).append(
+                TrainingDemonstration(
+                    p.ordinal,
+                    float(d.landing_distance_m or 0.0),
+                    np.asarray(d.joints, dtype=np.float64),
+                    np.asarray(d.hand_poses, dtype=np.float64),
                 )
-                for d in kept or []:
-                    if d.joints is None or d.hand_poses is None:
-                        continue
-                    pools.setdefault(task, {}).setdefault(condition, []).append(
-                        TrainingDemonstration(
-                            p.ordinal,
-                            float(d.landing_distance_m or 0.0),
-                            np.asarray(d.joints, dtype=np.float64),
-                            np.asarray(d.hand_poses, dtype=np.float64),
-                        )
-                    )
+            )
     return pools

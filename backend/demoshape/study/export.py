@@ -10,7 +10,7 @@ import hashlib
 import io
 import json
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -127,6 +127,23 @@ def block_demonstrations(
         and d.voided_at is None
     ]
     return kept if len(kept) == protocol.demonstrations_per_block else None
+
+
+def complete_blocks(
+    records: StudyRecords,
+) -> Iterator[tuple[Participant, str, str, list[Demonstration]]]:
+    """(participant, task, condition, demonstrations) of every complete block of the
+    participants who have not withdrawn, in enrolment order and each one's block order."""
+    for p in records.participants:
+        if records.states[p.id] is State.WITHDRAWN:
+            continue
+        for condition in p.condition_order:
+            for task in p.task_order:
+                kept = block_demonstrations(
+                    records.protocol, records.demonstrations[p.id], task, condition
+                )
+                if kept is not None:
+                    yield p, task, condition, kept
 
 
 def _deviations(records: StudyRecords, participant: Participant) -> dict[str, dict[str, float]]:
@@ -279,26 +296,15 @@ def paper_files(records: StudyRecords) -> dict[str, bytes]:
     not withdrawn are written; trajectory files only when every demonstration has both.
     """
     files: dict[str, bytes] = {}
-    for p in records.participants:
-        if records.states[p.id] is State.WITHDRAWN:
-            continue
-        for condition in p.condition_order:
-            for task in p.task_order:
-                kept = block_demonstrations(
-                    records.protocol, records.demonstrations[p.id], task, condition
-                )
-                if kept is None:
-                    continue
-                folder = f"{task}/{condition}"
-                distances = "".join(
-                    _number(float(d.landing_distance_m or 0.0)) + "\n" for d in kept
-                )
-                files[f"{folder}/landing_dists_sub_{p.ordinal}.csv"] = distances.encode()
-                if all(d.joints is not None and d.hand_poses is not None for d in kept):
-                    joints = _trajectory_file([d.joints or [] for d in kept])
-                    hands = _trajectory_file([d.hand_poses or [] for d in kept])
-                    files[f"{folder}/robot_trajs_sub_{p.ordinal}.csv"] = joints.encode()
-                    files[f"{folder}/robot_hand_trajs_sub_{p.ordinal}.csv"] = hands.encode()
+    for p, task, condition, kept in complete_blocks(records):
+        folder = f"{task}/{condition}"
+        distances = "".join(_number(float(d.landing_distance_m or 0.0)) + "\n" for d in kept)
+        files[f"{folder}/landing_dists_sub_{p.ordinal}.csv"] = distances.encode()
+        if all(d.joints is not None and d.hand_poses is not None for d in kept):
+            joints = _trajectory_file([d.joints or [] for d in kept])
+            hands = _trajectory_file([d.hand_poses or [] for d in kept])
+            files[f"{folder}/robot_trajs_sub_{p.ordinal}.csv"] = joints.encode()
+            files[f"{folder}/robot_hand_trajs_sub_{p.ordinal}.csv"] = hands.encode()
     return files
 
 
