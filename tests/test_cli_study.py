@@ -18,9 +18,8 @@ from demoshape.analysis.paper_data import (
 )
 from demoshape.cli import app
 from demoshape.sim import hand_positions
+from shared_data import PAPER_DATA, needs_shared
 
-SHARED = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "paper-ballthrow"
-needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason="../shared is absent")
 runner = CliRunner()
 
 START = np.array([1.2, -0.1, 1.5, 1.0, 0.0])
@@ -125,7 +124,7 @@ def test_argument_errors_are_one_line_with_exit_code_2(tmp_path: Path) -> None:
 
 @needs_shared
 def test_the_published_forward_data_reproduce_the_paper(tmp_path: Path) -> None:
-    code, out, err = run("import-paper-data", str(SHARED), "--study", "paper", "--json")
+    code, out, err = run("import-paper-data", str(PAPER_DATA), "--study", "paper", "--json")
     assert code == 0, err
     assert json.loads(out)["participants"] == 17
 
@@ -152,7 +151,7 @@ def test_the_published_forward_data_reproduce_the_paper(tmp_path: Path) -> None:
 @needs_shared
 def test_a_malformed_copy_is_reported_and_nothing_is_imported(tmp_path: Path) -> None:
     copy = tmp_path / "copy"
-    shutil.copytree(SHARED / "forward", copy / "forward")
+    shutil.copytree(PAPER_DATA / "forward", copy / "forward")
     broken = copy / "forward" / "active" / "robot_trajs_sub_9.csv"
     lines = broken.read_text().splitlines()
     lines[99] = "0.1 0.2 nan 0.4 0.5 0.6"

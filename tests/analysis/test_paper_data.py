@@ -12,10 +12,7 @@ from demoshape.analysis.paper_data import (
     read_paper_data,
     write_paper_data,
 )
-
-SHARED = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "paper-ballthrow"
-FORWARD = SHARED / "forward"
-needs_shared = pytest.mark.skipif(not FORWARD.is_dir(), reason="../shared is absent")
+from shared_data import FORWARD, needs_shared
 
 
 def participant(k: int, condition: Condition, n: int = 3, pilot: bool = False) -> ParticipantData:

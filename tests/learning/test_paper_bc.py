@@ -1,10 +1,8 @@
 """Behavioural cloning on the paper's published forward demonstrations (§IV-B.5)."""
 
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
-import pytest
 from numpy.typing import NDArray
 
 from demoshape import sim
@@ -13,11 +11,9 @@ from demoshape.learning.bc import BCConfig, train_bc
 from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import evaluate
 from demoshape.learning.rollout import rollout
+from shared_data import FORWARD, needs_shared
 
-FORWARD = (
-    Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "paper-ballthrow" / "forward"
-)
-pytestmark = pytest.mark.skipif(not FORWARD.is_dir(), reason="../shared is absent")
+pytestmark = needs_shared
 
 
 def linear_fk(

@@ -19,7 +19,7 @@ from demoshape.sim.kinematics import (
     rotation_to_naoqi_angles,
 )
 from demoshape.sim.model import PepperModel, load_pepper
-from sim.conftest import needs_paper_data
+from shared_data import needs_shared
 
 STRAIGHT = LegPosture()
 # Hand-computed from the URDF numbers: torso 0.820 m up, shoulder (-0.057, -0.14974, 0.08682),
@@ -110,7 +110,7 @@ def _rz(a: float) -> np.ndarray:
     return np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
 
 
-@needs_paper_data
+@needs_shared
 def test_reproduces_the_recorded_hand_poses(paper_throws: list[Demonstration]) -> None:
     """FK of the recorded joints against the recorded hand (FRAME_ROBOT, floor origin)."""
     errors = np.concatenate(
@@ -145,7 +145,7 @@ def test_posture_fit_recovers_a_known_posture() -> None:
     assert fit.median_error_m < 1e-6
 
 
-@needs_paper_data
+@needs_shared
 def test_recorded_posture_is_the_fitted_one(paper_throws: list[Demonstration]) -> None:
     fit = fit_leg_posture([t.joints for t in paper_throws], [t.hand for t in paper_throws])
     assert fit.posture.knee_pitch == pytest.approx(RECORDED_POSTURE.knee_pitch, abs=1e-3)

@@ -10,16 +10,16 @@ from demoshape.analysis.paper_data import Demonstration
 from demoshape.sim.calibration import fit_sample_period
 from demoshape.sim.release import SAMPLE_PERIOD_S, ReleaseRule
 from demoshape.sim.rollout import BallisticSimulator, ThrowConfig, closed_form_landing_distance
-from sim.conftest import needs_paper_data
+from shared_data import needs_shared
 
 
-@needs_paper_data
+@needs_shared
 def test_reads_every_recorded_throw(paper_throws: list[Demonstration]) -> None:
     assert len(paper_throws) == 2 * 17 * 12
     assert all(t.joints.shape == (30, 6) and t.hand.shape == (30, 6) for t in paper_throws)
 
 
-@needs_paper_data
+@needs_shared
 def test_replayed_throws_land_in_a_plausible_range(
     paper_throws: list[Demonstration], simulator: BallisticSimulator
 ) -> None:
@@ -32,7 +32,7 @@ def test_replayed_throws_land_in_a_plausible_range(
     assert spearmanr(simulated, measured)[0] > 0.15
 
 
-@needs_paper_data
+@needs_shared
 def test_the_time_base_is_the_calibrated_one(paper_throws: list[Demonstration]) -> None:
     fit = fit_sample_period(
         [t.joints for t in paper_throws], [t.landing_distance for t in paper_throws]
@@ -42,7 +42,7 @@ def test_the_time_base_is_the_calibrated_one(paper_throws: list[Demonstration]) 
     assert abs(fit.median_error_m) < 0.05
 
 
-@needs_paper_data
+@needs_shared
 def test_releasing_at_the_last_sample_cannot_explain_the_recordings(
     paper_throws: list[Demonstration],
 ) -> None:

@@ -26,9 +26,7 @@ from demoshape.study.errors import InvalidInputError, StateConflictError
 from demoshape.study.paper_import import IMPORT_REASON, import_paper_data
 from demoshape.study.service import StudyService
 from demoshape.study.session import State
-
-SHARED = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "paper-ballthrow"
-needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason="../shared is absent")
+from shared_data import PAPER_DATA, needs_shared
 
 
 def synthetic(distances: dict[tuple[Condition, int], list[float]], pilot: int = 0) -> PaperDataset:
@@ -152,14 +150,14 @@ def test_an_unknown_task_is_refused(service: StudyService, tmp_path: Path) -> No
 
 @needs_shared
 def test_the_published_forward_data(service: StudyService) -> None:
-    report = import_paper_data(service, SHARED)
+    report = import_paper_data(service, PAPER_DATA)
     assert (report.participants, report.demonstrations, report.invalid) == (17, 408, 0)
     records = export.read_study(service, report.study_id)
     seventh = next(p for p in records.participants if p.ordinal == 7)
     active = [d for d in records.demonstrations[seventh.id] if d.condition == "active"]
     assert min(d.landing_distance_m or 1.0 for d in active) == pytest.approx(0.28, abs=0.005)
     assert all(d.valid and d.joints is not None and len(d.joints) == 30 for d in active)
-    data = read_paper_data(SHARED / "forward").condition(Condition.ACTIVE)[6]
+    data = read_paper_data(PAPER_DATA / "forward").condition(Condition.ACTIVE)[6]
     assert np.array_equal(np.array(active[4].hand_poses), data.demonstrations[4].hand)
 
 
@@ -181,7 +179,7 @@ def test_malformed_copies_name_the_file_and_line_and_store_nothing(
     message: str,
 ) -> None:
     copy = tmp_path / "copy"
-    shutil.copytree(SHARED / "forward", copy / "forward")
+    shutil.copytree(PAPER_DATA / "forward", copy / "forward")
     target = copy / "forward" / file
     lines = target.read_text().splitlines()
     lines[line - 1] = new
