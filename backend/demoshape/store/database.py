@@ -94,14 +94,19 @@ def make_engine(url: str, *, for_writes: bool, synchronous: str = "NORMAL") -> E
 
 
 class Database:
-    """The application's engines: one for read transactions, one for write transactions."""
+    """The application's engines: one for read transactions, one for write transactions.
+
+    ``embedded`` is true for SQLite: the database is a file of this machine, with no network
+    round trip per statement.
+    """
 
     def __init__(self, url: str, synchronous: str = "NORMAL") -> None:
         self.url = url
+        self.embedded = is_sqlite(url)
         self.read_engine = make_engine(url, for_writes=False, synchronous=synchronous)
         self.write_engine = make_engine(url, for_writes=True, synchronous=synchronous)
         self._write_lock: AbstractContextManager[object] = (
-            threading.Lock() if is_sqlite(url) else nullcontext()
+            threading.Lock() if self.embedded else nullcontext()
         )
         self._reads = sessionmaker(self.read_engine, expire_on_commit=False)
         self._writes = sessionmaker(self.write_engine, expire_on_commit=False)

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sqlalchemy import ColumnElement, Subquery, bindparam, func, select, update
-from sqlalchemy.orm import Session, undefer
+from sqlalchemy import ColumnElement, Subquery, bindparam, func, insert, inspect, select, update
+from sqlalchemy.orm import Session, make_transient_to_detached, undefer
 from sqlalchemy.orm.attributes import set_committed_value
 
 from demoshape.store.models import (
@@ -128,8 +128,12 @@ def withdrawn_ids(session: Session, study_id: int) -> set[int]:
 
 
 _PARTICIPANTS = Participant.metadata.tables[Participant.__tablename__]
-# Built once, in Core: every write to a session runs them, and the ORM's statement building,
-# compile-cache look-up and autoflush cost several times the statements themselves.
+_PARTICIPANT_ATTRIBUTES = tuple(inspect(Participant).attrs.keys())
+_DEMONSTRATIONS = Demonstration.metadata.tables[Demonstration.__tablename__]
+_DEMONSTRATION_FIELDS = tuple(c.key for c in _DEMONSTRATIONS.columns if c.key != "id")
+# Built once, in Core, and run on the session's connection: every write to a session runs
+# them, and the ORM's statement building, compile-cache look-up, autoflush and unit of work
+# cost several times the statements themselves.
 _BUMP_LOCK = (
     update(_PARTICIPANTS)
     .where(
@@ -137,30 +141,70 @@ _BUMP_LOCK = (
     )
     .values(lock_version=bindparam("next"))
 )
-
-
 _LOCK_VERSION = (
     select(_PARTICIPANTS.c.lock_version)
     .where(_PARTICIPANTS.c.id == bindparam("pid"))
     .with_for_update()
 )
+_INSERT_DEMONSTRATION = insert(_DEMONSTRATIONS)
 
 
 def locked_lock_version(session: Session, participant_id: int) -> int | None:
     """The participant's stored lock version, holding its row as ``participant(lock=True)``."""
-    version = session.execute(_LOCK_VERSION, {"pid": participant_id}).scalar()
+    version = session.connection().execute(_LOCK_VERSION, {"pid": participant_id}).scalar()
     return None if version is None else int(version)
 
 
+def advance_lock_version(session: Session, participant_id: int, seen: int) -> bool:
+    """Move the participant's lock version from ``seen`` to ``seen + 1``; ``False`` if it was
+    no longer ``seen`` (a conflict). Loaded objects are left as they are."""
+    params = {"pid": participant_id, "seen": seen, "next": seen + 1}
+    result = session.connection().execute(_BUMP_LOCK, params)
+    return bool(result.rowcount == 1)
+
+
 def bump_lock(session: Session, record: Participant) -> bool:
-    """Advance the participant's lock version if nobody else did; ``False`` on a conflict."""
+    """Advance the participant's lock version if nobody else did; ``False`` on a conflict.
+
+    ``record`` (loaded in ``session``) is kept in step with the row, without being marked for
+    another UPDATE.
+    """
     seen = record.lock_version
-    result = session.execute(_BUMP_LOCK, {"pid": record.id, "seen": seen, "next": seen + 1})
-    changed = result.rowcount  # type: ignore[attr-defined]
-    if changed == 1:
-        # Keep the loaded object in step with the row, without marking it for another UPDATE.
-        set_committed_value(record, "lock_version", seen + 1)
-    return bool(changed == 1)
+    if not advance_lock_version(session, record.id, seen):
+        return False
+    set_committed_value(record, "lock_version", seen + 1)
+    return True
+
+
+def with_lock_version(record: Participant, version: int) -> Participant:
+    """A detached copy of ``record`` at lock ``version`` (``record`` itself is not touched)."""
+    copy = Participant()
+    loaded = record.__dict__
+    for key in _PARTICIPANT_ATTRIBUTES:
+        if key in loaded:
+            set_committed_value(copy, key, loaded[key])
+    set_committed_value(copy, "lock_version", version)
+    make_transient_to_detached(copy)
+    return copy
+
+
+def insert_demonstration(session: Session, demo: Demonstration) -> None:
+    """INSERT a new ``demo`` as one Core statement and give it its id.
+
+    ``demo`` stays out of ``session`` and ends detached with every column loaded, as the
+    records cache keeps its objects; the ORM's flush of one object costs twice the statement.
+    """
+    values = {key: getattr(demo, key) for key in _DEMONSTRATION_FIELDS}
+    result = session.connection().execute(_INSERT_DEMONSTRATION, values)
+    loaded = demo.__dict__
+    for key, value in values.items():
+        if key not in loaded:
+            set_committed_value(demo, key, value)
+    primary_key = result.inserted_primary_key
+    if primary_key is None:
+        raise RuntimeError("the database returned no id for the new demonstration")
+    set_committed_value(demo, "id", int(primary_key[0]))
+    make_transient_to_detached(demo)
 
 
 def demonstrations(session: Session, participant_id: int) -> Sequence[Demonstration]:

@@ -3,8 +3,10 @@
 Every write to a session advances the participant's lock version in the same transaction, so
 records cached at version v are exactly what the database holds while the row still says v,
 whichever process wrote last. A request then reads one row instead of the whole session, and
-a submission only the row's lock version. Cached objects are never modified: a write merges a
-copy of the participant into its own session.
+a submission only the row's lock version. With them the cache keeps the session derived from
+them when that does not depend on the time, so a request at the same version derives nothing.
+Cached objects are never modified: a write appends to a copy of the lists and replaces the
+participant by a copy at its new lock version.
 """
 
 from __future__ import annotations
@@ -13,21 +15,30 @@ import threading
 from dataclasses import dataclass
 
 from demoshape.store.models import Demonstration, Participant, SessionEvent
+from demoshape.study.snapshot import SessionSnapshot
 
 
 @dataclass
 class SessionRecords:
-    """A participant's row, demonstrations and events (in order), and whether they answered."""
+    """A participant's row, demonstrations and events (in order), and whether they answered.
+
+    ``snapshot`` is the session derived from exactly these records, when it is timeless.
+    """
 
     participant: Participant
     demonstrations: list[Demonstration]
     events: list[SessionEvent]
     answered: bool
+    snapshot: SessionSnapshot | None = None
 
     def copy(self) -> SessionRecords:
         """A copy whose lists can be appended to without touching this one."""
         return SessionRecords(
-            self.participant, list(self.demonstrations), list(self.events), self.answered
+            self.participant,
+            list(self.demonstrations),
+            list(self.events),
+            self.answered,
+            self.snapshot,
         )
 
 

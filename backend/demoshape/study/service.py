@@ -39,11 +39,12 @@ from demoshape.study.errors import (
     StateConflictError,
     StudyError,
 )
-from demoshape.study.instructions import Instruction, next_instruction
+from demoshape.study.instructions import next_instruction
 from demoshape.study.protocol import Protocol
 from demoshape.study.questionnaire import checked_answers, random_order
 from demoshape.study.records import Throw, check_throw, classify
 from demoshape.study.session import EventKind, SessionView, State, derive
+from demoshape.study.snapshot import SessionSnapshot
 from demoshape.study.steps import StepKind
 
 _CODE_ALPHABET = "ABCDEFGHJKLMNPQRSTUVWXYZ23456789"
@@ -75,15 +76,6 @@ class StudyInfo:
     study: Study
     version: ProtocolVersion
     participants: int
-
-
-@dataclass(frozen=True)
-class SessionSnapshot:
-    """A participant, their derived session and the instruction in effect."""
-
-    participant: Participant
-    view: SessionView
-    instruction: Instruction
 
 
 @dataclass(frozen=True)
@@ -242,17 +234,12 @@ class StudyService:
         """The study's participants with their sessions."""
         with self.database.reading() as session:
             self._study(session, study_id)
-            return [
-                self._derive(p, self._cached_records(session, p))
-                for p in repo.participants(session, study_id)
-            ]
+            return [self._cached_snapshot(session, p) for p in repo.participants(session, study_id)]
 
     def session(self, participant_id: int) -> SessionSnapshot:
         """The participant's session state and the instruction in effect."""
         with self.database.reading() as session:
-            participant = self._participant(session, participant_id)
-            records = self._cached_records(session, participant)
-            return self._derive(participant, records)
+            return self._cached_snapshot(session, self._participant(session, participant_id))
 
     # -- demonstrations --------------------------------------------------------------------
 
@@ -282,17 +269,21 @@ class StudyService:
                         raise InvalidInputError(
                             "Idempotency-Key", "this key was used for a different submission"
                         )
-                    return Recorded(earlier, self._derive(participant, records), True)
+                    return Recorded(earlier, self._current(records), True)
             _check_version(participant, expected_version)
-            snapshot = self._derive(participant, records)
+            snapshot = self._current(records)
             check_throw(snapshot.view.protocol, throw)
             demo = self._new_demonstration(snapshot, throw, key)
-            self._append(session, participant, demo)
-            records.demonstrations.append(demo)
-            version = participant.lock_version
-        # Cached only once committed: a failed commit leaves the cache as it was.
-        self._records_cache.put(participant_id, version, records)
-        return Recorded(demo, self._derive(participant, records))
+            repo.insert_demonstration(session, demo)
+            if not repo.advance_lock_version(session, participant_id, participant.lock_version):
+                raise StateConflictError("the session changed at the same time; reload it")
+        # Changed and cached only once committed: a failed commit leaves the cache as it was.
+        records.participant = repo.with_lock_version(participant, participant.lock_version + 1)
+        records.demonstrations.append(demo)
+        after = self._derive(records.participant, records)
+        records.snapshot = after if after.timeless else None
+        self._records_cache.put(participant_id, after.participant.lock_version, records)
+        return Recorded(demo, after)
 
     def correct(
         self,
@@ -478,20 +469,31 @@ class StudyService:
             repo.questionnaire_response(session, participant.id) is not None,
         )
 
-    def _cached_records(self, session: Session, participant: Participant) -> SessionRecords:
-        """The records from the cache, or the database (then cached)."""
+    def _cached_snapshot(self, session: Session, participant: Participant) -> SessionSnapshot:
+        """The session from the cache (records and, when timeless, the derived snapshot), or
+        from the database; what was read or derived is cached."""
         records = self._records_cache.get(participant.id, participant.lock_version)
         if records is None:
             records = self._records(session, participant)
-            self._records_cache.put(participant.id, participant.lock_version, records)
-        return records
+        elif records.snapshot is not None:
+            return records.snapshot
+        snapshot = self._derive(records.participant, records)
+        records.snapshot = snapshot if snapshot.timeless else None
+        self._records_cache.put(participant.id, participant.lock_version, records)
+        return snapshot
+
+    def _current(self, records: SessionRecords) -> SessionSnapshot:
+        """The session derived from ``records``: the cached snapshot when they carry one."""
+        if records.snapshot is not None:
+            return records.snapshot
+        return self._derive(records.participant, records)
 
     def _records_for_write(self, session: Session, participant_id: int) -> SessionRecords:
-        """The participant (in ``session``, its row held) and their records, for a write.
+        """The participant's records for a write, its row held to the end of the transaction.
 
-        When the cache holds the row's lock version, the participant is merged from it: one
-        single-column read instead of the ORM's load of the row. Nothing read here is cached:
-        a rollback expires it, so the caller caches its records only once committed.
+        When the cache holds the row's lock version, they come from it: one single-column read
+        instead of the ORM's load of the row and the session. The cached participant is not
+        in ``session``, and nothing read here is cached: the caller caches only once committed.
         """
         version = repo.locked_lock_version(session, participant_id)
         if version is None:
@@ -499,7 +501,6 @@ class StudyService:
         records = self._records_cache.get(participant_id, version)
         if records is None:
             return self._records(session, self._participant(session, participant_id, lock=True))
-        records.participant = session.merge(records.participant, load=False)
         return records
 
     def _snapshot(self, session: Session, participant: Participant) -> SessionSnapshot:
@@ -579,9 +580,8 @@ class StudyService:
         )
 
     def _append(self, session: Session, participant: Participant, demo: Demonstration) -> None:
-        session.add(demo)
+        repo.insert_demonstration(session, demo)
         self._bump(session, participant)
-        session.flush()
 
     def _bump(self, session: Session, participant: Participant) -> None:
         if not repo.bump_lock(session, participant):

@@ -13,7 +13,8 @@ from sqlalchemy import select
 
 from demoshape.store.models import Demonstration
 from demoshape.study.protocol import Protocol
-from demoshape.study.service import SessionSnapshot, StudyService
+from demoshape.study.service import StudyService
+from demoshape.study.snapshot import SessionSnapshot
 from demoshape.study.steps import StepKind
 
 

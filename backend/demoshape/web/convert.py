@@ -6,8 +6,8 @@ from typing import Literal
 
 from demoshape.store.models import Demonstration, Participant, ProtocolVersion, Study
 from demoshape.study.instructions import Instruction
-from demoshape.study.service import SessionSnapshot
 from demoshape.study.session import StepStatus
+from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.schemas import (
     DecisionOut,
     DemonstrationOut,

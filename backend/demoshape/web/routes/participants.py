@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
 from demoshape.study.records import Throw
-from demoshape.study.service import Recorded, SessionSnapshot
+from demoshape.study.service import Recorded
+from demoshape.study.snapshot import SessionSnapshot
+from demoshape.web.blocking import run_transaction
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
 from demoshape.web.deps import Experimenter, IdempotencyKey, ServiceDep, SettingsDep
 from demoshape.web.preconditions import ExpectedVersion, tag
@@ -85,10 +86,9 @@ async def submit_demonstration(
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
     changed since that version is refused with 412.
     """
-    # One hop to a worker thread for the whole write; a sync route would take a second one
-    # to validate the response (the hand-offs cost more CPU than the response does).
-    recorded = await run_in_threadpool(
-        service.record, participant_id, _throw(body), idempotency_key, expected
+    # An async route: a sync one would also validate its response in a worker thread.
+    recorded = await run_transaction(
+        service.database, service.record, participant_id, _throw(body), idempotency_key, expected
     )
     if recorded.replayed:
         response.headers["Idempotent-Replayed"] = "true"

@@ -7,8 +7,8 @@ from typing import Annotated
 from fastapi import APIRouter, Path
 
 from demoshape.store.models import QuestionnaireResponse
-from demoshape.study.service import SessionSnapshot
 from demoshape.study.session import State
+from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.deps import ServiceDep
 from demoshape.web.schemas import LikertItemOut, QuestionnaireIn, QuestionnaireOut
 

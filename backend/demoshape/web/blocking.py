@@ -1,0 +1,29 @@
+"""Where a route runs its short database work: on the event loop for SQLite, else a thread.
+
+An embedded SQLite database answers without a network round trip and the writers of one
+process take turns on one lock anyway, so a millisecond transaction costs no more on the event
+loop than in a worker thread, and saves the two thread hand-offs; with 8 stations submitting
+back to back those hand-offs (each one a GIL hand-over between threads) doubled the p99. On
+PostgreSQL every statement waits on the network, which a worker thread lets other requests use.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import ParamSpec, TypeVar
+
+from starlette.concurrency import run_in_threadpool
+
+from demoshape.store.database import Database
+
+P = ParamSpec("P")
+T = TypeVar("T")
+
+
+async def run_transaction(
+    database: Database, work: Callable[P, T], *args: P.args, **kwargs: P.kwargs
+) -> T:
+    """``work(*args, **kwargs)``, on the event loop when ``database`` is embedded."""
+    if database.embedded:
+        return work(*args, **kwargs)
+    return await run_in_threadpool(work, *args, **kwargs)
