@@ -25,12 +25,14 @@ def free_port() -> int:
 class Server:
     """``demoshape.web.server.serve`` in a child process, with its files under ``root``.
 
-    Its database is ``database_url``, by default a SQLite file under ``root``.
+    Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
+    is off unless ``viz_port`` is given.
     """
 
-    def __init__(self, root: Path, database_url: str | None = None) -> None:
+    def __init__(self, root: Path, database_url: str | None = None, viz_port: int = 0) -> None:
         self.root = root
         self.database_url = database_url or f"sqlite:///{root / 'demoshape.db'}"
+        self.viz_port = viz_port
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.process: subprocess.Popen[bytes] | None = None
@@ -42,7 +44,7 @@ class Server:
             "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
             "DEMOSHAPE_API_TOKEN": TOKEN,
             "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
-            "DEMOSHAPE_VIZ_PORT": "0",
+            "DEMOSHAPE_VIZ_PORT": str(self.viz_port),
         }
         code = f"from demoshape.web.server import serve; serve('127.0.0.1', {self.port})"
         log = (self.root / "server.log").open("ab")

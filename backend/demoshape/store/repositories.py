@@ -129,8 +129,6 @@ def withdrawn_ids(session: Session, study_id: int) -> set[int]:
 
 _PARTICIPANTS = Participant.metadata.tables[Participant.__tablename__]
 _PARTICIPANT_ATTRIBUTES = tuple(inspect(Participant).attrs.keys())
-_DEMONSTRATIONS = Demonstration.metadata.tables[Demonstration.__tablename__]
-_DEMONSTRATION_FIELDS = tuple(c.key for c in _DEMONSTRATIONS.columns if c.key != "id")
 # Built once, in Core, and run on the session's connection: every write to a session runs
 # them, and the ORM's statement building, compile-cache look-up, autoflush and unit of work
 # cost several times the statements themselves.
@@ -146,7 +144,6 @@ _LOCK_VERSION = (
     .where(_PARTICIPANTS.c.id == bindparam("pid"))
     .with_for_update()
 )
-_INSERT_DEMONSTRATION = insert(_DEMONSTRATIONS)
 
 
 def locked_lock_version(session: Session, participant_id: int) -> int | None:
@@ -188,23 +185,24 @@ def with_lock_version(record: Participant, version: int) -> Participant:
     return copy
 
 
-def insert_demonstration(session: Session, demo: Demonstration) -> None:
-    """INSERT a new ``demo`` as one Core statement and give it its id.
+def insert_new(session: Session, record: Demonstration | SessionEvent) -> None:
+    """INSERT a new ``record`` as one Core statement and give it its id.
 
-    ``demo`` stays out of ``session`` and ends detached with every column loaded, as the
+    ``record`` stays out of ``session`` and ends detached with every column loaded, as the
     records cache keeps its objects; the ORM's flush of one object costs twice the statement.
     """
-    values = {key: getattr(demo, key) for key in _DEMONSTRATION_FIELDS}
-    result = session.connection().execute(_INSERT_DEMONSTRATION, values)
-    loaded = demo.__dict__
+    table = record.metadata.tables[record.__tablename__]
+    values = {c.key: getattr(record, c.key) for c in table.columns if c.key != "id"}
+    result = session.connection().execute(insert(table), values)
+    loaded = record.__dict__
     for key, value in values.items():
         if key not in loaded:
-            set_committed_value(demo, key, value)
+            set_committed_value(record, key, value)
     primary_key = result.inserted_primary_key
     if primary_key is None:
-        raise RuntimeError("the database returned no id for the new demonstration")
-    set_committed_value(demo, "id", int(primary_key[0]))
-    make_transient_to_detached(demo)
+        raise RuntimeError(f"the database returned no id for the new {table.name} row")
+    set_committed_value(record, "id", int(primary_key[0]))
+    make_transient_to_detached(record)
 
 
 def demonstrations(session: Session, participant_id: int) -> Sequence[Demonstration]:

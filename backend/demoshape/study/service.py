@@ -274,16 +274,10 @@ class StudyService:
             snapshot = self._current(records)
             check_throw(snapshot.view.protocol, throw)
             demo = self._new_demonstration(snapshot, throw, key)
-            repo.insert_demonstration(session, demo)
-            if not repo.advance_lock_version(session, participant_id, participant.lock_version):
-                raise StateConflictError("the session changed at the same time; reload it")
-        # Changed and cached only once committed: a failed commit leaves the cache as it was.
-        records.participant = repo.with_lock_version(participant, participant.lock_version + 1)
+            repo.insert_new(session, demo)
+            self._advance(session, participant)
         records.demonstrations.append(demo)
-        after = self._derive(records.participant, records)
-        records.snapshot = after if after.timeless else None
-        self._records_cache.put(participant_id, after.participant.lock_version, records)
-        return Recorded(demo, after)
+        return Recorded(demo, self._committed(records, participant))
 
     def correct(
         self,
@@ -365,40 +359,27 @@ class StudyService:
         self, participant_id: int, reason: str | None, expected_version: int | None = None
     ) -> SessionSnapshot:
         """The experimenter ends the current familiarisation step."""
-        with self.database.writing() as session:
-            participant = self._participant(session, participant_id, lock=True)
-            _check_version(participant, expected_version)
-            view = self._snapshot(session, participant).view
-            if view.state is not State.FAMILIARISATION or view.current is None:
-                raise StateConflictError(
-                    f"the session is in {view.state.value}, not familiarisation"
-                )
-            self._event(
-                session,
-                participant,
-                EventKind.FAMILIARISATION_ENDED,
-                view.current.step.index,
-                reason,
-            )
-            return self._snapshot(session, participant)
+        return self._append_event(
+            participant_id, EventKind.FAMILIARISATION_ENDED, reason, expected_version
+        )
 
     def pause(
         self, participant_id: int, reason: str | None, expected_version: int | None = None
     ) -> SessionSnapshot:
         """Pause the session (no throws are accepted until it resumes)."""
-        return self._transition(participant_id, EventKind.PAUSE, reason, expected_version)
+        return self._append_event(participant_id, EventKind.PAUSE, reason, expected_version)
 
     def resume(
         self, participant_id: int, reason: str | None, expected_version: int | None = None
     ) -> SessionSnapshot:
         """Resume a paused session."""
-        return self._transition(participant_id, EventKind.RESUME, reason, expected_version)
+        return self._append_event(participant_id, EventKind.RESUME, reason, expected_version)
 
     def withdraw(
         self, participant_id: int, reason: str | None, expected_version: int | None = None
     ) -> SessionSnapshot:
         """Withdraw the participant (final; they no longer count for counterbalancing)."""
-        return self._transition(participant_id, EventKind.WITHDRAW, reason, expected_version)
+        return self._append_event(participant_id, EventKind.WITHDRAW, reason, expected_version)
 
     # -- questionnaire ---------------------------------------------------------------------
 
@@ -407,15 +388,18 @@ class StudyService:
         with self.database.reading() as session:
             participant = self._by_token(session, token)
             response = repo.questionnaire_response(session, participant.id)
-            return self._snapshot(session, participant), response
+            return self._cached_snapshot(session, participant), response
 
     def submit_questionnaire(self, token: str, answers: Mapping[str, int]) -> QuestionnaireResponse:
         """Store the participant's one submission; every item is required."""
         with self.database.writing() as session:
             participant = self._by_token(session, token, lock=True)
-            view = self._snapshot(session, participant).view
+            records = self._records_cache.get(participant.id, participant.lock_version)
+            if records is None:
+                records = self._records(session, participant)
+            view = self._current(records).view
             questionnaire = view.protocol.questionnaire
-            if repo.questionnaire_response(session, participant.id) is not None:
+            if records.answered:
                 raise StateConflictError("the questionnaire was already submitted")
             if questionnaire is None or view.state is not State.QUESTIONNAIRE:
                 raise StateConflictError(
@@ -427,8 +411,10 @@ class StudyService:
                 submitted_at=self.clock(),
             )
             session.add(response)
-            self._bump(session, participant)
-            return response
+            self._advance(session, participant)
+        records.answered = True
+        self._committed(records, participant)
+        return response
 
     # -- internals -------------------------------------------------------------------------
 
@@ -580,34 +566,32 @@ class StudyService:
         )
 
     def _append(self, session: Session, participant: Participant, demo: Demonstration) -> None:
-        repo.insert_demonstration(session, demo)
+        repo.insert_new(session, demo)
         self._bump(session, participant)
 
     def _bump(self, session: Session, participant: Participant) -> None:
+        """Advance the lock version of ``participant``, loaded in ``session``, with its row."""
         if not repo.bump_lock(session, participant):
             raise StateConflictError("the session changed at the same time; reload it")
 
-    def _event(
-        self,
-        session: Session,
-        participant: Participant,
-        kind: EventKind,
-        step_index: int,
-        reason: str | None,
-    ) -> None:
-        session.add(
-            SessionEvent(
-                participant_id=participant.id,
-                kind=kind.value,
-                step_index=step_index,
-                reason=reason,
-                created_at=self.clock(),
-            )
-        )
-        self._bump(session, participant)
-        session.flush()
+    def _advance(self, session: Session, participant: Participant) -> None:
+        """Advance the row's lock version past ``participant``'s, leaving the object as it is."""
+        if not repo.advance_lock_version(session, participant.id, participant.lock_version):
+            raise StateConflictError("the session changed at the same time; reload it")
 
-    def _transition(
+    def _committed(self, records: SessionRecords, participant: Participant) -> SessionSnapshot:
+        """The session after a committed write that appended to ``records`` and advanced the
+        lock version of ``participant`` (as it was read); derived and cached.
+
+        Called only once committed: a failed commit leaves the cache as it was.
+        """
+        records.participant = repo.with_lock_version(participant, participant.lock_version + 1)
+        snapshot = self._derive(records.participant, records)
+        records.snapshot = snapshot if snapshot.timeless else None
+        self._records_cache.put(participant.id, records.participant.lock_version, records)
+        return snapshot
+
+    def _append_event(
         self,
         participant_id: int,
         kind: EventKind,
@@ -615,19 +599,33 @@ class StudyService:
         expected_version: int | None,
     ) -> SessionSnapshot:
         with self.database.writing() as session:
-            participant = self._participant(session, participant_id, lock=True)
+            records = self._records_for_write(session, participant_id)
+            participant = records.participant
             _check_version(participant, expected_version)
-            view = self._snapshot(session, participant).view
-            allowed = {
+            view = self._current(records).view
+            if kind is EventKind.FAMILIARISATION_ENDED:
+                if view.state is not State.FAMILIARISATION:
+                    raise StateConflictError(
+                        f"the session is in {view.state.value}, not familiarisation"
+                    )
+            elif not {
                 EventKind.PAUSE: view.state not in (State.PAUSED, State.DONE, State.WITHDRAWN),
                 EventKind.RESUME: view.state is State.PAUSED,
                 EventKind.WITHDRAW: view.state not in (State.DONE, State.WITHDRAWN),
-            }[kind]
-            if not allowed:
+            }[kind]:
                 raise StateConflictError(f"cannot {kind.value} a session in {view.state.value}")
             index = view.current.step.index if view.current is not None else len(view.steps)
-            self._event(session, participant, kind, index, reason)
-            return self._snapshot(session, participant)
+            event = SessionEvent(
+                participant_id=participant_id,
+                kind=kind.value,
+                step_index=index,
+                reason=reason,
+                created_at=self.clock(),
+            )
+            repo.insert_new(session, event)
+            self._advance(session, participant)
+        records.events.append(event)
+        return self._committed(records, participant)
 
 
 def _check_version(participant: Participant, expected: int | None) -> None:

@@ -13,7 +13,7 @@ from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, sqlite_file
 from demoshape.study.service import StudyService
-from demoshape.viz import start_viz
+from demoshape.viz import start_viz_process
 from demoshape.web import pages, problems, request_log
 from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
 from demoshape.web.startup import StartupReport, prepare
@@ -49,7 +49,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         announce(report)
         viz = None
         if settings.viz_port:
-            viz = await run_in_threadpool(start_viz, service, settings.viz_port, settings.viz_host)
+            viz = await run_in_threadpool(
+                start_viz_process,
+                settings.database_url,
+                settings.data_dir,
+                settings.viz_port,
+                settings.viz_host,
+            )
             print(f"demoshape: 3D page on {viz.url}", flush=True)
         app.state.viz = viz
         # Everything loaded so far (numpy, scipy, the planners, the ORM) lives as long as the

@@ -1,0 +1,101 @@
+"""The 3D page in a process of its own, next to the study server, on the same database.
+
+Drawing the robot and animating a throw (30 frames a second, forward kinematics whenever the
+arm moves) is CPU work in Python: in the server's process it took the GIL that the stations'
+requests need, and with 8 stations submitting back to back it doubled their p99. In a child
+process it runs on another core and reads the sessions from the database, as the server does.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import threading
+from multiprocessing.connection import Connection
+from pathlib import Path
+
+START_TIMEOUT_S = 60.0
+"""How long the server waits for the page's process to import, connect and listen."""
+_PARENT_CHECK_S = 0.5
+
+
+class VizProcess:
+    """The 3D page served by a child process; :meth:`stop` ends it.
+
+    The child exits by itself when the server's process is gone, even killed with SIGKILL.
+    """
+
+    def __init__(self, database_url: str, data_dir: Path, port: int, host: str) -> None:
+        context = multiprocessing.get_context("spawn")
+        receiver, sender = context.Pipe(duplex=False)
+        self._process = context.Process(
+            target=_serve,
+            args=(database_url, str(data_dir), port, host, os.getpid(), sender),
+            name="demoshape-viz",
+            daemon=True,
+        )
+        self._process.start()
+        sender.close()
+        try:
+            if not receiver.poll(START_TIMEOUT_S):
+                raise RuntimeError(f"the 3D page did not start within {START_TIMEOUT_S:g} s")
+            started, detail = receiver.recv()
+        except EOFError:
+            started, detail = False, f"its process exited with code {self._process.exitcode}"
+        except BaseException:
+            self.stop()
+            raise
+        finally:
+            receiver.close()
+        if not started:
+            self.stop()
+            raise RuntimeError(f"the 3D page did not start: {detail}")
+        self.host = host
+        self.port = int(detail)
+
+    @property
+    def url(self) -> str:
+        """The page's address on this machine."""
+        return f"http://{self.host}:{self.port}"
+
+    def stop(self) -> None:
+        """End the page's process (SIGTERM, then SIGKILL after 5 s)."""
+        if self._process.is_alive():
+            self._process.terminate()
+            self._process.join(timeout=5.0)
+        if self._process.is_alive():
+            self._process.kill()
+            self._process.join(timeout=5.0)
+
+
+def _serve(
+    database_url: str, data_dir: str, port: int, host: str, parent: int, sender: Connection
+) -> None:
+    """The child: serve the page until SIGTERM or until the parent process is gone."""
+    # Ctrl-C in a terminal reaches the whole process group; the server stops this process.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    stopping = threading.Event()
+    signal.signal(signal.SIGTERM, lambda _signal, _frame: stopping.set())
+    from demoshape.store.database import Database
+    from demoshape.study.service import StudyService
+    from demoshape.viz.live import start_viz
+
+    database = Database(database_url)
+    try:
+        handle = start_viz(StudyService(database, Path(data_dir)), port, host)
+    except Exception as error:  # reported to the server, which fails its start-up with it
+        sender.send((False, f"{type(error).__name__}: {error}"))
+        database.dispose()
+        return
+    sender.send((True, handle.port))
+    sender.close()
+    while not stopping.wait(_PARENT_CHECK_S) and os.getppid() == parent:
+        pass
+    handle.stop()
+    database.dispose()
+
+
+def start_viz_process(database_url: str, data_dir: Path, port: int, host: str) -> VizProcess:
+    """Start the 3D page on ``port`` in its own process (0: any free port)."""
+    return VizProcess(database_url, data_dir, port, host)

@@ -1,0 +1,53 @@
+"""The 3D page runs in a process of its own next to the real server, and ends with it."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+from web.conftest import TOKEN
+from web.server import Server, free_port
+
+
+def _serving(url: str) -> bool:
+    try:
+        return httpx.get(url, timeout=2.0).status_code == 200
+    except httpx.TransportError:
+        return False
+
+
+def _gone_within(url: str, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if not _serving(url):
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.parametrize("ending", ["stop", "kill"])
+def test_the_page_lives_and_ends_with_the_server(tmp_path: Path, ending: str) -> None:
+    port = free_port()
+    server = Server(tmp_path, viz_port=port)
+    server.start(timeout=90)
+    page = f"http://127.0.0.1:{port}/"
+    try:
+        redirect = httpx.get(f"{server.url}/viz", follow_redirects=False)
+        assert redirect.status_code == 307
+        assert redirect.headers["location"] == page
+        assert _serving(page)
+        # The API keeps answering while the page's process is up.
+        headers = {"Authorization": f"Bearer {TOKEN}"}
+        study = httpx.post(
+            f"{server.url}/api/studies", json={"preset": "paper-ballthrow"}, headers=headers
+        )
+        assert study.status_code == 201
+    finally:
+        if ending == "kill":
+            server.kill()  # SIGKILL: no shutdown code runs in the server
+        else:
+            server.stop()
+    assert _gone_within(page, 10.0), "the 3D page outlived the server"
