@@ -66,3 +66,20 @@ def test_invalid_binnings_are_rejected(low: float, high: float, width: float) ->
 def test_non_finite_values_are_rejected() -> None:
     with pytest.raises(ValueError, match="finite"):
         PAPER.index(float("nan"))
+
+
+@pytest.mark.parametrize("tolerance", [0.0, 0.05])
+def test_one_value_gets_the_interval_the_array_rule_gives(tolerance: float) -> None:
+    binning = Binning(0.3, 1.5, 0.2, OutsideRule.IGNORE, tolerance)
+    edges = [float(e) for e in binning.edges]
+    # Edges, a hair either side of them, the tolerance's bounds, and a fine grid.
+    values = [e + d for e in edges for d in (-1e-12, 0.0, 1e-12, -1e-6, 1e-6)]
+    values += [0.3 - tolerance, 1.5 + tolerance, 0.3 - tolerance - 1e-6, 1.5 + tolerance + 1e-6]
+    values += [float(v) for v in np.linspace(0.0, 1.8, 1801)]
+    values += [0.9, 0.7, 1.1, 1.3, float("nan"), float("inf"), -float("inf")]
+    inside = binning.contains(values)
+    finite = [v if np.isfinite(v) else 0.0 for v in values]
+    indices = binning.index(finite)
+    for value, valid, index in zip(values, inside, indices, strict=True):
+        expected = int(index) if valid else None
+        assert binning.interval_of(value) == expected, value

@@ -95,6 +95,18 @@ class Binning:
         slack = self.tolerance + _EDGE_EPS * self.width
         return np.isfinite(v) & (v >= self.low - slack) & (v <= self.high + slack)
 
+    def interval_of(self, value: float) -> int | None:
+        """The interval of one value, or ``None`` outside the (widened) valid range.
+
+        The same rule as :meth:`contains` and :meth:`index`, in float arithmetic: numpy's
+        per-call overhead is most of the cost for one value, as at every submission.
+        """
+        slack = self.tolerance + _EDGE_EPS * self.width
+        if not (math.isfinite(value) and self.low - slack <= value <= self.high + slack):
+            return None
+        index = math.floor((value - self.low) / self.width + _EDGE_EPS)
+        return min(max(index, 0), self.n_bins - 1)
+
     def index(self, values: ArrayLike) -> NDArray[np.int64]:
         """Interval index (0-based) of each value; ``-1`` for ignored out-of-range values."""
         v = np.asarray(values, dtype=np.float64)

@@ -3,13 +3,25 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 
-from sqlalchemy import ColumnElement, Subquery, bindparam, func, insert, inspect, select, update
+from sqlalchemy import (
+    ColumnElement,
+    Insert,
+    Subquery,
+    bindparam,
+    func,
+    insert,
+    inspect,
+    select,
+    update,
+)
 from sqlalchemy.orm import Session, make_transient_to_detached, undefer
 from sqlalchemy.orm.attributes import set_committed_value
 
 from demoshape.store.models import (
     ApiToken,
+    Base,
     Demographics,
     Demonstration,
     Participant,
@@ -185,22 +197,30 @@ def with_lock_version(record: Participant, version: int) -> Participant:
     return copy
 
 
+@cache
+def _insert_statement(table_name: str) -> tuple[Insert, tuple[str, ...]]:
+    """The INSERT of a table's rows (one object, so its compiled form is cached) and the
+    columns it sets: all but the generated ``id``."""
+    table = Base.metadata.tables[table_name]
+    return insert(table), tuple(c.key for c in table.columns if c.key != "id")
+
+
 def insert_new(session: Session, record: Demonstration | SessionEvent) -> None:
     """INSERT a new ``record`` as one Core statement and give it its id.
 
     ``record`` stays out of ``session`` and ends detached with every column loaded, as the
     records cache keeps its objects; the ORM's flush of one object costs twice the statement.
     """
-    table = record.metadata.tables[record.__tablename__]
-    values = {c.key: getattr(record, c.key) for c in table.columns if c.key != "id"}
-    result = session.connection().execute(insert(table), values)
+    statement, keys = _insert_statement(record.__tablename__)
+    values = {key: getattr(record, key) for key in keys}
+    result = session.connection().execute(statement, values)
     loaded = record.__dict__
     for key, value in values.items():
         if key not in loaded:
             set_committed_value(record, key, value)
     primary_key = result.inserted_primary_key
     if primary_key is None:
-        raise RuntimeError(f"the database returned no id for the new {table.name} row")
+        raise RuntimeError(f"the database returned no id for the new {record.__tablename__} row")
     set_committed_value(record, "id", int(primary_key[0]))
     make_transient_to_detached(record)
 

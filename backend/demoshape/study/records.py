@@ -68,9 +68,5 @@ def check_throw(protocol: Protocol, throw: Throw) -> None:
 
 def classify(protocol: Protocol, distance: float | None) -> tuple[bool, int | None]:
     """Whether a landing distance is inside the valid area, and its interval if so."""
-    if distance is None:
-        return False, None
-    binning = protocol.binning()
-    if not bool(binning.contains(distance)):
-        return False, None
-    return True, int(binning.index(distance))
+    interval = None if distance is None else protocol.binning().interval_of(distance)
+    return interval is not None, interval

@@ -84,7 +84,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.service = service
     app.state.health = health.HealthChecks(service)
     problems.install(app)
-    for module in (health, auth, studies, participants, questionnaire, analysis):
+    # Routes are matched router by router: the stations' routes come first.
+    for module in (participants, studies, questionnaire, health, auth, analysis):
         app.include_router(module.router)
     pages.install(app)
     request_log.install(app)

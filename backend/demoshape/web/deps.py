@@ -38,14 +38,17 @@ def _token_known(service: StudyService, token: str) -> bool:
 
 
 async def require_experimenter(
-    service: ServiceDep,
-    settings: SettingsDep,
+    request: Request,
     credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> None:
     """Accept ``DEMOSHAPE_API_TOKEN`` or an issued token; otherwise 401.
 
-    Runs on the event loop: the environment's token needs no database look-up.
+    Runs on the event loop: the environment's token needs no database look-up. The service
+    and settings are read from the app, not as dependencies: every experimenter request
+    solves this one, and each sub-dependency costs FastAPI a resolution.
     """
+    service: StudyService = request.app.state.service
+    settings: Settings = request.app.state.settings
     challenge = {"WWW-Authenticate": "Bearer"}
     if credentials is None or credentials.scheme.lower() != "bearer":
         raise HTTPException(401, "this route needs 'Authorization: Bearer <token>'", challenge)

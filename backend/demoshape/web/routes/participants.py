@@ -10,7 +10,7 @@ from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.blocking import run_transaction
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
 from demoshape.web.deps import Experimenter, IdempotencyKey, ServiceDep, SettingsDep
-from demoshape.web.preconditions import ExpectedVersion, tag
+from demoshape.web.preconditions import ExpectedVersion, etag, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
 from demoshape.web.schemas import (
     CorrectionIn,
@@ -35,8 +35,7 @@ def _throw(body: DemonstrationIn) -> Throw:
     )
 
 
-def _submission(recorded: Recorded, response: Response) -> SubmissionOut:
-    tag(response, recorded.snapshot.participant.lock_version)
+def _submission(recorded: Recorded) -> SubmissionOut:
     return SubmissionOut(
         demonstration=demonstration_out(recorded.demonstration),
         next=instruction_out(recorded.snapshot.instruction),
@@ -71,15 +70,19 @@ def get_session(
     return _stepped(service.session(participant_id), response)
 
 
-@router.post("/{participant_id}/demonstrations", status_code=201)
+@router.post(
+    "/{participant_id}/demonstrations",
+    status_code=201,
+    response_model=SubmissionOut,
+    responses={201: {"headers": {"ETag": {"description": "The session's version after it."}}}},
+)
 async def submit_demonstration(
     participant_id: ParticipantId,
     body: DemonstrationIn,
     service: ServiceDep,
-    response: Response,
     expected: ExpectedVersion,
     idempotency_key: IdempotencyKey = None,
-) -> SubmissionOut:
+) -> Response:
     """Record a throw (committed before the response) and return the next instruction.
 
     A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
@@ -90,9 +93,12 @@ async def submit_demonstration(
     recorded = await run_transaction(
         service.database, service.record, participant_id, _throw(body), idempotency_key, expected
     )
+    out = _submission(recorded)
+    headers = {"ETag": etag(out.version)}
     if recorded.replayed:
-        response.headers["Idempotent-Replayed"] = "true"
-    return _submission(recorded, response)
+        headers["Idempotent-Replayed"] = "true"
+    # Sent as built: the model is ours, so FastAPI's re-validation of it is skipped.
+    return Response(out.model_dump_json(), 201, headers, media_type="application/json")
 
 
 @router.get("/{participant_id}/demonstrations")
@@ -115,7 +121,9 @@ def correct_demonstration(
     """Void a demonstration with a reason and optionally re-enter it (nothing is overwritten)."""
     throw = None if body.re_enter is None else _throw(body.re_enter)
     recorded = service.correct(participant_id, demonstration_id, body.reason, throw, expected)
-    return _submission(recorded, response)
+    out = _submission(recorded)
+    tag(response, out.version)
+    return out
 
 
 @router.post("/{participant_id}/familiarisation/end")
