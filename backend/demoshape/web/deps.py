@@ -7,11 +7,11 @@ from typing import Annotated
 
 from fastapi import Depends, Header, HTTPException, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
-from starlette.concurrency import run_in_threadpool
 
 from demoshape.settings import Settings
 from demoshape.store import accounts
 from demoshape.study.service import StudyService
+from demoshape.web.blocking import run_transaction
 
 _bearer = HTTPBearer(auto_error=False, description="An API token (see README: Scripts).")
 
@@ -55,7 +55,7 @@ async def require_experimenter(
     token = credentials.credentials
     if settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode()):
         return
-    if await run_in_threadpool(_token_known, service, token):
+    if await run_transaction(service.database, _token_known, service, token):
         return
     raise HTTPException(401, "unknown token", challenge)
 

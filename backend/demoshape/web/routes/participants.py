@@ -54,20 +54,26 @@ def _reason(body: ReasonIn | None) -> str | None:
     return None if body is None else body.reason
 
 
+# The routes are ``async`` and run their transaction with ``run_transaction``: on SQLite all
+# of a station's requests then run on the event loop, without thread hand-offs (see blocking).
+
+
 @router.get("/{participant_id}")
-def get_participant(
+async def get_participant(
     participant_id: ParticipantId, service: ServiceDep, settings: SettingsDep
 ) -> ParticipantOut:
     """The participant with orders and questionnaire link."""
-    return participant_out(service.session(participant_id), settings.public_url)
+    snapshot = await run_transaction(service.database, service.session, participant_id)
+    return participant_out(snapshot, settings.public_url)
 
 
 @router.get("/{participant_id}/session")
-def get_session(
+async def get_session(
     participant_id: ParticipantId, service: ServiceDep, response: Response
 ) -> SessionOut:
     """The session's state, progress and the next instruction; its version is the ``ETag``."""
-    return _stepped(service.session(participant_id), response)
+    snapshot = await run_transaction(service.database, service.session, participant_id)
+    return _stepped(snapshot, response)
 
 
 @router.post(
@@ -89,7 +95,6 @@ async def submit_demonstration(
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
     changed since that version is refused with 412.
     """
-    # An async route: a sync one would also validate its response in a worker thread.
     recorded = await run_transaction(
         service.database, service.record, participant_id, _throw(body), idempotency_key, expected
     )
@@ -102,15 +107,16 @@ async def submit_demonstration(
 
 
 @router.get("/{participant_id}/demonstrations")
-def list_demonstrations(
+async def list_demonstrations(
     participant_id: ParticipantId, service: ServiceDep
 ) -> list[DemonstrationOut]:
     """Every demonstration of the participant, voided ones included, in order."""
-    return [demonstration_out(d) for d in service.session(participant_id).view.demonstrations]
+    snapshot = await run_transaction(service.database, service.session, participant_id)
+    return [demonstration_out(d) for d in snapshot.view.demonstrations]
 
 
 @router.post("/{participant_id}/demonstrations/{demonstration_id}/correction", status_code=201)
-def correct_demonstration(
+async def correct_demonstration(
     participant_id: ParticipantId,
     demonstration_id: DemonstrationId,
     body: CorrectionIn,
@@ -120,14 +126,22 @@ def correct_demonstration(
 ) -> SubmissionOut:
     """Void a demonstration with a reason and optionally re-enter it (nothing is overwritten)."""
     throw = None if body.re_enter is None else _throw(body.re_enter)
-    recorded = service.correct(participant_id, demonstration_id, body.reason, throw, expected)
+    recorded = await run_transaction(
+        service.database,
+        service.correct,
+        participant_id,
+        demonstration_id,
+        body.reason,
+        throw,
+        expected,
+    )
     out = _submission(recorded)
     tag(response, out.version)
     return out
 
 
 @router.post("/{participant_id}/familiarisation/end")
-def end_familiarisation(
+async def end_familiarisation(
     participant_id: ParticipantId,
     service: ServiceDep,
     response: Response,
@@ -135,11 +149,14 @@ def end_familiarisation(
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """The experimenter ends the current familiarisation step."""
-    return _stepped(service.end_familiarisation(participant_id, _reason(body), expected), response)
+    snapshot = await run_transaction(
+        service.database, service.end_familiarisation, participant_id, _reason(body), expected
+    )
+    return _stepped(snapshot, response)
 
 
 @router.post("/{participant_id}/pause")
-def pause(
+async def pause(
     participant_id: ParticipantId,
     service: ServiceDep,
     response: Response,
@@ -147,11 +164,14 @@ def pause(
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """Pause the session."""
-    return _stepped(service.pause(participant_id, _reason(body), expected), response)
+    snapshot = await run_transaction(
+        service.database, service.pause, participant_id, _reason(body), expected
+    )
+    return _stepped(snapshot, response)
 
 
 @router.post("/{participant_id}/resume")
-def resume(
+async def resume(
     participant_id: ParticipantId,
     service: ServiceDep,
     response: Response,
@@ -159,11 +179,14 @@ def resume(
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """Resume a paused session."""
-    return _stepped(service.resume(participant_id, _reason(body), expected), response)
+    snapshot = await run_transaction(
+        service.database, service.resume, participant_id, _reason(body), expected
+    )
+    return _stepped(snapshot, response)
 
 
 @router.post("/{participant_id}/withdraw")
-def withdraw(
+async def withdraw(
     participant_id: ParticipantId,
     service: ServiceDep,
     response: Response,
@@ -171,4 +194,7 @@ def withdraw(
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """Withdraw the participant (final)."""
-    return _stepped(service.withdraw(participant_id, _reason(body), expected), response)
+    snapshot = await run_transaction(
+        service.database, service.withdraw, participant_id, _reason(body), expected
+    )
+    return _stepped(snapshot, response)

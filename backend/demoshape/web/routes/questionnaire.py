@@ -9,6 +9,7 @@ from fastapi import APIRouter, Path
 from demoshape.store.models import QuestionnaireResponse
 from demoshape.study.session import State
 from demoshape.study.snapshot import SessionSnapshot
+from demoshape.web.blocking import run_transaction
 from demoshape.web.deps import ServiceDep
 from demoshape.web.schemas import LikertItemOut, QuestionnaireIn, QuestionnaireOut
 
@@ -37,17 +38,19 @@ def _out(snapshot: SessionSnapshot, response: QuestionnaireResponse | None) -> Q
 
 
 @router.get("/{token}")
-def get_questionnaire(token: Token, service: ServiceDep) -> QuestionnaireOut:
+async def get_questionnaire(token: Token, service: ServiceDep) -> QuestionnaireOut:
     """The items in the participant's stored order, and whether it is open."""
-    snapshot, response = service.questionnaire(token)
+    snapshot, response = await run_transaction(service.database, service.questionnaire, token)
     return _out(snapshot, response)
 
 
 @router.post("/{token}", status_code=201)
-def submit_questionnaire(
+async def submit_questionnaire(
     token: Token, body: QuestionnaireIn, service: ServiceDep
 ) -> QuestionnaireOut:
     """The one submission; every item needs a score on the scale."""
-    response = service.submit_questionnaire(token, body.answers)
-    snapshot, _ = service.questionnaire(token)
+    response = await run_transaction(
+        service.database, service.submit_questionnaire, token, body.answers
+    )
+    snapshot, _ = await run_transaction(service.database, service.questionnaire, token)
     return _out(snapshot, response)
