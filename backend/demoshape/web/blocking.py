@@ -5,6 +5,10 @@ process take turns on one lock anyway, so a millisecond transaction costs no mor
 loop than in a worker thread, and saves the two thread hand-offs; with 8 stations submitting
 back to back those hand-offs (each one a GIL hand-over between threads) doubled the p99. On
 PostgreSQL every statement waits on the network, which a worker thread lets other requests use.
+
+The price: while another process holds SQLite's write lock (``demoshape import`` writing a
+study, say), a write waiting for it holds up the event loop too, up to the busy timeout,
+where before only its worker thread waited. Reads never wait in WAL mode.
 """
 
 from __future__ import annotations
