@@ -1,8 +1,10 @@
 """The study's use cases, each one database transaction: create, enrol, record, correct, ...
 
-Every write to a participant's session derives the state from the database inside a write
-transaction, checks the step is allowed, appends its rows and advances the participant's lock
-version, so two writers acting on the same participant at once cannot both succeed.
+Every write to a participant's session reads the participant's lock version inside a write
+transaction (holding the row), derives the state from their records (the cached ones when the
+row says they are current, else the database's), checks the step is allowed, appends its rows
+and advances the lock version, so two writers acting on the same participant at once cannot
+both succeed. Once committed, the records and the session after the write are cached.
 """
 
 from __future__ import annotations
