@@ -122,14 +122,9 @@ def _history(view: SessionView, step_index: int) -> list[Observation]:
     binning = view.protocol.binning()
     low, width = binning.low, binning.width
     # Binning.position in plain floats (the same IEEE operations, without numpy's per-call cost).
-    return [
-        Observation(
-            (demo.robot_to_target_m - low) / width,
-            (demo.landing_distance_m - low) / width,
-        )
-        for demo in view.demonstrations
-        if demo.step_index == step_index
-        and demo.voided_at is None
-        and demo.robot_to_target_m is not None
-        and demo.landing_distance_m is not None
-    ]
+    history = []
+    for demo in view.live.get(step_index, ()):
+        aim, landing = demo.robot_to_target_m, demo.landing_distance_m
+        if aim is not None and landing is not None:
+            history.append(Observation((aim - low) / width, (landing - low) / width))
+    return history

@@ -8,7 +8,7 @@ The current step is the first incomplete one. Pause and withdraw are appended ev
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from datetime import datetime
 from enum import StrEnum
@@ -72,7 +72,10 @@ class StepStatus:
 
 @dataclass(frozen=True)
 class SessionView:
-    """Everything the session's state is derived from, and the state itself."""
+    """Everything the session's state is derived from, and the state itself.
+
+    ``live`` holds each step's non-voided demonstrations in order, by step index.
+    """
 
     protocol: Protocol
     steps: tuple[StepStatus, ...]
@@ -80,12 +83,13 @@ class SessionView:
     state: State
     robot_base_position_m: float
     demonstrations: tuple[Demonstration, ...]
+    live: Mapping[int, tuple[Demonstration, ...]]
 
     def counts(self, step: Step) -> tuple[int, ...]:
         """Valid, non-voided demonstrations per interval in ``step``."""
         counts = [0] * self.protocol.binning().n_bins
-        for demo in self.demonstrations:
-            if demo.step_index == step.index and demo.voided_at is None and demo.valid:
+        for demo in self.live.get(step.index, ()):
+            if demo.valid:
                 counts[int(demo.interval or 0)] += 1
         return tuple(counts)
 
@@ -184,4 +188,5 @@ def derive(
         state=state,
         robot_base_position_m=base,
         demonstrations=tuple(demonstrations),
+        live={index: tuple(live) for index, live in live_by_step.items()},
     )

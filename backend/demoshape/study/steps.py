@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import cache
 
 from demoshape.study.protocol import Protocol
 
@@ -36,6 +37,16 @@ def plan_steps(
     protocol: Protocol, condition_order: Sequence[str], task_order: Sequence[str]
 ) -> tuple[Step, ...]:
     """Every step of the session, in order."""
+    questionnaire = protocol.questionnaire
+    after = None if questionnaire is None else questionnaire.after_condition
+    return _steps(after, tuple(condition_order), tuple(task_order))
+
+
+@cache
+def _steps(
+    questionnaire_after: int | None, condition_order: tuple[str, ...], task_order: tuple[str, ...]
+) -> tuple[Step, ...]:
+    # Cached: every derivation of a session plans its steps, from these three alone.
     kinds: list[tuple[StepKind, str | None, str | None]] = []
     practised: set[str] = set()
     for position, condition in enumerate(condition_order, start=1):
@@ -44,7 +55,6 @@ def plan_steps(
                 kinds.append((StepKind.FAMILIARISATION, task, None))
                 practised.add(task)
             kinds.append((StepKind.BLOCK, task, condition))
-        questionnaire = protocol.questionnaire
-        if questionnaire is not None and questionnaire.after_condition == position:
+        if questionnaire_after == position:
             kinds.append((StepKind.QUESTIONNAIRE, None, None))
     return tuple(Step(i, kind, task, cond) for i, (kind, task, cond) in enumerate(kinds))
