@@ -117,8 +117,10 @@ class StudyService:
         return protocol
 
     def create_study(self, protocol: Protocol, name: str | None = None) -> StudyInfo:
-        """A new study with ``protocol`` as version 1; its planner is prepared first."""
+        """A new study with ``protocol`` as version 1; its planner is prepared and loaded first
+        (so that no submission loads it)."""
         prepared = planners.prepare(protocol, self.data_dir)
+        self._planner_for(prepared)
         with self.database.writing() as session:
             now = self.clock()
             study = Study(name=name or prepared.name, created_at=now)
@@ -131,6 +133,7 @@ class StudyService:
     def replace_protocol(self, study_id: int, protocol: Protocol) -> ProtocolVersion:
         """A new protocol version; refused once a participant is enrolled (frozen)."""
         prepared = planners.prepare(protocol, self.data_dir)
+        self._planner_for(prepared)
         with self.database.writing() as session:
             self._study(session, study_id)
             if repo.participant_count(session, study_id) > 0:
