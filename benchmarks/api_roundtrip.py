@@ -1,7 +1,7 @@
 """Submit-and-next round trip against a real uvicorn server, 8 participants at once.
 
 Starts ``demoshape.web.server.serve`` in a child process on a fresh SQLite file (the embedded
-default, WAL, synchronous=FULL) on a free loopback port, enrols the participants of a
+default, WAL, synchronous=NORMAL) on a free loopback port, enrols the participants of a
 ``paper-ballthrow`` study and lets each participant's thread submit throws until the whole
 session is done (the questionnaire and the end of familiarisation are not timed). Prints the
 p50 and p99 of ``POST /api/participants/{id}/demonstrations`` and exits 1 if p99 >= 25 ms.
@@ -20,10 +20,7 @@ import json
 import os
 import random
 import resource
-import socket
 import statistics
-import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -32,7 +29,8 @@ from typing import Any
 
 import httpx
 
-TOKEN = "benchmark-token"
+from serving import TOKEN, running_server
+
 FLOOR_P99_MS = 25.0
 
 
@@ -48,38 +46,6 @@ def _server_cpu_s(pid: int) -> float | None:
 def _client_cpu_s() -> float:
     usage = resource.getrusage(resource.RUSAGE_SELF)
     return usage.ru_utime + usage.ru_stime
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-def _start(root: Path, port: int) -> subprocess.Popen[bytes]:
-    env = os.environ | {
-        "DATABASE_URL": f"sqlite:///{root / 'demoshape.db'}",
-        "DEMOSHAPE_DATA_DIR": str(root / "data"),
-        "DEMOSHAPE_API_TOKEN": TOKEN,
-        "DEMOSHAPE_ADMIN_PASSWORD": "benchmark",
-    }
-    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
-    # A file, not a pipe: nobody reads the server's output (one log line per request) while
-    # it runs, and a full pipe would block the server.
-    log = root / "server.log"
-    with log.open("wb") as output:
-        process = subprocess.Popen(
-            [sys.executable, "-c", code], env=env, stdout=output, stderr=subprocess.STDOUT
-        )
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health").status_code == 200:
-                return process
-        except httpx.TransportError:
-            time.sleep(0.1)
-    process.kill()
-    raise SystemExit(f"the server did not start:\n{log.read_text()[-2000:]}")
 
 
 class _Connection:
@@ -153,46 +119,43 @@ def main() -> None:
         "--think-ms", type=float, default=0.0, help="mean pause before each throw (0: none)"
     )
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        port = _free_port()
-        server = _start(Path(tmp), port)
-        try:
-            headers = {"Authorization": f"Bearer {TOKEN}"}
-            base = f"http://127.0.0.1:{port}"
-            with httpx.Client(base_url=base, headers=headers) as admin:
-                study = admin.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
-                people = [
-                    admin.post(f"/api/studies/{study['id']}/participants").json()
-                    for _ in range(args.participants)
-                ]
-            results: list[list[float]] = [[] for _ in people]
-            barrier = threading.Barrier(len(people))
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        running_server(Path(tmp), viz=True) as (port, server),
+    ):
+        headers = {"Authorization": f"Bearer {TOKEN}"}
+        base = f"http://127.0.0.1:{port}"
+        with httpx.Client(base_url=base, headers=headers) as admin:
+            study = admin.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
+            people = [
+                admin.post(f"/api/studies/{study['id']}/participants").json()
+                for _ in range(args.participants)
+            ]
+        results: list[list[float]] = [[] for _ in people]
+        barrier = threading.Barrier(len(people))
 
-            def run(index: int) -> None:
-                person = people[index]
-                token = person["questionnaire_url"].rsplit("/", 1)[1]
-                connection = _Connection(port)
-                try:
-                    connection.call("GET", "/api/health")
-                    barrier.wait()
-                    results[index] = _participant(
-                        connection, person["id"], token, index, args.think_ms / 1000
-                    )
-                finally:
-                    connection.close()
+        def run(index: int) -> None:
+            person = people[index]
+            token = person["questionnaire_url"].rsplit("/", 1)[1]
+            connection = _Connection(port)
+            try:
+                connection.call("GET", "/api/health")
+                barrier.wait()
+                results[index] = _participant(
+                    connection, person["id"], token, index, args.think_ms / 1000
+                )
+            finally:
+                connection.close()
 
-            threads = [threading.Thread(target=run, args=(i,)) for i in range(len(people))]
-            server_before, client_before = _server_cpu_s(server.pid), _client_cpu_s()
-            started = time.perf_counter()
-            for thread in threads:
-                thread.start()
-            for thread in threads:
-                thread.join()
-            elapsed = time.perf_counter() - started
-            server_after, client_after = _server_cpu_s(server.pid), _client_cpu_s()
-        finally:
-            server.terminate()
-            server.wait(timeout=10)
+        threads = [threading.Thread(target=run, args=(i,)) for i in range(len(people))]
+        server_before, client_before = _server_cpu_s(server.pid), _client_cpu_s()
+        started = time.perf_counter()
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        elapsed = time.perf_counter() - started
+        server_after, client_after = _server_cpu_s(server.pid), _client_cpu_s()
     timings = sorted(t for per in results for t in per)
     p50 = statistics.median(timings)
     p99 = timings[min(len(timings) - 1, round(0.99 * (len(timings) - 1)))]

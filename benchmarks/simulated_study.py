@@ -16,51 +16,13 @@ import argparse
 import json
 import os
 import platform
-import socket
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
-import httpx
-
 from demoshape.sim.study_runner import render_table, run_simulated_study
-
-TOKEN = "benchmark-token-simulated-study"
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-def _start_server(root: Path) -> tuple[subprocess.Popen[bytes], str]:
-    port = _free_port()
-    env = os.environ | {
-        "DATABASE_URL": f"sqlite:///{root / 'demoshape.db'}",
-        "DEMOSHAPE_DATA_DIR": str(root / "data"),
-        "DEMOSHAPE_API_TOKEN": TOKEN,
-        "DEMOSHAPE_ADMIN_PASSWORD": "benchmark password",
-        "DEMOSHAPE_VIZ_PORT": "0",
-    }
-    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
-    log = (root / "server.log").open("ab")
-    process = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=log, stderr=log)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise RuntimeError((root / "server.log").read_text())
-        try:
-            if httpx.get(f"{url}/api/health", timeout=1.0).status_code == 200:
-                return process, url
-        except httpx.TransportError:
-            time.sleep(0.1)
-    process.kill()
-    raise TimeoutError("the server did not start")
+from serving import TOKEN, running_server
 
 
 def main() -> None:
@@ -69,13 +31,9 @@ def main() -> None:
     parser.add_argument("--participants", type=int, default=17)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        process, url = _start_server(Path(tmp))
-        try:
-            result = run_simulated_study(url, TOKEN, args.participants, args.seed)
-        finally:
-            process.terminate()
-            process.wait(timeout=10)
+    with tempfile.TemporaryDirectory() as tmp, running_server(Path(tmp)) as (port, _process):
+        url = f"http://127.0.0.1:{port}"
+        result = run_simulated_study(url, TOKEN, args.participants, args.seed)
     throws = int(result["demonstrations_submitted"])
     tasks: dict[str, Any] = result["analysis"]["tasks"]
     summary = {

@@ -37,10 +37,8 @@ import json
 import os
 import random
 import shutil
-import socket
 import statistics
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -50,16 +48,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-TOKEN = "station-load-token"
+from serving import TOKEN, free_port, running_server
+
 VALID_AREA_M = (0.3, 1.5)
 PG_ROOT = Path("/usr/lib/postgresql")
 PG_USER = "postgres"
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
 
 
 # --- a throwaway PostgreSQL cluster ---------------------------------------------------------
@@ -81,7 +74,7 @@ def postgres_cluster() -> Iterator[str]:
     root = Path(tempfile.mkdtemp(prefix="station-load-pg-"))
     if os.geteuid() == 0:
         shutil.chown(root, PG_USER, PG_USER)
-    data, log, port = root / "data", root / "server.log", _free_port()
+    data, log, port = root / "data", root / "server.log", free_port()
 
     def run(*command: str) -> None:
         subprocess.run(_as_postgres(list(command)), check=True, capture_output=True, timeout=120)
@@ -100,39 +93,6 @@ def postgres_cluster() -> Iterator[str]:
 
 
 # --- the server and the stations ------------------------------------------------------------
-
-
-@contextmanager
-def server(database_url: str, data_dir: Path) -> Iterator[tuple[int, subprocess.Popen[bytes]]]:
-    """The study server on ``database_url`` on a free loopback port."""
-    port = _free_port()
-    env = os.environ | {
-        "DATABASE_URL": database_url,
-        "DEMOSHAPE_DATA_DIR": str(data_dir),
-        "DEMOSHAPE_API_TOKEN": TOKEN,
-        "DEMOSHAPE_ADMIN_PASSWORD": "station-load",
-        "DEMOSHAPE_VIZ_PORT": "0",
-    }
-    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
-    log = (data_dir / "server.log").open("wb")
-    process = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=log, stderr=log)
-    try:
-        deadline = time.monotonic() + 120
-        while True:
-            if process.poll() is not None or time.monotonic() > deadline:
-                raise SystemExit(
-                    "the server did not start:\n" + (data_dir / "server.log").read_text()
-                )
-            try:
-                if Connection(port).call("GET", "/api/health")["status"] == "ok":
-                    break
-            except (OSError, RuntimeError, http.client.HTTPException):
-                time.sleep(0.2)
-        yield port, process
-    finally:
-        process.terminate()
-        process.wait(timeout=30)
-        log.close()
 
 
 class Connection:
@@ -257,7 +217,7 @@ def one_run(
     database_url: str, root: Path, stations: int, pace_s: float, trajectories: bool, seed: int
 ) -> dict[str, Any]:
     """Start a server on ``database_url``, run the stations, return the measurements."""
-    with server(database_url, root) as (port, process):
+    with running_server(root, database_url) as (port, process):
         admin = Connection(port)
         study = admin.call("POST", "/api/studies", {"preset": "paper-ballthrow"})
         people = [

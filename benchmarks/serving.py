@@ -1,0 +1,71 @@
+"""The study server in a child process on a free loopback port, as the benchmarks run it.
+
+``demoshape.web.server.serve`` on a database (by default a fresh SQLite file under the run's
+folder), with its data and its log (``server.log``, one line per request: a file, since nobody
+reads a pipe while it runs) under that folder, and ``TOKEN`` accepted as an API token.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import httpx
+
+TOKEN = "benchmark-token"
+START_TIMEOUT_S = 120.0
+
+
+def free_port() -> int:
+    """A loopback port nobody listens on right now."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+@contextmanager
+def running_server(
+    root: Path, database_url: str | None = None, *, viz: bool = False
+) -> Iterator[tuple[int, subprocess.Popen[bytes]]]:
+    """The server's port and process while it runs; stopped (SIGTERM) afterwards.
+
+    ``viz`` keeps the 3D page as the environment sets it (on, by default); otherwise it is off.
+    """
+    port = free_port()
+    env = os.environ | {
+        "DATABASE_URL": database_url or f"sqlite:///{root / 'demoshape.db'}",
+        "DEMOSHAPE_DATA_DIR": str(root / "data"),
+        "DEMOSHAPE_API_TOKEN": TOKEN,
+        "DEMOSHAPE_ADMIN_PASSWORD": "benchmark password",
+    }
+    if not viz:
+        env["DEMOSHAPE_VIZ_PORT"] = "0"
+    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
+    log_path = root / "server.log"
+    with log_path.open("ab") as log:
+        process = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=log, stderr=log)
+    try:
+        _wait_until_up(port, process, log_path)
+        yield port, process
+    finally:
+        process.terminate()
+        process.wait(timeout=30)
+
+
+def _wait_until_up(port: int, process: subprocess.Popen[bytes], log: Path) -> None:
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            break
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1.0).status_code == 200:
+                return
+        except httpx.TransportError:
+            time.sleep(0.1)
+    raise SystemExit(f"the server did not start:\n{log.read_text()[-2000:]}")
