@@ -395,8 +395,11 @@ class StudyService:
             response = repo.questionnaire_response(session, participant.id)
             return self._cached_snapshot(session, participant), response
 
-    def submit_questionnaire(self, token: str, answers: Mapping[str, int]) -> QuestionnaireResponse:
-        """Store the participant's one submission; every item is required."""
+    def submit_questionnaire(
+        self, token: str, answers: Mapping[str, int]
+    ) -> tuple[SessionSnapshot, QuestionnaireResponse]:
+        """Store the participant's one submission (every item is required); the session after
+        it, and the stored answers."""
         with self.database.writing() as session:
             participant = self._by_token(session, token, lock=True)
             records = self._records_cache.get(participant.id, participant.lock_version)
@@ -418,8 +421,7 @@ class StudyService:
             session.add(response)
             self._advance(session, participant)
         records.answered = True
-        self._committed(records, participant)
-        return response
+        return self._committed(records, participant), response
 
     # -- internals -------------------------------------------------------------------------
 

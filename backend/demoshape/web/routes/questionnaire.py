@@ -49,8 +49,7 @@ async def submit_questionnaire(
     token: Token, body: QuestionnaireIn, service: ServiceDep
 ) -> QuestionnaireOut:
     """The one submission; every item needs a score on the scale."""
-    response = await run_transaction(
+    snapshot, response = await run_transaction(
         service.database, service.submit_questionnaire, token, body.answers
     )
-    snapshot, _ = await run_transaction(service.database, service.questionnaire, token)
     return _out(snapshot, response)
