@@ -1,4 +1,4 @@
-"""CPU time of a study's participant list (``StudyService.participants``), in-process.
+"""CPU time of a study's participant list (``ServiceContext.participants``), in-process.
 
 The 3D page lists the followed study's participants every second and the dashboard's study
 page on every refresh. A paper-ballthrow study on a fresh SQLite file; each participant has
@@ -16,11 +16,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
+from demoshape.services.context import ServiceContext
 from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import PRESETS
 from demoshape.study.records import Throw
-from demoshape.study.service import StudyService
 
 
 def main() -> None:
@@ -34,20 +35,22 @@ def main() -> None:
         url = f"sqlite:///{root / 'demoshape.db'}"
         upgrade(url)
         database = Database(url)
-        service = StudyService(database, root / "data")
-        study = service.create_study(PRESETS["paper-ballthrow"]()).study.id
-        service.ensure_planners()
+        context = ServiceContext(database, root / "data")
+        study = studies.create_study(context, PRESETS["paper-ballthrow"]()).id
+        studies.ensure_planners(context)
         rng = random.Random(0)
         for _ in range(args.participants):
-            pid = service.enrol(study).id
-            service.end_familiarisation(pid, None)
+            pid = enrolment.enrol(context, study).id
+            session_events.end_familiarisation(context, pid, None)
             for _ in range(args.throws):
-                service.record(pid, Throw(landing_distance_m=rng.uniform(0.35, 1.45)))
-        service.participants(study)
+                demonstrations.record(
+                    context, pid, Throw(landing_distance_m=rng.uniform(0.35, 1.45))
+                )
+        sessions.participants(context, study)
         times = []
         for _ in range(20):
             started = time.process_time()
-            service.participants(study)
+            sessions.participants(context, study)
             times.append(time.process_time() - started)
         database.dispose()
     median = statistics.median(times) * 1e3

@@ -20,10 +20,11 @@ from typer.testing import CliRunner
 
 from databases import fresh_database
 from demoshape.cli import app
+from demoshape.services import exports as export
+from demoshape.services import studies
+from demoshape.services.context import ServiceContext
 from demoshape.store.database import Database
 from demoshape.store.migrate import alembic_config, is_at_head
-from demoshape.study import export
-from demoshape.study.service import StudyService
 from demoshape.web.app import create_app
 from web.conftest import AUTH, settings_for
 from web.walk import walk
@@ -80,8 +81,8 @@ def stored(url: str, root: Path) -> list[dict[str, Any]]:
     """The JSON export of every study in the database at ``url`` (read only)."""
     database = Database(url)
     try:
-        service = StudyService(database, root / "data")
-        return [export.to_json(export.read_study(service, i.study.id)) for i in service.studies()]
+        context = ServiceContext(database, root / "data")
+        return [export.to_json(export.read_study(context, i.id)) for i in studies.studies(context)]
     finally:
         database.dispose()
 

@@ -341,7 +341,7 @@ def token_create(
 @contextmanager
 def _backup_errors() -> Iterator[None]:
     """A backup or restore that cannot go ahead as a usage error (exit code 2)."""
-    from demoshape.store.backup import BackupError
+    from demoshape.services.backups import BackupError
 
     try:
         yield
@@ -362,11 +362,11 @@ def backup(
 
     Safe while the server runs.
     """
+    from demoshape.services.backups import back_up
     from demoshape.settings import Settings
-    from demoshape.store.backup import backup as run_backup
 
     with _usage_errors(), _backup_errors():
-        result = run_backup(Settings().database_url, to)
+        result = back_up(Settings(), to)
     _emit(
         result.as_dict(),
         as_json,
@@ -386,11 +386,11 @@ def restore(
 
     Stop the server first.
     """
+    from demoshape.services.backups import restore as run_restore
     from demoshape.settings import Settings
-    from demoshape.store.backup import restore as run_restore
 
     with _usage_errors(), _backup_errors():
-        result = run_restore(Settings().database_url, file, force=force)
+        result = run_restore(Settings(), file, force=force)
     _emit(
         result.as_dict(),
         as_json,
@@ -461,14 +461,14 @@ def import_paper_data(
     as_json: JsonOption = False,
 ) -> None:
     """Import the paper's published demonstrations into a new study on ``DATABASE_URL``."""
-    from demoshape.study.local import open_service
-    from demoshape.study.paper_import import import_paper_data as run_import
+    from demoshape.services.context import open_context
+    from demoshape.services.paper_import import import_paper_data as run_import
 
     with _usage_errors(), _study_errors():
         if task not in ("forward", "backward"):
             raise UsageError("--task must be 'forward' or 'backward'")
-        with open_service() as service:
-            report = run_import(service, path, task, study, include_pilot)
+        with open_context() as context:
+            report = run_import(context, path, task, study, include_pilot)
     _emit(
         report.as_dict(),
         as_json,
@@ -533,14 +533,15 @@ def analyze(
     """The study's analysis (§V-B): e_dev, paired t-test, Cohen's d, questionnaire, BC."""
     from demoshape.analysis.study_analysis import analyse_study
     from demoshape.analysis.study_report import write_study_reports
-    from demoshape.study import bc_runs
-    from demoshape.study.analysis_records import read_study_data, study_named
-    from demoshape.study.local import open_service
+    from demoshape.services import bc_runs
+    from demoshape.services.analysis_records import read_study_data
+    from demoshape.services.context import open_context
+    from demoshape.services.studies import study_named
 
-    with _usage_errors(), _study_errors(), open_service() as service:
-        info = study_named(service, study)
-        data = read_study_data(service, info.study.id)
-        models = bc or bc_runs.default_models_dir(service.data_dir, info.study.id)
+    with _usage_errors(), _study_errors(), open_context() as context:
+        info = study_named(context, study)
+        data = read_study_data(context, info.id)
+        models = bc or bc_runs.default_models_dir(context.data_dir, info.id)
         errors = None
         if bc is not None or (models / bc_runs.EVALUATION).is_file():
             errors = bc_runs.read_evaluation(models, data.name)
@@ -566,21 +567,21 @@ def train_bc(
 ) -> None:
     """Train the paper's BC policy per task and condition on the study's demonstrations."""
     from demoshape.learning.bc import BCConfig
-    from demoshape.study import bc_runs
-    from demoshape.study.analysis_records import study_named
-    from demoshape.study.export import read_study
-    from demoshape.study.local import open_service
+    from demoshape.services import bc_runs
+    from demoshape.services.context import open_context
+    from demoshape.services.exports import read_study
+    from demoshape.services.studies import study_named
 
-    with _usage_errors(), _study_errors(), open_service() as service:
+    with _usage_errors(), _study_errors(), open_context() as context:
         if condition not in (None, "natural", "active"):
             raise UsageError("--condition must be 'natural' or 'active'")
         if epochs < 1:
             raise UsageError("--epochs must be at least 1")
-        records = read_study(service, study_named(service, study).study.id)
+        records = read_study(context, study_named(context, study).id)
         conditions = [condition] if condition else ["natural", "active"]
         config = BCConfig(epochs=epochs, seed=seed)
         policies = bc_runs.train_study(records, conditions, config, progress=not as_json)
-        folder = out or bc_runs.default_models_dir(service.data_dir, records.study_id)
+        folder = out or bc_runs.default_models_dir(context.data_dir, records.study_id)
         manifest = bc_runs.save_models(folder, records, policies) | {"folder": str(folder)}
     _emit(
         manifest,
@@ -604,8 +605,8 @@ def evaluate_bc(
     as_json: JsonOption = False,
 ) -> None:
     """Roll the study's BC policies out in the simulated Pepper on the paper's test sets."""
+    from demoshape.services import bc_runs
     from demoshape.sim import BallisticSimulator, hand_positions
-    from demoshape.study import bc_runs
 
     def fk(q: Any) -> Any:
         return hand_positions(q)[0]

@@ -23,12 +23,14 @@ from demoshape.analysis.study_analysis import (
     bc_summary,
 )
 from demoshape.core.binning import Binning
+from demoshape.services import demonstrations, enrolment, questionnaire, session_events, studies
+from demoshape.services.analysis_records import read_study_data
+from demoshape.services.context import ServiceContext
+from demoshape.services.enrolment import OrderOverride
 from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
-from demoshape.study.analysis_records import read_study_data
 from demoshape.study.protocol import Protocol, paper_ballthrow
 from demoshape.study.records import Throw
-from demoshape.study.service import OrderOverride, StudyService
 
 # Two intervals [0, 0.5), [0.5, 1.0]; four demonstrations per block, target (2, 2).
 LOW, HIGH = 0.2, 0.7
@@ -157,41 +159,47 @@ def small_protocol() -> Protocol:
 
 
 @pytest.fixture
-def service(tmp_path: Path) -> Iterator[StudyService]:
+def context(tmp_path: Path) -> Iterator[ServiceContext]:
     url = f"sqlite:///{tmp_path / 'demoshape.db'}"
     upgrade(url)
     database = Database(url)
-    yield StudyService(database, tmp_path / "data")
+    yield ServiceContext(database, tmp_path / "data")
     database.dispose()
 
 
-def test_a_study_run_through_the_service(service: StudyService) -> None:
+def test_a_study_run_through_the_service(context: ServiceContext) -> None:
     """Four participants (one correction, one invalid throw), one who withdraws."""
-    study_id = service.create_study(small_protocol()).study.id
+    study_id = studies.create_study(context, small_protocol()).id
     answers = {1: 5, 2: 2, 3: 4, 4: 3}
     for k, (natural, active) in BLOCKS.items():
         order = ("natural", "active") if k % 2 else ("active", "natural")
         override = OrderOverride(order, ("forward",), "hand-computed test")
-        participant = service.enrol(study_id, override)
-        service.end_familiarisation(participant.id, "test")
+        participant = enrolment.enrol(context, study_id, override)
+        session_events.end_familiarisation(context, participant.id, "test")
         blocks = {"natural": natural, "active": active}
         for position, condition in enumerate(order):
             for i, distance in enumerate(blocks[condition]):
                 if k == 1 and i == 0:
-                    wrong = service.record(participant.id, Throw(1.0 - distance))
-                    service.correct(participant.id, wrong.demonstration.id, "typo", None)
+                    wrong = demonstrations.record(context, participant.id, Throw(1.0 - distance))
+                    demonstrations.correct(
+                        context, participant.id, wrong.demonstration.id, "typo", None
+                    )
                 if k == 2 and i == 1:
-                    service.record(participant.id, Throw(None))  # missed the area
-                service.record(participant.id, Throw(distance))
+                    demonstrations.record(context, participant.id, Throw(None))  # missed the area
+                demonstrations.record(context, participant.id, Throw(distance))
             if position == 0:
-                service.submit_questionnaire(participant.questionnaire_token, {"q": answers[k]})
-    leaver = service.enrol(study_id, OrderOverride(("natural", "active"), ("forward",), "x"))
-    service.end_familiarisation(leaver.id, "test")
+                questionnaire.submit_questionnaire(
+                    context, participant.questionnaire_token, {"q": answers[k]}
+                )
+    leaver = enrolment.enrol(
+        context, study_id, OrderOverride(("natural", "active"), ("forward",), "x")
+    )
+    session_events.end_familiarisation(context, leaver.id, "test")
     for _ in range(4):
-        service.record(leaver.id, Throw(LOW))
-    service.withdraw(leaver.id, "left")
+        demonstrations.record(context, leaver.id, Throw(LOW))
+    session_events.withdraw(context, leaver.id, "left")
 
-    study = read_study_data(service, study_id)
+    study = read_study_data(context, study_id)
     assert study.excluded_blocks == {"forward": 2}
     result = analyse_study(study).as_dict()
     check_hand_values(result)

@@ -1,4 +1,4 @@
-"""Domain fixtures: a study service over a freshly migrated database and a settable clock."""
+"""Domain fixtures: a study context over a freshly migrated database and a settable clock."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from demoshape.services.context import ServiceContext
 from demoshape.store.database import Database
-from demoshape.study.service import StudyService
 
 
 class Clock:
@@ -28,13 +28,13 @@ class Clock:
 
 @pytest.fixture
 def clock() -> Clock:
-    """The service's clock."""
+    """The context's clock."""
     return Clock()
 
 
 @pytest.fixture
-def service(tmp_path: Path, database_url: str, clock: Clock) -> Iterator[StudyService]:
-    """A service on a migrated database of each backend, with its files under ``tmp_path``."""
+def context(tmp_path: Path, database_url: str, clock: Clock) -> Iterator[ServiceContext]:
+    """A context on a migrated database of each backend, with its files under ``tmp_path``."""
     database = Database(database_url)
-    yield StudyService(database, tmp_path / "data", clock)
+    yield ServiceContext(database, tmp_path / "data", clock)
     database.dispose()

@@ -18,13 +18,13 @@ from demoshape.analysis.paper_data import (
     read_paper_data,
     write_paper_data,
 )
+from demoshape.services import exports as export
+from demoshape.services.context import ServiceContext
+from demoshape.services.paper_import import IMPORT_REASON, import_paper_data
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demonstration as DemonstrationRow
 from demoshape.store.models import Participant, SessionEvent, Study
-from demoshape.study import export
 from demoshape.study.errors import InvalidInputError, StateConflictError
-from demoshape.study.paper_import import IMPORT_REASON, import_paper_data
-from demoshape.study.service import StudyService
 from demoshape.study.session import State
 from shared_data import PAPER_DATA, needs_shared
 
@@ -54,8 +54,8 @@ def written(tmp_path: Path, dataset: PaperDataset) -> Path:
     return tmp_path / "paper"
 
 
-def counts(service: StudyService) -> tuple[int, int, int, int]:
-    with service.database.reading() as session:
+def counts(context: ServiceContext) -> tuple[int, int, int, int]:
+    with context.database.reading() as session:
         return tuple(  # type: ignore[return-value]
             int(session.scalar(select(func.count()).select_from(model)) or 0)
             for model in (Study, Participant, DemonstrationRow, SessionEvent)
@@ -63,7 +63,7 @@ def counts(service: StudyService) -> tuple[int, int, int, int]:
 
 
 def test_a_synthetic_folder_becomes_finished_sessions(
-    service: StudyService, tmp_path: Path
+    context: ServiceContext, tmp_path: Path
 ) -> None:
     dataset = synthetic(
         {
@@ -74,10 +74,10 @@ def test_a_synthetic_folder_becomes_finished_sessions(
         },
         pilot=2,
     )
-    report = import_paper_data(service, written(tmp_path, dataset), study_name="synthetic")
+    report = import_paper_data(context, written(tmp_path, dataset), study_name="synthetic")
     assert (report.participants, report.pilots, report.demonstrations) == (2, 0, 48)
     assert report.invalid == 0  # 0.28 m is within the ball's radius of the valid area
-    records = export.read_study(service, report.study_id)
+    records = export.read_study(context, report.study_id)
     assert [p.ordinal for p in records.participants] == [3, 8]
     assert [p.code for p in records.participants] == [
         f"paper-s{report.study_id}-sub-03",
@@ -109,29 +109,31 @@ def test_a_synthetic_folder_becomes_finished_sessions(
             assert np.array_equal(a.hand, b.hand)
 
 
-def test_pilots_only_when_asked(service: StudyService, tmp_path: Path) -> None:
+def test_pilots_only_when_asked(context: ServiceContext, tmp_path: Path) -> None:
     dataset = synthetic({(Condition.NATURAL, 1): SPREAD, (Condition.ACTIVE, 1): SPREAD}, pilot=2)
     report = import_paper_data(
-        service, written(tmp_path, dataset), study_name="with pilots", include_pilot=True
+        context, written(tmp_path, dataset), study_name="with pilots", include_pilot=True
     )
     assert (report.participants, report.pilots, report.demonstrations) == (1, 2, 48)
-    with service.database.reading() as session:
+    with context.database.reading() as session:
         codes = [p.code for p in repo.participants(session, report.study_id)]
     assert sorted(codes)[-1] == f"paper-s{report.study_id}-sub-01"
     assert sum("-pilot-" in c for c in codes) == 2
 
 
-def test_a_second_import_of_the_same_name_is_refused(service: StudyService, tmp_path: Path) -> None:
+def test_a_second_import_of_the_same_name_is_refused(
+    context: ServiceContext, tmp_path: Path
+) -> None:
     root = written(tmp_path, synthetic({(Condition.NATURAL, 1): SPREAD}))
-    import_paper_data(service, root, study_name="once")
-    before = counts(service)
+    import_paper_data(context, root, study_name="once")
+    before = counts(context)
     with pytest.raises(StateConflictError, match="'once' already exists"):
-        import_paper_data(service, root, study_name="once")
-    assert counts(service) == before
+        import_paper_data(context, root, study_name="once")
+    assert counts(context) == before
 
 
 def test_a_throw_the_protocol_refuses_rolls_everything_back(
-    service: StudyService, tmp_path: Path
+    context: ServiceContext, tmp_path: Path
 ) -> None:
     # Participant 2's last throw (50 m) is beyond the protocol's plausible range; participant
     # 1 was already added to the transaction when it is found.
@@ -139,20 +141,20 @@ def test_a_throw_the_protocol_refuses_rolls_everything_back(
         {(Condition.NATURAL, 1): SPREAD, (Condition.NATURAL, 2): [*SPREAD[:11], 50.0]}
     )
     with pytest.raises(InvalidInputError, match="natural sub_2 demonstration 12"):
-        import_paper_data(service, written(tmp_path, dataset))
-    assert counts(service) == (0, 0, 0, 0)
+        import_paper_data(context, written(tmp_path, dataset))
+    assert counts(context) == (0, 0, 0, 0)
 
 
-def test_an_unknown_task_is_refused(service: StudyService, tmp_path: Path) -> None:
+def test_an_unknown_task_is_refused(context: ServiceContext, tmp_path: Path) -> None:
     with pytest.raises(InvalidInputError, match="not 'sideways'"):
-        import_paper_data(service, tmp_path, task="sideways")
+        import_paper_data(context, tmp_path, task="sideways")
 
 
 @needs_shared
-def test_the_published_forward_data(service: StudyService) -> None:
-    report = import_paper_data(service, PAPER_DATA)
+def test_the_published_forward_data(context: ServiceContext) -> None:
+    report = import_paper_data(context, PAPER_DATA)
     assert (report.participants, report.demonstrations, report.invalid) == (17, 408, 0)
-    records = export.read_study(service, report.study_id)
+    records = export.read_study(context, report.study_id)
     seventh = next(p for p in records.participants if p.ordinal == 7)
     active = [d for d in records.demonstrations[seventh.id] if d.condition == "active"]
     assert min(d.landing_distance_m or 1.0 for d in active) == pytest.approx(0.28, abs=0.005)
@@ -171,7 +173,7 @@ def test_the_published_forward_data(service: StudyService) -> None:
     ],
 )
 def test_malformed_copies_name_the_file_and_line_and_store_nothing(
-    service: StudyService,
+    context: ServiceContext,
     tmp_path: Path,
     file: str,
     line: int,
@@ -185,8 +187,8 @@ def test_malformed_copies_name_the_file_and_line_and_store_nothing(
     lines[line - 1] = new
     target.write_text("\n".join(lines) + "\n")
     with pytest.raises(PaperDataError) as caught:
-        import_paper_data(service, copy)
+        import_paper_data(context, copy)
     assert f"{target}:" in str(caught.value)
     assert message in str(caught.value)
     assert caught.value.line is not None
-    assert counts(service) == (0, 0, 0, 0)
+    assert counts(context) == (0, 0, 0, 0)

@@ -1,7 +1,7 @@
-"""Writes through the records cache: what a service answers from it is what the database holds.
+"""Writes through the records cache: what a context answers from it is what the database holds.
 
 Every session write appends to the cached records and caches the session derived from them;
-another service over the same database (another process) sees nothing of that cache, so it
+another context over the same database (another process) sees nothing of that cache, so it
 must derive exactly the same session from the rows.
 """
 
@@ -12,18 +12,20 @@ from pathlib import Path
 
 import pytest
 
+from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
+from demoshape.services.context import ServiceContext
+from demoshape.services.enrolment import OrderOverride
 from demoshape.store.database import Database
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
-from demoshape.study.service import OrderOverride, StudyService
 from demoshape.study.snapshot import SessionSnapshot
 from study.conftest import Clock
 
 
-def _participant(service: StudyService) -> int:
-    study = service.create_study(paper_ballthrow()).study
+def _participant(context: ServiceContext) -> int:
+    study = studies.create_study(context, paper_ballthrow())
     override = OrderOverride(("active", "natural"), ("forward", "backward"), "cache test")
-    return service.enrol(study.id, override).id
+    return enrolment.enrol(context, study.id, override).id
 
 
 def _summary(snapshot: SessionSnapshot) -> tuple[object, ...]:
@@ -39,13 +41,15 @@ def _summary(snapshot: SessionSnapshot) -> tuple[object, ...]:
 
 
 @pytest.fixture
-def fresh(tmp_path: Path, database_url: str, clock: Clock) -> Iterator[Callable[[], StudyService]]:
-    """A new service on the same database each call: an empty cache, as in another process."""
+def fresh(
+    tmp_path: Path, database_url: str, clock: Clock
+) -> Iterator[Callable[[], ServiceContext]]:
+    """A new context on the same database each call: an empty cache, as in another process."""
     databases: list[Database] = []
 
-    def make() -> StudyService:
+    def make() -> ServiceContext:
         databases.append(Database(database_url))
-        return StudyService(databases[-1], tmp_path / "data", clock)
+        return ServiceContext(databases[-1], tmp_path / "data", clock)
 
     yield make
     for database in databases:
@@ -53,49 +57,51 @@ def fresh(tmp_path: Path, database_url: str, clock: Clock) -> Iterator[Callable[
 
 
 def test_every_kind_of_write_leaves_the_session_the_database_gives(
-    service: StudyService, fresh: Callable[[], StudyService]
+    context: ServiceContext, fresh: Callable[[], ServiceContext]
 ) -> None:
-    pid = _participant(service)
+    pid = _participant(context)
     steps: list[Callable[[], object]] = [
-        lambda: service.record(pid, Throw(1.0)),
-        lambda: service.record(pid, Throw(2.0)),  # outside the valid area
-        lambda: service.pause(pid, "a break"),
-        lambda: service.resume(pid, None),
-        lambda: service.end_familiarisation(pid, "enough practice"),
+        lambda: demonstrations.record(context, pid, Throw(1.0)),
+        lambda: demonstrations.record(context, pid, Throw(2.0)),  # outside the valid area
+        lambda: session_events.pause(context, pid, "a break"),
+        lambda: session_events.resume(context, pid, None),
+        lambda: session_events.end_familiarisation(context, pid, "enough practice"),
     ]
-    steps += [lambda d=d: service.record(pid, Throw(d)) for d in (0.4, 0.7, 1.4, 0.9)]
+    steps += [
+        lambda d=d: demonstrations.record(context, pid, Throw(d)) for d in (0.4, 0.7, 1.4, 0.9)
+    ]
     for step in steps:
         step()
-        assert _summary(service.session(pid)) == _summary(fresh().session(pid))
-    last = service.session(pid).view.demonstrations[-1]
-    service.correct(pid, last.id, "misread the tape", Throw(1.1))
-    assert _summary(service.session(pid)) == _summary(fresh().session(pid))
+        assert _summary(sessions.session(context, pid)) == _summary(sessions.session(fresh(), pid))
+    last = sessions.session(context, pid).view.demonstrations[-1]
+    demonstrations.correct(context, pid, last.id, "misread the tape", Throw(1.1))
+    assert _summary(sessions.session(context, pid)) == _summary(sessions.session(fresh(), pid))
 
 
 def test_a_write_by_another_process_is_seen_and_builds_on(
-    service: StudyService, fresh: Callable[[], StudyService]
+    context: ServiceContext, fresh: Callable[[], ServiceContext]
 ) -> None:
-    pid = _participant(service)
-    service.end_familiarisation(pid, None)
-    service.record(pid, Throw(0.5))
+    pid = _participant(context)
+    session_events.end_familiarisation(context, pid, None)
+    demonstrations.record(context, pid, Throw(0.5))
     other = fresh()
-    other.record(pid, Throw(0.7))
-    other.pause(pid, None)
-    # This service's cache is one version behind: it must read the rows, not answer from it.
-    assert service.session(pid).view.state.value == "paused"
-    other.resume(pid, None)
-    recorded = service.record(pid, Throw(0.9))
+    demonstrations.record(other, pid, Throw(0.7))
+    session_events.pause(other, pid, None)
+    # This context's cache is one version behind: it must read the rows, not answer from it.
+    assert sessions.session(context, pid).view.state.value == "paused"
+    session_events.resume(other, pid, None)
+    recorded = demonstrations.record(context, pid, Throw(0.9))
     assert recorded.demonstration.attempt == 3
-    assert _summary(recorded.snapshot) == _summary(fresh().session(pid))
+    assert _summary(recorded.snapshot) == _summary(sessions.session(fresh(), pid))
 
 
-def test_cached_sessions_are_never_changed_by_later_writes(service: StudyService) -> None:
-    pid = _participant(service)
-    service.end_familiarisation(pid, None)
-    before = service.session(pid)
+def test_cached_sessions_are_never_changed_by_later_writes(context: ServiceContext) -> None:
+    pid = _participant(context)
+    session_events.end_familiarisation(context, pid, None)
+    before = sessions.session(context, pid)
     version, throws = before.participant.lock_version, len(before.view.demonstrations)
-    service.record(pid, Throw(0.5))
-    service.pause(pid, None)
+    demonstrations.record(context, pid, Throw(0.5))
+    session_events.pause(context, pid, None)
     assert before.participant.lock_version == version
     assert len(before.view.demonstrations) == throws
-    assert service.session(pid).participant.lock_version == version + 2
+    assert sessions.session(context, pid).participant.lock_version == version + 2

@@ -7,7 +7,16 @@ from pathlib import Path
 import pytest
 
 from demoshape.planning.exact import SolvedPolicy
-from demoshape.study import planners
+from demoshape.services import (
+    demonstrations,
+    enrolment,
+    planners,
+    session_events,
+    sessions,
+    studies,
+)
+from demoshape.services.context import ServiceContext
+from demoshape.services.enrolment import OrderOverride
 from demoshape.study.errors import (
     InvalidInputError,
     PlannerUnavailableError,
@@ -15,15 +24,16 @@ from demoshape.study.errors import (
 )
 from demoshape.study.protocol import Geometry, PlannerSpec, paper_ballthrow
 from demoshape.study.records import Throw
-from demoshape.study.service import OrderOverride, StudyService
 from demoshape.study.steps import StepKind, plan_steps
 from study.conftest import Clock
 
 
-def _participant(service: StudyService, conditions: tuple[str, ...] = ("natural", "active")) -> int:
-    study = service.create_study(paper_ballthrow()).study
+def _participant(
+    context: ServiceContext, conditions: tuple[str, ...] = ("natural", "active")
+) -> int:
+    study = studies.create_study(context, paper_ballthrow())
     override = OrderOverride(conditions, ("forward", "backward"), "test order")
-    return service.enrol(study.id, override).id
+    return enrolment.enrol(context, study.id, override).id
 
 
 def test_steps_familiarise_each_task_once_and_ask_after_the_first_condition() -> None:
@@ -39,76 +49,76 @@ def test_steps_familiarise_each_task_once_and_ask_after_the_first_condition() ->
     ]
 
 
-def test_familiarisation_ends_after_five_minutes(service: StudyService, clock: Clock) -> None:
-    pid = _participant(service)
-    service.record(pid, Throw(2.0))
+def test_familiarisation_ends_after_five_minutes(context: ServiceContext, clock: Clock) -> None:
+    pid = _participant(context)
+    demonstrations.record(context, pid, Throw(2.0))
     clock.advance(299)
-    assert service.session(pid).view.state.value == "familiarisation"
-    status = service.session(pid).instruction.familiarisation
+    assert sessions.session(context, pid).view.state.value == "familiarisation"
+    status = sessions.session(context, pid).instruction.familiarisation
     assert status is not None and status.elapsed_s == pytest.approx(299)
     clock.advance(1)
-    snapshot = service.session(pid)
+    snapshot = sessions.session(context, pid)
     assert snapshot.view.state.value == "block"
     assert snapshot.view.steps[0].familiarisation is not None
     assert snapshot.view.steps[0].familiarisation.ended == "time_limit"
 
 
-def test_natural_keeps_the_robot_where_it_stands(service: StudyService) -> None:
-    pid = _participant(service)
-    service.end_familiarisation(pid, "skip")
+def test_natural_keeps_the_robot_where_it_stands(context: ServiceContext) -> None:
+    pid = _participant(context)
+    session_events.end_familiarisation(context, pid, "skip")
     for distance in (0.4, 0.8, 1.2):
-        instruction = service.record(pid, Throw(distance)).snapshot.instruction
+        instruction = demonstrations.record(context, pid, Throw(distance)).snapshot.instruction
         assert instruction.target_interval is None
         assert instruction.base_position_m == 0.0
         assert instruction.base_offset_m == 0.0
         assert instruction.planner_name == "natural"
 
 
-def test_active_places_the_target_area_at_the_intervals_centre(service: StudyService) -> None:
-    pid = _participant(service, ("active", "natural"))
-    service.end_familiarisation(pid, "skip")
+def test_active_places_the_target_area_at_the_intervals_centre(context: ServiceContext) -> None:
+    pid = _participant(context, ("active", "natural"))
+    session_events.end_familiarisation(context, pid, "skip")
     here = 0.0
     for distance in (0.45, 1.25, 0.95, 0.65):
-        instruction = service.session(pid).instruction
+        instruction = sessions.session(context, pid).instruction
         assert instruction.target_interval is not None
         centre = 0.4 + 0.2 * instruction.target_interval
         assert instruction.base_position_m is not None
         assert instruction.base_position_m == pytest.approx(0.9 - centre)
         assert instruction.robot_to_target_m == pytest.approx(centre)
         assert instruction.base_offset_m == pytest.approx(instruction.base_position_m - here)
-        recorded = service.record(pid, Throw(distance)).demonstration
+        recorded = demonstrations.record(context, pid, Throw(distance)).demonstration
         assert recorded.robot_base_position_m == instruction.base_position_m
         assert recorded.target_interval == instruction.target_interval
         assert recorded.counts_before == list(instruction.counts or ())
         here = recorded.robot_base_position_m
 
 
-def test_travel_limits_clamp_the_base(service: StudyService) -> None:
+def test_travel_limits_clamp_the_base(context: ServiceContext) -> None:
     geometry = Geometry(
         natural_base_x=0.0, target_area_distance=0.9, travel_min=-0.1, travel_max=0.1
     )
     protocol = paper_ballthrow().model_copy(update={"geometry": geometry})
-    study = service.create_study(protocol).study
+    study = studies.create_study(context, protocol)
     override = OrderOverride(("active", "natural"), ("forward", "backward"), "test")
-    pid = service.enrol(study.id, override).id
-    service.end_familiarisation(pid, None)
-    instruction = service.session(pid).instruction
+    pid = enrolment.enrol(context, study.id, override).id
+    session_events.end_familiarisation(context, pid, None)
+    instruction = sessions.session(context, pid).instruction
     assert instruction.base_position_m is not None
     assert -0.1 <= instruction.base_position_m <= 0.1
     centre = 0.4 + 0.2 * (instruction.target_interval or 0)
     assert instruction.clamped == (abs(0.9 - centre) > 0.1)
 
 
-def test_only_the_latest_steps_entries_can_be_corrected(service: StudyService) -> None:
-    pid = _participant(service)
-    practice = service.record(pid, Throw(0.5)).demonstration
+def test_only_the_latest_steps_entries_can_be_corrected(context: ServiceContext) -> None:
+    pid = _participant(context)
+    practice = demonstrations.record(context, pid, Throw(0.5)).demonstration
     for distance in (0.6, 0.7):
-        service.record(pid, Throw(distance))
-    block = service.record(pid, Throw(0.9)).demonstration
+        demonstrations.record(context, pid, Throw(distance))
+    block = demonstrations.record(context, pid, Throw(0.9)).demonstration
     assert block.phase == "block"
     with pytest.raises(StateConflictError):
-        service.correct(pid, practice.id, "late", Throw(0.4))
-    fixed = service.correct(pid, block.id, "misread tape", Throw(1.1)).demonstration
+        demonstrations.correct(context, pid, practice.id, "late", Throw(0.4))
+    fixed = demonstrations.correct(context, pid, block.id, "misread tape", Throw(1.1)).demonstration
     assert fixed.replaces_id == block.id and fixed.interval == 4
 
 
@@ -142,16 +152,20 @@ def test_a_missing_or_broken_ppo_model_is_refused(tmp_path: Path) -> None:
         planners.prepare(paper_ballthrow().model_copy(update={"planner": spec}), tmp_path)
 
 
-def test_a_refused_write_leaves_the_session_readable(service: StudyService) -> None:
-    pid = _participant(service)
-    service.record(pid, Throw(0.5))
-    service.end_familiarisation(pid, None)  # a new lock version, nothing cached for it
+def test_a_refused_write_leaves_the_session_readable(context: ServiceContext) -> None:
+    pid = _participant(context)
+    demonstrations.record(context, pid, Throw(0.5))
+    # A new lock version, nothing cached for it.
+    session_events.end_familiarisation(context, pid, None)
     with pytest.raises(InvalidInputError):
-        service.record(pid, Throw(50.0))  # reads the records, then rolls back
+        demonstrations.record(context, pid, Throw(50.0))  # reads the records, then rolls back
     with pytest.raises(InvalidInputError):
-        service.record(pid, Throw(0.5, robot_base_position_m=-3.0))
-    snapshot = service.session(pid)
+        demonstrations.record(context, pid, Throw(0.5, robot_base_position_m=-3.0))
+    snapshot = sessions.session(context, pid)
     assert [d.landing_distance_m for d in snapshot.view.demonstrations] == [0.5]
     assert snapshot.view.steps[0].familiarisation is not None
     assert snapshot.view.steps[0].familiarisation.ended == "experimenter"
-    assert service.record(pid, Throw(0.7)).snapshot.instruction.demonstration_number == 2
+    assert (
+        demonstrations.record(context, pid, Throw(0.7)).snapshot.instruction.demonstration_number
+        == 2
+    )

@@ -1,4 +1,4 @@
-"""Viz fixtures: a study service on a fresh SQLite file and the 3D page on a free port."""
+"""Viz fixtures: a study context on a fresh SQLite file and the 3D page on a free port."""
 
 from __future__ import annotations
 
@@ -8,44 +8,47 @@ from pathlib import Path
 
 import pytest
 
+from demoshape.services import demonstrations, enrolment, sessions, studies
+from demoshape.services.context import ServiceContext
+from demoshape.services.demonstrations import Recorded
+from demoshape.services.enrolment import OrderOverride
 from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
-from demoshape.study.service import OrderOverride, Recorded, StudyService
 from demoshape.viz import VizHandle, start_viz
 
 
 @pytest.fixture
-def service(tmp_path: Path) -> Iterator[StudyService]:
-    """A study service over a freshly migrated database."""
+def context(tmp_path: Path) -> Iterator[ServiceContext]:
+    """A study context over a freshly migrated database."""
     url = f"sqlite:///{tmp_path / 'demoshape.db'}"
     upgrade(url)
     database = Database(url)
-    yield StudyService(database, tmp_path / "data")
+    yield ServiceContext(database, tmp_path / "data")
     database.dispose()
 
 
 @pytest.fixture
-def viz(service: StudyService) -> Iterator[VizHandle]:
+def viz(context: ServiceContext) -> Iterator[VizHandle]:
     """The 3D page on a free port, stopped after the test."""
-    handle = start_viz(service, 0)
+    handle = start_viz(context, 0)
     yield handle
     handle.stop()
 
 
 def enrol_active_first(
-    service: StudyService, task_order: tuple[str, str] = ("forward", "backward")
+    context: ServiceContext, task_order: tuple[str, str] = ("forward", "backward")
 ) -> int:
     """A participant of a new paper study who meets the active condition first."""
-    study = service.create_study(paper_ballthrow())
+    study = studies.create_study(context, paper_ballthrow())
     override = OrderOverride(("active", "natural"), task_order, "test of the 3D page")
-    return service.enrol(study.study.id, override).id
+    return enrolment.enrol(context, study.id, override).id
 
 
 def simulated(teacher: SimulatedTeacher, target_m: float | None) -> Throw:
-    """A simulated throw with its trajectories, as the study service stores it."""
+    """A simulated throw with its trajectories, as the study context stores it."""
     throw = teacher.demonstrate(target_m)
     return Throw(
         landing_distance_m=max(throw.landing_distance_m, 0.0),
@@ -54,10 +57,10 @@ def simulated(teacher: SimulatedTeacher, target_m: float | None) -> Throw:
     )
 
 
-def practise(service: StudyService, participant_id: int) -> None:
+def practise(context: ServiceContext, participant_id: int) -> None:
     """End familiarisation with three valid practice throws (no trajectories)."""
     for _ in range(3):
-        service.record(participant_id, Throw(landing_distance_m=1.0))
+        demonstrations.record(context, participant_id, Throw(landing_distance_m=1.0))
 
 
 def wait_for(condition: Callable[[], bool], timeout_s: float) -> float:
@@ -70,8 +73,10 @@ def wait_for(condition: Callable[[], bool], timeout_s: float) -> float:
     return time.monotonic() - started
 
 
-def record_aimed(service: StudyService, participant_id: int, teacher: SimulatedTeacher) -> Recorded:
+def record_aimed(
+    context: ServiceContext, participant_id: int, teacher: SimulatedTeacher
+) -> Recorded:
     """One block throw aimed at the target area when the instruction asks for an interval."""
-    instruction = service.session(participant_id).instruction
+    instruction = sessions.session(context, participant_id).instruction
     target = instruction.robot_to_target_m if instruction.target_interval is not None else None
-    return service.record(participant_id, simulated(teacher, target))
+    return demonstrations.record(context, participant_id, simulated(teacher, target))

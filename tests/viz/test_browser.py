@@ -11,8 +11,8 @@ import pytest
 from PIL import Image
 from playwright.sync_api import Playwright
 
+from demoshape.services.context import ServiceContext
 from demoshape.sim.teacher import SimulatedTeacher
-from demoshape.study.service import StudyService
 from demoshape.viz import VizHandle
 from e2e.conftest import ARGS, CHROMIUM, screenshot_directory
 from viz.conftest import enrol_active_first, practise, record_aimed, wait_for
@@ -25,14 +25,14 @@ def _pixels(png: bytes) -> np.ndarray:
 
 
 def test_page_loads_offline_and_draws_the_robot(
-    viz: VizHandle, service: StudyService, playwright: Playwright, tmp_path: Path
+    viz: VizHandle, context: ServiceContext, playwright: Playwright, tmp_path: Path
 ) -> None:
-    pid = enrol_active_first(service)
+    pid = enrol_active_first(context)
     wait_for(lambda: viz.state is not None and viz.state.participant_id == pid, 3.0)
-    practise(service, pid)
+    practise(context, pid)
     with SimulatedTeacher(4) as teacher:
         for _ in range(5):
-            last = record_aimed(service, pid, teacher).demonstration.id
+            last = record_aimed(context, pid, teacher).demonstration.id
     wait_for(lambda: viz.state is not None and getattr(viz.state.latest, "id", 0) == last, 1.0)
     wait_for(lambda: not viz.scene.animating, 10.0)
     requests: list[str] = []

@@ -11,13 +11,14 @@ import yourdfpy
 from fastapi.testclient import TestClient
 from pydantic import ValidationError
 
+from demoshape.services import demonstrations, sessions
+from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
 from demoshape.sim.kinematics import ARM_JOINTS
 from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.sim.urdf import urdf_path
 from demoshape.study.records import Throw
-from demoshape.study.service import StudyService
 from demoshape.viz import VizHandle
 from demoshape.viz.motion import REST_ARM, parabola, throw_motion
 from demoshape.viz.scene import histogram_series
@@ -63,12 +64,12 @@ def test_scene_holds_the_robot_and_the_areas(viz: VizHandle) -> None:
         assert scene.get_handle_by_name(name) is not None, name
 
 
-def test_a_demonstration_shows_within_a_second(viz: VizHandle, service: StudyService) -> None:
-    pid = enrol_active_first(service)
+def test_a_demonstration_shows_within_a_second(viz: VizHandle, context: ServiceContext) -> None:
+    pid = enrol_active_first(context)
     wait_for(lambda: viz.state is not None and viz.state.participant_id == pid, 3.0)
-    practise(service, pid)
+    practise(context, pid)
     with SimulatedTeacher(3) as teacher:
-        recorded = record_aimed(service, pid, teacher)
+        recorded = record_aimed(context, pid, teacher)
     demo = recorded.demonstration
     elapsed = wait_for(
         lambda: (
@@ -91,14 +92,14 @@ def test_a_demonstration_shows_within_a_second(viz: VizHandle, service: StudySer
     assert state.latest is not None and state.latest.joints is not None
 
 
-def test_the_robot_drives_to_the_next_position(viz: VizHandle, service: StudyService) -> None:
-    pid = enrol_active_first(service)
+def test_the_robot_drives_to_the_next_position(viz: VizHandle, context: ServiceContext) -> None:
+    pid = enrol_active_first(context)
     wait_for(lambda: viz.state is not None and viz.state.participant_id == pid, 3.0)
-    practise(service, pid)
+    practise(context, pid)
     with SimulatedTeacher(5) as teacher:
         # The planner asks for intervals away from the natural position's centre.
         for _ in range(3):
-            recorded = record_aimed(service, pid, teacher)
+            recorded = record_aimed(context, pid, teacher)
             if abs(recorded.snapshot.instruction.base_position_m or 0.0) > 0.05:
                 break
     commanded = recorded.snapshot.instruction.base_position_m
@@ -118,10 +119,10 @@ def test_the_robot_drives_to_the_next_position(viz: VizHandle, service: StudySer
     assert viz.scene.valid_area.position[0] == pytest.approx(commanded)
 
 
-def test_selecting_another_participant(viz: VizHandle, service: StudyService) -> None:
-    first = enrol_active_first(service)
-    practise(service, first)
-    second = enrol_active_first(service, ("backward", "forward"))
+def test_selecting_another_participant(viz: VizHandle, context: ServiceContext) -> None:
+    first = enrol_active_first(context)
+    practise(context, first)
+    second = enrol_active_first(context, ("backward", "forward"))
     wait_for(lambda: viz.state is not None and viz.state.participant_id == second, 10.0)
     # The second participant practises the backward task: the robot turns to face -x.
     wait_for(lambda: viz.scene.displayed_direction == -1 and not viz.scene.animating, 10.0)
@@ -130,11 +131,11 @@ def test_selecting_another_participant(viz: VizHandle, service: StudyService) ->
     wait_for(lambda: viz.state is not None and viz.state.participant_id == first, 10.0)
     assert viz.state is not None and viz.state.latest is not None
     assert viz.scene.participant_dropdown.value.startswith(viz.state.code)
-    study_id = service.session(first).participant.study_id
+    study_id = sessions.session(context, first).participant.study_id
     assert viz.scene.study_dropdown.value.startswith(f"{study_id} · ")
     # New throws of the followed participant still arrive; the other's do not take over.
-    service.record(second, Throw(landing_distance_m=0.8))
-    service.record(first, Throw(landing_distance_m=0.7))
+    demonstrations.record(context, second, Throw(landing_distance_m=0.8))
+    demonstrations.record(context, first, Throw(landing_distance_m=0.7))
     wait_for(
         lambda: (
             viz.state is not None

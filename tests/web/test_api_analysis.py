@@ -17,9 +17,9 @@ from demoshape.analysis.paper_data import (
     ParticipantData,
     write_paper_data,
 )
-from demoshape.study import bc_runs
-from demoshape.study.paper_import import import_paper_data
-from demoshape.study.service import StudyService
+from demoshape.services import bc_runs
+from demoshape.services.context import ServiceContext
+from demoshape.services.paper_import import import_paper_data
 from demoshape.web.app import create_app
 from demoshape.web.routes import analysis
 
@@ -53,8 +53,8 @@ def imported(client: TestClient, tmp_path: Path) -> int:
         for condition, values in ((Condition.NATURAL, HEAPED[k]), (Condition.ACTIVE, SPREAD))
     ]
     write_paper_data(people, tmp_path / "paper" / "forward")
-    service: StudyService = client.app.state.service  # type: ignore[attr-defined]
-    return import_paper_data(service, tmp_path / "paper", study_name="api").study_id
+    context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
+    return import_paper_data(context, tmp_path / "paper", study_name="api").study_id
 
 
 def test_the_analysis_of_an_imported_study(api: TestClient, tmp_path: Path) -> None:

@@ -11,10 +11,10 @@ from fastapi.testclient import TestClient
 from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session
 
+from demoshape.services import planners, studies
+from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
 from demoshape.store.migrate import alembic_config
-from demoshape.study import planners
-from demoshape.study.service import StudyService
 
 
 def test_a_healthy_server_says_ok(client: TestClient, study_id: int, database_backend: str) -> None:
@@ -33,9 +33,9 @@ def test_a_missing_planner_file_degrades_the_server_and_is_named(
 ) -> None:
     adaptive = client.post("/api/studies", json={"preset": "paper-ballthrow-adaptive"})
     assert adaptive.status_code == 201
-    service: StudyService = client.app.state.service  # type: ignore[attr-defined]
-    protocol = service.protocol_of(service.study(study_id).version)
-    path = planners.planner_file(service.data_dir, protocol)
+    context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
+    protocol = studies.study(context, study_id).protocol
+    path = planners.planner_file(context.data_dir, protocol)
     assert path is not None
     path.unlink()
     response = client.get("/api/health")
@@ -66,8 +66,8 @@ def test_a_database_that_does_not_answer_is_unavailable(
         raise OperationalError("SELECT 1", {}, Exception("connection refused"))
         yield  # pragma: no cover
 
-    service: StudyService = client.app.state.service  # type: ignore[attr-defined]
-    monkeypatch.setattr(service.database, "reading", unreachable)
+    context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
+    monkeypatch.setattr(context.database, "reading", unreachable)
     response = client.get("/api/health")
     assert response.status_code == 503
     assert response.json()["failed"] == ["database"]

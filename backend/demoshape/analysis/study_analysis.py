@@ -1,6 +1,6 @@
 """The analysis of a stored study (paper §V-B, figure 6), over plain records.
 
-The study layer (:mod:`demoshape.study.analysis_records`) gathers a :class:`StudyData`: per
+The study layer (:mod:`demoshape.services.analysis_records`) gathers a :class:`StudyData`: per
 task the complete blocks of the participants who did not withdraw, each block's valid,
 non-voided landing distances in order, the protocol's intervals and target, and the
 questionnaire answers with the condition each participant met first. This module imports

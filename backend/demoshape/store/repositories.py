@@ -231,6 +231,12 @@ def demonstrations(session: Session, participant_id: int) -> Sequence[Demonstrat
     return session.scalars(query.order_by(Demonstration.id)).all()
 
 
+def demonstration_joints(session: Session, demonstration_id: int) -> list[list[float]] | None:
+    """A demonstration's joint trajectory (a deferred column, so read on its own)."""
+    query = select(Demonstration.joints).where(Demonstration.id == demonstration_id)
+    return session.scalar(query)
+
+
 def study_demonstrations(session: Session, study_id: int) -> Sequence[Demonstration]:
     """Every demonstration of the study's participants, in the order they were made."""
     query = (

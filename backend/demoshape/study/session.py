@@ -4,6 +4,9 @@ A step is complete when: familiarisation, its rule is met (a run of valid practi
 the time limit since the first practice throw) or the experimenter ended it; a block, it holds
 the protocol's number of valid, non-voided demonstrations; the questionnaire, it was submitted.
 The current step is the first incomplete one. Pause and withdraw are appended events.
+
+The guards at the end say which steps a derived session allows (a throw, an event, a
+correction, the questionnaire); the use cases call them before they write anything.
 """
 
 from __future__ import annotations
@@ -13,8 +16,9 @@ from dataclasses import dataclass
 from datetime import datetime
 from enum import StrEnum
 
-from demoshape.store.models import Demonstration, Participant, SessionEvent
-from demoshape.study.protocol import Protocol
+from demoshape.study.errors import StateConflictError
+from demoshape.study.protocol import Protocol, Questionnaire
+from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord, SessionEventRecord
 from demoshape.study.steps import Step, StepKind, plan_steps
 
 
@@ -82,8 +86,8 @@ class SessionView:
     current: StepStatus | None
     state: State
     robot_base_position_m: float
-    demonstrations: tuple[Demonstration, ...]
-    live: Mapping[int, tuple[Demonstration, ...]]
+    demonstrations: tuple[DemonstrationRecord, ...]
+    live: Mapping[int, tuple[DemonstrationRecord, ...]]
 
     def counts(self, step: Step) -> tuple[int, ...]:
         """Valid, non-voided demonstrations per interval in ``step``."""
@@ -100,7 +104,7 @@ class SessionView:
 
 def _familiarisation(
     protocol: Protocol,
-    throws: Sequence[Demonstration],
+    throws: Sequence[DemonstrationRecord],
     ended_by_experimenter: bool,
     now: datetime,
 ) -> FamiliarisationStatus:
@@ -131,34 +135,66 @@ def _familiarisation(
 
 def derive(
     protocol: Protocol,
-    participant: Participant,
-    demonstrations: Sequence[Demonstration],
-    events: Sequence[SessionEvent],
+    participant: ParticipantRecord,
+    demonstrations: Sequence[DemonstrationRecord],
+    events: Sequence[SessionEventRecord],
     questionnaire_submitted: bool,
     now: datetime,
 ) -> SessionView:
     """The session's state from the participant's records (ordered by id)."""
     steps = plan_steps(protocol, participant.condition_order, participant.task_order)
     # One pass over the records (a request derives the session twice, each time from all of it).
-    live_by_step: dict[int, list[Demonstration]] = {}
+    live_by_step: dict[int, list[DemonstrationRecord]] = {}
     for demo in demonstrations:
         if demo.voided_at is None:
             live_by_step.setdefault(demo.step_index, []).append(demo)
-    ended_steps = {e.step_index for e in events if e.kind == EventKind.FAMILIARISATION_ENDED}
-    statuses: list[StepStatus] = []
-    for step in steps:
-        live = live_by_step.get(step.index, [])
-        valid = sum(1 for d in live if d.valid)
-        fam: FamiliarisationStatus | None = None
-        if step.kind is StepKind.FAMILIARISATION:
-            fam = _familiarisation(protocol, live, step.index in ended_steps, now)
-            complete = fam.ended is not None
-        elif step.kind is StepKind.BLOCK:
-            complete = valid >= protocol.demonstrations_per_block
-        else:
-            complete = questionnaire_submitted
-        statuses.append(StepStatus(step, complete, valid, len(live), fam))
+    ended = {e.step_index for e in events if e.kind == EventKind.FAMILIARISATION_ENDED}
+    statuses = tuple(
+        _status(
+            protocol, step, live_by_step.get(step.index, []), ended, questionnaire_submitted, now
+        )
+        for step in steps
+    )
     current = next((s for s in statuses if not s.complete), None)
+    base = (
+        demonstrations[-1].robot_base_position_m
+        if demonstrations
+        else protocol.geometry.natural_base_x
+    )
+    return SessionView(
+        protocol=protocol,
+        steps=statuses,
+        current=current,
+        state=_state(current, events),
+        robot_base_position_m=base,
+        demonstrations=tuple(demonstrations),
+        live={index: tuple(live) for index, live in live_by_step.items()},
+    )
+
+
+def _status(
+    protocol: Protocol,
+    step: Step,
+    live: Sequence[DemonstrationRecord],
+    familiarisation_ended: set[int],
+    questionnaire_submitted: bool,
+    now: datetime,
+) -> StepStatus:
+    """One step's progress from its live demonstrations (see the module docstring)."""
+    valid = sum(1 for d in live if d.valid)
+    fam: FamiliarisationStatus | None = None
+    if step.kind is StepKind.FAMILIARISATION:
+        fam = _familiarisation(protocol, live, step.index in familiarisation_ended, now)
+        complete = fam.ended is not None
+    elif step.kind is StepKind.BLOCK:
+        complete = valid >= protocol.demonstrations_per_block
+    else:
+        complete = questionnaire_submitted
+    return StepStatus(step, complete, valid, len(live), fam)
+
+
+def _state(current: StepStatus | None, events: Sequence[SessionEventRecord]) -> State:
+    """Withdrawn, done, paused (by the latest pause or resume) or the current step's kind."""
     paused = False
     withdrawn = False
     for event in events:
@@ -169,24 +205,79 @@ def derive(
         elif event.kind == EventKind.WITHDRAW:
             withdrawn = True
     if withdrawn:
-        state = State.WITHDRAWN
-    elif current is None:
-        state = State.DONE
-    elif paused:
-        state = State.PAUSED
-    else:
-        state = State(current.step.kind.value)
-    base = (
-        demonstrations[-1].robot_base_position_m
-        if demonstrations
-        else protocol.geometry.natural_base_x
+        return State.WITHDRAWN
+    if current is None:
+        return State.DONE
+    if paused:
+        return State.PAUSED
+    return State(current.step.kind.value)
+
+
+# -- guards: which steps a derived session allows ------------------------------------------
+
+
+def check_open(view: SessionView) -> None:
+    """Refuse any step of a withdrawn or paused session (:class:`StateConflictError`)."""
+    if view.state is State.WITHDRAWN:
+        raise StateConflictError("the participant has withdrawn")
+    if view.state is State.PAUSED:
+        raise StateConflictError("the session is paused; resume it first")
+
+
+def check_accepts_throw(view: SessionView) -> StepStatus:
+    """The step a throw would be stored in: a familiarisation step or a block in progress."""
+    check_open(view)
+    current = view.current
+    if current is None or current.step.kind is StepKind.QUESTIONNAIRE:
+        raise StateConflictError(f"the session is in {view.state.value}; no throws now")
+    return current
+
+
+_EVENT_ALLOWED = {
+    EventKind.PAUSE: lambda state: state not in (State.PAUSED, State.DONE, State.WITHDRAWN),
+    EventKind.RESUME: lambda state: state is State.PAUSED,
+    EventKind.WITHDRAW: lambda state: state not in (State.DONE, State.WITHDRAWN),
+}
+
+
+def check_event(view: SessionView, kind: EventKind) -> int:
+    """Refuse an event the session's state does not allow; the step index it is recorded at."""
+    if kind is EventKind.FAMILIARISATION_ENDED:
+        if view.state is not State.FAMILIARISATION:
+            raise StateConflictError(f"the session is in {view.state.value}, not familiarisation")
+    elif not _EVENT_ALLOWED[kind](view.state):
+        raise StateConflictError(f"cannot {kind.value} a session in {view.state.value}")
+    return view.current.step.index if view.current is not None else len(view.steps)
+
+
+def check_correctable(
+    view: SessionView, demonstration_id: int, questionnaire_submitted: bool
+) -> DemonstrationRecord | None:
+    """The demonstration to void (``None``: not the participant's), if it may be corrected:
+    not voided yet, and no later step has entries (throws, or the submitted questionnaire)."""
+    check_open(view)
+    original = next((d for d in view.demonstrations if d.id == demonstration_id), None)
+    if original is None:
+        return None
+    if original.voided_at is not None:
+        raise StateConflictError("this demonstration is already voided")
+    answered_after = questionnaire_submitted and any(
+        s.step.kind is StepKind.QUESTIONNAIRE and s.step.index > original.step_index
+        for s in view.steps
     )
-    return SessionView(
-        protocol=protocol,
-        steps=tuple(statuses),
-        current=current,
-        state=state,
-        robot_base_position_m=base,
-        demonstrations=tuple(demonstrations),
-        live={index: tuple(live) for index, live in live_by_step.items()},
-    )
+    if view.records_after(original.step_index) or answered_after:
+        raise StateConflictError("later steps have entries; it can no longer be corrected")
+    return original
+
+
+def check_questionnaire_open(view: SessionView, submitted: bool) -> Questionnaire:
+    """The questionnaire to answer; refuses a second submission, or one while the session is
+    not at its questionnaire."""
+    if submitted:
+        raise StateConflictError("the questionnaire was already submitted")
+    questionnaire = view.protocol.questionnaire
+    if questionnaire is None or view.state is not State.QUESTIONNAIRE:
+        raise StateConflictError(
+            f"the session is in {view.state.value}; the questionnaire is not open"
+        )
+    return questionnaire

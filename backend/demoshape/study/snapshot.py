@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from demoshape.store.models import Participant
 from demoshape.study.instructions import Instruction
 from demoshape.study.session import SessionView
+from demoshape.study.shapes import ParticipantRecord
 from demoshape.study.steps import StepKind
 
 
@@ -14,7 +14,7 @@ from demoshape.study.steps import StepKind
 class SessionSnapshot:
     """A participant, their derived session and the instruction in effect."""
 
-    participant: Participant
+    participant: ParticipantRecord
     view: SessionView
     instruction: Instruction
 

@@ -1,6 +1,6 @@
 """The live 3D page: a viser server that follows one participant's session.
 
-Started with the study server (:func:`start_viz`), it polls the study service every
+Started with the study server (:func:`start_viz`), it polls the services every
 :data:`POLL_PERIOD_S` for the selected participant and redraws when the session changes, so
 an accepted demonstration shows within a second. The experimenter picks the study and the
 participant in the page's dropdowns; until they do, the page follows the newest participant
@@ -16,8 +16,9 @@ from typing import Any
 
 import viser
 
+from demoshape.services import sessions, studies
+from demoshape.services.context import ServiceContext
 from demoshape.study.errors import StudyError
-from demoshape.study.service import StudyService
 from demoshape.viz.scene import VizScene
 from demoshape.viz.state import VizState, state_of
 
@@ -30,8 +31,8 @@ _NONE = "(none)"
 class VizHandle:
     """A running 3D page: its port, the participant it follows, and :meth:`stop`."""
 
-    def __init__(self, service: StudyService, port: int, host: str = "127.0.0.1") -> None:
-        self.service = service
+    def __init__(self, context: ServiceContext, port: int, host: str = "127.0.0.1") -> None:
+        self.context = context
         self.server = viser.ViserServer(host=host, port=port, label="demoshape", verbose=False)
         self.scene = VizScene(self.server)
         self.state: VizState | None = None
@@ -65,7 +66,7 @@ class VizHandle:
 
     def select(self, participant_id: int) -> None:
         """Follow ``participant_id`` (and its study) from now on; unknown ids raise NotFound."""
-        snapshot = self.service.session(participant_id)
+        snapshot = sessions.session(self.context, participant_id)
         with self._lock:
             self._follow_newest = False
             self._study_id = snapshot.participant.study_id
@@ -119,17 +120,17 @@ class VizHandle:
             return
         previous = self.state
         known = previous.latest if previous and previous.participant_id == participant_id else None
-        state = state_of(self.service, self.service.session(participant_id), known)
+        state = state_of(self.context, sessions.session(self.context, participant_id), known)
         if state != previous:
             self.scene.show(state, previous)
             self.state = state
 
     def _refresh_lists(self) -> None:
-        infos = self.service.studies()
-        studies = {f"{i.study.id} · {i.study.name[:40]}": i.study.id for i in infos}
+        infos = studies.studies(self.context)
+        listed = {f"{i.id} · {i.name[:40]}": i.id for i in infos}
         with self._lock:
             if self._follow_newest and infos:
-                self._study_id = infos[-1].study.id
+                self._study_id = infos[-1].id
             study_id = self._study_id
         participants: dict[str, int] = {}
         if study_id is not None:
@@ -137,15 +138,15 @@ class VizHandle:
                 f"{s.participant.code} (#{s.participant.ordinal}, {s.view.state.value})": (
                     s.participant.id
                 )
-                for s in self.service.participants(study_id)
+                for s in sessions.participants(self.context, study_id)
             }
         with self._lock:
             if participants and (self._follow_newest or self._participant_id is None):
                 self._participant_id = max(participants.values())
-            self._studies, self._participants = studies, participants
+            self._studies, self._participants = listed, participants
             chosen_study, chosen = self._study_id, self._participant_id
             self._listed_at = time.monotonic()
-        _choose(self.scene.study_dropdown, studies, chosen_study)
+        _choose(self.scene.study_dropdown, listed, chosen_study)
         _choose(self.scene.participant_dropdown, participants, chosen)
 
 
@@ -162,6 +163,6 @@ def _choose(
         dropdown.value = label  # type: ignore[misc]
 
 
-def start_viz(service: StudyService, port: int, host: str = "127.0.0.1") -> VizHandle:
+def start_viz(context: ServiceContext, port: int, host: str = "127.0.0.1") -> VizHandle:
     """Start the 3D page on ``port`` (0: any free port)."""
-    return VizHandle(service, port, host)
+    return VizHandle(context, port, host)

@@ -77,23 +77,22 @@ def _serve(
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     stopping = threading.Event()
     signal.signal(signal.SIGTERM, lambda _signal, _frame: stopping.set())
-    from demoshape.store.database import Database
-    from demoshape.study.service import StudyService
+    from demoshape.services.context import context_at
     from demoshape.viz.live import start_viz
 
-    database = Database(database_url)
+    context = context_at(database_url, Path(data_dir))
     try:
-        handle = start_viz(StudyService(database, Path(data_dir)), port, host)
+        handle = start_viz(context, port, host)
     except Exception as error:  # reported to the server, which fails its start-up with it
         sender.send((False, f"{type(error).__name__}: {error}"))
-        database.dispose()
+        context.dispose()
         return
     sender.send((True, handle.port))
     sender.close()
     while not stopping.wait(_PARENT_CHECK_S) and os.getppid() == parent:
         pass
     handle.stop()
-    database.dispose()
+    context.dispose()
 
 
 def start_viz_process(database_url: str, data_dir: Path, port: int, host: str) -> VizProcess:

@@ -1,4 +1,4 @@
-"""What the 3D page shows of one session, read from the study service.
+"""What the 3D page shows of one session, read through the services.
 
 A :class:`VizState` is a plain, comparable value: the page redraws only when it changes. The
 frame is the robot's world frame of the protocol (:class:`~demoshape.study.protocol.Geometry`):
@@ -9,11 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sqlalchemy import select
-
-from demoshape.store.models import Demonstration
+from demoshape.services import sessions
+from demoshape.services.context import ServiceContext
 from demoshape.study.protocol import Protocol
-from demoshape.study.service import StudyService
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.study.steps import StepKind
 
@@ -55,17 +53,8 @@ def _direction(protocol: Protocol, task: str) -> int:
     return next(t.direction for t in protocol.tasks if t.id == task)
 
 
-def _joints(service: StudyService, demonstration_id: int) -> tuple[tuple[float, ...], ...] | None:
-    """The stored joint trajectory (a deferred column, so read in its own query)."""
-    with service.database.reading() as session:
-        rows = session.scalar(
-            select(Demonstration.joints).where(Demonstration.id == demonstration_id)
-        )
-    return None if rows is None else tuple(tuple(float(v) for v in row) for row in rows)
-
-
 def state_of(
-    service: StudyService, snapshot: SessionSnapshot, known: LatestThrow | None = None
+    context: ServiceContext, snapshot: SessionSnapshot, known: LatestThrow | None = None
 ) -> VizState:
     """The drawn state of a session; ``known`` (the last throw drawn) saves re-reading joints."""
     view = snapshot.view
@@ -85,7 +74,7 @@ def state_of(
                 base_position_m=demo.robot_base_position_m,
                 landing_distance_m=demo.landing_distance_m,
                 valid=demo.valid,
-                joints=_joints(service, demo.id) if demo.has_trajectory else None,
+                joints=sessions.joints(context, demo.id) if demo.has_trajectory else None,
             )
     current = view.current
     # The block on show: the current one, else the latest block with throws.

@@ -9,14 +9,13 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from starlette.concurrency import run_in_threadpool
 
+from demoshape.services.context import context_for
+from demoshape.services.health import HealthChecks
+from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
-from demoshape.store.checkpoint import WalCheckpointer
-from demoshape.store.database import Database, sqlite_file
-from demoshape.study.service import StudyService
 from demoshape.viz import start_viz_process
 from demoshape.web import pages, problems, request_log
 from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
-from demoshape.web.startup import StartupReport, prepare
 
 
 def announce(report: StartupReport) -> None:
@@ -40,12 +39,11 @@ def announce(report: StartupReport) -> None:
 def create_app(settings: Settings | None = None) -> FastAPI:
     """The app on ``settings`` (default: from the environment); start-up migrates the DB."""
     settings = settings or Settings()
-    database = Database(settings.database_url, settings.sqlite_synchronous)
-    service = StudyService(database, settings.data_dir)
+    context = context_for(settings)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        report = await run_in_threadpool(prepare, settings, service)
+        report = await run_in_threadpool(prepare, settings, context)
         announce(report)
         viz = None
         if settings.viz_port:
@@ -62,8 +60,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
         gc.collect()
         gc.freeze()
-        database_file = sqlite_file(settings.database_url)
-        checkpointer = None if database_file is None else WalCheckpointer(database_file)
+        checkpointer = context.wal_checkpointer()
         if checkpointer is not None:
             checkpointer.start()
         yield
@@ -71,7 +68,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             viz.stop()
         if checkpointer is not None:
             checkpointer.stop()
-        database.dispose()
+        context.dispose()
 
     app = FastAPI(
         title="demoshape study server",
@@ -81,8 +78,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=lifespan,
     )
     app.state.settings = settings
-    app.state.service = service
-    app.state.health = health.HealthChecks(service)
+    app.state.context = context
+    app.state.health = HealthChecks(context)
     problems.install(app)
     # Routes are matched router by router: the stations' routes come first.
     for module in (participants, studies, questionnaire, health, auth, analysis):

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Literal
 
-from demoshape.store.models import Demonstration, Participant, ProtocolVersion, Study
+from demoshape.services.studies import StudyInfo
 from demoshape.study.instructions import Instruction
 from demoshape.study.session import StepStatus
+from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.schemas import (
     DecisionOut,
@@ -20,20 +21,20 @@ from demoshape.web.schemas import (
 )
 
 
-def study_out(study: Study, version: ProtocolVersion, enrolled: bool) -> StudyOut:
-    """A study with its current protocol."""
+def study_out(info: StudyInfo) -> StudyOut:
+    """A study with its current protocol (frozen once a participant is enrolled)."""
     return StudyOut(
-        id=study.id,
-        name=study.name,
-        created_at=study.created_at,
-        protocol_version=version.version,
-        protocol_checksum=version.checksum,
-        protocol=version.body,
-        frozen=enrolled,
+        id=info.id,
+        name=info.name,
+        created_at=info.created_at,
+        protocol_version=info.protocol_version,
+        protocol_checksum=info.protocol_checksum,
+        protocol=info.protocol_body,
+        frozen=info.participants > 0,
     )
 
 
-def questionnaire_url(public_url: str, participant: Participant) -> str:
+def questionnaire_url(public_url: str, participant: ParticipantRecord) -> str:
     """The link that opens this participant's questionnaire (and nothing else)."""
     return f"{public_url.rstrip('/')}/questionnaire/{participant.questionnaire_token}"
 
@@ -56,7 +57,7 @@ def participant_out(snapshot: SessionSnapshot, public_url: str) -> ParticipantOu
     )
 
 
-def demonstration_out(demo: Demonstration) -> DemonstrationOut:
+def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
     """A stored demonstration with its decision."""
     return DemonstrationOut(
         id=demo.id,

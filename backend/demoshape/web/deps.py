@@ -1,4 +1,4 @@
-"""FastAPI dependencies: the app's service and settings, and authentication."""
+"""FastAPI dependencies: the app's service context and settings, and authentication."""
 
 from __future__ import annotations
 
@@ -8,18 +8,18 @@ from typing import Annotated
 from fastapi import Depends, Header, HTTPException, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
+from demoshape.services import accounts
+from demoshape.services.context import ServiceContext
+from demoshape.services.transactions import run_transaction
 from demoshape.settings import Settings
-from demoshape.store import accounts
-from demoshape.study.service import StudyService
-from demoshape.web.blocking import run_transaction
 
 _bearer = HTTPBearer(auto_error=False, description="An API token (see README: Scripts).")
 
 
-async def get_service(request: Request) -> StudyService:
-    """The app's study service."""
-    service: StudyService = request.app.state.service
-    return service
+async def get_context(request: Request) -> ServiceContext:
+    """The app's service context: what every use case works with."""
+    context: ServiceContext = request.app.state.context
+    return context
 
 
 async def get_settings(request: Request) -> Settings:
@@ -28,13 +28,8 @@ async def get_settings(request: Request) -> Settings:
     return settings
 
 
-ServiceDep = Annotated[StudyService, Depends(get_service)]
+ContextDep = Annotated[ServiceContext, Depends(get_context)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
-
-
-def _token_known(service: StudyService, token: str) -> bool:
-    with service.database.reading() as session:
-        return accounts.token_known(session, token)
 
 
 async def require_experimenter(
@@ -43,11 +38,11 @@ async def require_experimenter(
 ) -> None:
     """Accept ``DEMOSHAPE_API_TOKEN`` or an issued token; otherwise 401.
 
-    Runs on the event loop: the environment's token needs no database look-up. The service
+    Runs on the event loop: the environment's token needs no database look-up. The context
     and settings are read from the app, not as dependencies: every experimenter request
     solves this one, and each sub-dependency costs FastAPI a resolution.
     """
-    service: StudyService = request.app.state.service
+    context: ServiceContext = request.app.state.context
     settings: Settings = request.app.state.settings
     challenge = {"WWW-Authenticate": "Bearer"}
     if credentials is None or credentials.scheme.lower() != "bearer":
@@ -55,7 +50,7 @@ async def require_experimenter(
     token = credentials.credentials
     if settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode()):
         return
-    if await run_transaction(service.database, _token_known, service, token):
+    if await run_transaction(context, accounts.token_known, token):
         return
     raise HTTPException(401, "unknown token", challenge)
 

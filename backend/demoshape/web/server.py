@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import uvicorn
 
+from demoshape.services import accounts
+from demoshape.services.context import open_context
 from demoshape.settings import Settings
-from demoshape.store import accounts
-from demoshape.store.database import Database
-from demoshape.store.migrate import upgrade
 from demoshape.web.app import create_app
 
 
@@ -27,11 +26,5 @@ def serve(host: str, port: int) -> None:
 
 def create_token(name: str) -> str:
     """Issue a named API token on ``DATABASE_URL`` (migrating it first); returns its value."""
-    settings = Settings()
-    upgrade(settings.database_url)
-    database = Database(settings.database_url)
-    try:
-        with database.writing() as session:
-            return accounts.issue_token(session, name)
-    finally:
-        database.dispose()
+    with open_context() as context:
+        return accounts.issue_token(context, name).token

@@ -7,21 +7,21 @@ from typing import Any
 from fastapi import APIRouter, HTTPException
 
 from demoshape.analysis.study_analysis import analyse_study
-from demoshape.study import bc_runs
-from demoshape.study.analysis_records import read_study_data
-from demoshape.web.deps import Experimenter, ServiceDep
+from demoshape.services import bc_runs
+from demoshape.services.analysis_records import read_study_data
+from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.routes.ids import StudyId
 
 router = APIRouter(prefix="/api/studies", tags=["analysis"], dependencies=[Experimenter])
 
 
 @router.get("/{study_id}/analysis")
-def study_analysis(study_id: StudyId, service: ServiceDep) -> dict[str, Any]:
+def study_analysis(study_id: StudyId, context: ContextDep) -> dict[str, Any]:
     """Per task e_dev per participant and condition, M and population SD, paired t-test and
     Cohen's d; the questionnaire by the condition met first; BC landing errors when
     ``demoshape evaluate-bc`` ran on the study's default models folder."""
-    data = read_study_data(service, study_id)
-    models = bc_runs.default_models_dir(service.data_dir, study_id)
+    data = read_study_data(context, study_id)
+    models = bc_runs.default_models_dir(context.data_dir, study_id)
     bc = None
     if (models / bc_runs.EVALUATION).is_file():
         try:

@@ -4,26 +4,23 @@ from __future__ import annotations
 
 from fastapi import APIRouter, HTTPException
 
-from demoshape.store import accounts
-from demoshape.web.deps import Experimenter, ServiceDep
+from demoshape.services import accounts
+from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.schemas import LoginIn, TokenIn, TokenOut
 
 router = APIRouter(prefix="/api", tags=["auth"])
 
 
 @router.post("/auth/login", status_code=201)
-def login(body: LoginIn, service: ServiceDep) -> TokenOut:
+def login(body: LoginIn, context: ContextDep) -> TokenOut:
     """Exchange experimenter credentials for a new Bearer token."""
-    with service.database.writing() as session:
-        user = accounts.login(session, body.username, body.password)
-        if user is None:
-            raise HTTPException(401, "wrong username or password", {"WWW-Authenticate": "Bearer"})
-        name = f"login {user.username}"
-        return TokenOut(token=accounts.issue_token(session, name, user), name=name)
+    issued = accounts.login(context, body.username, body.password)
+    if issued is None:
+        raise HTTPException(401, "wrong username or password", {"WWW-Authenticate": "Bearer"})
+    return TokenOut.model_validate(issued, from_attributes=True)
 
 
 @router.post("/tokens", status_code=201, dependencies=[Experimenter])
-def create_token(body: TokenIn, service: ServiceDep) -> TokenOut:
+def create_token(body: TokenIn, context: ContextDep) -> TokenOut:
     """A new named API token for a script (shown once)."""
-    with service.database.writing() as session:
-        return TokenOut(token=accounts.issue_token(session, body.name), name=body.name)
+    return TokenOut.model_validate(accounts.issue_token(context, body.name), from_attributes=True)

@@ -1,35 +1,21 @@
-"""Health, polled by Docker every few seconds: the database, its migrations, planner files.
-
-``ok`` (200) when every check passes. ``unavailable`` (503) when the database does not answer
-or its schema is not at the newest migration: no request can be trusted. ``degraded`` (503)
-when a study's planner file is missing: that study's active blocks answer 503 until it is back.
-
-A poll costs two small queries and a ``stat`` per study: nothing is solved, hashed or loaded,
-and the file each protocol needs is worked out once per protocol checksum.
-"""
+"""``GET /api/health``: the checks of :mod:`demoshape.services.health`; 503 unless ``ok``."""
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, Depends, Request, Response
-from pydantic import BaseModel
-from sqlalchemy import text
-from sqlalchemy.exc import DBAPIError, SQLAlchemyError
-from sqlalchemy.orm import Session
+from pydantic import BaseModel, ConfigDict
 
-from demoshape.store import repositories as repo
-from demoshape.store.migrate import head_revisions
-from demoshape.store.models import ProtocolVersion
-from demoshape.study import planners
-from demoshape.study.service import StudyService
+from demoshape.services.health import HealthChecks
 
 router = APIRouter(prefix="/api", tags=["health"])
 
 
 class CheckOut(BaseModel):
     """One check: whether it passed, and what was found."""
+
+    model_config = ConfigDict(from_attributes=True)
 
     ok: bool
     detail: str
@@ -38,76 +24,12 @@ class CheckOut(BaseModel):
 class HealthOut(BaseModel):
     """The server's health; ``failed`` names the checks that did not pass."""
 
+    model_config = ConfigDict(from_attributes=True)
+
     status: Literal["ok", "degraded", "unavailable"]
     database: str
     checks: dict[str, CheckOut]
     failed: list[str]
-
-
-class HealthChecks:
-    """The checks over a study service, with each protocol's planner file remembered."""
-
-    def __init__(self, service: StudyService) -> None:
-        self.service = service
-        self._files: dict[str, Path | None] = {}
-
-    def run(self) -> HealthOut:
-        """Check the database, then (when it is at head) the studies' planner files."""
-        dialect = self.service.database.read_engine.dialect.name
-        checks: dict[str, CheckOut] = {}
-        try:
-            with self.service.database.reading() as session:
-                session.connection()  # connects: a failure so far is the database's
-                checks["database"] = CheckOut(ok=True, detail=f"{dialect} answers")
-                checks["migrations"] = _migrations(session)
-                if checks["migrations"].ok:
-                    checks["planners"] = self._planners(session)
-        except SQLAlchemyError as exc:
-            checks["database"] = CheckOut(ok=False, detail=_first_line(exc))
-        failed = [name for name, check in checks.items() if not check.ok]
-        if "database" in failed or "migrations" in failed:
-            status: Literal["ok", "degraded", "unavailable"] = "unavailable"
-        else:
-            status = "degraded" if failed else "ok"
-        return HealthOut(status=status, database=dialect, checks=checks, failed=failed)
-
-    def _planners(self, session: Session) -> CheckOut:
-        missing = []
-        studies = repo.latest_protocol_keys(session)
-        for study_id, version_id, checksum in studies:
-            path = self._file(session, version_id, checksum)
-            if path is not None and not path.is_file():
-                missing.append(f"study {study_id}: {path} is missing")
-        if missing:
-            return CheckOut(ok=False, detail="; ".join(missing))
-        return CheckOut(ok=True, detail="every study's planner is on disk")
-
-    def _file(self, session: Session, version_id: int, checksum: str) -> Path | None:
-        if checksum not in self._files:
-            version = session.get_one(ProtocolVersion, version_id)
-            protocol = self.service.protocol_of(version)
-            self._files[checksum] = planners.planner_file(self.service.data_dir, protocol)
-        return self._files[checksum]
-
-
-def _migrations(session: Session) -> CheckOut:
-    # A plain query: Alembic's MigrationContext would inspect the schema first, at every poll.
-    try:
-        current = frozenset(session.scalars(text("SELECT version_num FROM alembic_version")))
-    except DBAPIError:  # no such table: never migrated
-        current = frozenset()
-    heads = head_revisions()
-    if current == heads:
-        return CheckOut(ok=True, detail=f"at {', '.join(sorted(heads))}")
-    at = ", ".join(sorted(current)) or "no migration"
-    return CheckOut(ok=False, detail=f"at {at}, the newest is {', '.join(sorted(heads))}")
-
-
-def _first_line(exc: SQLAlchemyError) -> str:
-    # The driver's message without SQLAlchemy's statement and parameters.
-    cause = getattr(exc, "orig", None) or exc
-    lines = str(cause).strip().splitlines()
-    return f"{type(cause).__name__}: {lines[0] if lines else 'no message'}"
 
 
 async def get_checks(request: Request) -> HealthChecks:
@@ -119,7 +41,7 @@ async def get_checks(request: Request) -> HealthChecks:
 @router.get("/health", responses={503: {"model": HealthOut, "description": "Not healthy"}})
 def health(checks: Annotated[HealthChecks, Depends(get_checks)], response: Response) -> HealthOut:
     """``ok`` (200), or ``degraded``/``unavailable`` (503) with the failed checks."""
-    result = checks.run()
+    result = HealthOut.model_validate(checks.run())
     if result.status != "ok":
         response.status_code = 503
     return result

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
+from demoshape.services import demonstrations, session_events, sessions
+from demoshape.services.demonstrations import Recorded
+from demoshape.services.transactions import run_transaction
 from demoshape.study.records import Throw
-from demoshape.study.service import Recorded
 from demoshape.study.snapshot import SessionSnapshot
-from demoshape.web.blocking import run_transaction
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
-from demoshape.web.deps import Experimenter, IdempotencyKey, ServiceDep, SettingsDep
+from demoshape.web.deps import ContextDep, Experimenter, IdempotencyKey, SettingsDep
 from demoshape.web.preconditions import ExpectedVersion, etag, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
 from demoshape.web.schemas import (
@@ -55,24 +56,25 @@ def _reason(body: ReasonIn | None) -> str | None:
 
 
 # The routes are ``async`` and run their transaction with ``run_transaction``: on SQLite all
-# of a station's requests then run on the event loop, without thread hand-offs (see blocking).
+# of a station's requests then run on the event loop, without thread hand-offs (see
+# demoshape.services.transactions).
 
 
 @router.get("/{participant_id}")
 async def get_participant(
-    participant_id: ParticipantId, service: ServiceDep, settings: SettingsDep
+    participant_id: ParticipantId, context: ContextDep, settings: SettingsDep
 ) -> ParticipantOut:
     """The participant with orders and questionnaire link."""
-    snapshot = await run_transaction(service.database, service.session, participant_id)
+    snapshot = await run_transaction(context, sessions.session, participant_id)
     return participant_out(snapshot, settings.public_url)
 
 
 @router.get("/{participant_id}/session")
 async def get_session(
-    participant_id: ParticipantId, service: ServiceDep, response: Response
+    participant_id: ParticipantId, context: ContextDep, response: Response
 ) -> SessionOut:
     """The session's state, progress and the next instruction; its version is the ``ETag``."""
-    snapshot = await run_transaction(service.database, service.session, participant_id)
+    snapshot = await run_transaction(context, sessions.session, participant_id)
     return _stepped(snapshot, response)
 
 
@@ -85,7 +87,7 @@ async def get_session(
 async def submit_demonstration(
     participant_id: ParticipantId,
     body: DemonstrationIn,
-    service: ServiceDep,
+    context: ContextDep,
     expected: ExpectedVersion,
     idempotency_key: IdempotencyKey = None,
 ) -> Response:
@@ -96,7 +98,7 @@ async def submit_demonstration(
     changed since that version is refused with 412.
     """
     recorded = await run_transaction(
-        service.database, service.record, participant_id, _throw(body), idempotency_key, expected
+        context, demonstrations.record, participant_id, _throw(body), idempotency_key, expected
     )
     out = _submission(recorded)
     headers = {"ETag": etag(out.version)}
@@ -108,10 +110,10 @@ async def submit_demonstration(
 
 @router.get("/{participant_id}/demonstrations")
 async def list_demonstrations(
-    participant_id: ParticipantId, service: ServiceDep
+    participant_id: ParticipantId, context: ContextDep
 ) -> list[DemonstrationOut]:
     """Every demonstration of the participant, voided ones included, in order."""
-    snapshot = await run_transaction(service.database, service.session, participant_id)
+    snapshot = await run_transaction(context, sessions.session, participant_id)
     return [demonstration_out(d) for d in snapshot.view.demonstrations]
 
 
@@ -120,15 +122,15 @@ async def correct_demonstration(
     participant_id: ParticipantId,
     demonstration_id: DemonstrationId,
     body: CorrectionIn,
-    service: ServiceDep,
+    context: ContextDep,
     response: Response,
     expected: ExpectedVersion,
 ) -> SubmissionOut:
     """Void a demonstration with a reason and optionally re-enter it (nothing is overwritten)."""
     throw = None if body.re_enter is None else _throw(body.re_enter)
     recorded = await run_transaction(
-        service.database,
-        service.correct,
+        context,
+        demonstrations.correct,
         participant_id,
         demonstration_id,
         body.reason,
@@ -143,14 +145,14 @@ async def correct_demonstration(
 @router.post("/{participant_id}/familiarisation/end")
 async def end_familiarisation(
     participant_id: ParticipantId,
-    service: ServiceDep,
+    context: ContextDep,
     response: Response,
     expected: ExpectedVersion,
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """The experimenter ends the current familiarisation step."""
     snapshot = await run_transaction(
-        service.database, service.end_familiarisation, participant_id, _reason(body), expected
+        context, session_events.end_familiarisation, participant_id, _reason(body), expected
     )
     return _stepped(snapshot, response)
 
@@ -158,14 +160,14 @@ async def end_familiarisation(
 @router.post("/{participant_id}/pause")
 async def pause(
     participant_id: ParticipantId,
-    service: ServiceDep,
+    context: ContextDep,
     response: Response,
     expected: ExpectedVersion,
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """Pause the session."""
     snapshot = await run_transaction(
-        service.database, service.pause, participant_id, _reason(body), expected
+        context, session_events.pause, participant_id, _reason(body), expected
     )
     return _stepped(snapshot, response)
 
@@ -173,14 +175,14 @@ async def pause(
 @router.post("/{participant_id}/resume")
 async def resume(
     participant_id: ParticipantId,
-    service: ServiceDep,
+    context: ContextDep,
     response: Response,
     expected: ExpectedVersion,
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """Resume a paused session."""
     snapshot = await run_transaction(
-        service.database, service.resume, participant_id, _reason(body), expected
+        context, session_events.resume, participant_id, _reason(body), expected
     )
     return _stepped(snapshot, response)
 
@@ -188,13 +190,13 @@ async def resume(
 @router.post("/{participant_id}/withdraw")
 async def withdraw(
     participant_id: ParticipantId,
-    service: ServiceDep,
+    context: ContextDep,
     response: Response,
     expected: ExpectedVersion,
     body: ReasonIn | None = None,
 ) -> SessionOut:
     """Withdraw the participant (final)."""
     snapshot = await run_transaction(
-        service.database, service.withdraw, participant_id, _reason(body), expected
+        context, session_events.withdraw, participant_id, _reason(body), expected
     )
     return _stepped(snapshot, response)

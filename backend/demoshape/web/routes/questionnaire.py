@@ -6,11 +6,12 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path
 
-from demoshape.store.models import QuestionnaireResponse
+from demoshape.services import questionnaire
+from demoshape.services.transactions import run_transaction
 from demoshape.study.session import State
+from demoshape.study.shapes import AnswersRecord
 from demoshape.study.snapshot import SessionSnapshot
-from demoshape.web.blocking import run_transaction
-from demoshape.web.deps import ServiceDep
+from demoshape.web.deps import ContextDep
 from demoshape.web.schemas import LikertItemOut, QuestionnaireIn, QuestionnaireOut
 
 router = APIRouter(prefix="/api/questionnaire", tags=["questionnaire"])
@@ -18,19 +19,19 @@ router = APIRouter(prefix="/api/questionnaire", tags=["questionnaire"])
 Token = Annotated[str, Path(min_length=8, max_length=64, pattern=r"^[A-Za-z0-9_-]+$")]
 
 
-def _out(snapshot: SessionSnapshot, response: QuestionnaireResponse | None) -> QuestionnaireOut:
+def _out(snapshot: SessionSnapshot, response: AnswersRecord | None) -> QuestionnaireOut:
     protocol = snapshot.view.protocol
-    questionnaire = protocol.questionnaire
-    items = {} if questionnaire is None else {i.id: i.text for i in questionnaire.items}
+    form = protocol.questionnaire
+    items = {} if form is None else {i.id: i.text for i in form.items}
     return QuestionnaireOut(
         participant_code=snapshot.participant.code,
         items=[
             LikertItemOut(id=i, text=items[i]) for i in snapshot.participant.questionnaire_order
         ],
-        scale_min=1 if questionnaire is None else questionnaire.scale_min,
-        scale_max=5 if questionnaire is None else questionnaire.scale_max,
-        low_label="" if questionnaire is None else questionnaire.low_label,
-        high_label="" if questionnaire is None else questionnaire.high_label,
+        scale_min=1 if form is None else form.scale_min,
+        scale_max=5 if form is None else form.scale_max,
+        low_label="" if form is None else form.low_label,
+        high_label="" if form is None else form.high_label,
         open=response is None and snapshot.view.state is State.QUESTIONNAIRE,
         submitted=response is not None,
         answers=None if response is None else dict(response.answers),
@@ -38,18 +39,18 @@ def _out(snapshot: SessionSnapshot, response: QuestionnaireResponse | None) -> Q
 
 
 @router.get("/{token}")
-async def get_questionnaire(token: Token, service: ServiceDep) -> QuestionnaireOut:
+async def get_questionnaire(token: Token, context: ContextDep) -> QuestionnaireOut:
     """The items in the participant's stored order, and whether it is open."""
-    snapshot, response = await run_transaction(service.database, service.questionnaire, token)
+    snapshot, response = await run_transaction(context, questionnaire.questionnaire, token)
     return _out(snapshot, response)
 
 
 @router.post("/{token}", status_code=201)
 async def submit_questionnaire(
-    token: Token, body: QuestionnaireIn, service: ServiceDep
+    token: Token, body: QuestionnaireIn, context: ContextDep
 ) -> QuestionnaireOut:
     """The one submission; every item needs a score on the scale."""
     snapshot, response = await run_transaction(
-        service.database, service.submit_questionnaire, token, body.answers
+        context, questionnaire.submit_questionnaire, token, body.answers
     )
     return _out(snapshot, response)

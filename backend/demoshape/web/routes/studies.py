@@ -7,10 +7,10 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query, Response
 
-from demoshape.study import export
-from demoshape.study.service import DemographicsInput, OrderOverride
+from demoshape.services import enrolment, exports, sessions, studies
+from demoshape.services.enrolment import DemographicsInput, OrderOverride
 from demoshape.web.convert import participant_out, study_out
-from demoshape.web.deps import Experimenter, ServiceDep, SettingsDep
+from demoshape.web.deps import ContextDep, Experimenter, SettingsDep
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.schemas import ParticipantIn, ParticipantOut, ProtocolIn, StudyIn, StudyOut
 
@@ -18,36 +18,32 @@ router = APIRouter(prefix="/api/studies", tags=["studies"], dependencies=[Experi
 
 
 @router.post("", status_code=201)
-def create_study(body: StudyIn, service: ServiceDep) -> StudyOut:
+def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
     """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner."""
-    info = service.create_study(body.resolved_protocol(), body.name)
-    return study_out(info.study, info.version, enrolled=False)
+    return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
 
 
 @router.get("")
-def list_studies(service: ServiceDep) -> list[StudyOut]:
+def list_studies(context: ContextDep) -> list[StudyOut]:
     """Every study."""
-    return [study_out(i.study, i.version, i.participants > 0) for i in service.studies()]
+    return [study_out(info) for info in studies.studies(context)]
 
 
 @router.get("/{study_id}")
-def get_study(study_id: StudyId, service: ServiceDep) -> StudyOut:
+def get_study(study_id: StudyId, context: ContextDep) -> StudyOut:
     """One study with its current protocol."""
-    info = service.study(study_id)
-    return study_out(info.study, info.version, info.participants > 0)
+    return study_out(studies.study(context, study_id))
 
 
 @router.put("/{study_id}/protocol")
-def replace_protocol(study_id: StudyId, body: ProtocolIn, service: ServiceDep) -> StudyOut:
+def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -> StudyOut:
     """A new protocol version; 409 once a participant is enrolled."""
-    service.replace_protocol(study_id, body.protocol)
-    info = service.study(study_id)
-    return study_out(info.study, info.version, info.participants > 0)
+    return study_out(studies.replace_protocol(context, study_id, body.protocol))
 
 
 @router.post("/{study_id}/participants", status_code=201)
 def enrol(
-    study_id: StudyId, service: ServiceDep, settings: SettingsDep, body: ParticipantIn | None = None
+    study_id: StudyId, context: ContextDep, settings: SettingsDep, body: ParticipantIn | None = None
 ) -> ParticipantOut:
     """Enrol a participant: counterbalanced orders unless overridden with a reason."""
     body = body or ParticipantIn()
@@ -59,16 +55,17 @@ def enrol(
     demographics = None
     if body.demographics is not None:
         demographics = DemographicsInput(**body.demographics.model_dump())
-    participant = service.enrol(study_id, override, demographics)
-    return participant_out(service.session(participant.id), settings.public_url)
+    participant = enrolment.enrol(context, study_id, override, demographics)
+    return participant_out(sessions.session(context, participant.id), settings.public_url)
 
 
 @router.get("/{study_id}/participants")
 def list_participants(
-    study_id: StudyId, service: ServiceDep, settings: SettingsDep
+    study_id: StudyId, context: ContextDep, settings: SettingsDep
 ) -> list[ParticipantOut]:
     """The study's participants in enrolment order."""
-    return [participant_out(s, settings.public_url) for s in service.participants(study_id)]
+    snapshots = sessions.participants(context, study_id)
+    return [participant_out(s, settings.public_url) for s in snapshots]
 
 
 _MEDIA = {"csv": "text/csv; charset=utf-8", "json": "application/json", "paper": "application/zip"}
@@ -81,20 +78,20 @@ _MEDIA = {"csv": "text/csv; charset=utf-8", "json": "application/json", "paper":
 )
 def export_study(
     study_id: StudyId,
-    service: ServiceDep,
+    context: ContextDep,
     format: Annotated[Literal["csv", "json", "paper"], Query()] = "json",
 ) -> Response:
     """Long-format CSV, JSON with everything, or a zip in the paper's layout with a manifest."""
-    records = export.read_study(service, study_id)
+    records = exports.read_study(context, study_id)
     name = f"study-{study_id}"
     if format == "csv":
-        content: bytes = export.to_csv(records).encode()
+        content: bytes = exports.to_csv(records).encode()
         filename = f"{name}.csv"
     elif format == "json":
-        content = json.dumps(export.to_json(records), indent=2).encode()
+        content = json.dumps(exports.to_json(records), indent=2).encode()
         filename = f"{name}.json"
     else:
-        content = export.to_paper_zip(records)
+        content = exports.to_paper_zip(records)
         filename = f"{name}-paper.zip"
     return Response(
         content,

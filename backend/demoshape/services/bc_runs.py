@@ -24,8 +24,8 @@ from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import LandingFunction, evaluate
 from demoshape.learning.persistence import ModelFileError, load_policy, save_policy
 from demoshape.learning.rollout import ForwardKinematics
-from demoshape.study.analysis_records import training_pools
-from demoshape.study.export import StudyRecords
+from demoshape.services.analysis_records import training_pools
+from demoshape.services.exports import StudyRecords
 
 MANIFEST = "models.json"
 EVALUATION = "evaluation.json"

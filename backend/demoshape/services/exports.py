@@ -15,10 +15,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from demoshape.core.reward import deviation
+from demoshape.services import studies
+from demoshape.services.context import ServiceContext
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demonstration, Participant, SessionEvent
 from demoshape.study.protocol import Protocol
-from demoshape.study.service import StudyService
 from demoshape.study.session import State, derive
 from demoshape.study.steps import StepKind
 
@@ -69,12 +70,10 @@ class StudyRecords:
     answers: dict[int, tuple[dict[str, Any], str]]
 
 
-def read_study(service: StudyService, study_id: int) -> StudyRecords:
+def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
     """Read the study's records (raises NotFoundError for an unknown id)."""
-    info = service.study(study_id)
-    study, version = info.study, info.version
-    protocol = service.protocol_of(version)
-    with service.database.reading() as session:
+    info = studies.study(context, study_id)
+    with context.database.reading() as session:
         participants = tuple(repo.participants(session, study_id))
         demos: dict[int, list[Demonstration]] = {p.id: [] for p in participants}
         for demo in repo.study_demonstrations(session, study_id):
@@ -89,22 +88,22 @@ def read_study(service: StudyService, study_id: int) -> StudyRecords:
                 answers[p.id] = (response.answers, response.submitted_at.isoformat())
         states = {
             p.id: derive(
-                service.protocol_of(p.protocol),
+                context.protocol_of_participant(p),
                 p,
                 demos[p.id],
                 events[p.id],
                 p.id in answers,
-                service.clock(),
+                context.clock(),
             ).state
             for p in participants
         }
     return StudyRecords(
-        study_id=study.id,
-        name=study.name,
-        created_at=study.created_at.isoformat(),
-        protocol_version=version.version,
-        protocol_checksum=version.checksum,
-        protocol=protocol,
+        study_id=info.id,
+        name=info.name,
+        created_at=info.created_at.isoformat(),
+        protocol_version=info.protocol_version,
+        protocol_checksum=info.protocol_checksum,
+        protocol=info.protocol,
         participants=participants,
         states=states,
         demonstrations=demos,

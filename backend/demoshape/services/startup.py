@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from demoshape.services import accounts, studies
+from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
-from demoshape.store import accounts
 from demoshape.store.migrate import upgrade
-from demoshape.study.service import StudyService
 
 
 @dataclass(frozen=True)
@@ -20,10 +20,9 @@ class StartupReport:
     planner_problems: list[str]
 
 
-def prepare(settings: Settings, service: StudyService) -> StartupReport:
+def prepare(settings: Settings, context: ServiceContext) -> StartupReport:
     """Apply the migrations, ensure the admin exists and every study's planner is on disk."""
     upgrade(settings.database_url)
-    with service.database.writing() as session:
-        admin = accounts.ensure_admin(session, settings.admin_username, settings.admin_password)
-    studies = service.ensure_planners()
-    return StartupReport(settings.admin_username, admin.generated_password, admin.created, studies)
+    admin = accounts.ensure_admin(context, settings.admin_username, settings.admin_password)
+    problems = studies.ensure_planners(context)
+    return StartupReport(settings.admin_username, admin.generated_password, admin.created, problems)

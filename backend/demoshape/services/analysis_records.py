@@ -12,31 +12,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.analysis.study_analysis import AnswerRecord, BlockRecord, StudyData
-from demoshape.store import repositories as repo
-from demoshape.study.errors import NotFoundError, StateConflictError
-from demoshape.study.export import (
+from demoshape.services.context import ServiceContext
+from demoshape.services.exports import (
     StudyRecords,
     block_demonstrations,
     complete_blocks,
     read_study,
 )
-from demoshape.study.service import StudyInfo, StudyService
 from demoshape.study.session import State
 
 
-def study_named(service: StudyService, name: str) -> StudyInfo:
-    """The one study called ``name`` (NotFoundError if none, StateConflictError if several)."""
-    with service.database.reading() as session:
-        ids = [s.id for s in repo.studies(session) if s.name == name]
-    if not ids:
-        raise NotFoundError(f"there is no study named {name!r}")
-    if len(ids) > 1:
-        raise StateConflictError(f"{len(ids)} studies are named {name!r} (ids {ids})")
-    return service.study(ids[0])
-
-
 def study_data(records: StudyRecords) -> StudyData:
-    """The analysis input of a study read by :func:`demoshape.study.export.read_study`."""
+    """The analysis input of a study read by :func:`demoshape.services.exports.read_study`."""
     protocol = records.protocol
     tasks = tuple(t.id for t in protocol.tasks)
     blocks: list[BlockRecord] = []
@@ -70,9 +57,9 @@ def study_data(records: StudyRecords) -> StudyData:
     )
 
 
-def read_study_data(service: StudyService, study_id: int) -> StudyData:
+def read_study_data(context: ServiceContext, study_id: int) -> StudyData:
     """Read a study and build its analysis input (NotFoundError for an unknown id)."""
-    return study_data(read_study(service, study_id))
+    return study_data(read_study(context, study_id))
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,4 +1,4 @@
-"""Where a route runs its short database work: on the event loop for SQLite, else a thread.
+"""Where a request runs its short database work: on the event loop for SQLite, else a thread.
 
 An embedded SQLite database answers without a network round trip and the writers of one
 process take turns on one lock anyway, so a millisecond transaction costs no more on the event
@@ -14,20 +14,24 @@ where before only its worker thread waited. Reads never wait in WAL mode.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import ParamSpec, TypeVar
+from typing import Concatenate, ParamSpec, TypeVar
 
 from starlette.concurrency import run_in_threadpool
 
-from demoshape.store.database import Database
+from demoshape.services.context import ServiceContext
 
 P = ParamSpec("P")
 T = TypeVar("T")
 
 
 async def run_transaction(
-    database: Database, work: Callable[P, T], *args: P.args, **kwargs: P.kwargs
+    context: ServiceContext,
+    work: Callable[Concatenate[ServiceContext, P], T],
+    *args: P.args,
+    **kwargs: P.kwargs,
 ) -> T:
-    """``work(*args, **kwargs)``, on the event loop when ``database`` is embedded."""
-    if database.embedded:
-        return work(*args, **kwargs)
-    return await run_in_threadpool(work, *args, **kwargs)
+    """The use case ``work(context, *args, **kwargs)``, on the event loop when the database is
+    embedded, else in a worker thread."""
+    if context.embedded:
+        return work(context, *args, **kwargs)
+    return await run_in_threadpool(work, context, *args, **kwargs)

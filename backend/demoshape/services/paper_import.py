@@ -27,13 +27,15 @@ from pathlib import Path
 from sqlalchemy.orm import Session
 
 from demoshape.analysis.paper_data import ParticipantData, read_paper_data
+from demoshape.services import planners
+from demoshape.services.context import ServiceContext
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demonstration, Participant, ProtocolVersion, SessionEvent, Study
-from demoshape.study import planners
+from demoshape.store.rows import demonstration_row
+from demoshape.study.entries import Decision, Entry
 from demoshape.study.errors import InvalidInputError, StateConflictError
 from demoshape.study.protocol import Protocol, paper_ballthrow
 from demoshape.study.records import Throw, check_throw, classify
-from demoshape.study.service import StudyService
 from demoshape.study.session import EventKind
 from demoshape.study.steps import Step, StepKind, plan_steps
 
@@ -82,7 +84,7 @@ def task_folder(path: Path, task: str) -> Path:
 
 
 def import_paper_data(
-    service: StudyService,
+    context: ServiceContext,
     path: Path,
     task: str = "forward",
     study_name: str | None = None,
@@ -101,11 +103,11 @@ def import_paper_data(
         raise InvalidInputError("study_name", "the study needs a name")
     people = sorted(dataset.participants, key=lambda p: (p.pilot, p.participant))
     numbers = sorted({(p.pilot, p.participant) for p in people})
-    prepared = planners.prepare(protocol, service.data_dir)
-    with service.database.writing() as session:
+    prepared = planners.prepare(protocol, context.data_dir)
+    with context.database.writing() as session:
         if any(s.name == name for s in repo.studies(session)):
             raise StateConflictError(f"a study named {name!r} already exists; nothing imported")
-        now = service.clock()
+        now = context.clock()
         study = Study(name=name, created_at=now)
         session.add(study)
         session.flush()
@@ -118,7 +120,7 @@ def import_paper_data(
         )
         session.add(version)
         session.flush()
-        importer = _Importer(service, session, prepared, study, version)
+        importer = _Importer(context, session, prepared, study, version)
         demonstrations = invalid = 0
         pilots = 0
         for pilot, number in numbers:
@@ -145,13 +147,13 @@ class _Importer:
 
     def __init__(
         self,
-        service: StudyService,
+        context: ServiceContext,
         session: Session,
         protocol: Protocol,
         study: Study,
         version: ProtocolVersion,
     ) -> None:
-        self.service = service
+        self.context = context
         self.session = session
         self.protocol = protocol
         self.study = study
@@ -174,7 +176,7 @@ class _Importer:
             questionnaire_order=[],
             questionnaire_token=secrets.token_urlsafe(24),
             override_reason=IMPORT_REASON,
-            enrolled_at=self.service.clock(),
+            enrolled_at=self.context.clock(),
             lock_version=0,
         )
         self.session.add(participant)
@@ -189,7 +191,7 @@ class _Importer:
                         kind=EventKind.FAMILIARISATION_ENDED.value,
                         step_index=step.index,
                         reason=f"{IMPORT_REASON}: no practice throws were published",
-                        created_at=self.service.clock(),
+                        created_at=self.context.clock(),
                     )
                 )
                 writes += 1
@@ -220,30 +222,16 @@ class _Importer:
                 where = f"{data.condition.value} sub_{data.participant} demonstration {attempt}"
                 raise InvalidInputError(exc.field, f"{where}: {exc.message}") from exc
             valid, interval = classify(self.protocol, throw.landing_distance_m)
-            row = Demonstration(
-                participant_id=participant.id,
-                step_index=step.index,
-                phase=StepKind.BLOCK.value,
-                task=str(step.task),
-                condition=step.condition,
+            entry = Entry(
+                step=step,
                 attempt=attempt,
-                landing_distance_m=throw.landing_distance_m,
+                throw=throw,
                 valid=valid,
                 interval=interval,
                 robot_base_position_m=self.protocol.geometry.natural_base_x,
-                counts_before=list(counts),
-                target_interval=None,
-                robot_to_target_m=None,
-                base_offset_m=None,
-                planner_name=None,
-                planner_checksum=None,
-                has_trajectory=True,
-                joints=[list(r) for r in throw.joints or ()],
-                hand_poses=[list(r) for r in throw.hand_poses or ()],
-                created_at=self.service.clock(),
-                idempotency_key=None,
-                request_sha256=throw.fingerprint(),
+                decision=Decision(counts_before=tuple(counts)),
             )
+            row = demonstration_row(participant.id, entry, self.context.clock())
             self.session.add(row)
             rows.append(row)
             if valid and interval is not None:

@@ -1,0 +1,1 @@
+"""The use cases over the store, one module each, with the caches and transactions they share."""

@@ -1,0 +1,103 @@
+"""What every use case works with: the database, the data folder, the clock and the caches.
+
+This is the composition root: the one place the database engine is built
+(:func:`open_context`, and the server's app factory through it), so the web, the 3D page and
+the command line never import the store. A context lives as long as its process; its caches
+are per process and validated against the database (see :mod:`records_cache`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from datetime import datetime
+from pathlib import Path
+
+from demoshape.planning.base import Planner
+from demoshape.services.planners import PlannerCache
+from demoshape.services.records_cache import RecordsCache
+from demoshape.settings import Settings
+from demoshape.store.checkpoint import WalCheckpointer
+from demoshape.store.database import Database, sqlite_file
+from demoshape.store.migrate import upgrade
+from demoshape.store.models import Participant, ProtocolVersion
+from demoshape.store.types import utc_now
+from demoshape.study.protocol import Protocol
+
+
+class ServiceContext:
+    """A database, a data folder and a clock, with the parsed protocols, the loaded planners
+    and the participants' cached records."""
+
+    def __init__(
+        self, database: Database, data_dir: Path, clock: Callable[[], datetime] = utc_now
+    ) -> None:
+        self.database = database
+        self.data_dir = Path(data_dir)
+        self.clock = clock
+        self.planners = PlannerCache(self.data_dir)
+        self.records = RecordsCache()
+        self._protocols: dict[str, Protocol] = {}
+        self._protocol_by_id: dict[int, Protocol] = {}
+
+    @property
+    def embedded(self) -> bool:
+        """Whether the database is an embedded SQLite file (no network round trips)."""
+        return self.database.embedded
+
+    @property
+    def dialect(self) -> str:
+        """The database's SQL dialect: ``sqlite`` or ``postgresql``."""
+        return str(self.database.read_engine.dialect.name)
+
+    def protocol_of(self, version: ProtocolVersion) -> Protocol:
+        """The parsed protocol of a stored version (parsed once per checksum)."""
+        protocol = self._protocols.get(version.checksum)
+        if protocol is None:
+            protocol = Protocol.model_validate(version.body)
+            self._protocols[version.checksum] = protocol
+        return protocol
+
+    def protocol_of_participant(self, participant: Participant) -> Protocol:
+        """The protocol ``participant`` was enrolled under (looked up once per version id)."""
+        protocol = self._protocol_by_id.get(participant.protocol_version_id)
+        if protocol is None:
+            protocol = self.protocol_of(participant.protocol)
+            self._protocol_by_id[participant.protocol_version_id] = protocol
+        return protocol
+
+    def active_planner(self, protocol: Protocol) -> Planner | None:
+        """The protocol's loaded planner, when it has an active condition to plan for."""
+        return self.planners.get(protocol) if "active" in protocol.conditions else None
+
+    def wal_checkpointer(self) -> WalCheckpointer | None:
+        """A background checkpointer for an SQLite file, not yet started (else ``None``)."""
+        database_file = sqlite_file(self.database.url)
+        return None if database_file is None else WalCheckpointer(database_file)
+
+    def dispose(self) -> None:
+        """Close the database's connections."""
+        self.database.dispose()
+
+
+def context_at(url: str, data_dir: Path, synchronous: str = "NORMAL") -> ServiceContext:
+    """A context on the database at ``url`` and the data folder (not migrated)."""
+    return ServiceContext(Database(url, synchronous), data_dir)
+
+
+def context_for(settings: Settings) -> ServiceContext:
+    """A context on ``settings``' database and data folder (not migrated: see start-up)."""
+    return context_at(settings.database_url, settings.data_dir, settings.sqlite_synchronous)
+
+
+@contextmanager
+def open_context(settings: Settings | None = None) -> Iterator[ServiceContext]:
+    """A context on ``DATABASE_URL`` and the data folder, migrating the database first; for
+    commands run next to the server."""
+    settings = settings or Settings()
+    upgrade(settings.database_url)
+    context = context_for(settings)
+    try:
+        yield context
+    finally:
+        context.dispose()

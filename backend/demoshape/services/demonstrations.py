@@ -1,0 +1,109 @@
+"""Throws: record one in the current step, or void one with a reason and re-enter it.
+
+Nothing is overwritten: a correction marks the original void and stores the re-entry as a
+new row that points at it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from demoshape.services.context import ServiceContext
+from demoshape.services.lookups import find_participant
+from demoshape.services.session_state import (
+    advance,
+    bump,
+    check_version,
+    committed,
+    current,
+    read_records,
+    records_for_write,
+)
+from demoshape.store import repositories as repo
+from demoshape.store.rows import demonstration_row
+from demoshape.study.entries import replacement_entry, throw_entry
+from demoshape.study.errors import InvalidInputError, NotFoundError
+from demoshape.study.records import Throw
+from demoshape.study.session import check_correctable
+from demoshape.study.shapes import DemonstrationRecord
+from demoshape.study.snapshot import SessionSnapshot
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """A stored demonstration and the session after it; ``replayed`` for a retried key."""
+
+    demonstration: DemonstrationRecord
+    snapshot: SessionSnapshot
+    replayed: bool = False
+
+
+def record(
+    context: ServiceContext,
+    participant_id: int,
+    throw: Throw,
+    key: str | None = None,
+    expected_version: int | None = None,
+) -> Recorded:
+    """Store a throw in the current familiarisation step or block.
+
+    With an idempotency ``key`` already used for this participant, nothing is stored and
+    the original demonstration is returned (``replayed``) if the content is the same.
+    Given ``expected_version``, a session that has moved on since is refused
+    (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
+    """
+    with context.database.writing() as session:
+        records = records_for_write(context, session, participant_id)
+        participant = records.participant
+        if key is not None:
+            earlier = next((d for d in records.demonstrations if d.idempotency_key == key), None)
+            if earlier is not None:
+                if earlier.request_sha256 != throw.fingerprint():
+                    raise InvalidInputError(
+                        "Idempotency-Key", "this key was used for a different submission"
+                    )
+                return Recorded(earlier, current(context, records), True)
+        check_version(participant, expected_version)
+        entry = throw_entry(current(context, records), throw)
+        demo = demonstration_row(participant.id, entry, context.clock(), key)
+        repo.insert_new(session, demo)
+        advance(session, participant)
+    records.demonstrations.append(demo)
+    return Recorded(demo, committed(context, records, participant))
+
+
+def correct(
+    context: ServiceContext,
+    participant_id: int,
+    demonstration_id: int,
+    reason: str,
+    throw: Throw | None,
+    expected_version: int | None = None,
+) -> Recorded:
+    """Void a demonstration with a reason and, given a throw, re-enter it in its place.
+
+    Only demonstrations of the latest step with entries can be corrected.
+    """
+    if not reason.strip():
+        raise InvalidInputError("reason", "a correction needs a reason")
+    with context.database.writing() as session:
+        participant = find_participant(session, participant_id, lock=True)
+        check_version(participant, expected_version)
+        records = read_records(session, participant)
+        view = current(context, records).view
+        original = check_correctable(view, demonstration_id, records.answered)
+        if original is None:
+            raise NotFoundError(
+                f"participant {participant_id} has no demonstration {demonstration_id}"
+            )
+        entry = None if throw is None else replacement_entry(view, original, throw)
+        now = context.clock()
+        original.voided_at = now
+        original.void_reason = reason.strip()
+        stored = original
+        if entry is not None:
+            stored = demonstration_row(participant.id, entry, now, replaces_id=original.id)
+            repo.insert_new(session, stored)
+        bump(session, participant)
+        session.flush()
+        return Recorded(stored, current(context, read_records(session, participant)))

@@ -1,0 +1,126 @@
+"""A participant's session read and written through the records cache.
+
+Every write to a session reads the participant's lock version inside a write transaction
+(holding the row), derives the state from their records (the cached ones when the row says
+they are current, else the database's), lets the domain's guards check the step, appends its
+rows and advances the lock version, so two writers acting on the same participant at once
+cannot both succeed. Only once committed are the records and the session after the write
+cached (:func:`committed`): a failed commit leaves the cache as it was.
+"""
+
+from __future__ import annotations
+
+from sqlalchemy.orm import Session
+
+from demoshape.services.context import ServiceContext
+from demoshape.services.lookups import find_participant
+from demoshape.services.records_cache import SessionRecords
+from demoshape.store import repositories as repo
+from demoshape.store.models import Participant
+from demoshape.study.errors import NotFoundError, StaleVersionError, StateConflictError
+from demoshape.study.instructions import next_instruction
+from demoshape.study.session import derive
+from demoshape.study.snapshot import SessionSnapshot
+
+
+def read_records(session: Session, participant: Participant) -> SessionRecords:
+    """The participant's records as the database holds them."""
+    return SessionRecords(
+        participant,
+        list(repo.demonstrations(session, participant.id)),
+        list(repo.events(session, participant.id)),
+        repo.questionnaire_response(session, participant.id) is not None,
+    )
+
+
+def derive_snapshot(
+    context: ServiceContext, participant: Participant, records: SessionRecords
+) -> SessionSnapshot:
+    """The session derived from ``records`` now, with the instruction in effect."""
+    protocol = context.protocol_of_participant(participant)
+    view = derive(
+        protocol,
+        participant,
+        records.demonstrations,
+        records.events,
+        records.answered,
+        context.clock(),
+    )
+    planner = None
+    if view.current is not None and view.current.step.condition == "active":
+        planner = context.active_planner(protocol)
+    return SessionSnapshot(participant, view, next_instruction(view, planner))
+
+
+def cached_snapshot(
+    context: ServiceContext, session: Session, participant: Participant
+) -> SessionSnapshot:
+    """The session from the cache (records and, when timeless, the derived snapshot), or
+    from the database; what was read or derived is cached."""
+    records = context.records.get(participant.id, participant.lock_version)
+    if records is None:
+        records = read_records(session, participant)
+    elif records.snapshot is not None:
+        return records.snapshot
+    snapshot = derive_snapshot(context, records.participant, records)
+    records.snapshot = snapshot if snapshot.timeless else None
+    context.records.put(participant.id, participant.lock_version, records)
+    return snapshot
+
+
+def current(context: ServiceContext, records: SessionRecords) -> SessionSnapshot:
+    """The session derived from ``records``: the cached snapshot when they carry one."""
+    if records.snapshot is not None:
+        return records.snapshot
+    return derive_snapshot(context, records.participant, records)
+
+
+def records_for_write(
+    context: ServiceContext, session: Session, participant_id: int
+) -> SessionRecords:
+    """The participant's records for a write, its row held to the end of the transaction.
+
+    When the cache holds the row's lock version, they come from it: one single-column read
+    instead of the ORM's load of the row and the session. The cached participant is not
+    in ``session``, and nothing read here is cached: the caller caches only once committed.
+    """
+    version = repo.locked_lock_version(session, participant_id)
+    if version is None:
+        raise NotFoundError(f"there is no participant {participant_id}")
+    records = context.records.get(participant_id, version)
+    if records is None:
+        return read_records(session, find_participant(session, participant_id, lock=True))
+    return records
+
+
+def check_version(participant: Participant, expected: int | None) -> None:
+    """Refuse a write made from another version of the session than the stored one."""
+    if expected is not None and participant.lock_version != expected:
+        raise StaleVersionError(expected, participant.lock_version)
+
+
+def advance(session: Session, participant: Participant) -> None:
+    """Advance the row's lock version past ``participant``'s, leaving the object as it is."""
+    if not repo.advance_lock_version(session, participant.id, participant.lock_version):
+        raise StateConflictError("the session changed at the same time; reload it")
+
+
+def bump(session: Session, participant: Participant) -> None:
+    """Advance the lock version of ``participant``, loaded in ``session``, with its row."""
+    if not repo.bump_lock(session, participant):
+        raise StateConflictError("the session changed at the same time; reload it")
+
+
+def committed(
+    context: ServiceContext, records: SessionRecords, participant: Participant
+) -> SessionSnapshot:
+    """The session after a committed write that appended to ``records`` and advanced the
+    lock version of ``participant`` (as it was read); derived and cached.
+
+    Called only once committed: a failed commit leaves the cache as it was.
+    """
+    records.participant = repo.with_lock_version(participant, participant.lock_version + 1)
+    snapshot = derive_snapshot(context, records.participant, records)
+    records.snapshot = snapshot if snapshot.timeless else None
+    context.records.put(participant.id, records.participant.lock_version, records)
+    return snapshot

@@ -1,0 +1,29 @@
+"""Reading sessions: one participant's, a study's participants', a throw's joint trajectory."""
+
+from __future__ import annotations
+
+from demoshape.services.context import ServiceContext
+from demoshape.services.lookups import find_participant, find_study
+from demoshape.services.session_state import cached_snapshot
+from demoshape.store import repositories as repo
+from demoshape.study.snapshot import SessionSnapshot
+
+
+def session(context: ServiceContext, participant_id: int) -> SessionSnapshot:
+    """The participant's session state and the instruction in effect."""
+    with context.database.reading() as db:
+        return cached_snapshot(context, db, find_participant(db, participant_id))
+
+
+def participants(context: ServiceContext, study_id: int) -> list[SessionSnapshot]:
+    """The study's participants with their sessions, in enrolment order."""
+    with context.database.reading() as db:
+        find_study(db, study_id)
+        return [cached_snapshot(context, db, p) for p in repo.participants(db, study_id)]
+
+
+def joints(context: ServiceContext, demonstration_id: int) -> tuple[tuple[float, ...], ...] | None:
+    """A demonstration's stored joint trajectory (a deferred column, so read on its own)."""
+    with context.database.reading() as db:
+        rows = repo.demonstration_joints(db, demonstration_id)
+    return None if rows is None else tuple(tuple(float(v) for v in row) for row in rows)

@@ -1,0 +1,54 @@
+"""Rows built from the domain's values: a demonstration's row is made here and nowhere else.
+
+A throw, the re-entry of a corrected throw and an imported throw all arrive as a
+:class:`~demoshape.study.entries.Entry`; the columns the store adds (the participant, the
+time, the idempotency key, the row it replaces) are the arguments.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+from demoshape.store.models import Demonstration
+from demoshape.study.entries import Entry
+
+
+def _rows(values: tuple[tuple[float, ...], ...] | None) -> list[list[float]] | None:
+    return None if values is None else [list(row) for row in values]
+
+
+def demonstration_row(
+    participant_id: int,
+    entry: Entry,
+    created_at: datetime,
+    idempotency_key: str | None = None,
+    replaces_id: int | None = None,
+) -> Demonstration:
+    """The new row of ``entry`` (not yet added to a session)."""
+    step, throw, decision = entry.step, entry.throw, entry.decision
+    return Demonstration(
+        participant_id=participant_id,
+        step_index=step.index,
+        phase=step.kind.value,
+        task=str(step.task),
+        condition=step.condition,
+        attempt=entry.attempt,
+        landing_distance_m=throw.landing_distance_m,
+        valid=entry.valid,
+        interval=entry.interval,
+        robot_base_position_m=entry.robot_base_position_m,
+        counts_before=None if decision.counts_before is None else list(decision.counts_before),
+        target_interval=decision.target_interval,
+        robot_to_target_m=decision.robot_to_target_m,
+        base_offset_m=decision.base_offset_m,
+        planner_name=decision.planner_name,
+        planner_checksum=decision.planner_checksum,
+        planner_belief=None if decision.planner_belief is None else dict(decision.planner_belief),
+        has_trajectory=throw.joints is not None,
+        joints=_rows(throw.joints),
+        hand_poses=_rows(throw.hand_poses),
+        created_at=created_at,
+        idempotency_key=idempotency_key,
+        request_sha256=throw.fingerprint(),
+        replaces_id=replaces_id,
+    )

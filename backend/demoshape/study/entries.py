@@ -1,0 +1,110 @@
+"""A new demonstration's values, as the domain decides them from the session and the throw.
+
+The store turns an :class:`Entry` into its row in one place (``store.rows``), whichever use
+case made it: a throw, the re-entry of a corrected one, or an imported one. A new column is
+then added to :class:`Entry` (or :class:`Decision`), the model and a migration.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from demoshape.study.instructions import Instruction
+from demoshape.study.records import Throw, check_throw, classify
+from demoshape.study.session import SessionView, check_accepts_throw
+from demoshape.study.shapes import DemonstrationRecord
+from demoshape.study.snapshot import SessionSnapshot
+from demoshape.study.steps import Step, StepKind
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the robot was told for a throw: the block's counts before it, the planner's aim."""
+
+    counts_before: tuple[int, ...] | None = None
+    target_interval: int | None = None
+    robot_to_target_m: float | None = None
+    base_offset_m: float | None = None
+    planner_name: str | None = None
+    planner_checksum: str | None = None
+    planner_belief: Mapping[str, float] | None = None
+
+    @classmethod
+    def of_instruction(cls, instruction: Instruction, in_block: bool) -> Decision:
+        """The decision an instruction carries (counts only for a block's throws)."""
+        counts = instruction.counts if in_block and instruction.counts else None
+        return cls(
+            counts_before=counts,
+            target_interval=instruction.target_interval,
+            robot_to_target_m=instruction.robot_to_target_m,
+            base_offset_m=instruction.base_offset_m,
+            planner_name=instruction.planner_name,
+            planner_checksum=instruction.planner_checksum,
+            planner_belief=instruction.planner_belief,
+        )
+
+    @classmethod
+    def of_record(cls, demo: DemonstrationRecord) -> Decision:
+        """The decision a stored demonstration was made under."""
+        return cls(
+            counts_before=None if demo.counts_before is None else tuple(demo.counts_before),
+            target_interval=demo.target_interval,
+            robot_to_target_m=demo.robot_to_target_m,
+            base_offset_m=demo.base_offset_m,
+            planner_name=demo.planner_name,
+            planner_checksum=demo.planner_checksum,
+            planner_belief=demo.planner_belief,
+        )
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A demonstration to store: its step, attempt, throw, classification and decision."""
+
+    step: Step
+    attempt: int
+    throw: Throw
+    valid: bool
+    interval: int | None
+    robot_base_position_m: float
+    decision: Decision
+
+
+def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
+    """A throw in the session's current familiarisation step or block, where the robot stood
+    (the instructed position unless the throw says otherwise); refused when the session does
+    not accept one or the protocol finds it implausible."""
+    view = snapshot.view
+    check_throw(view.protocol, throw)
+    current = check_accepts_throw(view)
+    instruction = snapshot.instruction
+    base = instruction.base_position_m
+    placed = base if throw.robot_base_position_m is None else throw.robot_base_position_m
+    valid, interval = classify(view.protocol, throw.landing_distance_m)
+    return Entry(
+        step=current.step,
+        attempt=current.attempts + 1,
+        throw=throw,
+        valid=valid,
+        interval=interval,
+        robot_base_position_m=float(placed if placed is not None else 0.0),
+        decision=Decision.of_instruction(instruction, current.step.kind is StepKind.BLOCK),
+    )
+
+
+def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: Throw) -> Entry:
+    """The re-entry of a voided demonstration: its step and decision, the new measurement."""
+    check_throw(view.protocol, throw)
+    valid, interval = classify(view.protocol, throw.landing_distance_m)
+    status = view.steps[original.step_index]
+    placed = throw.robot_base_position_m
+    return Entry(
+        step=status.step,
+        attempt=sum(1 for d in view.demonstrations if d.step_index == original.step_index) + 1,
+        throw=throw,
+        valid=valid,
+        interval=interval,
+        robot_base_position_m=original.robot_base_position_m if placed is None else placed,
+        decision=Decision.of_record(original),
+    )
