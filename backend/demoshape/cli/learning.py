@@ -1,0 +1,94 @@
+"""Behavioural cloning on a stored study: ``train-bc`` and ``evaluate-bc`` (§V-B)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from demoshape.cli.shared import (
+    JsonOption,
+    StudyNameOption,
+    UsageError,
+    emit,
+    study_errors,
+    usage_errors,
+)
+
+
+def train_bc(
+    study: StudyNameOption,
+    condition: Annotated[
+        str | None, typer.Option("--condition", help="natural or active (default both).")
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Models folder (default DATA_DIR/bc/study-ID).")
+    ] = None,
+    epochs: Annotated[int, typer.Option("--epochs", help="Training epochs (paper: 300).")] = 300,
+    seed: Annotated[int, typer.Option("--seed", help="Training seed.")] = 0,
+    as_json: JsonOption = False,
+) -> None:
+    """Train the paper's BC policy per task and condition on the study's demonstrations."""
+    from demoshape.learning.bc import BCConfig
+    from demoshape.study import bc_runs
+    from demoshape.study.analysis_records import study_named
+    from demoshape.study.export import read_study
+    from demoshape.study.local import open_service
+
+    with usage_errors(), study_errors(), open_service() as service:
+        if condition not in (None, "natural", "active"):
+            raise UsageError("--condition must be 'natural' or 'active'")
+        if epochs < 1:
+            raise UsageError("--epochs must be at least 1")
+        records = read_study(service, study_named(service, study).study.id)
+        conditions = [condition] if condition else ["natural", "active"]
+        config = BCConfig(epochs=epochs, seed=seed)
+        policies = bc_runs.train_study(records, conditions, config, progress=not as_json)
+        folder = out or bc_runs.default_models_dir(service.data_dir, records.study_id)
+        manifest = bc_runs.save_models(folder, records, policies) | {"folder": str(folder)}
+    emit(
+        manifest,
+        as_json,
+        lambda m: "\n".join(
+            [
+                f"{e['task']} {e['condition']}: {e['transitions']} pairs, loss "
+                f"{e['first_loss']:.4f} -> {e['final_loss']:.4f} in {e['epochs']} epochs, "
+                f"{e['file']}"
+                for e in m["models"]
+            ]
+            + [f"models written to {m['folder']}"]
+        ),
+    )
+
+
+def evaluate_bc(
+    study: StudyNameOption,
+    models: Annotated[Path, typer.Option("--models", help="The folder train-bc wrote.")],
+    as_json: JsonOption = False,
+) -> None:
+    """Roll the study's BC policies out in the simulated Pepper on the paper's test sets."""
+    from demoshape.sim import BallisticSimulator, hand_positions
+    from demoshape.study import bc_runs
+
+    def fk(q: Any) -> Any:
+        return hand_positions(q)[0]
+
+    with usage_errors(), BallisticSimulator() as sim:
+        evaluation = bc_runs.evaluate_models(models, study, fk, sim.landing_distance)
+    emit(
+        evaluation,
+        as_json,
+        lambda r: (
+            "\n".join(
+                f"{task} {s['name']}: "
+                + ", ".join(
+                    f"{c} e_dist {v['mean']:.3f} (SD {v['sd']:.3f})"
+                    for c, v in s["summaries"].items()
+                )
+                for task, sets in r["tasks"].items()
+                for s in sets
+            )
+            + f"\nresults written to {models / bc_runs.EVALUATION}"
+        ),
+    )

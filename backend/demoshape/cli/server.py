@@ -1,0 +1,103 @@
+"""The server and its accounts: ``serve``, ``token create``, ``backup`` and ``restore``.
+
+Each works on the database ``DATABASE_URL`` names; a backup or restore that cannot go ahead
+is a usage error (one line on stderr, exit code 2).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
+
+
+def serve(
+    host: Annotated[str, typer.Option("--host", help="Interface to listen on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option("--port", help="TCP port.")] = 8000,
+) -> None:
+    """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first."""
+    from demoshape.web.server import serve as run_server
+
+    with usage_errors():
+        if not 0 < port < 65536:
+            raise UsageError("--port must be between 1 and 65535")
+    run_server(host, port)
+
+
+def token_create(
+    name: Annotated[str, typer.Argument(help="What the token is for, e.g. 'analysis-script'.")],
+) -> None:
+    """Issue a named API token on ``DATABASE_URL`` and print it (shown only once)."""
+    from demoshape.web.server import create_token
+
+    with usage_errors():
+        if not name.strip():
+            raise UsageError("the token needs a name")
+        value = create_token(name.strip())
+    typer.echo(value)
+
+
+@contextmanager
+def _backup_errors() -> Iterator[None]:
+    """A backup or restore that cannot go ahead as a usage error (exit code 2)."""
+    from demoshape.store.backup import BackupError
+
+    try:
+        yield
+    except BackupError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _studies(count: int) -> str:
+    return f"{count} {'study' if count == 1 else 'studies'}"
+
+
+def backup(
+    to: Annotated[Path, typer.Option("--to", help="The backup file (replaced atomically).")],
+    as_json: JsonOption = False,
+) -> None:
+    """Back up ``DATABASE_URL``: SQLite's online backup, or pg_dump's custom format.
+
+    Safe while the server runs.
+    """
+    from demoshape.settings import Settings
+    from demoshape.store.backup import backup as run_backup
+
+    with usage_errors(), _backup_errors():
+        result = run_backup(Settings().database_url, to)
+    emit(
+        result.as_dict(),
+        as_json,
+        lambda r: f"backed up {_studies(r['studies'])} ({r['database']}) to {r['file']}",
+    )
+
+
+def restore(
+    file: Annotated[Path, typer.Argument(help="A file written by 'demoshape backup'.")],
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace a database that already holds studies.")
+    ] = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Replace ``DATABASE_URL`` with a backup (checked first), then migrate it to head.
+
+    Stop the server first.
+    """
+    from demoshape.settings import Settings
+    from demoshape.store.backup import restore as run_restore
+
+    with usage_errors(), _backup_errors():
+        result = run_restore(Settings().database_url, file, force=force)
+    emit(
+        result.as_dict(),
+        as_json,
+        lambda r: (
+            f"restored {_studies(r['studies'])} ({r['database']}) from {r['file']}"
+            + (f", replacing {r['replaced_studies']}" if r["replaced_studies"] else "")
+        ),
+    )

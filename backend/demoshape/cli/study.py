@@ -1,0 +1,152 @@
+"""Studies and their data: ``simulate-study``, ``import-paper-data`` and ``analyze`` (§IV-B, §V-B).
+
+``simulate-study`` drives a running server over HTTP; the other two work on ``DATABASE_URL``
+directly, and report the study domain's errors as usage errors (exit code 2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from demoshape.cli.shared import (
+    JsonOption,
+    StudyNameOption,
+    UsageError,
+    emit,
+    study_errors,
+    usage_errors,
+)
+
+
+def simulate_study(
+    server: Annotated[str, typer.Option("--server", help="The study server's URL.")],
+    participants: Annotated[
+        int, typer.Option("--participants", help="Simulated participants K.")
+    ] = 17,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the simulated teachers.")] = 0,
+    token: Annotated[
+        str | None,
+        typer.Option("--token", envvar="DEMOSHAPE_API_TOKEN", help="API token (Bearer)."),
+    ] = None,
+    study: Annotated[
+        int | None, typer.Option("--study", help="Use this study instead of a new one.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Run K simulated participants through a running server and print the analysis table."""
+    import httpx
+
+    from demoshape.sim.study_runner import StudyRunError, render_table, run_simulated_study
+
+    with usage_errors():
+        try:
+            result = run_simulated_study(server, token, participants, seed, study)
+        except StudyRunError as exc:
+            raise UsageError(str(exc)) from None
+        except httpx.TransportError as exc:
+            raise UsageError(f"cannot reach {server}: {exc}") from None
+    emit(result, as_json, render_table)
+
+
+def import_paper_data(
+    path: Annotated[Path, typer.Argument(help="The paper's data folder (or one task's).")],
+    task: Annotated[str, typer.Option("--task", help="forward or backward.")] = "forward",
+    study: Annotated[
+        str | None, typer.Option("--study", help="Study name (default paper-ballthrow-TASK).")
+    ] = None,
+    include_pilot: Annotated[
+        bool, typer.Option("--include-pilot", help="Also import the pilot participants.")
+    ] = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Import the paper's published demonstrations into a new study on ``DATABASE_URL``."""
+    from demoshape.study.local import open_service
+    from demoshape.study.paper_import import import_paper_data as run_import
+
+    with usage_errors(), study_errors():
+        if task not in ("forward", "backward"):
+            raise UsageError("--task must be 'forward' or 'backward'")
+        with open_service() as service:
+            report = run_import(service, path, task, study, include_pilot)
+    emit(
+        report.as_dict(),
+        as_json,
+        lambda r: (
+            f"imported {r['participants']} participants ({r['pilots']} pilots), "
+            f"{r['demonstrations']} demonstrations of the {r['task']} task into study "
+            f"{r['study_name']!r} (id {r['study_id']})"
+        ),
+    )
+
+
+def _render_test(kind: str, test: dict[str, Any] | None) -> str:
+    """``kind t(df) = t, p, d`` of a comparison's JSON (null statistics shown as n/a)."""
+    if test is None:
+        return "no test (fewer than two values per group)"
+
+    def number(key: str, digits: int) -> str:
+        return "n/a" if test[key] is None else f"{test[key]:.{digits}f}"
+
+    p = test["p"]
+    p_text = "p = n/a" if p is None else "p < .001" if p < 0.001 else f"p = {p:.3f}"
+    return f"{kind} t({test['df']:g}) = {number('t', 2)}, {p_text}, d = {number('cohens_d', 2)}"
+
+
+def _render_analysis(result: dict[str, Any]) -> str:
+    lines = [f"Study {result['study']['name']!r} (id {result['study']['id']})"]
+    for task, entry in result["tasks"].items():
+        deviation = entry["deviation"]
+        if deviation is None:
+            lines.append(f"{task}: no complete block")
+            continue
+        cells = [
+            f"{c} M = {s['mean']:.3f} (SD {s['sd']:.3f}, n = {s['n']})"
+            for c, s in deviation["summaries"].items()
+        ]
+        lines.append(f"{task}: e_dev " + "; ".join(cells))
+        lines.append("  " + _render_test("paired", deviation["comparison"]))
+    for item in result["questionnaire"]:
+        test = _render_test("independent", item["comparison"])
+        lines.append(f"questionnaire {item['item']}: {test}")
+    for task, sets in (result["bc"] or {}).items():
+        for name, entry in sets.items():
+            cells = [f"{c} {s['mean']:.3f} ({s['sd']:.3f})" for c, s in entry["summaries"].items()]
+            lines.append(f"BC {task} {name}: e_dist " + ", ".join(cells))
+            lines.append("  " + _render_test("paired", entry["comparison"]))
+    lines += [f"report written to {path}" for path in result.get("report", [])]
+    return "\n".join(lines)
+
+
+def analyze(
+    study: StudyNameOption,
+    as_json: JsonOption = False,
+    report: Annotated[
+        Path | None, typer.Option("--report", help="Write Markdown reports with figures here.")
+    ] = None,
+    bc: Annotated[
+        Path | None,
+        typer.Option("--bc", help="Models folder with evaluation.json (default: the study's)."),
+    ] = None,
+) -> None:
+    """The study's analysis (§V-B): e_dev, paired t-test, Cohen's d, questionnaire, BC."""
+    from demoshape.analysis.study_analysis import analyse_study
+    from demoshape.analysis.study_report import write_study_reports
+    from demoshape.study import bc_runs
+    from demoshape.study.analysis_records import read_study_data, study_named
+    from demoshape.study.local import open_service
+
+    with usage_errors(), study_errors(), open_service() as service:
+        info = study_named(service, study)
+        data = read_study_data(service, info.study.id)
+        models = bc or bc_runs.default_models_dir(service.data_dir, info.study.id)
+        errors = None
+        if bc is not None or (models / bc_runs.EVALUATION).is_file():
+            errors = bc_runs.read_evaluation(models, data.name)
+        analysis = analyse_study(data, errors)
+        result = analysis.as_dict()
+        if report is not None:
+            result["report"] = [str(p) for p in write_study_reports(report, analysis)]
+    emit(result, as_json, _render_analysis)
