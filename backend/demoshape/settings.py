@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -25,6 +25,15 @@ class Settings(BaseSettings):
     sqlite_synchronous: Literal["NORMAL", "FULL"] = "NORMAL"
     viz_port: Annotated[int, Field(ge=0, le=65535)] = 8081
     viz_host: str = "127.0.0.1"
+    # The built pages; None: the ones the installed package carries, or the checkout's
+    # frontend/dist (demoshape.web.pages decides, as this layer knows no package layout).
+    frontend_dir: Path | None = None
+
+    @field_validator("frontend_dir", mode="before")
+    @classmethod
+    def _empty_is_unset(cls, value: object) -> object:
+        # DEMOSHAPE_FRONTEND_DIR= (empty) means the default, not the current directory.
+        return None if value == "" else value
 
     @property
     def cache_dir(self) -> Path:

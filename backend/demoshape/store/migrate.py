@@ -1,4 +1,8 @@
-"""Apply the Alembic migrations in the repository's ``migrations/`` folder."""
+"""Apply the Alembic migrations: the wheel's copy, else the checkout's ``migrations/`` folder.
+
+The scripts live once, at the top of the repository where alembic.ini points; a wheel carries a
+copy inside this package (setup.py puts it there), an editable install reads the original.
+"""
 
 from __future__ import annotations
 
@@ -12,13 +16,25 @@ from alembic.script import ScriptDirectory
 
 from demoshape.store.database import make_engine
 
-MIGRATIONS_DIR = Path(__file__).resolve().parents[3] / "migrations"
+_PACKAGED = Path(__file__).resolve().parent / "migrations"
+# backend/demoshape/store/migrate.py -> the repository root is three levels above ``store``.
+_CHECKOUT = Path(__file__).resolve().parents[3] / "migrations"
+MIGRATIONS_DIR = _PACKAGED if _PACKAGED.is_dir() else _CHECKOUT
+
+
+def _script_location() -> str:
+    if not MIGRATIONS_DIR.is_dir():
+        raise RuntimeError(
+            f"the migrations are missing: neither {_PACKAGED} (an installed wheel) nor "
+            f"{_CHECKOUT} (a checkout) exists; reinstall demoshape"
+        )
+    return str(MIGRATIONS_DIR)
 
 
 def alembic_config(url: str) -> Config:
     """An Alembic configuration for ``url`` that needs no alembic.ini."""
     config = Config()
-    config.set_main_option("script_location", str(MIGRATIONS_DIR))
+    config.set_main_option("script_location", _script_location())
     config.set_main_option("sqlalchemy.url", url.replace("%", "%%"))
     return config
 
@@ -31,7 +47,7 @@ def upgrade(url: str) -> None:
 @cache
 def _scripts() -> ScriptDirectory:
     # Read once: the migration scripts do not change while the process runs.
-    return ScriptDirectory(str(MIGRATIONS_DIR))
+    return ScriptDirectory(_script_location())
 
 
 def head_revisions() -> frozenset[str]:
