@@ -11,13 +11,23 @@ RUN npm ci --no-audit --no-fund --loglevel=error
 COPY frontend/ ./
 RUN npm run build
 
-# Stage 2: the server on a slim Python with the CPU build of torch
+# Stage 2: the wheel -> /wheels; setup.py copies migrations/ and the built pages into it.
+FROM python:3.11-slim-bookworm AS wheel
+ENV PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1
+WORKDIR /src
+COPY pyproject.toml setup.py MANIFEST.in README.md ./
+COPY backend/ backend/
+COPY migrations/ migrations/
+COPY --from=frontend /frontend/dist/ frontend/dist/
+RUN pip wheel --no-cache-dir --no-deps --wheel-dir /wheels .
+
+# Stage 3: the server on a slim Python with the CPU build of torch
 FROM python:3.11-slim-bookworm
 ENV PYTHONUNBUFFERED=1 \
     PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
-WORKDIR /app
 
 # pg_dump and pg_restore for `demoshape backup` / `restore` on PostgreSQL (the compose file's 15).
 # hadolint ignore=DL3008
@@ -29,17 +39,15 @@ RUN apt-get update \
 RUN pip install --no-cache-dir torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu
 
 # The other dependencies, listed from pyproject.toml: this layer survives source edits.
-COPY pyproject.toml ./
-RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" > /tmp/requirements.txt \
+COPY pyproject.toml /tmp/pyproject.toml
+RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('/tmp/pyproject.toml', 'rb'))['project']['dependencies']))" > /tmp/requirements.txt \
     && pip install --no-cache-dir -r /tmp/requirements.txt \
-    && rm /tmp/requirements.txt
+    && rm /tmp/requirements.txt /tmp/pyproject.toml
 
-# The project, installed in place: the server finds migrations/ and frontend/dist beside backend/.
-COPY README.md alembic.ini ./
-COPY migrations/ migrations/
-COPY backend/ backend/
-RUN pip install --no-cache-dir --no-deps -e .
-COPY --from=frontend /frontend/dist/ frontend/dist/
+# The project from its wheel, which carries the migrations and the pages (no source tree here).
+COPY --from=wheel /wheels/ /tmp/wheels/
+RUN pip install --no-cache-dir /tmp/wheels/demoshape-*.whl \
+    && rm -rf /tmp/wheels
 
 # An unprivileged user owns /data: the SQLite database, the policy cache, backups.
 RUN useradd --create-home --uid 10001 --user-group demoshape \

@@ -8,8 +8,6 @@ know, the data volume, the health checks, the PostgreSQL profile's URL and the C
 from __future__ import annotations
 
 import fnmatch
-import inspect
-import json
 import re
 import shlex
 import shutil
@@ -17,123 +15,32 @@ import subprocess
 import sys
 import tomllib
 from pathlib import Path
-from typing import Any
 
 import pytest
-import yaml
 from sqlalchemy.engine import make_url
 
-from demoshape import cli
-from demoshape.settings import Settings
+from container_files import (
+    ROOT,
+    compose,
+    copied,
+    default,
+    dockerfile,
+    dockerfile_env,
+    environment,
+    exec_form,
+    final_stage,
+    interpolated,
+    published,
+    readme_deployment,
+    serve_port_default,
+    services,
+    settings_env_names,
+    stage,
+)
 from demoshape.store.database import sqlite_file
 
-ROOT = Path(__file__).resolve().parents[1]
 TORCH_CPU_INDEX = "https://download.pytorch.org/whl/cpu"
 APP_SERVICES = ("app", "app-postgres")
-
-
-# --- reading the files ---------------------------------------------------------------------
-
-
-def compose() -> dict[str, Any]:
-    data = yaml.safe_load((ROOT / "docker-compose.yml").read_text())
-    assert isinstance(data, dict)
-    return data
-
-
-def services() -> dict[str, dict[str, Any]]:
-    return dict(compose()["services"])
-
-
-def environment(service: dict[str, Any]) -> dict[str, str | None]:
-    """A service's environment as a mapping (a name without a value: passed through)."""
-    raw = service.get("environment", {})
-    if isinstance(raw, list):
-        named = (item.partition("=") for item in raw)
-        return {name: value if sep else None for name, sep, value in named}
-    return {name: None if value is None else str(value) for name, value in raw.items()}
-
-
-def interpolated(value: str) -> str:
-    """``value`` as Compose interpolates it with no variable set (every default taken)."""
-    return re.sub(r"\$\{[A-Za-z_][A-Za-z0-9_]*:-([^}]*)\}", r"\1", value)
-
-
-def published(service: dict[str, Any]) -> dict[int, int]:
-    """Container port -> host port, from the short ``"HOST:CONTAINER"`` syntax."""
-    mapping = {}
-    for entry in service.get("ports", []):
-        host, container = str(entry).rsplit(":", 1)
-        mapping[int(container)] = int(host.rsplit(":", 1)[-1])
-    return mapping
-
-
-def dockerfile() -> list[tuple[str, str]]:
-    """The Dockerfile's instructions as (KEYWORD, arguments), continuations joined."""
-    instructions: list[tuple[str, str]] = []
-    pending = ""
-    for line in (ROOT / "Dockerfile").read_text().splitlines():
-        stripped = line.strip()
-        if not stripped or stripped.startswith("#"):
-            continue
-        if stripped.endswith("\\"):
-            pending += stripped[:-1] + " "
-            continue
-        keyword, _, rest = (pending + stripped).partition(" ")
-        instructions.append((keyword.upper(), rest.strip()))
-        pending = ""
-    assert not pending, "the Dockerfile ends inside a continued line"
-    return instructions
-
-
-def final_stage() -> list[tuple[str, str]]:
-    """The instructions of the last stage (the image that runs)."""
-    instructions = dockerfile()
-    start = max(i for i, (keyword, _) in enumerate(instructions) if keyword == "FROM")
-    return instructions[start:]
-
-
-def dockerfile_env() -> dict[str, str]:
-    env: dict[str, str] = {}
-    for keyword, rest in final_stage():
-        if keyword == "ENV":
-            for pair in shlex.split(rest):
-                name, _, value = pair.partition("=")
-                env[name] = value
-    return env
-
-
-def exec_form(rest: str) -> list[str]:
-    value = json.loads(rest)
-    assert isinstance(value, list), f"not the exec (JSON) form: {rest}"
-    return [str(part) for part in value]
-
-
-def settings_env_names() -> set[str]:
-    """The environment variables that ``Settings`` reads."""
-    prefix = Settings.model_config.get("env_prefix", "")
-    names = set()
-    for name, field in Settings.model_fields.items():
-        alias = field.validation_alias
-        names.add(alias if isinstance(alias, str) else f"{prefix}{name}".upper())
-    return names
-
-
-def default(field: str) -> Any:
-    return Settings.model_fields[field].default
-
-
-def serve_port_default() -> int:
-    port = inspect.signature(cli.serve).parameters["port"].default
-    assert isinstance(port, int)
-    return port
-
-
-def readme_deployment() -> str:
-    text = (ROOT / "README.md").read_text()
-    match = re.search(r"^## Deployment\b.*?(?=^## |\Z)", text, flags=re.M | re.S)
-    assert match, "the README has no '## Deployment' section"
-    return match.group(0)
 
 
 # --- docker-compose.yml --------------------------------------------------------------------
@@ -280,8 +187,6 @@ def test_the_dockerfile_builds_the_frontend_then_a_slim_python_311() -> None:
     stages = [rest.split() for keyword, rest in dockerfile() if keyword == "FROM"]
     assert stages[0] == ["node:20-bookworm-slim", "AS", "frontend"]
     assert stages[-1][0] == "python:3.11-slim-bookworm"
-    copies = [rest for keyword, rest in final_stage() if keyword == "COPY"]
-    assert any(c.startswith("--from=frontend ") and "frontend/dist" in c for c in copies)
     runs = [rest for keyword, rest in dockerfile() if keyword == "RUN"]
     assert any("npm ci" in run for run in runs)
     assert any("npm run build" in run for run in runs)
@@ -297,7 +202,7 @@ def test_the_image_installs_the_cpu_torch_that_pyproject_pins() -> None:
     assert pins[0] in torch[0].split()
     assert f"--index-url {TORCH_CPU_INDEX}" in torch[0]
     # Before the project's other requirements, so that pip finds torch already satisfied.
-    assert runs.index(torch[0]) < next(i for i, r in enumerate(runs) if "-e ." in r)
+    assert runs.index(torch[0]) < next(i for i, r in enumerate(runs) if ".whl" in r)
 
 
 def test_the_image_runs_as_a_user_that_is_not_root() -> None:
@@ -339,16 +244,25 @@ def test_the_image_has_a_health_check_on_the_health_endpoint() -> None:
     compile(command[2], "HEALTHCHECK", "exec")
 
 
-def test_the_project_is_installed_in_place_beside_migrations_and_the_pages() -> None:
-    # demoshape finds migrations/ and frontend/dist relative to backend/ (store.migrate,
-    # web.pages): an editable install of the copied tree keeps them where it looks.
-    instructions = final_stage()
-    workdir = next(rest for keyword, rest in instructions if keyword == "WORKDIR")
-    copies = [rest.split() for keyword, rest in instructions if keyword == "COPY"]
-    targets = {Path(workdir, parts[-1]).resolve() for parts in copies}
-    for needed in ("backend", "migrations", "frontend/dist"):
-        assert Path(workdir, needed).resolve() in targets, needed
-    assert any(keyword == "RUN" and "-e ." in rest for keyword, rest in instructions)
+def test_the_image_installs_the_wheel_that_carries_the_migrations_and_the_pages() -> None:
+    # setup.py copies migrations/ and frontend/dist into the wheel, from these places.
+    wheel = stage("wheel")
+    assert wheel[0][1].split()[0] == final_stage()[0][1].split()[0]
+    sources = copied(wheel)
+    workdir = Path(next(rest for keyword, rest in wheel if keyword == "WORKDIR"))
+    for needed in ("pyproject.toml", "setup.py", "README.md", "backend", "migrations"):
+        assert sources.get(workdir / needed) == needed, needed
+    assert sources[workdir / "frontend/dist"] == "frontend:/frontend/dist"
+    builds = [rest for keyword, rest in wheel if keyword == "RUN" and "pip wheel" in rest]
+    assert len(builds) == 1 and "--wheel-dir /wheels" in builds[0]
+    # The image holds the installed wheel, no source tree and no editable install.
+    final = copied(final_stage())
+    assert set(final.values()) == {"pyproject.toml", "wheel:/wheels"}
+    (wheels,) = (target for target, source in final.items() if source == "wheel:/wheels")
+    runs = [rest for keyword, rest in final_stage() if keyword == "RUN"]
+    installs = [run for run in runs if "pip install" in run and ".whl" in run]
+    assert len(installs) == 1 and f"{wheels}/demoshape-" in installs[0]
+    assert not any(" -e " in run for run in runs)
 
 
 # --- .dockerignore -------------------------------------------------------------------------
