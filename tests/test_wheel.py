@@ -18,6 +18,8 @@ import sysconfig
 import time
 import venv
 import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
@@ -100,6 +102,30 @@ def wait_healthy(url: str, server: subprocess.Popen[bytes], log: Path) -> httpx.
     pytest.fail(f"no answer from {url} in {START_TIMEOUT} s:\n{log.read_text()}")
 
 
+@contextmanager
+def serving(python: Path, folder: Path, log: Path) -> Iterator[tuple[str, httpx.Response]]:
+    """``demoshape serve`` of ``python``'s venv in ``folder`` on SQLite there, without the 3D
+    page: its URL and first health answer; stopped afterwards."""
+    port = free_port()
+    env = clean_env() | {
+        "DATABASE_URL": f"sqlite:///{folder / 'demoshape.db'}",
+        "DEMOSHAPE_VIZ_PORT": "0",
+    }
+    command = [str(python.parent / "demoshape"), "serve", "--port", str(port)]
+    with log.open("wb") as out:
+        server = subprocess.Popen(command, cwd=folder, env=env, stdout=out, stderr=out)
+    try:
+        url = f"http://127.0.0.1:{port}"
+        yield url, wait_healthy(url, server, log)
+    finally:
+        server.terminate()
+        try:
+            server.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait(timeout=10)
+
+
 def test_a_wheel_without_the_built_frontend_fails_to_build(tmp_path: Path) -> None:
     result = build_wheel(sources(tmp_path / "src", with_pages=False), tmp_path / "wheels")
     assert result.returncode != 0
@@ -129,23 +155,7 @@ def test_the_installed_wheel_serves_the_pages_and_migrates(tmp_path: Path) -> No
     ).stdout.strip()
     assert Path(where).is_relative_to(tmp_path / "venv"), where
 
-    port = free_port()
-    env = clean_env() | {
-        "DATABASE_URL": f"sqlite:///{run / 'demoshape.db'}",
-        "DEMOSHAPE_VIZ_PORT": "0",
-    }
-    log = tmp_path / "server.log"
-    with log.open("wb") as out:
-        server = subprocess.Popen(
-            [str(python.parent / "demoshape"), "serve", "--port", str(port)],
-            cwd=run,
-            env=env,
-            stdout=out,
-            stderr=subprocess.STDOUT,
-        )
-    try:
-        url = f"http://127.0.0.1:{port}"
-        health = wait_healthy(url, server, log)
+    with serving(python, run, tmp_path / "server.log") as (url, health):
         assert health.status_code == 200, health.text
         assert health.json()["status"] == "ok"
         page = httpx.get(f"{url}/", timeout=5.0)
@@ -156,11 +166,4 @@ def test_the_installed_wheel_serves_the_pages_and_migrates(tmp_path: Path) -> No
         assert assets
         for asset in assets:
             assert httpx.get(f"{url}/assets/{asset}", timeout=5.0).status_code == 200, asset
-    finally:
-        server.terminate()
-        try:
-            server.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            server.wait(timeout=10)
     assert (run / "demoshape.db").is_file()
