@@ -45,9 +45,13 @@ run: setup frontend
 	@echo "  DEMOSHAPE_API_TOKEN=\$$($(BIN)/demoshape token create demo) $(BIN)/demoshape simulate-study --server http://127.0.0.1:8000 --participants 17 --seed 0"
 	$(BIN)/demoshape serve
 
+# Ruff (style, complexity at most 15), the layers (import-linter, contracts in pyproject.toml)
+# and the size rules (tests/house/sizes.py: files <= 400 lines, functions <= 60).
 lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/lint-imports --no-cache
+	$(BIN)/python tests/house/sizes.py backend
 
 types: setup
 	$(BIN)/mypy

@@ -16,7 +16,7 @@ from __future__ import annotations
 import re
 import shutil
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -236,19 +236,45 @@ def read_paper_data(root: Path, *, include_pilot: bool = False) -> PaperDataset:
     return PaperDataset(tuple(participants))
 
 
-def _format_rows(rows: NDArray[np.float64]) -> str:
-    return "".join(" ".join(f"{v:.18e}" for v in row) + "\n" for row in rows)
+def _number(value: float) -> str:
+    # 19 significant digits: read back, the same float64.
+    return f"{value:.18e}"
+
+
+def _trajectory_file(trajectories: Sequence[Sequence[Sequence[float]]]) -> str:
+    separator = " ".join(_SEPARATOR) + "\n"
+    return "".join(
+        separator + "".join(" ".join(_number(v) for v in row) + "\n" for row in rows)
+        for rows in trajectories
+    )
+
+
+def block_files(
+    participant: int,
+    landing_distances: Sequence[float],
+    joints: Sequence[Sequence[Sequence[float]]] | None = None,
+    hand: Sequence[Sequence[Sequence[float]]] | None = None,
+) -> dict[str, str]:
+    """One participant's block in the paper's layout: file name (in its condition's folder)
+    to text. The trajectory files are written only when both trajectories are given."""
+    names = {kind: pattern.format(participant) for kind, pattern in _FILES.items()}
+    files = {names["landing"]: "".join(_number(d) + "\n" for d in landing_distances)}
+    if joints is not None and hand is not None:
+        files[names["joints"]] = _trajectory_file(joints)
+        files[names["hand"]] = _trajectory_file(hand)
+    return files
 
 
 def _write_participant(folder: Path, data: ParticipantData) -> None:
-    names = {kind: pattern.format(data.participant) for kind, pattern in _FILES.items()}
-    (folder / names["landing"]).write_text(
-        "".join(f"{d.landing_distance:.18e}\n" for d in data.demonstrations), encoding="utf-8"
+    demonstrations = data.demonstrations
+    files = block_files(
+        data.participant,
+        [d.landing_distance for d in demonstrations],
+        [d.joints.tolist() for d in demonstrations],
+        [d.hand.tolist() for d in demonstrations],
     )
-    separator = " ".join(_SEPARATOR) + "\n"
-    for kind in ("joints", "hand"):
-        body = "".join(separator + _format_rows(getattr(d, kind)) for d in data.demonstrations)
-        (folder / names[kind]).write_text(body, encoding="utf-8")
+    for name, text in files.items():
+        (folder / name).write_text(text, encoding="utf-8")
 
 
 def write_paper_data(dataset: PaperDataset | Iterable[ParticipantData], root: Path) -> None:

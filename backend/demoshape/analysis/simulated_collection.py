@@ -230,7 +230,22 @@ def paper_experiment(
                         paired(natural.deviations, active.deviations),
                     )
                 )
-    report = {
+    report = _report(seed, trials, (n_bins, horizon, sigma), pool, results, sweep, expected)
+    return report, results, sweep
+
+
+def _report(
+    seed: int,
+    trials: int,
+    shape: tuple[int, int, float],
+    pool: NDArray[np.float64],
+    results: list[TargetResult],
+    sweep: dict[str, dict[float, Summary]],
+    expected: dict[str, dict[float, float]],
+) -> dict[str, Any]:
+    """The experiment's JSON report: the table beside the paper's numbers, and the sweep."""
+    n_bins, horizon, sigma = shape
+    return {
         "seed": seed,
         "trials": trials,
         "bins": n_bins,
@@ -259,4 +274,3 @@ def paper_experiment(
             for kind, by_sigma in sweep.items()
         },
     }
-    return report, results, sweep

@@ -14,6 +14,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from demoshape.analysis.paper_data import block_files
 from demoshape.core.reward import deviation
 from demoshape.services import studies
 from demoshape.services.context import ServiceContext
@@ -276,18 +277,6 @@ def to_csv(records: StudyRecords) -> str:
     return out.getvalue()
 
 
-def _number(value: float) -> str:
-    return f"{value:.18e}"
-
-
-def _trajectory_file(rows_per_demo: Sequence[Sequence[Sequence[float]]]) -> str:
-    lines: list[str] = []
-    for rows in rows_per_demo:
-        lines.append(" ".join(["inf"] * 6))
-        lines.extend(" ".join(_number(v) for v in row) for row in rows)
-    return "\n".join(lines) + "\n"
-
-
 def paper_files(records: StudyRecords) -> dict[str, bytes]:
     """The paper's layout: ``<task>/<condition>/landing_dists_sub_K.csv`` and trajectories.
 
@@ -296,14 +285,15 @@ def paper_files(records: StudyRecords) -> dict[str, bytes]:
     """
     files: dict[str, bytes] = {}
     for p, task, condition, kept in complete_blocks(records):
-        folder = f"{task}/{condition}"
-        distances = "".join(_number(float(d.landing_distance_m or 0.0)) + "\n" for d in kept)
-        files[f"{folder}/landing_dists_sub_{p.ordinal}.csv"] = distances.encode()
-        if all(d.joints is not None and d.hand_poses is not None for d in kept):
-            joints = _trajectory_file([d.joints or [] for d in kept])
-            hands = _trajectory_file([d.hand_poses or [] for d in kept])
-            files[f"{folder}/robot_trajs_sub_{p.ordinal}.csv"] = joints.encode()
-            files[f"{folder}/robot_hand_trajs_sub_{p.ordinal}.csv"] = hands.encode()
+        complete = all(d.joints is not None and d.hand_poses is not None for d in kept)
+        block = block_files(
+            p.ordinal,
+            [float(d.landing_distance_m or 0.0) for d in kept],
+            [d.joints or [] for d in kept] if complete else None,
+            [d.hand_poses or [] for d in kept] if complete else None,
+        )
+        for name, text in block.items():
+            files[f"{task}/{condition}/{name}"] = text.encode()
     return files
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from demoshape.planning.base import Observation, Planner, decide
 from demoshape.planning.baselines import NaturalPlanner
-from demoshape.study.session import FamiliarisationStatus, SessionView
+from demoshape.study.session import FamiliarisationStatus, SessionView, StepStatus
 from demoshape.study.steps import StepKind
 
 _NATURAL = NaturalPlanner()
@@ -66,16 +66,7 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
     here = view.robot_base_position_m
     area = geometry.target_area_x(_direction(view, task))
     if step.kind is StepKind.FAMILIARISATION:
-        base = geometry.natural_base_x
-        return Instruction(
-            state=view.state.value,
-            step_index=step.index,
-            task=task,
-            base_position_m=round(base, _DECIMALS),
-            base_offset_m=round(base - here, _DECIMALS),
-            robot_to_target_m=round(abs(area - base), _DECIMALS),
-            familiarisation=current.familiarisation,
-        )
+        return _practice(view, current, area)
     counts = view.counts(step)
     planner: Planner = _NATURAL
     if step.condition == "active":
@@ -114,6 +105,20 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         planner_name=planner.name,
         planner_checksum=planner.checksum,
         planner_belief=None if decision is None else decision.belief,
+    )
+
+
+def _practice(view: SessionView, current: StepStatus, area: float) -> Instruction:
+    """Familiarisation: the robot stands at its natural position."""
+    base = view.protocol.geometry.natural_base_x
+    return Instruction(
+        state=view.state.value,
+        step_index=current.step.index,
+        task=str(current.step.task),
+        base_position_m=round(base, _DECIMALS),
+        base_offset_m=round(base - view.robot_base_position_m, _DECIMALS),
+        robot_to_target_m=round(abs(area - base), _DECIMALS),
+        familiarisation=current.familiarisation,
     )
 
 

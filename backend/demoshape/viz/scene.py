@@ -89,26 +89,7 @@ class VizScene:
         self.study_dropdown = gui.add_dropdown("Study", ("(none)",))
         self.participant_dropdown = gui.add_dropdown("Participant", ("(none)",))
         self.status = gui.add_markdown("Waiting for a session.")
-        x, counts, target = histogram_series((0,), (0,), 0.0, 1.0)
-        self.histogram = gui.add_uplot(
-            (x, counts, target),
-            (
-                viser.uplot.Series(label="landing distance (m)"),
-                viser.uplot.Series(
-                    label="this block",
-                    stroke="#2563eb",
-                    fill="rgba(37,99,235,0.3)",
-                    width=2,
-                    points=_NO_POINTS,
-                ),
-                viser.uplot.Series(
-                    label="target", stroke="#dc2626", dash=(6.0, 4.0), width=2, points=_NO_POINTS
-                ),
-            ),
-            title="Current block vs target",
-            scales={"x": viser.uplot.Scale(time=False)},
-            aspect=1.4,
-        )
+        self.histogram = _add_histogram(gui)
         self.displayed_base_m = 0.0
         self.displayed_yaw = 0.0
         self._motion: Motion | None = None
@@ -269,3 +250,27 @@ class VizScene:
         self._wake.set()
         self._animator.join(timeout=2.0)
         self.simulator.close()
+
+
+def _add_histogram(gui: viser.GuiApi) -> viser.GuiUplotHandle:
+    """The GUI's plot of the block's counts against the target's, empty until a session."""
+    x, counts, target = histogram_series((0,), (0,), 0.0, 1.0)
+    return gui.add_uplot(
+        (x, counts, target),
+        (
+            viser.uplot.Series(label="landing distance (m)"),
+            viser.uplot.Series(
+                label="this block",
+                stroke="#2563eb",
+                fill="rgba(37,99,235,0.3)",
+                width=2,
+                points=_NO_POINTS,
+            ),
+            viser.uplot.Series(
+                label="target", stroke="#dc2626", dash=(6.0, 4.0), width=2, points=_NO_POINTS
+            ),
+        ),
+        title="Current block vs target",
+        scales={"x": viser.uplot.Scale(time=False)},
+        aspect=1.4,
+    )

@@ -1,0 +1,45 @@
+"""The size rules count a function from ``def`` to its last line, nested functions included."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from house.sizes import MAX_FILE_LINES, MAX_FUNCTION_LINES, breaches, main
+
+
+def _function(name: str, lines: int, indent: str = "") -> str:
+    body = [f'{indent}    """{name}."""'] + [f"{indent}    x = {i}" for i in range(lines - 2)]
+    return "\n".join([f"{indent}def {name}() -> None:", *body]) + "\n"
+
+
+def test_a_function_of_the_limit_passes_and_one_line_more_does_not(tmp_path: Path) -> None:
+    path = tmp_path / "module.py"
+    path.write_text(_function("short", MAX_FUNCTION_LINES) + _function("long", 61))
+    found = breaches(path)
+    assert [(b.what, b.lines) for b in found] == [("function long", MAX_FUNCTION_LINES + 1)]
+    assert found[0].line == MAX_FUNCTION_LINES + 1
+
+
+def test_a_method_holding_a_nested_function_counts_both(tmp_path: Path) -> None:
+    inner = _function("inner", 40, indent="        ")
+    method = (
+        "    def outer(self) -> None:\n" + inner + "".join(f"        y = {i}\n" for i in range(25))
+    )
+    path = tmp_path / "module.py"
+    path.write_text("class Thing:\n" + method)
+    assert [(b.what, b.lines) for b in breaches(path)] == [("function Thing.outer", 66)]
+
+
+def test_a_long_file_breaks_the_rule_and_main_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "long.py").write_text("x = 1\n" * (MAX_FILE_LINES + 1))
+    (tmp_path / "fine.py").write_text("x = 1\n" * MAX_FILE_LINES)
+    assert main([str(tmp_path)]) == 1
+    assert capsys.readouterr().out.strip() == (
+        f"{tmp_path / 'long.py'}:1: the file has {MAX_FILE_LINES + 1} lines (at most 400)"
+    )
+    (tmp_path / "long.py").unlink()
+    assert main([str(tmp_path)]) == 0
