@@ -1,4 +1,7 @@
-// A thin client of the study server's REST API (errors are RFC 9457 problem+json).
+// A thin client of the study server's REST API (errors are RFC 9457 problem+json). Its types are
+// the generated ones of the server's OpenAPI document (api-schema.ts, `make api-types`).
+
+import type { components } from "./api-schema";
 
 export interface FieldError {
   field: string;
@@ -21,68 +24,22 @@ export class ApiError extends Error {
   }
 }
 
-export interface Task {
-  id: string;
-  label: string;
-  direction: 1 | -1;
-}
+type Schemas = components["schemas"];
 
-export interface Protocol {
-  name: string;
-  tasks: Task[];
-  conditions: string[];
-  demonstrations_per_block: number;
-  feature: { name: string; unit: string; low: number; high: number; interval: number; plausible_max: number; tolerance?: number };
-  target: { kind: string; counts: number[] | null };
-  sigma_d: number;
-  planner: { kind: string; objective: string; model_path: string | null; checksum: string | null };
-  geometry: { natural_base_x: number; target_area_distance: number; travel_min: number; travel_max: number };
-  familiarisation: { consecutive_valid: number; time_limit_s: number };
-  questionnaire: {
-    items: { id: string; text: string }[];
-    scale_min: number;
-    scale_max: number;
-    low_label: string;
-    high_label: string;
-    after_condition: number;
-  } | null;
-  [key: string]: unknown;
-}
+export type Task = Schemas["Task"];
+/** A protocol as the server accepts it; fields with a server-side default may be left out. */
+export type Protocol = Schemas["Protocol"];
+export type Target = Schemas["Target"];
+export type PlannerSpec = Schemas["PlannerSpec"];
+/** The server types a study's stored protocol as a plain object; it is a validated protocol. */
+export type Study = Omit<Schemas["StudyOut"], "protocol"> & { protocol: Protocol };
+export type StudyIn = Schemas["StudyIn"];
+export type Participant = Schemas["ParticipantOut"];
+export type ParticipantIn = Schemas["ParticipantIn"];
+export type DemographicsIn = Schemas["DemographicsIn"];
+export type Familiarisation = Schemas["FamiliarisationOut"];
 
-export interface Study {
-  id: number;
-  name: string;
-  created_at: string;
-  protocol_version: number;
-  protocol_checksum: string;
-  protocol: Protocol;
-  frozen: boolean;
-}
-
-export interface Participant {
-  id: number;
-  study_id: number;
-  ordinal: number;
-  code: string;
-  condition_order: string[];
-  task_order: string[];
-  override_reason: string | null;
-  questionnaire_order: string[];
-  questionnaire_url: string;
-  enrolled_at: string;
-  state: string;
-}
-
-export interface Familiarisation {
-  throws: number;
-  consecutive_valid: number;
-  needed: number;
-  started_at: string | null;
-  elapsed_s: number;
-  time_limit_s: number;
-  ended: string | null;
-}
-
+/** The adaptive planner's belief, which the server types as a mapping of names to numbers. */
 export interface PlannerBelief {
   bias_mean: number;
   bias_sd: number;
@@ -91,91 +48,23 @@ export interface PlannerBelief {
   observations: number;
 }
 
-export interface Instruction {
-  state: string;
-  step_index: number | null;
-  task: string | null;
-  condition: string | null;
-  demonstration_number: number | null;
-  demonstrations_needed: number | null;
-  counts: number[] | null;
-  target_interval: number | null;
-  target_interval_m: [number, number] | null;
-  base_position_m: number | null;
-  base_offset_m: number | null;
-  move: "forward" | "backward" | "stay" | null;
-  robot_to_target_m: number | null;
-  clamped: boolean;
-  planner_name: string | null;
-  planner_checksum: string | null;
-  familiarisation: Familiarisation | null;
-  planner_belief?: PlannerBelief | null;
-}
+export type Instruction = Omit<Schemas["InstructionOut"], "planner_belief"> & { planner_belief?: PlannerBelief | null };
+export type Step = Schemas["StepOut"];
+/** ``version`` advances with every write to the participant; it is sent back as If-Match. */
+export type Session = Omit<Schemas["SessionOut"], "next"> & { next: Instruction };
+export type Demonstration = Schemas["DemonstrationOut"];
+export type DemonstrationIn = Schemas["DemonstrationIn"];
+export type Submission = Schemas["SubmissionOut"];
 
-export interface Step {
-  index: number;
-  kind: string;
-  task: string | null;
-  condition: string | null;
-  complete: boolean;
-  valid: number;
-  attempts: number;
-}
-
-export interface Session {
-  participant_id: number;
-  code: string;
-  state: string;
-  current_step: Step | null;
-  steps: Step[];
-  robot_base_position_m: number;
-  next: Instruction;
-  /** Advances with every write to the participant; sent back as If-Match. */
-  version: number;
-}
-
-export interface Demonstration {
-  id: number;
-  participant_id: number;
-  phase: string;
-  task: string;
-  condition: string | null;
-  step_index: number;
-  attempt: number;
-  landing_distance_m: number | null;
-  valid: boolean;
-  interval: number | null;
-  robot_base_position_m: number;
-  created_at: string;
-  voided_at: string | null;
-  void_reason: string | null;
-  replaces_id: number | null;
-}
-
-export interface Submission {
-  demonstration: Demonstration;
-  next: Instruction;
-  state: string;
-  version: number;
-}
+export type QuestionnaireView = Schemas["QuestionnaireOut"];
 
 /** The If-Match header of a write made from the session at ``version``. */
 export function ifMatch(version: number): Record<string, string> {
   return { "If-Match": `"${version}"` };
 }
 
-export interface QuestionnaireView {
-  participant_code: string;
-  items: { id: string; text: string }[];
-  scale_min: number;
-  scale_max: number;
-  low_label: string;
-  high_label: string;
-  open: boolean;
-  submitted: boolean;
-  answers: Record<string, number> | null;
-}
-
+// The JSON export and the analysis are plain objects in the server's OpenAPI document (no
+// response model), so their shapes are written out here.
 export interface ExportParticipant {
   id: number;
   code: string;
@@ -290,15 +179,17 @@ export async function call<T>(path: string, options: RequestOptions = {}): Promi
   return (await response.json()) as T;
 }
 
+/** The steps the experimenter takes by hand, each a POST with an optional reason. */
+type StepAction = "familiarisation/end" | "pause" | "resume" | "withdraw";
+
 export const api = {
   login: (username: string, password: string) =>
-    call<{ token: string }>("/api/auth/login", { method: "POST", body: { username, password }, auth: false }),
+    call<Schemas["TokenOut"]>("/api/auth/login", { method: "POST", body: { username, password } satisfies Schemas["LoginIn"], auth: false }),
   studies: () => call<Study[]>("/api/studies"),
   study: (id: number) => call<Study>(`/api/studies/${id}`),
-  createStudy: (body: { preset: string } | { protocol: Protocol; name?: string }) =>
-    call<Study>("/api/studies", { method: "POST", body }),
+  createStudy: (body: StudyIn) => call<Study>("/api/studies", { method: "POST", body }),
   participants: (studyId: number) => call<Participant[]>(`/api/studies/${studyId}/participants`),
-  enrol: (studyId: number, body: Record<string, unknown>) =>
+  enrol: (studyId: number, body: ParticipantIn) =>
     call<Participant>(`/api/studies/${studyId}/participants`, { method: "POST", body }),
   exportJson: (studyId: number) => call<ExportJson>(`/api/studies/${studyId}/export?format=json`),
   analysis: (studyId: number) => call<StudyAnalysis>(`/api/studies/${studyId}/analysis`),
@@ -309,15 +200,15 @@ export const api = {
     call<Submission>(`/api/participants/${id}/demonstrations/${demonstrationId}/correction`, {
       method: "POST",
       headers: ifMatch(version),
-      body: reEnter === undefined ? { reason } : { reason, re_enter: { landing_distance_m: reEnter } },
+      body: (reEnter === undefined ? { reason } : { reason, re_enter: { landing_distance_m: reEnter } }) satisfies Schemas["CorrectionIn"],
     }),
-  step: (id: number, version: number, action: "familiarisation/end" | "pause" | "resume" | "withdraw", reason?: string) =>
+  step: (id: number, version: number, action: StepAction, reason?: string) =>
     call<Session>(`/api/participants/${id}/${action}`, {
       method: "POST",
       headers: ifMatch(version),
-      body: reason === undefined ? {} : { reason },
+      body: (reason === undefined ? {} : { reason }) satisfies Schemas["ReasonIn"],
     }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
   answer: (token: string, answers: Record<string, number>) =>
-    call<QuestionnaireView>(`/api/questionnaire/${token}`, { method: "POST", body: { answers }, auth: false }),
+    call<QuestionnaireView>(`/api/questionnaire/${token}`, { method: "POST", body: { answers } satisfies Schemas["QuestionnaireIn"], auth: false }),
 };

@@ -4,7 +4,7 @@
 // tab acted on the participant meanwhile, the server refuses it (412) rather than storing a
 // throw made under an instruction that no longer holds.
 
-import { ApiError, ifMatch, raw, type Submission } from "./api";
+import { ApiError, ifMatch, raw, type DemonstrationIn, type Submission } from "./api";
 
 export interface Pending {
   key: string;
@@ -87,7 +87,7 @@ async function flushOnce(): Promise<FlushResult> {
       const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
         method: "POST",
         headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
-        body: { landing_distance_m: entry.landing_distance_m },
+        body: { landing_distance_m: entry.landing_distance_m } satisfies DemonstrationIn,
       });
       const submission = (await response.json()) as Submission;
       knowVersion(entry.participantId, submission.version);
