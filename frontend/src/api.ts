@@ -26,7 +26,6 @@ export class ApiError extends Error {
 
 type Schemas = components["schemas"];
 
-export type Task = Schemas["Task"];
 /** A protocol as the server accepts it; fields with a server-side default may be left out. */
 export type Protocol = Schemas["Protocol"];
 export type Target = Schemas["Target"];
@@ -37,7 +36,6 @@ export type StudyIn = Schemas["StudyIn"];
 export type Participant = Schemas["ParticipantOut"];
 export type ParticipantIn = Schemas["ParticipantIn"];
 export type DemographicsIn = Schemas["DemographicsIn"];
-export type Familiarisation = Schemas["FamiliarisationOut"];
 
 /** The adaptive planner's belief, which the server types as a mapping of names to numbers. */
 export interface PlannerBelief {
@@ -49,7 +47,6 @@ export interface PlannerBelief {
 }
 
 export type Instruction = Omit<Schemas["InstructionOut"], "planner_belief"> & { planner_belief?: PlannerBelief | null };
-export type Step = Schemas["StepOut"];
 /** ``version`` advances with every write to the participant; it is sent back as If-Match. */
 export type Session = Omit<Schemas["SessionOut"], "next"> & { next: Instruction };
 export type Demonstration = Schemas["DemonstrationOut"];
