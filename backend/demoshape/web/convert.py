@@ -1,4 +1,12 @@
-"""Domain records to response bodies."""
+"""Domain records to response bodies, built field by field.
+
+Where a response's fields are a value's own attributes and the route is not on a station's
+path (health, tokens), the route lets pydantic read them with ``from_attributes``. These
+bodies are renamed, nested or computed, and the session's and the submission's are on every
+station's path: built once, field by field (about half the cost of ``from_attributes``
+measured on a decision), and sent without re-validation, they are the submission's measured
+fast path.
+"""
 
 from __future__ import annotations
 
