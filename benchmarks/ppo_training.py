@@ -31,7 +31,8 @@ from demoshape.planning.base import Planner
 from demoshape.planning.env import ActiveCollectionEnv
 from demoshape.planning.evaluation import evaluate_planner
 from demoshape.planning.exact import ExactPlanner, solve
-from demoshape.planning.ppo import DEFAULT_EPISODES, PPOPlanner, PPOSettings, train_ppo
+from demoshape.planning.ppo import PPOPlanner
+from demoshape.planning.ppo_training import DEFAULT_EPISODES, PPOSettings, train_ppo
 from demoshape.planning.problem import CollectionProblem
 
 PROBLEM = CollectionProblem((2,) * 10, 0.5)

@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from demoshape.planning import ppo
+from demoshape.planning import ppo_training
 from demoshape.planning.baselines import NaturalPlanner
 from demoshape.planning.evaluation import evaluate_planner
 from demoshape.planning.exact import ExactPlanner, solve
-from demoshape.planning.ppo import PPOModel, PPOPlanner, train_ppo
+from demoshape.planning.ppo import PPOModel, PPOPlanner, features
+from demoshape.planning.ppo_training import train_ppo
 from demoshape.planning.problem import CollectionProblem
 
 PROBLEM = CollectionProblem((2, 2, 2), 0.5)
@@ -54,13 +55,14 @@ def test_numpy_actor_matches_the_sb3_policy() -> None:
     import torch
     from stable_baselines3 import PPO
 
-    agent = PPO("MlpPolicy", ppo._vec_env(PROBLEM, ppo.PPOSettings()), seed=3, device="cpu")
+    env = ppo_training.CollectionVecEnv(PROBLEM, ppo_training.PPOSettings().n_envs)
+    agent = PPO("MlpPolicy", env, seed=3, device="cpu")
     head = agent.policy.action_net
     assert isinstance(head, torch.nn.Linear)
     torch.nn.init.normal_(head.weight)  # SB3 starts it near zero: make the logits differ
-    model = PPOModel(PROBLEM, tuple(ppo._actor_layers(agent.policy)), {})
+    model = PPOModel(PROBLEM, tuple(ppo_training.actor_layers(agent.policy)), {})
     counts = np.random.default_rng(0).multinomial(3, [1 / 3] * 3, size=20)
-    obs = torch.as_tensor(ppo.features(counts, PROBLEM))
+    obs = torch.as_tensor(features(counts, PROBLEM))
     with torch.no_grad():
         dist = agent.policy.get_distribution(obs)
         expected = torch.stack([dist.log_prob(torch.full((20,), a)) for a in range(3)], dim=1)

@@ -279,14 +279,14 @@ def train_ppo(
     as_json: JsonOption = False,
 ) -> None:
     """Train the PPO planner (stable-baselines3) and save it with its metadata."""
-    from demoshape.planning import ppo
+    from demoshape.planning import ppo_training
 
     with _usage_errors():
         problem = build_problem(bins, horizon, sigma, target, target_counts)
-        budget = ppo.DEFAULT_EPISODES if episodes is None else episodes
+        budget = ppo_training.DEFAULT_EPISODES if episodes is None else episodes
         if budget < 1:
             raise UsageError("--episodes must be at least 1")
-        model = ppo.train_ppo(problem, episodes=budget, seed=seed, progress=not as_json)
+        model = ppo_training.train_ppo(problem, episodes=budget, seed=seed, progress=not as_json)
     checksum = model.save(out)
     result = {
         "file": str(out),

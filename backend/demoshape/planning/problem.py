@@ -49,6 +49,11 @@ class CollectionProblem:
         """P[a, k] of eq. 3-4."""
         return transition_matrix(self.n_bins, self.sigma)
 
+    @cached_property
+    def cumulative_transitions(self) -> NDArray[np.float64]:
+        """P[a, k] of eq. 3-4 cumulated over k, for drawing the realised interval."""
+        return np.cumsum(self.transitions, axis=1)
+
     def describe(self) -> dict[str, Any]:
         """A JSON-ready description, the identity of the problem."""
         return {
