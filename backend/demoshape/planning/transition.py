@@ -35,8 +35,8 @@ class Transition:
 
 def check_actions(actions: NDArray[np.int64], n_bins: int) -> None:
     """Raise ``ValueError`` unless every action is an interval a_t of eq. 2 (0-based)."""
-    bad = actions[(actions < 0) | (actions >= n_bins)]
-    if bad.size:
+    if actions.size and (actions.min() < 0 or actions.max() >= n_bins):
+        bad = actions[(actions < 0) | (actions >= n_bins)]
         raise ValueError(f"action {int(bad[0])} is not an interval of 0..{n_bins - 1}")
 
 
@@ -70,6 +70,8 @@ def step_rewards(
     """
     if kind == "paper":
         return np.where(done, final_reward(counts, target), intermediate_reward(counts, target))
+    if not done.any():
+        return np.zeros(len(done))
     return np.where(done, -deviation(counts, target), 0.0)
 
 
@@ -93,10 +95,11 @@ def step(
             f"got {counts.shape} and {actions.shape}"
         )
     check_actions(actions, problem.n_bins)
-    if np.any(counts.sum(axis=1) >= problem.horizon):
+    collected = counts.sum(axis=1)
+    if collected.size and collected.max() >= problem.horizon:
         raise ValueError(f"an episode already holds all {problem.horizon} demonstrations")
     uniforms = rng.random(len(actions))
     realised = teacher_draw(problem.cumulative_transitions, actions, uniforms)
     after = add_demonstrations(counts, realised)
-    done = after.sum(axis=1) == problem.horizon
+    done = collected + 1 == problem.horizon
     return Transition(after, realised, step_rewards(after, done, problem.target, reward_kind), done)
