@@ -1,4 +1,4 @@
-"""CPU time of a study's participant list (``ServiceContext.participants``), in-process.
+"""CPU time of a study's participant list (``services.sessions.participants``), in-process.
 
 The 3D page lists the followed study's participants every second and the dashboard's study
 page on every refresh. A paper-ballthrow study on a fresh SQLite file; each participant has
