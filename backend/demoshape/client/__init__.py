@@ -1,0 +1,29 @@
+"""A Python client of the study server's REST API (see :mod:`demoshape.client.api`).
+
+It depends on ``httpx`` alone, so the simulator, the benchmarks and the tests can all use it;
+the paths are in :mod:`demoshape.client.paths`.
+"""
+
+from demoshape.client.api import (
+    ApiClient,
+    ApiError,
+    Demonstration,
+    ExportFormat,
+    RawApi,
+    Trajectory,
+    bearer,
+    connect,
+    decoded,
+)
+
+__all__ = [
+    "ApiClient",
+    "ApiError",
+    "Demonstration",
+    "ExportFormat",
+    "RawApi",
+    "Trajectory",
+    "bearer",
+    "connect",
+    "decoded",
+]

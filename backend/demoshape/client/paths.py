@@ -1,0 +1,136 @@
+"""Every path of the study server's REST API, written once: a template per route, a function each.
+
+The templates are the server's own (``/api/participants/{participant_id}/session``), so a test
+can check them against the app's OpenAPI paths; the functions fill them in. Every value is
+percent-encoded as one path segment, so a caller may pass any text (tests send ids such as
+``..`` or ``-1``) and it never leaves its segment; the price is that an already encoded value
+is encoded a second time.
+"""
+
+from __future__ import annotations
+
+from urllib.parse import quote
+
+Id = int | str
+"""A path parameter: a database id, or any text (tests send ids that are not numbers)."""
+
+HEALTH = "/api/health"
+LOGIN = "/api/auth/login"
+TOKENS = "/api/tokens"
+STUDIES = "/api/studies"
+STUDY = "/api/studies/{study_id}"
+PROTOCOL = "/api/studies/{study_id}/protocol"
+PARTICIPANTS = "/api/studies/{study_id}/participants"
+EXPORT = "/api/studies/{study_id}/export"
+ANALYSIS = "/api/studies/{study_id}/analysis"
+PARTICIPANT = "/api/participants/{participant_id}"
+SESSION = "/api/participants/{participant_id}/session"
+DEMONSTRATIONS = "/api/participants/{participant_id}/demonstrations"
+CORRECTION = "/api/participants/{participant_id}/demonstrations/{demonstration_id}/correction"
+FAMILIARISATION_END = "/api/participants/{participant_id}/familiarisation/end"
+PAUSE = "/api/participants/{participant_id}/pause"
+RESUME = "/api/participants/{participant_id}/resume"
+WITHDRAW = "/api/participants/{participant_id}/withdraw"
+QUESTIONNAIRE = "/api/questionnaire/{token}"
+
+TEMPLATES = (
+    HEALTH,
+    LOGIN,
+    TOKENS,
+    STUDIES,
+    STUDY,
+    PROTOCOL,
+    PARTICIPANTS,
+    EXPORT,
+    ANALYSIS,
+    PARTICIPANT,
+    SESSION,
+    DEMONSTRATIONS,
+    CORRECTION,
+    FAMILIARISATION_END,
+    PAUSE,
+    RESUME,
+    WITHDRAW,
+    QUESTIONNAIRE,
+)
+"""Every template above, for checking the client against the server's routes."""
+
+
+def fill(template: str, **values: Id) -> str:
+    """``template`` with each ``{name}`` replaced by its value as one encoded path segment."""
+    return template.format(**{name: quote(str(value), safe="") for name, value in values.items()})
+
+
+def study(study_id: Id) -> str:
+    """One study."""
+    return fill(STUDY, study_id=study_id)
+
+
+def protocol(study_id: Id) -> str:
+    """A study's protocol (replaced with ``PUT``)."""
+    return fill(PROTOCOL, study_id=study_id)
+
+
+def participants(study_id: Id) -> str:
+    """A study's participants (listed with ``GET``, enrolled with ``POST``)."""
+    return fill(PARTICIPANTS, study_id=study_id)
+
+
+def export(study_id: Id) -> str:
+    """A study's export (the format is the ``format`` query parameter)."""
+    return fill(EXPORT, study_id=study_id)
+
+
+def analysis(study_id: Id) -> str:
+    """A study's analysis."""
+    return fill(ANALYSIS, study_id=study_id)
+
+
+def participant(participant_id: Id) -> str:
+    """One participant."""
+    return fill(PARTICIPANT, participant_id=participant_id)
+
+
+def session(participant_id: Id) -> str:
+    """A participant's session."""
+    return fill(SESSION, participant_id=participant_id)
+
+
+def demonstrations(participant_id: Id) -> str:
+    """A participant's demonstrations (listed with ``GET``, submitted with ``POST``)."""
+    return fill(DEMONSTRATIONS, participant_id=participant_id)
+
+
+def correction(participant_id: Id, demonstration_id: Id) -> str:
+    """The correction of one of a participant's demonstrations."""
+    return fill(CORRECTION, participant_id=participant_id, demonstration_id=demonstration_id)
+
+
+def familiarisation_end(participant_id: Id) -> str:
+    """The end of a participant's current familiarisation step."""
+    return fill(FAMILIARISATION_END, participant_id=participant_id)
+
+
+def pause(participant_id: Id) -> str:
+    """Pausing a participant's session."""
+    return fill(PAUSE, participant_id=participant_id)
+
+
+def resume(participant_id: Id) -> str:
+    """Resuming a participant's paused session."""
+    return fill(RESUME, participant_id=participant_id)
+
+
+def withdraw(participant_id: Id) -> str:
+    """Withdrawing a participant."""
+    return fill(WITHDRAW, participant_id=participant_id)
+
+
+def questionnaire(token: str) -> str:
+    """The questionnaire a participant's link opens (the token is the link's last segment)."""
+    return fill(QUESTIONNAIRE, token=token)
+
+
+def questionnaire_token(questionnaire_url: str) -> str:
+    """The token in a participant's questionnaire link (the link's last segment)."""
+    return questionnaire_url.rstrip("/").rsplit("/", 1)[-1]
