@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from demoshape.client import ApiClient
 from demoshape.settings import Settings
 from demoshape.web.app import create_app
 
@@ -35,8 +36,14 @@ def client(tmp_path: Path, empty_database_url: str) -> Iterator[TestClient]:
 
 
 @pytest.fixture
-def study_id(client: TestClient) -> int:
+def api(client: TestClient) -> ApiClient:
+    """The API's client over ``client``: the same app, authenticated the same way."""
+    return ApiClient(client)
+
+
+@pytest.fixture
+def study_id(api: ApiClient) -> int:
     """A study of the paper's protocol."""
-    response = client.post("/api/studies", json={"preset": "paper-ballthrow"})
+    response = api.raw.create_study("paper-ballthrow")
     assert response.status_code == 201, response.text
     return int(response.json()["id"])

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import httpx
 
+from demoshape.client import paths
 from web.conftest import TOKEN
 
 
@@ -56,7 +57,7 @@ class Server:
             if self.process.poll() is not None:
                 raise RuntimeError((self.root / "server.log").read_text())
             try:
-                if httpx.get(f"{self.url}/api/health", timeout=1.0).status_code == 200:
+                if httpx.get(f"{self.url}{paths.HEALTH}", timeout=1.0).status_code == 200:
                     return
             except httpx.TransportError:
                 time.sleep(0.1)

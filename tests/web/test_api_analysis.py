@@ -17,6 +17,7 @@ from demoshape.analysis.paper_data import (
     ParticipantData,
     write_paper_data,
 )
+from demoshape.client import ApiClient, paths
 from demoshape.study import bc_runs
 from demoshape.study.paper_import import import_paper_data
 from demoshape.study.service import StudyService
@@ -25,7 +26,7 @@ from demoshape.web.routes import analysis
 
 from .conftest import AUTH, settings_for
 
-ROUTE = "/api/studies/{study_id}/analysis"
+ROUTE = paths.ANALYSIS
 # Natural heaps the throws in the first intervals of [0.3, 1.5], active spreads them.
 HEAPED = {1: [0.35] * 6 + [0.55] * 6, 2: [0.35, 0.55, 0.75] * 4, 3: [0.35] * 12}
 SPREAD = [0.31, 0.35, 0.55, 0.6, 0.75, 0.8, 0.95, 1.0, 1.15, 1.2, 1.35, 1.5]
@@ -59,7 +60,7 @@ def imported(client: TestClient, tmp_path: Path) -> int:
 
 def test_the_analysis_of_an_imported_study(api: TestClient, tmp_path: Path) -> None:
     study_id = imported(api, tmp_path)
-    response = api.get(f"/api/studies/{study_id}/analysis")
+    response = ApiClient(api).raw.analysis(study_id)
     assert response.status_code == 200, response.text
     body = response.json()
     deviation = body["tasks"]["forward"]["deviation"]
@@ -86,22 +87,22 @@ def test_bc_results_in_the_default_models_folder_are_included(
         },
     }
     (folder / bc_runs.EVALUATION).write_text(json.dumps(evaluation))
-    bc = api.get(f"/api/studies/{study_id}/analysis").json()["bc"]
+    bc = ApiClient(api).analysis(study_id)["bc"]
     assert bc["forward"]["unseen"]["summaries"]["natural"]["mean"] == pytest.approx(0.5)
     assert bc["forward"]["unseen"]["comparison"]["df"] == 1
 
     (folder / bc_runs.EVALUATION).write_text("{")
-    broken = api.get(f"/api/studies/{study_id}/analysis")
+    broken = ApiClient(api).raw.analysis(study_id)
     assert broken.status_code == 500
     assert broken.headers["content-type"] == "application/problem+json"
     assert "evaluation.json:1" in broken.json()["detail"]
 
 
 def test_unknown_studies_and_missing_tokens(api: TestClient) -> None:
-    missing = api.get("/api/studies/99/analysis")
+    missing = ApiClient(api).raw.analysis(99)
     assert missing.status_code == 404
     assert missing.headers["content-type"] == "application/problem+json"
     assert missing.json()["detail"] == "there is no study 99"
-    assert api.get("/api/studies/0/analysis").status_code == 422
-    anonymous = api.get("/api/studies/1/analysis", headers={"Authorization": ""})
+    assert ApiClient(api).raw.analysis(0).status_code == 422
+    anonymous = ApiClient(api, headers={"Authorization": ""}).raw.analysis(1)
     assert anonymous.status_code == 401

@@ -7,7 +7,6 @@ from collections.abc import Iterator
 from json import dumps
 from pathlib import Path
 from typing import Any
-from urllib.parse import quote
 
 import pytest
 from fastapi.testclient import TestClient
@@ -16,6 +15,7 @@ from hypothesis import strategies as st
 from sqlalchemy import create_engine, text
 
 from databases import BACKENDS, fresh_database
+from demoshape.client import ApiClient, paths
 from demoshape.web.app import create_app
 from web.conftest import AUTH, settings_for
 
@@ -75,9 +75,10 @@ throw_bodies = st.one_of(
     ),
 )
 header_values = st.text(st.characters(min_codepoint=0x20, max_codepoint=0x7E), max_size=300)
+# The path functions percent-encode each id as one segment.
 ids = st.one_of(
     st.integers(min_value=-(2**70), max_value=2**70), st.text(min_size=1, max_size=10)
-).map(lambda value: quote(str(value), safe=""))
+).map(str)
 
 
 class Api:
@@ -90,18 +91,16 @@ class Api:
         self.engine = create_engine(database_url)
         self.client = TestClient(create_app(settings_for(root, database_url)), headers=AUTH)
         self.client.__enter__()
-        study = self.client.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
-        self.study_id = study["id"]
-        self.pid = self.client.post(f"/api/studies/{self.study_id}/participants").json()["id"]
-        self.client.post(f"/api/participants/{self.pid}/familiarisation/end")
-        response = self.client.post(
-            f"/api/participants/{self.pid}/demonstrations", json={"landing_distance_m": 0.7}
-        )
-        self.demo_id = response.json()["demonstration"]["id"]
-        gone = self.client.post(f"/api/studies/{self.study_id}/participants").json()
+        api = ApiClient(self.client)
+        self.study_id = api.create_study("paper-ballthrow")["id"]
+        self.pid = api.enrol(self.study_id)["id"]
+        api.end_familiarisation(self.pid)
+        response = api.submit_demonstration(self.pid, {"landing_distance_m": 0.7})
+        self.demo_id = response["demonstration"]["id"]
+        gone = api.enrol(self.study_id)
         self.withdrawn = gone["id"]
         self.token = gone["questionnaire_url"].rsplit("/", 1)[1]
-        self.client.post(f"/api/participants/{self.withdrawn}/withdraw", json={"reason": "ill"})
+        api.withdraw(self.withdrawn, "ill")
 
     def counts(self) -> tuple[int, ...]:
         """Rows in every table, and the participants' lock versions."""
@@ -156,13 +155,13 @@ common = settings(
 def test_demonstrations(api: Api, body: Any, key: str | None) -> None:
     headers = {} if key is None else {"Idempotency-Key": key}
     for pid in (api.pid, api.withdrawn):
-        api.check("POST", f"/api/participants/{pid}/demonstrations", json=body, headers=headers)
+        api.check("POST", paths.demonstrations(pid), json=body, headers=headers)
 
 
 @common
 @given(body=throw_bodies)
 def test_demonstration_body_must_be_a_number_that_makes_sense(api: Api, body: Any) -> None:
-    status = api.check("POST", f"/api/participants/{api.pid}/demonstrations", json=body)
+    status = api.check("POST", paths.demonstrations(api.pid), json=body)
     distance = body.get("landing_distance_m") if isinstance(body, dict) else None
     if isinstance(distance, float) and not (math.isfinite(distance) and 0 <= distance <= 10):
         assert status == 422
@@ -174,8 +173,14 @@ def test_demonstration_body_must_be_a_number_that_makes_sense(api: Api, body: An
 def test_unknown_ids(api: Api, pid: str, body: Any) -> None:
     if pid in (str(api.pid), str(api.withdrawn)):
         return
-    for suffix in ("demonstrations", "pause", "resume", "withdraw", "familiarisation/end"):
-        status = api.check("POST", f"/api/participants/{pid}/{suffix}", json=body)
+    for path in (
+        paths.demonstrations,
+        paths.pause,
+        paths.resume,
+        paths.withdraw,
+        paths.familiarisation_end,
+    ):
+        status = api.check("POST", path(pid), json=body)
         assert status in (404, 405, 422)  # 405: ids such as ".." leave the route
 
 
@@ -187,19 +192,17 @@ def test_unknown_ids(api: Api, pid: str, body: Any) -> None:
     ),
 )
 def test_corrections(api: Api, did: Any, body: Any) -> None:
-    api.check("POST", f"/api/participants/{api.pid}/demonstrations/{did}/correction", json=body)
+    api.check("POST", paths.correction(api.pid, did), json=body)
     bad = {"reason": "typo", "re_enter": body}
-    api.check(
-        "POST", f"/api/participants/{api.pid}/demonstrations/{api.demo_id}/correction", json=bad
-    )
+    api.check("POST", paths.correction(api.pid, api.demo_id), json=bad)
 
 
 @common
 @given(body=json_values)
 def test_studies_and_protocols(api: Api, body: Any) -> None:
-    api.check("POST", "/api/studies", json=body)
-    api.check("POST", "/api/studies", json={"protocol": body})
-    api.check("PUT", f"/api/studies/{api.study_id}/protocol", json={"protocol": body})
+    api.check("POST", paths.STUDIES, json=body)
+    api.check("POST", paths.STUDIES, json={"protocol": body})
+    api.check("PUT", paths.protocol(api.study_id), json={"protocol": body})
 
 
 @common
@@ -207,7 +210,7 @@ def test_studies_and_protocols(api: Api, body: Any) -> None:
 def test_enrolment(api: Api, body: Any) -> None:
     if isinstance(body, dict) and not body:
         return  # an empty body is a valid enrolment
-    api.check("POST", f"/api/studies/{api.study_id}/participants", json=body)
+    api.check("POST", paths.participants(api.study_id), json=body)
 
 
 @common
@@ -224,12 +227,12 @@ def test_enrolment(api: Api, body: Any) -> None:
     token=st.text(max_size=70),
 )
 def test_questionnaire(api: Api, answers: Any, token: str) -> None:
-    api.check("POST", f"/api/questionnaire/{api.token}", json={"answers": answers})
-    api.check("POST", f"/api/questionnaire/{quote(token, safe='')}", json={"answers": answers})
+    api.check("POST", paths.questionnaire(api.token), json={"answers": answers})
+    api.check("POST", paths.questionnaire(token), json={"answers": answers})
 
 
 @common
 @given(body=json_values)
 def test_auth(api: Api, body: Any) -> None:
-    api.check("POST", "/api/auth/login", json=body)
-    api.check("POST", "/api/tokens", json=body if not isinstance(body, dict) else {"name": body})
+    api.check("POST", paths.LOGIN, json=body)
+    api.check("POST", paths.TOKENS, json=body if not isinstance(body, dict) else {"name": body})

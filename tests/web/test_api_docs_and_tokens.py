@@ -7,12 +7,13 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from demoshape.client import ApiClient, bearer
 from demoshape.web.app import create_app
 from demoshape.web.server import create_token
 from web.conftest import settings_for
 
 
-def test_openapi_lists_the_contract_routes(client: TestClient) -> None:
+def test_openapi_lists_the_contract_routes(client: TestClient, api: ApiClient) -> None:
     assert client.get("/docs").status_code == 200
     paths = client.get("/openapi.json").json()["paths"]
     for route in (
@@ -23,7 +24,7 @@ def test_openapi_lists_the_contract_routes(client: TestClient) -> None:
         "/api/studies/{study_id}/export",
     ):
         assert route in paths
-    assert client.get("/api/health").json()["status"] == "ok"
+    assert api.raw.health().json()["status"] == "ok"
 
 
 def test_a_token_made_outside_the_server_authenticates(
@@ -33,6 +34,5 @@ def test_a_token_made_outside_the_server_authenticates(
     monkeypatch.setenv("DATABASE_URL", settings.database_url)
     token = create_token("lab script")
     with TestClient(create_app(settings)) as client:
-        headers = {"Authorization": f"Bearer {token}"}
-        assert client.get("/api/studies", headers=headers).status_code == 200
-        assert client.get("/api/studies").status_code == 401
+        assert ApiClient(client, headers=bearer(token)).raw.studies().status_code == 200
+        assert ApiClient(client).raw.studies().status_code == 401

@@ -11,6 +11,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session
 
+from demoshape.client import ApiClient
 from demoshape.settings import Settings
 from demoshape.store.migrate import alembic_config
 from demoshape.study import planners
@@ -18,7 +19,7 @@ from demoshape.study.service import StudyService
 
 
 def test_a_healthy_server_says_ok(client: TestClient, study_id: int, database_backend: str) -> None:
-    response = client.get("/api/health", headers={"Authorization": ""})
+    response = ApiClient(client, headers={"Authorization": ""}).raw.health()
     assert response.status_code == 200
     body = response.json()
     assert body["status"] == "ok"
@@ -31,14 +32,14 @@ def test_a_healthy_server_says_ok(client: TestClient, study_id: int, database_ba
 def test_a_missing_planner_file_degrades_the_server_and_is_named(
     client: TestClient, study_id: int
 ) -> None:
-    adaptive = client.post("/api/studies", json={"preset": "paper-ballthrow-adaptive"})
+    adaptive = ApiClient(client).raw.create_study("paper-ballthrow-adaptive")
     assert adaptive.status_code == 201
     service: StudyService = client.app.state.service  # type: ignore[attr-defined]
     protocol = service.protocol_of(service.study(study_id).version)
     path = planners.planner_file(service.data_dir, protocol)
     assert path is not None
     path.unlink()
-    response = client.get("/api/health")
+    response = ApiClient(client).raw.health()
     assert response.status_code == 503
     body = response.json()
     assert body["status"] == "degraded"
@@ -49,7 +50,7 @@ def test_a_missing_planner_file_degrades_the_server_and_is_named(
 def test_a_database_behind_the_newest_migration_is_unavailable(client: TestClient) -> None:
     settings: Settings = client.app.state.settings  # type: ignore[attr-defined]
     command.stamp(alembic_config(settings.database_url), "0001")
-    response = client.get("/api/health")
+    response = ApiClient(client).raw.health()
     assert response.status_code == 503
     body = response.json()
     assert body["status"] == "unavailable"
@@ -68,7 +69,7 @@ def test_a_database_that_does_not_answer_is_unavailable(
 
     service: StudyService = client.app.state.service  # type: ignore[attr-defined]
     monkeypatch.setattr(service.database, "reading", unreachable)
-    response = client.get("/api/health")
+    response = ApiClient(client).raw.health()
     assert response.status_code == 503
     assert response.json()["failed"] == ["database"]
     assert response.json()["checks"]["database"]["detail"] == "Exception: connection refused"

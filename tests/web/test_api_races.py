@@ -11,6 +11,7 @@ import threading
 from collections import Counter
 from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import AbstractContextManager, ExitStack
 from functools import partial
 from typing import Any
 
@@ -18,7 +19,8 @@ import httpx
 import pytest
 
 from databases import BACKENDS, fresh_database
-from web.conftest import AUTH
+from demoshape.client import ApiClient, connect
+from web.conftest import TOKEN
 from web.server import Server
 
 ROUNDS = 8
@@ -49,26 +51,26 @@ def _race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
         return list(pool.map(run, calls))
 
 
-def _client(server: Server) -> httpx.Client:
-    return httpx.Client(base_url=server.url, headers=AUTH, timeout=30.0)
+def _client(server: Server) -> AbstractContextManager[ApiClient]:
+    return connect(server.url, TOKEN, timeout_s=30.0)
 
 
-def _participant(api: httpx.Client) -> int:
-    study = api.post("/api/studies", json={"preset": "paper-ballthrow"})
+def _participant(api: ApiClient) -> int:
+    study = api.raw.create_study("paper-ballthrow")
     assert study.status_code == 201, study.text
-    enrolled = api.post(f"/api/studies/{study.json()['id']}/participants", json={})
+    enrolled = api.raw.enrol(study.json()["id"])
     assert enrolled.status_code == 201, enrolled.text
     return int(enrolled.json()["id"])
 
 
-def _etag(api: httpx.Client, pid: int) -> str:
-    response = api.get(f"/api/participants/{pid}/session")
+def _etag(api: ApiClient, pid: int) -> str:
+    response = api.raw.session(pid)
     assert response.status_code == 200, response.text
     return response.headers["ETag"]
 
 
-def _demonstrations(api: httpx.Client, pid: int) -> list[dict[str, Any]]:
-    response = api.get(f"/api/participants/{pid}/demonstrations")
+def _demonstrations(api: ApiClient, pid: int) -> list[dict[str, Any]]:
+    response = api.raw.demonstrations(pid)
     assert response.status_code == 200, response.text
     return list(response.json())
 
@@ -81,25 +83,19 @@ def _one_won(responses: list[httpx.Response], success: int) -> None:
     assert "If-Match" in loser.text
 
 
-def _post(
-    client: httpx.Client, path: str, body: dict[str, Any], headers: dict[str, str]
-) -> Callable[[], httpx.Response]:
-    return partial(client.post, path, json=body, headers=headers)
-
-
 def test_two_stations_submitting_the_same_throw_never_both_succeed(server: Server) -> None:
     with _client(server) as api, _client(server) as first, _client(server) as second:
         pid = _participant(api)
-        path = f"/api/participants/{pid}/demonstrations"
         for round_ in range(ROUNDS):
             seen = _etag(api, pid)
             responses = _race(
                 [
-                    _post(
-                        client,
-                        path,
+                    partial(
+                        client.raw.submit_demonstration,
+                        pid,
                         {"landing_distance_m": 0.5 + 0.1 * k},
-                        {"If-Match": seen, "Idempotency-Key": f"r{round_}-{k}"},
+                        if_match=seen,
+                        idempotency_key=f"r{round_}-{k}",
                     )
                     for k, client in enumerate((first, second))
                 ]
@@ -114,21 +110,25 @@ def test_two_stations_submitting_the_same_throw_never_both_succeed(server: Serve
 def test_a_stale_station_cannot_void_or_pause(server: Server) -> None:
     with _client(server) as api, _client(server) as first, _client(server) as second:
         pid = _participant(api)
-        path = f"/api/participants/{pid}"
-        stored = api.post(f"{path}/demonstrations", json={"landing_distance_m": 1.0})
+        stored = api.raw.submit_demonstration(pid, {"landing_distance_m": 1.0})
         assert stored.status_code == 201, stored.text
-        void = f"{path}/demonstrations/{stored.json()['demonstration']['id']}/correction"
-        seen = {"If-Match": _etag(api, pid)}
-        again = {"reason": "tape slipped", "re_enter": {"landing_distance_m": 0.9}}
-        misread = {"reason": "misread", "re_enter": {"landing_distance_m": 1.1}}
-        _one_won(_race([_post(first, void, again, seen), _post(second, void, misread, seen)]), 201)
+        demo = stored.json()["demonstration"]["id"]
+        seen = _etag(api, pid)
+        tape, wrong = {"landing_distance_m": 0.9}, {"landing_distance_m": 1.1}
+        again = partial(
+            first.raw.correct_demonstration, pid, demo, "tape slipped", tape, if_match=seen
+        )
+        misread = partial(
+            second.raw.correct_demonstration, pid, demo, "misread", wrong, if_match=seen
+        )
+        _one_won(_race([again, misread]), 201)
         assert sum(d["voided_at"] is None for d in _demonstrations(api, pid)) == 1
 
-        seen = {"If-Match": _etag(api, pid)}
-        pause = _post(first, f"{path}/pause", {}, seen)
-        withdraw = _post(second, f"{path}/withdraw", {"reason": "asked to stop"}, seen)
+        seen = _etag(api, pid)
+        pause = partial(first.raw.pause, pid, if_match=seen)
+        withdraw = partial(second.raw.withdraw, pid, "asked to stop", if_match=seen)
         _one_won(_race([pause, withdraw]), 200)
-        assert api.get(f"{path}/session").json()["state"] in ("paused", "withdrawn")
+        assert api.session(pid)["state"] in ("paused", "withdrawn")
 
 
 def test_a_retry_of_a_stored_throw_is_replayed_not_refused(server: Server) -> None:
@@ -136,10 +136,15 @@ def test_a_retry_of_a_stored_throw_is_replayed_not_refused(server: Server) -> No
     with _client(server) as api:
         pid = _participant(api)
         seen = _etag(api, pid)
-        headers = {"If-Match": seen, "Idempotency-Key": "lost-answer"}
-        path = f"/api/participants/{pid}/demonstrations"
-        first = api.post(path, json={"landing_distance_m": 0.8}, headers=headers)
-        again = api.post(path, json={"landing_distance_m": 0.8}, headers=headers)
+        send = partial(
+            api.raw.submit_demonstration,
+            pid,
+            {"landing_distance_m": 0.8},
+            if_match=seen,
+            idempotency_key="lost-answer",
+        )
+        first = send()
+        again = send()
         assert (first.status_code, again.status_code) == (201, 201)
         assert again.headers["Idempotent-Replayed"] == "true"
         assert len(_demonstrations(api, pid)) == 1
@@ -149,11 +154,15 @@ def test_a_double_click_raced_from_two_connections_stores_once(server: Server) -
     """The same entry sent twice at once (a retry racing the original) is stored once."""
     with _client(server) as api, _client(server) as first, _client(server) as second:
         pid = _participant(api)
-        path = f"/api/participants/{pid}/demonstrations"
         for round_ in range(ROUNDS):
-            headers = {"Idempotency-Key": f"double-{round_}"}
+            key = f"double-{round_}"
             body = {"landing_distance_m": 0.6 + 0.05 * round_}
-            responses = _race([_post(c, path, body, headers) for c in (first, second)])
+            responses = _race(
+                [
+                    partial(c.raw.submit_demonstration, pid, body, idempotency_key=key)
+                    for c in (first, second)
+                ]
+            )
             assert [r.status_code for r in responses] == [201, 201], [r.text for r in responses]
             replayed = [r.headers.get("Idempotent-Replayed") for r in responses]
             assert replayed.count("true") == 1 and replayed.count(None) == 1, replayed
@@ -165,10 +174,8 @@ def test_a_double_click_raced_from_two_connections_stores_once(server: Server) -
 def test_a_malformed_if_match_is_a_field_error(server: Server) -> None:
     with _client(server) as api:
         pid = _participant(api)
-        response = api.post(
-            f"/api/participants/{pid}/demonstrations",
-            json={"landing_distance_m": 0.8},
-            headers={"If-Match": "yesterday"},
+        response = api.raw.submit_demonstration(
+            pid, {"landing_distance_m": 0.8}, if_match="yesterday"
         )
         assert response.status_code == 422, response.text
         assert "If-Match" in response.text
@@ -177,20 +184,17 @@ def test_a_malformed_if_match_is_a_field_error(server: Server) -> None:
 
 def test_twenty_enrolments_raced_from_many_stations_stay_balanced(server: Server) -> None:
     with _client(server) as api:
-        study = api.post("/api/studies", json={"preset": "paper-ballthrow"})
+        study = api.raw.create_study("paper-ballthrow")
         assert study.status_code == 201, study.text
-        path = f"/api/studies/{study.json()['id']}/participants"
-        clients = [_client(server) for _ in range(20)]
-        try:
-            responses = _race([lambda c=c: c.post(path, json={}) for c in clients])
-        finally:
-            for c in clients:
-                c.close()
+        study_id = study.json()["id"]
+        with ExitStack() as stack:
+            clients = [stack.enter_context(_client(server)) for _ in range(20)]
+            responses = _race([partial(c.raw.enrol, study_id) for c in clients])
         assert [r.status_code for r in responses] == [201] * 20, [r.text for r in responses]
         enrolled = [r.json() for r in responses]
         assert len({p["code"] for p in enrolled}) == 20
         cells = Counter((tuple(p["condition_order"]), tuple(p["task_order"])) for p in enrolled)
         # Two conditions and two tasks: AB/BA x AB/BA, 5 participants in each of the 4 cells.
         assert sorted(cells.values()) == [5, 5, 5, 5], cells
-        listed = api.get(path).json()
+        listed = api.participants(study_id)
         assert len(listed) == 20

@@ -6,10 +6,10 @@ import random
 from collections.abc import Iterator
 from pathlib import Path
 
-import httpx
 import pytest
 
-from web.conftest import AUTH
+from demoshape.client import connect
+from web.conftest import TOKEN
 from web.server import Server
 from web.walk import submit, throw_for
 
@@ -27,39 +27,37 @@ def server(tmp_path: Path, empty_database_url: str) -> Iterator[Server]:
 
 def test_a_killed_server_resumes_exactly(server: Server) -> None:
     rng = random.Random(3)
-    with httpx.Client(base_url=server.url, headers=AUTH, timeout=10) as client:
-        study = client.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
-        pid = client.post(
-            f"/api/studies/{study['id']}/participants",
-            json={
-                "condition_order": ["active", "natural"],
-                "task_order": ["forward", "backward"],
-                "override_reason": "restart test starts with the planner",
-            },
-        ).json()["id"]
-        client.post(f"/api/participants/{pid}/familiarisation/end", json={})
+    with connect(server.url, TOKEN, timeout_s=10) as api:
+        study = api.create_study("paper-ballthrow")
+        pid = api.enrol(
+            study["id"],
+            condition_order=["active", "natural"],
+            task_order=["forward", "backward"],
+            override_reason="restart test starts with the planner",
+        )["id"]
+        api.end_familiarisation(pid)
         accepted: list[int] = []
         last: dict[str, object] = {}
         for k in range(9):
-            instruction = client.get(f"/api/participants/{pid}/session").json()["next"]
-            last = submit(client, pid, throw_for(instruction, rng), f"throw-{k}")
+            instruction = api.session(pid)["next"]
+            last = submit(api, pid, throw_for(instruction, rng), f"throw-{k}")
             accepted.append(int(last["demonstration"]["id"]))  # type: ignore[index]
 
     server.kill()
     server.start()
 
-    with httpx.Client(base_url=server.url, headers=AUTH, timeout=10) as client:
-        stored = client.get(f"/api/participants/{pid}/demonstrations").json()
+    with connect(server.url, TOKEN, timeout_s=10) as api:
+        stored = api.demonstrations(pid)
         assert [d["id"] for d in stored] == accepted
-        session = client.get(f"/api/participants/{pid}/session").json()
+        session = api.session(pid)
         assert session["state"] == "block"
         assert session["next"] == last["next"]
         assert session["next"]["planner_name"] == "exact"
-        retry = client.post(
-            f"/api/participants/{pid}/demonstrations",
-            json={"landing_distance_m": last["demonstration"]["landing_distance_m"]},  # type: ignore[index]
-            headers={"Idempotency-Key": "throw-8"},
+        retry = api.raw.submit_demonstration(
+            pid,
+            {"landing_distance_m": last["demonstration"]["landing_distance_m"]},  # type: ignore[index]
+            idempotency_key="throw-8",
         )
         assert retry.status_code == 201
         assert retry.headers["Idempotent-Replayed"] == "true"
-        assert len(client.get(f"/api/participants/{pid}/demonstrations").json()) == len(accepted)
+        assert len(api.demonstrations(pid)) == len(accepted)

@@ -5,8 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
-from fastapi.testclient import TestClient
 
+from demoshape.client import ApiClient
 from demoshape.study.protocol import PRESETS
 
 NUL = "before\x00after"
@@ -18,8 +18,8 @@ def _protocol_named(name: str) -> dict[str, Any]:
     return body
 
 
-def _enrolled(client: TestClient, study_id: int) -> int:
-    response = client.post(f"/api/studies/{study_id}/participants", json={})
+def _enrolled(api: ApiClient, study_id: int) -> int:
+    response = api.raw.enrol(study_id)
     assert response.status_code == 201, response.text
     return int(response.json()["id"])
 
@@ -40,46 +40,39 @@ def _assert_field_error(response: Any, field: str) -> None:
     ],
 )
 def test_a_study_named_with_nul_is_refused(
-    client: TestClient, body: dict[str, Any], field: str
+    api: ApiClient, body: dict[str, Any], field: str
 ) -> None:
-    _assert_field_error(client.post("/api/studies", json=body), field)
-    assert client.get("/api/studies").json() == []
+    _assert_field_error(api.raw.create_study(**body), field)
+    assert api.studies() == []
 
 
-def test_enrolment_text_with_nul_is_refused(client: TestClient, study_id: int) -> None:
-    path = f"/api/studies/{study_id}/participants"
-    demographics = client.post(path, json={"demographics": {"gender": NUL}})
+def test_enrolment_text_with_nul_is_refused(api: ApiClient, study_id: int) -> None:
+    demographics = api.raw.enrol(study_id, demographics={"gender": NUL})
     _assert_field_error(demographics, "gender")
-    override = client.post(
-        path,
-        json={
-            "condition_order": ["active", "natural"],
-            "task_order": ["forward", "backward"],
-            "override_reason": NUL,
-        },
+    override = api.raw.enrol(
+        study_id,
+        condition_order=["active", "natural"],
+        task_order=["forward", "backward"],
+        override_reason=NUL,
     )
     _assert_field_error(override, "override_reason")
-    assert client.get(path).json() == []
+    assert api.participants(study_id) == []
 
 
-def test_session_reasons_with_nul_are_refused(client: TestClient, study_id: int) -> None:
-    pid = _enrolled(client, study_id)
-    stored = client.post(f"/api/participants/{pid}/demonstrations", json={"landing_distance_m": 1})
+def test_session_reasons_with_nul_are_refused(api: ApiClient, study_id: int) -> None:
+    pid = _enrolled(api, study_id)
+    stored = api.raw.submit_demonstration(pid, {"landing_distance_m": 1})
     assert stored.status_code == 201, stored.text
     demo = stored.json()["demonstration"]["id"]
-    correction = client.post(
-        f"/api/participants/{pid}/demonstrations/{demo}/correction", json={"reason": NUL}
-    )
+    correction = api.raw.correct_demonstration(pid, demo, NUL)
     _assert_field_error(correction, "reason")
-    _assert_field_error(
-        client.post(f"/api/participants/{pid}/pause", json={"reason": NUL}), "reason"
-    )
-    session = client.get(f"/api/participants/{pid}/session").json()
+    _assert_field_error(api.raw.pause(pid, NUL), "reason")
+    session = api.session(pid)
     assert session["state"] == "familiarisation"
     assert session["version"] == 1
 
 
-def test_sign_in_and_token_names_with_nul_are_refused(client: TestClient) -> None:
-    login = client.post("/api/auth/login", json={"username": NUL, "password": "x"})
+def test_sign_in_and_token_names_with_nul_are_refused(api: ApiClient) -> None:
+    login = api.raw.login(NUL, "x")
     _assert_field_error(login, "username")
-    _assert_field_error(client.post("/api/tokens", json={"name": NUL}), "name")
+    _assert_field_error(api.raw.create_token(NUL), "name")

@@ -8,15 +8,14 @@ import io
 import json
 import zipfile
 
-from fastapi.testclient import TestClient
-
+from demoshape.client import ApiClient
 from web.walk import submit, walk
 
 CENTRES = [0.4, 0.6, 0.8, 1.0, 1.2, 1.4]
 
 
-def test_a_whole_participant_and_the_exports(client: TestClient, study_id: int) -> None:
-    enrolled = client.post(f"/api/studies/{study_id}/participants", json={})
+def test_a_whole_participant_and_the_exports(api: ApiClient, study_id: int) -> None:
+    enrolled = api.raw.enrol(study_id)
     assert enrolled.status_code == 201, enrolled.text
     participant = enrolled.json()
     pid = participant["id"]
@@ -29,7 +28,7 @@ def test_a_whole_participant_and_the_exports(client: TestClient, study_id: int) 
         "landing_distance_diversity",
     ]
 
-    first = client.get(f"/api/participants/{pid}/session").json()
+    first = api.session(pid)
     assert first["state"] == "familiarisation"
     assert first["next"]["base_position_m"] == 0.0
     assert [s["kind"] for s in first["steps"]] == [
@@ -42,16 +41,16 @@ def test_a_whole_participant_and_the_exports(client: TestClient, study_id: int) 
         "block",
     ]
 
-    throws = walk(client, pid, seed=7)
-    final = client.get(f"/api/participants/{pid}/session").json()
+    throws = walk(api, pid, seed=7)
+    final = api.session(pid)
     assert final["state"] == "done"
     assert all(step["complete"] for step in final["steps"])
 
-    study = client.get(f"/api/studies/{study_id}").json()
+    study = api.study(study_id)
     assert study["frozen"] is True
     planner_checksum = study["protocol"]["planner"]["checksum"]
 
-    data = client.get(f"/api/studies/{study_id}/export?format=json").json()
+    data = api.export(study_id, "json")
     (record,) = data["participants"]
     assert record["state"] == "done"
     assert len(record["demonstrations"]) == throws
@@ -73,13 +72,11 @@ def test_a_whole_participant_and_the_exports(client: TestClient, study_id: int) 
             assert decision["target_interval"] is None
             assert demo["robot_base_position_m"] == 0.0
 
-    rows = list(
-        csv.DictReader(io.StringIO(client.get(f"/api/studies/{study_id}/export?format=csv").text))
-    )
+    rows = list(csv.DictReader(io.StringIO(api.export(study_id, "csv"))))
     assert len(rows) == throws
     assert {r["participant_code"] for r in rows} == {participant["code"]}
 
-    response = client.get(f"/api/studies/{study_id}/export?format=paper")
+    response = api.raw.export(study_id, "paper")
     assert response.headers["content-type"] == "application/zip"
     archive = zipfile.ZipFile(io.BytesIO(response.content))
     manifest = json.loads(archive.read("manifest.json"))
@@ -101,52 +98,50 @@ def test_a_whole_participant_and_the_exports(client: TestClient, study_id: int) 
             assert len(lines) == 12
 
 
-def test_an_invalid_throw_is_stored_but_does_not_count(client: TestClient, study_id: int) -> None:
-    pid = client.post(f"/api/studies/{study_id}/participants").json()["id"]
-    client.post(f"/api/participants/{pid}/familiarisation/end", json={"reason": "practised"})
-    outside = submit(client, pid, 1.7, "a")
+def test_an_invalid_throw_is_stored_but_does_not_count(api: ApiClient, study_id: int) -> None:
+    pid = api.enrol(study_id)["id"]
+    api.end_familiarisation(pid, "practised")
+    outside = submit(api, pid, 1.7, "a")
     assert outside["demonstration"]["valid"] is False
     assert outside["next"]["demonstration_number"] == 1
-    missed = submit(client, pid, None, "b")
+    missed = submit(api, pid, None, "b")
     assert missed["demonstration"]["valid"] is False
-    inside = submit(client, pid, 0.95, "c")
+    inside = submit(api, pid, 0.95, "c")
     assert inside["demonstration"]["valid"] is True
     assert inside["demonstration"]["interval"] == 3
     assert inside["next"]["demonstration_number"] == 2
 
 
-def test_trajectories_reach_the_paper_layout(client: TestClient, study_id: int) -> None:
-    order = {
-        "condition_order": ["natural", "active"],
-        "task_order": ["forward", "backward"],
-        "override_reason": "trajectory export test",
-    }
-    participant = client.post(f"/api/studies/{study_id}/participants", json=order).json()
+def test_trajectories_reach_the_paper_layout(api: ApiClient, study_id: int) -> None:
+    participant = api.enrol(
+        study_id,
+        condition_order=["natural", "active"],
+        task_order=["forward", "backward"],
+        override_reason="trajectory export test",
+    )
     pid = participant["id"]
-    client.post(f"/api/participants/{pid}/familiarisation/end")
+    api.end_familiarisation(pid)
     joints = [[0.1 * j + 0.01 * t for j in range(6)] for t in range(30)]
     hands = [[0.2, -0.1, 0.5 + 0.001 * t, 0.0, 0.1, 0.2] for t in range(30)]
     for k in range(12):
-        response = client.post(
-            f"/api/participants/{pid}/demonstrations",
-            json={
+        response = api.raw.submit_demonstration(
+            pid,
+            {
                 "landing_distance_m": 0.4 + 0.1 * k,
                 "trajectory": {"joints": joints, "hand_poses": hands},
             },
         )
         assert response.status_code == 201, response.text
         assert response.json()["demonstration"]["has_trajectory"] is True
-    short = client.post(
-        f"/api/participants/{pid}/demonstrations",
-        json={
+    short = api.raw.submit_demonstration(
+        pid,
+        {
             "landing_distance_m": 0.5,
             "trajectory": {"joints": joints[:29], "hand_poses": hands},
         },
     )
     assert short.status_code == 422
-    archive = zipfile.ZipFile(
-        io.BytesIO(client.get(f"/api/studies/{study_id}/export?format=paper").content)
-    )
+    archive = zipfile.ZipFile(io.BytesIO(api.export(study_id, "paper")))
     ordinal = participant["ordinal"]
     lines = archive.read(f"forward/natural/robot_trajs_sub_{ordinal}.csv").decode().splitlines()
     assert len(lines) == 12 * 31

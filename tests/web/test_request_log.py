@@ -10,6 +10,7 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 
+from demoshape.client import ApiClient, paths
 from web.conftest import TOKEN
 from web.server import Server
 from web.walk import walk
@@ -23,26 +24,24 @@ def _log_lines(text: str) -> list[dict[str, Any]]:
 
 
 def test_each_request_is_one_json_line_without_participant_data(
-    client: TestClient, study_id: int, capsys: pytest.CaptureFixture[str]
+    client: TestClient, api: ApiClient, study_id: int, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    enrolled = client.post(f"/api/studies/{study_id}/participants", json={}).json()
+    enrolled = api.enrol(study_id)
     pid, code = enrolled["id"], enrolled["code"]
     token = enrolled["questionnaire_url"].rsplit("/", 1)[1]
     capsys.readouterr()
 
-    assert client.get(f"/api/questionnaire/{token}", headers={"Authorization": ""}).is_success
+    assert api.with_headers({"Authorization": ""}).raw.questionnaire(token).is_success
     page = client.get(f"/questionnaire/{token}")  # 503 when the frontend is not built
-    early = client.post(f"/api/questionnaire/{token}", json={"answers": {"q1": 3}})
+    early = api.raw.submit_questionnaire(token, {"q1": 3})
     assert early.status_code in (409, 422)
-    submitted = client.post(
-        f"/api/participants/{pid}/demonstrations",
-        json={"landing_distance_m": 0.8765},
-        headers={"Idempotency-Key": "key-4242"},
+    submitted = api.raw.submit_demonstration(
+        pid, {"landing_distance_m": 0.8765}, idempotency_key="key-4242"
     )
     assert submitted.status_code == 201
-    walk(client, pid, seed=3, stop_after=3)
-    client.get(f"/api/studies/{study_id}/export", params={"format": "csv", "code": code})
-    client.get(f"/api/studies/{study_id}", headers={"Authorization": "Bearer wrong-secret-77"})
+    walk(api, pid, seed=3, stop_after=3)
+    api.request("GET", paths.export(study_id), params={"format": "csv", "code": code})
+    api.with_headers({"Authorization": "Bearer wrong-secret-77"}).raw.study(study_id)
     client.get(f"/no/such/page/{token}")
     err = capsys.readouterr().err
 
@@ -71,7 +70,7 @@ def test_the_server_writes_json_lines_and_no_access_log(tmp_path: Path) -> None:
     server = Server(tmp_path)
     server.start()
     try:
-        assert httpx.get(f"{server.url}/api/health?probe=1").status_code == 200
+        assert httpx.get(f"{server.url}{paths.HEALTH}", params={"probe": "1"}).status_code == 200
     finally:
         server.stop()
     log = (tmp_path / "server.log").read_text()

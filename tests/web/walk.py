@@ -3,15 +3,9 @@
 from __future__ import annotations
 
 import random
-from typing import Any, Protocol
+from typing import Any
 
-
-class Client(Protocol):
-    """What the walk needs of an HTTP client (TestClient or httpx.Client)."""
-
-    def get(self, url: str) -> Any: ...
-
-    def post(self, url: str, *, json: Any = ..., headers: Any = ...) -> Any: ...
+from demoshape.client import ApiClient, paths
 
 
 def throw_for(instruction: dict[str, Any], rng: random.Random) -> float:
@@ -23,12 +17,10 @@ def throw_for(instruction: dict[str, Any], rng: random.Random) -> float:
     return round(rng.uniform(0.2, 1.6), 3)
 
 
-def submit(client: Client, pid: int, distance: float | None, key: str) -> dict[str, Any]:
+def submit(api: ApiClient, pid: int, distance: float | None, key: str) -> dict[str, Any]:
     """Submit a throw with an idempotency key; asserts it was stored."""
-    response = client.post(
-        f"/api/participants/{pid}/demonstrations",
-        json={"landing_distance_m": distance},
-        headers={"Idempotency-Key": key},
+    response = api.raw.submit_demonstration(
+        pid, {"landing_distance_m": distance}, idempotency_key=key
     )
     assert response.status_code == 201, response.text
     body: dict[str, Any] = response.json()
@@ -36,7 +28,7 @@ def submit(client: Client, pid: int, distance: float | None, key: str) -> dict[s
 
 
 def walk(
-    client: Client, pid: int, seed: int, until: str = "done", stop_after: int | None = None
+    api: ApiClient, pid: int, seed: int, until: str = "done", stop_after: int | None = None
 ) -> int:
     """Throw (answering the questionnaire) until the state is ``until``; returns throws made."""
     rng = random.Random(seed)
@@ -44,18 +36,18 @@ def walk(
     # A session of the paper's protocol takes about 60 throws; 1000 means it is stuck.
     limit = 1000 if stop_after is None else stop_after
     while throws < limit:
-        session = client.get(f"/api/participants/{pid}/session").json()
+        session = api.session(pid)
         state = session["state"]
         if state in (until, "done"):
             break
         if state == "questionnaire":
-            participant = client.get(f"/api/participants/{pid}").json()
-            token = participant["questionnaire_url"].rsplit("/", 1)[1]
+            participant = api.participant(pid)
+            token = paths.questionnaire_token(participant["questionnaire_url"])
             answers = {item: rng.randint(1, 5) for item in participant["questionnaire_order"]}
-            response = client.post(f"/api/questionnaire/{token}", json={"answers": answers})
+            response = api.raw.submit_questionnaire(token, answers)
             assert response.status_code == 201, response.text
             continue
-        submit(client, pid, throw_for(session["next"], rng), f"{pid}-{throws}")
+        submit(api, pid, throw_for(session["next"], rng), f"{pid}-{throws}")
         throws += 1
     assert stop_after is not None or throws < limit, "the session never finished"
     return throws
