@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 
-import httpx
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 from demoshape.cli import app
+from demoshape.client import connect
 from demoshape.sim import study_runner
 from demoshape.sim.study_runner import (
     aim_of,
@@ -19,7 +19,7 @@ from demoshape.sim.study_runner import (
     run_simulated_study,
     teacher_seeds,
 )
-from web.conftest import AUTH, TOKEN
+from web.conftest import TOKEN
 from web.server import Server
 
 pytestmark = pytest.mark.slow
@@ -37,9 +37,8 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 def test_two_participants_end_to_end(server: Server) -> None:
     result = run_simulated_study(server.url, TOKEN, participants=2, seed=7)
     assert len(result["participants"]) == 2
-    export = httpx.get(
-        f"{server.url}/api/studies/{result['study_id']}/export?format=json", headers=AUTH
-    ).json()
+    with connect(server.url, TOKEN) as api:
+        export = api.export(result["study_id"])
     demos = [d for p in export["participants"] for d in p["demonstrations"]]
     # Every submitted throw is in the export, with its trajectory and the commanded position.
     assert len(demos) == result["demonstrations_submitted"] == result["demonstrations_in_export"]
@@ -72,9 +71,8 @@ def test_long_practice_is_ended_by_the_experimenter(
 ) -> None:
     monkeypatch.setattr(study_runner, "PRACTICE_LIMIT", 1)
     result = run_simulated_study(server.url, TOKEN, participants=1, seed=5)
-    export = httpx.get(
-        f"{server.url}/api/studies/{result['study_id']}/export?format=json", headers=AUTH
-    ).json()
+    with connect(server.url, TOKEN) as api:
+        export = api.export(result["study_id"])
     (participant,) = export["participants"]
     ended = [e for e in participant["events"] if e["kind"] == "familiarisation_ended"]
     practice = [d for d in participant["demonstrations"] if d["phase"] == "familiarisation"]
@@ -83,9 +81,8 @@ def test_long_practice_is_ended_by_the_experimenter(
 
 
 def test_cli_json_into_an_existing_study(server: Server) -> None:
-    study = httpx.post(
-        f"{server.url}/api/studies", json={"preset": "paper-ballthrow"}, headers=AUTH
-    ).json()
+    with connect(server.url, TOKEN) as api:
+        study = api.create_study("paper-ballthrow")
     result = CliRunner().invoke(
         app,
         [

@@ -17,12 +17,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
-from dataclasses import dataclass
+from collections.abc import Mapping
 from typing import Any
 
-import httpx
 import numpy as np
 
 from demoshape.analysis.real_world import (
@@ -31,6 +28,7 @@ from demoshape.analysis.real_world import (
     analyse_deviation,
     analyse_questionnaire,
 )
+from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
 from demoshape.sim.teacher import SimulatedTeacher, Throw
@@ -39,7 +37,9 @@ SESSION_THROW_LIMIT = 1000
 """A session of the paper's protocol takes about 60 throws; this many means it is stuck."""
 PRACTICE_LIMIT = 30
 """Practice throws after which the experimenter ends a familiarisation step by hand."""
-_RETRIES = 3
+# Requests failing in transport are sent again this many times (submissions carry an
+# Idempotency-Key, so a retry after a dropped connection cannot store a throw twice).
+_RETRIES = 2
 # Plausible questionnaire means on a 1-5 scale: the paper's participants rated the diversity of
 # landing distances as more important than the arm's speed or the hand's final position.
 _ITEM_MEANS = {"landing_distance_diversity": 4.2}
@@ -50,58 +50,15 @@ class StudyRunError(RuntimeError):
     """The server refused a step of the simulated study (the message says which)."""
 
 
-@dataclass(frozen=True)
-class Api:
-    """The study server's REST API on an authenticated client, with retried requests.
-
-    Submissions carry an Idempotency-Key, so a retry after a dropped connection cannot store
-    a throw twice.
-    """
-
-    client: httpx.Client
-
-    def call(
-        self,
-        method: str,
-        path: str,
-        body: Any = None,
-        key: str | None = None,
-        expected: tuple[int, ...] = (200, 201),
-    ) -> Any:
-        """The decoded JSON answer of one request; a refusal raises :class:`StudyRunError`."""
-        headers = {} if key is None else {"Idempotency-Key": key}
-        for attempt in range(_RETRIES):
-            try:
-                response = self.client.request(method, path, json=body, headers=headers)
-                break
-            except httpx.TransportError:
-                if attempt == _RETRIES - 1:
-                    raise
-                time.sleep(0.2 * (attempt + 1))
-        if response.status_code not in expected:
-            raise StudyRunError(
-                f"{method} {path} answered {response.status_code}: {response.text[:300]}"
-            )
-        return response.json()
-
-
-@contextmanager
-def api_client(server_url: str, token: str | None, timeout_s: float = 30.0) -> Iterator[Api]:
-    """An :class:`Api` on ``server_url`` with ``Authorization: Bearer token``."""
-    headers = {} if token is None else {"Authorization": f"Bearer {token}"}
-    with httpx.Client(base_url=server_url.rstrip("/"), headers=headers, timeout=timeout_s) as c:
-        yield Api(c)
-
-
 def teacher_seeds(seed: int, participants: int) -> list[int]:
     """Independent teacher seeds derived from the study's seed, one per participant."""
     children = np.random.SeedSequence(seed).spawn(participants)
     return [int(child.generate_state(1)[0]) for child in children]
 
 
-def demonstration_body(throw: Throw, base_position_m: float | None) -> dict[str, Any]:
+def demonstration_body(throw: Throw, base_position_m: float | None) -> Demonstration:
     """The API body of a simulated throw: landing distance, where the robot stood, trajectory."""
-    body: dict[str, Any] = {
+    body: Demonstration = {
         "landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4),
         "trajectory": {
             "joints": throw.joint_trajectory.tolist(),
@@ -133,46 +90,48 @@ def questionnaire_answers(
     return answers
 
 
-def _answer_questionnaire(api: Api, participant_id: int, rng: np.random.Generator) -> None:
-    participant = api.call("GET", f"/api/participants/{participant_id}")
-    token = str(participant["questionnaire_url"]).rsplit("/", 1)[1]
-    form = api.call("GET", f"/api/questionnaire/{token}")
+def _answer_questionnaire(api: ApiClient, participant_id: int, rng: np.random.Generator) -> None:
+    participant = api.participant(participant_id)
+    token = paths.questionnaire_token(str(participant["questionnaire_url"]))
+    form = api.questionnaire(token)
     items = [str(item["id"]) for item in form["items"]]
     answers = questionnaire_answers(items, int(form["scale_min"]), int(form["scale_max"]), rng)
-    api.call("POST", f"/api/questionnaire/{token}", {"answers": answers})
+    api.submit_questionnaire(token, answers)
 
 
-def run_session(api: Api, participant_id: int, teacher: SimulatedTeacher, seed: int) -> int:
-    """Walk one participant's session to its end; returns the number of throws submitted."""
+def run_session(api: ApiClient, participant_id: int, teacher: SimulatedTeacher, seed: int) -> int:
+    """Walk one participant's session to its end; returns the number of throws submitted.
+
+    A refused request raises :class:`~demoshape.client.ApiError`.
+    """
     rng = np.random.default_rng(seed)
     throws = 0
     practice = 0
-    session = api.call("GET", f"/api/participants/{participant_id}/session")
+    session = api.session(participant_id)
     while session["state"] != "done":
         state = session["state"]
         instruction = session["next"]
         if state == "questionnaire":
             _answer_questionnaire(api, participant_id, rng)
         elif state == "familiarisation" and practice >= PRACTICE_LIMIT:
-            api.call("POST", f"/api/participants/{participant_id}/familiarisation/end", {})
+            api.end_familiarisation(participant_id)
             practice = 0
         elif state in ("familiarisation", "block"):
             if throws >= SESSION_THROW_LIMIT:
                 raise StudyRunError(f"participant {participant_id} never finished the session")
             throw = teacher.demonstrate(aim_of(instruction))
             # The answer carries the session's state and next instruction: no extra GET.
-            session = api.call(
-                "POST",
-                f"/api/participants/{participant_id}/demonstrations",
+            session = api.submit_demonstration(
+                participant_id,
                 demonstration_body(throw, instruction.get("base_position_m")),
-                key=f"sim-{participant_id}-{throws}",
+                idempotency_key=f"sim-{participant_id}-{throws}",
             )
             throws += 1
             practice = practice + 1 if state == "familiarisation" else 0
             continue
         else:
             raise StudyRunError(f"participant {participant_id} is {state}; cannot continue")
-        session = api.call("GET", f"/api/participants/{participant_id}/session")
+        session = api.session(participant_id)
     return throws
 
 
@@ -241,6 +200,23 @@ def analyse_export(export: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+def _run_study(
+    api: ApiClient, participants: int, seed: int, study_id: int | None
+) -> tuple[int, list[int], int, dict[str, Any]]:
+    """The study's id, the enrolled participants, the throws submitted and the JSON export."""
+    if study_id is None:
+        study_id = int(api.create_study("paper-ballthrow")["id"])
+    else:
+        api.study(study_id)
+    enrolled: list[int] = []
+    submitted = 0
+    for teacher_seed in teacher_seeds(seed, participants):
+        enrolled.append(int(api.enrol(study_id)["id"]))
+        with SimulatedTeacher(teacher_seed) as teacher:
+            submitted += run_session(api, enrolled[-1], teacher, teacher_seed)
+    return study_id, enrolled, submitted, api.export(study_id)
+
+
 def run_simulated_study(
     server_url: str,
     token: str | None,
@@ -252,25 +228,16 @@ def run_simulated_study(
 
     Creates a ``paper-ballthrow`` study unless ``study_id`` names one. Same seed and a fresh
     study, same throws. Returns the study, the participants, counts, timing and the analysis
-    (see :func:`analyse_export`).
+    (see :func:`analyse_export`). A request the server refuses raises :class:`StudyRunError`.
     """
     if participants < 1:
         raise ValueError("--participants must be at least 1")
     started = time.perf_counter()
-    with api_client(server_url, token) as api:
-        if study_id is None:
-            created = api.call("POST", "/api/studies", {"preset": "paper-ballthrow"})
-            study_id = int(created["id"])
-        else:
-            api.call("GET", f"/api/studies/{study_id}")
-        enrolled: list[int] = []
-        submitted = 0
-        for teacher_seed in teacher_seeds(seed, participants):
-            participant = api.call("POST", f"/api/studies/{study_id}/participants", {})
-            enrolled.append(int(participant["id"]))
-            with SimulatedTeacher(teacher_seed) as teacher:
-                submitted += run_session(api, enrolled[-1], teacher, teacher_seed)
-        export = api.call("GET", f"/api/studies/{study_id}/export?format=json")
+    try:
+        with connect(server_url, token, retries=_RETRIES) as api:
+            study_id, enrolled, submitted, export = _run_study(api, participants, seed, study_id)
+    except ApiError as exc:
+        raise StudyRunError(str(exc)) from exc
     elapsed = time.perf_counter() - started
     stored = sum(len(p["demonstrations"]) for p in export["participants"])
     return {
