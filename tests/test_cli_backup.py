@@ -20,6 +20,7 @@ from typer.testing import CliRunner
 
 from databases import fresh_database
 from demoshape.cli import app
+from demoshape.client import ApiClient
 from demoshape.store.database import Database
 from demoshape.store.migrate import alembic_config, is_at_head
 from demoshape.study import export
@@ -54,26 +55,21 @@ def cli(url: str, *args: str) -> tuple[int, str, str]:
     return result.exit_code, result.stdout, result.stderr
 
 
-def populate(client: TestClient) -> int:
+def populate(api: ApiClient) -> int:
     """A study with a finished participant, one mid-session and a withdrawn one."""
-    study = client.post("/api/studies", json={"preset": "paper-ballthrow"}).json()["id"]
-    finished, partial, withdrawn = (
-        client.post(f"/api/studies/{study}/participants", json={}).json()["id"] for _ in range(3)
-    )
-    walk(client, finished, seed=1)
-    walk(client, partial, seed=2, stop_after=9)
-    walk(client, withdrawn, seed=3, stop_after=2)
-    response = client.post(f"/api/participants/{withdrawn}/withdraw", json={"reason": "left"})
+    study = api.create_study("paper-ballthrow")["id"]
+    finished, partial, withdrawn = (api.enrol(study)["id"] for _ in range(3))
+    walk(api, finished, seed=1)
+    walk(api, partial, seed=2, stop_after=9)
+    walk(api, withdrawn, seed=3, stop_after=2)
+    response = api.raw.withdraw(withdrawn, "left")
     assert response.status_code == 200, response.text
     return int(study)
 
 
-def api_exports(client: TestClient, study: int) -> tuple[Any, str]:
+def api_exports(api: ApiClient, study: int) -> tuple[Any, str]:
     """The study's JSON and CSV exports over the API."""
-    url = f"/api/studies/{study}/export"
-    return client.get(url, params={"format": "json"}).json(), client.get(
-        url, params={"format": "csv"}
-    ).text
+    return api.export(study, "json"), api.export(study, "csv")
 
 
 def stored(url: str, root: Path) -> list[dict[str, Any]]:
@@ -92,8 +88,8 @@ def test_a_restored_backup_exports_exactly_what_was_backed_up(
     source, target = new_database(), new_database()
     backup_file = tmp_path / "study.backup"
     with TestClient(create_app(settings_for(tmp_path, source)), headers=AUTH) as client:
-        study = populate(client)
-        before = api_exports(client, study)
+        study = populate(ApiClient(client))
+        before = api_exports(ApiClient(client), study)
         assert len(before[0]["participants"]) == 3
         # Taken while the server runs (on SQLite the newest rows are still in the WAL).
         code, out, err = cli(source, "backup", "--to", str(backup_file), "--json")
@@ -101,7 +97,7 @@ def test_a_restored_backup_exports_exactly_what_was_backed_up(
         result = json.loads(out)
         assert result["file"] == str(backup_file)
         assert result["studies"] == 1
-        client.post(f"/api/studies/{study}/participants", json={})  # after: not in the backup
+        ApiClient(client).enrol(study)  # after: not in the backup
     assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
 
     code, out, err = cli(target, "restore", str(backup_file), "--json")
@@ -110,7 +106,7 @@ def test_a_restored_backup_exports_exactly_what_was_backed_up(
     assert json.loads(out)["replaced_studies"] == 0
     assert is_at_head(target)
     with TestClient(create_app(settings_for(tmp_path, target)), headers=AUTH) as client:
-        assert api_exports(client, study) == before
+        assert api_exports(ApiClient(client), study) == before
 
 
 def test_a_backup_of_an_older_schema_is_migrated_to_head(
@@ -130,11 +126,11 @@ def occupied(new_database: NewDatabase, tmp_path: Path) -> tuple[str, Path]:
     """A database holding one study, and a backup of another database with one study."""
     other, url = new_database(), new_database()
     with TestClient(create_app(settings_for(tmp_path, other)), headers=AUTH) as client:
-        client.post("/api/studies", json={"preset": "paper-ballthrow", "name": "backed up"})
+        ApiClient(client).create_study("paper-ballthrow", name="backed up")
     assert cli(other, "backup", "--to", str(tmp_path / "other.backup"))[0] == 0
     with TestClient(create_app(settings_for(tmp_path, url)), headers=AUTH) as client:
-        study = client.post("/api/studies", json={"preset": "paper-ballthrow", "name": "kept"})
-        client.post(f"/api/studies/{study.json()['id']}/participants", json={})
+        study = ApiClient(client).create_study("paper-ballthrow", name="kept")
+        ApiClient(client).enrol(study["id"])
     return url, tmp_path / "other.backup"
 
 
