@@ -11,7 +11,6 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import httpx
 import pytest
 from PIL import Image
 from playwright.sync_api import (
@@ -23,7 +22,8 @@ from playwright.sync_api import (
     expect,
 )
 
-from web.conftest import AUTH, TOKEN
+from demoshape.client import ApiClient, connect
+from web.conftest import TOKEN
 from web.server import Server
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -63,9 +63,9 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 
 
 @pytest.fixture
-def api(server: Server) -> Iterator[httpx.Client]:
+def api(server: Server) -> Iterator[ApiClient]:
     """An authenticated API client of ``server``."""
-    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30.0) as client:
+    with connect(server.url, TOKEN, timeout_s=30.0) as client:
         yield client
 
 
@@ -139,11 +139,11 @@ def _shrink(path: Path) -> None:
     small.save(path, optimize=True)
 
 
-def study_with_participant(api: httpx.Client) -> tuple[int, dict[str, Any]]:
+def study_with_participant(api: ApiClient) -> tuple[int, dict[str, Any]]:
     """A paper-preset study and one enrolled participant, over the API."""
-    study = api.post("/api/studies", json={"preset": "paper-ballthrow"})
+    study = api.raw.create_study("paper-ballthrow")
     assert study.status_code == 201, study.text
     study_id = int(study.json()["id"])
-    participant = api.post(f"/api/studies/{study_id}/participants", json={})
+    participant = api.raw.enrol(study_id)
     assert participant.status_code == 201, participant.text
     return study_id, participant.json()

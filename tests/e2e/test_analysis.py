@@ -6,9 +6,9 @@ from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 from typing import Any
 
-import httpx
 from playwright.sync_api import Page, expect
 
+from demoshape.client import ApiClient
 from e2e.conftest import screenshot, study_with_participant
 from web.server import Server
 from web.walk import walk
@@ -39,15 +39,15 @@ def comparison_cells(groups: dict[str, Any], n: int) -> list[str]:
     return [mean_sd(s.get("natural")), mean_sd(s.get("active")), t, p, d, str(n)]
 
 
-def analysis_of(api: httpx.Client, study_id: int) -> dict[str, Any]:
-    response = api.get(f"/api/studies/{study_id}/analysis")
+def analysis_of(api: ApiClient, study_id: int) -> dict[str, Any]:
+    response = api.raw.analysis(study_id)
     assert response.status_code == 200, response.text
     body: dict[str, Any] = response.json()
     return body
 
 
-def enrol(api: httpx.Client, study_id: int) -> dict[str, Any]:
-    response = api.post(f"/api/studies/{study_id}/participants", json={})
+def enrol(api: ApiClient, study_id: int) -> dict[str, Any]:
+    response = api.raw.enrol(study_id)
     assert response.status_code == 201, response.text
     body: dict[str, Any] = response.json()
     return body
@@ -58,7 +58,7 @@ def cells(page: Page, selector: str) -> list[str]:
 
 
 def test_the_study_page_shows_the_api_analysis(
-    page: Page, server: Server, api: httpx.Client, shots: Path
+    page: Page, server: Server, api: ApiClient, shots: Path
 ) -> None:
     study_id, first = study_with_participant(api)
 
@@ -91,7 +91,7 @@ def test_the_study_page_shows_the_api_analysis(
     expect(page.locator("#analysis-tasks tbody tr")).to_have_count(2)
     expect(page.locator("#analysis-pending")).to_have_count(0)
 
-    study = api.get(f"/api/studies/{study_id}").json()
+    study = api.study(study_id)
     for task in study["protocol"]["tasks"]:
         deviation = body["tasks"][task["id"]]["deviation"]
         assert deviation["comparison"] is not None

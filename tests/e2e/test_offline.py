@@ -6,17 +6,17 @@ import json
 from collections.abc import Iterator
 from pathlib import Path
 
-import httpx
 import pytest
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
+from demoshape.client import ApiClient, connect
 from e2e.conftest import study_with_participant
-from web.conftest import AUTH
+from web.conftest import TOKEN
 from web.server import Server
 
 
-def stored(api: httpx.Client, pid: int) -> list[float | None]:
-    response = api.get(f"/api/participants/{pid}/demonstrations")
+def stored(api: ApiClient, pid: int) -> list[float | None]:
+    response = api.raw.demonstrations(pid)
     assert response.status_code == 200, response.text
     return [d["landing_distance_m"] for d in response.json()]
 
@@ -35,7 +35,7 @@ def open_session(page: Page, server: Server, pid: int) -> None:
 
 
 def test_offline_entry_is_retried_once(
-    context: BrowserContext, page: Page, server: Server, api: httpx.Client
+    context: BrowserContext, page: Page, server: Server, api: ApiClient
 ) -> None:
     _, participant = study_with_participant(api)
     pid = participant["id"]
@@ -56,7 +56,7 @@ def test_offline_entry_is_retried_once(
     assert queued(page) == []
 
 
-def test_lost_response_is_not_stored_twice(page: Page, server: Server, api: httpx.Client) -> None:
+def test_lost_response_is_not_stored_twice(page: Page, server: Server, api: ApiClient) -> None:
     """The server stores the throw but the answer never arrives: the retry is replayed."""
     _, participant = study_with_participant(api)
     pid = participant["id"]
@@ -96,7 +96,7 @@ def own_server(tmp_path: Path) -> Iterator[Server]:
 
 
 def test_server_restart_and_second_tab(context: BrowserContext, own_server: Server) -> None:
-    with httpx.Client(base_url=own_server.url, headers=AUTH, timeout=30.0) as api:
+    with connect(own_server.url, TOKEN, timeout_s=30.0) as api:
         _, participant = study_with_participant(api)
     pid = participant["id"]
     page = context.new_page()
@@ -114,13 +114,11 @@ def test_server_restart_and_second_tab(context: BrowserContext, own_server: Serv
     own_server.start()
     expect(page.locator("#pending-notice")).to_be_hidden()
     expect(page.locator("#k-of-n")).to_have_text("Demonstration 2 of 12")
-    with httpx.Client(base_url=own_server.url, headers=AUTH, timeout=30.0) as api:
+    with connect(own_server.url, TOKEN, timeout_s=30.0) as api:
         assert stored(api, pid) == [0.9, 1.0, 1.1, 0.65]
         # A throw entered elsewhere (another tab, a script) shows up here too.
-        response = api.post(
-            f"/api/participants/{pid}/demonstrations",
-            json={"landing_distance_m": 0.7},
-            headers={"Idempotency-Key": "from-elsewhere"},
+        response = api.raw.submit_demonstration(
+            pid, {"landing_distance_m": 0.7}, idempotency_key="from-elsewhere"
         )
         assert response.status_code == 201, response.text
 
@@ -132,7 +130,7 @@ def test_server_restart_and_second_tab(context: BrowserContext, own_server: Serv
     expect(page.locator("#k-of-n")).to_have_text("Demonstration 3 of 12")
 
 
-def test_unsent_entry_survives_a_reload(page: Page, server: Server, api: httpx.Client) -> None:
+def test_unsent_entry_survives_a_reload(page: Page, server: Server, api: ApiClient) -> None:
     """The queue lives in localStorage: a reload still shows it, and sends it once possible."""
     _, participant = study_with_participant(api)
     pid = participant["id"]

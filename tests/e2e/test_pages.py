@@ -8,6 +8,7 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 
+from demoshape.client import ApiClient
 from web.conftest import settings_for
 from web.server import free_port
 
@@ -22,7 +23,7 @@ def test_missing_frontend_is_a_clear_503(tmp_path: Path, monkeypatch: pytest.Mon
             assert response.status_code == 503
             assert "run <code>make run</code> to build the frontend" in response.text.lower()
         assert client.get("/assets/index.js").status_code == 404
-        assert client.get("/api/health").status_code == 200
+        assert ApiClient(client).raw.health().status_code == 200
 
 
 def test_built_pages_and_assets(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -44,7 +45,7 @@ def test_built_pages_and_assets(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
         assert client.get("/assets/..%2Fsecret.txt").status_code in (404, 422)
         assert client.get("/assets/missing.js").status_code == 404
         # The API's own questionnaire route is untouched.
-        assert client.get("/api/questionnaire/abcdefgh12345678").status_code == 404
+        assert ApiClient(client).raw.questionnaire("abcdefgh12345678").status_code == 404
 
 
 def test_viz_is_off_without_a_port(tmp_path: Path) -> None:

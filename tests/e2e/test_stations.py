@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
-import httpx
 from playwright.sync_api import Page, Route, expect
 
+from demoshape.client import ApiClient
 from e2e.conftest import study_with_participant
 from web.server import Server
 
 
-def stored(api: httpx.Client, pid: int) -> list[float | None]:
-    response = api.get(f"/api/participants/{pid}/demonstrations")
+def stored(api: ApiClient, pid: int) -> list[float | None]:
+    response = api.raw.demonstrations(pid)
     assert response.status_code == 200, response.text
     return [d["landing_distance_m"] for d in response.json() if d["voided_at"] is None]
 
 
 def test_an_entry_made_on_a_stale_view_is_refused_and_said(
-    page: Page, server: Server, api: httpx.Client
+    page: Page, server: Server, api: ApiClient
 ) -> None:
     _, participant = study_with_participant(api)
     pid = participant["id"]
@@ -27,13 +27,13 @@ def test_an_entry_made_on_a_stale_view_is_refused_and_said(
     expect(page.locator("#entries-table tbody tr")).to_have_count(1)
 
     # This page keeps seeing the session as it was, and meanwhile another station enters a throw.
-    stale = api.get(f"/api/participants/{pid}/session").text
+    stale = api.raw.session(pid).text
 
     def stale_session(route: Route) -> None:
         route.fulfill(status=200, content_type="application/json", body=stale)
 
     page.route("**/api/participants/*/session", stale_session)
-    other = api.post(f"/api/participants/{pid}/demonstrations", json={"landing_distance_m": 1.0})
+    other = api.raw.submit_demonstration(pid, {"landing_distance_m": 1.0})
     assert other.status_code == 201, other.text
 
     page.locator("#distance").fill("1.1")

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import re
 
-import httpx
 from playwright.sync_api import Page, expect
 
+from demoshape.client import ApiClient
 from web.server import Server
 
 
-def test_create_from_the_protocol_form(page: Page, server: Server, api: httpx.Client) -> None:
+def test_create_from_the_protocol_form(page: Page, server: Server, api: ApiClient) -> None:
     page.goto(f"{server.url}/#/studies")
     page.get_by_text("…or create from a protocol form").click()
     page.locator("#pf-name").fill("Forward only, adaptive")
@@ -25,7 +25,7 @@ def test_create_from_the_protocol_form(page: Page, server: Server, api: httpx.Cl
     expect(page).to_have_url(re.compile(r"#/studies/\d+$"))
     study_id = int(page.url.rsplit("/", 1)[1])
     expect(page.get_by_role("heading", name="Forward only, adaptive")).to_be_visible()
-    protocol = api.get(f"/api/studies/{study_id}").json()["protocol"]
+    protocol = api.study(study_id)["protocol"]
     assert [t["id"] for t in protocol["tasks"]] == ["forward"]
     assert protocol["demonstrations_per_block"] == 6
     assert protocol["planner"]["kind"] == "adaptive"
@@ -33,11 +33,10 @@ def test_create_from_the_protocol_form(page: Page, server: Server, api: httpx.Cl
     assert protocol["questionnaire"]["items"]
 
 
-def test_enrol_with_an_overridden_order(page: Page, server: Server, api: httpx.Client) -> None:
-    study = api.post("/api/studies", json={"preset": "paper-ballthrow"})
+def test_enrol_with_an_overridden_order(page: Page, server: Server, api: ApiClient) -> None:
+    study = api.raw.create_study("paper-ballthrow")
     assert study.status_code == 201, study.text
     study_id = study.json()["id"]
-    path = f"/api/studies/{study_id}/participants"
     page.goto(f"{server.url}/#/studies/{study_id}")
     page.get_by_text("Override the counterbalanced orders (needs a reason)").click()
     error = page.locator(".enrol-form .error")
@@ -53,11 +52,11 @@ def test_enrol_with_an_overridden_order(page: Page, server: Server, api: httpx.C
     page.locator("#override-tasks-2").select_option("forward")
     page.locator("#enrol").click()
     expect(error).to_contain_text("Give the reason for the override")
-    assert api.get(path).json() == []
+    assert api.participants(study_id) == []
 
     page.locator("#override-reason").fill("the robot's battery favours active first")
     page.locator("#enrol").click()
     expect(page.locator("#enrolled")).to_contain_text("Conditions: active → natural")
-    (participant,) = api.get(path).json()
+    (participant,) = api.participants(study_id)
     assert participant["condition_order"] == ["active", "natural"]
     assert participant["task_order"] == ["backward", "forward"]

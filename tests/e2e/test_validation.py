@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import httpx
 from playwright.sync_api import Page, expect
 
+from demoshape.client import ApiClient
 from e2e.conftest import study_with_participant
 from web.server import Server
 
 
-def stored(api: httpx.Client, pid: int) -> list[float | None]:
-    response = api.get(f"/api/participants/{pid}/demonstrations")
+def stored(api: ApiClient, pid: int) -> list[float | None]:
+    response = api.raw.demonstrations(pid)
     assert response.status_code == 200, response.text
     return [d["landing_distance_m"] for d in response.json()]
 
 
-def test_distance_validation(page: Page, server: Server, api: httpx.Client) -> None:
+def test_distance_validation(page: Page, server: Server, api: ApiClient) -> None:
     _, participant = study_with_participant(api)
     pid = participant["id"]
     page.goto(f"{server.url}/#/participants/{pid}")

@@ -7,16 +7,16 @@ import re
 from pathlib import Path
 from typing import Any
 
-import httpx
 from playwright.sync_api import Browser, Page, expect
 
+from demoshape.client import ApiClient
 from e2e.conftest import PHONE, new_context, screenshot
 from e2e.test_analysis import fixed
 from web.server import Server
 
 
-def session_of(api: httpx.Client, pid: int) -> dict[str, Any]:
-    response = api.get(f"/api/participants/{pid}/session")
+def session_of(api: ApiClient, pid: int) -> dict[str, Any]:
+    response = api.raw.session(pid)
     assert response.status_code == 200, response.text
     body: dict[str, Any] = response.json()
     return body
@@ -86,9 +86,7 @@ def answer_questionnaire(browser: Browser, url: str, shots: Path) -> dict[str, i
         phone.close()
 
 
-def test_whole_participant(
-    browser: Browser, server: Server, api: httpx.Client, shots: Path
-) -> None:
+def test_whole_participant(browser: Browser, server: Server, api: ApiClient, shots: Path) -> None:
     rng = random.Random(4)
     context = new_context(browser, signed_in=False)
     page = context.new_page()
@@ -111,7 +109,7 @@ def test_whole_participant(
     page.locator("#enrol").click()
     enrolled = page.locator("#enrolled")
     expect(enrolled).to_contain_text("Enrolled P-")
-    (participant,) = api.get(f"/api/studies/{study_id}/participants").json()
+    (participant,) = api.participants(study_id)
     pid = participant["id"]
     conditions = " → ".join(participant["condition_order"])
     expect(enrolled).to_contain_text(f"Conditions: {conditions}")
@@ -198,7 +196,7 @@ def test_whole_participant(
     expect(page.locator("#headline")).to_have_text("Session complete")
 
     # What the server stored.
-    exported = api.get(f"/api/studies/{study_id}/export?format=json").json()
+    exported = api.export(study_id, "json")
     (record,) = exported["participants"]
     assert record["state"] == "done"
     assert record["questionnaire"]["answers"] == answers
@@ -225,7 +223,7 @@ def test_whole_participant(
     # The overview shows progress and e_dev per condition and task, as the analysis has them.
     deviations = {
         task: body["deviation"]["deviations"]
-        for task, body in api.get(f"/api/studies/{study_id}/analysis").json()["tasks"].items()
+        for task, body in api.analysis(study_id)["tasks"].items()
     }
     ordinal = str(participant["ordinal"])
     page.goto(f"{server.url}/#/studies/{study_id}")
