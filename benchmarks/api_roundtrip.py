@@ -27,8 +27,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-import httpx
-
+from demoshape.client import connect, paths
 from serving import TOKEN, running_server
 
 FLOOR_P99_MS = 25.0
@@ -49,7 +48,11 @@ def _client_cpu_s() -> float:
 
 
 class _Connection:
-    """A keep-alive HTTP/1.1 connection (the stdlib client: little CPU next to the server)."""
+    """A keep-alive HTTP/1.1 connection for the timed sessions, on the client's paths.
+
+    The stdlib client rather than ``demoshape.client``'s httpx: this client's CPU is taken from
+    the server's on 2 cores, and httpx spends about three times as much a request.
+    """
 
     def __init__(self, port: int) -> None:
         self._http = http.client.HTTPConnection("127.0.0.1", port)
@@ -80,16 +83,16 @@ def _participant(
     """
     rng = random.Random(seed)
     timings: list[float] = []
-    session = connection.call("GET", f"/api/participants/{pid}/session")
+    session = connection.call("GET", paths.session(pid))
     state, instruction = session["state"], session["next"]
     k = 0
     while state != "done":
         if state == "familiarisation":
-            connection.call("POST", f"/api/participants/{pid}/familiarisation/end")
+            connection.call("POST", paths.familiarisation_end(pid))
         elif state == "questionnaire":
-            items = connection.call("GET", f"/api/questionnaire/{token}")["items"]
+            items = connection.call("GET", paths.questionnaire(token))["items"]
             answers = {item["id"]: rng.randint(1, 5) for item in items}
-            connection.call("POST", f"/api/questionnaire/{token}", {"answers": answers})
+            connection.call("POST", paths.questionnaire(token), {"answers": answers})
         else:
             bounds = instruction.get("target_interval_m") or [0.3, 1.5]
             distance = round(rng.uniform(bounds[0] - 0.1, bounds[1] + 0.1), 3)
@@ -98,7 +101,7 @@ def _participant(
             started = time.perf_counter()
             body = connection.call(
                 "POST",
-                f"/api/participants/{pid}/demonstrations",
+                paths.demonstrations(pid),
                 {"landing_distance_m": distance},
                 {"Idempotency-Key": f"{pid}-{k}"},
             )
@@ -106,7 +109,7 @@ def _participant(
             k += 1
             state, instruction = body["state"], body["next"]
             continue
-        session = connection.call("GET", f"/api/participants/{pid}/session")
+        session = connection.call("GET", paths.session(pid))
         state, instruction = session["state"], session["next"]
     return timings
 
@@ -123,23 +126,18 @@ def main() -> None:
         tempfile.TemporaryDirectory() as tmp,
         running_server(Path(tmp), viz=True) as (port, server),
     ):
-        headers = {"Authorization": f"Bearer {TOKEN}"}
-        base = f"http://127.0.0.1:{port}"
-        with httpx.Client(base_url=base, headers=headers) as admin:
-            study = admin.post("/api/studies", json={"preset": "paper-ballthrow"}).json()
-            people = [
-                admin.post(f"/api/studies/{study['id']}/participants").json()
-                for _ in range(args.participants)
-            ]
+        with connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
+            study = admin.create_study("paper-ballthrow")
+            people = [admin.enrol(study["id"]) for _ in range(args.participants)]
         results: list[list[float]] = [[] for _ in people]
         barrier = threading.Barrier(len(people))
 
         def run(index: int) -> None:
             person = people[index]
-            token = person["questionnaire_url"].rsplit("/", 1)[1]
+            token = paths.questionnaire_token(person["questionnaire_url"])
             connection = _Connection(port)
             try:
-                connection.call("GET", "/api/health")
+                connection.call("GET", paths.HEALTH)
                 barrier.wait()
                 results[index] = _participant(
                     connection, person["id"], token, index, args.think_ms / 1000

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import httpx
 
+from demoshape.client import paths
+
 TOKEN = "benchmark-token"
 START_TIMEOUT_S = 120.0
 
@@ -64,7 +66,8 @@ def _wait_until_up(port: int, process: subprocess.Popen[bytes], log: Path) -> No
         if process.poll() is not None:
             break
         try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1.0).status_code == 200:
+            url = f"http://127.0.0.1:{port}{paths.HEALTH}"
+            if httpx.get(url, timeout=1.0).status_code == 200:
                 return
         except httpx.TransportError:
             time.sleep(0.1)
