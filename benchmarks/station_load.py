@@ -36,9 +36,7 @@ import http.client
 import json
 import os
 import random
-import shutil
 import statistics
-import subprocess
 import tempfile
 import threading
 import time
@@ -48,55 +46,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from serving import TOKEN, free_port, running_server
+from demoshape.client import connect, paths
+from pg_cluster import fresh_database, postgres_cluster
+from serving import TOKEN, running_server
 
 VALID_AREA_M = (0.3, 1.5)
-PG_ROOT = Path("/usr/lib/postgresql")
-PG_USER = "postgres"
-
-
-# --- a throwaway PostgreSQL cluster ---------------------------------------------------------
-
-
-def _as_postgres(command: list[str]) -> list[str]:
-    return ["runuser", "-u", PG_USER, "--", *command] if os.geteuid() == 0 else command
-
-
-@contextmanager
-def postgres_cluster() -> Iterator[str]:
-    """A new cluster on a free loopback port with the default durability; yields its URL."""
-    found = sorted(PG_ROOT.glob("*/bin/initdb"), key=lambda p: int(p.parent.parent.name))
-    if not found:
-        raise SystemExit(
-            f"no PostgreSQL server programs under {PG_ROOT} (apt-get install postgresql)"
-        )
-    programs = found[-1].parent
-    root = Path(tempfile.mkdtemp(prefix="station-load-pg-"))
-    if os.geteuid() == 0:
-        shutil.chown(root, PG_USER, PG_USER)
-    data, log, port = root / "data", root / "server.log", free_port()
-
-    def run(*command: str) -> None:
-        subprocess.run(_as_postgres(list(command)), check=True, capture_output=True, timeout=120)
-
-    try:
-        initdb = [f"--pgdata={data}", f"--username={PG_USER}", "--auth=trust", "--locale=C.UTF-8"]
-        run(str(programs / "initdb"), *initdb)
-        options = f"-p {port} -k {root} -c listen_addresses=127.0.0.1"
-        run(str(programs / "pg_ctl"), f"--pgdata={data}", f"--log={log}", f"-o{options}", "start")
-        try:
-            yield f"postgresql+psycopg://{PG_USER}@127.0.0.1:{port}/postgres"
-        finally:
-            run(str(programs / "pg_ctl"), f"--pgdata={data}", "--mode=fast", "stop")
-    finally:
-        shutil.rmtree(root, ignore_errors=True)
-
-
 # --- the server and the stations ------------------------------------------------------------
 
 
 class Connection:
-    """A keep-alive HTTP/1.1 connection (the stdlib client: little CPU next to the server).
+    """A station's keep-alive HTTP/1.1 connection, on the client's paths.
+
+    The stdlib client rather than ``demoshape.client``'s httpx: the stations' CPU is taken from
+    the server's on 2 cores, and httpx spends about three times as much a request.
 
     uvicorn closes a connection idle for 5 s (its ``timeout_keep_alive``): after a longer pause
     the next request opens a new connection first, as a browser would (``reconnects`` counts
@@ -164,7 +126,7 @@ def run_station(
     timings: list[float] = []
     familiarisation = 0
     try:
-        session = connection.call("GET", f"/api/participants/{pid}/session")
+        session = connection.call("GET", paths.session(pid))
         state, instruction = session["state"], session["next"]
         start.wait()
         if pace_s > 0:
@@ -184,7 +146,7 @@ def run_station(
             started = time.perf_counter()
             answer = connection.call(
                 "POST",
-                f"/api/participants/{pid}/demonstrations",
+                paths.demonstrations(pid),
                 body,
                 {"Idempotency-Key": f"station-{pid}-{k}"},
             )
@@ -218,13 +180,9 @@ def one_run(
 ) -> dict[str, Any]:
     """Start a server on ``database_url``, run the stations, return the measurements."""
     with running_server(root, database_url) as (port, process):
-        admin = Connection(port)
-        study = admin.call("POST", "/api/studies", {"preset": "paper-ballthrow"})
-        people = [
-            admin.call("POST", f"/api/studies/{study['id']}/participants", {})
-            for _ in range(stations)
-        ]
-        admin.close()
+        with connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
+            study = admin.create_study("paper-ballthrow")
+            people = [admin.enrol(study["id"]) for _ in range(stations)]
         results: list[StationResult | None] = [None] * stations
         errors: list[BaseException] = []
         barrier = threading.Barrier(stations + 1)
@@ -326,7 +284,7 @@ def main() -> None:
                     root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}")
                     root.mkdir()
                     fresh = (
-                        _fresh_database(postgres)
+                        fresh_database(postgres)
                         if database == "postgres" and postgres
                         else _given(f"sqlite:///{root / 'demoshape.db'}")
                     )
@@ -366,26 +324,6 @@ def main() -> None:
 @contextmanager
 def _given(value: str | None) -> Iterator[str | None]:
     yield value
-
-
-@contextmanager
-def _fresh_database(server_url: str) -> Iterator[str]:
-    """A new database on the PostgreSQL server at ``server_url``, dropped afterwards."""
-    import psycopg
-    from sqlalchemy.engine import make_url
-
-    url = make_url(server_url)
-    libpq = url.set(drivername="postgresql").render_as_string(hide_password=False)
-    name = f"station_load_{os.getpid()}_{time.monotonic_ns()}"
-    with psycopg.connect(libpq, autocommit=True) as connection:
-        connection.execute(f'CREATE DATABASE "{name}" TEMPLATE template0')
-    try:
-        yield url.set(drivername="postgresql+psycopg", database=name).render_as_string(
-            hide_password=False
-        )
-    finally:
-        with psycopg.connect(libpq, autocommit=True) as connection:
-            connection.execute(f'DROP DATABASE "{name}" WITH (FORCE)')
 
 
 def _describe(
