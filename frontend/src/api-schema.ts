@@ -85,7 +85,9 @@ export interface paths {
          *
          *     A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
          *     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
-         *     changed since that version is refused with 412.
+         *     changed since that version is refused with 412. Naming a refused entry
+         *     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
+         *     transaction (409 when it was dealt with already).
          */
         post: operations["submit_demonstration_api_participants__participant_id__demonstrations_post"];
         delete?: never;
@@ -148,6 +150,53 @@ export interface paths {
          * @description Pause the session.
          */
         post: operations["pause_api_participants__participant_id__pause_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/participants/{participant_id}/refused-entries": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Refused Entries
+         * @description The participant's refused entries nobody has dealt with yet, oldest first.
+         */
+        get: operations["list_refused_entries_api_participants__participant_id__refused_entries_get"];
+        put?: never;
+        /**
+         * Record Refused Entry
+         * @description Keep a queued entry the server refused until it is re-entered or dismissed.
+         *
+         *     Recording the same entry (its ``key``) again stores nothing and answers with the first
+         *     record (header ``Idempotent-Replayed: true``). The session's version is left alone.
+         */
+        post: operations["record_refused_entry_api_participants__participant_id__refused_entries_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/participants/{participant_id}/refused-entries/{refusal_id}/dismissal": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Dismiss Refused Entry
+         * @description Close a refused entry without storing it, with a reason (409 once dealt with).
+         */
+        post: operations["dismiss_refused_entry_api_participants__participant_id__refused_entries__refusal_id__dismissal_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -502,6 +551,14 @@ export interface components {
             void_reason: string | null;
             /** Voided At */
             voided_at: string | null;
+        };
+        /**
+         * DismissalIn
+         * @description Why a refused entry is dismissed without being stored.
+         */
+        DismissalIn: {
+            /** Reason */
+            reason: string;
         };
         /**
          * Familiarisation
@@ -880,6 +937,83 @@ export interface components {
             reason?: string | null;
         };
         /**
+         * RefusedEntryIn
+         * @description A queued entry the server refused: the entry as typed, what it was typed under, why.
+         */
+        RefusedEntryIn: {
+            instruction: components["schemas"]["ShownInstruction"];
+            /**
+             * Key
+             * @description The queued entry's Idempotency-Key; recording it again stores nothing.
+             */
+            key: string;
+            /** Landing Distance M */
+            landing_distance_m: number | null;
+            /**
+             * Reason
+             * @description The server's reason, as its problem said.
+             */
+            reason: string;
+            /**
+             * Robot Base Position M
+             * @description Where the robot stood, as the station showed it, when the entry was typed.
+             */
+            robot_base_position_m: number | null;
+            /** Station */
+            station: string;
+            /**
+             * Status
+             * @description The status of the refusal (a 4xx other than 401 and 429).
+             */
+            status: number;
+            /**
+             * Typed At
+             * Format: date-time
+             */
+            typed_at: string;
+        };
+        /**
+         * RefusedEntryOut
+         * @description A refused entry: open until re-entered (``demonstration_id``) or dismissed.
+         */
+        RefusedEntryOut: {
+            /** Closed At */
+            closed_at: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Demonstration Id */
+            demonstration_id: number | null;
+            /** Dismiss Reason */
+            dismiss_reason: string | null;
+            /** Id */
+            id: number;
+            instruction: components["schemas"]["ShownInstruction"];
+            /** Key */
+            key: string;
+            /** Landing Distance M */
+            landing_distance_m: number | null;
+            /** Participant Id */
+            participant_id: number;
+            /** Reason */
+            reason: string;
+            /** Resolution */
+            resolution: ("re-entered" | "dismissed") | null;
+            /** Robot Base Position M */
+            robot_base_position_m: number | null;
+            /** Station */
+            station: string;
+            /** Status */
+            status: number;
+            /**
+             * Typed At
+             * Format: date-time
+             */
+            typed_at: string;
+        };
+        /**
          * SessionOut
          * @description The session: state, progress and the next instruction.
          */
@@ -901,6 +1035,28 @@ export interface components {
              * @description The session's version; also its ETag (If-Match).
              */
             version: number;
+        };
+        /**
+         * ShownInstruction
+         * @description The instruction a station showed when an entry was typed (as the session gave it).
+         */
+        ShownInstruction: {
+            /** Base Position M */
+            base_position_m?: number | null;
+            /** Condition */
+            condition?: string | null;
+            /** Demonstration Number */
+            demonstration_number?: number | null;
+            /** Demonstrations Needed */
+            demonstrations_needed?: number | null;
+            /** State */
+            state: string;
+            /** Step Index */
+            step_index?: number | null;
+            /** Target Interval */
+            target_interval?: number | null;
+            /** Task */
+            task?: string | null;
         };
         /**
          * StepOut
@@ -957,6 +1113,22 @@ export interface components {
             protocol_checksum: string;
             /** Protocol Version */
             protocol_version: number;
+        };
+        /**
+         * SubmissionIn
+         * @description A throw to store; naming a refused entry re-enters it (it is closed with the throw).
+         */
+        SubmissionIn: {
+            /** Landing Distance M */
+            landing_distance_m: number | null;
+            /**
+             * Resolves Refused Entry Id
+             * @description The participant's open refused entry this throw re-enters.
+             */
+            resolves_refused_entry_id?: number | null;
+            /** Robot Base Position M */
+            robot_base_position_m?: number | null;
+            trajectory?: components["schemas"]["TrajectoryIn"] | null;
         };
         /**
          * SubmissionOut
@@ -1194,7 +1366,7 @@ export interface operations {
         };
         requestBody: {
             content: {
-                "application/json": components["schemas"]["DemonstrationIn"];
+                "application/json": components["schemas"]["SubmissionIn"];
             };
         };
         responses: {
@@ -1326,6 +1498,112 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SessionOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    list_refused_entries_api_participants__participant_id__refused_entries_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RefusedEntryOut"][];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    record_refused_entry_api_participants__participant_id__refused_entries_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RefusedEntryIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RefusedEntryOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    dismiss_refused_entry_api_participants__participant_id__refused_entries__refusal_id__dismissal_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+                /** @description A refused entry's id. */
+                refusal_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["DismissalIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RefusedEntryOut"];
                 };
             };
             /** @description Validation Error */

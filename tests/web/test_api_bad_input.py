@@ -29,6 +29,7 @@ TABLES = (
     "questionnaire_responses",
     "users",
     "api_tokens",
+    "refused_entries",
 )
 
 json_values = st.recursive(

@@ -1,13 +1,15 @@
 """Throws: record one in the current step, or void one with a reason and re-enter it.
 
 Nothing is overwritten: a correction marks the original void and stores the re-entry as a
-new row that points at it.
+new row that points at it; a throw that re-enters a refused entry closes that refusal in the
+same transaction.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from demoshape.services import refused_entries
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
 from demoshape.services.session_state import (
@@ -44,6 +46,7 @@ def record(
     throw: Throw,
     key: str | None = None,
     expected_version: int | None = None,
+    resolves: int | None = None,
 ) -> Recorded:
     """Store a throw in the current familiarisation step or block.
 
@@ -51,6 +54,8 @@ def record(
     the original demonstration is returned (``replayed``) if the content is the same.
     Given ``expected_version``, a session that has moved on since is refused
     (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
+    ``resolves`` names the participant's open refused entry this throw re-enters: it is
+    closed with the throw, or the throw is refused (404, 409) and nothing is stored.
     """
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
@@ -64,9 +69,13 @@ def record(
                     )
                 return Recorded(earlier, current(context, records), True)
         check_version(participant, expected_version)
+        if resolves is not None:
+            refused_entries.check_resolvable(session, participant.id, resolves)
         entry = throw_entry(current(context, records), throw)
         demo = demonstration_row(participant.id, entry, context.clock(), key)
         repo.insert_new(session, demo)
+        if resolves is not None:
+            refused_entries.resolve(session, resolves, demo.id, demo.created_at)
         advance(session, participant)
     records.demonstrations.append(demo)
     return Recorded(demo, committed(context, records, participant))

@@ -1,6 +1,8 @@
 """Exports of a study: long-format CSV, JSON with everything, and the paper's zip layout.
 
-Demographics are kept apart from the pseudonymous data and are in none of the exports.
+Demographics are kept apart from the pseudonymous data and are in none of the exports. The
+JSON export also holds every refused entry (open, re-entered or dismissed), so nothing a
+station typed disappears without a trace; the CSV and the paper's layout hold stored throws.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from demoshape.analysis.paper_data import block_files
 from demoshape.core.reward import deviation
 from demoshape.services import studies
 from demoshape.services.context import ServiceContext
+from demoshape.store import refused
 from demoshape.store import repositories as repo
-from demoshape.store.models import Demonstration, Participant, SessionEvent
+from demoshape.store.models import Demonstration, Participant, RefusedEntry, SessionEvent
 from demoshape.study.protocol import Protocol
 from demoshape.study.session import State, derive
 from demoshape.study.steps import StepKind
@@ -69,6 +72,7 @@ class StudyRecords:
     demonstrations: dict[int, list[Demonstration]]
     events: dict[int, list[SessionEvent]]
     answers: dict[int, tuple[dict[str, Any], str]]
+    refused: dict[int, list[RefusedEntry]]
 
 
 def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
@@ -82,6 +86,9 @@ def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
         events: dict[int, list[SessionEvent]] = {p.id: [] for p in participants}
         for event in repo.study_events(session, study_id):
             events[event.participant_id].append(event)
+        refusals: dict[int, list[RefusedEntry]] = {p.id: [] for p in participants}
+        for entry in refused.study_refused_entries(session, study_id):
+            refusals[entry.participant_id].append(entry)
         answers: dict[int, tuple[dict[str, Any], str]] = {}
         for p in participants:
             response = repo.questionnaire_response(session, p.id)
@@ -110,6 +117,7 @@ def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
         demonstrations=demos,
         events=events,
         answers=answers,
+        refused=refusals,
     )
 
 
@@ -194,8 +202,28 @@ def _demonstration_json(demo: Demonstration) -> dict[str, Any]:
     }
 
 
+def _refused_json(entry: RefusedEntry) -> dict[str, Any]:
+    return {
+        "id": entry.id,
+        "key": entry.idempotency_key,
+        "landing_distance_m": entry.landing_distance_m,
+        "robot_base_position_m": entry.robot_base_position_m,
+        "instruction": entry.instruction,
+        "station": entry.station,
+        "status": entry.status,
+        "reason": entry.reason,
+        "typed_at": entry.typed_at.isoformat(),
+        "created_at": entry.created_at.isoformat(),
+        "closed_at": entry.closed_at.isoformat() if entry.closed_at else None,
+        "resolution": entry.resolution,
+        "dismiss_reason": entry.dismiss_reason,
+        "demonstration_id": entry.demonstration_id,
+    }
+
+
 def to_json(records: StudyRecords) -> dict[str, Any]:
-    """Everything: study, protocol, participants, events, answers, demonstrations, decisions."""
+    """Everything: study, protocol, participants, events, answers, demonstrations, decisions
+    and refused entries."""
     participants = []
     for p in records.participants:
         answers = records.answers.get(p.id)
@@ -224,6 +252,7 @@ def to_json(records: StudyRecords) -> dict[str, Any]:
                     for e in records.events[p.id]
                 ],
                 "demonstrations": [_demonstration_json(d) for d in records.demonstrations[p.id]],
+                "refused_entries": [_refused_json(e) for e in records.refused[p.id]],
             }
         )
     return {

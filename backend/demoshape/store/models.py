@@ -4,6 +4,9 @@ Nothing recorded about a session is overwritten: a wrong demonstration is marked
 with a reason) and re-entered as a new row pointing at it, and every session step (pause,
 resume, withdraw, end of familiarisation) is an appended event. The participant's lock version
 is bumped by every write to its session, so two concurrent writers cannot both succeed.
+A throw the server refused to store from a station's offline queue is kept as a refused entry
+until the experimenter re-enters or dismisses it; that changes no session state, so it leaves
+the lock version alone.
 """
 
 from __future__ import annotations
@@ -168,3 +171,31 @@ class QuestionnaireResponse(Base):
     participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), primary_key=True)
     answers: Mapped[dict[str, Any]]
     submitted_at: Mapped[datetime]
+
+
+class RefusedEntry(Base):
+    """A throw a station typed that the server refused to store, kept until dealt with.
+
+    ``instruction`` is what the station showed when it was typed (step, condition, aim, robot
+    position); it is closed once, either ``re-entered`` (``demonstration_id``: the stored
+    throw) or ``dismissed`` with a reason.
+    """
+
+    __tablename__ = "refused_entries"
+    __table_args__ = (UniqueConstraint("participant_id", "idempotency_key"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), index=True)
+    idempotency_key: Mapped[str] = mapped_column(String(200))
+    landing_distance_m: Mapped[float | None] = mapped_column(Float)
+    robot_base_position_m: Mapped[float | None] = mapped_column(Float)
+    instruction: Mapped[dict[str, Any]]
+    station: Mapped[str] = mapped_column(String(120))
+    status: Mapped[int] = mapped_column(Integer)
+    reason: Mapped[str] = mapped_column(Text)
+    typed_at: Mapped[datetime]
+    created_at: Mapped[datetime]
+    closed_at: Mapped[datetime | None]
+    resolution: Mapped[str | None] = mapped_column(String(20))
+    dismiss_reason: Mapped[str | None] = mapped_column(Text)
+    demonstration_id: Mapped[int | None] = mapped_column(ForeignKey("demonstrations.id"))

@@ -75,3 +75,23 @@ class AnswersRecord(Protocol):
 
     answers: dict[str, Any]
     submitted_at: datetime
+
+
+class RefusedEntryRecord(Protocol):
+    """A throw a station typed that the server refused, open until re-entered or dismissed."""
+
+    id: int
+    participant_id: int
+    idempotency_key: str
+    landing_distance_m: float | None
+    robot_base_position_m: float | None
+    instruction: dict[str, Any]
+    station: str
+    status: int
+    reason: str
+    typed_at: datetime
+    created_at: datetime
+    closed_at: datetime | None
+    resolution: str | None
+    dismiss_reason: str | None
+    demonstration_id: int | None

@@ -15,7 +15,15 @@ from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
 from demoshape.viz import start_viz_process
 from demoshape.web import pages, problems, request_log
-from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
+from demoshape.web.routes import (
+    analysis,
+    auth,
+    health,
+    participants,
+    questionnaire,
+    refused_entries,
+    studies,
+)
 
 
 def announce(report: StartupReport) -> None:
@@ -82,7 +90,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.health = HealthChecks(context)
     problems.install(app)
     # Routes are matched router by router: the stations' routes come first.
-    for module in (participants, studies, questionnaire, health, auth, analysis):
+    for module in (participants, refused_entries, studies, questionnaire, health, auth, analysis):
         app.include_router(module.router)
     pages.install(app)
     request_log.install(app)

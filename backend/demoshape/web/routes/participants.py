@@ -20,6 +20,7 @@ from demoshape.web.schemas import (
     ParticipantOut,
     ReasonIn,
     SessionOut,
+    SubmissionIn,
     SubmissionOut,
 )
 
@@ -86,7 +87,7 @@ async def get_session(
 )
 async def submit_demonstration(
     participant_id: ParticipantId,
-    body: DemonstrationIn,
+    body: SubmissionIn,
     context: ContextDep,
     expected: ExpectedVersion,
     idempotency_key: IdempotencyKey = None,
@@ -95,10 +96,18 @@ async def submit_demonstration(
 
     A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
-    changed since that version is refused with 412.
+    changed since that version is refused with 412. Naming a refused entry
+    (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
+    transaction (409 when it was dealt with already).
     """
     recorded = await run_transaction(
-        context, demonstrations.record, participant_id, _throw(body), idempotency_key, expected
+        context,
+        demonstrations.record,
+        participant_id,
+        _throw(body),
+        idempotency_key,
+        expected,
+        body.resolves_refused_entry_id,
     )
     out = _submission(recorded)
     headers = {"ETag": etag(out.version)}
