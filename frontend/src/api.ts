@@ -51,7 +51,13 @@ export type Instruction = Omit<Schemas["InstructionOut"], "planner_belief"> & { 
 export type Session = Omit<Schemas["SessionOut"], "next"> & { next: Instruction };
 export type Demonstration = Schemas["DemonstrationOut"];
 export type DemonstrationIn = Schemas["DemonstrationIn"];
+export type SubmissionIn = Schemas["SubmissionIn"];
 export type Submission = Schemas["SubmissionOut"];
+/** What a station showed when an entry was typed: kept with a refused entry. */
+export type ShownInstruction = Schemas["ShownInstruction"];
+export type RefusedEntryIn = Schemas["RefusedEntryIn"];
+/** A queued entry the server refused, open until re-entered or dismissed. */
+export type RefusedEntry = Schemas["RefusedEntryOut"];
 
 export type QuestionnaireView = Schemas["QuestionnaireOut"];
 
@@ -204,6 +210,21 @@ export const api = {
       method: "POST",
       headers: ifMatch(version),
       body: (reason === undefined ? {} : { reason }) satisfies Schemas["ReasonIn"],
+    }),
+  refusedEntries: (id: number) => call<RefusedEntry[]>(`/api/participants/${id}/refused-entries`),
+  recordRefusal: (id: number, body: RefusedEntryIn) =>
+    call<RefusedEntry>(`/api/participants/${id}/refused-entries`, { method: "POST", body }),
+  dismissRefusal: (id: number, refusalId: number, reason: string) =>
+    call<RefusedEntry>(`/api/participants/${id}/refused-entries/${refusalId}/dismissal`, {
+      method: "POST",
+      body: { reason } satisfies Schemas["DismissalIn"],
+    }),
+  /** Store a refused entry's throw, from where it was thrown, closing the refusal with it. */
+  reEnter: (id: number, version: number, key: string, body: SubmissionIn) =>
+    call<Submission>(`/api/participants/${id}/demonstrations`, {
+      method: "POST",
+      headers: { ...ifMatch(version), "Idempotency-Key": key },
+      body,
     }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
   answer: (token: string, answers: Record<string, number>) =>

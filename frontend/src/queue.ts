@@ -3,8 +3,22 @@
 // Each carries the session version it was typed against (If-Match): if another station or
 // tab acted on the participant meanwhile, the server refuses it (412) rather than storing a
 // throw made under an instruction that no longer holds.
+//
+// An entry leaves the queue only once the server has stored it or holds its refusal. A refusal
+// (a 4xx other than 401 and 429) is recorded on the server with the value, the instruction and
+// the robot position it was typed under, where every station lists it as "Not stored" until
+// the experimenter re-enters or dismisses it; until that record is accepted the entry stays
+// here, marked refused. 401 keeps the entry (and asks for sign-in); 429, 5xx and no answer
+// keep it and retry.
 
-import { ApiError, ifMatch, raw, type DemonstrationIn, type Submission } from "./api";
+import { ApiError, api, ifMatch, raw, type DemonstrationIn, type ShownInstruction, type Submission } from "./api";
+
+export interface Refusal {
+  status: number;
+  reason: string;
+  /** Set when the server would not take the refusal's record either (kept on this device). */
+  unrecorded?: string;
+}
 
 export interface Pending {
   key: string;
@@ -12,8 +26,15 @@ export interface Pending {
   landing_distance_m: number | null;
   /** The session version this entry expects to find (absent in entries of older pages). */
   expectedVersion?: number;
+  /** What the station showed when it was typed, and where the robot stood then. */
+  typedUnder?: ShownInstruction;
+  robotPosition?: number | null;
+  /** Whether the value lies in the protocol's valid area (counted towards the step's end). */
+  valid?: boolean;
   createdAt: string;
   lastError: string | null;
+  /** The server refused to store it; the entry waits for that refusal to be recorded. */
+  refusal?: Refusal;
 }
 
 export interface Rejected {
@@ -22,11 +43,22 @@ export interface Rejected {
 }
 
 const QUEUE_KEY = "demoshape.pending";
+const STATION_KEY = "demoshape.station";
 
 export function newKey(): string {
   if (typeof crypto.randomUUID === "function") return crypto.randomUUID();
   const bytes = crypto.getRandomValues(new Uint8Array(16));
   return Array.from(bytes, (b) => b.toString(16).padStart(2, "0")).join("");
+}
+
+/** This browser's name for the refusals it records (kept, so it stays the same station). */
+export function station(): string {
+  let name = localStorage.getItem(STATION_KEY);
+  if (name === null) {
+    name = `station ${newKey().slice(0, 4)}`;
+    localStorage.setItem(STATION_KEY, name);
+  }
+  return name;
 }
 
 export function pending(): Pending[] {
@@ -38,18 +70,32 @@ export function pending(): Pending[] {
   }
 }
 
+/** Entries still to be sent (not refused). */
+export function unsent(): Pending[] {
+  return pending().filter((p) => p.refusal === undefined);
+}
+
+/** Refused entries whose refusal the server does not hold yet. */
+export function refusedHere(): Pending[] {
+  return pending().filter((p) => p.refusal !== undefined);
+}
+
 function save(entries: Pending[]): void {
   localStorage.setItem(QUEUE_KEY, JSON.stringify(entries));
 }
 
-function update(key: string, change: (entry: Pending) => Pending | null): void {
+function rewrite(change: (entry: Pending) => Pending | null): void {
   // Re-read: another tab may have changed the queue meanwhile.
   const entries: Pending[] = [];
   for (const entry of pending()) {
-    const changed = entry.key === key ? change(entry) : entry;
+    const changed = change(entry);
     if (changed !== null) entries.push(changed);
   }
   save(entries);
+}
+
+function update(key: string, change: (entry: Pending) => Pending | null): void {
+  rewrite((entry) => (entry.key === key ? change(entry) : entry));
 }
 
 type Listener = () => void;
@@ -77,38 +123,96 @@ export interface FlushResult {
 let flushing: Promise<FlushResult> | null = null;
 let retryTimer: number | undefined;
 
+function asApiError(error: unknown): ApiError {
+  return error instanceof ApiError ? error : new ApiError(0, String(error));
+}
+
+/** Whether the answer leaves the entry queued, to be sent again (no answer, 401, 429, 5xx). */
+function retried(failure: ApiError): boolean {
+  return failure.network || failure.status >= 500 || failure.status === 401 || failure.status === 429;
+}
+
+function reasonOf(failure: ApiError): string {
+  const fields = failure.errors.map((e) => e.message).join("; ");
+  return (fields ? `${failure.message}: ${fields}` : failure.message) || `answered ${failure.status}`;
+}
+
+async function submit(entry: Pending, result: FlushResult): Promise<"next" | "stop"> {
+  try {
+    const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
+      method: "POST",
+      headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
+      body: { landing_distance_m: entry.landing_distance_m } satisfies DemonstrationIn,
+    });
+    const submission = (await response.json()) as Submission;
+    knowVersion(entry.participantId, submission.version);
+    result.sent.push(submission);
+    update(entry.key, () => null);
+    return "next";
+  } catch (error) {
+    const failure = asApiError(error);
+    if (retried(failure)) {
+      // Keep it (and everything after it, to keep the order) and try again later.
+      update(entry.key, (e) => ({ ...e, lastError: failure.message }));
+      return "stop";
+    }
+    // Refused: kept, marked, until the server holds the refusal (the next step of the pass).
+    // A refusal other than 412 left the session's version as it was, so the participant's
+    // later entries expect one version less.
+    const refusal: Refusal = { status: failure.status, reason: reasonOf(failure) };
+    let later = false;
+    rewrite((e) => {
+      if (e.key === entry.key) {
+        later = true;
+        return { ...e, refusal, lastError: null };
+      }
+      const shift = later && failure.status !== 412 && e.participantId === entry.participantId && e.expectedVersion !== undefined;
+      return shift ? { ...e, expectedVersion: (e.expectedVersion ?? 1) - 1 } : e;
+    });
+    result.rejected.push({ entry, error: failure });
+    return "next";
+  }
+}
+
+async function recordRefusal(entry: Pending & { refusal: Refusal }): Promise<"next" | "stop"> {
+  try {
+    await api.recordRefusal(entry.participantId, {
+      key: entry.key,
+      landing_distance_m: entry.landing_distance_m,
+      robot_base_position_m: entry.robotPosition ?? null,
+      instruction: entry.typedUnder ?? { state: "unknown" },
+      station: station(),
+      status: entry.refusal.status,
+      reason: entry.refusal.reason,
+      typed_at: entry.createdAt,
+    });
+    update(entry.key, () => null);
+    return "next";
+  } catch (error) {
+    const failure = asApiError(error);
+    if (retried(failure)) {
+      update(entry.key, (e) => ({ ...e, lastError: failure.message }));
+      return "stop";
+    }
+    // The server will not hold this refusal (the participant is gone, say): it stays here.
+    update(entry.key, (e) => ({ ...e, refusal: { ...entry.refusal, unrecorded: reasonOf(failure) } }));
+    return "next";
+  }
+}
+
 async function flushOnce(): Promise<FlushResult> {
   const result: FlushResult = { sent: [], rejected: [], waiting: 0 };
   for (;;) {
     // Re-read each time: entries queued during the pass are sent in the same pass.
-    const entry = pending()[0];
+    const entry = pending().find((e) => e.refusal?.unrecorded === undefined);
     if (entry === undefined) break;
-    try {
-      const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
-        method: "POST",
-        headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
-        body: { landing_distance_m: entry.landing_distance_m } satisfies DemonstrationIn,
-      });
-      const submission = (await response.json()) as Submission;
-      knowVersion(entry.participantId, submission.version);
-      result.sent.push(submission);
-      update(entry.key, () => null);
-    } catch (error) {
-      const failure = error instanceof ApiError ? error : new ApiError(0, String(error));
-      if (failure.network || failure.status >= 500 || failure.status === 401 || failure.status === 429) {
-        // Keep it (and everything after it, to keep the order) and try again later.
-        update(entry.key, (e) => ({ ...e, lastError: failure.message }));
-        break;
-      }
-      // The server refused the entry itself (409: the session's state moved on; 412: another
-      // station acted first): drop it, tell.
-      update(entry.key, () => null);
-      result.rejected.push({ entry, error: failure });
-    }
+    const refusal = entry.refusal;
+    const step = refusal === undefined ? await submit(entry, result) : await recordRefusal({ ...entry, refusal });
+    if (step === "stop") break;
   }
-  result.waiting = pending().length;
+  result.waiting = unsent().length;
   changed();
-  if (result.waiting > 0) scheduleRetry();
+  if (pending().some((e) => e.refusal?.unrecorded === undefined)) scheduleRetry();
   return result;
 }
 
@@ -127,6 +231,12 @@ export function flush(): Promise<FlushResult> {
   return flushing;
 }
 
+/** Forget a refused entry the server would not hold, once the experimenter has seen it. */
+export function forget(key: string): void {
+  update(key, (e) => (e.refusal?.unrecorded === undefined ? e : null));
+  changed();
+}
+
 /** The newest session version of ``participantId`` this page knows: from a load or a send. */
 const known = new Map<number, number>();
 
@@ -134,19 +244,29 @@ export function knowVersion(participantId: number, version: number): void {
   known.set(participantId, Math.max(version, known.get(participantId) ?? version));
 }
 
+/** What a throw is typed under: the instruction shown, where the robot stood, whether valid. */
+export interface Typed {
+  instruction: ShownInstruction;
+  robotPosition: number | null;
+  valid: boolean;
+}
+
 /**
  * Queue a throw (persisted before anything is sent), then try to send the queue.
  * It expects the newest version known, advanced by one for each entry of this participant
  * still waiting ahead of it (every stored throw advances the version by one).
  */
-export function enqueue(participantId: number, distance: number | null, version: number): Pending {
+export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed): Pending {
   knowVersion(participantId, version);
-  const ahead = pending().filter((p) => p.participantId === participantId).length;
+  const ahead = unsent().filter((p) => p.participantId === participantId).length;
   const entry: Pending = {
     key: newKey(),
     participantId,
     landing_distance_m: distance,
     expectedVersion: (known.get(participantId) ?? version) + ahead,
+    typedUnder: typed.instruction,
+    robotPosition: typed.robotPosition,
+    valid: typed.valid,
     createdAt: new Date().toISOString(),
     lastError: null,
   };

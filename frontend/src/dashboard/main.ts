@@ -3,7 +3,7 @@
 import "../style.css";
 import { ApiError, api, getToken, setToken, whenUnauthorised } from "../api";
 import { h, replace } from "../dom";
-import { flush, onQueueChange, pending } from "../queue";
+import { flush, onQueueChange, refusedHere, unsent } from "../queue";
 import { renderSession } from "./session";
 import { renderStudies, renderStudy } from "./studies";
 
@@ -20,15 +20,18 @@ export function go(hash: string): void {
 function pendingNotice(): HTMLElement {
   const notice = h("div", { id: "pending-notice", class: "notice notice-warn", role: "status", "aria-live": "polite", hidden: true });
   const refresh = (): void => {
-    const waiting = pending();
-    notice.hidden = waiting.length === 0;
-    if (waiting.length === 0) return;
+    const waiting = unsent();
+    const refused = refusedHere();
+    notice.hidden = waiting.length === 0 && refused.length === 0;
+    if (notice.hidden) return;
     const last = waiting[waiting.length - 1];
     const reason = last?.lastError ? ` (${last.lastError})` : "";
     replace(
       notice,
-      h("strong", {}, `${waiting.length} ${waiting.length === 1 ? "entry" : "entries"} not yet sent`),
-      ` — kept on this device and retried automatically${reason}. `,
+      waiting.length === 0 ? null : h("strong", {}, `${waiting.length} ${waiting.length === 1 ? "entry" : "entries"} not yet sent`),
+      waiting.length === 0 ? null : ` — kept on this device and retried automatically${reason}. `,
+      refused.length === 0 ? null : h("strong", {}, `${refused.length} refused ${refused.length === 1 ? "entry" : "entries"} not stored`),
+      refused.length === 0 ? null : " — kept on this device until the server records the refusal (see the participant's page). ",
       h("button", { type: "button", class: "link", onclick: () => void flush() }, "Retry now"),
     );
   };

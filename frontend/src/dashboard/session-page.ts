@@ -1,15 +1,17 @@
 // What the sections of the run-a-session page share: the study, the page's elements, the last
 // load from the server, and the small questions every section asks of it.
 
-import { ApiError, type Demonstration, type Participant, type Session, type Study } from "../api";
-import { pending } from "../queue";
+import { ApiError, type Demonstration, type Participant, type RefusedEntry, type Session, type Study } from "../api";
+import { unsent, type Pending } from "../queue";
 import type { Limits } from "../validate";
 
-/** One load from the server: the session, its participant and demonstrations. */
+/** One load from the server: the session, its participant, demonstrations and refusals. */
 export interface State {
   session: Session;
   participant: Participant;
   demonstrations: Demonstration[];
+  /** The participant's refused entries nobody has dealt with yet, from every station. */
+  refused: RefusedEntry[];
   fetchedAt: number;
 }
 
@@ -22,6 +24,8 @@ export interface Skeleton {
   record: HTMLButtonElement;
   invalid: HTMLButtonElement;
   feedback: HTMLParagraphElement;
+  /** Why the form takes no more throws while entries wait for the server. */
+  wait: HTMLParagraphElement;
   form: HTMLFormElement;
   familiarisation: HTMLElement;
   chart: HTMLElement;
@@ -30,6 +34,7 @@ export interface Skeleton {
   questionnaire: HTMLElement;
   controls: HTMLElement;
   unsent: HTMLParagraphElement;
+  notStored: HTMLElement;
   dialog: HTMLDialogElement;
 }
 
@@ -77,7 +82,42 @@ export function accepting(page: Page): boolean {
   return state === "familiarisation" || state === "block";
 }
 
+/** This participant's throws waiting in the queue to be sent. */
+export function unsentOf(page: Page): Pending[] {
+  return unsent().filter((p) => p.participantId === page.participantId);
+}
+
 /** How many of this participant's throws wait in the queue. */
 export function unsentCount(page: Page): number {
-  return pending().filter((p) => p.participantId === page.participantId).length;
+  return unsentOf(page).length;
+}
+
+/** Whether the familiarisation step in progress would end with the queued throws. */
+function familiarisationEnds(page: Page, queued: Pending[]): boolean {
+  const state = page.state;
+  const f = state?.session.next.familiarisation;
+  if (state === null || f === null || f === undefined) return false;
+  if (f.started_at !== null && f.elapsed_s + (performance.now() - state.fetchedAt) / 1000 >= f.time_limit_s) return true;
+  let run = f.consecutive_valid;
+  for (const entry of queued) run = entry.valid === true ? run + 1 : 0;
+  return run >= f.needed;
+}
+
+/**
+ * Why the form stops taking throws while this participant's entries wait for the server, or
+ * null. In an active block the robot's next position is the server's answer to the previous
+ * throw, so one throw may wait; elsewhere the robot stays, and throws may wait up to the end
+ * of the current step (counted here from the protocol's valid range).
+ */
+export function waitReason(page: Page): string | null {
+  const queued = unsentOf(page);
+  const session = page.state?.session;
+  if (queued.length === 0 || session === undefined) return null;
+  if (session.state === "block" && session.current_step?.condition === "active") {
+    return "waiting for the server: the robot's next position is unknown";
+  }
+  const ends = session.state === "block"
+    ? (session.current_step?.valid ?? 0) + queued.filter((e) => e.valid === true).length >= page.study.protocol.demonstrations_per_block
+    : familiarisationEnds(page, queued);
+  return ends ? "waiting for the server: the throws typed end this step" : null;
 }

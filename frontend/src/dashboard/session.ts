@@ -1,11 +1,12 @@
 // Run a session: the page's skeleton, its loads from the server and the throw entry; the
 // sections themselves are in session-sections.ts.
 
-import { api } from "../api";
+import { api, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
-import { enqueue, flush, onQueueChange } from "../queue";
+import { enqueue, flush, onQueueChange, type Typed } from "../queue";
 import { checkDistance, type Limits } from "../validate";
-import { accepting, errorText, unsentCount, type Page, type Skeleton } from "./session-page";
+import { renderNotStored } from "./not-stored";
+import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
 import {
   renderBelief,
   renderChart,
@@ -26,6 +27,7 @@ function skeleton(): Skeleton {
   const record = h("button", { type: "submit", class: "primary big", id: "record" }, "Record throw");
   const invalid = h("button", { type: "button", class: "big warn", id: "invalid-throw" }, "Invalid throw (not measurable)");
   const feedback = h("p", { id: "feedback", role: "status", "aria-live": "polite" });
+  const wait = h("p", { id: "entry-wait", class: "notice notice-warn", role: "status", hidden: true });
   const form = h(
     "form",
     // Hidden until the session has loaded: an Enter before then would have nowhere to go.
@@ -34,6 +36,7 @@ function skeleton(): Skeleton {
     h("div", { class: "entry-row" }, input, record),
     help,
     h("div", { class: "row" }, invalid),
+    wait,
     feedback,
   );
   return {
@@ -44,6 +47,7 @@ function skeleton(): Skeleton {
     record,
     invalid,
     feedback,
+    wait,
     form,
     familiarisation: h("section", { class: "card", id: "familiarisation", "aria-label": "Familiarisation", hidden: true }),
     chart: h("section", { class: "card", id: "histogram", "aria-label": "This block's landing distances" }),
@@ -52,6 +56,7 @@ function skeleton(): Skeleton {
     questionnaire: h("section", { class: "card", id: "questionnaire-step", "aria-label": "Questionnaire", hidden: true }),
     controls: h("section", { class: "card row", id: "controls", "aria-label": "Session controls" }),
     unsent: h("p", { class: "notice notice-warn", id: "unsent", hidden: true, role: "status" }),
+    notStored: h("section", { class: "card notice-warn", id: "not-stored", "aria-label": "Not stored", hidden: true }),
     dialog: h("dialog", { id: "void-dialog", "aria-labelledby": "void-title" }),
   };
 }
@@ -62,16 +67,16 @@ function layout(view: HTMLElement, page: Page, code: string): void {
     view,
     h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", h("a", { href: `#/studies/${page.study.id}` }, `Study ${page.study.id}`), " / ", code),
     el.progress,
-    h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, el.unsent, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),
+    h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, el.unsent, el.notStored, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),
     el.dialog,
   );
 }
 
 function load(page: Page): Promise<void> {
   const id = page.participantId;
-  page.loading ??= Promise.all([api.session(id), api.participant(id), api.demonstrations(id)])
-    .then(([session, participant, demonstrations]) => {
-      page.state = { session, participant, demonstrations, fetchedAt: performance.now() };
+  page.loading ??= Promise.all([api.session(id), api.participant(id), api.demonstrations(id), api.refusedEntries(id)])
+    .then(([session, participant, demonstrations, refused]) => {
+      page.state = { session, participant, demonstrations, refused, fetchedAt: performance.now() };
       render(page);
     })
     .catch((e: unknown) => {
@@ -96,9 +101,41 @@ function render(page: Page): void {
   renderQuestionnaire(page, state);
   renderControls(page, state);
   renderUnsent(page);
+  renderNotStored(page, state);
   page.el.form.hidden = !accepting(page);
-  page.el.invalid.disabled = !accepting(page);
+  renderWait(page);
+}
+
+/** Stop taking throws while the queued ones leave the next one unknown, and say why. */
+function renderWait(page: Page): void {
+  const reason = accepting(page) ? waitReason(page) : null;
+  page.el.wait.hidden = reason === null;
+  page.el.wait.textContent = reason ?? "";
+  page.el.invalid.disabled = !accepting(page) || reason !== null;
   validate(page);
+}
+
+/** Whether the form takes a throw now: the session accepts one and none waits in its way. */
+function open(page: Page): boolean {
+  return accepting(page) && waitReason(page) === null;
+}
+
+/** What a throw is typed under: the instruction on screen and where the robot stands. */
+function typedUnder(page: Page, state: State, distance: number | null): Typed {
+  const next = state.session.next;
+  const instruction: ShownInstruction = {
+    state: state.session.state,
+    step_index: next.step_index,
+    task: next.task,
+    condition: next.condition,
+    demonstration_number: next.demonstration_number,
+    demonstrations_needed: next.demonstrations_needed,
+    target_interval: next.target_interval,
+    base_position_m: next.base_position_m,
+  };
+  const { low, high, tolerance } = page.limits;
+  const valid = distance !== null && distance >= low - tolerance && distance <= high + tolerance;
+  return { instruction, robotPosition: next.base_position_m ?? state.session.robot_base_position_m, valid };
 }
 
 /** Check the typed distance, and say what is wrong with it under the input. */
@@ -109,14 +146,14 @@ function validate(page: Page): ReturnType<typeof checkDistance> {
   input.setAttribute("aria-invalid", String(check.kind === "error"));
   help.className = check.kind === "error" ? "help error" : warning ? "help warn" : "help";
   help.textContent = check.kind === "error" ? check.message : warning ? warning : HELP;
-  record.disabled = check.kind !== "ok" || !accepting(page);
+  record.disabled = check.kind !== "ok" || !open(page);
   return check;
 }
 
 /** Queue a throw, send the queue, and tell what became of it. */
-async function send(page: Page, distance: number | null, version: number): Promise<void> {
+async function send(page: Page, state: State, distance: number | null): Promise<void> {
   const { input, feedback } = page.el;
-  enqueue(page.participantId, distance, version);
+  enqueue(page.participantId, distance, state.session.version, typedUnder(page, state, distance));
   input.value = "";
   validate(page);
   feedback.textContent = `Sending ${distance === null ? "an invalid throw" : metres(distance, 3)}…`;
@@ -127,7 +164,7 @@ async function send(page: Page, distance: number | null, version: number): Promi
     const d = last.demonstration;
     parts.push(`Recorded ${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)}${d.valid ? "" : " (invalid)"}.`);
   }
-  for (const r of result.rejected) parts.push(`Not stored: ${r.entry.landing_distance_m ?? "invalid throw"} — ${errorText(r.error)}.`);
+  for (const r of result.rejected) parts.push(`Not stored: ${r.entry.landing_distance_m ?? "invalid throw"} — ${errorText(r.error)} (kept under "Not stored").`);
   if (result.waiting > 0) parts.push("Not yet sent: kept on this device, retrying.");
   feedback.textContent = parts.join(" ");
   await page.load();
@@ -139,12 +176,12 @@ function wireEntry(page: Page): void {
   form.addEventListener("submit", (event) => {
     event.preventDefault();
     const check = validate(page);
-    if (check.kind === "ok" && page.state !== null && accepting(page)) void send(page, check.value, page.state.session.version);
+    if (check.kind === "ok" && page.state !== null && open(page)) void send(page, page.state, check.value);
     else if (check.kind === "empty") help.textContent = "Type the landing distance first";
   });
   input.addEventListener("input", () => validate(page));
   invalid.addEventListener("click", () => {
-    if (page.state !== null && accepting(page)) void send(page, null, page.state.session.version);
+    if (page.state !== null && open(page)) void send(page, page.state, null);
   });
 }
 
@@ -157,6 +194,8 @@ function watch(page: Page): () => void {
   window.addEventListener("focus", onFocus);
   const unsubscribe = onQueueChange(() => {
     renderUnsent(page);
+    renderWait(page);
+    if (page.state !== null) renderNotStored(page, page.state);
     if (unsentCount(page) === 0) void page.load();
   });
   return () => {

@@ -1,0 +1,200 @@
+// The "Not stored" list: entries the server refused to store (from any station), each with the
+// server's reason, the value typed and the instruction and robot position it was typed under,
+// until the experimenter re-enters it (from the position it was actually thrown from) or
+// dismisses it with a reason. Entries refused here whose refusal the server does not hold yet
+// are listed too, from this device's queue.
+
+import { api, type RefusedEntry, type ShownInstruction } from "../api";
+import { h, metres, replace } from "../dom";
+import { forget, newKey, refusedHere, type Pending } from "../queue";
+import { checkDistance } from "../validate";
+import { accepting, errorText, version, type Page, type State } from "./session-page";
+
+function value(distance: number | null): string {
+  return distance === null ? "invalid throw" : metres(distance, 3);
+}
+
+/** One line for an instruction: the step, the demonstration, the aim. */
+export function shown(instruction: ShownInstruction): string {
+  const parts: string[] = [];
+  if (instruction.state === "familiarisation") parts.push(`practice · ${instruction.task ?? ""}`);
+  else if (instruction.state === "block") parts.push(`${instruction.condition ?? ""} · ${instruction.task ?? ""}`);
+  else parts.push(instruction.state);
+  const k = instruction.demonstration_number;
+  if (instruction.state === "block" && k !== null && k !== undefined) parts.push(`demonstration ${k} of ${instruction.demonstrations_needed ?? "?"}`);
+  const aim = instruction.target_interval;
+  if (aim !== null && aim !== undefined) parts.push(`aim at interval ${aim + 1}`);
+  return parts.join(", ");
+}
+
+function typedUnder(entry: RefusedEntry): string {
+  return `${shown(entry.instruction)}; robot at ${metres(entry.robot_base_position_m)}`;
+}
+
+function now(s: State): string {
+  const next = s.session.next;
+  return `${shown({ ...next, state: s.session.state })}; robot at ${metres(next.base_position_m ?? s.session.robot_base_position_m)}`;
+}
+
+function item(page: Page, s: State, entry: RefusedEntry): HTMLElement {
+  const when = new Date(entry.typed_at).toLocaleTimeString();
+  return h(
+    "li",
+    { class: "not-stored-entry", "data-id": entry.id },
+    h("strong", { class: "not-stored-value" }, value(entry.landing_distance_m)),
+    ` — refused (${entry.status}): `,
+    h("span", { class: "not-stored-reason" }, entry.reason),
+    h("br"),
+    h("span", { class: "muted" }, `Typed under ${typedUnder(entry)}, at ${entry.station}, ${when}.`),
+    h(
+      "div",
+      { class: "row" },
+      h("button", { type: "button", class: "small primary", disabled: !accepting(page), onclick: () => openReEntry(page, s, entry) }, "Re-enter"),
+      h("button", { type: "button", class: "small", onclick: () => openDismissal(page, entry) }, "Dismiss"),
+    ),
+  );
+}
+
+function localItem(entry: Pending): HTMLElement {
+  const unrecorded = entry.refusal?.unrecorded;
+  return h(
+    "li",
+    { class: "not-stored-entry local", "data-key": entry.key },
+    h("strong", { class: "not-stored-value" }, value(entry.landing_distance_m)),
+    ` — refused (${entry.refusal?.status ?? "?"}): `,
+    h("span", { class: "not-stored-reason" }, entry.refusal?.reason ?? ""),
+    h("br"),
+    unrecorded === undefined
+      ? h("span", { class: "muted" }, "Kept on this device until the server records the refusal.")
+      : h(
+          "span",
+          {},
+          `The server would not record the refusal either (${unrecorded}): it is kept only on this device. `,
+          h("button", { type: "button", class: "small", onclick: () => window.confirm("Forget this entry on this device? It was not stored.") && forget(entry.key) }, "Forget"),
+        ),
+  );
+}
+
+export function renderNotStored(page: Page, s: State): void {
+  const local = refusedHere().filter((p) => p.participantId === page.participantId && !s.refused.some((r) => r.key === p.key));
+  const section = page.el.notStored;
+  section.hidden = s.refused.length === 0 && local.length === 0;
+  if (section.hidden) {
+    replace(section);
+    return;
+  }
+  const count = s.refused.length + local.length;
+  replace(
+    section,
+    h("h2", {}, `Not stored (${count})`),
+    h("p", {}, "The server refused these entries: the throws are not in the data. Re-enter each one, or dismiss it with a reason."),
+    h("ul", { class: "not-stored-list" }, s.refused.map((entry) => item(page, s, entry)), local.map(localItem)),
+  );
+}
+
+interface Fields {
+  distance: HTMLInputElement;
+  position: HTMLInputElement;
+  error: HTMLParagraphElement;
+}
+
+function reEnter(page: Page, entry: RefusedEntry, fields: Fields): void {
+  const check = checkDistance(fields.distance.value, page.limits);
+  const position = Number(fields.position.value.trim().replace(",", "."));
+  if (check.kind !== "ok") {
+    fields.error.textContent = check.kind === "error" ? check.message : "Type the landing distance";
+    fields.distance.focus();
+    return;
+  }
+  if (fields.position.value.trim() === "" || !Number.isFinite(position)) {
+    fields.error.textContent = "Type where the robot stood for this throw, in metres";
+    fields.position.focus();
+    return;
+  }
+  const body = { landing_distance_m: check.value, robot_base_position_m: position, resolves_refused_entry_id: entry.id };
+  api
+    .reEnter(page.participantId, version(page), newKey(), body)
+    .then(() => {
+      page.el.dialog.close();
+      page.el.feedback.textContent = `Re-entered ${metres(check.value, 3)}, thrown with the robot at ${metres(position)}.`;
+      return page.load();
+    })
+    .catch((e: unknown) => {
+      fields.error.textContent = errorText(e);
+      void page.load();
+    });
+}
+
+function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
+  const dialog = page.el.dialog;
+  const fields: Fields = {
+    distance: h("input", { id: "reenter-distance", inputmode: "decimal", autocomplete: "off", value: entry.landing_distance_m ?? "" }),
+    position: h("input", { id: "reenter-position", inputmode: "decimal", autocomplete: "off", value: entry.robot_base_position_m ?? "" }),
+    error: h("p", { class: "error", role: "alert", id: "reenter-error" }),
+  };
+  const form = h(
+    "form",
+    { method: "dialog", novalidate: true },
+    h("h2", { id: "void-title" }, `Re-enter ${value(entry.landing_distance_m)} (not stored)`),
+    h("p", { class: "muted" }, `Refused: ${entry.reason}`),
+    h(
+      "dl",
+      { class: "belief" },
+      h("dt", {}, "Typed under"),
+      h("dd", { id: "reenter-typed-under" }, typedUnder(entry)),
+      h("dt", {}, "Now"),
+      h("dd", { id: "reenter-now" }, now(s)),
+    ),
+    h("label", { for: "reenter-distance" }, "Landing distance (m)"),
+    fields.distance,
+    h("label", { for: "reenter-position" }, "Robot position it was thrown from (m)"),
+    fields.position,
+    fields.error,
+    h("div", { class: "row" }, h("button", { type: "submit", class: "primary", id: "reenter-confirm" }, "Store this throw"), h("button", { type: "button", onclick: () => dialog.close() }, "Cancel")),
+  );
+  form.addEventListener("submit", (event) => {
+    event.preventDefault();
+    reEnter(page, entry, fields);
+  });
+  replace(dialog, form);
+  dialog.showModal();
+  fields.distance.focus();
+}
+
+function openDismissal(page: Page, entry: RefusedEntry): void {
+  const dialog = page.el.dialog;
+  const reason = h("input", { id: "dismiss-reason", required: true });
+  const error = h("p", { class: "error", role: "alert", id: "dismiss-error" });
+  const form = h(
+    "form",
+    { method: "dialog", novalidate: true },
+    h("h2", { id: "void-title" }, `Dismiss ${value(entry.landing_distance_m)} (not stored)`),
+    h("p", { class: "muted" }, "The throw stays out of the data; the refusal and your reason are kept."),
+    h("label", { for: "dismiss-reason" }, "Reason (required)"),
+    reason,
+    error,
+    h("div", { class: "row" }, h("button", { type: "submit", class: "primary", id: "dismiss-confirm" }, "Dismiss"), h("button", { type: "button", onclick: () => dialog.close() }, "Cancel")),
+  );
+  form.addEventListener("submit", (event) => {
+    event.preventDefault();
+    if (!reason.value.trim()) {
+      error.textContent = "Give a reason for dismissing it";
+      reason.focus();
+      return;
+    }
+    api
+      .dismissRefusal(page.participantId, entry.id, reason.value.trim())
+      .then(() => {
+        dialog.close();
+        page.el.feedback.textContent = `Dismissed ${value(entry.landing_distance_m)}: not stored.`;
+        return page.load();
+      })
+      .catch((e: unknown) => {
+        error.textContent = errorText(e);
+        void page.load();
+      });
+  });
+  replace(dialog, form);
+  dialog.showModal();
+  reason.focus();
+}
