@@ -9,11 +9,12 @@ mode; each station is its own browser context (its own localStorage, its own que
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from playwright.sync_api import Browser, BrowserContext, Page, expect
+from playwright.sync_api import Browser, BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient, paths
 from e2e.conftest import new_context
@@ -203,3 +204,44 @@ def test_offline_throws_queue_up_to_the_end_of_the_step_where_the_robot_stays(
     block = [d for d in stored(api, pid) if d["phase"] == "block"]
     assert len(block) == 12 and all(d["valid"] for d in block)
     assert len({d["robot_base_position_m"] for d in block}) == 1
+
+
+def test_retried_answers_keep_the_entry_and_a_refusal_of_the_entry_itself_is_kept(
+    page: Page, server: Server, api: ApiClient
+) -> None:
+    """503 and 429 keep the entry queued; 401 keeps it and asks for sign-in; 422 is a refusal."""
+    pid = enrolled(api, "natural")
+    open_session(page, server, pid, "familiarisation")
+    answers = [
+        (503, "the database is away"),
+        (429, "slow down"),
+        (401, "unknown token"),
+        (422, "the throw cannot be stored"),
+    ]
+    seen: list[int] = []
+
+    def answer(route: Route) -> None:
+        if route.request.method != "POST" or not answers:
+            route.continue_()
+            return
+        status, detail = answers.pop(0)
+        seen.append(status)
+        body = json.dumps({"title": "x", "status": status, "detail": detail})
+        route.fulfill(status=status, content_type="application/problem+json", body=body)
+
+    page.route("**/api/participants/*/demonstrations", answer)
+    throw(page, "0.95")
+    expect(page.locator("#pending-notice")).to_contain_text("1 entry not yet sent")
+    expect(page.locator("#login-title")).to_be_visible()  # the 401: sign in again
+    assert seen == [503, 429, 401]
+    assert len(json.loads(page.evaluate("() => localStorage.getItem('demoshape.pending')"))) == 1
+    page.locator("#password").fill("correct horse battery")
+    page.locator("#password").press("Enter")
+    expect(page.get_by_role("button", name="Sign out")).to_be_visible()
+    page.goto(f"{server.url}/#/participants/{pid}")
+    not_stored = page.locator("#not-stored")
+    expect(not_stored).to_contain_text("0.950 m")
+    expect(not_stored).to_contain_text("the throw cannot be stored")
+    (refusal,) = open_refusals(api, pid)
+    assert (refusal["status"], refusal["instruction"]["state"]) == (422, "familiarisation")
+    assert stored(api, pid) == []
