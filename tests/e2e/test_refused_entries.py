@@ -16,11 +16,9 @@ from typing import Any
 import pytest
 from playwright.sync_api import Browser, BrowserContext, Page, Route, expect
 
-from demoshape.client import ApiClient, paths
+from demoshape.client import ApiClient
 from e2e.conftest import new_context
 from web.server import Server
-
-REFUSED = "/api/participants/{participant_id}/refused-entries"
 
 
 @pytest.fixture
@@ -62,9 +60,7 @@ def stored(api: ApiClient, pid: int) -> list[dict[str, Any]]:
 
 
 def open_refusals(api: ApiClient, pid: int) -> list[dict[str, Any]]:
-    response = api.raw.request("GET", paths.fill(REFUSED, participant_id=pid))
-    assert response.status_code == 200, response.text
-    return list(response.json())
+    return list(api.refused_entries(pid))
 
 
 def test_a_refused_entry_is_listed_on_every_station_and_re_entered_where_it_was_thrown(

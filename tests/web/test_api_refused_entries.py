@@ -9,9 +9,6 @@ import httpx
 
 from demoshape.client import ApiClient, paths
 
-REFUSED = "/api/participants/{participant_id}/refused-entries"
-DISMISSAL = "/api/participants/{participant_id}/refused-entries/{refusal_id}/dismissal"
-
 
 def refusal(key: str = "queued-1", **changes: Any) -> dict[str, Any]:
     """A station's record of a queued entry the server answered with 412."""
@@ -38,18 +35,15 @@ def refusal(key: str = "queued-1", **changes: Any) -> dict[str, Any]:
 
 
 def record(api: ApiClient, pid: int, body: dict[str, Any]) -> httpx.Response:
-    return api.raw.request("POST", paths.fill(REFUSED, participant_id=pid), json=body)
+    return api.raw.record_refused_entry(pid, body)
 
 
 def open_entries(api: ApiClient, pid: int) -> list[dict[str, Any]]:
-    response = api.raw.request("GET", paths.fill(REFUSED, participant_id=pid))
-    assert response.status_code == 200, response.text
-    return list(response.json())
+    return list(api.refused_entries(pid))
 
 
 def dismiss(api: ApiClient, pid: int, refusal_id: int, reason: Any) -> httpx.Response:
-    path = paths.fill(DISMISSAL, participant_id=pid, refusal_id=refusal_id)
-    return api.raw.request("POST", path, json={"reason": reason})
+    return api.raw.dismiss_refused_entry(pid, refusal_id, reason)
 
 
 def submit(

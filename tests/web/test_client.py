@@ -37,6 +37,9 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "pause": (2,),
     "resume": (2,),
     "withdraw": (2,),
+    "refused_entries": (2,),
+    "record_refused_entry": (2, {"key": "k"}),
+    "dismiss_refused_entry": (2, 4, "typed on the wrong participant"),
     "questionnaire": ("abcdefgh12",),
     "submit_questionnaire": ("abcdefgh12", {"q": 3}),
 }
@@ -71,6 +74,8 @@ def test_every_endpoint_is_a_route_of_the_server_with_its_success_status(
         operation = openapi[template][call.method.lower()]
         assert str(call.status) in operation["responses"], (name, call.status)
     assert used == set(paths.TEMPLATES)
+    # And the other way round: every route of the server has its path in the client.
+    assert set(openapi) == set(paths.TEMPLATES)
 
 
 def test_paths_keep_every_value_in_its_segment() -> None:

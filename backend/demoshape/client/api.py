@@ -39,11 +39,15 @@ class Trajectory(TypedDict):
 
 
 class Demonstration(TypedDict, total=False):
-    """A throw as the API takes it; ``landing_distance_m`` ``None`` is a missed throw."""
+    """A throw as the API takes it; ``landing_distance_m`` ``None`` is a missed throw.
+
+    ``resolves_refused_entry_id`` names the refused entry this throw re-enters.
+    """
 
     landing_distance_m: Required[float | None]
     robot_base_position_m: float
     trajectory: Trajectory
+    resolves_refused_entry_id: int
 
 
 @dataclass(frozen=True)
@@ -308,6 +312,22 @@ class Endpoints(ABC, Generic[R]):
     def _step(self, path: str, reason: str | None, if_match: str | None) -> R:
         headers = _preconditions(None, if_match)
         return self._send(Call("POST", path, 200, _reason(reason), headers))
+
+    # -- refused entries ------------------------------------------------------------------
+
+    def refused_entries(self, participant_id: Id) -> R:
+        """The participant's refused entries nobody has dealt with yet, oldest first."""
+        return self._send(Call("GET", paths.refused_entries(participant_id), 200))
+
+    def record_refused_entry(self, participant_id: Id, entry: Mapping[str, Any]) -> R:
+        """Keep a queued entry the server refused (``key``, value, instruction shown, station,
+        status, reason); recording the same key again stores nothing."""
+        return self._send(Call("POST", paths.refused_entries(participant_id), 201, entry))
+
+    def dismiss_refused_entry(self, participant_id: Id, refusal_id: Id, reason: str) -> R:
+        """Close a refused entry without storing it, with a reason."""
+        body = {"reason": reason}
+        return self._send(Call("POST", paths.dismissal(participant_id, refusal_id), 200, body))
 
     # -- the participant's questionnaire ------------------------------------------------------
 

@@ -31,6 +31,8 @@ FAMILIARISATION_END = "/api/participants/{participant_id}/familiarisation/end"
 PAUSE = "/api/participants/{participant_id}/pause"
 RESUME = "/api/participants/{participant_id}/resume"
 WITHDRAW = "/api/participants/{participant_id}/withdraw"
+REFUSED_ENTRIES = "/api/participants/{participant_id}/refused-entries"
+DISMISSAL = "/api/participants/{participant_id}/refused-entries/{refusal_id}/dismissal"
 QUESTIONNAIRE = "/api/questionnaire/{token}"
 
 TEMPLATES = (
@@ -51,6 +53,8 @@ TEMPLATES = (
     PAUSE,
     RESUME,
     WITHDRAW,
+    REFUSED_ENTRIES,
+    DISMISSAL,
     QUESTIONNAIRE,
 )
 """Every template above, for checking the client against the server's routes."""
@@ -124,6 +128,16 @@ def resume(participant_id: Id) -> str:
 def withdraw(participant_id: Id) -> str:
     """Withdrawing a participant."""
     return fill(WITHDRAW, participant_id=participant_id)
+
+
+def refused_entries(participant_id: Id) -> str:
+    """A participant's refused entries."""
+    return fill(REFUSED_ENTRIES, participant_id=participant_id)
+
+
+def dismissal(participant_id: Id, refusal_id: Id) -> str:
+    """The dismissal of one refused entry."""
+    return fill(DISMISSAL, participant_id=participant_id, refusal_id=refusal_id)
 
 
 def questionnaire(token: str) -> str:
