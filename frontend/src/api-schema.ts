@@ -18,6 +18,8 @@ export interface paths {
         /**
          * Login
          * @description Exchange experimenter credentials for a new Bearer token.
+         *
+         *     Wrong credentials are rate-limited per client address and username (see README).
          */
         post: operations["login_api_auth_login_post"];
         delete?: never;
@@ -1073,6 +1075,21 @@ export interface operations {
                     "application/json": components["schemas"]["TokenOut"];
                 };
             };
+            /** @description Wrong username or password; counts towards the rate limit. */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": {
+                        detail: string;
+                        instance: string;
+                        status: number;
+                        title: string;
+                        type: string;
+                    };
+                };
+            };
             /** @description Validation Error */
             422: {
                 headers: {
@@ -1080,6 +1097,23 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description 5 wrong logins for this username from this address in the last 30 s: try again after `Retry-After` seconds. */
+            429: {
+                headers: {
+                    /** @description Whole seconds to wait (1 to 30). */
+                    "Retry-After": number;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": {
+                        detail: string;
+                        instance: string;
+                        status: number;
+                        title: string;
+                        type: string;
+                    };
                 };
             };
         };

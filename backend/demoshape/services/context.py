@@ -14,6 +14,7 @@ from datetime import datetime
 from pathlib import Path
 
 from demoshape.planning.base import Planner
+from demoshape.services.login_limits import LoginLimiter
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
 from demoshape.settings import Settings
@@ -26,8 +27,8 @@ from demoshape.study.protocol import Protocol
 
 
 class ServiceContext:
-    """A database, a data folder and a clock, with the parsed protocols, the loaded planners
-    and the participants' cached records."""
+    """A database, a data folder and a clock, with the parsed protocols, the loaded planners,
+    the participants' cached records and the failed logins' rate limit."""
 
     def __init__(
         self, database: Database, data_dir: Path, clock: Callable[[], datetime] = utc_now
@@ -37,6 +38,7 @@ class ServiceContext:
         self.clock = clock
         self.planners = PlannerCache(self.data_dir)
         self.records = RecordsCache()
+        self.login_limiter = LoginLimiter()
         self._protocols: dict[str, Protocol] = {}
         self._protocol_by_id: dict[int, Protocol] = {}
 

@@ -1,4 +1,8 @@
-"""Experimenter accounts and API tokens: scrypt password hashes, tokens stored as sha256."""
+"""Experimenter accounts and API tokens: scrypt password hashes, tokens stored as sha256.
+
+A password is checked against an account's hash, or against ``DUMMY_HASH`` when there is no
+such account, so that an unknown username costs the same scrypt work as a wrong password.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +18,8 @@ from demoshape.store.models import ApiToken, User
 from demoshape.store.types import utc_now
 
 _SCRYPT = {"n": 2**14, "r": 8, "p": 1}
+# A hash in the stored form with a digest of zeros; an unknown account never matches anyway.
+DUMMY_HASH = f"scrypt${'00' * 16}${'00' * 64}"
 
 
 def hash_password(password: str) -> str:
@@ -23,13 +29,13 @@ def hash_password(password: str) -> str:
     return f"scrypt${salt.hex()}${digest.hex()}"
 
 
-def password_matches(password: str, stored: str) -> bool:
-    """Whether ``password`` hashes to ``stored``."""
-    scheme, salt, expected = stored.split("$")
+def password_matches(password: str, stored: str | None) -> bool:
+    """Whether ``password`` hashes to ``stored`` (``None``: no account, hashed all the same)."""
+    scheme, salt, expected = (DUMMY_HASH if stored is None else stored).split("$")
     if scheme != "scrypt":
         return False
     digest = hashlib.scrypt(password.encode(), salt=bytes.fromhex(salt), **_SCRYPT)
-    return hmac.compare_digest(digest.hex(), expected)
+    return hmac.compare_digest(digest.hex(), expected) and stored is not None
 
 
 def token_digest(token: str) -> str:
@@ -58,22 +64,31 @@ def ensure_admin(session: Session, username: str, password: str | None) -> Admin
     return AdminSetup(created=True, generated_password=generated)
 
 
-def login(session: Session, username: str, password: str) -> User | None:
-    """The account if the credentials are right."""
+@dataclass(frozen=True)
+class Credentials:
+    """What a login checks a password against."""
+
+    user_id: int
+    username: str
+    password_hash: str
+
+
+def credentials_of(session: Session, username: str) -> Credentials | None:
+    """The account's id, name and password hash, if there is such an account."""
     user = repo.user_by_name(session, username)
-    if user is None or not password_matches(password, user.password_hash):
+    if user is None:
         return None
-    return user
+    return Credentials(user.id, user.username, user.password_hash)
 
 
-def issue_token(session: Session, name: str, user: User | None = None) -> str:
+def issue_token(session: Session, name: str, user_id: int | None = None) -> str:
     """A new API token (the only time its value is known)."""
     token = secrets.token_urlsafe(32)
     session.add(
         ApiToken(
             token_sha256=token_digest(token),
             name=name,
-            user_id=None if user is None else user.id,
+            user_id=user_id,
             created_at=utc_now(),
         )
     )

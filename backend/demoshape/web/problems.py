@@ -31,6 +31,7 @@ _TITLES = {
     409: "Conflict with the session's state",
     412: "The session changed meanwhile",
     422: "Invalid input",
+    429: "Too many requests",
     500: "Internal server error",
     503: "Service unavailable",
 }

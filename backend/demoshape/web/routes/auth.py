@@ -2,19 +2,67 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, HTTPException
+from typing import Any
+
+from fastapi import APIRouter, HTTPException, Request
 
 from demoshape.services import accounts
+from demoshape.services.login_limits import MAX_FAILURES, WINDOW_S, TooManyAttempts
 from demoshape.web.deps import ContextDep, Experimenter
+from demoshape.web.problems import MEDIA_TYPE
 from demoshape.web.schemas import LoginIn, TokenIn, TokenOut
 
 router = APIRouter(prefix="/api", tags=["auth"])
 
+_PROBLEM: dict[str, Any] = {
+    MEDIA_TYPE: {
+        "schema": {
+            "type": "object",
+            "required": ["type", "title", "status", "detail", "instance"],
+            "properties": {
+                "type": {"type": "string"},
+                "title": {"type": "string"},
+                "status": {"type": "integer"},
+                "detail": {"type": "string"},
+                "instance": {"type": "string"},
+            },
+        }
+    }
+}
+_LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
+    401: {
+        "description": "Wrong username or password; counts towards the rate limit.",
+        "content": _PROBLEM,
+    },
+    429: {
+        "description": f"{MAX_FAILURES} wrong logins for this username from this address in "
+        f"the last {WINDOW_S:.0f} s: try again after `Retry-After` seconds.",
+        "headers": {
+            "Retry-After": {
+                "description": f"Whole seconds to wait (1 to {WINDOW_S:.0f}).",
+                "required": True,
+                "schema": {"type": "integer"},
+            }
+        },
+        "content": _PROBLEM,
+    },
+}
 
-@router.post("/auth/login", status_code=201)
-def login(body: LoginIn, context: ContextDep) -> TokenOut:
-    """Exchange experimenter credentials for a new Bearer token."""
-    issued = accounts.login(context, body.username, body.password)
+
+@router.post("/auth/login", status_code=201, responses=_LOGIN_RESPONSES)
+def login(body: LoginIn, request: Request, context: ContextDep) -> TokenOut:
+    """Exchange experimenter credentials for a new Bearer token.
+
+    Wrong credentials are rate-limited per client address and username (see README).
+    """
+    address = request.client.host if request.client is not None else ""
+    issued = accounts.login(context, address, body.username, body.password)
+    if isinstance(issued, TooManyAttempts):
+        raise HTTPException(
+            429,
+            f"too many wrong logins for this username: try again in {issued.retry_after_s} s",
+            {"Retry-After": str(issued.retry_after_s)},
+        )
     if issued is None:
         raise HTTPException(401, "wrong username or password", {"WWW-Authenticate": "Bearer"})
     return TokenOut.model_validate(issued, from_attributes=True)
