@@ -53,7 +53,10 @@ def app(tmp_path: Path, empty_database_url: str, clock: Clock) -> Iterator[FastA
 
 def _login(app: FastAPI, username: str, password: Any, address: str = "10.0.0.1") -> httpx.Response:
     client = TestClient(app, client=(address, 50000))
-    return client.post(paths.LOGIN, json={"username": username, "password": password})
+    response: httpx.Response = client.post(
+        paths.LOGIN, json={"username": username, "password": password}
+    )
+    return response
 
 
 def _fail(app: FastAPI, times: int, username: str = "admin") -> None:
