@@ -26,7 +26,7 @@ from web.conftest import TOKEN
 from web.server import Server
 
 FLOODERS = 8
-THROWS = 40
+THROWS = 100
 P99_LIMIT_MS = 100.0
 OUTSIDE_VALID_AREA_M = 0.1
 
