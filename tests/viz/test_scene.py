@@ -115,8 +115,11 @@ def test_the_robot_drives_to_the_next_position(viz: VizHandle, context: ServiceC
     # It drove there: positions in between were drawn, not a jump.
     between = [x for x in seen if min(0, commanded) < x < max(0, commanded)]
     assert len(between) >= 3
-    assert viz.scene.robot_frame.position[0] == pytest.approx(commanded)
-    assert viz.scene.valid_area.position[0] == pytest.approx(commanded)
+    # viser leaves a node where it is when the new position is np.allclose to the old one, so
+    # the last frame of the drive may stand within that tolerance of the end.
+    close = {"rel": 1e-5, "abs": 1e-8}
+    assert viz.scene.robot_frame.position[0] == pytest.approx(commanded, **close)
+    assert viz.scene.valid_area.position[0] == pytest.approx(commanded, **close)
 
 
 def test_selecting_another_participant(viz: VizHandle, context: ServiceContext) -> None:

@@ -15,7 +15,7 @@ from demoshape.client import ApiClient
 from demoshape.services import planners, studies
 from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
-from demoshape.store.migrate import alembic_config
+from demoshape.store.migrate import alembic_config, head_revisions
 
 
 def test_a_healthy_server_says_ok(client: TestClient, study_id: int, database_backend: str) -> None:
@@ -55,7 +55,9 @@ def test_a_database_behind_the_newest_migration_is_unavailable(client: TestClien
     body = response.json()
     assert body["status"] == "unavailable"
     assert body["failed"] == ["migrations"]
-    assert body["checks"]["migrations"]["detail"] == "at 0001, the newest is 0002"
+    newest = ", ".join(sorted(head_revisions()))
+    assert newest != "0001"
+    assert body["checks"]["migrations"]["detail"] == f"at 0001, the newest is {newest}"
     assert "planners" not in body["checks"]
 
 
