@@ -59,6 +59,8 @@ class Binning:
         if self.tolerance < 0:
             raise ValueError("tolerance must not be negative")
         span = (self.high - self.low) / self.width
+        if not math.isfinite(span):
+            raise ValueError(f"the range [{self.low}, {self.high}] holds too many intervals")
         if abs(span - round(span)) > 1e-6 * max(1.0, span):
             raise ValueError(
                 f"the range [{self.low}, {self.high}] is not a whole number of intervals "

@@ -19,8 +19,9 @@ from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solv
 from demoshape.study.errors import InvalidInputError, PlannerUnavailableError
 from demoshape.study.protocol import PlannerSpec, Protocol
 
-# The exact solver visits every count vector: C(T + N, N) of them; beyond this it is too slow.
-MAX_EXACT_STATES = 5_000_000
+# The exact solver visits every count vector: C(T + N, N) of them. Creating a study solves it
+# in the request: up to this many states take under a second (10 intervals, 12 throws: 0.5 s).
+MAX_EXACT_STATES = 700_000
 
 
 def policy_path(data_dir: Path, protocol: Protocol) -> Path:
@@ -54,7 +55,7 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     and be trained for the protocol's problem; its sha256 is recorded. Adaptive: nothing to
     prepare; its checksum names its problem and aim grid. Raises
     :class:`InvalidInputError` for an unusable model or an exact problem too large to solve,
-    :class:`PlannerUnavailableError` when the planner differs from the protocol's checksum.
+    also when the planner differs from the checksum the protocol gives (the client's error).
     """
     spec = protocol.planner
     if spec.kind == "adaptive":
@@ -81,7 +82,9 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
             raise InvalidInputError(field, str(exc)) from exc
         _check_ppo_problem(planner, protocol)
     if spec.checksum is not None and spec.checksum != checksum:
-        raise PlannerUnavailableError("the planner does not match the protocol's checksum")
+        raise InvalidInputError(
+            "protocol.planner.checksum", "the planner does not match the protocol's checksum"
+        )
     return protocol.model_copy(update={"planner": spec.model_copy(update={"checksum": checksum})})
 
 

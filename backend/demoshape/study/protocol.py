@@ -8,7 +8,7 @@ from functools import lru_cache
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
@@ -21,6 +21,11 @@ Metres = Annotated[float, Field(allow_inf_nan=False, ge=-100.0, le=100.0)]
 PositiveMetres = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=100.0)]
 Identifier = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_-]{0,39}$")]
 Condition = Literal["natural", "active"]
+MAX_INTERVALS = 100
+"""The most intervals a feature may have (a block holds at most 100 demonstrations)."""
+MAX_ITEMS = 50
+"""The most items a questionnaire may have."""
+Label = Annotated[str, Field(max_length=200), NoNul]
 
 
 class _Frozen(BaseModel):
@@ -50,6 +55,15 @@ class Feature(_Frozen):
     plausible_max: PositiveMetres
     tolerance: Annotated[float, Field(allow_inf_nan=False, ge=0.0, le=1.0)] = 0.0
 
+    @field_validator("interval")
+    @classmethod
+    def _few_intervals(cls, interval: float, info: ValidationInfo) -> float:
+        # Counted before anything is built: a tiny interval would allocate millions of edges.
+        low, high = info.data.get("low"), info.data.get("high")
+        if low is not None and high is not None and (high - low) > interval * (MAX_INTERVALS + 0.5):
+            raise ValueError(f"the valid range holds more than {MAX_INTERVALS} such intervals")
+        return interval
+
     @model_validator(mode="after")
     def _consistent(self) -> Feature:
         Binning(self.low, self.high, self.interval)
@@ -62,7 +76,10 @@ class Target(_Frozen):
     """The target distribution: a named kind, or explicit counts per interval."""
 
     kind: Literal["uniform", "normal", "bimodal", "counts"]
-    counts: list[Annotated[int, Field(ge=0, le=10_000)]] | None = None
+    counts: (
+        Annotated[list[Annotated[int, Field(ge=0, le=10_000)]], Field(max_length=MAX_INTERVALS)]
+        | None
+    ) = None
 
     @model_validator(mode="after")
     def _counts_iff_kind(self) -> Target:
@@ -133,11 +150,11 @@ class LikertItem(_Frozen):
 class Questionnaire(_Frozen):
     """Likert items given after the ``after_condition``-th condition, in a random order."""
 
-    items: Annotated[list[LikertItem], Field(min_length=1, max_length=50)]
+    items: Annotated[list[LikertItem], Field(min_length=1, max_length=MAX_ITEMS)]
     scale_min: Literal[1] = 1
     scale_max: Annotated[int, Field(ge=2, le=10)] = 5
-    low_label: str = "not important at all"
-    high_label: str = "extremely important"
+    low_label: Label = "not important at all"
+    high_label: Label = "extremely important"
     after_condition: Annotated[int, Field(ge=1, le=10)] = 1
 
     @model_validator(mode="after")

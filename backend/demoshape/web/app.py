@@ -15,6 +15,8 @@ from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
 from demoshape.viz import start_viz_process
 from demoshape.web import pages, problems, request_log
+from demoshape.web.body_limit import BodyLimit
+from demoshape.web.openapi_problems import ApiApp
 from demoshape.web.routes import analysis, auth, health, participants, questionnaire, studies
 
 
@@ -70,7 +72,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             checkpointer.stop()
         context.dispose()
 
-    app = FastAPI(
+    app = ApiApp(
         title="demoshape study server",
         description="Per-participant sessions with counterbalanced conditions, planner-guided "
         "demonstrations, questionnaires and exports (Hou et al., §IV-B).",
@@ -85,5 +87,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (participants, studies, questionnaire, health, auth, analysis):
         app.include_router(module.router)
     pages.install(app)
+    app.add_middleware(BodyLimit)
     request_log.install(app)
     return app

@@ -32,27 +32,40 @@ ContextDep = Annotated[ServiceContext, Depends(get_context)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 
 
-async def require_experimenter(
-    request: Request,
-    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
-) -> None:
+_AUTHENTICATED = "demoshape.authenticated"
+
+
+async def authenticate(request: Request) -> None:
     """Accept ``DEMOSHAPE_API_TOKEN`` or an issued token; otherwise 401.
 
     Runs on the event loop: the environment's token needs no database look-up. The context
     and settings are read from the app, not as dependencies: every experimenter request
-    solves this one, and each sub-dependency costs FastAPI a resolution.
+    runs this, and each sub-dependency costs FastAPI a resolution.
     """
     context: ServiceContext = request.app.state.context
     settings: Settings = request.app.state.settings
     challenge = {"WWW-Authenticate": "Bearer"}
+    credentials = await _bearer(request)
     if credentials is None or credentials.scheme.lower() != "bearer":
         raise HTTPException(401, "this route needs 'Authorization: Bearer <token>'", challenge)
     token = credentials.credentials
-    if settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode()):
-        return
-    if await run_transaction(context, accounts.token_known, token):
-        return
-    raise HTTPException(401, "unknown token", challenge)
+    known = settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode())
+    if not known and not await run_transaction(context, accounts.token_known, token):
+        raise HTTPException(401, "unknown token", challenge)
+    request.scope[_AUTHENTICATED] = True
+
+
+async def require_experimenter(
+    request: Request,
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
+) -> None:
+    """The route needs an experimenter's token (``Authorization: Bearer``); otherwise 401.
+
+    :class:`~demoshape.web.routing.ApiRoute` authenticates before the body is read, so this
+    finds the request authenticated; ``credentials`` puts the scheme in the OpenAPI document.
+    """
+    if not request.scope.get(_AUTHENTICATED):
+        await authenticate(request)
 
 
 Experimenter = Depends(require_experimenter)

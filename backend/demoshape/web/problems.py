@@ -1,15 +1,22 @@
-"""Errors as RFC 9457 ``application/problem+json`` responses."""
+"""Errors as RFC 9457 ``application/problem+json`` responses, and their schema.
+
+The handlers below answer what the routes raise. What happens outside a route (a body over
+the cap, an unexpected exception) is answered by the ASGI middlewares with
+:func:`send_problem`, so that every refusal has the same shape.
+"""
 
 from __future__ import annotations
 
-import logging
+import json
 from collections.abc import Mapping
 from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException
+from starlette.types import Scope, Send
 
 from demoshape.study.errors import (
     InvalidInputError,
@@ -20,7 +27,6 @@ from demoshape.study.errors import (
 )
 
 MEDIA_TYPE = "application/problem+json"
-_log = logging.getLogger(__name__)
 
 _TITLES = {
     400: "Bad request",
@@ -30,10 +36,50 @@ _TITLES = {
     405: "Method not allowed",
     409: "Conflict with the session's state",
     412: "The session changed meanwhile",
+    413: "Request body too large",
+    415: "Unsupported media type",
     422: "Invalid input",
+    429: "Too many requests",
     500: "Internal server error",
     503: "Service unavailable",
 }
+
+
+class FieldError(BaseModel):
+    """One offending input: where it is, what is wrong, and a machine-readable kind."""
+
+    field: str = Field(description="The field, dotted (e.g. protocol.feature.interval).")
+    message: str
+    type: str | None
+
+
+class Problem(BaseModel):
+    """An RFC 9457 problem; ``errors`` lists the offending fields of a 412 or 422."""
+
+    type: str = Field(description="Always about:blank: the status says what happened.")
+    title: str
+    status: int
+    detail: str
+    instance: str = Field(description="The request's path.")
+    errors: list[FieldError] | None = None
+
+
+def _body(status: int, detail: str, instance: str) -> dict[str, Any]:
+    return {
+        "type": "about:blank",
+        "title": _TITLES.get(status, "Error"),
+        "status": status,
+        "detail": detail,
+        "instance": instance,
+    }
+
+
+async def send_problem(scope: Scope, send: Send, status: int, detail: str) -> None:
+    """Answer the ASGI request ``scope`` with a problem (for middlewares, outside a route)."""
+    content = json.dumps(_body(status, detail, scope["path"])).encode()
+    headers = [(b"content-type", MEDIA_TYPE.encode()), (b"content-length", b"%d" % len(content))]
+    await send({"type": "http.response.start", "status": status, "headers": headers})
+    await send({"type": "http.response.body", "body": content})
 
 
 def problem(
@@ -44,13 +90,7 @@ def problem(
     headers: Mapping[str, str] | None = None,
 ) -> JSONResponse:
     """A problem response with ``status``, a title, ``detail`` and optional field errors."""
-    body: dict[str, Any] = {
-        "type": "about:blank",
-        "title": _TITLES.get(status, "Error"),
-        "status": status,
-        "detail": detail,
-        "instance": request.url.path,
-    }
+    body = _body(status, detail, request.url.path)
     if errors is not None:
         body["errors"] = errors
     return JSONResponse(
@@ -102,8 +142,3 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(HTTPException)
     async def _http(request: Request, exc: HTTPException) -> JSONResponse:
         return problem(exc.status_code, str(exc.detail), request, headers=exc.headers)
-
-    @app.exception_handler(Exception)
-    async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
-        _log.exception("unhandled error on %s", request.url.path, exc_info=exc)
-        return problem(500, "an unexpected error; nothing was stored", request)

@@ -6,6 +6,10 @@ header or a body: no participant code, questionnaire token or credential reaches
 
 A pure ASGI middleware, without BaseHTTPMiddleware's task and streams per request: what it
 costs (tens of microseconds, on the event loop) is mostly the log record and its JSON.
+
+It is also where an unexpected exception ends: logged with its traceback on ``demoshape.web``
+and answered with a 500 problem carrying the request id, instead of reaching the server,
+which would close the keep-alive connection and send a bare 500.
 """
 
 from __future__ import annotations
@@ -21,7 +25,10 @@ from typing import Any
 from fastapi import FastAPI
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from demoshape.web.problems import send_problem
+
 LOGGER = logging.getLogger("demoshape.requests")
+_errors = logging.getLogger("demoshape.web")
 
 
 class JsonFormatter(logging.Formatter):
@@ -62,7 +69,7 @@ class RequestLog:
             return
         request_id = os.urandom(8).hex()
         header = (b"x-request-id", request_id.encode())
-        status = 500  # unless a response starts: the app raised
+        status = 0  # until a response starts
         start = time.perf_counter()
 
         async def send_tagged(message: Message) -> None:
@@ -74,6 +81,11 @@ class RequestLog:
 
         try:
             await self.app(scope, receive, send_tagged)
+        except Exception:
+            _errors.exception("unhandled error (request %s)", request_id)
+            if status:
+                raise
+            await send_problem(scope, send_tagged, 500, "an unexpected error; nothing was stored")
         finally:
             fields: dict[str, Any] = {
                 "request_id": request_id,

@@ -7,7 +7,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from demoshape.study.protocol import PRESETS, Protocol
+from demoshape.study.protocol import MAX_ITEMS, PRESETS, Protocol
 from demoshape.study.text import NoNul
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
@@ -269,8 +269,12 @@ class QuestionnaireOut(BaseModel):
 class QuestionnaireIn(_In):
     """Every item's score."""
 
-    answers: dict[
-        Annotated[str, Field(max_length=40), NoNul], Annotated[int, Field(strict=True, ge=1, le=10)]
+    answers: Annotated[
+        dict[
+            Annotated[str, Field(max_length=40), NoNul],
+            Annotated[int, Field(strict=True, ge=1, le=10)],
+        ],
+        Field(max_length=MAX_ITEMS),
     ]
 
 

@@ -11,8 +11,11 @@ from demoshape.services import bc_runs
 from demoshape.services.analysis_records import read_study_data
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.routes.ids import StudyId
+from demoshape.web.routing import ApiRoute
 
-router = APIRouter(prefix="/api/studies", tags=["analysis"], dependencies=[Experimenter])
+router = APIRouter(
+    prefix="/api/studies", tags=["analysis"], dependencies=[Experimenter], route_class=ApiRoute
+)
 
 
 @router.get("/{study_id}/analysis")

@@ -6,12 +6,17 @@ from fastapi import APIRouter, HTTPException
 
 from demoshape.services import accounts
 from demoshape.web.deps import ContextDep, Experimenter
+from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import LoginIn, TokenIn, TokenOut
 
-router = APIRouter(prefix="/api", tags=["auth"])
+router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 
 
-@router.post("/auth/login", status_code=201)
+@router.post(
+    "/auth/login",
+    status_code=201,
+    responses={401: {"description": "Wrong username or password"}},
+)
 def login(body: LoginIn, context: ContextDep) -> TokenOut:
     """Exchange experimenter credentials for a new Bearer token."""
     issued = accounts.login(context, body.username, body.password)

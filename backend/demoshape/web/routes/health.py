@@ -8,8 +8,9 @@ from fastapi import APIRouter, Depends, Request, Response
 from pydantic import BaseModel, ConfigDict
 
 from demoshape.services.health import HealthChecks
+from demoshape.web.routing import ApiRoute
 
-router = APIRouter(prefix="/api", tags=["health"])
+router = APIRouter(prefix="/api", tags=["health"], route_class=ApiRoute)
 
 
 class CheckOut(BaseModel):

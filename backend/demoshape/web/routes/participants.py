@@ -11,8 +11,10 @@ from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
 from demoshape.web.deps import ContextDep, Experimenter, IdempotencyKey, SettingsDep
+from demoshape.web.openapi_problems import link
 from demoshape.web.preconditions import ExpectedVersion, etag, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
+from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import (
     CorrectionIn,
     DemonstrationIn,
@@ -23,7 +25,9 @@ from demoshape.web.schemas import (
     SubmissionOut,
 )
 
-router = APIRouter(prefix="/api/participants", tags=["sessions"], dependencies=[Experimenter])
+router = APIRouter(
+    prefix="/api/participants", tags=["sessions"], dependencies=[Experimenter], route_class=ApiRoute
+)
 
 
 def _throw(body: DemonstrationIn) -> Throw:
@@ -82,7 +86,20 @@ async def get_session(
     "/{participant_id}/demonstrations",
     status_code=201,
     response_model=SubmissionOut,
-    responses={201: {"headers": {"ETag": {"description": "The session's version after it."}}}},
+    responses={
+        201: {
+            "headers": {"ETag": {"description": "The session's version after it."}},
+            "links": {
+                "CorrectDemonstration": link(
+                    "post",
+                    "/api/participants/{participant_id}/demonstrations/{demonstration_id}"
+                    "/correction",
+                    participant_id="$request.path.participant_id",
+                    demonstration_id="$response.body#/demonstration/id",
+                )
+            },
+        }
+    },
 )
 async def submit_demonstration(
     participant_id: ParticipantId,

@@ -12,9 +12,10 @@ from demoshape.study.session import State
 from demoshape.study.shapes import AnswersRecord
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.deps import ContextDep
+from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import LikertItemOut, QuestionnaireIn, QuestionnaireOut
 
-router = APIRouter(prefix="/api/questionnaire", tags=["questionnaire"])
+router = APIRouter(prefix="/api/questionnaire", tags=["questionnaire"], route_class=ApiRoute)
 
 Token = Annotated[str, Path(min_length=8, max_length=64, pattern=r"^[A-Za-z0-9_-]+$")]
 

@@ -11,13 +11,43 @@ from demoshape.services import enrolment, exports, sessions, studies
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
 from demoshape.web.convert import participant_out, study_out
 from demoshape.web.deps import ContextDep, Experimenter, SettingsDep
+from demoshape.web.openapi_problems import links
 from demoshape.web.routes.ids import StudyId
+from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import ParticipantIn, ParticipantOut, ProtocolIn, StudyIn, StudyOut
 
-router = APIRouter(prefix="/api/studies", tags=["studies"], dependencies=[Experimenter])
+router = APIRouter(
+    prefix="/api/studies", tags=["studies"], dependencies=[Experimenter], route_class=ApiRoute
+)
 
 
-@router.post("", status_code=201)
+_STUDY = "/api/studies/{study_id}"
+_OF_STUDY = {
+    "GetStudy": ("get", _STUDY),
+    "ReplaceProtocol": ("put", f"{_STUDY}/protocol"),
+    "Enrol": ("post", f"{_STUDY}/participants"),
+    "ListParticipants": ("get", f"{_STUDY}/participants"),
+    "Export": ("get", f"{_STUDY}/export"),
+    "Analysis": ("get", f"{_STUDY}/analysis"),
+}
+_PARTICIPANT = "/api/participants/{participant_id}"
+_OF_PARTICIPANT = {
+    "GetParticipant": ("get", _PARTICIPANT),
+    "GetSession": ("get", f"{_PARTICIPANT}/session"),
+    "SubmitDemonstration": ("post", f"{_PARTICIPANT}/demonstrations"),
+    "ListDemonstrations": ("get", f"{_PARTICIPANT}/demonstrations"),
+    "EndFamiliarisation": ("post", f"{_PARTICIPANT}/familiarisation/end"),
+    "Pause": ("post", f"{_PARTICIPANT}/pause"),
+    "Resume": ("post", f"{_PARTICIPANT}/resume"),
+    "Withdraw": ("post", f"{_PARTICIPANT}/withdraw"),
+}
+
+
+@router.post(
+    "",
+    status_code=201,
+    responses={201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)}},
+)
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
     """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner."""
     return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
@@ -41,7 +71,11 @@ def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -
     return study_out(studies.replace_protocol(context, study_id, body.protocol))
 
 
-@router.post("/{study_id}/participants", status_code=201)
+@router.post(
+    "/{study_id}/participants",
+    status_code=201,
+    responses={201: {"links": links("$response.body#/id", "participant_id", _OF_PARTICIPANT)}},
+)
 def enrol(
     study_id: StudyId, context: ContextDep, settings: SettingsDep, body: ParticipantIn | None = None
 ) -> ParticipantOut:
