@@ -134,3 +134,13 @@ def test_a_body_that_is_not_json_is_415(client: TestClient) -> None:
         headers={"Content-Type": "application/merge-patch+json"},
     )
     assert problem_json.status_code == 201
+
+
+def test_an_exact_planner_too_slow_to_solve_in_the_request_is_a_field_error(
+    api: ApiClient,
+) -> None:
+    protocol = _protocol(target={"kind": "uniform"})
+    protocol["demonstrations_per_block"] = 30  # 6 intervals: 1.9 million count vectors
+    response = api.raw.create_study(protocol=protocol)
+    assert response.status_code == 422, response.text
+    assert _fields(response) == ["protocol.demonstrations_per_block"]

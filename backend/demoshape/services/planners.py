@@ -19,9 +19,11 @@ from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solv
 from demoshape.study.errors import InvalidInputError, PlannerUnavailableError
 from demoshape.study.protocol import PlannerSpec, Protocol
 
-# The exact solver visits every count vector: C(T + N, N) of them. Creating a study solves it
-# in the request: up to this many states take under a second (10 intervals, 12 throws: 0.5 s).
-MAX_EXACT_STATES = 700_000
+# The exact solver visits every count vector, C(T + N, N) of them, each with its N successors.
+# Creating a study solves it in the request: up to this much work (vectors times intervals) it
+# takes well under the 2 s a request may take, even on a loaded machine (docs/benchmarks.md,
+# API refusals). The paper's N = 6, T = 12 is 111,384.
+MAX_EXACT_WORK = 3_000_000
 
 
 def policy_path(data_dir: Path, protocol: Protocol) -> Path:
@@ -62,7 +64,8 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
         checksum = adaptive_planner(protocol).checksum
     elif spec.kind == "exact":
         problem = protocol.problem()
-        if math.comb(problem.horizon + problem.n_bins, problem.n_bins) > MAX_EXACT_STATES:
+        states = math.comb(problem.horizon + problem.n_bins, problem.n_bins)
+        if states * problem.n_bins > MAX_EXACT_WORK:
             raise InvalidInputError(
                 "protocol.demonstrations_per_block",
                 "too many intervals and demonstrations for the exact planner; use a PPO model",
