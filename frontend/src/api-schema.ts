@@ -742,6 +742,11 @@ export interface components {
             override_reason: string | null;
             /** Questionnaire Order */
             questionnaire_order: string[];
+            /**
+             * Questionnaire Token
+             * @description The token of questionnaire_url, for /api/questionnaire/{token}.
+             */
+            questionnaire_token: string;
             /** Questionnaire Url */
             questionnaire_url: string;
             /** State */

@@ -60,6 +60,7 @@ def participant_out(snapshot: SessionSnapshot, public_url: str) -> ParticipantOu
         override_reason=p.override_reason,
         questionnaire_order=list(p.questionnaire_order),
         questionnaire_url=questionnaire_url(public_url, p),
+        questionnaire_token=p.questionnaire_token,
         enrolled_at=p.enrolled_at,
         state=snapshot.view.state.value,
     )

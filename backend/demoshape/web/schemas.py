@@ -103,6 +103,9 @@ class ParticipantOut(BaseModel):
     override_reason: str | None
     questionnaire_order: list[str]
     questionnaire_url: str
+    questionnaire_token: str = Field(
+        description="The token of questionnaire_url, for /api/questionnaire/{token}."
+    )
     enrolled_at: datetime
     state: str
 

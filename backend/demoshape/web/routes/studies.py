@@ -41,6 +41,10 @@ _OF_PARTICIPANT = {
     "Resume": ("post", f"{_PARTICIPANT}/resume"),
     "Withdraw": ("post", f"{_PARTICIPANT}/withdraw"),
 }
+_QUESTIONNAIRE = {
+    "GetQuestionnaire": ("get", "/api/questionnaire/{token}"),
+    "SubmitQuestionnaire": ("post", "/api/questionnaire/{token}"),
+}
 
 
 @router.post(
@@ -74,7 +78,12 @@ def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -
 @router.post(
     "/{study_id}/participants",
     status_code=201,
-    responses={201: {"links": links("$response.body#/id", "participant_id", _OF_PARTICIPANT)}},
+    responses={
+        201: {
+            "links": links("$response.body#/id", "participant_id", _OF_PARTICIPANT)
+            | links("$response.body#/questionnaire_token", "token", _QUESTIONNAIRE)
+        }
+    },
 )
 def enrol(
     study_id: StudyId, context: ContextDep, settings: SettingsDep, body: ParticipantIn | None = None
