@@ -93,7 +93,13 @@ def test_a_route_added_later_gets_its_refusals_by_the_same_rules(tmp_path: Path)
         prefix="/api/participants", dependencies=[Experimenter], route_class=ApiRoute
     )
 
-    @router.post("/{participant_id}/refusals", responses={429: {"description": "Slow down"}})
+    slow_down = {
+        "description": "Slow down",
+        "headers": {"Retry-After": {"schema": {"type": "integer"}}},
+        "content": {MEDIA_TYPE: {"schema": {"type": "object"}}},
+    }
+
+    @router.post("/{participant_id}/refusals", responses={429: slow_down})
     async def refuse(
         participant_id: ParticipantId,
         context: ContextDep,
@@ -112,6 +118,7 @@ def test_a_route_added_later_gets_its_refusals_by_the_same_rules(tmp_path: Path)
         "503",
     }
     assert responses["429"]["description"] == "Slow down"
+    assert responses["429"]["headers"] == slow_down["headers"]
     assert responses["429"]["content"] == {MEDIA_TYPE: {"schema": {"$ref": PROBLEM_REF}}}
 
 

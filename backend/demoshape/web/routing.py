@@ -11,8 +11,8 @@ the route (it finds the request authenticated already and returns at once).
 
 The same class documents the refusals a route can send, from what the route takes, by the
 rules of :func:`refusals`, so a route added later gets them by the same rules; a status a
-rule cannot see (say 429) is declared in the decorator's ``responses`` and gets the problem
-schema as well.
+rule cannot see (say 429) is declared in the decorator's ``responses`` (its description and
+headers are kept) and gets the problem schema as well, unless it names another ``model``.
 """
 
 from __future__ import annotations
@@ -103,15 +103,15 @@ class ApiRoute(APIRoute):
 
     def __init__(self, path: str, endpoint: Callable[..., Any], **kwargs: Any) -> None:
         super().__init__(path, endpoint, **kwargs)
-        declared = {
-            int(status)
-            for status, response in self.responses.items()
-            if int(status) >= 400 and not {"model", "content"} & response.keys()
-        }
+        for status, response in self.responses.items():
+            if int(status) >= 400 and "model" not in response:
+                self.responses[status] = (
+                    problem_response(int(status))
+                    | response
+                    | {"content": problem_response(int(status))["content"]}
+                )
         for status in refusals(self.dependant, self.methods or set(), self.body_field is not None):
             self.responses.setdefault(status, problem_response(status))
-        for status in declared:
-            self.responses[status] = problem_response(status) | self.responses[status]
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         """FastAPI's handler, after the token and the body's media type are checked."""
