@@ -83,3 +83,9 @@ def test_one_value_gets_the_interval_the_array_rule_gives(tolerance: float) -> N
     for value, valid, index in zip(values, inside, indices, strict=True):
         expected = int(index) if valid else None
         assert binning.interval_of(value) == expected, value
+
+
+@pytest.mark.parametrize("width", [5e-324, 1e-320])
+def test_a_width_whose_count_overflows_is_a_value_error(width: float) -> None:
+    with pytest.raises(ValueError, match="too many intervals"):
+        Binning(0.3, 1.5, width)
