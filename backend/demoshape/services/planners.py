@@ -19,8 +19,11 @@ from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solv
 from demoshape.study.errors import InvalidInputError, PlannerUnavailableError
 from demoshape.study.protocol import PlannerSpec, Protocol
 
-# The exact solver visits every count vector: C(T + N, N) of them; beyond this it is too slow.
-MAX_EXACT_STATES = 5_000_000
+# The exact solver visits every count vector, C(T + N, N) of them, each with its N successors.
+# Creating a study solves it in the request: up to this much work (vectors times intervals) it
+# takes well under the 2 s a request may take, even on a loaded machine (docs/benchmarks.md,
+# API refusals). The paper's N = 6, T = 12 is 111,384.
+MAX_EXACT_WORK = 3_000_000
 
 
 def policy_path(data_dir: Path, protocol: Protocol) -> Path:
@@ -54,14 +57,15 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     and be trained for the protocol's problem; its sha256 is recorded. Adaptive: nothing to
     prepare; its checksum names its problem and aim grid. Raises
     :class:`InvalidInputError` for an unusable model or an exact problem too large to solve,
-    :class:`PlannerUnavailableError` when the planner differs from the protocol's checksum.
+    also when the planner differs from the checksum the protocol gives (the client's error).
     """
     spec = protocol.planner
     if spec.kind == "adaptive":
         checksum = adaptive_planner(protocol).checksum
     elif spec.kind == "exact":
         problem = protocol.problem()
-        if math.comb(problem.horizon + problem.n_bins, problem.n_bins) > MAX_EXACT_STATES:
+        states = math.comb(problem.horizon + problem.n_bins, problem.n_bins)
+        if states * problem.n_bins > MAX_EXACT_WORK:
             raise InvalidInputError(
                 "protocol.demonstrations_per_block",
                 "too many intervals and demonstrations for the exact planner; use a PPO model",
@@ -81,7 +85,9 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
             raise InvalidInputError(field, str(exc)) from exc
         _check_ppo_problem(planner, protocol)
     if spec.checksum is not None and spec.checksum != checksum:
-        raise PlannerUnavailableError("the planner does not match the protocol's checksum")
+        raise InvalidInputError(
+            "protocol.planner.checksum", "the planner does not match the protocol's checksum"
+        )
     return protocol.model_copy(update={"planner": spec.model_copy(update={"checksum": checksum})})
 
 

@@ -9,30 +9,15 @@ from fastapi import APIRouter, HTTPException, Request
 from demoshape.services import accounts
 from demoshape.services.login_limits import MAX_FAILURES, WINDOW_S, TooManyAttempts
 from demoshape.web.deps import ContextDep, Experimenter
-from demoshape.web.problems import MEDIA_TYPE
+from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import LoginIn, TokenIn, TokenOut
 
-router = APIRouter(prefix="/api", tags=["auth"])
+router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 
-_PROBLEM: dict[str, Any] = {
-    MEDIA_TYPE: {
-        "schema": {
-            "type": "object",
-            "required": ["type", "title", "status", "detail", "instance"],
-            "properties": {
-                "type": {"type": "string"},
-                "title": {"type": "string"},
-                "status": {"type": "integer"},
-                "detail": {"type": "string"},
-                "instance": {"type": "string"},
-            },
-        }
-    }
-}
+# Their bodies are problem+json: the route class refers them to the Problem schema.
 _LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
     401: {
         "description": "Wrong username or password; counts towards the rate limit.",
-        "content": _PROBLEM,
     },
     429: {
         "description": f"{MAX_FAILURES} wrong logins for this username from this address in "
@@ -44,7 +29,6 @@ _LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
                 "schema": {"type": "integer"},
             }
         },
-        "content": _PROBLEM,
     },
 }
 

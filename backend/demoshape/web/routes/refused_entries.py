@@ -16,9 +16,15 @@ from demoshape.services.transactions import run_transaction
 from demoshape.study.shapes import RefusedEntryRecord
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.routes.ids import MAX_ID, ParticipantId
+from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import DismissalIn, RefusedEntryIn, RefusedEntryOut, ShownInstruction
 
-router = APIRouter(prefix="/api/participants", tags=["sessions"], dependencies=[Experimenter])
+router = APIRouter(
+    prefix="/api/participants",
+    tags=["sessions"],
+    dependencies=[Experimenter],
+    route_class=ApiRoute,
+)
 
 RefusalId = Annotated[int, Path(ge=1, le=MAX_ID, description="A refused entry's id.")]
 
