@@ -76,8 +76,11 @@ lint: setup api-types-check
 types: setup
 	$(BIN)/mypy
 
+# The tests that measure latency (marker solo) run after the others, so that the other test
+# worker's load is not in their figures.
 pytest: setup frontend browser postgres
-	$(BIN)/pytest -n 2
+	$(BIN)/pytest -n 2 -m "not solo"
+	$(BIN)/pytest -m solo
 
 test: lint types pytest
 

@@ -117,6 +117,7 @@ def _p99(timings: list[float]) -> float:
     return ordered[max(0, -(-99 * len(ordered) // 100) - 1)]
 
 
+@pytest.mark.solo
 def test_a_login_flood_does_not_stall_a_station(server: Server) -> None:
     with connect(server.url, TOKEN) as api:
         study_id = int(api.create_study("paper-ballthrow")["id"])
