@@ -14,7 +14,7 @@ from demoshape.services.health import HealthChecks
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
 from demoshape.viz import start_viz_process
-from demoshape.web import pages, problems, request_log
+from demoshape.web import api_docs, pages, problems, request_log
 from demoshape.web.body_limit import BodyLimit
 from demoshape.web.openapi_problems import ApiApp
 from demoshape.web.routes import (
@@ -26,6 +26,7 @@ from demoshape.web.routes import (
     refused_entries,
     studies,
 )
+from demoshape.web.security_headers import SecurityHeaders
 
 
 def announce(report: StartupReport) -> None:
@@ -86,6 +87,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         "demonstrations, questionnaires and exports (Hou et al., §IV-B).",
         version="1",
         lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,
+        swagger_ui_oauth2_redirect_url=None,
     )
     app.state.settings = settings
     app.state.context = context
@@ -94,7 +98,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # Routes are matched router by router: the stations' routes come first.
     for module in (participants, refused_entries, studies, questionnaire, health, auth, analysis):
         app.include_router(module.router)
+    api_docs.install(app)
     pages.install(app)
     app.add_middleware(BodyLimit)
     request_log.install(app)
+    app.add_middleware(SecurityHeaders)  # outermost: the log's 500 and the 413 get it too
     return app
