@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import signal
 import socket
+import ssl
 import subprocess
 import sys
 import time
@@ -27,15 +28,26 @@ class Server:
     """``demoshape.web.server.serve`` in a child process, with its files under ``root``.
 
     Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
-    is off unless ``viz_port`` is given.
+    is off unless ``viz_port`` is given. With ``tls`` (a PEM certificate and its key) it serves
+    HTTPS, and :attr:`verify` trusts that certificate.
     """
 
-    def __init__(self, root: Path, database_url: str | None = None, viz_port: int = 0) -> None:
+    def __init__(
+        self,
+        root: Path,
+        database_url: str | None = None,
+        viz_port: int = 0,
+        tls: tuple[Path, Path] | None = None,
+    ) -> None:
         self.root = root
         self.database_url = database_url or f"sqlite:///{root / 'demoshape.db'}"
         self.viz_port = viz_port
+        self.tls = tls
         self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}"
+        self.url = f"{'https' if tls else 'http'}://127.0.0.1:{self.port}"
+        self.verify: ssl.SSLContext | bool = (
+            ssl.create_default_context(cafile=str(tls[0])) if tls else True
+        )
         self.process: subprocess.Popen[bytes] | None = None
 
     def start(self, timeout: float = 120.0) -> None:
@@ -52,7 +64,8 @@ class Server:
             "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
             "DEMOSHAPE_VIZ_PORT": str(self.viz_port),
         }
-        code = f"from demoshape.web.server import serve; serve('127.0.0.1', {self.port})"
+        files = f", {str(self.tls[0])!r}, {str(self.tls[1])!r}" if self.tls else ""
+        code = f"from demoshape.web.server import serve; serve('127.0.0.1', {self.port}{files})"
         log = (self.root / "server.log").open("ab")
         self.process = subprocess.Popen(
             [sys.executable, "-c", code], env=env, stdout=log, stderr=log
@@ -62,7 +75,8 @@ class Server:
             if self.process.poll() is not None:
                 raise RuntimeError((self.root / "server.log").read_text())
             try:
-                if httpx.get(f"{self.url}{paths.HEALTH}", timeout=1.0).status_code == 200:
+                health = httpx.get(f"{self.url}{paths.HEALTH}", timeout=1.0, verify=self.verify)
+                if health.status_code == 200:
                     return
             except httpx.TransportError:
                 pass

@@ -19,14 +19,28 @@ from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
 def serve(
     host: Annotated[str, typer.Option("--host", help="Interface to listen on.")] = "127.0.0.1",
     port: Annotated[int, typer.Option("--port", help="TCP port.")] = 8000,
+    ssl_certfile: Annotated[
+        Path | None, typer.Option("--ssl-certfile", help="TLS certificate (PEM): serve HTTPS.")
+    ] = None,
+    ssl_keyfile: Annotated[
+        Path | None, typer.Option("--ssl-keyfile", help="The certificate's private key (PEM).")
+    ] = None,
 ) -> None:
-    """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first."""
+    """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first.
+
+    With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS.
+    """
     from demoshape.web.server import serve as run_server
 
     with usage_errors():
         if not 0 < port < 65536:
             raise UsageError("--port must be between 1 and 65535")
-    run_server(host, port)
+        if (ssl_certfile is None) != (ssl_keyfile is None):
+            raise UsageError("--ssl-certfile and --ssl-keyfile go together: give both or neither")
+        for option, file in (("--ssl-certfile", ssl_certfile), ("--ssl-keyfile", ssl_keyfile)):
+            if file is not None and not file.is_file():
+                raise UsageError(f"{option}: {file} is not a file")
+    run_server(host, port, ssl_certfile, ssl_keyfile)
 
 
 def token_create(

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import uvicorn
 
 from demoshape.services import accounts
@@ -10,18 +12,31 @@ from demoshape.settings import Settings
 from demoshape.web.app import create_app
 
 
-def serve(host: str, port: int) -> None:
+def serve(
+    host: str, port: int, ssl_certfile: Path | None = None, ssl_keyfile: Path | None = None
+) -> None:
     """Migrate the database named by ``DATABASE_URL`` and serve the API on ``host:port``.
 
     Start-up applies the migrations and creates the admin on first run (its password comes
-    from ``DEMOSHAPE_ADMIN_PASSWORD`` or is generated and printed once).
+    from ``DEMOSHAPE_ADMIN_PASSWORD`` or is generated and printed once). With a certificate
+    and its key (PEM files) it serves HTTPS, and the responses carry HSTS.
     """
     settings = Settings()
     app = create_app(settings)
-    print(f"demoshape: serving on http://{host}:{port} (API docs at /docs)", flush=True)
+    scheme = "https" if ssl_certfile is not None else "http"
+    print(f"demoshape: serving on {scheme}://{host}:{port} (API docs at /docs)", flush=True)
     # asyncio's own loop, even where uvloop is installed: with the routes' work in worker
     # threads, uvloop measured no less CPU a request here.
-    uvicorn.run(app, host=host, port=port, log_level="warning", access_log=False, loop="asyncio")
+    uvicorn.run(
+        app,
+        host=host,
+        port=port,
+        log_level="warning",
+        access_log=False,
+        loop="asyncio",
+        ssl_certfile=ssl_certfile,
+        ssl_keyfile=ssl_keyfile,
+    )
 
 
 def create_token(name: str) -> str:
