@@ -49,6 +49,9 @@ def test_pages_run_under_their_policy(browser: Browser, server: Server, api: Api
         expect(page.get_by_role("heading", name="Studies", exact=True)).to_be_visible()
         page.goto(f"{server.url}/#/studies/{study_id}")
         expect(page.locator(f'a[href="#/participants/{participant["id"]}"]')).to_be_visible()
+        with page.expect_download() as download:  # through a blob: URL
+            page.get_by_role("button", name="CSV", exact=True).click()
+        assert download.value.suggested_filename.endswith(".csv")
         page.goto(f"{server.url}/#/participants/{participant['id']}")
         expect(page.locator(".crumbs")).to_be_visible()
         assert violations(page) == []
@@ -65,8 +68,10 @@ def test_pages_run_under_their_policy(browser: Browser, server: Server, api: Api
     finally:
         context.close()
     ours = urlsplit(server.url).netloc
-    assert requested, "no request was seen"
-    elsewhere = [url for url in requested if urlsplit(url).netloc != ours]
+    assert any(url.endswith("/docs/assets/swagger-ui-bundle.js") for url in requested)
+    # data: and blob: URLs name no host; every other request must go to the server.
+    hosted = [urlsplit(url) for url in requested if urlsplit(url).scheme not in ("data", "blob")]
+    elsewhere = [url.geturl() for url in hosted if url.netloc != ours]
     assert elsewhere == [], elsewhere
 
 
