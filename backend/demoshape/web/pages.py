@@ -24,7 +24,7 @@ _DEFAULT = _PACKAGED if _PACKAGED.is_dir() else _CHECKOUT
 
 _MISSING = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>Frontend not built</title></head>
-<body style="font-family: system-ui, sans-serif; margin: 2rem">
+<body>
 <h1>The frontend is not built</h1>
 <p>Run <code>make run</code> to build the frontend (or <code>npm ci &amp;&amp; npm run build</code>
 in <code>frontend/</code>), then reload this page.</p>
