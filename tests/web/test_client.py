@@ -29,6 +29,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "export": (1, "csv"),
     "analysis": (1,),
     "participant": (2,),
+    "erase": (2, "the participant asked"),
     "session": (2,),
     "submit_demonstration": (2, {"landing_distance_m": 1.0}),
     "demonstrations": (2,),

@@ -16,7 +16,7 @@ import typer
 from demoshape.cli.learning import evaluate_bc, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
 from demoshape.cli.server import backup, restore, serve, token_create
-from demoshape.cli.study import analyze, import_paper_data, simulate_study
+from demoshape.cli.study import analyze, import_paper_data, participant_erase, simulate_study
 
 app = typer.Typer(
     name="demoshape",
@@ -39,6 +39,8 @@ def main() -> None:
 
 token_app = typer.Typer(help="API tokens for scripts (Authorization: Bearer <token>).")
 token_app.command("create")(token_create)
+participant_app = typer.Typer(help="A participant's data: erasure on their request.")
+participant_app.command("erase")(participant_erase)
 
 app.command()(solve)
 app.command()(simulate)
@@ -50,5 +52,6 @@ app.command()(restore)
 app.command("simulate-study")(simulate_study)
 app.command("import-paper-data")(import_paper_data)
 app.command()(analyze)
+app.add_typer(participant_app, name="participant")
 app.command("train-bc")(train_bc)
 app.command("evaluate-bc")(evaluate_bc)

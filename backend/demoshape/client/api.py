@@ -245,6 +245,11 @@ class Endpoints(ABC, Generic[R]):
         """The participant with orders and questionnaire link."""
         return self._send(Call("GET", paths.participant(participant_id), 200))
 
+    def erase(self, participant_id: Id, reason: str) -> R:
+        """Erase the participant and all their data for good (204; then 404)."""
+        body = {"reason": reason}
+        return self._send(Call("DELETE", paths.participant(participant_id), 204, body))
+
     def session(self, participant_id: Id) -> R:
         """The session's state, progress and next instruction (its ``version`` is the ETag)."""
         return self._send(Call("GET", paths.session(participant_id), 200))

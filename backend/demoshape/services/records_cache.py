@@ -63,3 +63,8 @@ class RecordsCache:
             entry = self._entries.get(participant_id)
             if entry is None or entry[0] <= lock_version:
                 self._entries[participant_id] = (lock_version, records.copy())
+
+    def forget(self, participant_id: int) -> None:
+        """Drop the participant's records (an erased participant's)."""
+        with self._lock:
+            self._entries.pop(participant_id, None)

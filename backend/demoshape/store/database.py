@@ -55,6 +55,8 @@ def _sqlite_engine(url: str, begin: str, synchronous: str) -> Engine:
         cursor.execute("PRAGMA journal_mode=WAL")
         cursor.execute(f"PRAGMA synchronous={synchronous}")
         cursor.execute("PRAGMA foreign_keys=ON")
+        # Deleted content is overwritten with zeros, so an erasure leaves none of it behind.
+        cursor.execute("PRAGMA secure_delete=ON")
         cursor.execute(f"PRAGMA busy_timeout={BUSY_TIMEOUT_MS}")
         # Checkpoints run in the background (demoshape.store.checkpoint), not in a commit.
         cursor.execute("PRAGMA wal_autocheckpoint=0")

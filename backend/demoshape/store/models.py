@@ -7,6 +7,8 @@ is bumped by every write to its session, so two concurrent writers cannot both s
 A throw the server refused to store from a station's offline queue is kept as a refused entry
 until the experimenter re-enters or dismisses it; that changes no session state, so it leaves
 the lock version alone.
+An erased participant's rows are deleted; what is left is an :class:`Erasure`, an audit row
+with nothing personal in it.
 """
 
 from __future__ import annotations
@@ -199,3 +201,21 @@ class RefusedEntry(Base):
     resolution: Mapped[str | None] = mapped_column(String(20))
     dismiss_reason: Mapped[str | None] = mapped_column(Text)
     demonstration_id: Mapped[int | None] = mapped_column(ForeignKey("demonstrations.id"))
+
+
+class Erasure(Base):
+    """The audit of one erasure: which study, when, by whom and why; nothing personal.
+
+    ``ordinals_issued`` is the highest enrolment number the study had given out when the
+    participant was erased, so that their number is never given to someone else; it does not
+    say which participant was erased.
+    """
+
+    __tablename__ = "erasures"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    study_id: Mapped[int] = mapped_column(ForeignKey("studies.id"), index=True)
+    ordinals_issued: Mapped[int] = mapped_column(Integer)
+    erased_at: Mapped[datetime]
+    erased_by: Mapped[str] = mapped_column(String(200))
+    reason: Mapped[str] = mapped_column(Text)

@@ -19,6 +19,7 @@ from sqlalchemy import (
 from sqlalchemy.orm import Session, make_transient_to_detached, undefer
 from sqlalchemy.orm.attributes import set_committed_value
 
+from demoshape.store.erasure import highest_ordinal
 from demoshape.store.models import (
     ApiToken,
     Base,
@@ -124,9 +125,9 @@ def participant_count(session: Session, study_id: int) -> int:
 
 
 def next_ordinal(session: Session, study_id: int) -> int:
-    """The enrolment number of the study's next participant (1-based)."""
-    query = select(func.max(Participant.ordinal)).where(Participant.study_id == study_id)
-    return int(session.scalar(query) or 0) + 1
+    """The enrolment number of the study's next participant (1-based); an erased
+    participant's number is not given again."""
+    return highest_ordinal(session, study_id) + 1
 
 
 def withdrawn_ids(session: Session, study_id: int) -> set[int]:

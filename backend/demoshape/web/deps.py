@@ -8,7 +8,7 @@ from typing import Annotated
 from fastapi import Depends, Header, HTTPException, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
-from demoshape.services import accounts
+from demoshape.services import accounts, erasure
 from demoshape.services.context import ServiceContext
 from demoshape.services.transactions import run_transaction
 from demoshape.settings import Settings
@@ -69,6 +69,21 @@ async def require_experimenter(
 
 
 Experimenter = Depends(require_experimenter)
+
+
+async def current_actor(
+    request: Request,
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
+) -> str:
+    """Who the request's (authenticated) token speaks for, as an audit records it."""
+    settings: Settings = request.app.state.settings
+    token = "" if credentials is None else credentials.credentials
+    if settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode()):
+        return erasure.ENVIRONMENT_TOKEN
+    return await run_transaction(request.app.state.context, erasure.token_actor, token)
+
+
+Actor = Annotated[str, Depends(current_actor)]
 
 IdempotencyKey = Annotated[
     str | None,

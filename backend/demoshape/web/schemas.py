@@ -149,6 +149,12 @@ class ReasonIn(_In):
     reason: Reason | None = None
 
 
+class ErasureIn(_In):
+    """Why a participant's data are erased (kept in the erasure's audit: nothing personal)."""
+
+    reason: Reason
+
+
 class DecisionOut(BaseModel):
     """The planner's decision in effect for a demonstration."""
 

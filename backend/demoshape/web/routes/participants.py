@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from demoshape.services import demonstrations, session_events, sessions
+from demoshape.services import demonstrations, erasure, session_events, sessions
 from demoshape.services.demonstrations import Recorded
 from demoshape.services.transactions import run_transaction
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
-from demoshape.web.deps import ContextDep, Experimenter, IdempotencyKey, SettingsDep
+from demoshape.web.deps import Actor, ContextDep, Experimenter, IdempotencyKey, SettingsDep
 from demoshape.web.openapi_problems import link
 from demoshape.web.preconditions import ExpectedVersion, etag, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
@@ -19,6 +19,7 @@ from demoshape.web.schemas import (
     CorrectionIn,
     DemonstrationIn,
     DemonstrationOut,
+    ErasureIn,
     ParticipantOut,
     ReasonIn,
     SessionOut,
@@ -72,6 +73,28 @@ async def get_participant(
     """The participant with orders and questionnaire link."""
     snapshot = await run_transaction(context, sessions.session, participant_id)
     return participant_out(snapshot, settings.public_url)
+
+
+@router.delete(
+    "/{participant_id}",
+    status_code=204,
+    responses={
+        404: {"description": "No such participant; an erased one answers 404 from then on."}
+    },
+)
+async def erase_participant(
+    participant_id: ParticipantId, body: ErasureIn, context: ContextDep, actor: Actor
+) -> Response:
+    """Erase the participant: their row and every record of them are deleted, for good.
+
+    Demonstrations with their planner decisions, session events, questionnaire answers,
+    demographics, refused entries and the questionnaire link go; the erasure itself is
+    recorded (when, by which token, the reason: nothing personal). The participant then
+    answers 404 everywhere, frees their counterbalancing cell, and leaves the exports, the
+    analysis and the lists. Older backups still hold their data. Withdrawal keeps the data.
+    """
+    await run_transaction(context, erasure.erase, participant_id, body.reason, actor)
+    return Response(status_code=204)
 
 
 @router.get("/{participant_id}/session")

@@ -1,0 +1,97 @@
+"""Erasure: a participant's data deleted on their request, with an audit that it happened.
+
+An erased participant's row is deleted with everything recorded about them (demonstrations and
+their planner decisions, session events, questionnaire answers, demographics, refused
+entries), rather than reduced to a tombstone: nothing then has to skip a tombstone (the
+participant list, the exports, the analysis, the 3D page, the counterbalancing all read only
+what is there), and nothing personal can survive in a column someone forgot to blank. Other
+participants' ids, codes and ordinals are untouched; the one thing a tombstone would have kept,
+that the erased participant's ordinal is never given again, the audit row keeps as the
+study's highest ordinal so far (:class:`~demoshape.store.models.Erasure`), which does not say
+whose it was. The price: the audit cannot say which participant was erased, only that one of
+the study's was, when, by whom and why, and an erased participant's id answers 404 like one
+that never existed. Withdrawal stays as it was (the data are kept). Older backups still hold
+the erased data.
+"""
+
+from __future__ import annotations
+
+import getpass
+from dataclasses import dataclass
+
+from demoshape.services.context import ServiceContext
+from demoshape.services.lookups import find_participant, find_study
+from demoshape.store import erasure as store
+from demoshape.store.accounts import token_digest
+from demoshape.store.database import sqlite_file
+from demoshape.store.models import Erasure
+from demoshape.study.errors import InvalidInputError, NotFoundError
+
+MAX_REASON = 1000
+ENVIRONMENT_TOKEN = "the server's DEMOSHAPE_API_TOKEN"
+
+
+@dataclass(frozen=True)
+class Erased:
+    """The erasure's audit row; ``log_truncated`` is false when SQLite's WAL could not be
+    truncated at once (a reader held it), and always true on PostgreSQL."""
+
+    audit: Erasure
+    log_truncated: bool
+
+
+def erase(context: ServiceContext, participant_id: int, reason: str, erased_by: str) -> Erased:
+    """Delete the participant and all their data, and record the erasure (nothing personal).
+
+    The participant's row is held first, so a throw racing the erasure either commits before
+    it (and is deleted with the rest) or finds no participant (404). On SQLite the WAL is then
+    checkpointed and truncated, so the deleted content is gone from the log as well.
+    """
+    reason = reason.strip()
+    if not reason:
+        raise InvalidInputError("reason", "an erasure needs a reason")
+    if len(reason) > MAX_REASON:
+        raise InvalidInputError("reason", f"a reason has at most {MAX_REASON} characters")
+    with context.database.writing() as session:
+        participant = find_participant(session, participant_id, lock=True)
+        study_id = participant.study_id
+        find_study(session, study_id, lock=True)
+        issued = store.highest_ordinal(session, study_id)
+        store.delete_participant_rows(session, participant_id)
+        audit = Erasure(
+            study_id=study_id,
+            ordinals_issued=issued,
+            erased_at=context.clock(),
+            erased_by=erased_by,
+            reason=reason,
+        )
+        session.add(audit)
+        session.flush()
+    context.records.forget(participant_id)
+    database_file = sqlite_file(context.database.url)
+    truncated = database_file is None or store.truncate_wal(database_file)
+    return Erased(audit, truncated)
+
+
+def erase_by_code(context: ServiceContext, code: str, reason: str, erased_by: str) -> Erased:
+    """:func:`erase` the participant with pseudonymous ``code`` (as the dashboard shows it)."""
+    with context.database.reading() as session:
+        participant_id = store.participant_id_by_code(session, code.strip())
+    if participant_id is None:
+        raise NotFoundError(f"there is no participant {code.strip()!r}")
+    return erase(context, participant_id, reason, erased_by)
+
+
+def token_actor(context: ServiceContext, token: str) -> str:
+    """Who an issued API token speaks for, as the audit records it: its name and user."""
+    with context.database.reading() as session:
+        owner = store.token_owner(session, token_digest(token))
+    if owner is None:
+        return "an unknown token"
+    name, user = owner
+    return f"token {name!r}" if user is None else f"token {name!r} of user {user!r}"
+
+
+def command_line_actor() -> str:
+    """Who runs the command line, as the audit records it: the system user."""
+    return f"command line, system user {getpass.getuser()!r}"

@@ -1,0 +1,84 @@
+"""Deleting a participant's rows for an erasure, and flushing SQLite's WAL afterwards.
+
+The rows go in the order their foreign keys need (refused entries point at demonstrations,
+everything at the participant). SQLite runs with ``secure_delete`` (see
+:mod:`demoshape.store.database`), so the deleted content is overwritten in the pages that held
+it; the write-ahead log still holds the pages as they were until a checkpoint truncates it,
+which :func:`truncate_wal` asks for. A truncation waits for readers of the log (up to the busy
+timeout) and gives up when one outlasts it: the frames are then overwritten only when the log
+next wraps, which the caller reports rather than hides.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+from sqlalchemy import delete, func, select
+from sqlalchemy.orm import Session
+
+from demoshape.store.database import BUSY_TIMEOUT_MS
+from demoshape.store.models import (
+    ApiToken,
+    Demographics,
+    Demonstration,
+    Erasure,
+    Participant,
+    QuestionnaireResponse,
+    RefusedEntry,
+    SessionEvent,
+    User,
+)
+
+# Children first: each table's rows only point at rows of the tables after it.
+_PARTICIPANT_TABLES = (
+    RefusedEntry,
+    Demonstration,
+    SessionEvent,
+    QuestionnaireResponse,
+    Demographics,
+)
+
+
+def delete_participant_rows(session: Session, participant_id: int) -> dict[str, int]:
+    """Delete the participant and everything recorded about them: rows deleted per table."""
+    connection = session.connection()
+    deleted: dict[str, int] = {}
+    for model in _PARTICIPANT_TABLES:
+        statement = delete(model).where(model.participant_id == participant_id)
+        deleted[model.__tablename__] = int(connection.execute(statement).rowcount)
+    statement = delete(Participant).where(Participant.id == participant_id)
+    deleted[Participant.__tablename__] = int(connection.execute(statement).rowcount)
+    return deleted
+
+
+def participant_id_by_code(session: Session, code: str) -> int | None:
+    """The id of the participant with pseudonymous ``code``, if any."""
+    return session.scalar(select(Participant.id).where(Participant.code == code))
+
+
+def highest_ordinal(session: Session, study_id: int) -> int:
+    """The highest enrolment number the study has given out, erased participants' included."""
+    live = select(func.max(Participant.ordinal)).where(Participant.study_id == study_id)
+    erased = select(func.max(Erasure.ordinals_issued)).where(Erasure.study_id == study_id)
+    return max(int(session.scalar(live) or 0), int(session.scalar(erased) or 0))
+
+
+def token_owner(session: Session, digest: str) -> tuple[str, str | None] | None:
+    """The name of the issued token with sha256 ``digest`` and its user's name, if any."""
+    token = session.scalars(select(ApiToken).where(ApiToken.token_sha256 == digest)).first()
+    if token is None:
+        return None
+    user = None if token.user_id is None else session.get(User, token.user_id)
+    return token.name, None if user is None else user.username
+
+
+def truncate_wal(database: Path) -> bool:
+    """Checkpoint the whole WAL into ``database`` and truncate it; ``False`` if a reader of
+    the log outlasted the busy timeout (the log was then left as it was)."""
+    connection = sqlite3.connect(database, timeout=BUSY_TIMEOUT_MS / 1000)
+    try:
+        busy = connection.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()[0]
+    finally:
+        connection.close()
+    return int(busy) == 0
