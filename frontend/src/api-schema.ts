@@ -62,7 +62,17 @@ export interface paths {
         get: operations["get_participant_api_participants__participant_id__get"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Erase Participant
+         * @description Erase the participant: their row and every record of them are deleted, for good.
+         *
+         *     Demonstrations with their planner decisions, session events, questionnaire answers,
+         *     demographics, refused entries and the questionnaire link go; the erasure itself is
+         *     recorded (when, by which token, the reason: nothing personal). The participant then
+         *     answers 404 everywhere, frees their counterbalancing cell, and leaves the exports, the
+         *     analysis and the lists. Older backups still hold their data. Withdrawal keeps the data.
+         */
+        delete: operations["erase_participant_api_participants__participant_id__delete"];
         options?: never;
         head?: never;
         patch?: never;
@@ -559,6 +569,14 @@ export interface components {
          * @description Why a refused entry is dismissed without being stored.
          */
         DismissalIn: {
+            /** Reason */
+            reason: string;
+        };
+        /**
+         * ErasureIn
+         * @description Why a participant's data are erased (kept in the erasure's audit: nothing personal).
+         */
+        ErasureIn: {
             /** Reason */
             reason: string;
         };
@@ -1404,6 +1422,103 @@ export interface operations {
             };
             /** @description No such resource */
             404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    erase_participant_api_participants__participant_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ErasureIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description The request could not be read */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No token, or an unknown one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such participant; an erased one answers 404 from then on. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is not JSON */
+            415: {
                 headers: {
                     [name: string]: unknown;
                 };
