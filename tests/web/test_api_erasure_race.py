@@ -1,0 +1,84 @@
+"""An erasure raced against a throw on the same participant, through a real server.
+
+Whichever commits first, no throw is ever left stored for an erased participant: the throw
+either lands before the erasure (and is deleted with the rest) or finds no participant (404).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
+from functools import partial
+
+import httpx
+import pytest
+from sqlalchemy import func, select
+
+from databases import BACKENDS, fresh_database
+from demoshape.client import connect
+from demoshape.store.database import make_engine
+from demoshape.store.models import Demonstration, Participant
+from web.conftest import TOKEN
+from web.server import Server
+
+ROUNDS = 6
+
+
+@pytest.fixture(scope="module", params=BACKENDS)
+def server(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[Server]:
+    """One server per backend for this module's tests."""
+    root = tmp_path_factory.mktemp("erasure-races")
+    with fresh_database(str(request.param), root, request) as url:
+        running = Server(root, url)
+        running.start()
+        yield running
+        running.stop()
+
+
+def _race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
+    barrier = threading.Barrier(len(calls))
+
+    def run(call: Callable[[], httpx.Response]) -> httpx.Response:
+        barrier.wait()
+        return call()
+
+    with ThreadPoolExecutor(len(calls)) as pool:
+        return list(pool.map(run, calls))
+
+
+def _stored(server: Server, participant_id: int) -> tuple[int, int]:
+    """Rows of the participant and of their demonstrations, read straight from the database."""
+    engine = make_engine(server.database_url, for_writes=False)
+    try:
+        with engine.connect() as connection:
+            own = select(func.count()).where(Participant.id == participant_id)
+            throws = select(func.count()).where(Demonstration.participant_id == participant_id)
+            return int(connection.scalar(own) or 0), int(connection.scalar(throws) or 0)
+    finally:
+        engine.dispose()
+
+
+def test_a_throw_raced_against_an_erasure_is_never_left_behind(server: Server) -> None:
+    with (
+        connect(server.url, TOKEN, timeout_s=30.0) as api,
+        connect(server.url, TOKEN, timeout_s=30.0) as eraser,
+        connect(server.url, TOKEN, timeout_s=30.0) as station,
+    ):
+        study_id = api.create_study("paper-ballthrow")["id"]
+        for _ in range(ROUNDS):
+            pid = api.enrol(study_id)["id"]
+            api.submit_demonstration(pid, {"landing_distance_m": 0.9})
+            throw = {"landing_distance_m": 1.1}
+            erased, thrown = _race(
+                [
+                    partial(eraser.raw.erase, pid, "the participant asked"),
+                    partial(station.raw.submit_demonstration, pid, throw, if_match=None),
+                ]
+            )
+            assert erased.status_code == 204, erased.text
+            assert thrown.status_code in (201, 404), thrown.text
+            assert _stored(server, pid) == (0, 0)
+            assert api.raw.session(pid).status_code == 404
