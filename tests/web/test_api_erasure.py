@@ -7,6 +7,7 @@ import struct
 from pathlib import Path
 from typing import Any
 
+import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 
@@ -207,7 +208,7 @@ def test_no_byte_of_an_erased_participant_is_left_in_the_sqlite_files(
 ) -> None:
     database = sqlite_file(_context(client).database.url)
     if database is None:
-        return
+        pytest.skip("PostgreSQL's files are the server's own")
     erased = _full_participant(api, study_id, 4)
     _full_participant(api, study_id, 5, distinctive=False)
     needles = [
