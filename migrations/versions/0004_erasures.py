@@ -23,6 +23,7 @@ def upgrade() -> None:
         sa.Column("id", sa.Integer(), nullable=False),
         sa.Column("study_id", sa.Integer(), nullable=False),
         sa.Column("ordinals_issued", sa.Integer(), nullable=False),
+        sa.Column("participant_ids_issued", sa.Integer(), nullable=False),
         sa.Column("erased_at", UTCDateTime(), nullable=False),
         sa.Column("erased_by", sa.String(length=200), nullable=False),
         sa.Column("reason", sa.Text(), nullable=False),

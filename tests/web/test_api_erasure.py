@@ -165,7 +165,7 @@ def test_an_erasure_needs_a_reason(api: ApiClient, client: TestClient, study_id:
     assert api.raw.erase(999_999, "no such participant").status_code == 404
 
 
-def test_an_erased_participant_frees_their_cell_and_keeps_their_ordinal(
+def test_an_erased_participant_frees_their_cell_and_keeps_their_id_and_ordinal(
     api: ApiClient, study_id: int
 ) -> None:
     enrolled = [api.enrol(study_id) for _ in range(4)]
@@ -178,6 +178,8 @@ def test_an_erased_participant_frees_their_cell_and_keeps_their_ordinal(
         last["task_order"],
     )
     assert replacement["ordinal"] == 5
+    # The erased participant had the highest id, which SQLite would give again.
+    assert replacement["id"] > last["id"]
     assert replacement["code"] != last["code"]
 
 

@@ -1,4 +1,8 @@
-"""Enrolment: a new participant with counterbalanced (or overridden) orders and a code."""
+"""Enrolment: a new participant with counterbalanced (or overridden) orders and a code.
+
+Withdrawn participants do not count for the counterbalancing; erased ones are deleted
+(:mod:`.erasure`), so they do not either, and their id and ordinal are not given again.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ import secrets
 from dataclasses import asdict, dataclass
 
 from demoshape.services.context import ServiceContext
+from demoshape.services.erasure import next_participant_id
 from demoshape.services.lookups import find_study, latest_protocol
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demographics, Participant
@@ -70,6 +75,7 @@ def enrol(
         rng = random.Random(secrets.randbits(64))
         questionnaire = protocol.questionnaire
         participant = Participant(
+            id=next_participant_id(context, session),
             study_id=study_id,
             protocol_version_id=version.id,
             ordinal=repo.next_ordinal(session, study_id),

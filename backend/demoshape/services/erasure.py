@@ -8,9 +8,14 @@ what is there), and nothing personal can survive in a column someone forgot to b
 participants' ids, codes and ordinals are untouched; the one thing a tombstone would have kept,
 that the erased participant's ordinal is never given again, the audit row keeps as the
 study's highest ordinal so far (:class:`~demoshape.store.models.Erasure`), which does not say
-whose it was. The price: the audit cannot say which participant was erased, only that one of
-the study's was, when, by whom and why, and an erased participant's id answers 404 like one
-that never existed. Withdrawal stays as it was (the data are kept). Older backups still hold
+whose it was; the same for the highest participant id, since SQLite would otherwise give the
+highest id again (enrolment reads it: :func:`next_participant_id`), and a station still open on
+the erased participant would then act on a new one. The price: the audit cannot say which
+participant was erased, only that one of the study's was, when, by whom and why. An erased
+participant's id answers 404 like one that never existed, not 410 Gone: a 410 would tell
+whoever holds an old id that it was erased, and would need the id kept. On SQLite the WAL
+truncation after an erasure runs in the request, waiting for the log's readers (milliseconds)
+up to the busy timeout. Withdrawal stays as it was (the data are kept). Older backups still hold
 the erased data.
 """
 
@@ -18,6 +23,8 @@ from __future__ import annotations
 
 import getpass
 from dataclasses import dataclass
+
+from sqlalchemy.orm import Session
 
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant, find_study
@@ -57,10 +64,12 @@ def erase(context: ServiceContext, participant_id: int, reason: str, erased_by: 
         study_id = participant.study_id
         find_study(session, study_id, lock=True)
         issued = store.highest_ordinal(session, study_id)
+        ids_issued = store.highest_participant_id(session)
         store.delete_participant_rows(session, participant_id)
         audit = Erasure(
             study_id=study_id,
             ordinals_issued=issued,
+            participant_ids_issued=ids_issued,
             erased_at=context.clock(),
             erased_by=erased_by,
             reason=reason,
@@ -71,6 +80,12 @@ def erase(context: ServiceContext, participant_id: int, reason: str, erased_by: 
     database_file = sqlite_file(context.database.url)
     truncated = database_file is None or store.truncate_wal(database_file)
     return Erased(audit, truncated)
+
+
+def next_participant_id(context: ServiceContext, session: Session) -> int | None:
+    """The id a new participant must take on SQLite, which would otherwise give an erased
+    participant's id (the highest) again; ``None`` on PostgreSQL, whose sequence never does."""
+    return store.highest_participant_id(session) + 1 if context.embedded else None
 
 
 def erase_by_code(context: ServiceContext, code: str, reason: str, erased_by: str) -> Erased:

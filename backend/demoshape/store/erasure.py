@@ -64,6 +64,13 @@ def highest_ordinal(session: Session, study_id: int) -> int:
     return max(int(session.scalar(live) or 0), int(session.scalar(erased) or 0))
 
 
+def highest_participant_id(session: Session) -> int:
+    """The highest participant id given out so far, erased participants' included."""
+    live = int(session.scalar(select(func.max(Participant.id))) or 0)
+    erased = int(session.scalar(select(func.max(Erasure.participant_ids_issued))) or 0)
+    return max(live, erased)
+
+
 def token_owner(session: Session, digest: str) -> tuple[str, str | None] | None:
     """The name of the issued token with sha256 ``digest`` and its user's name, if any."""
     token = session.scalars(select(ApiToken).where(ApiToken.token_sha256 == digest)).first()

@@ -207,8 +207,9 @@ class Erasure(Base):
     """The audit of one erasure: which study, when, by whom and why; nothing personal.
 
     ``ordinals_issued`` is the highest enrolment number the study had given out when the
-    participant was erased, so that their number is never given to someone else; it does not
-    say which participant was erased.
+    participant was erased and ``participant_ids_issued`` the highest participant id, so that
+    neither is ever given to someone else (SQLite would reuse the highest id); neither says
+    which participant was erased.
     """
 
     __tablename__ = "erasures"
@@ -216,6 +217,7 @@ class Erasure(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     study_id: Mapped[int] = mapped_column(ForeignKey("studies.id"), index=True)
     ordinals_issued: Mapped[int] = mapped_column(Integer)
+    participant_ids_issued: Mapped[int] = mapped_column(Integer)
     erased_at: Mapped[datetime]
     erased_by: Mapped[str] = mapped_column(String(200))
     reason: Mapped[str] = mapped_column(Text)
