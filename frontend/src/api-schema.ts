@@ -274,13 +274,15 @@ export interface paths {
         };
         /**
          * Get Questionnaire
-         * @description The items in the participant's stored order, and whether it is open.
+         * @description The items in the participant's stored order, and whether it is open; once
+         *     submitted, only that it was.
          */
         get: operations["get_questionnaire_api_questionnaire__token__get"];
         put?: never;
         /**
          * Submit Questionnaire
-         * @description The one submission; every item needs a score on the scale.
+         * @description The one submission; every item needs a score on the scale. The answer says only
+         *     that it was submitted; a second submission is refused (409).
          */
         post: operations["submit_questionnaire_api_questionnaire__token__post"];
         delete?: never;
@@ -948,7 +950,8 @@ export interface components {
         };
         /**
          * QuestionnaireOut
-         * @description The participant's questionnaire, items in their stored order.
+         * @description The participant's questionnaire, items in their stored order. Once submitted it
+         *     says only that: no participant code, no items, no answers (``answers`` is null).
          */
         QuestionnaireOut: {
             /** Answers */
@@ -964,7 +967,7 @@ export interface components {
             /** Open */
             open: boolean;
             /** Participant Code */
-            participant_code: string;
+            participant_code: string | null;
             /** Scale Max */
             scale_max: number;
             /** Scale Min */

@@ -77,9 +77,17 @@ def test_questionnaire_after_the_first_condition_once_and_complete(
     assert missing.json()["errors"][0]["field"] == f"answers.{items[2]}"
     out_of_scale = api.raw.submit_questionnaire(token, dict.fromkeys(items, 6))
     assert out_of_scale.status_code == 422
+    before = api.questionnaire(token)
+    assert before["participant_code"] == participant["code"]
+    assert before["open"] is True and before["answers"] is None
     answers = dict.fromkeys(items, 4)
-    assert api.raw.submit_questionnaire(token, answers).status_code == 201
+    submitted = api.raw.submit_questionnaire(token, answers)
+    assert submitted.status_code == 201
     assert api.raw.submit_questionnaire(token, answers).status_code == 409
+    for after in (submitted.json(), api.questionnaire(token)):
+        assert after["submitted"] is True and after["open"] is False
+        assert after["participant_code"] is None
+        assert after["answers"] is None and after["items"] == []
     assert api.session(pid)["state"] == "block"
 
 

@@ -267,9 +267,10 @@ class LikertItemOut(BaseModel):
 
 
 class QuestionnaireOut(BaseModel):
-    """The participant's questionnaire, items in their stored order."""
+    """The participant's questionnaire, items in their stored order. Once submitted it
+    says only that: no participant code, no items, no answers (``answers`` is null)."""
 
-    participant_code: str
+    participant_code: str | None
     items: list[LikertItemOut]
     scale_min: int
     scale_max: int

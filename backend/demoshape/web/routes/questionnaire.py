@@ -21,8 +21,20 @@ Token = Annotated[str, Path(min_length=8, max_length=64, pattern=r"^[A-Za-z0-9_-
 
 
 def _out(snapshot: SessionSnapshot, response: AnswersRecord | None) -> QuestionnaireOut:
-    protocol = snapshot.view.protocol
-    form = protocol.questionnaire
+    # A link may be shared or left open on a device: once submitted it exposes nothing.
+    form = snapshot.view.protocol.questionnaire
+    if response is not None:
+        return QuestionnaireOut(
+            participant_code=None,
+            items=[],
+            scale_min=1 if form is None else form.scale_min,
+            scale_max=5 if form is None else form.scale_max,
+            low_label="",
+            high_label="",
+            open=False,
+            submitted=True,
+            answers=None,
+        )
     items = {} if form is None else {i.id: i.text for i in form.items}
     return QuestionnaireOut(
         participant_code=snapshot.participant.code,
@@ -33,15 +45,16 @@ def _out(snapshot: SessionSnapshot, response: AnswersRecord | None) -> Questionn
         scale_max=5 if form is None else form.scale_max,
         low_label="" if form is None else form.low_label,
         high_label="" if form is None else form.high_label,
-        open=response is None and snapshot.view.state is State.QUESTIONNAIRE,
-        submitted=response is not None,
-        answers=None if response is None else dict(response.answers),
+        open=snapshot.view.state is State.QUESTIONNAIRE,
+        submitted=False,
+        answers=None,
     )
 
 
 @router.get("/{token}")
 async def get_questionnaire(token: Token, context: ContextDep) -> QuestionnaireOut:
-    """The items in the participant's stored order, and whether it is open."""
+    """The items in the participant's stored order, and whether it is open; once
+    submitted, only that it was."""
     snapshot, response = await run_transaction(context, questionnaire.questionnaire, token)
     return _out(snapshot, response)
 
@@ -50,7 +63,8 @@ async def get_questionnaire(token: Token, context: ContextDep) -> QuestionnaireO
 async def submit_questionnaire(
     token: Token, body: QuestionnaireIn, context: ContextDep
 ) -> QuestionnaireOut:
-    """The one submission; every item needs a score on the scale."""
+    """The one submission; every item needs a score on the scale. The answer says only
+    that it was submitted; a second submission is refused (409)."""
     snapshot, response = await run_transaction(
         context, questionnaire.submit_questionnaire, token, body.answers
     )
