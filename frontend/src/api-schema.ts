@@ -37,9 +37,29 @@ export interface paths {
         };
         /**
          * Health
-         * @description ``ok`` (200), or ``degraded``/``unavailable`` (503) with the failed checks.
+         * @description ``ok`` (200), or ``degraded``/``unavailable`` (503) naming the failed checks.
          */
         get: operations["health_api_health_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/health/details": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Health Details
+         * @description As ``/api/health``, with the database's dialect and what each check found.
+         */
+        get: operations["health_details_api_health_details_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -671,16 +691,29 @@ export interface components {
             travel_min: number;
         };
         /**
-         * HealthOut
-         * @description The server's health; ``failed`` names the checks that did not pass.
+         * HealthDetailsOut
+         * @description The server's health with what each check found.
          */
-        HealthOut: {
+        HealthDetailsOut: {
             /** Checks */
             checks: {
                 [key: string]: components["schemas"]["CheckOut"];
             };
             /** Database */
             database: string;
+            /** Failed */
+            failed: string[];
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "ok" | "degraded" | "unavailable";
+        };
+        /**
+         * HealthOut
+         * @description The server's health; ``failed`` names the checks that did not pass.
+         */
+        HealthOut: {
             /** Failed */
             failed: string[];
             /**
@@ -1371,6 +1404,44 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HealthOut"];
+                };
+            };
+        };
+    };
+    health_details_api_health_details_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HealthDetailsOut"];
+                };
+            };
+            /** @description No token, or an unknown one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not healthy */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HealthDetailsOut"];
                 };
             };
         };

@@ -18,6 +18,7 @@ from web.conftest import settings_for
 # One call of every endpoint, with arguments of the right kinds.
 CALLS: dict[str, tuple[Any, ...]] = {
     "health": (),
+    "health_details": (),
     "login": ("admin", "secret"),
     "create_token": ("script",),
     "create_study": ("paper-ballthrow",),

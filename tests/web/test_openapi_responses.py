@@ -56,7 +56,8 @@ def test_every_refusal_is_a_problem_and_nothing_is_left_to_default(
     for method, path, operation in _operations(document):
         for status, response in operation["responses"].items():
             assert status != "default", (method, path)
-            if int(status) >= 400 and (method, path, status) != ("get", "/api/health", "503"):
+            health = path in ("/api/health", "/api/health/details") and status == "503"
+            if int(status) >= 400 and not health:
                 assert response["content"] == {MEDIA_TYPE: {"schema": {"$ref": PROBLEM_REF}}}
     schemas = document["components"]["schemas"]
     assert "HTTPValidationError" not in schemas
@@ -67,10 +68,22 @@ def test_every_refusal_is_a_problem_and_nothing_is_left_to_default(
     }
 
 
+def test_only_the_health_status_is_open_and_its_details_need_a_token(
+    document: dict[str, Any],
+) -> None:
+    paths = document["paths"]
+    assert "security" not in paths["/api/health"]["get"]
+    assert paths["/api/health/details"]["get"]["security"]
+    open_health = paths["/api/health"]["get"]["responses"]["200"]["content"]["application/json"]
+    schema = document["components"]["schemas"][open_health["schema"]["$ref"].rsplit("/", 1)[1]]
+    assert set(schema["properties"]) == {"status", "failed"}
+
+
 @pytest.mark.parametrize(
     ("method", "path", "statuses"),
     [
         ("get", "/api/health", {"503"}),
+        ("get", "/api/health/details", {"401", "503"}),
         ("get", "/api/studies", {"401", "503"}),
         ("post", "/api/auth/login", {"400", "401", "413", "415", "422", "429", "503"}),
         ("get", "/api/questionnaire/{token}", {"404", "422", "503"}),

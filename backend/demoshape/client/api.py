@@ -172,8 +172,12 @@ class Endpoints(ABC, Generic[R]):
     # -- health, sign-in and tokens -----------------------------------------------------------
 
     def health(self) -> R:
-        """``ok`` (200); ``degraded`` or ``unavailable`` (503) with the failed checks."""
+        """``ok`` (200); ``degraded`` or ``unavailable`` (503) naming the failed checks."""
         return self._send(Call("GET", paths.HEALTH, 200))
+
+    def health_details(self) -> R:
+        """As :meth:`health`, with what each check found (an experimenter's token)."""
+        return self._send(Call("GET", paths.HEALTH_DETAILS, 200))
 
     def login(self, username: str, password: str) -> R:
         """A new Bearer token for an experimenter's credentials (``token``, ``name``)."""

@@ -15,6 +15,7 @@ Id = int | str
 """A path parameter: a database id, or any text (tests send ids that are not numbers)."""
 
 HEALTH = "/api/health"
+HEALTH_DETAILS = "/api/health/details"
 LOGIN = "/api/auth/login"
 TOKENS = "/api/tokens"
 STUDIES = "/api/studies"
@@ -37,6 +38,7 @@ QUESTIONNAIRE = "/api/questionnaire/{token}"
 
 TEMPLATES = (
     HEALTH,
+    HEALTH_DETAILS,
     LOGIN,
     TOKENS,
     STUDIES,

@@ -1,4 +1,9 @@
-"""``GET /api/health``: the checks of :mod:`demoshape.services.health`; 503 unless ``ok``."""
+"""``GET /api/health`` (anyone: the status and the failed checks' names) and
+``GET /api/health/details`` (experimenters: what each check found); 503 unless ``ok``.
+
+The open answer names no path, database or driver message: anyone who reaches the port may
+poll it (Docker does). The price is a second, authenticated call to see why a check failed.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +12,8 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Depends, Request, Response
 from pydantic import BaseModel, ConfigDict
 
-from demoshape.services.health import HealthChecks
+from demoshape.services.health import Health, HealthChecks
+from demoshape.web.deps import Experimenter
 from demoshape.web.routing import ApiRoute
 
 router = APIRouter(prefix="/api", tags=["health"], route_class=ApiRoute)
@@ -28,9 +34,14 @@ class HealthOut(BaseModel):
     model_config = ConfigDict(from_attributes=True)
 
     status: Literal["ok", "degraded", "unavailable"]
+    failed: list[str]
+
+
+class HealthDetailsOut(HealthOut):
+    """The server's health with what each check found."""
+
     database: str
     checks: dict[str, CheckOut]
-    failed: list[str]
 
 
 async def get_checks(request: Request) -> HealthChecks:
@@ -39,10 +50,26 @@ async def get_checks(request: Request) -> HealthChecks:
     return checks
 
 
-@router.get("/health", responses={503: {"model": HealthOut, "description": "Not healthy"}})
-def health(checks: Annotated[HealthChecks, Depends(get_checks)], response: Response) -> HealthOut:
-    """``ok`` (200), or ``degraded``/``unavailable`` (503) with the failed checks."""
-    result = HealthOut.model_validate(checks.run())
+def _run(checks: HealthChecks, response: Response) -> Health:
+    result = checks.run()
     if result.status != "ok":
         response.status_code = 503
     return result
+
+
+@router.get("/health", responses={503: {"model": HealthOut, "description": "Not healthy"}})
+def health(checks: Annotated[HealthChecks, Depends(get_checks)], response: Response) -> HealthOut:
+    """``ok`` (200), or ``degraded``/``unavailable`` (503) naming the failed checks."""
+    return HealthOut.model_validate(_run(checks, response))
+
+
+@router.get(
+    "/health/details",
+    dependencies=[Experimenter],
+    responses={503: {"model": HealthDetailsOut, "description": "Not healthy"}},
+)
+def health_details(
+    checks: Annotated[HealthChecks, Depends(get_checks)], response: Response
+) -> HealthDetailsOut:
+    """As ``/api/health``, with the database's dialect and what each check found."""
+    return HealthDetailsOut.model_validate(_run(checks, response))
