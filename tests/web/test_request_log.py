@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -11,6 +12,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient, paths
+from demoshape.services import questionnaire
 from web.conftest import TOKEN
 from web.server import Server
 from web.walk import walk
@@ -78,3 +80,32 @@ def test_the_server_writes_json_lines_and_no_access_log(tmp_path: Path) -> None:
     assert {(r["route"], r["status"]) for r in requests} == {("/api/health", 200)}
     assert "HTTP/1.1" not in log  # uvicorn's access log is off
     assert "probe" not in log
+
+
+def test_an_unexpected_error_logs_the_route_template_never_the_path(
+    client: TestClient,
+    api: ApiClient,
+    study_id: int,
+    monkeypatch: pytest.MonkeyPatch,
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    token = api.enrol(study_id)["questionnaire_url"].rsplit("/", 1)[1]
+
+    def broken(context: object, token: str) -> None:
+        raise RuntimeError(f"a defect while reading {token}")
+
+    monkeypatch.setattr(questionnaire, "questionnaire", broken)
+    with caplog.at_level(logging.INFO):
+        response = api.with_headers({"Authorization": ""}).raw.questionnaire(token)
+    assert response.status_code == 500
+    errors = [r for r in caplog.records if r.name == "demoshape.web"]
+    assert len(errors) == 1
+    message = errors[0].getMessage()
+    request_id = response.headers["x-request-id"]
+    assert f"GET /api/questionnaire/{{token}} (request {request_id})" in message
+    assert "RuntimeError" in message and "broken" in message  # the type and the frame
+    ours = [r for r in caplog.records if r.name.startswith("demoshape")]  # not the test's httpx
+    assert {r.name for r in ours} == {"demoshape.web", "demoshape.requests"}
+    for record in ours:
+        assert token not in record.getMessage() + str(record.exc_info) + str(record.exc_text)
+        assert token not in json.dumps(getattr(record, "fields", None))

@@ -7,9 +7,12 @@ header or a body: no participant code, questionnaire token or credential reaches
 A pure ASGI middleware, without BaseHTTPMiddleware's task and streams per request: what it
 costs (tens of microseconds, on the event loop) is mostly the log record and its JSON.
 
-It is also where an unexpected exception ends: logged with its traceback on ``demoshape.web``
-and answered with a 500 problem carrying the request id, instead of reaching the server,
-which would close the keep-alive connection and send a bare 500.
+It is also where an unexpected exception ends: logged on ``demoshape.web`` with the route's
+template, the request id, the exception's type and its frames, and answered with a 500
+problem carrying the request id, instead of reaching the server, which would close the
+keep-alive connection and send a bare 500. The exception's message is not logged: it may
+quote the request (a questionnaire token in a path, a SQL statement's parameters). The price
+is that the message has to be found again from the frames.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import logging
 import os
 import sys
 import time
+import traceback
 from datetime import UTC, datetime
 from typing import Any
 
@@ -81,8 +85,10 @@ class RequestLog:
 
         try:
             await self.app(scope, receive, send_tagged)
-        except Exception:
-            _errors.exception("unhandled error (request %s)", request_id)
+        except Exception as exc:
+            route = getattr(scope.get("route"), "path", None)
+            where = f"{scope['method']} {route} (request {request_id})"
+            _errors.error("unhandled %s on %s\n%s", _types(exc), where, _frames(exc))
             if status:
                 raise
             await send_problem(scope, send_tagged, 500, "an unexpected error; nothing was stored")
@@ -96,6 +102,21 @@ class RequestLog:
                 "duration_ms": round((time.perf_counter() - start) * 1000, 3),
             }
             LOGGER.info("request", extra={"fields": fields})
+
+
+def _types(exc: BaseException) -> str:
+    """The exception's type and those of its causes, outermost first."""
+    names: list[str] = []
+    seen: BaseException | None = exc
+    while seen is not None and len(names) < 10:
+        names.append(type(seen).__name__)
+        seen = seen.__cause__ or seen.__context__
+    return " from ".join(names)
+
+
+def _frames(exc: BaseException) -> str:
+    """Where the exception was raised: its traceback's frames, without its message."""
+    return "".join(traceback.format_tb(exc.__traceback__)).rstrip()
 
 
 def install(app: FastAPI) -> None:
