@@ -267,8 +267,23 @@ def to_json(records: StudyRecords) -> dict[str, Any]:
     }
 
 
+_FORMULA_STARTS = ("=", "+", "-", "@")
+
+
+def spreadsheet_text(value: str) -> str:
+    """A free-text cell a spreadsheet will not evaluate: ``'`` before a formula's start.
+
+    Only text cells (codes, names, reasons) go through this, never a number: a negative
+    position stays a number for the analysis that reads the file back.
+    """
+    if value.startswith(("\t", "\r")) or value.lstrip().startswith(_FORMULA_STARTS):
+        return "'" + value
+    return value
+
+
 def to_csv(records: StudyRecords) -> str:
-    """One row per demonstration (practice, invalid and voided ones included)."""
+    """One row per demonstration (practice, invalid and voided ones included); free-text
+    cells that a spreadsheet would evaluate as a formula start with ``'``."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
@@ -278,12 +293,12 @@ def to_csv(records: StudyRecords) -> str:
             writer.writerow(
                 [
                     records.study_id,
-                    p.code,
+                    spreadsheet_text(p.code),
                     p.ordinal,
                     d.id,
-                    d.phase,
-                    d.task,
-                    d.condition or "",
+                    spreadsheet_text(d.phase),
+                    spreadsheet_text(d.task),
+                    spreadsheet_text(d.condition or ""),
                     position,
                     d.step_index,
                     d.attempt,
@@ -295,11 +310,11 @@ def to_csv(records: StudyRecords) -> str:
                     "" if d.target_interval is None else d.target_interval,
                     "" if d.robot_to_target_m is None else repr(d.robot_to_target_m),
                     "" if d.base_offset_m is None else repr(d.base_offset_m),
-                    d.planner_name or "",
-                    d.planner_checksum or "",
+                    spreadsheet_text(d.planner_name or ""),
+                    spreadsheet_text(d.planner_checksum or ""),
                     d.created_at.isoformat(),
                     d.voided_at.isoformat() if d.voided_at else "",
-                    d.void_reason or "",
+                    spreadsheet_text(d.void_reason or ""),
                     d.replaces_id or "",
                 ]
             )
