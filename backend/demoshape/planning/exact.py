@@ -83,7 +83,7 @@ class SolvedPolicy:
         arrays = {f"layer_{k:04d}": layer for k, layer in enumerate(self.actions)}
         buffer = io.BytesIO()
         np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)  # type: ignore[arg-type]
-        path.parent.mkdir(parents=True, exist_ok=True)
+        path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
         tmp = path.with_name(path.name + ".tmp")
         tmp.write_bytes(buffer.getvalue())
         tmp.replace(path)

@@ -19,7 +19,7 @@ from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
 from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
-from demoshape.store.database import Database, sqlite_file
+from demoshape.store.database import Database, private_dir, sqlite_file
 from demoshape.store.migrate import upgrade
 from demoshape.store.models import Participant, ProtocolVersion
 from demoshape.store.types import utc_now
@@ -35,6 +35,7 @@ class ServiceContext:
     ) -> None:
         self.database = database
         self.data_dir = Path(data_dir)
+        private_dir(self.data_dir)  # its planners, models and SQLite file: the owner's only
         self.clock = clock
         self.planners = PlannerCache(self.data_dir)
         self.records = RecordsCache()

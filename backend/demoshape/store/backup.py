@@ -28,7 +28,12 @@ from sqlalchemy import URL, inspect, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.exc import DBAPIError
 
-from demoshape.store.database import BUSY_TIMEOUT_MS, make_engine, sqlite_file
+from demoshape.store.database import (
+    BUSY_TIMEOUT_MS,
+    make_engine,
+    private_database,
+    sqlite_file,
+)
 from demoshape.store.migrate import is_known, upgrade
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
@@ -173,6 +178,7 @@ def _atomic(target: Path) -> Iterator[Path]:
     temp = Path(name)
     try:
         yield temp
+        temp.chmod(0o600)  # pg_dump or SQLite may have recreated it with the umask's mode
         _fsync(temp, os.O_RDONLY)
         temp.replace(target)
         _fsync(target.parent, os.O_RDONLY | os.O_DIRECTORY)
@@ -206,7 +212,7 @@ def _sqlite_copy(database: Path, temp: Path) -> None:
 
 
 def _sqlite_restore(source: Path, database: Path) -> None:
-    database.parent.mkdir(parents=True, exist_ok=True)
+    private_database(database)
     try:
         with (
             closing(_connect(source, "ro")) as backup_file,

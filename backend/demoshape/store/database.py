@@ -8,6 +8,10 @@ on SQLite's busy handler, which sleeps in steps of milliseconds.
 process (SIGKILL included) but not a power cut; ``FULL`` also fsyncs every commit (about 4 ms
 on a laptop SSD).
 
+The database file, its ``-wal`` and ``-shm`` files and the data folder are the owner's only
+(0600, 0700) whatever the umask: the file is created (or tightened) before SQLite opens it,
+and SQLite gives the ``-wal`` and ``-shm`` files the database file's mode.
+
 PostgreSQL (``postgresql+psycopg://user:password@host/dbname``) uses the same models and
 migrations; only the engine options differ: a pool checked before use, sized for the server's
 request threads, and READ COMMITTED transactions, in which a participant's lock-version bump
@@ -16,6 +20,7 @@ that lost a race updates no row (a conflict) rather than failing as a serializat
 
 from __future__ import annotations
 
+import os
 import threading
 from collections.abc import Iterator
 from contextlib import AbstractContextManager, contextmanager, nullcontext
@@ -41,10 +46,40 @@ def sqlite_file(url: str) -> Path | None:
     return Path(parsed.database)
 
 
+def _tighten(path: Path, mode: int) -> None:
+    # Another user's file or folder (a bind mount, say) keeps its owner's choice: chmod would
+    # fail and stop the server.
+    if path.stat().st_uid == os.getuid():
+        path.chmod(mode)
+
+
+def private_dir(path: Path) -> None:
+    """Create ``path`` (and its parents) if missing; ``path`` itself becomes 0700."""
+    path.mkdir(parents=True, exist_ok=True, mode=0o700)
+    _tighten(path, 0o700)
+
+
+def private_file(path: Path) -> None:
+    """Create ``path`` empty if missing; it becomes 0600 whatever the umask."""
+    os.close(os.open(path, os.O_WRONLY | os.O_CREAT, 0o600))
+    _tighten(path, 0o600)
+
+
+def private_database(database: Path) -> None:
+    """The SQLite file and any ``-wal``/``-shm`` beside it made 0600 (created if missing)."""
+    if not database.parent.is_dir():
+        private_dir(database.parent)
+    private_file(database)
+    for suffix in ("-wal", "-shm"):
+        beside = database.with_name(database.name + suffix)
+        if beside.exists():
+            _tighten(beside, 0o600)
+
+
 def _sqlite_engine(url: str, begin: str, synchronous: str) -> Engine:
     database = sqlite_file(url)
     if database is not None:
-        database.parent.mkdir(parents=True, exist_ok=True)
+        private_database(database)
     engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000})
 
     @event.listens_for(engine, "connect")
