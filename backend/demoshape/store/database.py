@@ -9,8 +9,8 @@ process (SIGKILL included) but not a power cut; ``FULL`` also fsyncs every commi
 on a laptop SSD).
 
 The database file, its ``-wal`` and ``-shm`` files and the data folder are the owner's only
-(0600, 0700) whatever the umask: the file is created (or tightened) before SQLite opens it,
-and SQLite gives the ``-wal`` and ``-shm`` files the database file's mode.
+(0600, 0700) whatever the umask: the file is created (or tightened) before each new pooled
+connection opens it, and SQLite gives the ``-wal`` and ``-shm`` files the database file's mode.
 
 PostgreSQL (``postgresql+psycopg://user:password@host/dbname``) uses the same models and
 migrations; only the engine options differ: a pool checked before use, sized for the server's
@@ -78,9 +78,13 @@ def private_database(database: Path) -> None:
 
 def _sqlite_engine(url: str, begin: str, synchronous: str) -> Engine:
     database = sqlite_file(url)
-    if database is not None:
-        private_database(database)
     engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000})
+
+    @event.listens_for(engine, "do_connect")
+    def _private(*_args: Any) -> None:
+        # Before SQLite opens (or creates) the file: an engine that never connects creates none.
+        if database is not None:
+            private_database(database)
 
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_connection: Any, _record: Any) -> None:
