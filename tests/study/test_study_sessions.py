@@ -22,7 +22,7 @@ from demoshape.study.errors import (
     PlannerUnavailableError,
     StateConflictError,
 )
-from demoshape.study.protocol import Geometry, PlannerSpec, paper_ballthrow
+from demoshape.study.protocol import Geometry, PlannerSpec, Protocol, paper_ballthrow
 from demoshape.study.records import Throw
 from demoshape.study.steps import StepKind, plan_steps
 from study.conftest import Clock
@@ -141,15 +141,37 @@ def test_the_planner_is_solved_once_and_checked_when_loaded(tmp_path: Path) -> N
         planners.PlannerCache(tmp_path).get(protocol)
 
 
+def _ppo(model_path: str) -> Protocol:
+    spec = PlannerSpec(kind="ppo", model_path=model_path)
+    return paper_ballthrow().model_copy(update={"planner": spec})
+
+
 def test_a_missing_or_broken_ppo_model_is_refused(tmp_path: Path) -> None:
-    missing = PlannerSpec(kind="ppo", model_path=str(tmp_path / "missing.zip"))
-    with pytest.raises(InvalidInputError):
-        planners.prepare(paper_ballthrow().model_copy(update={"planner": missing}), tmp_path)
-    broken = tmp_path / "broken.zip"
+    models = planners.models_dir(tmp_path)
+    models.mkdir()
+    with pytest.raises(InvalidInputError, match="does not exist"):
+        planners.prepare(_ppo(str(models / "missing.zip")), tmp_path)
+    broken = models / "broken.zip"
     broken.write_bytes(b"not a model")
-    spec = PlannerSpec(kind="ppo", model_path=str(broken))
-    with pytest.raises(InvalidInputError):
-        planners.prepare(paper_ballthrow().model_copy(update={"planner": spec}), tmp_path)
+    for path in (str(broken), "broken.zip"):  # absolute, or relative to the models folder
+        with pytest.raises(InvalidInputError, match="not a usable PPO model"):
+            planners.prepare(_ppo(path), tmp_path)
+
+
+def test_a_ppo_model_outside_the_models_folder_is_refused_alike(tmp_path: Path) -> None:
+    models = planners.models_dir(tmp_path)
+    models.mkdir()
+    outside = tmp_path / "elsewhere.zip"
+    outside.write_bytes(b"not a model")
+    (models / "link.zip").symlink_to(outside)
+    messages = set()
+    for path in (str(outside), str(tmp_path / "missing.zip"), "../elsewhere.zip", "link.zip"):
+        with pytest.raises(InvalidInputError) as refused:
+            planners.prepare(_ppo(path), tmp_path)
+        assert refused.value.field == "protocol.planner.model_path"
+        messages.add(str(refused.value))
+    assert len(messages) == 1  # nothing says whether the file exists
+    assert "DEMOSHAPE_DATA_DIR/models" in messages.pop()
 
 
 def test_a_refused_write_leaves_the_session_readable(context: ServiceContext) -> None:

@@ -144,3 +144,20 @@ def test_an_exact_planner_too_slow_to_solve_in_the_request_is_a_field_error(
     response = api.raw.create_study(protocol=protocol)
     assert response.status_code == 422, response.text
     assert _fields(response) == ["protocol.demonstrations_per_block"]
+
+
+def test_a_ppo_model_outside_the_data_folders_models_is_a_field_error(
+    api: ApiClient, tmp_path: Path
+) -> None:
+    existing = tmp_path / "model.zip"  # a file the server can read, outside data/models
+    existing.write_bytes(b"not a model")
+    answers = []
+    for path in (str(existing), str(tmp_path / "no-such-file")):
+        response = api.raw.create_study(
+            protocol=_protocol(planner={"kind": "ppo", "model_path": path})
+        )
+        assert response.status_code == 422, response.text
+        assert _fields(response) == ["protocol.planner.model_path"]
+        answers.append(response.json()["errors"][0]["message"])
+    assert answers[0] == answers[1]
+    assert str(tmp_path) not in response.text

@@ -1,6 +1,7 @@
 """The protocol's planners: solved or checked once at study creation, loaded from disk after.
 
-Exact policies live in ``<data_dir>/cache/exact-<problem key>-<objective>.npz``. A request
+Exact policies live in ``<data_dir>/cache/exact-<problem key>-<objective>.npz``, PPO models
+in ``<data_dir>/models`` (a protocol naming a file anywhere else is refused). A request
 never solves anything: :meth:`PlannerCache.get` only loads a file and checks its checksum.
 """
 
@@ -38,7 +39,23 @@ def planner_file(data_dir: Path, protocol: Protocol) -> Path | None:
         return None
     if spec.kind == "exact":
         return policy_path(data_dir, protocol)
-    return Path(str(spec.model_path))
+    return model_file(data_dir, protocol)
+
+
+def models_dir(data_dir: Path) -> Path:
+    """The folder PPO model files are loaded from: ``<data_dir>/models``."""
+    return Path(data_dir) / "models"
+
+
+def model_file(data_dir: Path, protocol: Protocol) -> Path:
+    """The PPO model file of ``protocol`` (relative paths are under :func:`models_dir`),
+    with its symbolic links followed; it may lie outside the folder (see :func:`_contained`)."""
+    return (models_dir(data_dir) / str(protocol.planner.model_path)).resolve()
+
+
+def _contained(data_dir: Path, model: Path) -> bool:
+    # A protocol comes from a client: it may name only files the operator put in the folder.
+    return model.is_relative_to(models_dir(data_dir).resolve())
 
 
 def file_sha256(path: Path) -> str:
@@ -53,8 +70,9 @@ def file_sha256(path: Path) -> str:
 def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     """Make the protocol's planner available on disk; return the protocol with its checksum.
 
-    Exact: solve the policy unless a valid cached file exists. PPO: the model file must load
-    and be trained for the protocol's problem; its sha256 is recorded. Adaptive: nothing to
+    Exact: solve the policy unless a valid cached file exists. PPO: the model file must be in
+    ``<data_dir>/models``, load and be trained for the protocol's problem; its sha256 is
+    recorded. Adaptive: nothing to
     prepare; its checksum names its problem and aim grid. Raises
     :class:`InvalidInputError` for an unusable model or an exact problem too large to solve,
     also when the planner differs from the checksum the protocol gives (the client's error).
@@ -74,8 +92,13 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
         cached = _cached_policy_checksum(path, protocol)
         checksum = cached or solve(protocol.problem(), Objective(spec.objective)).save(path)
     else:
-        model = Path(str(spec.model_path))
+        model = model_file(data_dir, protocol)
         field = "protocol.planner.model_path"
+        if not _contained(data_dir, model):
+            # The same answer whether or not the file exists: no probing of the server's disk.
+            raise InvalidInputError(
+                field, "the PPO model must be a file in DEMOSHAPE_DATA_DIR/models"
+            )
         if not model.is_file():
             raise InvalidInputError(field, f"the PPO model file {model} does not exist")
         checksum = file_sha256(model)
@@ -184,7 +207,9 @@ class PlannerCache:
             if exact.checksum != checksum:
                 raise PlannerUnavailableError(f"{path} is not the protocol's policy")
             return exact
-        model = Path(str(protocol.planner.model_path))
+        model = model_file(self.data_dir, protocol)
+        if not _contained(self.data_dir, model):
+            raise PlannerUnavailableError("the PPO model is outside DEMOSHAPE_DATA_DIR/models")
         if not model.is_file() or file_sha256(model) != checksum:
             raise PlannerUnavailableError(f"the PPO model file {model} is missing or changed")
         return load_ppo(model)

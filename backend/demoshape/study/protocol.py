@@ -92,8 +92,10 @@ class PlannerSpec(_Frozen):
     """The active condition's planner; ``checksum`` is filled in when the study is created.
 
     ``exact`` follows the paper's policy (solved once, cached on disk); ``ppo`` a trained model
-    file; ``adaptive`` learns this teacher's bias and spread and aims anywhere the robot's travel
-    allows, re-planning at each demonstration (fast enough for the request path).
+    file, ``model_path``, which must resolve inside ``DEMOSHAPE_DATA_DIR/models`` (a relative
+    path is taken from there; checked where the study is created); ``adaptive`` learns this
+    teacher's bias and spread and aims anywhere the robot's travel allows, re-planning at each
+    demonstration (fast enough for the request path).
     """
 
     kind: Literal["exact", "ppo", "adaptive"]
