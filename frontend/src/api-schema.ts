@@ -37,9 +37,29 @@ export interface paths {
         };
         /**
          * Health
-         * @description ``ok`` (200), or ``degraded``/``unavailable`` (503) with the failed checks.
+         * @description ``ok`` (200), or ``degraded``/``unavailable`` (503) naming the failed checks.
          */
         get: operations["health_api_health_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/health/details": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Health Details
+         * @description As ``/api/health``, with the database's dialect and what each check found.
+         */
+        get: operations["health_details_api_health_details_get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -284,13 +304,15 @@ export interface paths {
         };
         /**
          * Get Questionnaire
-         * @description The items in the participant's stored order, and whether it is open.
+         * @description The items in the participant's stored order, and whether it is open; once
+         *     submitted, only that it was.
          */
         get: operations["get_questionnaire_api_questionnaire__token__get"];
         put?: never;
         /**
          * Submit Questionnaire
-         * @description The one submission; every item needs a score on the scale.
+         * @description The one submission; every item needs a score on the scale. The answer says only
+         *     that it was submitted; a second submission is refused (409).
          */
         post: operations["submit_questionnaire_api_questionnaire__token__post"];
         delete?: never;
@@ -687,16 +709,29 @@ export interface components {
             travel_min: number;
         };
         /**
-         * HealthOut
-         * @description The server's health; ``failed`` names the checks that did not pass.
+         * HealthDetailsOut
+         * @description The server's health with what each check found.
          */
-        HealthOut: {
+        HealthDetailsOut: {
             /** Checks */
             checks: {
                 [key: string]: components["schemas"]["CheckOut"];
             };
             /** Database */
             database: string;
+            /** Failed */
+            failed: string[];
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "ok" | "degraded" | "unavailable";
+        };
+        /**
+         * HealthOut
+         * @description The server's health; ``failed`` names the checks that did not pass.
+         */
+        HealthOut: {
             /** Failed */
             failed: string[];
             /**
@@ -838,8 +873,10 @@ export interface components {
          * @description The active condition's planner; ``checksum`` is filled in when the study is created.
          *
          *     ``exact`` follows the paper's policy (solved once, cached on disk); ``ppo`` a trained model
-         *     file; ``adaptive`` learns this teacher's bias and spread and aims anywhere the robot's travel
-         *     allows, re-planning at each demonstration (fast enough for the request path).
+         *     file, ``model_path``, which must resolve inside ``DEMOSHAPE_DATA_DIR/models`` (a relative
+         *     path is taken from there; checked where the study is created); ``adaptive`` learns this
+         *     teacher's bias and spread and aims anywhere the robot's travel allows, re-planning at each
+         *     demonstration (fast enough for the request path).
          */
         PlannerSpec: {
             /** Checksum */
@@ -966,7 +1003,8 @@ export interface components {
         };
         /**
          * QuestionnaireOut
-         * @description The participant's questionnaire, items in their stored order.
+         * @description The participant's questionnaire, items in their stored order. Once submitted it
+         *     says only that: no participant code, no items, no answers (``answers`` is null).
          */
         QuestionnaireOut: {
             /** Answers */
@@ -982,7 +1020,7 @@ export interface components {
             /** Open */
             open: boolean;
             /** Participant Code */
-            participant_code: string;
+            participant_code: string | null;
             /** Scale Max */
             scale_max: number;
             /** Scale Min */
@@ -1386,6 +1424,44 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HealthOut"];
+                };
+            };
+        };
+    };
+    health_details_api_health_details_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HealthDetailsOut"];
+                };
+            };
+            /** @description No token, or an unknown one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not healthy */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HealthDetailsOut"];
                 };
             };
         };
