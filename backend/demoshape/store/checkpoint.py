@@ -14,14 +14,20 @@ from pathlib import Path
 
 from demoshape.store.database import BUSY_TIMEOUT_MS
 
+CHECKPOINTS = threading.Lock()
+"""Held by every checkpoint this process runs (the passive ones here, an erasure's truncating
+one): two at once on separate connections can fail with a disk I/O error."""
 
-def checkpoint_once(database: Path) -> tuple[int, int, int]:
-    """One passive checkpoint: (busy, WAL frames, frames checkpointed), as SQLite reports."""
-    connection = sqlite3.connect(database, timeout=BUSY_TIMEOUT_MS / 1000)
-    try:
-        row = connection.execute("PRAGMA wal_checkpoint(PASSIVE)").fetchone()
-    finally:
-        connection.close()
+
+def checkpoint_once(database: Path, mode: str = "PASSIVE") -> tuple[int, int, int]:
+    """One checkpoint (``PASSIVE`` or ``TRUNCATE``): (busy, WAL frames, frames checkpointed),
+    as SQLite reports."""
+    with CHECKPOINTS:
+        connection = sqlite3.connect(database, timeout=BUSY_TIMEOUT_MS / 1000)
+        try:
+            row = connection.execute(f"PRAGMA wal_checkpoint({mode})").fetchone()
+        finally:
+            connection.close()
     return int(row[0]), int(row[1]), int(row[2])
 
 

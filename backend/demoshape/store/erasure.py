@@ -17,7 +17,7 @@ from pathlib import Path
 from sqlalchemy import delete, func, select
 from sqlalchemy.orm import Session
 
-from demoshape.store.database import BUSY_TIMEOUT_MS
+from demoshape.store.checkpoint import checkpoint_once
 from demoshape.store.models import (
     ApiToken,
     Demographics,
@@ -82,10 +82,10 @@ def token_owner(session: Session, digest: str) -> tuple[str, str | None] | None:
 
 def truncate_wal(database: Path) -> bool:
     """Checkpoint the whole WAL into ``database`` and truncate it; ``False`` if a reader of
-    the log outlasted the busy timeout (the log was then left as it was)."""
-    connection = sqlite3.connect(database, timeout=BUSY_TIMEOUT_MS / 1000)
+    the log outlasted the busy timeout or SQLite refused the checkpoint (the log was then left
+    as it was: the erasure stands, and the log's old frames are overwritten as it is reused)."""
     try:
-        busy = connection.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()[0]
-    finally:
-        connection.close()
-    return int(busy) == 0
+        busy, _frames, _done = checkpoint_once(database, "TRUNCATE")
+    except sqlite3.OperationalError:
+        return False
+    return busy == 0
