@@ -7,7 +7,6 @@ import struct
 from pathlib import Path
 from typing import Any
 
-import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 
@@ -25,6 +24,8 @@ from demoshape.store.models import (
     RefusedEntry,
     SessionEvent,
 )
+from demoshape.web.app import create_app
+from web.conftest import AUTH, settings_for
 from web.walk import walk
 
 PER_PARTICIPANT = (Demonstration, SessionEvent, QuestionnaireResponse, Demographics, RefusedEntry)
@@ -205,12 +206,17 @@ def _holds(path: Path, needles: list[bytes]) -> list[bytes]:
     return [needle for needle in needles if needle in data]
 
 
-def test_no_byte_of_an_erased_participant_is_left_in_the_sqlite_files(
-    api: ApiClient, client: TestClient, study_id: int
-) -> None:
+def test_no_byte_of_an_erased_participant_is_left_in_the_sqlite_files(tmp_path: Path) -> None:
+    # SQLite only: a PostgreSQL server's files are its own, out of the app's reach.
+    with TestClient(create_app(settings_for(tmp_path)), headers=AUTH) as client:
+        _search_the_files_after_an_erasure(client)
+
+
+def _search_the_files_after_an_erasure(client: TestClient) -> None:
+    api = ApiClient(client)
+    study_id = int(api.create_study("paper-ballthrow")["id"])
     database = sqlite_file(_context(client).database.url)
-    if database is None:
-        pytest.skip("PostgreSQL's files are the server's own")
+    assert database is not None
     erased = _full_participant(api, study_id, 4)
     _full_participant(api, study_id, 5, distinctive=False)
     needles = [
