@@ -8,11 +8,17 @@ import socket
 import ssl
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
+import pytest
 
+from databases import fresh_database
 from demoshape.client import paths
 from web.conftest import TOKEN
 
@@ -96,3 +102,28 @@ class Server:
             self.process.terminate()
             self.process.wait(timeout=10)
         self.process = None
+
+
+@contextmanager
+def server_on_each_backend(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory, label: str
+) -> Iterator[Server]:
+    """A started server on a fresh database of ``request.param``'s backend, stopped after."""
+    root = tmp_path_factory.mktemp(label)
+    with fresh_database(str(request.param), root, request) as url:
+        running = Server(root, url)
+        running.start()
+        yield running
+        running.stop()
+
+
+def race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
+    """Run ``calls`` at once: every thread waits at a barrier, then sends."""
+    barrier = threading.Barrier(len(calls))
+
+    def run(call: Callable[[], httpx.Response]) -> httpx.Response:
+        barrier.wait()
+        return call()
+
+    with ThreadPoolExecutor(len(calls)) as pool:
+        return list(pool.map(run, calls))

@@ -6,21 +6,18 @@ either lands before the erasure (and is deleted with the rest) or finds no parti
 
 from __future__ import annotations
 
-import threading
-from collections.abc import Callable, Iterator
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterator
 from functools import partial
 
-import httpx
 import pytest
 from sqlalchemy import func, select
 
-from databases import BACKENDS, fresh_database
+from databases import BACKENDS
 from demoshape.client import connect
 from demoshape.store.database import make_engine
 from demoshape.store.models import Demonstration, Participant
 from web.conftest import TOKEN
-from web.server import Server
+from web.server import Server, race, server_on_each_backend
 
 ROUNDS = 6
 
@@ -30,23 +27,8 @@ def server(
     request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> Iterator[Server]:
     """One server per backend for this module's tests."""
-    root = tmp_path_factory.mktemp("erasure-races")
-    with fresh_database(str(request.param), root, request) as url:
-        running = Server(root, url)
-        running.start()
+    with server_on_each_backend(request, tmp_path_factory, "erasure-races") as running:
         yield running
-        running.stop()
-
-
-def _race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
-    barrier = threading.Barrier(len(calls))
-
-    def run(call: Callable[[], httpx.Response]) -> httpx.Response:
-        barrier.wait()
-        return call()
-
-    with ThreadPoolExecutor(len(calls)) as pool:
-        return list(pool.map(run, calls))
 
 
 def _stored(server: Server, participant_id: int) -> tuple[int, int]:
@@ -72,7 +54,7 @@ def test_a_throw_raced_against_an_erasure_is_never_left_behind(server: Server) -
             pid = api.enrol(study_id)["id"]
             api.submit_demonstration(pid, {"landing_distance_m": 0.9})
             throw = {"landing_distance_m": 1.1}
-            erased, thrown = _race(
+            erased, thrown = race(
                 [
                     partial(eraser.raw.erase, pid, "the participant asked"),
                     partial(station.raw.submit_demonstration, pid, throw, if_match=None),

@@ -7,10 +7,8 @@ counterbalancing exact.
 
 from __future__ import annotations
 
-import threading
 from collections import Counter
-from collections.abc import Callable, Iterator
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterator
 from contextlib import AbstractContextManager, ExitStack
 from functools import partial
 from typing import Any
@@ -18,10 +16,10 @@ from typing import Any
 import httpx
 import pytest
 
-from databases import BACKENDS, fresh_database
+from databases import BACKENDS
 from demoshape.client import ApiClient, connect
 from web.conftest import TOKEN
-from web.server import Server
+from web.server import Server, race, server_on_each_backend
 
 ROUNDS = 8
 
@@ -31,24 +29,8 @@ def server(
     request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> Iterator[Server]:
     """One server per backend for this module's tests (each makes its own study)."""
-    root = tmp_path_factory.mktemp("races")
-    with fresh_database(str(request.param), root, request) as url:
-        running = Server(root, url)
-        running.start()
+    with server_on_each_backend(request, tmp_path_factory, "races") as running:
         yield running
-        running.stop()
-
-
-def _race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
-    """Run ``calls`` at once: every thread waits at a barrier, then sends."""
-    barrier = threading.Barrier(len(calls))
-
-    def run(call: Callable[[], httpx.Response]) -> httpx.Response:
-        barrier.wait()
-        return call()
-
-    with ThreadPoolExecutor(len(calls)) as pool:
-        return list(pool.map(run, calls))
 
 
 def _client(server: Server) -> AbstractContextManager[ApiClient]:
@@ -88,7 +70,7 @@ def test_two_stations_submitting_the_same_throw_never_both_succeed(server: Serve
         pid = _participant(api)
         for round_ in range(ROUNDS):
             seen = _etag(api, pid)
-            responses = _race(
+            responses = race(
                 [
                     partial(
                         client.raw.submit_demonstration,
@@ -121,13 +103,13 @@ def test_a_stale_station_cannot_void_or_pause(server: Server) -> None:
         misread = partial(
             second.raw.correct_demonstration, pid, demo, "misread", wrong, if_match=seen
         )
-        _one_won(_race([again, misread]), 201)
+        _one_won(race([again, misread]), 201)
         assert sum(d["voided_at"] is None for d in _demonstrations(api, pid)) == 1
 
         seen = _etag(api, pid)
         pause = partial(first.raw.pause, pid, if_match=seen)
         withdraw = partial(second.raw.withdraw, pid, "asked to stop", if_match=seen)
-        _one_won(_race([pause, withdraw]), 200)
+        _one_won(race([pause, withdraw]), 200)
         assert api.session(pid)["state"] in ("paused", "withdrawn")
 
 
@@ -157,7 +139,7 @@ def test_a_double_click_raced_from_two_connections_stores_once(server: Server) -
         for round_ in range(ROUNDS):
             key = f"double-{round_}"
             body = {"landing_distance_m": 0.6 + 0.05 * round_}
-            responses = _race(
+            responses = race(
                 [
                     partial(c.raw.submit_demonstration, pid, body, idempotency_key=key)
                     for c in (first, second)
@@ -189,7 +171,7 @@ def test_twenty_enrolments_raced_from_many_stations_stay_balanced(server: Server
         study_id = study.json()["id"]
         with ExitStack() as stack:
             clients = [stack.enter_context(_client(server)) for _ in range(20)]
-            responses = _race([partial(c.raw.enrol, study_id) for c in clients])
+            responses = race([partial(c.raw.enrol, study_id) for c in clients])
         assert [r.status_code for r in responses] == [201] * 20, [r.text for r in responses]
         enrolled = [r.json() for r in responses]
         assert len({p["code"] for p in enrolled}) == 20
