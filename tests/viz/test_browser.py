@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from playwright.sync_api import Playwright
+from playwright.sync_api import Page, Playwright
 
 from demoshape.services.context import ServiceContext
 from demoshape.sim.teacher import SimulatedTeacher
@@ -22,6 +22,24 @@ pytestmark = pytest.mark.slow
 
 def _pixels(png: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def _robot_toggle(page: Page, viz: VizHandle, deadline_s: float) -> tuple[bytes, int]:
+    """A screenshot with the robot and how many pixels hiding it changes, polled until the
+    meshes have arrived and rendered (the change exceeds 2 000 pixels) or the deadline."""
+    started, changed, with_robot = time.monotonic(), 0, page.screenshot()
+    while time.monotonic() - started < deadline_s:
+        with_robot = page.screenshot()
+        viz.scene.robot_frame.visible = False
+        hidden_at = time.monotonic()
+        while changed <= 2_000 and time.monotonic() - hidden_at < 2.0:
+            difference = np.abs(_pixels(with_robot) - _pixels(page.screenshot())).sum(axis=2)
+            changed = int((difference > 30).sum())
+        viz.scene.robot_frame.visible = True
+        if changed > 2_000:
+            break
+        page.wait_for_timeout(200)
+    return with_robot, changed
 
 
 def test_page_loads_offline_and_draws_the_robot(
@@ -44,23 +62,17 @@ def test_page_loads_offline_and_draws_the_robot(
         page.wait_for_selector("canvas", timeout=20_000)
         wait_for(lambda: len(viz.server.get_clients()) == 1, 10.0)
         assert viz.state is not None
-        page.get_by_text(viz.state.code).first.wait_for(timeout=10_000)
+        page.get_by_text(viz.state.code).first.wait_for(timeout=30_000)
         # The notice that WebGL renders in software (no GPU here) would cover the scene.
         notice = page.locator(".mantine-Notification-root button")
         if notice.count():
             notice.first.click()
-        time.sleep(3.0)  # let the scene's meshes arrive and render
-        with_robot = page.screenshot()
-        viz.scene.robot_frame.visible = False
-        time.sleep(1.5)
-        without_robot = page.screenshot()
-        viz.scene.robot_frame.visible = True
+        with_robot, changed = _robot_toggle(page, viz, deadline_s=60.0)
     finally:
         browser.close()
     (screenshot_directory(tmp_path) / "viz.png").write_bytes(with_robot)
     # The robot is drawn: hiding it changes a sizeable patch of the canvas.
-    changed = np.abs(_pixels(with_robot) - _pixels(without_robot)).sum(axis=2) > 30
-    assert changed.sum() > 2_000
+    assert changed > 2_000
     # Offline: everything comes from the viser server itself (or blobs it made).
     local = (viz.url, viz.url.replace("http", "ws"), "blob:", "data:")
     assert requests and all(url.startswith(local) for url in requests), requests
