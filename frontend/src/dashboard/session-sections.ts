@@ -188,7 +188,7 @@ export function renderEntries(page: Page, s: State): void {
       : h("div", { class: "scroll" }, h(
           "table",
           { class: "table", id: "entries-table" },
-          h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", {}, "Step"), h("th", {}, "Distance"), h("th", {}, "Interval"), h("th", {}, "Status"), h("th", {}, ""))),
+          h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", {}, "Step"), h("th", {}, "Distance"), h("th", {}, "Interval"), h("th", {}, "Status"), h("th", {}, h("span", { class: "visually-hidden" }, "Correction")))),
           h(
             "tbody",
             {},
@@ -201,7 +201,7 @@ export function renderEntries(page: Page, s: State): void {
                 h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
                 h("td", { class: "num" }, d.interval === null ? "—" : d.interval + 1),
                 h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid"),
-                h("td", {}, d.voided_at ? "" : h("button", { type: "button", class: "small", onclick: () => openVoid(page, d), "aria-label": `Void or re-enter entry ${d.id}` }, "Void / re-enter")),
+                h("td", {}, d.voided_at ? "" : h("button", { type: "button", class: "small", onclick: () => openVoid(page, d), "aria-label": `Void / re-enter entry ${d.id}` }, "Void / re-enter")),
               ),
             ),
           ),

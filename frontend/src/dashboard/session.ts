@@ -65,6 +65,7 @@ function layout(view: HTMLElement, page: Page, code: string): void {
   const el = page.el;
   replace(
     view,
+    h("h1", { class: "visually-hidden" }, `Session of ${code}`),
     h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", h("a", { href: `#/studies/${page.study.id}` }, `Study ${page.study.id}`), " / ", code),
     el.progress,
     h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, el.unsent, el.notStored, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),

@@ -118,7 +118,7 @@ function overviewTable(study: Study, participants: Participant[], exported: Expo
     h(
       "thead",
       {},
-      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length }, "e_dev of complete blocks (lower is closer to the target)"), h("th", { rowspan: 2 }, "")),
+      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length }, "e_dev of complete blocks (lower is closer to the target)"), h("th", { rowspan: 2 }, h("span", { class: "visually-hidden" }, "Session"))),
       h("tr", {}, columns.map(([c, t]) => h("th", {}, `${c} · ${t}`))),
     ),
     h("tbody", {}, rows),
