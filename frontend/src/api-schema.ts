@@ -1169,6 +1169,16 @@ export interface components {
             complete: boolean;
             /** Condition */
             condition: string | null;
+            /**
+             * Counts
+             * @description A block's valid demonstrations per interval (index 0 is the lowest).
+             */
+            counts?: number[] | null;
+            /**
+             * Deviation
+             * @description A block's e_dev (paper eq. 6) of `counts` against the protocol's target.
+             */
+            deviation?: number | null;
             /** Index */
             index: number;
             /** Kind */

@@ -73,6 +73,21 @@ def test_the_analysis_of_an_imported_study(api: TestClient, tmp_path: Path) -> N
     assert body["bc"] is None
 
 
+def test_each_session_block_carries_the_analysis_e_dev_and_its_counts(
+    api: TestClient, tmp_path: Path
+) -> None:
+    study_id = imported(api, tmp_path)
+    client = ApiClient(api).raw
+    expected = client.analysis(study_id).json()["tasks"]["forward"]["deviation"]["deviations"]
+    for participant in client.participants(study_id).json():
+        steps = client.session(participant["id"]).json()["steps"]
+        for step in (s for s in steps if s["kind"] == "block"):
+            ordinal = str(participant["ordinal"])
+            assert step["deviation"] == pytest.approx(expected[step["condition"]][ordinal])
+            assert sum(step["counts"]) == step["valid"] == 12
+        assert all(s["counts"] is None for s in steps if s["kind"] != "block")
+
+
 def test_bc_results_in_the_default_models_folder_are_included(
     api: TestClient, tmp_path: Path
 ) -> None:

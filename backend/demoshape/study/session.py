@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from datetime import datetime
 from enum import StrEnum
 
+from demoshape.core.reward import deviation
 from demoshape.study.errors import StateConflictError
 from demoshape.study.protocol import Protocol, Questionnaire
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord, SessionEventRecord
@@ -65,13 +66,16 @@ class FamiliarisationStatus:
 
 @dataclass(frozen=True)
 class StepStatus:
-    """One step with its progress."""
+    """One step with its progress; a block's valid demonstrations per interval in ``counts``
+    and, against the protocol's target, their e_dev (eq. 6) in ``deviation``."""
 
     step: Step
     complete: bool
     valid: int
     attempts: int
     familiarisation: FamiliarisationStatus | None
+    counts: tuple[int, ...] | None = None
+    deviation: float | None = None
 
 
 @dataclass(frozen=True)
@@ -182,15 +186,24 @@ def _status(
 ) -> StepStatus:
     """One step's progress from its live demonstrations (see the module docstring)."""
     valid = sum(1 for d in live if d.valid)
-    fam: FamiliarisationStatus | None = None
     if step.kind is StepKind.FAMILIARISATION:
         fam = _familiarisation(protocol, live, step.index in familiarisation_ended, now)
-        complete = fam.ended is not None
-    elif step.kind is StepKind.BLOCK:
+        return StepStatus(step, fam.ended is not None, valid, len(live), fam)
+    if step.kind is StepKind.BLOCK:
+        counts = block_counts(protocol, live)
+        e_dev = float(deviation(counts, protocol.target_counts()))
         complete = valid >= protocol.demonstrations_per_block
-    else:
-        complete = questionnaire_submitted
-    return StepStatus(step, complete, valid, len(live), fam)
+        return StepStatus(step, complete, valid, len(live), None, counts, e_dev)
+    return StepStatus(step, questionnaire_submitted, valid, len(live), None)
+
+
+def block_counts(protocol: Protocol, live: Sequence[DemonstrationRecord]) -> tuple[int, ...]:
+    """n_T: a block's valid, non-voided demonstrations per interval of the protocol's feature."""
+    counts = [0] * protocol.binning().n_bins
+    for demo in live:
+        if demo.valid and demo.interval is not None:
+            counts[demo.interval] += 1
+    return tuple(counts)
 
 
 def _state(current: StepStatus | None, events: Sequence[SessionEventRecord]) -> State:

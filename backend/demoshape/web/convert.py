@@ -145,6 +145,8 @@ def _step_out(status: StepStatus) -> StepOut:
         complete=status.complete,
         valid=status.valid,
         attempts=status.attempts,
+        counts=None if status.counts is None else list(status.counts),
+        deviation=status.deviation,
     )
 
 

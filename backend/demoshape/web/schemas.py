@@ -241,6 +241,14 @@ class StepOut(BaseModel):
     complete: bool
     valid: int
     attempts: int
+    counts: list[int] | None = Field(
+        default=None,
+        description="A block's valid demonstrations per interval (index 0 is the lowest).",
+    )
+    deviation: float | None = Field(
+        default=None,
+        description="A block's e_dev (paper eq. 6) of `counts` against the protocol's target.",
+    )
 
 
 class SessionOut(BaseModel):
