@@ -147,3 +147,14 @@ def study_with_participant(api: ApiClient) -> tuple[int, dict[str, Any]]:
     participant = api.raw.enrol(study_id)
     assert participant.status_code == 201, participant.text
     return study_id, participant.json()
+
+
+def acknowledge_step(page: Page) -> str | None:
+    """Dismiss the announcement of a change of step with Enter, if one shows: its title."""
+    announcement = page.locator("#step-announcement")
+    if not announcement.is_visible():
+        return None
+    title = page.locator("#announce-title").inner_text()
+    page.keyboard.press("Enter")
+    expect(announcement).to_be_hidden()
+    return title

@@ -7,7 +7,7 @@ from pathlib import Path
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import screenshot
+from e2e.conftest import acknowledge_step, screenshot
 from web.server import Server
 
 
@@ -27,6 +27,7 @@ def test_planner_belief_is_shown(page: Page, server: Server, api: ApiClient, sho
         page.locator("#distance").fill(value)
         page.locator("#distance").press("Enter")
     expect(page.locator("#session-state")).to_have_text("block")
+    assert acknowledge_step(page) == "Finished: Familiarisation · forward throwing"
     expect(page.locator("#belief-observations")).to_have_text("0 observed throws")
     for k in range(1, 4):
         expect(page.locator("#k-of-n")).to_have_text(f"Demonstration {k} of 12")

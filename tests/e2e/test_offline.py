@@ -10,7 +10,7 @@ import pytest
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient, connect
-from e2e.conftest import study_with_participant
+from e2e.conftest import acknowledge_step, study_with_participant
 from web.conftest import TOKEN
 from web.server import Server
 
@@ -105,6 +105,7 @@ def test_server_restart_and_second_tab(context: BrowserContext, own_server: Serv
         page.locator("#distance").fill(value)
         page.locator("#distance").press("Enter")
     expect(page.locator("#session-state")).to_have_text("block")
+    assert str(acknowledge_step(page)).startswith("Finished: Familiarisation")
     expect(page.locator("#k-of-n")).to_have_text("Demonstration 1 of 12")
 
     own_server.stop()

@@ -10,7 +10,7 @@ from typing import Any
 from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import PHONE, new_context, screenshot
+from e2e.conftest import PHONE, acknowledge_step, new_context, screenshot
 from e2e.test_analysis import fixed
 from web.server import Server
 
@@ -86,6 +86,16 @@ def answer_questionnaire(browser: Browser, url: str, shots: Path) -> dict[str, i
         phone.close()
 
 
+def acknowledged(page: Page, shots: Path, shot_taken: set[str]) -> list[str]:
+    """The title of the step announcement showing, once dismissed (the first finished block
+    is photographed first); none when there is none."""
+    if "announcement" not in shot_taken and page.locator("#announce-deviation").is_visible():
+        shot_taken.add("announcement")
+        screenshot(page, shots, "session-step-finished")
+    title = acknowledge_step(page)
+    return [] if title is None else [title]
+
+
 def test_whole_participant(browser: Browser, server: Server, api: ApiClient, shots: Path) -> None:
     rng = random.Random(4)
     context = new_context(browser, signed_in=False)
@@ -120,10 +130,12 @@ def test_whole_participant(browser: Browser, server: Server, api: ApiClient, sho
     voided = invalid = outside = False
     answers: dict[str, int] = {}
     shot_taken: set[str] = set()
+    announced: list[str] = []
     for _ in range(200):
         session = session_of(api, pid)
         state, nxt = session["state"], session["next"]
         expect(page.locator("#session-state")).to_have_text(state)
+        announced.extend(acknowledged(page, shots, shot_taken))
         if state == "done":
             break
         if state == "familiarisation":
@@ -194,6 +206,10 @@ def test_whole_participant(browser: Browser, server: Server, api: ApiClient, sho
     else:
         raise AssertionError("the session never finished")
     expect(page.locator("#headline")).to_have_text("Session complete")
+    # Every step's end was announced, in order.
+    steps = session_of(api, pid)["steps"]
+    assert len(announced) == len(steps), announced
+    assert all(title.startswith("Finished: ") for title in announced)
 
     # What the server stored.
     exported = api.export(study_id, "json")

@@ -135,7 +135,7 @@ function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
   const form = h(
     "form",
     { method: "dialog", novalidate: true },
-    h("h2", { id: "void-title" }, `Re-enter ${value(entry.landing_distance_m)} (not stored)`),
+    h("h2", { id: "dialog-title" }, `Re-enter ${value(entry.landing_distance_m)} (not stored)`),
     h("p", { class: "muted" }, `Refused: ${entry.reason}`),
     h(
       "dl",
@@ -168,7 +168,7 @@ function openDismissal(page: Page, entry: RefusedEntry): void {
   const form = h(
     "form",
     { method: "dialog", novalidate: true },
-    h("h2", { id: "void-title" }, `Dismiss ${value(entry.landing_distance_m)} (not stored)`),
+    h("h2", { id: "dialog-title" }, `Dismiss ${value(entry.landing_distance_m)} (not stored)`),
     h("p", { class: "muted" }, "The throw stays out of the data; the refusal and your reason are kept."),
     h("label", { for: "dismiss-reason" }, "Reason (required)"),
     reason,

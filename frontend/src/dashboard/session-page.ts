@@ -36,6 +36,8 @@ export interface Skeleton {
   unsent: HTMLParagraphElement;
   notStored: HTMLElement;
   dialog: HTMLDialogElement;
+  /** The announcement of a change of step, acknowledged with one key. */
+  announce: HTMLDialogElement;
 }
 
 export interface Page {
@@ -59,7 +61,7 @@ export interface Page {
 
 export function errorText(error: unknown): string {
   if (error instanceof ApiError) {
-    const fields = error.errors.map((e) => e.message).join("; ");
+    const fields = error.errors.map((e) => e.message).filter((m) => m !== error.message).join("; ");
     return fields ? `${error.message}: ${fields}` : error.message;
   }
   return String(error);

@@ -7,6 +7,7 @@ import { api, type Instruction, type Study } from "../api";
 import { h, metres, replace } from "../dom";
 import { histogram } from "../histogram";
 import { failed, unsentCount, version, type Page, type State } from "./session-page";
+import { confirmAction } from "./confirm-dialog";
 import { openVoid } from "./void-dialog";
 
 function title(text: string | null): string {
@@ -37,7 +38,7 @@ function absolute(url: string): string {
 }
 
 /** Target counts per interval when the protocol's target is known here. */
-function targetCounts(study: Study, n: number): number[] | null {
+export function targetCounts(study: Study, n: number): number[] | null {
   const t = study.protocol.target;
   if (t.kind === "counts" && t.counts) return t.counts;
   if (t.kind === "uniform") return Array.from({ length: n }, () => study.protocol.demonstrations_per_block / n);
@@ -123,15 +124,23 @@ export function renderFamiliarisation(page: Page, s: State): void {
   };
   tick();
   page.timer = window.setInterval(tick, 1000);
-  const end = (): void => {
-    api.step(page.participantId, version(page), "familiarisation/end", "ended by the experimenter").then(() => page.load()).catch((e: unknown) => failed(page, e));
+  const end = async (): Promise<void> => {
+    const asked = version(page);
+    const ok = await confirmAction(page.el.dialog, {
+      title: "End familiarisation now?",
+      text: `${f.consecutive_valid} of ${f.needed} consecutive valid throws so far. The session moves on to the next step; this cannot be undone.`,
+      confirm: "End familiarisation",
+      cancel: "Keep practising",
+    });
+    if (ok === null) return;
+    api.step(page.participantId, asked, "familiarisation/end", "ended by the experimenter").then(() => page.load()).catch((e: unknown) => failed(page, e));
   };
   replace(
     section,
     h("h2", {}, "Familiarisation"),
     h("p", { class: "fam-count" }, h("strong", { id: "fam-consecutive" }, `${f.consecutive_valid} of ${f.needed}`), " consecutive throws inside the valid area"),
     h("p", {}, `Throws so far: ${f.throws}. Timer: `, time, f.started_at === null ? " (starts with the first throw)" : ""),
-    h("button", { type: "button", id: "end-familiarisation", onclick: end }, "End familiarisation now"),
+    h("button", { type: "button", id: "end-familiarisation", onclick: () => void end() }, "End familiarisation now"),
   );
 }
 
@@ -238,9 +247,15 @@ export function renderControls(page: Page, s: State): void {
   const act = (action: "pause" | "resume" | "withdraw", reason?: string): void => {
     api.step(page.participantId, version(page), action, reason).then(() => page.load()).catch((e: unknown) => failed(page, e));
   };
-  const withdraw = (): void => {
-    const reason = window.prompt("Withdraw this participant (final). Reason:");
-    if (reason?.trim()) act("withdraw", reason.trim());
+  const withdraw = async (): Promise<void> => {
+    const reason = await confirmAction(page.el.dialog, {
+      title: `Withdraw ${s.participant.code}?`,
+      text: "Withdrawal is final: the session takes no more throws. The data stays stored unless an admin erases it.",
+      confirm: "Withdraw participant",
+      cancel: "Cancel",
+      reason: "Reason (required)",
+    });
+    if (reason) act("withdraw", reason);
   };
   replace(
     page.el.controls,
@@ -249,7 +264,7 @@ export function renderControls(page: Page, s: State): void {
       : over
         ? null
         : h("button", { type: "button", id: "pause", onclick: () => act("pause") }, "Pause"),
-    over ? null : h("button", { type: "button", class: "danger", id: "withdraw", onclick: withdraw }, "Withdraw participant"),
+    over ? null : h("button", { type: "button", class: "danger", id: "withdraw", onclick: () => void withdraw() }, "Withdraw participant"),
     h("a", { href: "/viz", target: "_blank", rel: "noopener" }, "3D view"),
   );
 }

@@ -6,6 +6,7 @@ import { h, metres, replace } from "../dom";
 import { enqueue, flush, onQueueChange, type Typed } from "../queue";
 import { checkDistance, type Limits } from "../validate";
 import { renderNotStored } from "./not-stored";
+import { announce, stepChange } from "./step-change";
 import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
 import {
   renderBelief,
@@ -19,6 +20,7 @@ import {
   renderUnsent,
 } from "./session-sections";
 
+const REFRESH_FAILED = "Could not refresh from the server: ";
 const HELP = "Metres from the robot's standing position. Enter records it.";
 
 function skeleton(): Skeleton {
@@ -57,7 +59,8 @@ function skeleton(): Skeleton {
     controls: h("section", { class: "card row", id: "controls", "aria-label": "Session controls" }),
     unsent: h("p", { class: "notice notice-warn", id: "unsent", hidden: true, role: "status" }),
     notStored: h("section", { class: "card notice-warn", id: "not-stored", "aria-label": "Not stored", hidden: true }),
-    dialog: h("dialog", { id: "void-dialog", "aria-labelledby": "void-title" }),
+    dialog: h("dialog", { id: "void-dialog", "aria-labelledby": "dialog-title" }),
+    announce: h("dialog", { id: "step-announcement", class: "announce", role: "alertdialog", "aria-labelledby": "announce-title", "aria-describedby": "announce-tell" }),
   };
 }
 
@@ -70,6 +73,7 @@ function layout(view: HTMLElement, page: Page, code: string): void {
     el.progress,
     h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, el.unsent, el.notStored, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),
     el.dialog,
+    el.announce,
   );
 }
 
@@ -77,12 +81,23 @@ function load(page: Page): Promise<void> {
   const id = page.participantId;
   page.loading ??= Promise.all([api.session(id), api.participant(id), api.demonstrations(id), api.refusedEntries(id)])
     .then(([session, participant, demonstrations, refused]) => {
+      const before = page.state?.session ?? null;
       page.state = { session, participant, demonstrations, refused, fetchedAt: performance.now() };
+      const change = stepChange(before, session);
+      // A message belongs to its step, and a failed refresh to the time before this one.
+      if (change !== null || page.el.feedback.textContent?.startsWith(REFRESH_FAILED)) page.el.feedback.textContent = "";
       render(page);
+      if (change !== null) {
+        if (page.el.announce.open) page.el.announce.close();
+        announce(page, change, () => {
+          validate(page);
+          focusEntry(page);
+        });
+      }
     })
     .catch((e: unknown) => {
       if (page.state === null) throw e;
-      page.el.feedback.textContent = `Could not refresh from the server: ${errorText(e)}`;
+      page.el.feedback.textContent = `${REFRESH_FAILED}${errorText(e)}`;
     })
     .finally(() => {
       page.loading = null;
@@ -105,6 +120,14 @@ function render(page: Page): void {
   renderNotStored(page, state);
   page.el.form.hidden = !accepting(page);
   renderWait(page);
+  // A re-render may remove the element that had focus (Resume becomes Pause): give it back.
+  const focused = document.activeElement;
+  if (focused === null || focused === document.body || !focused.isConnected) focusEntry(page);
+}
+
+/** Put the focus in the entry field when the session takes a throw and no dialog shows. */
+function focusEntry(page: Page): void {
+  if (open(page) && !page.el.dialog.open && !page.el.announce.open) page.el.input.focus();
 }
 
 /** Stop taking throws while the queued ones leave the next one unknown, and say why. */
@@ -169,7 +192,7 @@ async function send(page: Page, state: State, distance: number | null): Promise<
   if (result.waiting > 0) parts.push("Not yet sent: kept on this device, retrying.");
   feedback.textContent = parts.join(" ");
   await page.load();
-  input.focus();
+  focusEntry(page);
 }
 
 function wireEntry(page: Page): void {
@@ -181,6 +204,7 @@ function wireEntry(page: Page): void {
     else if (check.kind === "empty") help.textContent = "Type the landing distance first";
   });
   input.addEventListener("input", () => validate(page));
+  page.el.dialog.addEventListener("close", () => focusEntry(page));
   invalid.addEventListener("click", () => {
     if (page.state !== null && open(page)) void send(page, page.state, null);
   });
@@ -218,6 +242,6 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   layout(view, page, participant.code);
   wireEntry(page);
   await page.load();
-  page.el.input.focus();
+  focusEntry(page);
   return watch(page);
 }

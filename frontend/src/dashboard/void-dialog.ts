@@ -32,10 +32,12 @@ function submitCorrection(page: Page, d: Demonstration, fields: VoidFields): voi
   }
   api
     .correct(page.participantId, version(page), d.id, reason.value.trim(), reEnter)
+    // The dialog closes once the page holds the session's new version: a throw typed right
+    // after it is sent against that version, not refused as coming from a stale page.
+    .then(() => page.load())
     .then(() => {
       page.el.dialog.close();
       page.el.feedback.textContent = `Entry #${d.id} voided${reEnter === undefined ? "" : ` and re-entered as ${metres(reEnter, 3)}`}.`;
-      return page.load();
     })
     .catch((e: unknown) => {
       error.textContent = errorText(e);
@@ -53,7 +55,7 @@ export function openVoid(page: Page, d: Demonstration): void {
   const reform = h(
     "form",
     { method: "dialog", novalidate: true },
-    h("h2", { id: "void-title" }, `Void entry #${d.id} (${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)})`),
+    h("h2", { id: "dialog-title" }, `Void entry #${d.id} (${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)})`),
     h("p", { id: "void-help", class: "muted" }, "Nothing is overwritten: the entry is kept, marked void, with your reason."),
     h("label", { for: "void-reason" }, "Reason (required)"),
     fields.reason,
