@@ -760,7 +760,10 @@ export interface components {
             /** Demonstrations Needed */
             demonstrations_needed: number | null;
             familiarisation: components["schemas"]["FamiliarisationOut"] | null;
-            /** Move */
+            /**
+             * Move
+             * @description The robot's move along its x axis (`forward`: +x); see `toward_target_area`.
+             */
             move: ("forward" | "backward" | "stay") | null;
             /**
              * Planner Belief
@@ -779,7 +782,10 @@ export interface components {
             state: string;
             /** Step Index */
             step_index: number | null;
-            /** Target Interval */
+            /**
+             * Target Interval
+             * @description The interval asked for, 0-based (0: lowest).
+             */
             target_interval: number | null;
             /** Target Interval M */
             target_interval_m: [
@@ -788,6 +794,11 @@ export interface components {
             ] | null;
             /** Task */
             task: string | null;
+            /**
+             * Toward Target Area
+             * @description Whether the move brings the robot closer to the task's target area (null: it stays). In the backward task `backward` is toward it.
+             */
+            toward_target_area?: boolean | null;
         };
         /**
          * LikertItem

@@ -14,6 +14,12 @@ export type Check =
 
 const NUMBER = /^[+-]?(\d+([.,]\d*)?|[.,]\d+)$/;
 
+/** The range a throw is counted valid in: the valid area widened by its tolerance. */
+export function appliedRange(limits: Limits): string {
+  const digits = limits.tolerance > 0 ? 3 : 2;
+  return `${(limits.low - limits.tolerance).toFixed(digits)}–${(limits.high + limits.tolerance).toFixed(digits)} m`;
+}
+
 export function checkDistance(text: string, limits: Limits): Check {
   const trimmed = text.trim();
   if (trimmed === "") return { kind: "empty" };
@@ -28,8 +34,11 @@ export function checkDistance(text: string, limits: Limits): Check {
     };
   }
   const inside = value >= limits.low - limits.tolerance && value <= limits.high + limits.tolerance;
-  const warning = inside
-    ? null
-    : `Outside the valid area (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m): stored as an invalid throw`;
+  const band = inside && (value < limits.low || value > limits.high);
+  const warning = !inside
+    ? `Outside the valid area (${appliedRange(limits)}): stored as an invalid throw`
+    : band
+      ? `Within the ${limits.tolerance} m tolerance of the valid area (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m): stored as valid, in the nearest interval`
+      : null;
   return { kind: "ok", value: Math.round(value * 1000) / 1000, warning };
 }

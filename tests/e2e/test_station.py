@@ -3,6 +3,7 @@ lost, the entry field focused whenever the session takes a throw, final actions 
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from playwright.sync_api import Page, expect
@@ -104,3 +105,75 @@ def test_ending_familiarisation_and_withdrawing_ask_first(
     page.locator("#confirm-yes").click()
     expect(page.locator("#session-state")).to_have_text("withdrawn")
     assert api.session(pid)["state"] == "withdrawn"
+
+
+def drive_to_questionnaire(api: ApiClient, pid: int) -> None:
+    """Over the API: practice skipped, every block of the first condition filled."""
+    for _ in range(100):
+        state = api.session(pid)["state"]
+        if state == "questionnaire":
+            return
+        if state == "familiarisation":
+            api.end_familiarisation(pid, "driven by the test")
+        else:
+            api.submit_demonstration(pid, {"landing_distance_m": 0.8})
+    raise AssertionError("the questionnaire never came")
+
+
+def test_the_applied_range_and_the_tolerance_band_are_said_at_entry(
+    page: Page, server: Server, api: ApiClient
+) -> None:
+    pid = open_session(page, server, api)["id"]
+    help_line = page.locator("#distance-help")
+    expect(help_line).to_contain_text("valid 0.275–1.525 m (0.30–1.50 m and its 0.025 m")
+    page.keyboard.type("1.52")
+    expect(help_line).to_contain_text("Within the 0.025 m tolerance")
+    page.keyboard.press("Enter")
+    expect(page.locator("#feedback")).to_contain_text("Recorded 1.520 m.")
+    page.keyboard.type("1.54")
+    expect(help_line).to_contain_text("Outside the valid area (0.275–1.525 m)")
+    page.keyboard.press("Enter")
+    expect(page.locator("#feedback")).to_contain_text("Recorded 1.540 m (invalid).")
+    row = page.locator("#entries-table tbody tr")
+    # Intervals are named by their range on the page (0-based in the API and the exports).
+    expect(row.nth(1)).to_contain_text("1.30–1.50 m")
+    assert [(d["valid"], d["interval"]) for d in api.demonstrations(pid)] == [
+        (True, 5),
+        (False, None),
+    ]
+
+
+def test_the_robot_and_the_participant_get_separate_lines(
+    page: Page, server: Server, api: ApiClient
+) -> None:
+    study_id, _ = study_with_participant(api)
+    enrolled = api.raw.enrol(
+        study_id,
+        condition_order=["active", "natural"],
+        task_order=["backward", "forward"],
+        override_reason="active first",
+    )
+    pid = enrolled.json()["id"]
+    api.end_familiarisation(pid, "skip")
+    page.goto(f"{server.url}/#/participants/{pid}")
+    nxt = api.session(pid)["next"]
+    way = "toward" if nxt["toward_target_area"] else "away from"
+    expect(page.locator("#headline")).to_have_text(
+        f"Move the robot {abs(nxt['base_offset_m']):.2f} m {way} the target area"
+    )
+    # In the backward task the target area is behind the robot: a backward move nears it.
+    assert nxt["toward_target_area"] == (nxt["move"] == "backward")
+    expect(page.locator("#tell")).to_have_text(
+        "Tell the participant: Throw the ball at the target landing area."
+    )
+    expect(page.locator("#target-interval")).to_contain_text("For you, not the participant")
+
+
+def test_a_questionnaire_link_to_this_computer_is_flagged(
+    page: Page, server: Server, api: ApiClient
+) -> None:
+    _, participant = study_with_participant(api)
+    drive_to_questionnaire(api, participant["id"])
+    page.goto(f"{server.url}/#/participants/{participant['id']}")
+    expect(page.locator("#questionnaire-link")).to_have_attribute("href", re.compile("127.0.0.1"))
+    expect(page.locator("#questionnaire-loopback")).to_contain_text("DEMOSHAPE_PUBLIC_URL")

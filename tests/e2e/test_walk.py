@@ -177,9 +177,10 @@ def test_whole_participant(browser: Browser, server: Server, api: ApiClient, sho
             offset = nxt["base_offset_m"]
             headline = "Robot stays where it is"
             if abs(offset) >= 0.0005:
-                word = "forward" if nxt["move"] == "forward" else "back"
-                headline = f"Move {word} {abs(offset):.2f} m"
+                way = "toward" if nxt["toward_target_area"] else "away from"
+                headline = f"Move the robot {abs(offset):.2f} m {way} the target area"
             expect(page.locator("#headline")).to_have_text(headline)
+            expect(page.locator("#tell")).to_contain_text("at the target landing area")
             if k == 7 and "active" not in shot_taken:
                 shot_taken.add("active")
                 screenshot(page, shots, "session-active")

@@ -93,6 +93,34 @@ def test_active_places_the_target_area_at_the_intervals_centre(context: ServiceC
         here = recorded.robot_base_position_m
 
 
+@pytest.mark.parametrize("task", ["forward", "backward"])
+def test_a_move_says_whether_it_brings_the_robot_toward_the_target_area(
+    context: ServiceContext, task: str
+) -> None:
+    study = studies.create_study(context, paper_ballthrow())
+    other = "backward" if task == "forward" else "forward"
+    override = OrderOverride(("active", "natural"), (task, other), "test order")
+    pid = enrolment.enrol(context, study.id, override).id
+    session_events.end_familiarisation(context, pid, "skip")
+    before: float | None = 0.9  # the robot starts at its natural position
+    moves = set()
+    for distance in (0.45, 1.25, 0.95, 0.65, 0.35, 1.45):
+        instruction = sessions.session(context, pid).instruction
+        assert instruction.base_offset_m is not None and before is not None
+        after = instruction.robot_to_target_m
+        if abs(instruction.base_offset_m) < 1e-9:
+            assert instruction.toward_target_area is None
+        else:
+            assert instruction.toward_target_area == (after is not None and after < before)
+            # The target area lies ahead in the forward task, behind in the backward one.
+            ahead = instruction.base_offset_m > 0
+            assert instruction.toward_target_area == (ahead if task == "forward" else not ahead)
+            moves.add(instruction.toward_target_area)
+        demonstrations.record(context, pid, Throw(distance))
+        before = after
+    assert moves == {True, False}
+
+
 def test_travel_limits_clamp_the_base(context: ServiceContext) -> None:
     geometry = Geometry(
         natural_base_x=0.0, target_area_distance=0.9, travel_min=-0.1, travel_max=0.1

@@ -40,11 +40,20 @@ class Instruction:
     base_position_m: float | None = None
     base_offset_m: float | None = None
     robot_to_target_m: float | None = None
+    toward_target_area: bool | None = None
     clamped: bool = False
     planner_name: str | None = None
     planner_checksum: str | None = None
     planner_belief: dict[str, float] | None = None
     familiarisation: FamiliarisationStatus | None = None
+
+
+def _toward(here: float, base: float, area: float) -> bool | None:
+    """Whether moving from ``here`` to ``base`` brings the robot closer to the target area
+    (``None``: it stays)."""
+    if abs(base - here) < 10**-_DECIMALS / 2:
+        return None
+    return abs(area - base) < abs(area - here)
 
 
 def _direction(view: SessionView, task: str) -> int:
@@ -101,6 +110,7 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         base_position_m=round(base, _DECIMALS),
         base_offset_m=round(base - here, _DECIMALS),
         robot_to_target_m=round(abs(area - base), _DECIMALS),
+        toward_target_area=_toward(here, base, area),
         clamped=abs(base - desired) > 1e-9,
         planner_name=planner.name,
         planner_checksum=planner.checksum,
@@ -118,6 +128,7 @@ def _practice(view: SessionView, current: StepStatus, area: float) -> Instructio
         base_position_m=round(base, _DECIMALS),
         base_offset_m=round(base - view.robot_base_position_m, _DECIMALS),
         robot_to_target_m=round(abs(area - base), _DECIMALS),
+        toward_target_area=_toward(view.robot_base_position_m, base, area),
         familiarisation=current.familiarisation,
     )
 

@@ -117,6 +117,7 @@ def instruction_out(instruction: Instruction) -> InstructionOut:
         base_position_m=instruction.base_position_m,
         base_offset_m=offset,
         move=move,
+        toward_target_area=instruction.toward_target_area,
         robot_to_target_m=instruction.robot_to_target_m,
         clamped=instruction.clamped,
         planner_name=instruction.planner_name,

@@ -215,11 +215,18 @@ class InstructionOut(BaseModel):
     demonstration_number: int | None
     demonstrations_needed: int | None
     counts: list[int] | None
-    target_interval: int | None
+    target_interval: int | None = Field(description="The interval asked for, 0-based (0: lowest).")
     target_interval_m: tuple[float, float] | None
     base_position_m: float | None
     base_offset_m: float | None
-    move: Literal["forward", "backward", "stay"] | None
+    move: Literal["forward", "backward", "stay"] | None = Field(
+        description="The robot's move along its x axis (`forward`: +x); see `toward_target_area`."
+    )
+    toward_target_area: bool | None = Field(
+        default=None,
+        description="Whether the move brings the robot closer to the task's target area "
+        "(null: it stays). In the backward task `backward` is toward it.",
+    )
     robot_to_target_m: float | None
     clamped: bool
     planner_name: str | None

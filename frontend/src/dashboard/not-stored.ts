@@ -8,14 +8,14 @@ import { api, type RefusedEntry, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
 import { forget, newKey, refusedHere, type Pending } from "../queue";
 import { checkDistance } from "../validate";
-import { accepting, errorText, version, type Page, type State } from "./session-page";
+import { accepting, errorText, intervalRange, version, type Page, type State } from "./session-page";
 
 function value(distance: number | null): string {
   return distance === null ? "invalid throw" : metres(distance, 3);
 }
 
 /** One line for an instruction: the step, the demonstration, the aim. */
-export function shown(instruction: ShownInstruction): string {
+export function shown(instruction: ShownInstruction, edges: readonly number[]): string {
   const parts: string[] = [];
   if (instruction.state === "familiarisation") parts.push(`practice · ${instruction.task ?? ""}`);
   else if (instruction.state === "block") parts.push(`${instruction.condition ?? ""} · ${instruction.task ?? ""}`);
@@ -23,17 +23,17 @@ export function shown(instruction: ShownInstruction): string {
   const k = instruction.demonstration_number;
   if (instruction.state === "block" && k !== null && k !== undefined) parts.push(`demonstration ${k} of ${instruction.demonstrations_needed ?? "?"}`);
   const aim = instruction.target_interval;
-  if (aim !== null && aim !== undefined) parts.push(`aim at interval ${aim + 1}`);
+  if (aim !== null && aim !== undefined) parts.push(`planner asked for ${intervalRange(edges, aim)}`);
   return parts.join(", ");
 }
 
-function typedUnder(entry: RefusedEntry): string {
-  return `${shown(entry.instruction)}; robot at ${metres(entry.robot_base_position_m)}`;
+function typedUnder(page: Page, entry: RefusedEntry): string {
+  return `${shown(entry.instruction, page.edges)}; robot at ${metres(entry.robot_base_position_m)}`;
 }
 
-function now(s: State): string {
+function now(page: Page, s: State): string {
   const next = s.session.next;
-  return `${shown({ ...next, state: s.session.state })}; robot at ${metres(next.base_position_m ?? s.session.robot_base_position_m)}`;
+  return `${shown({ ...next, state: s.session.state }, page.edges)}; robot at ${metres(next.base_position_m ?? s.session.robot_base_position_m)}`;
 }
 
 function item(page: Page, s: State, entry: RefusedEntry): HTMLElement {
@@ -45,7 +45,7 @@ function item(page: Page, s: State, entry: RefusedEntry): HTMLElement {
     ` — refused (${entry.status}): `,
     h("span", { class: "not-stored-reason" }, entry.reason),
     h("br"),
-    h("span", { class: "muted" }, `Typed under ${typedUnder(entry)}, at ${entry.station}, ${when}.`),
+    h("span", { class: "muted" }, `Typed under ${typedUnder(page, entry)}, at ${entry.station}, ${when}.`),
     h(
       "div",
       { class: "row" },
@@ -141,9 +141,9 @@ function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
       "dl",
       { class: "belief" },
       h("dt", {}, "Typed under"),
-      h("dd", { id: "reenter-typed-under" }, typedUnder(entry)),
+      h("dd", { id: "reenter-typed-under" }, typedUnder(page, entry)),
       h("dt", {}, "Now"),
-      h("dd", { id: "reenter-now" }, now(s)),
+      h("dd", { id: "reenter-now" }, now(page, s)),
     ),
     h("label", { for: "reenter-distance" }, "Landing distance (m)"),
     fields.distance,

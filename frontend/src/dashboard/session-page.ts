@@ -59,6 +59,13 @@ export interface Page {
   readonly load: () => Promise<void>;
 }
 
+/** An interval named by its range in metres (the API and exports number them from 0). */
+export function intervalRange(edges: readonly number[], interval: number): string {
+  const low = edges[interval];
+  const high = edges[interval + 1];
+  return low === undefined || high === undefined ? "—" : `${low.toFixed(2)}–${high.toFixed(2)} m`;
+}
+
 export function errorText(error: unknown): string {
   if (error instanceof ApiError) {
     const fields = error.errors.map((e) => e.message).filter((m) => m !== error.message).join("; ");

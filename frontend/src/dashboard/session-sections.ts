@@ -6,7 +6,7 @@ import QRCode from "qrcode";
 import { api, type Instruction, type Study } from "../api";
 import { h, metres, replace } from "../dom";
 import { histogram } from "../histogram";
-import { failed, unsentCount, version, type Page, type State } from "./session-page";
+import { failed, intervalRange, unsentCount, version, type Page, type State } from "./session-page";
 import { confirmAction } from "./confirm-dialog";
 import { openVoid } from "./void-dialog";
 
@@ -14,10 +14,19 @@ function title(text: string | null): string {
   return text === null ? "" : text.charAt(0).toUpperCase() + text.slice(1);
 }
 
-function moveText(next: Instruction): string {
+/** What the experimenter does with the robot, relative to the task's target area. */
+function robotAction(next: Instruction): string {
   const offset = Math.abs(next.base_offset_m ?? 0);
-  if (next.move === "stay" || next.move === null || offset < 0.0005) return "Robot stays where it is";
-  return `Move ${next.move === "forward" ? "forward" : "back"} ${offset.toFixed(2)} m`;
+  if (next.toward_target_area === null || next.toward_target_area === undefined || offset < 0.0005) return "Robot stays where it is";
+  return `Move the robot ${offset.toFixed(2)} m ${next.toward_target_area ? "toward" : "away from"} the target area`;
+}
+
+/** What the participant is told in this step (paper §IV-B: natural aims at the valid area,
+ * active at the fixed target area; the interval the planner asks for is not theirs to know). */
+function participantLine(page: Page, next: Instruction, state: string): string {
+  const { low, high } = page.study.protocol.feature;
+  if (state === "block" && next.condition === "active") return "Throw the ball at the target landing area.";
+  return `Throw the ball into the valid landing area (${low.toFixed(2)}–${high.toFixed(2)} m).`;
 }
 
 /** A value with its sign, never "-0.00". */
@@ -30,6 +39,12 @@ function signed(value: number): string {
 function clock(seconds: number): string {
   const s = Math.max(0, Math.floor(seconds));
   return `${Math.floor(s / 60)}:${String(s % 60).padStart(2, "0")}`;
+}
+
+/** Whether ``url`` names this computer only (localhost, 127.0.0.0/8, ::1). */
+function loopback(url: string): boolean {
+  const host = new URL(url).hostname;
+  return host === "localhost" || host.endsWith(".localhost") || host === "[::1]" || /^127\./.test(host);
 }
 
 /** Absolute questionnaire link (the server may give a path only). */
@@ -87,26 +102,28 @@ function restingInstruction(page: Page, st: string): (HTMLElement | null)[] {
 export function renderInstruction(page: Page, s: State): void {
   const next = s.session.next;
   const st = s.session.state;
-  const feature = page.study.protocol.feature;
+  if (st !== "familiarisation" && st !== "block") {
+    replace(page.el.instruction, restingInstruction(page, st));
+    return;
+  }
   const where = next.base_position_m !== null
     ? h("p", { class: "where" }, `Robot base at ${metres(next.base_position_m)} — ${metres(next.robot_to_target_m)} from the target area`, next.clamped ? h("strong", {}, " (at its travel limit)") : null)
     : null;
-  if (st === "familiarisation") {
-    replace(page.el.instruction, h("p", { class: "kicker" }, `Familiarisation · ${title(next.task)} throwing`), h("p", { class: "headline", id: "headline" }, moveText(next)), where, h("p", {}, `Practice throws: the participant tries to land inside ${feature.low}–${feature.high} m.`));
-  } else if (st === "block") {
-    const bounds = next.target_interval_m;
-    replace(
-      page.el.instruction,
-      h("p", { class: "kicker" }, `${title(next.condition)} collection · ${title(next.task)} throwing`),
-      h("p", { class: "headline", id: "headline" }, moveText(next)),
-      where,
-      bounds
-        ? h("p", { class: "target", id: "target-interval" }, `Aim for interval ${(next.target_interval ?? 0) + 1}: ${bounds[0].toFixed(2)}–${bounds[1].toFixed(2)} m`)
-        : h("p", { class: "target", id: "target-interval" }, "Natural: the participant throws as they like"),
-    );
-  } else {
-    replace(page.el.instruction, restingInstruction(page, st));
-  }
+  const kicker = st === "familiarisation" ? `Familiarisation · ${title(next.task)} throwing` : `${title(next.condition)} collection · ${title(next.task)} throwing`;
+  const bounds = next.target_interval_m;
+  const planner = st !== "block"
+    ? null
+    : h("p", { class: "target", id: "target-interval" }, bounds
+      ? `For you, not the participant: the planner asks for a landing at ${bounds[0].toFixed(2)}–${bounds[1].toFixed(2)} m from the robot.`
+      : "Natural collection: the robot stays; the participant throws as they like.");
+  replace(
+    page.el.instruction,
+    h("p", { class: "kicker" }, kicker),
+    h("p", { class: "headline", id: "headline" }, robotAction(next)),
+    where,
+    h("p", { class: "tell", id: "tell" }, h("span", { class: "tell-label" }, "Tell the participant: "), participantLine(page, next, st)),
+    planner,
+  );
 }
 
 export function renderFamiliarisation(page: Page, s: State): void {
@@ -187,8 +204,17 @@ export function renderBelief(page: Page, s: State): void {
   );
 }
 
+/** Whether ``section`` already shows what ``key`` describes; if not, remember that it will.
+ * A section re-built on every load would swap its buttons under the experimenter's click. */
+function unchanged(section: HTMLElement, key: string): boolean {
+  if (section.dataset.shows === key) return true;
+  section.dataset.shows = key;
+  return false;
+}
+
 export function renderEntries(page: Page, s: State): void {
   const last = [...s.demonstrations].reverse().slice(0, 8);
+  if (unchanged(page.el.entries, last.map((d) => `${d.id}${d.voided_at ? "v" : ""}`).join(","))) return;
   replace(
     page.el.entries,
     h("h2", {}, "Last entries"),
@@ -208,7 +234,7 @@ export function renderEntries(page: Page, s: State): void {
                 h("td", {}, d.id),
                 h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
                 h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
-                h("td", { class: "num" }, d.interval === null ? "—" : d.interval + 1),
+                h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
                 h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid"),
                 h("td", {}, d.voided_at ? "" : h("button", { type: "button", class: "small", onclick: () => openVoid(page, d), "aria-label": `Void / re-enter entry ${d.id}` }, "Void / re-enter")),
               ),
@@ -236,6 +262,9 @@ export function renderQuestionnaire(page: Page, s: State): void {
     h("h2", {}, "Questionnaire"),
     h("p", {}, "Hand the participant a tablet or phone with this link (or let them scan the code):"),
     h("p", {}, h("a", { href: url, target: "_blank", rel: "noopener", id: "questionnaire-link" }, url)),
+    loopback(url)
+      ? h("p", { class: "notice notice-warn", id: "questionnaire-loopback", role: "alert" }, "This link points to this computer itself: a tablet or phone cannot open it. Set DEMOSHAPE_PUBLIC_URL to the address the tablet reaches this server at (for example http://192.168.1.20:8000), restart the server, and reload this page.")
+      : null,
     qr,
     h("button", { type: "button", onclick: () => void page.load() }, "Check whether it has been submitted"),
   );
@@ -257,6 +286,7 @@ export function renderControls(page: Page, s: State): void {
     });
     if (reason) act("withdraw", reason);
   };
+  if (unchanged(page.el.controls, st)) return;
   replace(
     page.el.controls,
     st === "paused"

@@ -4,7 +4,7 @@
 import { api, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
 import { enqueue, flush, onQueueChange, type Typed } from "../queue";
-import { checkDistance, type Limits } from "../validate";
+import { appliedRange, checkDistance, type Limits } from "../validate";
 import { renderNotStored } from "./not-stored";
 import { announce, stepChange } from "./step-change";
 import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
@@ -21,11 +21,15 @@ import {
 } from "./session-sections";
 
 const REFRESH_FAILED = "Could not refresh from the server: ";
-const HELP = "Metres from the robot's standing position. Enter records it.";
+/** The entry's help: what to type, and the range a throw is counted valid in. */
+function helpText(limits: Limits): string {
+  const band = limits.tolerance > 0 ? ` (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m and its ${limits.tolerance} m tolerance)` : "";
+  return `Metres from the robot's standing position; valid ${appliedRange(limits)}${band}. Enter records it.`;
+}
 
-function skeleton(): Skeleton {
+function skeleton(limits: Limits): Skeleton {
   const input = h("input", { id: "distance", name: "distance", inputmode: "decimal", autocomplete: "off", "aria-describedby": "distance-help", "aria-invalid": "false" });
-  const help = h("p", { id: "distance-help", class: "help" }, HELP);
+  const help = h("p", { id: "distance-help", class: "help" }, helpText(limits));
   const record = h("button", { type: "submit", class: "primary big", id: "record" }, "Record throw");
   const invalid = h("button", { type: "button", class: "big warn", id: "invalid-throw" }, "Invalid throw (not measurable)");
   const feedback = h("p", { id: "feedback", role: "status", "aria-live": "polite" });
@@ -169,7 +173,7 @@ function validate(page: Page): ReturnType<typeof checkDistance> {
   const warning = check.kind === "ok" ? check.warning : null;
   input.setAttribute("aria-invalid", String(check.kind === "error"));
   help.className = check.kind === "error" ? "help error" : warning ? "help warn" : "help";
-  help.textContent = check.kind === "error" ? check.message : warning ? warning : HELP;
+  help.textContent = check.kind === "error" ? check.message : warning ? warning : helpText(page.limits);
   record.disabled = check.kind !== "ok" || !open(page);
   return check;
 }
@@ -238,7 +242,7 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   const limits: Limits = { low: feature.low, high: feature.high, tolerance: feature.tolerance ?? 0, plausibleMax: feature.plausible_max };
   const n = Math.round((feature.high - feature.low) / feature.interval);
   const edges = Array.from({ length: n + 1 }, (_, i) => feature.low + i * feature.interval);
-  const page: Page = { participantId, study, limits, n, edges, el: skeleton(), state: null, loading: null, timer: undefined, qrFor: null, load: () => load(page) };
+  const page: Page = { participantId, study, limits, n, edges, el: skeleton(limits), state: null, loading: null, timer: undefined, qrFor: null, load: () => load(page) };
   layout(view, page, participant.code);
   wireEntry(page);
   await page.load();
