@@ -21,6 +21,9 @@ class Settings(BaseSettings):
     api_token: str | None = None
     admin_username: str = "admin"
     admin_password: str | None = None
+    login_token_ttl_s: Annotated[int, Field(gt=0)] = 12 * 3600
+    # "minimal": the cheapest Argon2id parameters, for test suites only (see store.passwords).
+    password_hash_cost: Literal["owasp", "minimal"] = "owasp"
     public_url: str = ""
     sqlite_synchronous: Literal["NORMAL", "FULL"] = "NORMAL"
     viz_port: Annotated[int, Field(ge=0, le=65535)] = 8081

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient, bearer
 from demoshape.web.app import create_app
-from demoshape.web.server import create_token
+from demoshape.services import tokens
+from demoshape.services.context import open_context
 from web.conftest import settings_for
 
 
@@ -28,11 +28,11 @@ def test_openapi_lists_the_contract_routes(client: TestClient, api: ApiClient) -
 
 
 def test_a_token_made_outside_the_server_authenticates(
-    tmp_path: Path, empty_database_url: str, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, empty_database_url: str
 ) -> None:
     settings = settings_for(tmp_path, empty_database_url)
-    monkeypatch.setenv("DATABASE_URL", settings.database_url)
-    token = create_token("lab script")
+    with open_context(settings) as context:
+        token = tokens.mint_for(context, None, "lab script").token
     with TestClient(create_app(settings)) as client:
         assert ApiClient(client, headers=bearer(token)).raw.studies().status_code == 200
         assert ApiClient(client).raw.studies().status_code == 401

@@ -198,7 +198,8 @@ def test_an_issued_tokens_erasure_names_the_token(
     assert answer.status_code == 204, answer.text
     with _context(client).database.reading() as session:
         audit = session.scalars(select(Erasure)).one()
-    assert audit.erased_by == "token 'erasure script'"
+    # Minted with DEMOSHAPE_API_TOKEN, which speaks for the admin: the token is the admin's.
+    assert audit.erased_by == "token 'erasure script' of user 'admin'"
 
 
 def _holds(path: Path, needles: list[bytes]) -> list[bytes]:

@@ -1,4 +1,4 @@
-"""The server and its accounts: ``serve``, ``token create``, ``backup`` and ``restore``.
+"""The server: ``serve``, ``backup`` and ``restore``.
 
 Each works on the database ``DATABASE_URL`` names; a backup or restore that cannot go ahead
 is a usage error (one line on stderr, exit code 2).
@@ -6,6 +6,7 @@ is a usage error (one line on stderr, exit code 2).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -14,6 +15,19 @@ from typing import Annotated
 import typer
 
 from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
+
+MIN_API_TOKEN_LENGTH = 32
+
+
+def _check_api_token() -> None:
+    # Read from the environment itself: nothing (settings, database) is loaded before this.
+    # Empty means unset, as for the settings.
+    token = os.environ.get("DEMOSHAPE_API_TOKEN")
+    if token and len(token) < MIN_API_TOKEN_LENGTH:
+        raise UsageError(
+            f"DEMOSHAPE_API_TOKEN has {len(token)} characters: it needs at least "
+            f"{MIN_API_TOKEN_LENGTH}, e.g. python3 -c 'import secrets;print(secrets.token_hex(32))'"
+        )
 
 
 def serve(
@@ -28,8 +42,11 @@ def serve(
 ) -> None:
     """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first.
 
-    With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS.
+    With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS. A
+    ``DEMOSHAPE_API_TOKEN`` shorter than 32 characters is refused before anything else runs.
     """
+    with usage_errors():
+        _check_api_token()
     from demoshape.web.server import serve as run_server
 
     with usage_errors():
@@ -41,19 +58,6 @@ def serve(
             if file is not None and not file.is_file():
                 raise UsageError(f"{option}: {file} is not a file")
     run_server(host, port, ssl_certfile, ssl_keyfile)
-
-
-def token_create(
-    name: Annotated[str, typer.Argument(help="What the token is for, e.g. 'analysis-script'.")],
-) -> None:
-    """Issue a named API token on ``DATABASE_URL`` and print it (shown only once)."""
-    from demoshape.web.server import create_token
-
-    with usage_errors():
-        if not name.strip():
-            raise UsageError("the token needs a name")
-        value = create_token(name.strip())
-    typer.echo(value)
 
 
 @contextmanager

@@ -6,15 +6,14 @@ the paths are in :mod:`demoshape.client.paths`.
 
 from demoshape.client.api import (
     ApiClient,
-    ApiError,
     Demonstration,
     ExportFormat,
     RawApi,
     Trajectory,
     bearer,
     connect,
-    decoded,
 )
+from demoshape.client.errors import ApiError, decoded
 
 __all__ = [
     "ApiClient",

@@ -24,6 +24,7 @@ from typing import Any, Generic, Literal, Required, TypedDict, TypeVar
 import httpx
 
 from demoshape.client import paths
+from demoshape.client.errors import ApiError, decoded
 from demoshape.client.paths import Id
 
 R = TypeVar("R")
@@ -65,49 +66,6 @@ class Call:
 def bearer(token: str) -> dict[str, str]:
     """The ``Authorization`` header of an API token."""
     return {"Authorization": f"Bearer {token}"}
-
-
-def decoded(response: httpx.Response) -> Any:
-    """The body by its media type: JSON parsed, text as ``str``, anything else as ``bytes``."""
-    media = response.headers.get("content-type", "").split(";")[0].strip()
-    if media == "application/json" or media.endswith("+json"):
-        return response.json()
-    if media.startswith("text/"):
-        return response.text
-    return response.content
-
-
-class ApiError(Exception):
-    """An answer with another status than the endpoint's success, with its problem+json.
-
-    ``status``, ``title``, ``detail`` and ``errors`` (the offending fields of a 422) come from
-    the RFC 9457 body when there is one; ``response`` is the answer itself. The message is one
-    line: method, path, status, title, detail and the field errors.
-    """
-
-    def __init__(self, response: httpx.Response, expected: int) -> None:
-        self.response = response
-        self.status = response.status_code
-        self.expected = expected
-        body = decoded(response) if response.content else None
-        self.problem: dict[str, Any] = body if isinstance(body, dict) else {}
-        self.title = str(self.problem.get("title") or response.reason_phrase)
-        detail = self.problem.get("detail")
-        self.detail = None if detail is None else str(detail)
-        errors = self.problem.get("errors")
-        self.errors: list[dict[str, Any]] = list(errors) if isinstance(errors, list) else []
-        super().__init__(self._message())
-
-    def _message(self) -> str:
-        request = self.response.request
-        text = f"{request.method} {request.url.path} answered {self.status} {self.title}"
-        if self.detail is not None:
-            text += f": {self.detail}"
-        for error in self.errors:
-            text += f"; {error.get('field')}: {error.get('message')}"
-        if self.detail is None and not self.errors:
-            text += f": {self.response.text[:300]}"
-        return " ".join(text.split())
 
 
 def _present(**fields: Any) -> dict[str, Any]:
@@ -180,13 +138,26 @@ class Endpoints(ABC, Generic[R]):
         return self._send(Call("GET", paths.HEALTH_DETAILS, 200))
 
     def login(self, username: str, password: str) -> R:
-        """A new Bearer token for an experimenter's credentials (``token``, ``name``)."""
+        """A new Bearer token for an account's credentials (``id``, ``token``, ``name``)."""
         body = {"username": username, "password": password}
         return self._send(Call("POST", paths.LOGIN, 201, body))
 
-    def create_token(self, name: str) -> R:
-        """A new named API token (``token``, ``name``; shown once)."""
-        return self._send(Call("POST", paths.TOKENS, 201, {"name": name}))
+    def logout(self) -> R:
+        """Revoke the token this client sends (204)."""
+        return self._send(Call("POST", paths.LOGOUT, 204))
+
+    def create_token(self, name: str, expires_in_s: int | None = None) -> R:
+        """A new named API token of the caller's user (``id``, ``token``; shown once)."""
+        body = _present(name=name, expires_in_s=expires_in_s)
+        return self._send(Call("POST", paths.TOKENS, 201, body))
+
+    def tokens(self) -> R:
+        """The tokens the caller may see (the admin: all; an experimenter: their own)."""
+        return self._send(Call("GET", paths.TOKENS, 200))
+
+    def revoke_token(self, token_id: Id) -> R:
+        """Revoke a token (204)."""
+        return self._send(Call("DELETE", paths.token(token_id), 204))
 
     # -- studies ------------------------------------------------------------------------------
 

@@ -17,7 +17,9 @@ Id = int | str
 HEALTH = "/api/health"
 HEALTH_DETAILS = "/api/health/details"
 LOGIN = "/api/auth/login"
+LOGOUT = "/api/auth/logout"
 TOKENS = "/api/tokens"
+TOKEN = "/api/tokens/{token_id}"
 STUDIES = "/api/studies"
 STUDY = "/api/studies/{study_id}"
 PROTOCOL = "/api/studies/{study_id}/protocol"
@@ -40,7 +42,9 @@ TEMPLATES = (
     HEALTH,
     HEALTH_DETAILS,
     LOGIN,
+    LOGOUT,
     TOKENS,
+    TOKEN,
     STUDIES,
     STUDY,
     PROTOCOL,
@@ -65,6 +69,11 @@ TEMPLATES = (
 def fill(template: str, **values: Id) -> str:
     """``template`` with each ``{name}`` replaced by its value as one encoded path segment."""
     return template.format(**{name: quote(str(value), safe="") for name, value in values.items()})
+
+
+def token(token_id: Id) -> str:
+    """One API token (revoked with ``DELETE``)."""
+    return fill(TOKEN, token_id=token_id)
 
 
 def study(study_id: Id) -> str:

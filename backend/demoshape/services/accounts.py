@@ -1,73 +1,143 @@
-"""Experimenter accounts and API tokens (see ``store.accounts``).
+"""Sign-in and authentication: who a token speaks for (see ``store.accounts``).
 
 A login reads the account in a read transaction, checks the password outside any transaction
-and writes only the new token, so a flood of wrong passwords never holds the write lock the
-stations' throws queue on. The password hashes (scrypt, about 50 ms of one core each) take
-turns on ``PASSWORD_HASHING``: a flood gets one core at most and the other stays the stations';
-the price is that concurrent logins wait for each other's hashes (the rate limit of
-:mod:`demoshape.services.login_limits` keeps that queue short).
+and writes only the new token (and, for a hash with older parameters, the new hash), so a
+flood of wrong passwords never holds the write lock the stations' throws queue on. The
+password hashes (Argon2id, about 30 ms of one core and 19 MiB each: see
+:mod:`demoshape.store.passwords`) take turns on ``PASSWORD_HASHING``: a flood gets one core at
+most and the other stays the stations'; the price is that concurrent logins wait for each
+other's hashes (the rate limit of :mod:`demoshape.services.login_limits` keeps that queue
+short). Authentication reads the token's row on every request, with no cache, so a revoked or
+expired token is refused at once everywhere.
 """
 
 from __future__ import annotations
 
+import secrets
 import threading
 from dataclasses import dataclass
+from datetime import datetime, timedelta
 
 from demoshape.services.context import ServiceContext
 from demoshape.services.login_limits import TooManyAttempts
 from demoshape.store import accounts
-from demoshape.store.accounts import AdminSetup
+from demoshape.store.accounts import ADMIN, Credentials
 
 PASSWORD_HASHING = threading.Lock()
 
 
+class _WrongCredentialsError(Exception):
+    """No such account, or not its password."""
+
+
 @dataclass(frozen=True)
 class IssuedToken:
-    """A new token's value (shown once) and its name."""
+    """A new token: its id, its value (shown once), its name and when it expires."""
 
+    id: int
     token: str
     name: str
+    expires_at: datetime | None
+
+
+@dataclass(frozen=True)
+class Principal:
+    """Who a request's token speaks for: a user and their role, or (``user_id`` None) the
+    first admin, for ``DEMOSHAPE_API_TOKEN`` (``token_id`` None) or a token without a user."""
+
+    role: str
+    user_id: int | None
+    username: str | None
+    token_id: int | None
+    token_name: str | None
+
+    @property
+    def admin(self) -> bool:
+        """Whether the role is ``admin``."""
+        return self.role == ADMIN
+
+
+ENVIRONMENT = Principal(ADMIN, None, None, None, None)
+"""The principal of ``DEMOSHAPE_API_TOKEN``: the admin."""
+
+
+@dataclass(frozen=True)
+class AdminSetup:
+    """Whether the admin was created now; ``generated_password`` when none was given."""
+
+    created: bool
+    generated_password: str | None
 
 
 def ensure_admin(context: ServiceContext, username: str, password: str | None) -> AdminSetup:
     """Create the admin when there is no account yet (generating a password if none given)."""
+    with context.database.reading() as session:
+        if accounts.users(session):
+            return AdminSetup(created=False, generated_password=None)
+    generated = None
+    if password is None:
+        generated = password = secrets.token_urlsafe(12)
+    password_hash = context.passwords.hash(password)
     with context.database.writing() as session:
-        return accounts.ensure_admin(session, username, password)
+        created = accounts.ensure_admin(session, username, password_hash, context.clock())
+    return AdminSetup(created, generated if created else None)
+
+
+def password_is(context: ServiceContext, username: str, password: str) -> bool:
+    """Whether ``password`` is ``username``'s (``False`` without such an account)."""
+    with context.database.reading() as session:
+        credentials = accounts.credentials_of(session, username)
+    stored = None if credentials is None else credentials.password_hash
+    with PASSWORD_HASHING:
+        return context.passwords.matches(password, stored) and credentials is not None
+
+
+def _checked(context: ServiceContext, username: str, password: str) -> tuple[Credentials, str]:
+    """The account and the hash now to be stored for it, or :class:`_WrongCredentialsError`."""
+    with context.database.reading() as session:
+        credentials = accounts.credentials_of(session, username)
+    stored = None if credentials is None else credentials.password_hash
+    with PASSWORD_HASHING:
+        matches = context.passwords.matches(password, stored)
+        if credentials is None or not matches:
+            raise _WrongCredentialsError(username)
+        upgrade = context.passwords.needs_rehash(credentials.password_hash)
+        new_hash = context.passwords.hash(password) if upgrade else credentials.password_hash
+    return credentials, new_hash
 
 
 def login(
-    context: ServiceContext, address: str, username: str, password: str
+    context: ServiceContext, address: str, username: str, password: str, ttl_s: int
 ) -> IssuedToken | TooManyAttempts | None:
-    """A new token if the credentials are right, ``None`` if not, or the rate limit's refusal
-    for ``username`` tried from ``address``."""
+    """A new token valid for ``ttl_s`` if the credentials are right, ``None`` if not, or the
+    rate limit's refusal for ``username`` tried from ``address``. A hash with older
+    parameters is replaced by one with the current parameters."""
     limiter = context.login_limiter
     attempt = limiter.begin(address, username)
     if isinstance(attempt, TooManyAttempts):
         return attempt
     try:
-        with context.database.reading() as session:
-            credentials = accounts.credentials_of(session, username)
-        stored = None if credentials is None else credentials.password_hash
-        with PASSWORD_HASHING:
-            matches = accounts.password_matches(password, stored)
+        credentials, new_hash = _checked(context, username, password)
+    except _WrongCredentialsError:
+        return None
     except BaseException:
         limiter.give_back(attempt)
         raise
-    if credentials is None or not matches:
-        return None
     limiter.succeeded(attempt)
     name = f"login {credentials.username}"
+    now = context.clock()
+    expires_at = now + timedelta(seconds=ttl_s)
     with context.database.writing() as session:
-        return IssuedToken(accounts.issue_token(session, name, credentials.user_id), name)
+        if new_hash != credentials.password_hash:
+            accounts.replace_hash(session, credentials.user_id, credentials.password_hash, new_hash)
+        token_id, token = accounts.issue_token(session, name, credentials.user_id, now, expires_at)
+    return IssuedToken(token_id, token, name, expires_at)
 
 
-def issue_token(context: ServiceContext, name: str) -> IssuedToken:
-    """A new named API token for a script."""
-    with context.database.writing() as session:
-        return IssuedToken(accounts.issue_token(session, name), name)
-
-
-def token_known(context: ServiceContext, token: str) -> bool:
-    """Whether ``token`` was issued."""
+def principal_of(context: ServiceContext, token: str) -> Principal | None:
+    """Who an issued, unexpired ``token`` speaks for; ``None`` for any other token."""
     with context.database.reading() as session:
-        return accounts.token_known(session, token)
+        grant = accounts.grant_of(session, token)
+    if grant is None or (grant.expires_at is not None and grant.expires_at <= context.clock()):
+        return None
+    return Principal(grant.role, grant.user_id, grant.username, grant.token_id, grant.token_name)

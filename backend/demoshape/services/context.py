@@ -22,21 +22,28 @@ from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, private_dir, sqlite_file
 from demoshape.store.migrate import upgrade
 from demoshape.store.models import Participant, ProtocolVersion
+from demoshape.store.passwords import Cost, PasswordHashing
 from demoshape.store.types import utc_now
 from demoshape.study.protocol import Protocol
 
 
 class ServiceContext:
-    """A database, a data folder and a clock, with the parsed protocols, the loaded planners,
-    the participants' cached records and the failed logins' rate limit."""
+    """A database, a data folder, a clock and the password hashing, with the parsed
+    protocols, the loaded planners, the participants' cached records and the failed logins'
+    rate limit."""
 
     def __init__(
-        self, database: Database, data_dir: Path, clock: Callable[[], datetime] = utc_now
+        self,
+        database: Database,
+        data_dir: Path,
+        clock: Callable[[], datetime] = utc_now,
+        password_cost: Cost = "owasp",
     ) -> None:
         self.database = database
         self.data_dir = Path(data_dir)
         private_dir(self.data_dir)  # its planners, models and SQLite file: the owner's only
         self.clock = clock
+        self.passwords = PasswordHashing(password_cost)
         self.planners = PlannerCache(self.data_dir)
         self.records = RecordsCache()
         self.login_limiter = LoginLimiter()
@@ -83,14 +90,21 @@ class ServiceContext:
         self.database.dispose()
 
 
-def context_at(url: str, data_dir: Path, synchronous: str = "NORMAL") -> ServiceContext:
+def context_at(
+    url: str, data_dir: Path, synchronous: str = "NORMAL", password_cost: Cost = "owasp"
+) -> ServiceContext:
     """A context on the database at ``url`` and the data folder (not migrated)."""
-    return ServiceContext(Database(url, synchronous), data_dir)
+    return ServiceContext(Database(url, synchronous), data_dir, password_cost=password_cost)
 
 
 def context_for(settings: Settings) -> ServiceContext:
     """A context on ``settings``' database and data folder (not migrated: see start-up)."""
-    return context_at(settings.database_url, settings.data_dir, settings.sqlite_synchronous)
+    return context_at(
+        settings.database_url,
+        settings.data_dir,
+        settings.sqlite_synchronous,
+        settings.password_hash_cost,
+    )
 
 
 @contextmanager

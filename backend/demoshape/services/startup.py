@@ -12,17 +12,29 @@ from demoshape.store.migrate import upgrade
 
 @dataclass(frozen=True)
 class StartupReport:
-    """What start-up did; ``admin_password`` is set only when it was generated now."""
+    """What start-up did; ``admin_password`` is set only when it was generated now, and
+    ``admin_password_ignored`` when ``DEMOSHAPE_ADMIN_PASSWORD`` is not the admin's password."""
 
     admin_username: str
     admin_password: str | None
     admin_created: bool
     planner_problems: list[str]
+    admin_password_ignored: bool = False
 
 
 def prepare(settings: Settings, context: ServiceContext) -> StartupReport:
-    """Apply the migrations, ensure the admin exists and every study's planner is on disk."""
+    """Apply the migrations, ensure the admin exists and every study's planner is on disk.
+
+    An ``DEMOSHAPE_ADMIN_PASSWORD`` set on a later run is checked against the admin's stored
+    hash (one hash at start-up): it is used only on the first run, so a change is reported.
+    """
     upgrade(settings.database_url)
-    admin = accounts.ensure_admin(context, settings.admin_username, settings.admin_password)
+    name, password = settings.admin_username, settings.admin_password
+    admin = accounts.ensure_admin(context, name, password)
+    ignored = (
+        password is not None
+        and not admin.created
+        and not accounts.password_is(context, name, password)
+    )
     problems = studies.ensure_planners(context)
-    return StartupReport(settings.admin_username, admin.generated_password, admin.created, problems)
+    return StartupReport(name, admin.generated_password, admin.created, problems, ignored)

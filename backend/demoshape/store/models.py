@@ -33,18 +33,20 @@ class Base(DeclarativeBase):
 
 
 class User(Base):
-    """An experimenter account (the admin is created on first run)."""
+    """An account, ``admin`` or ``experimenter`` (the first admin is created on first run)."""
 
     __tablename__ = "users"
 
     id: Mapped[int] = mapped_column(primary_key=True)
     username: Mapped[str] = mapped_column(String(80), unique=True)
     password_hash: Mapped[str] = mapped_column(String(255))
+    role: Mapped[str] = mapped_column(String(20), server_default="experimenter")
     created_at: Mapped[datetime]
 
 
 class ApiToken(Base):
-    """A Bearer token for experimenter endpoints; only its sha256 is stored."""
+    """A Bearer token; only its sha256 is stored, and revoking it deletes the row. A token
+    without a user (issued before there was one) speaks for the first admin."""
 
     __tablename__ = "api_tokens"
 
@@ -53,6 +55,7 @@ class ApiToken(Base):
     name: Mapped[str] = mapped_column(String(120))
     user_id: Mapped[int | None] = mapped_column(ForeignKey("users.id"))
     created_at: Mapped[datetime]
+    expires_at: Mapped[datetime | None]
 
 
 class Study(Base):

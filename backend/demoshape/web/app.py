@@ -45,6 +45,13 @@ def announce(report: StartupReport) -> None:
             "from DEMOSHAPE_ADMIN_PASSWORD",
             flush=True,
         )
+    if report.admin_password_ignored:
+        print(
+            f"demoshape: warning: DEMOSHAPE_ADMIN_PASSWORD is not the password of "
+            f"'{report.admin_username}' (it is read only on the first run): to change it, run "
+            f"'demoshape user passwd {report.admin_username}'",
+            flush=True,
+        )
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

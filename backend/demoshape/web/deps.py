@@ -9,6 +9,7 @@ from fastapi import Depends, Header, HTTPException, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from demoshape.services import accounts, erasure
+from demoshape.services.accounts import Principal
 from demoshape.services.context import ServiceContext
 from demoshape.services.transactions import run_transaction
 from demoshape.settings import Settings
@@ -32,15 +33,16 @@ ContextDep = Annotated[ServiceContext, Depends(get_context)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 
 
-_AUTHENTICATED = "demoshape.authenticated"
+_PRINCIPAL = "demoshape.principal"
 
 
 async def authenticate(request: Request) -> None:
-    """Accept ``DEMOSHAPE_API_TOKEN`` or an issued token; otherwise 401.
+    """Accept ``DEMOSHAPE_API_TOKEN`` (the admin) or an issued, unexpired token; otherwise 401.
 
     Runs on the event loop: the environment's token needs no database look-up. The context
     and settings are read from the app, not as dependencies: every experimenter request
-    runs this, and each sub-dependency costs FastAPI a resolution.
+    runs this, and each sub-dependency costs FastAPI a resolution. Who the token speaks for
+    is kept on the request for :func:`current_principal`.
     """
     context: ServiceContext = request.app.state.context
     settings: Settings = request.app.state.settings
@@ -49,10 +51,14 @@ async def authenticate(request: Request) -> None:
     if credentials is None or credentials.scheme.lower() != "bearer":
         raise HTTPException(401, "this route needs 'Authorization: Bearer <token>'", challenge)
     token = credentials.credentials
-    known = settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode())
-    if not known and not await run_transaction(context, accounts.token_known, token):
-        raise HTTPException(401, "unknown token", challenge)
-    request.scope[_AUTHENTICATED] = True
+    principal: Principal | None = accounts.ENVIRONMENT
+    if not (
+        settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode())
+    ):
+        principal = await run_transaction(context, accounts.principal_of, token)
+    if principal is None:
+        raise HTTPException(401, "unknown, expired or revoked token", challenge)
+    request.scope[_PRINCIPAL] = principal
 
 
 async def require_experimenter(
@@ -64,11 +70,30 @@ async def require_experimenter(
     :class:`~demoshape.web.routing.ApiRoute` authenticates before the body is read, so this
     finds the request authenticated; ``credentials`` puts the scheme in the OpenAPI document.
     """
-    if not request.scope.get(_AUTHENTICATED):
+    if _PRINCIPAL not in request.scope:
         await authenticate(request)
 
 
 Experimenter = Depends(require_experimenter)
+
+
+async def current_principal(request: Request, _: Annotated[None, Experimenter]) -> Principal:
+    """Who the request's (authenticated) token speaks for."""
+    principal: Principal = request.scope[_PRINCIPAL]
+    return principal
+
+
+CurrentPrincipal = Annotated[Principal, Depends(current_principal)]
+
+
+async def require_admin(principal: CurrentPrincipal) -> None:
+    """The route needs an admin's token (accounts, every token, protocols, erasure): an
+    experimenter's answers 403."""
+    if not principal.admin:
+        raise HTTPException(403, "this needs an admin's token; an experimenter's is not enough")
+
+
+Admin = Depends(require_admin)
 
 
 async def current_actor(

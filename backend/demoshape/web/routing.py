@@ -33,7 +33,8 @@ _UNSAFE = {"POST", "PUT", "PATCH", "DELETE"}
 
 _DESCRIPTIONS = {
     400: "The request could not be read",
-    401: "No token, or an unknown one",
+    401: "No token, or an unknown, expired or revoked one",
+    403: "The token is an experimenter's; this needs an admin's",
     404: "No such resource",
     409: "Not allowed in the current state",
     412: "The session changed since the version given in If-Match",
@@ -54,17 +55,25 @@ def _needs_token(dependant: Dependant) -> bool:
     return any(d.call is deps.require_experimenter for d in _dependants(dependant))
 
 
+def admin_only(dependant: Dependant) -> bool:
+    """Whether the route needs an admin's token (:data:`~demoshape.web.deps.Admin`)."""
+    return any(d.call is deps.require_admin for d in _dependants(dependant))
+
+
 def refusals(dependant: Dependant, methods: set[str], body: bool) -> set[int]:
     """The error statuses a route can send, from its dependencies, parameters and body.
 
-    A token: 401. A path parameter: 404, and 409 on a write (the resource's state may not
-    allow it). Any parameter or a body: 422. A body: 400, 413, 415. An ``If-Match`` header:
-    412. The service context: 503 (a planner or the database unavailable).
+    A token: 401; an admin's token: 403 as well. A path parameter: 404, and 409 on a write
+    (the resource's state may not allow it). Any parameter or a body: 422. A body: 400, 413,
+    415. An ``If-Match`` header: 412. The service context: 503 (a planner or the database
+    unavailable).
     """
     every = list(_dependants(dependant))
     statuses: set[int] = set()
     if _needs_token(dependant):
         statuses.add(401)
+    if admin_only(dependant):
+        statuses.add(403)
     if any(d.path_params for d in every):
         statuses.add(404)
         if methods & _UNSAFE:

@@ -299,26 +299,6 @@ class QuestionnaireIn(_In):
     ]
 
 
-class LoginIn(_In):
-    """Experimenter credentials."""
-
-    username: Annotated[str, Field(strict=True, min_length=1, max_length=80), NoNul]
-    password: Annotated[str, Field(strict=True, min_length=1, max_length=200), NoNul]
-
-
-class TokenIn(_In):
-    """A name for a new API token."""
-
-    name: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
-
-
-class TokenOut(BaseModel):
-    """A new API token; shown once."""
-
-    token: str
-    name: str
-
-
 Count = Annotated[int, Field(strict=True, ge=0, le=10_000)]
 EntryKey = Annotated[
     str, Field(strict=True, min_length=1, max_length=200, pattern=r"^[\x21-\x7e]+$")

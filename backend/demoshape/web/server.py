@@ -6,8 +6,6 @@ from pathlib import Path
 
 import uvicorn
 
-from demoshape.services import accounts
-from demoshape.services.context import open_context
 from demoshape.settings import Settings
 from demoshape.web.app import create_app
 
@@ -37,9 +35,3 @@ def serve(
         ssl_certfile=ssl_certfile,
         ssl_keyfile=ssl_keyfile,
     )
-
-
-def create_token(name: str) -> str:
-    """Issue a named API token on ``DATABASE_URL`` (migrating it first); returns its value."""
-    with open_context() as context:
-        return accounts.issue_token(context, name).token

@@ -1,16 +1,18 @@
-"""Sign-in and API tokens."""
+"""Sign-in, sign-out and API tokens."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, HTTPException, Request
+from fastapi import APIRouter, HTTPException, Request, Response
 
-from demoshape.services import accounts
+from demoshape.services import accounts, tokens
 from demoshape.services.login_limits import MAX_FAILURES, WINDOW_S, TooManyAttempts
-from demoshape.web.deps import ContextDep, Experimenter
+from demoshape.services.transactions import run_transaction
+from demoshape.web.auth_schemas import LoginIn, TokenIn, TokenInfoOut, TokenOut
+from demoshape.web.deps import ContextDep, CurrentPrincipal, SettingsDep
+from demoshape.web.routes.ids import TokenId
 from demoshape.web.routing import ApiRoute
-from demoshape.web.schemas import LoginIn, TokenIn, TokenOut
 
 router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 
@@ -34,13 +36,15 @@ _LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
 
 
 @router.post("/auth/login", status_code=201, responses=_LOGIN_RESPONSES)
-def login(body: LoginIn, request: Request, context: ContextDep) -> TokenOut:
-    """Exchange experimenter credentials for a new Bearer token.
+def login(body: LoginIn, request: Request, context: ContextDep, settings: SettingsDep) -> TokenOut:
+    """Exchange experimenter credentials for a new Bearer token, valid for
+    ``DEMOSHAPE_LOGIN_TOKEN_TTL_S`` (default 12 h).
 
     Wrong credentials are rate-limited per client address and username (see README).
     """
     address = request.client.host if request.client is not None else ""
-    issued = accounts.login(context, address, body.username, body.password)
+    ttl = settings.login_token_ttl_s
+    issued = accounts.login(context, address, body.username, body.password, ttl)
     if isinstance(issued, TooManyAttempts):
         raise HTTPException(
             429,
@@ -52,7 +56,38 @@ def login(body: LoginIn, request: Request, context: ContextDep) -> TokenOut:
     return TokenOut.model_validate(issued, from_attributes=True)
 
 
-@router.post("/tokens", status_code=201, dependencies=[Experimenter])
-def create_token(body: TokenIn, context: ContextDep) -> TokenOut:
-    """A new named API token for a script (shown once)."""
-    return TokenOut.model_validate(accounts.issue_token(context, body.name), from_attributes=True)
+@router.post(
+    "/auth/logout",
+    status_code=204,
+    responses={409: {"description": "The server's DEMOSHAPE_API_TOKEN cannot be revoked."}},
+)
+async def logout(principal: CurrentPrincipal, context: ContextDep) -> Response:
+    """Revoke the token this request is sent with (sign-out)."""
+    await run_transaction(context, tokens.logout, principal)
+    return Response(status_code=204)
+
+
+@router.post("/tokens", status_code=201)
+def create_token(body: TokenIn, principal: CurrentPrincipal, context: ContextDep) -> TokenOut:
+    """A new named API token for a script (shown once), for the caller's own user, expiring
+    after ``expires_in_s`` seconds if given."""
+    issued = tokens.mint(context, principal, body.name, body.expires_in_s)
+    return TokenOut.model_validate(issued, from_attributes=True)
+
+
+@router.get("/tokens")
+def list_tokens(principal: CurrentPrincipal, context: ContextDep) -> list[TokenInfoOut]:
+    """The API tokens: an admin sees every one, an experimenter their own (never a value)."""
+    listed = tokens.listed(context, principal)
+    return [TokenInfoOut.model_validate(info, from_attributes=True) for info in listed]
+
+
+@router.delete(
+    "/tokens/{token_id}",
+    status_code=204,
+    responses={404: {"description": "No such token, or (for an experimenter) not theirs."}},
+)
+def revoke_token(token_id: TokenId, principal: CurrentPrincipal, context: ContextDep) -> Response:
+    """Revoke a token at once: an admin any, an experimenter only their own."""
+    tokens.revoke(context, token_id, principal)
+    return Response(status_code=204)

@@ -12,3 +12,4 @@ MAX_ID = 2**31 - 1
 StudyId = Annotated[int, Path(ge=1, le=MAX_ID, description="A study id.")]
 ParticipantId = Annotated[int, Path(ge=1, le=MAX_ID, description="A participant id.")]
 DemonstrationId = Annotated[int, Path(ge=1, le=MAX_ID, description="A demonstration id.")]
+TokenId = Annotated[int, Path(ge=1, le=MAX_ID, description="An API token id.")]

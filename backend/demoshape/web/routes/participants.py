@@ -10,7 +10,14 @@ from demoshape.services.transactions import run_transaction
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
-from demoshape.web.deps import Actor, ContextDep, Experimenter, IdempotencyKey, SettingsDep
+from demoshape.web.deps import (
+    Actor,
+    Admin,
+    ContextDep,
+    Experimenter,
+    IdempotencyKey,
+    SettingsDep,
+)
 from demoshape.web.openapi_problems import link
 from demoshape.web.preconditions import ExpectedVersion, etag, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
@@ -78,6 +85,7 @@ async def get_participant(
 @router.delete(
     "/{participant_id}",
     status_code=204,
+    dependencies=[Admin],
     responses={
         404: {"description": "No such participant; an erased one answers 404 from then on."}
     },
@@ -85,7 +93,8 @@ async def get_participant(
 async def erase_participant(
     participant_id: ParticipantId, body: ErasureIn, context: ContextDep, actor: Actor
 ) -> Response:
-    """Erase the participant: their row and every record of them are deleted, for good.
+    """Erase the participant (an admin's token): their row and every record of them are
+    deleted, for good.
 
     Demonstrations with their planner decisions, session events, questionnaire answers,
     demographics, refused entries and the questionnaire link go; the erasure itself is

@@ -10,7 +10,7 @@ from fastapi import APIRouter, Query, Response
 from demoshape.services import enrolment, exports, sessions, studies
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
 from demoshape.web.convert import participant_out, study_out
-from demoshape.web.deps import ContextDep, Experimenter, SettingsDep
+from demoshape.web.deps import Admin, ContextDep, Experimenter, SettingsDep
 from demoshape.web.openapi_problems import links
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.routing import ApiRoute
@@ -50,10 +50,13 @@ _QUESTIONNAIRE = {
 @router.post(
     "",
     status_code=201,
+    dependencies=[Admin],
     responses={201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)}},
 )
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
-    """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner."""
+    """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
+
+    An admin's token: the protocol is the admin's to set."""
     return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
 
 
@@ -69,9 +72,9 @@ def get_study(study_id: StudyId, context: ContextDep) -> StudyOut:
     return study_out(studies.study(context, study_id))
 
 
-@router.put("/{study_id}/protocol")
+@router.put("/{study_id}/protocol", dependencies=[Admin])
 def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -> StudyOut:
-    """A new protocol version; 409 once a participant is enrolled."""
+    """A new protocol version (an admin's token); 409 once a participant is enrolled."""
     return study_out(studies.replace_protocol(context, study_id, body.protocol))
 
 

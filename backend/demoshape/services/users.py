@@ -1,0 +1,46 @@
+"""Accounts for the command line: add, list, change a password, remove.
+
+A password is hashed before the write transaction begins, so the stations never wait on the
+hash; the price is a hash wasted when the write then refuses (a taken name).
+"""
+
+from __future__ import annotations
+
+from demoshape.services.accounts import PASSWORD_HASHING
+from demoshape.services.context import ServiceContext
+from demoshape.store import accounts
+from demoshape.store.accounts import Role, UserInfo
+from demoshape.store.passwords import check_new_password
+
+
+def _hash(context: ServiceContext, password: str) -> str:
+    check_new_password(password)
+    with PASSWORD_HASHING:
+        return context.passwords.hash(password)
+
+
+def add(context: ServiceContext, username: str, password: str, role: Role) -> UserInfo:
+    """A new account with ``role``; its password has at least 12 characters."""
+    password_hash = _hash(context, password)
+    with context.database.writing() as session:
+        return accounts.add_user(session, username, password_hash, role, context.clock())
+
+
+def listed(context: ServiceContext) -> list[UserInfo]:
+    """Every account, oldest first."""
+    with context.database.reading() as session:
+        return accounts.users(session)
+
+
+def change_password(context: ServiceContext, username: str, password: str) -> None:
+    """Give ``username`` a new password (its tokens stay valid)."""
+    password_hash = _hash(context, password)
+    with context.database.writing() as session:
+        user = accounts.find_user(session, username)
+        accounts.replace_hash(session, user.id, None, password_hash)
+
+
+def remove(context: ServiceContext, username: str) -> int:
+    """Delete the account and revoke its tokens (how many); never the last admin."""
+    with context.database.writing() as session:
+        return accounts.remove_user(session, username)
