@@ -17,13 +17,16 @@ AUTH = {"Authorization": f"Bearer {TOKEN}"}
 
 
 def settings_for(tmp_path: Path, database_url: str | None = None) -> Settings:
-    """Settings on ``database_url`` (default: a SQLite file), with files under ``tmp_path``."""
+    """Settings on ``database_url`` (default: a SQLite file), with files under ``tmp_path``;
+    passwords are hashed at the cheapest cost (the real servers of tests/web/server.py use
+    the full cost)."""
     return Settings(
         database_url=database_url or f"sqlite:///{tmp_path / 'demoshape.db'}",
         data_dir=tmp_path / "data",
         api_token=TOKEN,
         admin_password="correct horse battery",
         viz_port=0,
+        password_hash_cost="minimal",
     )
 
 

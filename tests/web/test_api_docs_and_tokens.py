@@ -7,9 +7,9 @@ from pathlib import Path
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient, bearer
-from demoshape.web.app import create_app
 from demoshape.services import tokens
 from demoshape.services.context import open_context
+from demoshape.web.app import create_app
 from web.conftest import settings_for
 
 

@@ -1,17 +1,18 @@
 """``POST /api/auth/login`` under the rate limit, and what a password check costs.
 
 The limiter's clock is moved by hand; the hash work of the two failure paths is compared by
-counting and inspecting the scrypt calls, not by timing them.
+counting the Argon2 checks and inspecting the parameters of the hashes checked, not by timing
+them.
 """
 
 from __future__ import annotations
 
-import hashlib
 import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import argon2
 import httpx
 import pytest
 from fastapi import FastAPI
@@ -65,35 +66,40 @@ def _fail(app: FastAPI, times: int, username: str = "admin") -> None:
         assert response.status_code == 401, response.text
 
 
-class ScryptCalls:
-    """Every scrypt call's parameters, and whether the hashing lock was held during it."""
+class HashChecks:
+    """Every password check's hash parameters, and whether the hashing lock was held."""
 
     def __init__(self) -> None:
-        self.calls: list[tuple[int, int, int, int, int]] = []
+        self.calls: list[argon2.Parameters] = []
         self.locked: list[bool] = []
         self.active = self.peak = 0
         self._lock = threading.Lock()
-        self._real = hashlib.scrypt
+        self._real = argon2.PasswordHasher.verify
 
-    def __call__(self, password: bytes, *, salt: bytes, n: int, r: int, p: int) -> bytes:
+    def verify(self, hasher: argon2.PasswordHasher, stored: str, password: str) -> bool:
+        """The real check, watched."""
         with self._lock:
-            self.calls.append((len(password), len(salt), n, r, p))
+            self.calls.append(argon2.extract_parameters(stored))
             self.locked.append(accounts.PASSWORD_HASHING.locked())
             self.active += 1
             self.peak = max(self.peak, self.active)
         try:
-            return self._real(password, salt=salt, n=n, r=r, p=p)
+            return self._real(hasher, stored, password)
         finally:
             with self._lock:
                 self.active -= 1
 
 
 @pytest.fixture
-def scrypt(monkeypatch: pytest.MonkeyPatch, app: FastAPI) -> ScryptCalls:
-    """The real scrypt, watched (installed after start-up hashed the admin's password)."""
-    calls = ScryptCalls()
-    monkeypatch.setattr(hashlib, "scrypt", calls)
-    return calls
+def checks(monkeypatch: pytest.MonkeyPatch, app: FastAPI) -> HashChecks:
+    """The real checks, watched (installed after start-up hashed the admin's password)."""
+    watched = HashChecks()
+    monkeypatch.setattr(
+        argon2.PasswordHasher,
+        "verify",
+        lambda hasher, stored, password: watched.verify(hasher, stored, password),
+    )
+    return watched
 
 
 def test_five_wrong_logins_then_429_until_the_window_frees(app: FastAPI, clock: Clock) -> None:
@@ -141,20 +147,20 @@ def test_the_limit_is_per_address_and_username(app: FastAPI) -> None:
 
 
 def test_an_unknown_user_costs_the_same_hash_as_a_wrong_password(
-    app: FastAPI, scrypt: ScryptCalls
+    app: FastAPI, checks: HashChecks
 ) -> None:
     known = _login(app, "admin", "wrong")
-    known_calls = list(scrypt.calls)
+    known_calls = list(checks.calls)
     unknown = _login(app, "nobody", "wrong")
-    unknown_calls = scrypt.calls[len(known_calls) :]
+    unknown_calls = checks.calls[len(known_calls) :]
     assert (known.status_code, unknown.status_code) == (401, 401)
     assert known.json()["detail"] == unknown.json()["detail"]
     assert len(known_calls) == 1
     assert unknown_calls == known_calls
-    assert scrypt.locked == [True, True]
+    assert checks.locked == [True, True]
 
 
-def test_password_hashes_take_turns(app: FastAPI, scrypt: ScryptCalls) -> None:
+def test_password_hashes_take_turns(app: FastAPI, checks: HashChecks) -> None:
     context = app.state.context
     threads = 4
     barrier = threading.Barrier(threads)
@@ -162,7 +168,7 @@ def test_password_hashes_take_turns(app: FastAPI, scrypt: ScryptCalls) -> None:
 
     def attempt(index: int) -> None:
         barrier.wait()
-        results.append(accounts.login(context, "10.0.0.9", f"user-{index}", "wrong"))
+        results.append(accounts.login(context, "10.0.0.9", f"user-{index}", "wrong", 60))
 
     workers = [threading.Thread(target=attempt, args=(i,)) for i in range(threads)]
     for worker in workers:
@@ -170,9 +176,9 @@ def test_password_hashes_take_turns(app: FastAPI, scrypt: ScryptCalls) -> None:
     for worker in workers:
         worker.join()
     assert results == [None] * threads
-    assert len(scrypt.calls) == threads
-    assert scrypt.peak == 1
-    assert all(scrypt.locked)
+    assert len(checks.calls) == threads
+    assert checks.peak == 1
+    assert all(checks.locked)
 
 
 def test_the_openapi_document_describes_401_and_429(app: FastAPI) -> None:

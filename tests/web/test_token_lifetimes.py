@@ -1,0 +1,128 @@
+"""Tokens expire and are revoked: login tokens after DEMOSHAPE_LOGIN_TOKEN_TTL_S, script tokens
+when asked, logout at once; a dead token answers 401 on every route, with no cache in the way.
+
+The service context's clock is moved by hand instead of waiting.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from datetime import datetime, timedelta
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from demoshape.client import ApiClient, bearer, paths
+from demoshape.services import users
+from demoshape.store.types import utc_now
+from demoshape.web.app import create_app
+from web.conftest import AUTH, settings_for
+
+PASSWORD = "a long enough password"
+TTL_S = 600
+
+
+class Clock:
+    """A UTC clock that moves only when a test says so."""
+
+    def __init__(self) -> None:
+        self.now = utc_now()
+
+    def __call__(self) -> datetime:
+        return self.now
+
+    def advance(self, seconds: float) -> None:
+        """Move on by ``seconds``."""
+        self.now += timedelta(seconds=seconds)
+
+
+@pytest.fixture
+def clock() -> Clock:
+    """The service context's clock."""
+    return Clock()
+
+
+@pytest.fixture
+def client(tmp_path: Path, empty_database_url: str, clock: Clock) -> Iterator[TestClient]:
+    """An app on each backend with login tokens valid for ``TTL_S`` on ``clock``."""
+    settings = settings_for(tmp_path, empty_database_url)
+    settings = settings.model_copy(update={"login_token_ttl_s": TTL_S})
+    app = create_app(settings)
+    app.state.context.clock = clock
+    with TestClient(app, headers=AUTH) as test_client:
+        users.add(app.state.context, "ella", PASSWORD, "experimenter")
+        yield test_client
+
+
+def _as(client: TestClient, token: str) -> ApiClient:
+    return ApiClient(client, headers=bearer(token))
+
+
+def _refused_everywhere(client: TestClient, token: str, study_id: int) -> None:
+    caller = _as(client, token)
+    for answer in (
+        caller.raw.studies(),
+        caller.raw.study(study_id),
+        caller.raw.participants(study_id),
+        caller.raw.export(study_id),
+        caller.raw.tokens(),
+        caller.raw.health_details(),
+        caller.raw.logout(),
+    ):
+        assert answer.status_code == 401, answer.request.url
+        assert answer.headers["content-type"] == "application/problem+json"
+
+
+def test_a_login_token_expires_after_the_ttl(
+    client: TestClient, clock: Clock, study_id: int
+) -> None:
+    issued = ApiClient(client).login("ella", PASSWORD)
+    expires = datetime.fromisoformat(issued["expires_at"])
+    assert expires == clock.now + timedelta(seconds=TTL_S)
+    ella = _as(client, issued["token"])
+    assert ella.raw.participants(study_id).status_code == 200  # warms every cache it can
+    clock.advance(TTL_S - 1)
+    assert ella.raw.participants(study_id).status_code == 200
+    clock.advance(1)
+    _refused_everywhere(client, issued["token"], study_id)
+
+
+def test_a_script_token_expires_when_asked_and_otherwise_never(
+    client: TestClient, clock: Clock, study_id: int
+) -> None:
+    ella = _as(client, ApiClient(client).login("ella", PASSWORD)["token"])
+    short = ella.create_token("nightly export", expires_in_s=60)
+    forever = ella.create_token("analysis")
+    assert forever["expires_at"] is None
+    assert {t["id"]: t["expires_at"] for t in ella.tokens()}[short["id"]] is not None
+    clock.advance(60)
+    _refused_everywhere(client, short["token"], study_id)
+    clock.advance(10 * 365 * 24 * 3600)
+    assert _as(client, forever["token"]).raw.studies().status_code == 200
+
+
+def test_logout_revokes_the_token_it_is_sent_with(client: TestClient, study_id: int) -> None:
+    first = ApiClient(client).login("ella", PASSWORD)["token"]
+    second = ApiClient(client).login("ella", PASSWORD)["token"]
+    assert _as(client, first).raw.export(study_id).status_code == 200
+    answer = _as(client, first).raw.logout()
+    assert (answer.status_code, answer.content) == (204, b"")
+    _refused_everywhere(client, first, study_id)
+    assert _as(client, second).raw.studies().status_code == 200
+
+
+def test_logout_needs_a_valid_token(client: TestClient) -> None:
+    anonymous = client.post(paths.LOGOUT, headers={"Authorization": ""})
+    assert anonymous.status_code == 401
+    assert _as(client, "not a token").raw.logout().status_code == 401
+    environment = ApiClient(client).raw.logout()  # DEMOSHAPE_API_TOKEN stays valid
+    assert environment.status_code == 409
+    assert ApiClient(client).raw.studies().status_code == 200
+
+
+def test_the_openapi_document_describes_logout_and_the_tokens(client: TestClient) -> None:
+    document = client.get("/openapi.json").json()["paths"]
+    assert {"204", "401", "409"} <= set(document[paths.LOGOUT]["post"]["responses"])
+    assert {"204", "401", "404"} <= set(document[paths.TOKEN]["delete"]["responses"])
+    assert "200" in document[paths.TOKENS]["get"]["responses"]
