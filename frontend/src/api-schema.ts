@@ -17,11 +17,32 @@ export interface paths {
         put?: never;
         /**
          * Login
-         * @description Exchange experimenter credentials for a new Bearer token.
+         * @description Exchange experimenter credentials for a new Bearer token, valid for
+         *     ``DEMOSHAPE_LOGIN_TOKEN_TTL_S`` (default 12 h).
          *
          *     Wrong credentials are rate-limited per client address and username (see README).
          */
         post: operations["login_api_auth_login_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/auth/logout": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Logout
+         * @description Revoke the token this request is sent with (sign-out).
+         */
+        post: operations["logout_api_auth_logout_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -84,7 +105,8 @@ export interface paths {
         post?: never;
         /**
          * Erase Participant
-         * @description Erase the participant: their row and every record of them are deleted, for good.
+         * @description Erase the participant (an admin's token): their row and every record of them are
+         *     deleted, for good.
          *
          *     Demonstrations with their planner decisions, session events, questionnaire answers,
          *     demographics, refused entries and the questionnaire link go; the erasure itself is
@@ -337,6 +359,8 @@ export interface paths {
         /**
          * Create Study
          * @description Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
+         *
+         *     An admin's token: the protocol is the admin's to set.
          */
         post: operations["create_study_api_studies_post"];
         delete?: never;
@@ -441,7 +465,7 @@ export interface paths {
         get?: never;
         /**
          * Replace Protocol
-         * @description A new protocol version; 409 once a participant is enrolled.
+         * @description A new protocol version (an admin's token); 409 once a participant is enrolled.
          */
         put: operations["replace_protocol_api_studies__study_id__protocol_put"];
         post?: never;
@@ -458,14 +482,39 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        get?: never;
+        /**
+         * List Tokens
+         * @description The API tokens: an admin sees every one, an experimenter their own (never a value).
+         */
+        get: operations["list_tokens_api_tokens_get"];
         put?: never;
         /**
          * Create Token
-         * @description A new named API token for a script (shown once).
+         * @description A new named API token for a script (shown once), for the caller's own user, expiring
+         *     after ``expires_in_s`` seconds if given.
          */
         post: operations["create_token_api_tokens_post"];
         delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/tokens/{token_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        post?: never;
+        /**
+         * Revoke Token
+         * @description Revoke a token at once: an admin any, an experimenter only their own.
+         */
+        delete: operations["revoke_token_api_tokens__token_id__delete"];
         options?: never;
         head?: never;
         patch?: never;
@@ -1275,17 +1324,43 @@ export interface components {
         };
         /**
          * TokenIn
-         * @description A name for a new API token.
+         * @description A name for a new API token, and optionally its lifetime in seconds (default: none).
          */
         TokenIn: {
+            /** Expires In S */
+            expires_in_s?: number | null;
             /** Name */
             name: string;
         };
         /**
+         * TokenInfoOut
+         * @description An API token as listed: never its value. ``user`` null: issued before there were users
+         *     (it speaks for the first admin).
+         */
+        TokenInfoOut: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Expires At */
+            expires_at: string | null;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** User */
+            user: string | null;
+        };
+        /**
          * TokenOut
-         * @description A new API token; shown once.
+         * @description A new API token; its value is shown only now. ``expires_at`` null: it never expires.
          */
         TokenOut: {
+            /** Expires At */
+            expires_at: string | null;
+            /** Id */
+            id: number;
             /** Name */
             name: string;
             /** Token */
@@ -1399,6 +1474,51 @@ export interface operations {
             };
         };
     };
+    logout_api_auth_logout_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The server's DEMOSHAPE_API_TOKEN cannot be revoked. */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     health_api_health_get: {
         parameters: {
             query?: never;
@@ -1446,7 +1566,7 @@ export interface operations {
                     "application/json": components["schemas"]["HealthDetailsOut"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1487,7 +1607,7 @@ export interface operations {
                     "application/json": components["schemas"]["ParticipantOut"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1557,8 +1677,17 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The token is an experimenter's; this needs an admin's */
+            403: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -1643,7 +1772,7 @@ export interface operations {
                     "application/json": components["schemas"]["DemonstrationOut"][];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1722,7 +1851,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1835,7 +1964,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1946,7 +2075,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2057,7 +2186,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2152,7 +2281,7 @@ export interface operations {
                     "application/json": components["schemas"]["RefusedEntryOut"][];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2224,7 +2353,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2325,7 +2454,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2427,7 +2556,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2522,7 +2651,7 @@ export interface operations {
                     "application/json": components["schemas"]["SessionOut"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2597,7 +2726,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2827,7 +2956,7 @@ export interface operations {
                     "application/json": components["schemas"]["StudyOut"][];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2878,8 +3007,17 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The token is an experimenter's; this needs an admin's */
+            403: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2946,7 +3084,7 @@ export interface operations {
                     "application/json": components["schemas"]["StudyOut"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3007,7 +3145,7 @@ export interface operations {
                     };
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3070,7 +3208,7 @@ export interface operations {
                     "text/csv; charset=utf-8": unknown;
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3129,7 +3267,7 @@ export interface operations {
                     "application/json": components["schemas"]["ParticipantOut"][];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3201,7 +3339,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3300,8 +3438,17 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The token is an experimenter's; this needs an admin's */
+            403: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3365,6 +3512,44 @@ export interface operations {
             };
         };
     };
+    list_tokens_api_tokens_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TokenInfoOut"][];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     create_token_api_tokens_post: {
         parameters: {
             query?: never;
@@ -3396,7 +3581,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description No token, or an unknown one */
+            /** @description No token, or an unknown, expired or revoked one */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3416,6 +3601,72 @@ export interface operations {
             };
             /** @description The request body is not JSON */
             415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    revoke_token_api_tokens__token_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description An API token id. */
+                token_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such token, or (for an experimenter) not theirs. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -188,6 +188,8 @@ type StepAction = "familiarisation/end" | "pause" | "resume" | "withdraw";
 export const api = {
   login: (username: string, password: string) =>
     call<Schemas["TokenOut"]>("/api/auth/login", { method: "POST", body: { username, password } satisfies Schemas["LoginIn"], auth: false }),
+  /** Revokes the token this browser holds (the server forgets it at once). */
+  logout: () => raw("/api/auth/logout", { method: "POST" }),
   studies: () => call<Study[]>("/api/studies"),
   study: (id: number) => call<Study>(`/api/studies/${id}`),
   createStudy: (body: StudyIn) => call<Study>("/api/studies", { method: "POST", body }),

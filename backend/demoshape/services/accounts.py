@@ -3,7 +3,7 @@
 A login reads the account in a read transaction, checks the password outside any transaction
 and writes only the new token (and, for a hash with older parameters, the new hash), so a
 flood of wrong passwords never holds the write lock the stations' throws queue on. The
-password hashes (Argon2id, about 30 ms of one core and 19 MiB each: see
+password hashes (Argon2id, about 60 ms of one core and 19 MiB each: see
 :mod:`demoshape.store.passwords`) take turns on ``PASSWORD_HASHING``: a flood gets one core at
 most and the other stays the stations'; the price is that concurrent logins wait for each
 other's hashes (the rate limit of :mod:`demoshape.services.login_limits` keeps that queue

@@ -1,11 +1,12 @@
 """Password hashes: Argon2id (argon2-cffi) at OWASP's parameters, in the library's encoded form.
 
 Argon2id rather than scrypt at N=2^17, r=8, p=1 (OWASP's other choice): at OWASP's m=19 MiB,
-t=2, p=1 a hash takes 19 MiB and about 30 ms of one core here, where that scrypt takes 128 MiB
-and about 480 ms. Logins take turns on one lock (:mod:`demoshape.services.accounts`), so the
-memory is that of one hash at a time either way, but the time is what a queue of concurrent
-logins waits: sixteen times shorter. The price is a dependency with a C extension (wheels for
-the usual platforms).
+t=2, p=1 a check takes 19 MiB and 60 ms of one core on the lab machine measured, where that
+scrypt takes 128 MiB and 490-770 ms (``benchmarks/password_hash.py``, docs/benchmarks.md).
+Logins take turns on one lock (:mod:`demoshape.services.accounts`), so the memory is that of
+one hash at a time either way, but the time is what a queue of concurrent logins waits: about
+ten times shorter, and about what the scrypt at N=2^14 of earlier versions cost. The price is
+a dependency with a C extension (wheels for the usual platforms).
 
 The encoded form (``$argon2id$v=19$m=19456,t=2,p=1$<salt>$<hash>``) carries its parameters,
 so a hash made with other parameters, or the ``scrypt$<salt>$<hash>`` form of earlier versions

@@ -60,8 +60,14 @@ function layout(): HTMLElement {
             type: "button",
             class: "link",
             onclick: () => {
-              setToken(null);
-              go("#/login");
+              // Revoked on the server first; forgotten here whatever the answer (offline, say).
+              void api
+                .logout()
+                .catch(() => undefined)
+                .finally(() => {
+                  setToken(null);
+                  go("#/login");
+                });
             },
           },
           "Sign out",
