@@ -106,6 +106,14 @@ def test_tokens_are_created_for_the_admin_listed_and_revoked(settings: Settings)
     assert _grant(settings, ellas) is not None
 
 
+def test_the_first_account_is_an_admin(settings: Settings) -> None:
+    status, _, err = run("user", "add", "ella", stdin=PASSWORD + "\n")
+    assert status == 2 and err.strip() == (
+        "error: there is no admin yet: add one first (--admin), or start the server once"
+    )
+    assert json.loads(run("user", "list", "--json")[1])["users"] == []
+
+
 @pytest.mark.parametrize("token", ["short", "x" * 31])
 def test_serve_refuses_a_short_api_token_before_anything_runs(tmp_path: Path, token: str) -> None:
     database = tmp_path / "never.db"

@@ -11,6 +11,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.store import accounts
 from demoshape.store.accounts import Role, UserInfo
 from demoshape.store.passwords import check_new_password
+from demoshape.study.errors import StateConflictError
 
 
 def _hash(context: ServiceContext, password: str) -> str:
@@ -20,9 +21,14 @@ def _hash(context: ServiceContext, password: str) -> str:
 
 
 def add(context: ServiceContext, username: str, password: str, role: Role) -> UserInfo:
-    """A new account with ``role``; its password has at least 12 characters."""
+    """A new account with ``role``; its password has at least 12 characters. The first
+    account is an admin: start-up creates the admin only while there is no account at all."""
     password_hash = _hash(context, password)
     with context.database.writing() as session:
+        if role != accounts.ADMIN and accounts.first_admin(session) is None:
+            raise StateConflictError(
+                "there is no admin yet: add one first (--admin), or start the server once"
+            )
         return accounts.add_user(session, username, password_hash, role, context.clock())
 
 
