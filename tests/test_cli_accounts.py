@@ -114,11 +114,20 @@ def test_the_first_account_is_an_admin(settings: Settings) -> None:
     assert json.loads(run("user", "list", "--json")[1])["users"] == []
 
 
-@pytest.mark.parametrize("token", ["short", "x" * 31])
-def test_serve_refuses_a_short_api_token_before_anything_runs(tmp_path: Path, token: str) -> None:
+@pytest.mark.parametrize(
+    ("variable", "value", "needed"),
+    [
+        ("DEMOSHAPE_API_TOKEN", "short", "at least 32"),
+        ("DEMOSHAPE_API_TOKEN", "x" * 31, "at least 32"),
+        ("DEMOSHAPE_ADMIN_PASSWORD", "x" * 11, "at least 12"),
+    ],
+)
+def test_serve_refuses_a_short_secret_before_anything_runs(
+    tmp_path: Path, variable: str, value: str, needed: str
+) -> None:
     database = tmp_path / "never.db"
     env = os.environ | {
-        "DEMOSHAPE_API_TOKEN": token,
+        variable: value,
         "DATABASE_URL": f"sqlite:///{database}",
         "DEMOSHAPE_DATA_DIR": str(tmp_path / "data"),
     }
@@ -132,6 +141,6 @@ def test_serve_refuses_a_short_api_token_before_anything_runs(tmp_path: Path, to
     )
     assert done.returncode == 2
     assert len(done.stderr.splitlines()) == 1, done.stderr
-    assert "DEMOSHAPE_API_TOKEN" in done.stderr and "at least 32" in done.stderr
+    assert variable in done.stderr and needed in done.stderr
     assert done.stdout == ""
     assert not database.exists() and not (tmp_path / "data").exists()

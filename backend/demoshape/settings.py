@@ -8,6 +8,9 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+MIN_PASSWORD_LENGTH = 12
+"""The fewest characters a new password may have (an account's, or the first admin's)."""
+
 
 class Settings(BaseSettings):
     """``DATABASE_URL`` and the ``DEMOSHAPE_*`` variables (``DEMOSHAPE_VIZ_PORT=0``: no 3D page)."""

@@ -15,11 +15,12 @@ from typing import Annotated
 import typer
 
 from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
+from demoshape.settings import MIN_PASSWORD_LENGTH
 
 MIN_API_TOKEN_LENGTH = 32
 
 
-def _check_api_token() -> None:
+def _check_secrets() -> None:
     # Read from the environment itself: nothing (settings, database) is loaded before this.
     # Empty means unset, as for the settings.
     token = os.environ.get("DEMOSHAPE_API_TOKEN")
@@ -27,6 +28,12 @@ def _check_api_token() -> None:
         raise UsageError(
             f"DEMOSHAPE_API_TOKEN has {len(token)} characters: it needs at least "
             f"{MIN_API_TOKEN_LENGTH}, e.g. python3 -c 'import secrets;print(secrets.token_hex(32))'"
+        )
+    password = os.environ.get("DEMOSHAPE_ADMIN_PASSWORD")
+    if password and len(password) < MIN_PASSWORD_LENGTH:
+        raise UsageError(
+            f"DEMOSHAPE_ADMIN_PASSWORD has {len(password)} characters: a password needs at "
+            f"least {MIN_PASSWORD_LENGTH}"
         )
 
 
@@ -43,10 +50,11 @@ def serve(
     """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first.
 
     With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS. A
-    ``DEMOSHAPE_API_TOKEN`` shorter than 32 characters is refused before anything else runs.
+    ``DEMOSHAPE_API_TOKEN`` shorter than 32 characters, or ``DEMOSHAPE_ADMIN_PASSWORD`` shorter
+    than 12, is refused before anything else runs.
     """
     with usage_errors():
-        _check_api_token()
+        _check_secrets()
     from demoshape.web.server import serve as run_server
 
     with usage_errors():

@@ -25,7 +25,8 @@ from typing import Literal
 from argon2 import PasswordHasher
 from argon2.exceptions import InvalidHashError, VerificationError
 
-MIN_PASSWORD_LENGTH = 12
+from demoshape.settings import MIN_PASSWORD_LENGTH
+
 Cost = Literal["owasp", "minimal"]
 # (time cost, memory in KiB, parallelism): OWASP's m=19 MiB, t=2, p=1, and the least allowed.
 _PARAMETERS: dict[str, tuple[int, int, int]] = {"owasp": (2, 19 * 1024, 1), "minimal": (1, 8, 1)}
