@@ -10,7 +10,11 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
 class Settings(BaseSettings):
-    """``DATABASE_URL`` and the ``DEMOSHAPE_*`` variables (``DEMOSHAPE_VIZ_PORT=0``: no 3D page)."""
+    """``DATABASE_URL`` and the ``DEMOSHAPE_*`` variables.
+
+    ``DEMOSHAPE_VIZ_PORT`` only switches the 3D page (``0``: off, anything else: on, at
+    ``/viz/`` of the server); nothing listens on it.
+    """
 
     model_config = SettingsConfigDict(env_prefix="DEMOSHAPE_", extra="ignore")
 
@@ -24,7 +28,6 @@ class Settings(BaseSettings):
     public_url: str = ""
     sqlite_synchronous: Literal["NORMAL", "FULL"] = "NORMAL"
     viz_port: Annotated[int, Field(ge=0, le=65535)] = 8081
-    viz_host: str = "127.0.0.1"
     # The built pages; None: the ones the installed package carries, or the checkout's
     # frontend/dist (demoshape.web.pages decides, as this layer knows no package layout).
     frontend_dir: Path | None = None

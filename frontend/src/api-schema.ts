@@ -19,7 +19,9 @@ export interface paths {
          * Login
          * @description Exchange experimenter credentials for a new Bearer token.
          *
-         *     Wrong credentials are rate-limited per client address and username (see README).
+         *     Wrong credentials are rate-limited per client address and username (see README). The
+         *     answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict, `Path=/viz`) holding
+         *     the same token.
          */
         post: operations["login_api_auth_login_post"];
         delete?: never;

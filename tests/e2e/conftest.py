@@ -62,6 +62,16 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     running.stop()
 
 
+@pytest.fixture(scope="session")
+def viz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """One server per test worker with the 3D page on (at ``/viz/``), on its own database."""
+    _require()
+    running = Server(tmp_path_factory.mktemp("e2e-viz-server"), viz_port=1)
+    running.start()
+    yield running
+    running.stop()
+
+
 @pytest.fixture
 def api(server: Server) -> Iterator[ApiClient]:
     """An authenticated API client of ``server``."""

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import httpx
 import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
 from web.conftest import settings_for
-from web.server import free_port
 
 
 def test_missing_frontend_is_a_clear_503(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -53,18 +51,10 @@ def test_viz_is_off_without_a_port(tmp_path: Path) -> None:
 
     settings = settings_for(tmp_path).model_copy(update={"viz_port": 0})
     with TestClient(create_app(settings)) as client:
-        response = client.get("/viz", follow_redirects=False)
+        response = client.get("/viz/", follow_redirects=False)
         assert response.status_code == 503
         assert "The 3D view is off" in response.text
-
-
-def test_viz_redirects_to_the_3d_page(tmp_path: Path) -> None:
-    from demoshape.web.app import create_app
-
-    port = free_port()
-    settings = settings_for(tmp_path).model_copy(update={"viz_port": port})
-    with TestClient(create_app(settings)) as client:
-        response = client.get("/viz", follow_redirects=False)
-        assert response.status_code == 307
-        assert response.headers["location"] == f"http://testserver:{port}/"
-        assert httpx.get(f"http://127.0.0.1:{port}/").status_code == 200
+        # Nothing inline: the page passes the default policy.
+        assert "style=" not in response.text and "<script" not in response.text
+        redirect = client.get("/viz", follow_redirects=False)
+        assert (redirect.status_code, redirect.headers["location"]) == (308, "/viz/")

@@ -19,6 +19,9 @@ from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
 from demoshape.viz import VizHandle, start_viz
 
+SECRET = "the-viz-secret-of-the-tests"
+"""What the page started by :func:`viz` admits (in the ``X-Demoshape-Viz-Secret`` header)."""
+
 
 @pytest.fixture
 def context(tmp_path: Path) -> Iterator[ServiceContext]:
@@ -33,7 +36,7 @@ def context(tmp_path: Path) -> Iterator[ServiceContext]:
 @pytest.fixture
 def viz(context: ServiceContext) -> Iterator[VizHandle]:
     """The 3D page on a free port, stopped after the test."""
-    handle = start_viz(context, 0)
+    handle = start_viz(context, SECRET)
     yield handle
     handle.stop()
 

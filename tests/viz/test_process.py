@@ -9,12 +9,17 @@ import httpx
 import pytest
 
 from web.conftest import TOKEN
-from web.server import Server, free_port
+from web.server import Server
 
 
-def _serving(url: str) -> bool:
+def _serving(url: str, headers: dict[str, str]) -> bool:
+    return httpx.get(url, headers=headers, timeout=10.0).status_code == 200
+
+
+def _answering(url: str) -> bool:
+    """Whether anything answers at ``url`` (the page's process refuses us: 403)."""
     try:
-        return httpx.get(url, timeout=2.0).status_code == 200
+        return httpx.get(url, timeout=2.0).status_code == 403
     except httpx.TransportError:
         return False
 
@@ -22,7 +27,7 @@ def _serving(url: str) -> bool:
 def _gone_within(url: str, timeout_s: float) -> bool:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        if not _serving(url):
+        if not _answering(url):
             return True
         time.sleep(0.1)
     return False
@@ -30,17 +35,14 @@ def _gone_within(url: str, timeout_s: float) -> bool:
 
 @pytest.mark.parametrize("ending", ["stop", "kill"])
 def test_the_page_lives_and_ends_with_the_server(tmp_path: Path, ending: str) -> None:
-    port = free_port()
-    server = Server(tmp_path, viz_port=port)
+    server = Server(tmp_path, viz_port=1)
     server.start(timeout=90)
-    page = f"http://127.0.0.1:{port}/"
+    headers = {"Authorization": f"Bearer {TOKEN}"}
+    page = f"http://127.0.0.1:{server.viz_process_port()}/"
     try:
-        redirect = httpx.get(f"{server.url}/viz", follow_redirects=False)
-        assert redirect.status_code == 307
-        assert redirect.headers["location"] == page
-        assert _serving(page)
+        assert _serving(f"{server.url}/viz/", headers)
+        assert _answering(page)
         # The API keeps answering while the page's process is up.
-        headers = {"Authorization": f"Bearer {TOKEN}"}
         study = httpx.post(
             f"{server.url}/api/studies", json={"preset": "paper-ballthrow"}, headers=headers
         )

@@ -20,13 +20,13 @@ from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.sim.urdf import urdf_path
 from demoshape.study.records import Throw
 from demoshape.viz import VizHandle
+from demoshape.viz.gate import SECRET_HEADER
 from demoshape.viz.motion import REST_ARM, parabola, throw_motion
 from demoshape.viz.scene import histogram_series
 from demoshape.viz.state import LatestThrow
 from demoshape.web.app import create_app
 from viz.conftest import enrol_active_first, practise, record_aimed, simulated, wait_for
 from web.conftest import settings_for
-from web.server import free_port
 
 
 def test_port_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -43,11 +43,14 @@ def test_the_server_starts_the_page_unless_its_port_is_0(tmp_path: Path) -> None
     off = settings_for(tmp_path / "off")
     with TestClient(create_app(off)) as client:
         assert client.app.state.viz is None  # type: ignore[attr-defined]
-    on = settings_for(tmp_path / "on").model_copy(update={"viz_port": free_port()})
+    on = settings_for(tmp_path / "on").model_copy(update={"viz_port": 1})
     with TestClient(create_app(on)) as client:
         viz = client.app.state.viz  # type: ignore[attr-defined]
         assert viz is not None
-        page = httpx.get(viz.url, timeout=10)
+        # Its process answers only with this start's secret, on a loopback port.
+        assert viz.url.startswith("http://127.0.0.1:")
+        assert httpx.get(viz.url, timeout=10).status_code == 403
+        page = httpx.get(viz.url, headers={SECRET_HEADER: viz.secret}, timeout=10)
         assert page.status_code == 200
 
 
@@ -178,3 +181,9 @@ def test_histogram_outline() -> None:
     np.testing.assert_allclose(x, [0.3, 0.3, 0.5, 0.5, 0.7, 0.7, 0.9, 0.9])
     np.testing.assert_allclose(counts, [0, 1, 1, 0, 0, 3, 3, 0])
     np.testing.assert_allclose(target, [0, 2, 2, 2, 2, 2, 2, 0])
+
+
+def test_the_page_cannot_be_shared(viz: VizHandle) -> None:
+    """Neither the share button (hidden) nor a ShareUrlRequest can open viser's tunnel."""
+    assert viz.server.request_share_url() is None
+    assert viz.server._share_tunnel is None

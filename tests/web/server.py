@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import socket
 import ssl
@@ -34,7 +35,7 @@ class Server:
     """``demoshape.web.server.serve`` in a child process, with its files under ``root``.
 
     Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
-    is off unless ``viz_port`` is given. With ``tls`` (a PEM certificate and its key) it serves
+    is on when ``viz_port`` is not 0. With ``tls`` (a PEM certificate and its key) it serves
     HTTPS, and :attr:`verify` trusts that certificate.
     """
 
@@ -88,6 +89,13 @@ class Server:
                 pass
             time.sleep(0.1)
         raise TimeoutError("the server did not start")
+
+    def viz_process_port(self) -> int:
+        """The loopback port of the 3D page's process, as the server's log names it."""
+        log = (self.root / "server.log").read_text()
+        found = re.search(r"its process on http://127\.0\.0\.1:(\d+)", log)
+        assert found is not None, log
+        return int(found.group(1))
 
     def kill(self) -> None:
         """SIGKILL the server (no clean shutdown) and reap it."""

@@ -5,7 +5,8 @@ Started with the study server (:func:`start_viz`), it polls the services every
 an accepted demonstration shows within a second. The experimenter picks the study and the
 participant in the page's dropdowns; until they do, the page follows the newest participant
 of the newest study. The dashboard can select a participant with :meth:`VizHandle.select`.
-Viser serves its bundled client: the page needs no internet.
+Viser serves its bundled client: the page needs no internet. It answers only requests that
+carry the start's secret (:mod:`demoshape.viz.gate`), which the study server's proxy adds.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import viser
 from demoshape.services import sessions, studies
 from demoshape.services.context import ServiceContext
 from demoshape.study.errors import StudyError
+from demoshape.viz.gate import gated_viser
 from demoshape.viz.scene import VizScene
 from demoshape.viz.state import VizState, state_of
 
@@ -31,9 +33,11 @@ _NONE = "(none)"
 class VizHandle:
     """A running 3D page: its port, the participant it follows, and :meth:`stop`."""
 
-    def __init__(self, context: ServiceContext, port: int, host: str = "127.0.0.1") -> None:
+    def __init__(
+        self, context: ServiceContext, secret: str, port: int = 0, host: str = "127.0.0.1"
+    ) -> None:
         self.context = context
-        self.server = viser.ViserServer(host=host, port=port, label="demoshape", verbose=False)
+        self.server = gated_viser(secret, host, port)
         self.scene = VizScene(self.server)
         self.state: VizState | None = None
         self._studies: dict[str, int] = {}
@@ -163,6 +167,8 @@ def _choose(
         dropdown.value = label  # type: ignore[misc]
 
 
-def start_viz(context: ServiceContext, port: int, host: str = "127.0.0.1") -> VizHandle:
-    """Start the 3D page on ``port`` (0: any free port)."""
-    return VizHandle(context, port, host)
+def start_viz(
+    context: ServiceContext, secret: str, port: int = 0, host: str = "127.0.0.1"
+) -> VizHandle:
+    """Start the 3D page on ``host``:``port`` (0: any free port), admitting only ``secret``."""
+    return VizHandle(context, secret, port, host)

@@ -4,12 +4,18 @@ Drawing the robot and animating a throw (30 frames a second, forward kinematics 
 arm moves) is CPU work in Python: in the server's process it took the GIL that the stations'
 requests need, and with 8 stations submitting back to back it doubled their p99. In a child
 process it runs on another core and reads the sessions from the database, as the server does.
+
+It listens on an ephemeral loopback port and answers only requests that carry the secret made
+here at each start (:mod:`demoshape.viz.gate`); the study server proxies ``/viz/`` to it. The
+secret reaches the child over the spawn pipe, so no other user of the machine can read it
+from the process list or its environment.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import secrets
 import signal
 import threading
 from multiprocessing.connection import Connection
@@ -18,6 +24,8 @@ from pathlib import Path
 START_TIMEOUT_S = 60.0
 """How long the server waits for the page's process to import, connect and listen."""
 _PARENT_CHECK_S = 0.5
+HOST = "127.0.0.1"
+"""The page's process listens on loopback only; the study server is its one client."""
 
 
 class VizProcess:
@@ -26,12 +34,13 @@ class VizProcess:
     The child exits by itself when the server's process is gone, even killed with SIGKILL.
     """
 
-    def __init__(self, database_url: str, data_dir: Path, port: int, host: str) -> None:
+    def __init__(self, database_url: str, data_dir: Path) -> None:
+        self.secret = secrets.token_urlsafe(32)
         context = multiprocessing.get_context("spawn")
         receiver, sender = context.Pipe(duplex=False)
         self._process = context.Process(
             target=_serve,
-            args=(database_url, str(data_dir), port, host, os.getpid(), sender),
+            args=(database_url, str(data_dir), self.secret, os.getpid(), sender),
             name="demoshape-viz",
             daemon=True,
         )
@@ -51,13 +60,12 @@ class VizProcess:
         if not started:
             self.stop()
             raise RuntimeError(f"the 3D page did not start: {detail}")
-        self.host = host
         self.port = int(detail)
 
     @property
     def url(self) -> str:
-        """The page's address on this machine."""
-        return f"http://{self.host}:{self.port}"
+        """The page's loopback address (it answers only requests carrying :attr:`secret`)."""
+        return f"http://{HOST}:{self.port}"
 
     def stop(self) -> None:
         """End the page's process (SIGTERM, then SIGKILL after 5 s)."""
@@ -69,9 +77,7 @@ class VizProcess:
             self._process.join(timeout=5.0)
 
 
-def _serve(
-    database_url: str, data_dir: str, port: int, host: str, parent: int, sender: Connection
-) -> None:
+def _serve(database_url: str, data_dir: str, secret: str, parent: int, sender: Connection) -> None:
     """The child: serve the page until SIGTERM or until the parent process is gone."""
     # Ctrl-C in a terminal reaches the whole process group; the server stops this process.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -82,7 +88,7 @@ def _serve(
 
     context = context_at(database_url, Path(data_dir))
     try:
-        handle = start_viz(context, port, host)
+        handle = start_viz(context, secret, 0, HOST)
     except Exception as error:  # reported to the server, which fails its start-up with it
         sender.send((False, f"{type(error).__name__}: {error}"))
         context.dispose()
@@ -95,6 +101,6 @@ def _serve(
     context.dispose()
 
 
-def start_viz_process(database_url: str, data_dir: Path, port: int, host: str) -> VizProcess:
-    """Start the 3D page on ``port`` in its own process (0: any free port)."""
-    return VizProcess(database_url, data_dir, port, host)
+def start_viz_process(database_url: str, data_dir: Path) -> VizProcess:
+    """Start the 3D page in its own process, on a free loopback port, behind a new secret."""
+    return VizProcess(database_url, data_dir)

@@ -14,7 +14,7 @@ from demoshape.services.health import HealthChecks
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
 from demoshape.viz import start_viz_process
-from demoshape.web import api_docs, pages, problems, request_log
+from demoshape.web import api_docs, pages, problems, request_log, viz_proxy
 from demoshape.web.body_limit import BodyLimit
 from demoshape.web.openapi_problems import ApiApp
 from demoshape.web.routes import (
@@ -59,14 +59,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         viz = None
         if settings.viz_port:
             viz = await run_in_threadpool(
-                start_viz_process,
-                settings.database_url,
-                settings.data_dir,
-                settings.viz_port,
-                settings.viz_host,
+                start_viz_process, settings.database_url, settings.data_dir
             )
-            print(f"demoshape: 3D page on {viz.url}", flush=True)
-        app.state.viz = viz
+            print(f"demoshape: 3D page at /viz/ (its process on {viz.url})", flush=True)
+        viz_proxy.start(app, viz)
         # Everything loaded so far (numpy, scipy, the planners, the ORM) lives as long as the
         # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
         gc.collect()
@@ -75,6 +71,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if checkpointer is not None:
             checkpointer.start()
         yield
+        await viz_proxy.stop(app)
         if viz is not None:
             viz.stop()
         if checkpointer is not None:
@@ -99,6 +96,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (participants, refused_entries, studies, questionnaire, health, auth, analysis):
         app.include_router(module.router)
     api_docs.install(app)
+    viz_proxy.install(app)
     pages.install(app)
     app.add_middleware(BodyLimit)
     request_log.install(app)

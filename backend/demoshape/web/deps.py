@@ -36,7 +36,7 @@ _AUTHENTICATED = "demoshape.authenticated"
 
 
 async def authenticate(request: Request) -> None:
-    """Accept ``DEMOSHAPE_API_TOKEN`` or an issued token; otherwise 401.
+    """Accept ``DEMOSHAPE_API_TOKEN`` or an issued token (:func:`token_accepted`); else 401.
 
     Runs on the event loop: the environment's token needs no database look-up. The context
     and settings are read from the app, not as dependencies: every experimenter request
@@ -48,11 +48,15 @@ async def authenticate(request: Request) -> None:
     credentials = await _bearer(request)
     if credentials is None or credentials.scheme.lower() != "bearer":
         raise HTTPException(401, "this route needs 'Authorization: Bearer <token>'", challenge)
-    token = credentials.credentials
-    known = settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode())
-    if not known and not await run_transaction(context, accounts.token_known, token):
+    if not await token_accepted(context, settings, credentials.credentials):
         raise HTTPException(401, "unknown token", challenge)
     request.scope[_AUTHENTICATED] = True
+
+
+async def token_accepted(context: ServiceContext, settings: Settings, token: str) -> bool:
+    """Whether ``token`` is ``DEMOSHAPE_API_TOKEN`` or an issued token the store knows."""
+    known = settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode())
+    return bool(known) or await run_transaction(context, accounts.token_known, token)
 
 
 async def require_experimenter(

@@ -13,7 +13,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, FastAPI, Request
 from fastapi import Path as PathParam
-from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse, Response
+from fastapi.responses import FileResponse, HTMLResponse, Response
 
 from demoshape.settings import Settings
 
@@ -29,15 +29,6 @@ _MISSING = """<!doctype html>
 <p>Run <code>make run</code> to build the frontend (or <code>npm ci &amp;&amp; npm run build</code>
 in <code>frontend/</code>), then reload this page.</p>
 <p>The API is available: <a href="/docs">API docs</a>.</p>
-</body></html>
-"""
-
-_VIZ_OFF = """<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>3D view off</title></head>
-<body style="font-family: system-ui, sans-serif; margin: 2rem">
-<h1>The 3D view is off</h1>
-<p>Start the server with <code>DEMOSHAPE_VIZ_PORT</code> set to a port (not 0) to get it.</p>
-<p><a href="/">Back to the dashboard</a></p>
 </body></html>
 """
 
@@ -82,18 +73,6 @@ def asset(
     if name.startswith(".") or path.parent != assets or not path.is_file():
         return Response("not found", status_code=404, media_type="text/plain")
     return FileResponse(path, headers={"Cache-Control": "public, max-age=31536000, immutable"})
-
-
-@router.get("/viz", response_class=HTMLResponse)
-def viz(request: Request) -> Response:
-    """The live 3D page, which viser serves on its own port: a redirect there."""
-    handle = getattr(request.app.state, "viz", None)
-    if handle is None:
-        return HTMLResponse(_VIZ_OFF, status_code=503, headers={"Cache-Control": "no-store"})
-    host = request.url.hostname or "127.0.0.1"
-    if ":" in host:
-        host = f"[{host}]"
-    return RedirectResponse(f"{request.url.scheme}://{host}:{int(handle.port)}/", status_code=307)
 
 
 def install(app: FastAPI) -> None:

@@ -53,7 +53,7 @@ function layout(): HTMLElement {
         { "aria-label": "Main" },
         h("a", { href: "#/studies" }, "Studies"),
         h("a", { href: "/docs", target: "_blank", rel: "noopener" }, "API docs"),
-        h("a", { href: "/viz", target: "_blank", rel: "noopener" }, "3D view"),
+        h("a", { href: "/viz/", target: "_blank", rel: "noopener" }, "3D view"),
         h(
           "button",
           {

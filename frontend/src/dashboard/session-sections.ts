@@ -250,7 +250,7 @@ export function renderControls(page: Page, s: State): void {
         ? null
         : h("button", { type: "button", id: "pause", onclick: () => act("pause") }, "Pause"),
     over ? null : h("button", { type: "button", class: "danger", id: "withdraw", onclick: withdraw }, "Withdraw participant"),
-    h("a", { href: "/viz", target: "_blank", rel: "noopener" }, "3D view"),
+    h("a", { href: "/viz/", target: "_blank", rel: "noopener" }, "3D view"),
   );
 }
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, HTTPException, Request
+from fastapi import APIRouter, HTTPException, Request, Response
 
 from demoshape.services import accounts
 from demoshape.services.login_limits import MAX_FAILURES, WINDOW_S, TooManyAttempts
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import LoginIn, TokenIn, TokenOut
+from demoshape.web.viz_cookie import set_viz_cookie
 
 router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 
@@ -34,10 +35,12 @@ _LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
 
 
 @router.post("/auth/login", status_code=201, responses=_LOGIN_RESPONSES)
-def login(body: LoginIn, request: Request, context: ContextDep) -> TokenOut:
+def login(body: LoginIn, request: Request, response: Response, context: ContextDep) -> TokenOut:
     """Exchange experimenter credentials for a new Bearer token.
 
-    Wrong credentials are rate-limited per client address and username (see README).
+    Wrong credentials are rate-limited per client address and username (see README). The
+    answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict, `Path=/viz`) holding
+    the same token.
     """
     address = request.client.host if request.client is not None else ""
     issued = accounts.login(context, address, body.username, body.password)
@@ -49,7 +52,9 @@ def login(body: LoginIn, request: Request, context: ContextDep) -> TokenOut:
         )
     if issued is None:
         raise HTTPException(401, "wrong username or password", {"WWW-Authenticate": "Bearer"})
-    return TokenOut.model_validate(issued, from_attributes=True)
+    token = TokenOut.model_validate(issued, from_attributes=True)
+    set_viz_cookie(response, token.token, secure=request.url.scheme == "https")
+    return token
 
 
 @router.post("/tokens", status_code=201, dependencies=[Experimenter])

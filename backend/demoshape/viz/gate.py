@@ -1,0 +1,83 @@
+"""The 3D page's viser answers only the study server's proxy, and never opens a tunnel.
+
+viser serves its client files and its WebSocket from one ``websockets`` server, with a
+``process_request`` hook for the HTTP requests. Any page in the lab's browser can reach a
+loopback port, so :func:`gated_viser` starts viser with that hook wrapped: every request (the
+files and the WebSocket's opening handshake alike) must carry :data:`SECRET_HEADER` with the
+secret the server made at this start, or it is refused with 403 before viser sees it. The
+proxy (``demoshape.web.viz_proxy``) adds the header; a browser cannot forge it without the
+secret, which travels to the page's process over the spawn pipe, never in its command line
+or environment.
+
+The price: viser has no option for this, so the hook is installed by replacing
+``websockets.asyncio.server.serve`` (the name viser's server thread calls) with a subclass
+while the server starts, and restoring it at once. It rests on how viser 1.1 starts its
+server; when a viser upgrade stops calling that name, the start fails (the gate reports it
+was never installed) instead of serving an open page, and the tests that connect without
+the secret fail too.
+
+The share button is hidden and :meth:`NoShareViser.request_share_url` refuses, so neither
+the button nor a hand-made ``ShareUrlRequest`` message can open viser's public tunnel.
+"""
+
+from __future__ import annotations
+
+import hmac
+import threading
+from http import HTTPStatus
+from typing import Any
+
+import viser
+import websockets.asyncio.server as ws_server
+from websockets.asyncio.server import ServerConnection
+from websockets.http11 import Request, Response
+
+SECRET_HEADER = "X-Demoshape-Viz-Secret"
+"""The header that carries the per-start secret from the proxy to the page's process."""
+
+_starting = threading.Lock()
+
+
+class NoShareViser(viser.ViserServer):
+    """A viser server that never opens a share tunnel."""
+
+    def request_share_url(self, verbose: bool = True) -> None:
+        """Refuse (no URL, no tunnel): the 3D page is never shared outside the study server."""
+
+
+def _gate(secret: str, inner: Any) -> Any:
+    """``inner`` (viser's ``process_request``), run only for requests carrying ``secret``."""
+    expected = secret.encode()
+
+    def process_request(connection: ServerConnection, request: Request) -> Response | None:
+        sent = request.headers.get(SECRET_HEADER, "").encode()
+        if not hmac.compare_digest(sent, expected):
+            return connection.respond(HTTPStatus.FORBIDDEN, "Forbidden\n")
+        return None if inner is None else inner(connection, request)
+
+    return process_request
+
+
+def gated_viser(secret: str, host: str, port: int) -> viser.ViserServer:
+    """A started viser on ``host``:``port`` that refuses requests without ``secret``."""
+    if not secret:
+        raise ValueError("the 3D page needs a secret")
+    original = ws_server.serve
+    installed = threading.Event()
+
+    class GatedServe(original):  # type: ignore[valid-type, misc]
+        def __init__(self, *args: Any, process_request: Any = None, **kwargs: Any) -> None:
+            super().__init__(*args, process_request=_gate(secret, process_request), **kwargs)
+            installed.set()
+
+    with _starting:
+        ws_server.serve = GatedServe  # type: ignore[misc]
+        try:
+            server = NoShareViser(host=host, port=port, label="demoshape", verbose=False)
+        finally:
+            ws_server.serve = original  # type: ignore[misc]
+    if not installed.is_set():
+        server.stop()
+        raise RuntimeError("viser did not start through the secret's gate: refusing to serve")
+    server.gui.configure_theme(show_share_button=False)
+    return server

@@ -1,0 +1,194 @@
+"""The 3D page under ``/viz/``: viser's files and WebSocket, proxied to the page's process.
+
+The page's process (:mod:`demoshape.viz.process`) listens on a loopback port and answers only
+requests carrying its per-start secret, which this proxy adds. The proxy admits a request
+only with the experimenter's credentials: ``Authorization: Bearer <token>`` or the cookie the
+dashboard's sign-in sets (:mod:`demoshape.web.viz_cookie`), both checked as the API checks
+its tokens (:func:`demoshape.web.deps.token_accepted`). A browser WebSocket sends only the
+cookie, and its ``Origin`` must be this server's own (the scheme and the ``Host`` it was
+reached by), so no other site's page can open it. Refused: a browser asking for HTML is
+sent to the dashboard (``/``), which signs in; anything else gets 401 (problem+json); a
+WebSocket is closed before its handshake completes (403).
+
+Both directions run on the server's event loop without blocking it: the files through an
+``httpx.AsyncClient``, the WebSocket's frames (binary msgpack, as viser sends them) through
+the ``websockets`` client, each frame passed on as it arrives; when either side closes, the
+other is closed. The price: every frame of the page crosses the server's process once more
+(a copy on its event loop), and the page's policy (:data:`VIZ_POLICY`) must allow inline
+scripts and styles, WebAssembly and blob: workers, because viser's client unpacks itself
+from its one ``index.html``; that relaxation holds under ``/viz/`` only.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+
+import httpx
+import websockets
+from fastapi import APIRouter, FastAPI, HTTPException, Request, WebSocket
+from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from starlette.requests import HTTPConnection
+from starlette.websockets import WebSocketDisconnect, WebSocketState
+from websockets.asyncio.client import ClientConnection
+
+from demoshape.viz import VizProcess
+from demoshape.viz.gate import SECRET_HEADER
+from demoshape.web.deps import token_accepted
+from demoshape.web.viz_cookie import VIZ_COOKIE
+
+VIZ_POLICY = (
+    "default-src 'self'; script-src 'self' 'unsafe-inline' 'wasm-unsafe-eval'; "
+    "style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; font-src 'self' data:; "
+    "worker-src 'self' blob:; connect-src 'self' data: blob:; base-uri 'none'; "
+    "object-src 'none'; form-action 'self'; frame-ancestors 'none'"
+)
+"""The policy of the page's files: what viser's self-unpacking client needs, nothing more."""
+
+_VIZ_OFF = """<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>3D view off</title></head>
+<body>
+<h1>The 3D view is off</h1>
+<p>Start the server with <code>DEMOSHAPE_VIZ_PORT</code> not 0 (e.g. 1) to get it.</p>
+<p><a href="/">Back to the dashboard</a></p>
+</body></html>
+"""
+_MAX_FRAME = 64 * 1024 * 1024
+"""viser accepts frames of up to 50 MiB (renders); the proxy passes what viser accepts."""
+_REFUSED = 1008  # policy violation: before accept(), the browser sees a 403 handshake
+_UNAVAILABLE = 1011
+_PASSED_ON = frozenset((1000, 1001, 1002, 1003, 1007, 1008, 1009, 1010, 1011))
+"""viser's close codes the browser is told as they are; any other (1006: gone) is 1000."""
+
+router = APIRouter(include_in_schema=False)
+
+
+def start(app: FastAPI, viz: VizProcess | None) -> None:
+    """Proxy ``/viz/`` to ``viz`` (None: the page is off)."""
+    app.state.viz = viz
+    app.state.viz_client = None
+    if viz is not None:
+        app.state.viz_client = httpx.AsyncClient(base_url=viz.url, timeout=30.0)
+
+
+async def stop(app: FastAPI) -> None:
+    """Close the proxy's connections to the page's process."""
+    client: httpx.AsyncClient | None = app.state.viz_client
+    if client is not None:
+        await client.aclose()
+
+
+async def _admitted(connection: HTTPConnection) -> bool:
+    """Whether the request carries an experimenter's token (header first, then cookie)."""
+    scheme, _, value = connection.headers.get("authorization", "").partition(" ")
+    token = value.strip() if scheme.lower() == "bearer" else ""
+    token = token or connection.cookies.get(VIZ_COOKIE, "")
+    if not token or len(token) > 512:
+        return False
+    app = connection.app
+    return await token_accepted(app.state.context, app.state.settings, token)
+
+
+def _own_origin(websocket: WebSocket) -> str:
+    scheme = "https" if websocket.url.scheme == "wss" else "http"
+    return f"{scheme}://{websocket.headers.get('host', '')}"
+
+
+@router.get("/viz")
+def viz_without_slash() -> Response:
+    """The 3D page lives under ``/viz/``."""
+    return RedirectResponse("/viz/", status_code=308)
+
+
+@router.get("/viz/{path:path}")
+async def viz_files(request: Request, path: str) -> Response:
+    """viser's client files, for a signed-in experimenter (503 when the page is off)."""
+    viz: VizProcess | None = request.app.state.viz
+    if viz is None:
+        return HTMLResponse(_VIZ_OFF, status_code=503, headers={"Cache-Control": "no-store"})
+    if not await _admitted(request):
+        if "text/html" in request.headers.get("accept", ""):
+            return RedirectResponse("/", status_code=303, headers={"Cache-Control": "no-store"})
+        raise HTTPException(
+            401, "the 3D page needs an experimenter's token", {"WWW-Authenticate": "Bearer"}
+        )
+    client: httpx.AsyncClient = request.app.state.viz_client
+    upstream = await client.get(
+        f"/{path}",
+        params=request.query_params,
+        headers={SECRET_HEADER: viz.secret, "Accept-Encoding": "identity"},
+    )
+    headers = {"Content-Security-Policy": VIZ_POLICY, "Cache-Control": "no-store"}
+    media_type = upstream.headers.get("content-type", "application/octet-stream")
+    return Response(upstream.content, upstream.status_code, headers, media_type)
+
+
+@router.websocket("/viz")  # where viser's client connects, from /viz/
+@router.websocket("/viz/{path:path}")
+async def viz_socket(websocket: WebSocket, path: str = "") -> None:
+    """viser's WebSocket, for a signed-in experimenter's page of this origin."""
+    viz: VizProcess | None = websocket.app.state.viz
+    origin = websocket.headers.get("origin")
+    if viz is None or (origin is not None and origin != _own_origin(websocket)):
+        await websocket.close(_REFUSED)
+        return
+    if not await _admitted(websocket):
+        await websocket.close(_REFUSED)
+        return
+    try:
+        upstream = await websockets.connect(
+            viz.url.replace("http://", "ws://", 1) + f"/{path}",
+            additional_headers={SECRET_HEADER: viz.secret},
+            subprotocols=websocket.scope.get("subprotocols") or None,
+            max_size=_MAX_FRAME,
+            compression=None,
+            open_timeout=30.0,
+        )
+    except (OSError, TimeoutError, websockets.InvalidHandshake):
+        await websocket.close(_UNAVAILABLE)
+        return
+    async with upstream:
+        await websocket.accept(subprotocol=upstream.subprotocol)
+        await _relay(websocket, upstream)
+
+
+async def _relay(websocket: WebSocket, upstream: ClientConnection) -> None:
+    """Pass frames both ways until either side closes, then close the other."""
+    tasks = [
+        asyncio.create_task(_browser_to_viser(websocket, upstream)),
+        asyncio.create_task(_viser_to_browser(websocket, upstream)),
+    ]
+    try:
+        await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        for task in tasks:
+            task.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+        open_ = (websocket.application_state, websocket.client_state)
+        if open_ == (WebSocketState.CONNECTED, WebSocketState.CONNECTED):
+            with contextlib.suppress(RuntimeError, OSError, WebSocketDisconnect):
+                code = upstream.close_code
+                await websocket.close(code if code in _PASSED_ON else 1000)
+
+
+async def _browser_to_viser(websocket: WebSocket, upstream: ClientConnection) -> None:
+    while True:
+        message = await websocket.receive()
+        if message["type"] == "websocket.disconnect":
+            return
+        data = message.get("bytes")
+        await upstream.send(data if data is not None else message.get("text", ""))
+
+
+async def _viser_to_browser(websocket: WebSocket, upstream: ClientConnection) -> None:
+    with contextlib.suppress(websockets.ConnectionClosed):
+        async for data in upstream:
+            if isinstance(data, bytes):
+                await websocket.send_bytes(data)
+            else:
+                await websocket.send_text(data)
+
+
+def install(app: FastAPI) -> None:
+    """Serve ``/viz`` and ``/viz/`` (before the pages)."""
+    app.include_router(router)

@@ -1,0 +1,149 @@
+"""The 3D page under ``/viz/`` of a real server: admitted only with an experimenter's token.
+
+The page's own process listens on a loopback port that refuses anyone without the server's
+per-start secret; the server's log names that port (:meth:`Server.viz_process_port`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Iterator
+from http.cookies import SimpleCookie
+
+import httpx
+import pytest
+import websockets
+from websockets.asyncio.client import ClientConnection
+
+from demoshape.client import paths
+from demoshape.web.viz_proxy import VIZ_POLICY
+from web.conftest import AUTH, TOKEN
+from web.server import Server
+
+PASSWORD = "correct horse battery"
+SUBPROTOCOL = "viser-v" + __import__("viser").__version__
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """A real server with the 3D page on."""
+    running = Server(tmp_path_factory.mktemp("viz-proxy"), viz_port=1)
+    running.start()
+    yield running
+    running.stop()
+
+
+def login_cookie(server: Server) -> SimpleCookie:
+    """The cookie the dashboard's sign-in sets."""
+    body = {"username": "admin", "password": PASSWORD}
+    response = httpx.post(server.url + paths.LOGIN, json=body)
+    assert response.status_code == 201, response.text
+    cookie: SimpleCookie = SimpleCookie()
+    cookie.load(response.headers["set-cookie"])
+    return cookie
+
+
+def socket_url(server: Server, path: str = "/viz") -> str:
+    return server.url.replace("http://", "ws://") + path
+
+
+async def first_frame(connection: ClientConnection) -> bytes | str:
+    """The first frame the page sends (viser's scene, binary msgpack)."""
+    return await asyncio.wait_for(connection.recv(), 30.0)
+
+
+def opened(url: str, **options: object) -> bool | int:
+    """True when a WebSocket to ``url`` opens and gets a frame, else the refusal's status."""
+
+    async def attempt() -> bool | int:
+        try:
+            async with websockets.connect(
+                url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30, **options
+            ) as connection:
+                return isinstance(await first_frame(connection), bytes)
+        except websockets.InvalidStatus as refused:
+            return refused.response.status_code
+
+    return asyncio.run(attempt())
+
+
+def test_the_files_need_a_token(server: Server) -> None:
+    plain = httpx.get(server.url + "/viz/", headers={"Accept": "application/json"})
+    assert plain.status_code == 401
+    assert plain.headers["content-type"] == "application/problem+json"
+    assert plain.headers["www-authenticate"] == "Bearer"
+    html = httpx.get(server.url + "/viz/", headers={"Accept": "text/html"})
+    assert (html.status_code, html.headers["location"]) == (303, "/")
+    wrong = {"Authorization": "Bearer not-the-token"}
+    assert httpx.get(server.url + "/viz/", headers=wrong).status_code == 401
+    cookies = {"demoshape_viz": "not-the-token"}
+    assert httpx.get(server.url + "/viz/", cookies=cookies).status_code == 401
+
+
+def test_a_bearer_token_gets_the_page_under_its_own_policy(server: Server) -> None:
+    page = httpx.get(server.url + "/viz/", headers=AUTH)
+    assert page.status_code == 200
+    assert "<title>Viser</title>" in page.text
+    assert page.headers["content-security-policy"] == VIZ_POLICY
+    assert page.headers["cache-control"] == "no-store"
+    assert httpx.get(server.url + "/viz/no-such-file.js", headers=AUTH).status_code == 404
+    redirect = httpx.get(server.url + "/viz")
+    assert (redirect.status_code, redirect.headers["location"]) == (308, "/viz/")
+
+
+def test_the_sign_in_sets_the_page_cookie_and_it_admits(server: Server) -> None:
+    cookie = login_cookie(server)["demoshape_viz"]
+    assert cookie["path"] == "/viz"
+    assert cookie["httponly"] is True
+    assert cookie["samesite"].lower() == "strict"
+    assert not cookie["secure"]  # plain http here; test_tls checks Secure over https
+    cookies = {"demoshape_viz": cookie.value}
+    assert httpx.get(server.url + "/viz/", cookies=cookies).status_code == 200
+    # Sent only to the 3D page: the API does not take it for a token.
+    assert httpx.get(server.url + paths.STUDIES, cookies=cookies).status_code == 401
+
+
+def test_the_socket_needs_a_token_and_this_origin(server: Server) -> None:
+    token = login_cookie(server)["demoshape_viz"].value
+    ours = {"origin": server.url, "additional_headers": {"Cookie": f"demoshape_viz={token}"}}
+    assert opened(socket_url(server), **ours) is True
+    assert opened(socket_url(server, "/viz/"), **ours) is True
+    assert opened(socket_url(server), origin=server.url) == 403
+    wrong = {"Cookie": "demoshape_viz=not-the-token"}
+    assert opened(socket_url(server), origin=server.url, additional_headers=wrong) == 403
+    elsewhere = ours | {"origin": "http://evil.example"}
+    assert opened(socket_url(server), **elsewhere) == 403
+    # A script with the bearer header and no Origin (not a browser) is admitted.
+    assert opened(socket_url(server), additional_headers=AUTH) is True
+
+
+def test_the_page_process_refuses_anyone_without_the_secret(server: Server) -> None:
+    direct = f"http://127.0.0.1:{server.viz_process_port()}"
+    assert httpx.get(direct + "/").status_code == 403
+    assert httpx.get(direct + "/", headers=AUTH).status_code == 403
+    assert opened(direct.replace("http://", "ws://") + "/") == 403
+    assert opened(direct.replace("http://", "ws://") + "/", additional_headers=AUTH) == 403
+
+
+def test_the_socket_passes_frames_both_ways_and_closes_cleanly(server: Server) -> None:
+    async def session() -> None:
+        async with websockets.connect(
+            socket_url(server), subprotocols=[SUBPROTOCOL], max_size=None, additional_headers=AUTH
+        ) as connection:
+            assert connection.subprotocol == SUBPROTOCOL
+            assert isinstance(await first_frame(connection), bytes)
+            # A frame viser cannot parse: it closes its side, and the proxy closes ours.
+            await connection.send(b"\xc1 not msgpack")
+            with pytest.raises(websockets.ConnectionClosed):
+                while True:
+                    await asyncio.wait_for(connection.recv(), 30.0)
+
+    asyncio.run(session())
+    # The server took no harm: the page and the API answer.
+    assert opened(socket_url(server), additional_headers=AUTH) is True
+    assert (
+        httpx.get(
+            server.url + paths.STUDIES, headers={"Authorization": f"Bearer {TOKEN}"}
+        ).status_code
+        == 200
+    )
