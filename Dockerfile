@@ -1,6 +1,6 @@
 # demoshape: the study server (API, dashboard, questionnaire) and its 3D page, CPU only.
 #   docker build -t demoshape .
-#   docker run -p 8000:8000 -p 8081:8081 -v demoshape-data:/data demoshape
+#   docker run -p 8000:8000 -v demoshape-data:/data demoshape
 # docker-compose.yml runs it with a named volume, or on PostgreSQL (README, "Deployment").
 
 # Stage 1: the pages (Vite + TypeScript) -> /frontend/dist
@@ -54,14 +54,12 @@ RUN useradd --create-home --uid 10001 --user-group demoshape \
     && mkdir -p /data \
     && chown demoshape:demoshape /data
 ENV DATABASE_URL=sqlite:////data/demoshape.db \
-    DEMOSHAPE_DATA_DIR=/data \
-    DEMOSHAPE_VIZ_HOST=0.0.0.0 \
-    DEMOSHAPE_VIZ_PORT=8081
+    DEMOSHAPE_DATA_DIR=/data
 USER 10001:10001
 WORKDIR /data
 
-# 8000: API, dashboard and questionnaire; 8081: the 3D page (viser).
-EXPOSE 8000 8081
+# 8000: API, dashboard, questionnaire and the 3D page (/viz/; its process is on loopback).
+EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \
     CMD ["python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=4)"]
 CMD ["demoshape", "serve", "--host", "0.0.0.0", "--port", "8000"]

@@ -1,8 +1,8 @@
 # demoshape in containers (README, "Deployment"):
 #   docker compose up                       the app on SQLite in the volume demoshape-data:
-#                                           dashboard and API on :8000, 3D page on :8081
+#                                           dashboard, API and 3D page (/viz/) on :8000
 #   docker compose --profile postgres up    PostgreSQL too, and a second app on it (app-postgres):
-#                                           dashboard and API on :8001, 3D page on :8082
+#                                           dashboard, API and 3D page (/viz/) on :8001
 #   docker compose --profile postgres up app-postgres    only PostgreSQL and the app on it
 # Secrets come from the environment (or an .env file beside this one): DEMOSHAPE_ADMIN_PASSWORD,
 # DEMOSHAPE_API_TOKEN, POSTGRES_PASSWORD. Unset, the admin's password is generated and printed
@@ -31,7 +31,6 @@ x-app-environment: &app-environment
   DEMOSHAPE_API_TOKEN:
   DEMOSHAPE_PUBLIC_URL:
   DEMOSHAPE_DATA_DIR: /data
-  DEMOSHAPE_VIZ_HOST: 0.0.0.0
 
 services:
   app:
@@ -39,10 +38,10 @@ services:
     environment:
       <<: *app-environment
       DATABASE_URL: sqlite:////data/demoshape.db
-      DEMOSHAPE_VIZ_PORT: "8081"
+    # Only the server's port: the 3D page is its /viz/, and the page's process listens on
+    # the container's loopback alone.
     ports:
       - "8000:8000"
-      - "8081:8081"
     volumes:
       - demoshape-data:/data
 
@@ -56,11 +55,8 @@ services:
       <<: *app-environment
       # A password with URL-reserved characters (@ : / % ...) must be percent-encoded here.
       DATABASE_URL: postgresql+psycopg://demoshape:${POSTGRES_PASSWORD:-demoshape-dev}@postgres:5432/demoshape
-      # The dashboard redirects /viz to this port on the same host: keep both sides equal.
-      DEMOSHAPE_VIZ_PORT: "8082"
     ports:
       - "8001:8000"
-      - "8082:8082"
     volumes:
       - app-postgres-data:/data
 

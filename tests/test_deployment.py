@@ -23,7 +23,6 @@ from container_files import (
     ROOT,
     compose,
     copied,
-    default,
     dockerfile,
     dockerfile_env,
     environment,
@@ -74,22 +73,14 @@ def test_plain_up_is_the_app_on_sqlite_and_the_postgres_profile_adds_the_rest() 
     assert defined["postgres"]["profiles"] == ["postgres"]
 
 
-def test_the_app_publishes_the_server_and_3d_page_ports_of_the_settings_defaults() -> None:
-    app = services()["app"]
-    viz = int(environment(app).get("DEMOSHAPE_VIZ_PORT") or default("viz_port"))
-    assert viz == default("viz_port")
-    assert published(app) == {serve_port_default(): serve_port_default(), viz: viz}
-
-
-def test_both_apps_can_run_at_once_and_keep_the_3d_port_equal_on_both_sides() -> None:
+def test_the_apps_publish_only_the_server_port_once_each() -> None:
     hosts: list[int] = []
     for name in APP_SERVICES:
         service = services()[name]
         ports = published(service)
-        viz = int(environment(service).get("DEMOSHAPE_VIZ_PORT") or default("viz_port"))
-        # The dashboard's /viz redirects to the container's 3D port on the same host name.
-        assert ports[viz] == viz, name
-        assert serve_port_default() in ports, name
+        # The 3D page is the server's /viz/: nothing else may be reachable from outside.
+        assert list(ports) == [serve_port_default()], name
+        assert "DEMOSHAPE_VIZ_HOST" not in environment(service), name
         hosts += ports.values()
     assert len(hosts) == len(set(hosts)), "two services publish the same host port"
 
@@ -217,9 +208,8 @@ def test_the_image_serves_on_all_interfaces_on_the_exposed_ports() -> None:
     exposes = [rest.split() for keyword, rest in instructions if keyword == "EXPOSE"]
     exposed = {int(port) for ports in exposes for port in ports}
     env = dockerfile_env()
-    assert exposed == {serve_port_default(), int(env["DEMOSHAPE_VIZ_PORT"])}
-    assert int(env["DEMOSHAPE_VIZ_PORT"]) == default("viz_port")
-    assert env["DEMOSHAPE_VIZ_HOST"] == "0.0.0.0"
+    assert exposed == {serve_port_default()}
+    assert "DEMOSHAPE_VIZ_HOST" not in env
     command = exec_form(next(rest for keyword, rest in instructions if keyword == "CMD"))
     assert command[:2] == ["demoshape", "serve"]
     assert command[command.index("--host") + 1] == "0.0.0.0"

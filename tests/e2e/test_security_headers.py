@@ -7,8 +7,9 @@ from urllib.parse import urlsplit
 
 from playwright.sync_api import Browser, Page, Request, expect
 
-from demoshape.client import ApiClient
+from demoshape.client import connect
 from e2e.conftest import new_context, study_with_participant
+from web.conftest import TOKEN
 from web.server import Server
 
 # Records every violation of the page's policy, from before the page's own scripts run.
@@ -30,8 +31,10 @@ def violations(page: Page) -> list[dict[str, Any]]:
     return list(page.evaluate("() => window.__violations"))
 
 
-def test_pages_run_under_their_policy(browser: Browser, server: Server, api: ApiClient) -> None:
-    study_id, participant = study_with_participant(api)
+def test_pages_run_under_their_policy(browser: Browser, viz_server: Server) -> None:
+    server = viz_server
+    with connect(server.url, TOKEN, timeout_s=30.0) as api:
+        study_id, participant = study_with_participant(api)
     context = new_context(browser, signed_in=False)
     context.add_init_script(RECORD_VIOLATIONS)
     requested: list[str] = []
@@ -64,6 +67,12 @@ def test_pages_run_under_their_policy(browser: Browser, server: Server, api: Api
         expect(page.locator(".swagger-ui .opblock").first).to_be_visible()
         page.locator(".swagger-ui .opblock-summary").first.click()
         expect(page.locator(".swagger-ui .opblock-body").first).to_be_visible()
+        assert violations(page) == []
+
+        # The 3D page (viser's client unpacks itself, draws, and opens its WebSocket).
+        page.goto(server.url + "/viz/")
+        expect(page.get_by_text(participant["code"]).first).to_be_visible(timeout=60_000)
+        page.wait_for_selector("canvas")
         assert violations(page) == []
     finally:
         context.close()

@@ -34,6 +34,8 @@ def test_the_3d_view_opens_from_the_dashboard_and_shows_the_next_throw(
             # The page follows the newest participant: its code is in the status text.
             status = viewer.get_by_text(participant["code"]).first
             expect(status).to_be_visible(timeout=VIEWER_MS)
+            # The theme has arrived (it sets the status's text too): no share button.
+            expect(viewer.locator("svg.tabler-icon-share")).to_have_count(0)
             thrown = api.raw.submit_demonstration(participant["id"], {"landing_distance_m": 1.234})
             assert thrown.status_code == 201, thrown.text
             expect(viewer.get_by_text("last landing: 1.234 m")).to_be_visible(timeout=VIEWER_MS)

@@ -1,4 +1,8 @@
-"""The 3D page in a real browser (Chromium via Playwright): it loads offline and draws Pepper."""
+"""The 3D page in a real browser (Chromium via Playwright): it loads offline and draws Pepper.
+
+The page is served from this process, so the test can hide the robot and see the pixels
+change; tests/e2e/test_viz.py opens it through the study server's ``/viz/``.
+"""
 
 from __future__ import annotations
 
@@ -14,8 +18,9 @@ from playwright.sync_api import Page, Playwright
 from demoshape.services.context import ServiceContext
 from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.viz import VizHandle
+from demoshape.viz.gate import SECRET_HEADER
 from e2e.conftest import ARGS, CHROMIUM, screenshot_directory
-from viz.conftest import enrol_active_first, practise, record_aimed, wait_for
+from viz.conftest import SECRET, enrol_active_first, practise, record_aimed, wait_for
 
 pytestmark = pytest.mark.slow
 
@@ -56,7 +61,9 @@ def test_page_loads_offline_and_draws_the_robot(
     requests: list[str] = []
     browser = playwright.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
     try:
-        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        # The study server's proxy adds the secret; here the browser sends it itself.
+        headers = {SECRET_HEADER: SECRET}
+        page = browser.new_page(viewport={"width": 1280, "height": 800}, extra_http_headers=headers)
         page.on("request", lambda request: requests.append(request.url))
         page.goto(viz.url)
         page.wait_for_selector("canvas", timeout=20_000)

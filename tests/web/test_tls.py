@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 from collections.abc import Iterator
+from http.cookies import SimpleCookie
 from pathlib import Path
 
 import httpx
@@ -47,6 +48,17 @@ def test_https_with_hsts_for_a_client_trusting_the_certificate(tls_server: Serve
             assert response.headers["strict-transport-security"] == "max-age=31536000", path
             assert response.headers["x-content-type-options"] == "nosniff", path
         assert client.get(paths.HEALTH).json()["status"] == "ok"
+
+
+def test_the_sign_in_sets_a_secure_cookie_for_the_3d_page(tls_server: Server) -> None:
+    body = {"username": "admin", "password": "correct horse battery"}
+    with httpx.Client(base_url=tls_server.url, verify=tls_server.verify) as client:
+        login = client.post(paths.LOGIN, json=body)
+    assert login.status_code == 201, login.text
+    cookie: SimpleCookie = SimpleCookie()
+    cookie.load(login.headers["set-cookie"])
+    assert cookie["demoshape_viz"]["secure"] is True
+    assert cookie["demoshape_viz"]["path"] == "/viz"
 
 
 def test_a_client_not_trusting_the_certificate_is_refused(tls_server: Server) -> None:

@@ -16,7 +16,11 @@ the ``websockets`` client, each frame passed on as it arrives; when either side 
 other is closed. The price: every frame of the page crosses the server's process once more
 (a copy on its event loop), and the page's policy (:data:`VIZ_POLICY`) must allow inline
 scripts and styles, WebAssembly and blob: workers, because viser's client unpacks itself
-from its one ``index.html``; that relaxation holds under ``/viz/`` only.
+from its one ``index.html`` (a script that decompresses the app and inserts it as inline
+``<script>`` and ``<style>``), and ``eval``, because the Emscripten bindings of a WebAssembly
+module it loads at start build their calls with ``Function(...)``. With inline scripts
+allowed, ``eval`` adds no way in that was not open; the relaxation holds under ``/viz/``
+only, and the page shows the experimenter's own data, to the experimenter alone.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ from demoshape.web.deps import token_accepted
 from demoshape.web.viz_cookie import VIZ_COOKIE
 
 VIZ_POLICY = (
-    "default-src 'self'; script-src 'self' 'unsafe-inline' 'wasm-unsafe-eval'; "
+    "default-src 'self'; script-src 'self' 'unsafe-inline' 'unsafe-eval' 'wasm-unsafe-eval'; "
     "style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; font-src 'self' data:; "
     "worker-src 'self' blob:; connect-src 'self' data: blob:; base-uri 'none'; "
     "object-src 'none'; form-action 'self'; frame-ancestors 'none'"
