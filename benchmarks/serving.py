@@ -72,3 +72,20 @@ def _wait_until_up(port: int, process: subprocess.Popen[bytes], log: Path) -> No
         except httpx.TransportError:
             time.sleep(0.1)
     raise SystemExit(f"the server did not start:\n{log.read_text()[-2000:]}")
+
+
+def cpu_seconds(pid: int) -> float:
+    """CPU seconds (user and system) process ``pid`` has used."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run_queue_seconds(pid: int) -> float:
+    """Time the server's threads spent runnable but waiting for a CPU (Linux schedstat)."""
+    total = 0
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            total += int((task / "schedstat").read_text().split()[1])
+        except (FileNotFoundError, IndexError, ValueError):
+            continue  # a thread that ended, or no schedstat on this kernel
+    return total / 1e9

@@ -1,14 +1,14 @@
 """A multi-station lab under load: 8 stations x 12 demonstrations, on SQLite or PostgreSQL.
 
-Starts the real server (``demoshape.web.server.serve``, uvicorn, one process, the 3D page off) in
-a child process on a fresh database, creates one ``paper-ballthrow`` study and enrols one
-participant per station. Each station is a thread with its own keep-alive HTTP/1.1 connection
-(stdlib client) that runs its participant through the first task's familiarisation (throws
-until 3 valid in a row) and the first 12-demonstration block (natural or active, as
-counterbalancing gives it), the way the station's operator would: every throw is one
-``POST /api/participants/{id}/demonstrations`` with the landing distance and the throw's 30 x 6
-joint and hand trajectories, and the response carries the next instruction. Every submission's
-round trip is timed (familiarisation and block, invalid throws included).
+Starts the real server (``demoshape.web.server.serve``, uvicorn, one process, the 3D page off unless
+``--viz`` opens it) in a child process on a fresh database, creates one ``paper-ballthrow`` study
+and enrols one participant per station. Each station is a thread with its own keep-alive HTTP/1.1
+connection (stdlib client) that runs its participant through the first task's familiarisation
+(throws until 3 valid in a row) and the first 12-demonstration block (natural or active, as
+counterbalancing gives it), the way the station's operator would: every throw is one ``POST
+/api/participants/{id}/demonstrations`` with the landing distance and the throw's 30 x 6 joint and
+hand trajectories, and the response carries the next instruction. Every submission's round trip is
+timed (familiarisation and block, invalid throws included).
 
 Pacing: ``--pace-s`` is the mean time between a station's throws (each pause uniform in
 [0.5, 1.5] x that, and the stations start at random offsets within one pause), like stations
@@ -22,11 +22,15 @@ seed, so both get the same throws under the same machine load): SQLite is a fres
 ``postgresql+psycopg://u:p@host/postgres``) or, without it, on a throwaway cluster of Debian's
 server programs (``/usr/lib/postgresql/*/bin``) with the default durability settings (fsync and
 synchronous_commit on), run as the ``postgres`` user when started as root and removed afterwards.
-The last lines are a table of all runs pooled (nearest-rank p99).
+The 3D page (``--viz closed|open|both``): ``open`` starts the server with the page on and keeps one
+page connected through ``/viz/`` for the whole run (``viz_page.OpenPage``: viser's WebSocket as the
+browser opens it, every frame read); ``both`` alternates closed and open within each run, like the
+databases. The last lines are a table of all runs pooled (nearest-rank p99).
 
     .venv/bin/python benchmarks/station_load.py                            # SQLite, both pacings
     .venv/bin/python benchmarks/station_load.py --databases sqlite,postgres --runs 3
     .venv/bin/python benchmarks/station_load.py --database-url URL --pace back-to-back --json
+    .venv/bin/python benchmarks/station_load.py --pace back-to-back --viz both --runs 3
 """
 
 from __future__ import annotations
@@ -34,21 +38,21 @@ from __future__ import annotations
 import argparse
 import http.client
 import json
-import os
 import random
-import statistics
 import tempfile
 import threading
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from demoshape.client import connect, paths
 from pg_cluster import fresh_database, postgres_cluster
-from serving import TOKEN, running_server
+from serving import TOKEN, cpu_seconds, run_queue_seconds, running_server
+from station_report import describe, render
+from viz_page import OpenPage
 
 VALID_AREA_M = (0.3, 1.5)
 # --- the server and the stations ------------------------------------------------------------
@@ -159,57 +163,71 @@ def run_station(
         connection.close()
 
 
-def _cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _run_queue_seconds(pid: int) -> float:
-    """Time the server's threads spent runnable but waiting for a CPU (Linux schedstat)."""
-    total = 0
-    for task in Path(f"/proc/{pid}/task").iterdir():
-        try:
-            total += int((task / "schedstat").read_text().split()[1])
-        except (FileNotFoundError, IndexError, ValueError):
-            continue  # a thread that ended, or no schedstat on this kernel
-    return total / 1e9
-
-
 def one_run(
-    database_url: str, root: Path, stations: int, pace_s: float, trajectories: bool, seed: int
+    database_url: str,
+    root: Path,
+    stations: int,
+    pace_s: float,
+    trajectories: bool,
+    seed: int,
+    viz: bool = False,
 ) -> dict[str, Any]:
-    """Start a server on ``database_url``, run the stations, return the measurements."""
-    with running_server(root, database_url) as (port, process):
+    """Start a server on ``database_url``, run the stations, return the measurements.
+
+    ``viz``: with the 3D page on and one page connected through ``/viz/`` all along.
+    """
+    with running_server(root, database_url, viz=viz) as (port, process):
         with connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
             study = admin.create_study("paper-ballthrow")
             people = [admin.enrol(study["id"]) for _ in range(stations)]
-        results: list[StationResult | None] = [None] * stations
-        errors: list[BaseException] = []
-        barrier = threading.Barrier(stations + 1)
-
-        def work(index: int) -> None:
-            try:
-                results[index] = run_station(
-                    port, people[index]["id"], seed * 1000 + index, pace_s, trajectories, barrier
-                )
-            except BaseException as exc:
-                errors.append(exc)
-                barrier.abort()
-
-        threads = [threading.Thread(target=work, args=(i,)) for i in range(stations)]
-        for thread in threads:
-            thread.start()
-        barrier.wait()
-        cpu_before, waited_before = _cpu_seconds(process.pid), _run_queue_seconds(process.pid)
-        started = time.perf_counter()
-        for thread in threads:
-            thread.join()
-        wall = time.perf_counter() - started
-        cpu = _cpu_seconds(process.pid) - cpu_before
-        waited = _run_queue_seconds(process.pid) - waited_before
-    if errors:
+        with OpenPage(port) if viz else nullcontext() as page:
+            measured = _stations(port, process.pid, people, pace_s, trajectories, seed)
+        if page is not None:
+            measured |= {"viz_frames": page.frames, "viz_bytes": page.bytes}
+    if "error" in measured:
         log = (root / "server.log").read_text(errors="replace")
-        raise SystemExit(f"a station failed: {errors[0]}\nthe server's log:\n{log[-20000:]}")
+        raise SystemExit(
+            f"a station failed: {measured['error']}\nthe server's log:\n{log[-20000:]}"
+        )
+    return measured
+
+
+def _stations(
+    port: int,
+    server_pid: int,
+    people: list[dict[str, Any]],
+    pace_s: float,
+    trajectories: bool,
+    seed: int,
+) -> dict[str, Any]:
+    """One station per participant, each until its first block ends: the measurements."""
+    stations = len(people)
+    results: list[StationResult | None] = [None] * stations
+    errors: list[BaseException] = []
+    barrier = threading.Barrier(stations + 1)
+
+    def work(index: int) -> None:
+        try:
+            results[index] = run_station(
+                port, people[index]["id"], seed * 1000 + index, pace_s, trajectories, barrier
+            )
+        except BaseException as exc:
+            errors.append(exc)
+            barrier.abort()
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(stations)]
+    for thread in threads:
+        thread.start()
+    barrier.wait()
+    cpu_before, waited_before = cpu_seconds(server_pid), run_queue_seconds(server_pid)
+    started = time.perf_counter()
+    for thread in threads:
+        thread.join()
+    wall = time.perf_counter() - started
+    cpu = cpu_seconds(server_pid) - cpu_before
+    waited = run_queue_seconds(server_pid) - waited_before
+    if errors:
+        return {"error": errors[0]}
     done = [r for r in results if r is not None]
     timings = [t for r in done for t in r.timings]
     conditions = [p["condition_order"][0] for p in people]
@@ -223,20 +241,6 @@ def one_run(
         "server_run_queue_s": waited,
         "first_blocks": {c: conditions.count(c) for c in sorted(set(conditions))},
         "after_block": sorted({r.block_state for r in done}),
-    }
-
-
-def percentile(sorted_ms: list[float], q: float) -> float:
-    """Nearest-rank percentile of sorted values (as benchmarks/api_roundtrip.py)."""
-    return sorted_ms[min(len(sorted_ms) - 1, round(q * (len(sorted_ms) - 1)))]
-
-
-def summary(timings: list[float]) -> dict[str, float]:
-    ordered = sorted(timings)
-    return {
-        "p50_ms": statistics.median(ordered),
-        "p99_ms": percentile(ordered, 0.99),
-        "max_ms": ordered[-1],
     }
 
 
@@ -263,7 +267,14 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=1, help="runs per pacing and database")
     parser.add_argument("--no-trajectory", action="store_true", help="send distances only")
     parser.add_argument("--json", action="store_true", help="print JSON (with every timing)")
+    parser.add_argument(
+        "--viz",
+        choices=["closed", "open", "both"],
+        default="closed",
+        help="the 3D page off, on with one page open through /viz/, or both alternating",
+    )
     args = parser.parse_args()
+    vizs = {"closed": [False], "open": [True], "both": [False, True]}[args.viz]
     databases = [name.strip() for name in args.databases.split(",") if name.strip()]
     if not databases or set(databases) - {"sqlite", "postgres"}:
         parser.error("--databases takes sqlite and/or postgres")
@@ -280,8 +291,9 @@ def main() -> None:
             for run in range(args.runs):
                 # Alternating databases within a run (same seed, so the same throws) keeps a
                 # change in the machine's load from favouring one of them.
-                for database in databases:
-                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}")
+                for database, viz in ((d, v) for d in databases for v in vizs):
+                    label = "-viz" if viz else ""
+                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}{label}")
                     root.mkdir()
                     fresh = (
                         fresh_database(postgres)
@@ -290,33 +302,36 @@ def main() -> None:
                     )
                     with fresh as url:
                         assert url is not None
+                        trajectories = not args.no_trajectory
                         result = one_run(
-                            url, root, args.stations, pace_s, not args.no_trajectory, seed=run
+                            url, root, args.stations, pace_s, trajectories, seed=run, viz=viz
                         )
-                    line = _describe(database, args.stations, pace_s, result)
+                    line = describe(database, args.stations, pace_s, result) | {"viz": viz}
                     runs.append(line | {"timings_ms": [round(t, 3) for t in result["timings"]]})
                     if not args.json:
-                        print(_render(line), flush=True)
+                        print(render(line), flush=True)
     pooled = []
     for pace_s in paces[args.pace]:
-        for database in databases:
+        for database, viz in ((d, v) for d in databases for v in vizs):
             timings = [
                 t
                 for line in runs
-                if line["database"] == database and line["pace_s"] == pace_s
+                if (line["database"], line["pace_s"], line["viz"]) == (database, pace_s, viz)
                 for t in line["timings_ms"]
             ]
             total = {"timings": timings, "submissions": len(timings)}
-            pooled.append(_describe(database, args.stations, pace_s, total) | {"runs": args.runs})
+            described = describe(database, args.stations, pace_s, total)
+            pooled.append(described | {"runs": args.runs, "viz": viz})
     if args.json:
         print(json.dumps({"runs": runs, "pooled": pooled}, indent=2))
         return
-    print("\n| database | pacing | runs | submissions | p50 | p99 | max |")
-    print("|---|---|---|---|---|---|---|")
+    print("\n| database | pacing | 3D page | runs | submissions | p50 | p99 | max |")
+    print("|---|---|---|---|---|---|---|---|")
     for line in pooled:
         pace = "back to back" if line["pace_s"] == 0 else f"a throw every {line['pace_s']:g} s"
+        page = "open via /viz/" if line["viz"] else "closed"
         print(
-            f"| {line['database']} | {pace} | {line['runs']} | {line['submissions']} | "
+            f"| {line['database']} | {pace} | {page} | {line['runs']} | {line['submissions']} | "
             f"{line['p50_ms']:.1f} ms | {line['p99_ms']:.1f} ms | {line['max_ms']:.1f} ms |"
         )
 
@@ -324,53 +339,6 @@ def main() -> None:
 @contextmanager
 def _given(value: str | None) -> Iterator[str | None]:
     yield value
-
-
-def _describe(
-    database: str, stations: int, pace_s: float, result: dict[str, Any]
-) -> dict[str, Any]:
-    line = {
-        "database": database,
-        "stations": stations,
-        "pace_s": pace_s,
-        "submissions": result["submissions"],
-        "load": round(os.getloadavg()[0], 1),
-    } | summary(result["timings"])
-    for key in (
-        "familiarisation_submissions",
-        "reconnects",
-        "wall_s",
-        "server_cpu_s",
-        "first_blocks",
-    ):
-        if key in result:
-            line[key] = result[key]
-    if "server_cpu_s" in result:
-        # Per submission when back to back; paced, idle time's background work is in it too.
-        line["server_cpu_ms_per_submission"] = 1000 * result["server_cpu_s"] / result["submissions"]
-        line["server_cpu_percent"] = 100 * result["server_cpu_s"] / result["wall_s"]
-        # Runnable but not running: the share of the round trips that other jobs took.
-        waited = result["server_run_queue_s"]
-        line["server_run_queue_ms_per_submission"] = 1000 * waited / result["submissions"]
-    return line
-
-
-def _render(line: dict[str, Any]) -> str:
-    pace = "back-to-back" if line["pace_s"] == 0 else f"pace={line['pace_s']:g}s"
-    text = (
-        f"{line['database']} stations={line['stations']} {pace} submissions={line['submissions']} "
-    )
-    text += (
-        f"(familiarisation {line['familiarisation_submissions']}, first blocks "
-        f"{line['first_blocks']}, reconnects {line['reconnects']}) wall={line['wall_s']:.1f}s "
-        f"server-cpu={line['server_cpu_ms_per_submission']:.1f}ms/submission "
-        f"({line['server_cpu_percent']:.0f}% of a core) "
-        f"waiting-for-cpu={line['server_run_queue_ms_per_submission']:.1f}ms/submission "
-    )
-    return text + (
-        f"load={line['load']} p50={line['p50_ms']:.1f}ms p99={line['p99_ms']:.1f}ms "
-        f"max={line['max_ms']:.1f}ms"
-    )
 
 
 if __name__ == "__main__":
