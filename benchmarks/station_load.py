@@ -1,14 +1,14 @@
 """A multi-station lab under load: 8 stations x 12 demonstrations, on SQLite or PostgreSQL.
 
-Starts the real server (``demoshape.web.server.serve``, uvicorn, one process, the 3D page off unless
-``--viz`` opens it) in a child process on a fresh database, creates one ``paper-ballthrow`` study
-and enrols one participant per station. Each station is a thread with its own keep-alive HTTP/1.1
-connection (stdlib client) that runs its participant through the first task's familiarisation
-(throws until 3 valid in a row) and the first 12-demonstration block (natural or active, as
-counterbalancing gives it), the way the station's operator would: every throw is one ``POST
-/api/participants/{id}/demonstrations`` with the landing distance and the throw's 30 x 6 joint and
-hand trajectories, and the response carries the next instruction. Every submission's round trip is
-timed (familiarisation and block, invalid throws included).
+Starts the real server (``demoshape.web.server.serve``, uvicorn, one process, the 3D page as
+``--viz`` says, off by default) in a child process on a fresh database, creates one ``paper-
+ballthrow`` study and enrols one participant per station. Each station is a thread with its own
+keep-alive HTTP/1.1 connection (stdlib client) that runs its participant through the first task's
+familiarisation (throws until 3 valid in a row) and the first 12-demonstration block (natural or
+active, as counterbalancing gives it), the way the station's operator would: every throw is one
+``POST /api/participants/{id}/demonstrations`` with the landing distance and the throw's 30 x 6
+joint and hand trajectories, and the response carries the next instruction. Every submission's
+round trip is timed (familiarisation and block, invalid throws included).
 
 Pacing: ``--pace-s`` is the mean time between a station's throws (each pause uniform in
 [0.5, 1.5] x that, and the stations start at random offsets within one pause), like stations
@@ -22,15 +22,16 @@ seed, so both get the same throws under the same machine load): SQLite is a fres
 ``postgresql+psycopg://u:p@host/postgres``) or, without it, on a throwaway cluster of Debian's
 server programs (``/usr/lib/postgresql/*/bin``) with the default durability settings (fsync and
 synchronous_commit on), run as the ``postgres`` user when started as root and removed afterwards.
-The 3D page (``--viz closed|open|both``): ``open`` starts the server with the page on and keeps one
-page connected through ``/viz/`` for the whole run (``viz_page.OpenPage``: viser's WebSocket as the
-browser opens it, every frame read); ``both`` alternates closed and open within each run, like the
-databases. The last lines are a table of all runs pooled (nearest-rank p99).
+The 3D page (``--viz off,closed,open``, comma-separated, alternating within each run like the
+databases; default ``off``): ``off`` runs the server with ``DEMOSHAPE_VIZ_PORT=0``, ``closed``
+with the page's process running and no page open, ``open`` with one page connected through
+``/viz/`` for the whole run (``viz_page.OpenPage``: viser's WebSocket as the browser opens it,
+every frame read). The last lines are a table of all runs pooled (nearest-rank p99).
 
     .venv/bin/python benchmarks/station_load.py                            # SQLite, both pacings
     .venv/bin/python benchmarks/station_load.py --databases sqlite,postgres --runs 3
     .venv/bin/python benchmarks/station_load.py --database-url URL --pace back-to-back --json
-    .venv/bin/python benchmarks/station_load.py --pace back-to-back --viz both --runs 3
+    .venv/bin/python benchmarks/station_load.py --pace station --viz off,closed,open --runs 2
 """
 
 from __future__ import annotations
@@ -170,17 +171,17 @@ def one_run(
     pace_s: float,
     trajectories: bool,
     seed: int,
-    viz: bool = False,
+    viz: str = "off",
 ) -> dict[str, Any]:
     """Start a server on ``database_url``, run the stations, return the measurements.
 
-    ``viz``: with the 3D page on and one page connected through ``/viz/`` all along.
+    ``viz``: the 3D page ``off``, on and ``closed``, or ``open`` (one page connected all along).
     """
-    with running_server(root, database_url, viz=viz) as (port, process):
+    with running_server(root, database_url, viz=viz != "off") as (port, process):
         with connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
             study = admin.create_study("paper-ballthrow")
             people = [admin.enrol(study["id"]) for _ in range(stations)]
-        with OpenPage(port) if viz else nullcontext() as page:
+        with OpenPage(port) if viz == "open" else nullcontext() as page:
             measured = _stations(port, process.pid, people, pace_s, trajectories, seed)
         if page is not None:
             measured |= {"viz_frames": page.frames, "viz_bytes": page.bytes}
@@ -269,12 +270,13 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print JSON (with every timing)")
     parser.add_argument(
         "--viz",
-        choices=["closed", "open", "both"],
-        default="closed",
-        help="the 3D page off, on with one page open through /viz/, or both alternating",
+        default="off",
+        help="comma-separated: off, closed (the page's process on), open (a page through /viz/)",
     )
     args = parser.parse_args()
-    vizs = {"closed": [False], "open": [True], "both": [False, True]}[args.viz]
+    vizs = [mode.strip() for mode in args.viz.split(",") if mode.strip()]
+    if not vizs or set(vizs) - {"off", "closed", "open"}:
+        parser.error("--viz takes off, closed and/or open")
     databases = [name.strip() for name in args.databases.split(",") if name.strip()]
     if not databases or set(databases) - {"sqlite", "postgres"}:
         parser.error("--databases takes sqlite and/or postgres")
@@ -292,8 +294,7 @@ def main() -> None:
                 # Alternating databases within a run (same seed, so the same throws) keeps a
                 # change in the machine's load from favouring one of them.
                 for database, viz in ((d, v) for d in databases for v in vizs):
-                    label = "-viz" if viz else ""
-                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}{label}")
+                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}-viz-{viz}")
                     root.mkdir()
                     fresh = (
                         fresh_database(postgres)
@@ -329,7 +330,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     for line in pooled:
         pace = "back to back" if line["pace_s"] == 0 else f"a throw every {line['pace_s']:g} s"
-        page = "open via /viz/" if line["viz"] else "closed"
+        page = {"off": "off", "closed": "on, closed", "open": "open via /viz/"}[line["viz"]]
         print(
             f"| {line['database']} | {pace} | {page} | {line['runs']} | {line['submissions']} | "
             f"{line['p50_ms']:.1f} ms | {line['p99_ms']:.1f} ms | {line['max_ms']:.1f} ms |"

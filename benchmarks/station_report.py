@@ -55,6 +55,8 @@ def describe(database: str, stations: int, pace_s: float, result: dict[str, Any]
 def render(line: dict[str, Any]) -> str:
     """``line`` as one line of text."""
     pace = "back-to-back" if line["pace_s"] == 0 else f"pace={line['pace_s']:g}s"
+    if "viz" in line:
+        pace += f" viz={line['viz']}"
     text = (
         f"{line['database']} stations={line['stations']} {pace} submissions={line['submissions']} "
     )
@@ -66,7 +68,7 @@ def render(line: dict[str, Any]) -> str:
         f"waiting-for-cpu={line['server_run_queue_ms_per_submission']:.1f}ms/submission "
     )
     if "viz_frames" in line:
-        text += f"viz-page={line['viz_frames']} frames/{line['viz_bytes'] / 1e6:.1f}MB "
+        text += f"viz-page={line['viz_frames']} frames/{line['viz_bytes'] / 1e3:.0f}kB "
     return text + (
         f"load={line['load']} p50={line['p50_ms']:.1f}ms p99={line['p99_ms']:.1f}ms "
         f"max={line['max_ms']:.1f}ms"

@@ -117,11 +117,14 @@ async def viz_files(request: Request, path: str) -> Response:
             401, "the 3D page needs an experimenter's token", {"WWW-Authenticate": "Bearer"}
         )
     client: httpx.AsyncClient = request.app.state.viz_client
-    upstream = await client.get(
-        f"/{path}",
-        params=request.query_params,
-        headers={SECRET_HEADER: viz.secret, "Accept-Encoding": "identity"},
-    )
+    try:
+        upstream = await client.get(
+            f"/{path}",
+            params=request.query_params,
+            headers={SECRET_HEADER: viz.secret, "Accept-Encoding": "identity"},
+        )
+    except httpx.TransportError as error:
+        raise HTTPException(503, "the 3D page's process does not answer") from error
     headers = {"Content-Security-Policy": VIZ_POLICY, "Cache-Control": "no-store"}
     media_type = upstream.headers.get("content-type", "application/octet-stream")
     return Response(upstream.content, upstream.status_code, headers, media_type)
