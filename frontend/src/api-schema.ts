@@ -20,7 +20,9 @@ export interface paths {
          * @description Exchange experimenter credentials for a new Bearer token, valid for
          *     ``DEMOSHAPE_LOGIN_TOKEN_TTL_S`` (default 12 h).
          *
-         *     Wrong credentials are rate-limited per client address and username (see README).
+         *     Wrong credentials are rate-limited per client address and username (see README). The
+         *     answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict, `Path=/viz`) holding
+         *     the same token.
          */
         post: operations["login_api_auth_login_post"];
         delete?: never;
@@ -40,7 +42,7 @@ export interface paths {
         put?: never;
         /**
          * Logout
-         * @description Revoke the token this request is sent with (sign-out).
+         * @description Revoke the token this request is sent with (sign-out), and clear the 3D page's cookie.
          */
         post: operations["logout_api_auth_logout_post"];
         delete?: never;

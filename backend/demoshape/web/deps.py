@@ -37,7 +37,8 @@ _PRINCIPAL = "demoshape.principal"
 
 
 async def authenticate(request: Request) -> None:
-    """Accept ``DEMOSHAPE_API_TOKEN`` (the admin) or an issued, unexpired token; otherwise 401.
+    """Accept ``DEMOSHAPE_API_TOKEN`` (the admin) or an issued, unexpired token
+    (:func:`principal_for`); otherwise 401.
 
     Runs on the event loop: the environment's token needs no database look-up. The context
     and settings are read from the app, not as dependencies: every experimenter request
@@ -50,15 +51,25 @@ async def authenticate(request: Request) -> None:
     credentials = await _bearer(request)
     if credentials is None or credentials.scheme.lower() != "bearer":
         raise HTTPException(401, "this route needs 'Authorization: Bearer <token>'", challenge)
-    token = credentials.credentials
-    principal: Principal | None = accounts.ENVIRONMENT
-    if not (
-        settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode())
-    ):
-        principal = await run_transaction(context, accounts.principal_of, token)
+    principal = await principal_for(context, settings, credentials.credentials)
     if principal is None:
         raise HTTPException(401, "unknown, expired or revoked token", challenge)
     request.scope[_PRINCIPAL] = principal
+
+
+async def principal_for(
+    context: ServiceContext, settings: Settings, token: str
+) -> Principal | None:
+    """Whom ``token`` speaks for: the admin for ``DEMOSHAPE_API_TOKEN``, an issued token's
+    user while it is unexpired and unrevoked, or ``None``."""
+    if settings.api_token and hmac.compare_digest(token.encode(), settings.api_token.encode()):
+        return accounts.ENVIRONMENT
+    return await run_transaction(context, accounts.principal_of, token)
+
+
+async def token_accepted(context: ServiceContext, settings: Settings, token: str) -> bool:
+    """Whether ``token`` admits its bearer (see :func:`principal_for`)."""
+    return await principal_for(context, settings, token) is not None
 
 
 async def require_experimenter(

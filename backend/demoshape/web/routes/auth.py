@@ -13,6 +13,7 @@ from demoshape.web.auth_schemas import LoginIn, TokenIn, TokenInfoOut, TokenOut
 from demoshape.web.deps import ContextDep, CurrentPrincipal, SettingsDep
 from demoshape.web.routes.ids import TokenId
 from demoshape.web.routing import ApiRoute
+from demoshape.web.viz_cookie import clear_viz_cookie, set_viz_cookie
 
 router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 
@@ -36,11 +37,15 @@ _LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
 
 
 @router.post("/auth/login", status_code=201, responses=_LOGIN_RESPONSES)
-def login(body: LoginIn, request: Request, context: ContextDep, settings: SettingsDep) -> TokenOut:
+def login(
+    body: LoginIn, request: Request, response: Response, context: ContextDep, settings: SettingsDep
+) -> TokenOut:
     """Exchange experimenter credentials for a new Bearer token, valid for
     ``DEMOSHAPE_LOGIN_TOKEN_TTL_S`` (default 12 h).
 
-    Wrong credentials are rate-limited per client address and username (see README).
+    Wrong credentials are rate-limited per client address and username (see README). The
+    answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict, `Path=/viz`) holding
+    the same token.
     """
     address = request.client.host if request.client is not None else ""
     ttl = settings.login_token_ttl_s
@@ -53,7 +58,9 @@ def login(body: LoginIn, request: Request, context: ContextDep, settings: Settin
         )
     if issued is None:
         raise HTTPException(401, "wrong username or password", {"WWW-Authenticate": "Bearer"})
-    return TokenOut.model_validate(issued, from_attributes=True)
+    token = TokenOut.model_validate(issued, from_attributes=True)
+    set_viz_cookie(response, token.token, secure=request.url.scheme == "https")
+    return token
 
 
 @router.post(
@@ -62,9 +69,11 @@ def login(body: LoginIn, request: Request, context: ContextDep, settings: Settin
     responses={409: {"description": "The server's DEMOSHAPE_API_TOKEN cannot be revoked."}},
 )
 async def logout(principal: CurrentPrincipal, context: ContextDep) -> Response:
-    """Revoke the token this request is sent with (sign-out)."""
+    """Revoke the token this request is sent with (sign-out), and clear the 3D page's cookie."""
     await run_transaction(context, tokens.logout, principal)
-    return Response(status_code=204)
+    response = Response(status_code=204)
+    clear_viz_cookie(response)
+    return response
 
 
 @router.post("/tokens", status_code=201)
