@@ -6,7 +6,9 @@
 #   docker compose --profile postgres up app-postgres    only PostgreSQL and the app on it
 # Secrets come from the environment (or an .env file beside this one): DEMOSHAPE_ADMIN_PASSWORD,
 # DEMOSHAPE_API_TOKEN, POSTGRES_PASSWORD. Unset, the admin's password is generated and printed
-# once in the app's log, and PostgreSQL's is the dev-only default below.
+# once in the app's log. The postgres profile requires POSTGRES_PASSWORD: there is no default,
+# and PostgreSQL's image refuses to create its database without one. (A required variable
+# would stop the SQLite `docker compose up` too: Compose interpolates the whole file first.)
 name: demoshape
 
 x-app: &app
@@ -54,7 +56,7 @@ services:
     environment:
       <<: *app-environment
       # A password with URL-reserved characters (@ : / % ...) must be percent-encoded here.
-      DATABASE_URL: postgresql+psycopg://demoshape:${POSTGRES_PASSWORD:-demoshape-dev}@postgres:5432/demoshape
+      DATABASE_URL: postgresql+psycopg://demoshape:${POSTGRES_PASSWORD:-}@postgres:5432/demoshape
     ports:
       - "8001:8000"
     volumes:
@@ -67,8 +69,9 @@ services:
     environment:
       POSTGRES_USER: demoshape
       POSTGRES_DB: demoshape
-      # dev-only default: set POSTGRES_PASSWORD for anything reachable by others.
-      POSTGRES_PASSWORD: ${POSTGRES_PASSWORD:-demoshape-dev}
+      # Empty unless set: the image then refuses to initialise ("You must specify
+      # POSTGRES_PASSWORD to a non-empty value"), so the profile never runs with a known one.
+      POSTGRES_PASSWORD: ${POSTGRES_PASSWORD:-}
     volumes:
       - postgres-data:/var/lib/postgresql/data
     healthcheck:

@@ -163,6 +163,17 @@ def test_the_postgres_profile_points_its_app_at_the_postgres_service() -> None:
     assert "postgres-data:/var/lib/postgresql/data" in postgres["volumes"]
 
 
+def test_the_postgres_profile_has_no_default_password() -> None:
+    postgres = environment(services()["postgres"])
+    # Empty unless the host sets it: PostgreSQL's image then refuses to initialise, so the
+    # profile cannot come up with a password written in this file (or none at all).
+    assert postgres["POSTGRES_PASSWORD"] == "${POSTGRES_PASSWORD:-}"
+    assert "POSTGRES_HOST_AUTH_METHOD" not in postgres
+    url = environment(services()["app-postgres"])["DATABASE_URL"] or ""
+    assert make_url(interpolated(url)).password in (None, "")
+    assert "demoshape-dev" not in (ROOT / "docker-compose.yml").read_text()
+
+
 def test_the_image_can_back_up_the_postgres_service() -> None:
     major = re.match(r"postgres:(\d+)", services()["postgres"]["image"])
     assert major

@@ -9,6 +9,7 @@ import pytest
 from fastapi import APIRouter, Body, FastAPI
 from fastapi.routing import APIRoute, iter_route_contexts
 
+from demoshape.client import paths
 from demoshape.web.app import create_app
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.preconditions import ExpectedVersion
@@ -146,3 +147,21 @@ def test_every_link_names_an_operation_of_the_document(document: dict[str, Any])
                 assert set(link["parameters"]) <= parameters
                 seen += 1
     assert seen >= 15
+
+
+def test_only_health_sign_in_and_the_questionnaire_go_without_a_token(
+    document: dict[str, Any],
+) -> None:
+    """What the README's security section promises: every other operation needs a token."""
+    open_operations = {
+        (method.upper(), path)
+        for path, operations in document["paths"].items()
+        for method, operation in operations.items()
+        if not operation.get("security")
+    }
+    assert open_operations == {
+        ("GET", paths.HEALTH),
+        ("POST", paths.LOGIN),
+        ("GET", paths.QUESTIONNAIRE),
+        ("POST", paths.QUESTIONNAIRE),
+    }
