@@ -6,14 +6,14 @@ per-start secret; the server's log names that port (:meth:`Server.viz_process_po
 
 from __future__ import annotations
 
-import asyncio
 from collections.abc import Iterator
 from http.cookies import SimpleCookie
+from typing import Any
 
 import httpx
 import pytest
 import websockets
-from websockets.asyncio.client import ClientConnection
+from websockets.sync.client import connect
 
 from demoshape.client import paths
 from demoshape.web.viz_proxy import VIZ_POLICY
@@ -47,24 +47,17 @@ def socket_url(server: Server, path: str = "/viz") -> str:
     return server.url.replace("http://", "ws://") + path
 
 
-async def first_frame(connection: ClientConnection) -> bytes | str:
-    """The first frame the page sends (viser's scene, binary msgpack)."""
-    return await asyncio.wait_for(connection.recv(), 30.0)
-
-
-def opened(url: str, **options: object) -> bool | int:
+# The synchronous client: an asyncio loop of its own would clash with one that another
+# test of the same worker (Playwright's) leaves running in this thread.
+def opened(url: str, **options: Any) -> bool | int:
     """True when a WebSocket to ``url`` opens and gets a frame, else the refusal's status."""
-
-    async def attempt() -> bool | int:
-        try:
-            async with websockets.connect(
-                url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30, **options
-            ) as connection:
-                return isinstance(await first_frame(connection), bytes)
-        except websockets.InvalidStatus as refused:
-            return refused.response.status_code
-
-    return asyncio.run(attempt())
+    try:
+        with connect(
+            url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30, **options
+        ) as connection:
+            return isinstance(connection.recv(timeout=30.0), bytes)
+    except websockets.InvalidStatus as refused:
+        return refused.response.status_code
 
 
 def test_the_files_need_a_token(server: Server) -> None:
@@ -138,19 +131,16 @@ def test_the_page_process_refuses_anyone_without_the_secret(server: Server) -> N
 
 
 def test_the_socket_passes_frames_both_ways_and_closes_cleanly(server: Server) -> None:
-    async def session() -> None:
-        async with websockets.connect(
-            socket_url(server), subprotocols=[SUBPROTOCOL], max_size=None, additional_headers=AUTH
-        ) as connection:
-            assert connection.subprotocol == SUBPROTOCOL
-            assert isinstance(await first_frame(connection), bytes)
-            # A frame viser cannot parse: it closes its side, and the proxy closes ours.
-            await connection.send(b"\xc1 not msgpack")
-            with pytest.raises(websockets.ConnectionClosed):
-                while True:
-                    await asyncio.wait_for(connection.recv(), 30.0)
-
-    asyncio.run(session())
+    with connect(
+        socket_url(server), subprotocols=[SUBPROTOCOL], max_size=None, additional_headers=AUTH
+    ) as connection:
+        assert connection.subprotocol == SUBPROTOCOL
+        assert isinstance(connection.recv(timeout=30.0), bytes)
+        # A frame viser cannot parse: it closes its side, and the proxy closes ours.
+        connection.send(b"\xc1 not msgpack")
+        with pytest.raises(websockets.ConnectionClosed):
+            while True:
+                connection.recv(timeout=30.0)
     # The server took no harm: the page and the API answer.
     assert opened(socket_url(server), additional_headers=AUTH) is True
     assert (
