@@ -120,6 +120,35 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/participants/{participant_id}/briefings": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Briefings
+         * @description The briefings recorded as shown to the participant's experimenter, by step.
+         */
+        get: operations["list_briefings_api_participants__participant_id__briefings_get"];
+        put?: never;
+        /**
+         * Record Briefing
+         * @description Record that the briefing of the block at ``step_index`` was shown and acknowledged.
+         *
+         *     The step must be one of the participant's blocks whose condition has a briefing in the
+         *     protocol (else 422). Recording it again stores nothing and answers with the first record
+         *     (header ``Idempotent-Replayed: true``). The session's version is left alone, and throws
+         *     are accepted with or without it.
+         */
+        post: operations["record_briefing_api_participants__participant_id__briefings_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/participants/{participant_id}/demonstrations": {
         parameters: {
             query?: never;
@@ -205,6 +234,40 @@ export interface paths {
          */
         post: operations["pause_api_participants__participant_id__pause_post"];
         delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/participants/{participant_id}/questionnaire/exclusion": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Exclusion
+         * @description Whether the participant's questionnaire answer is excluded from the analysis.
+         */
+        get: operations["get_exclusion_api_participants__participant_id__questionnaire_exclusion_get"];
+        put?: never;
+        /**
+         * Exclude Answer
+         * @description Exclude the participant's questionnaire answer from the analysis, with a reason.
+         *
+         *     The answer stays stored and exported with every decision on it. 409 when the participant
+         *     has not answered, or the answer is already excluded.
+         */
+        post: operations["exclude_answer_api_participants__participant_id__questionnaire_exclusion_post"];
+        /**
+         * Include Answer
+         * @description Count an excluded questionnaire answer in the analysis again, with a reason.
+         *
+         *     The exclusion is not deleted: the undoing is recorded beside it. 409 when the answer is
+         *     not excluded.
+         */
+        delete: operations["include_answer_api_participants__participant_id__questionnaire_exclusion_delete"];
         options?: never;
         head?: never;
         patch?: never;
@@ -525,6 +588,31 @@ export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
         /**
+         * BriefingIn
+         * @description The step whose briefing the experimenter was shown and acknowledged.
+         */
+        BriefingIn: {
+            /** Step Index */
+            step_index: number;
+        };
+        /**
+         * BriefingOut
+         * @description A briefing recorded as shown: the block's step, its condition, the text, when.
+         */
+        BriefingOut: {
+            /** Condition */
+            condition: string;
+            /**
+             * Shown At
+             * Format: date-time
+             */
+            shown_at: string;
+            /** Step Index */
+            step_index: number;
+            /** Text */
+            text: string;
+        };
+        /**
          * CheckOut
          * @description One check: whether it passed, and what was found.
          */
@@ -650,6 +738,44 @@ export interface components {
         ErasureIn: {
             /** Reason */
             reason: string;
+        };
+        /**
+         * ExclusionDecisionOut
+         * @description One decision on a questionnaire answer: excluded, or included again.
+         */
+        ExclusionDecisionOut: {
+            /**
+             * Decided At
+             * Format: date-time
+             */
+            decided_at: string;
+            /** Decided By */
+            decided_by: string;
+            /** Excluded */
+            excluded: boolean;
+            /** Reason */
+            reason: string;
+        };
+        /**
+         * ExclusionIn
+         * @description Why a questionnaire answer is excluded from the analysis, or included again.
+         */
+        ExclusionIn: {
+            /** Reason */
+            reason: string;
+        };
+        /**
+         * ExclusionOut
+         * @description Whether the participant's questionnaire answer is left out of the analysis now, and
+         *     every decision on it, oldest first.
+         */
+        ExclusionOut: {
+            /** Decisions */
+            decisions: components["schemas"]["ExclusionDecisionOut"][];
+            /** Excluded */
+            excluded: boolean;
+            /** Participant Id */
+            participant_id: number;
         };
         /**
          * Familiarisation
@@ -987,6 +1113,10 @@ export interface components {
          * @description Everything a study fixes before its first participant (paper §IV-B).
          */
         Protocol: {
+            /** Briefings */
+            briefings?: {
+                [key: string]: string;
+            } | null;
             /** Conditions */
             conditions: ("natural" | "active")[];
             /** Demonstrations Per Block */
@@ -1772,6 +1902,164 @@ export interface operations {
             };
         };
     };
+    list_briefings_api_participants__participant_id__briefings_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["BriefingOut"][];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    record_briefing_api_participants__participant_id__briefings_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["BriefingIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["BriefingOut"];
+                };
+            };
+            /** @description The request could not be read */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is not JSON */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     list_demonstrations_api_participants__participant_id__demonstrations_get: {
         parameters: {
             query?: never;
@@ -2236,6 +2524,263 @@ export interface operations {
             };
             /** @description The session changed since the version given in If-Match */
             412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is not JSON */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    get_exclusion_api_participants__participant_id__questionnaire_exclusion_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ExclusionOut"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    exclude_answer_api_participants__participant_id__questionnaire_exclusion_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ExclusionIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ExclusionOut"];
+                };
+            };
+            /** @description The request could not be read */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is not JSON */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    include_answer_api_participants__participant_id__questionnaire_exclusion_delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ExclusionIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ExclusionOut"];
+                };
+            };
+            /** @description The request could not be read */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

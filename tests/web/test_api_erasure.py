@@ -16,10 +16,12 @@ from demoshape.services.erasure import ENVIRONMENT_TOKEN
 from demoshape.store.checkpoint import checkpoint_once
 from demoshape.store.database import sqlite_file
 from demoshape.store.models import (
+    BriefingShown,
     Demographics,
     Demonstration,
     Erasure,
     Participant,
+    QuestionnaireExclusion,
     QuestionnaireResponse,
     RefusedEntry,
     SessionEvent,
@@ -28,10 +30,19 @@ from demoshape.web.app import create_app
 from web.conftest import AUTH, settings_for
 from web.walk import walk
 
-PER_PARTICIPANT = (Demonstration, SessionEvent, QuestionnaireResponse, Demographics, RefusedEntry)
+PER_PARTICIPANT = (
+    Demonstration,
+    SessionEvent,
+    QuestionnaireResponse,
+    Demographics,
+    RefusedEntry,
+    BriefingShown,
+    QuestionnaireExclusion,
+)
 # Distinctive values: nothing else in the database holds these bytes.
 DISTANCE = 1.2345678901234567
 PAUSE_REASON = "fire alarm zq7731xv"
+EXCLUSION_REASON = "answered for a friend kw9912pd"
 DEMOGRAPHICS = {"age_bracket": "25-34", "gender": "quokka-unusual", "coding_experience": "none"}
 
 
@@ -72,7 +83,8 @@ def _full_participant(
     api: ApiClient, study_id: int, seed: int, distinctive: bool = True
 ) -> dict[str, Any]:
     """A participant with every kind of record: demographics, a pause, throws, a refused
-    entry and the questionnaire (with the distinctive values, or ordinary ones)."""
+    entry, a briefing shown and the questionnaire, excluded from the analysis (with the
+    distinctive values, or ordinary ones)."""
     demographics = DEMOGRAPHICS if distinctive else {"gender": "unstated"}
     participant: dict[str, Any] = api.enrol(study_id, demographics=demographics)
     pid = participant["id"]
@@ -85,6 +97,9 @@ def _full_participant(
     recorded = api.raw.record_refused_entry(pid, _refusal(f"queued-{seed}", distinctive))
     assert recorded.status_code == 201, recorded.text
     walk(api, pid, seed)
+    active = next(s for s in api.session(pid)["steps"] if s["condition"] == "active")
+    api.record_briefing(pid, active["index"])
+    api.exclude_answer(pid, EXCLUSION_REASON if distinctive else "an ordinary reason")
     return participant
 
 
@@ -224,6 +239,7 @@ def _search_the_files_after_an_erasure(client: TestClient) -> None:
         erased["code"].encode(),
         erased["questionnaire_token"].encode(),
         PAUSE_REASON.encode(),
+        EXCLUSION_REASON.encode(),
         DEMOGRAPHICS["gender"].encode(),
         struct.pack(">d", DISTANCE),
     ]

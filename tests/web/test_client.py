@@ -45,6 +45,11 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "refused_entries": (2,),
     "record_refused_entry": (2, {"key": "k"}),
     "dismiss_refused_entry": (2, 4, "typed on the wrong participant"),
+    "briefings": (2,),
+    "record_briefing": (2, 5),
+    "exclusion": (2,),
+    "exclude_answer": (2, "answered at random"),
+    "include_answer": (2, "the check was wrong"),
     "questionnaire": ("abcdefgh12",),
     "submit_questionnaire": ("abcdefgh12", {"q": 3}),
 }

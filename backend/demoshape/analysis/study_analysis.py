@@ -60,7 +60,8 @@ class StudyData:
     """What the analysis of one study needs (see the module docstring).
 
     ``participants`` maps enrolment numbers to pseudonymous codes; ``excluded_blocks`` counts
-    the blocks left out per task (incomplete, or of a participant who withdrew).
+    the blocks left out per task (incomplete, or of a participant who withdrew), and
+    ``excluded_answers`` the questionnaire answers left out of ``answers`` by the experimenter.
     """
 
     study_id: int
@@ -73,6 +74,7 @@ class StudyData:
     blocks: tuple[BlockRecord, ...]
     answers: tuple[AnswerRecord, ...] = ()
     excluded_blocks: Mapping[str, int] = field(default_factory=dict)
+    excluded_answers: int = 0
 
 
 @dataclass(frozen=True)
@@ -119,6 +121,10 @@ class StudyAnalysis:
                 "participants": {str(k): v for k, v in sorted(self.data.participants.items())},
                 "tasks": {t.task: t.as_dict() for t in self.tasks},
                 "questionnaire": [item.as_dict() for item in self.questionnaire],
+                "questionnaire_answers": {
+                    "analysed": len(self.data.answers),
+                    "excluded": self.data.excluded_answers,
+                },
                 "bc": None if self.bc is None else {t: bc_summary(e) for t, e in self.bc.items()},
             }
         )

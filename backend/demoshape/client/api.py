@@ -309,6 +309,31 @@ class Endpoints(ABC, Generic[R]):
         body = {"reason": reason}
         return self._send(Call("POST", paths.dismissal(participant_id, refusal_id), 200, body))
 
+    # -- briefings and questionnaire exclusions ---------------------------------------------
+
+    def briefings(self, participant_id: Id) -> R:
+        """The briefings recorded as shown, by step."""
+        return self._send(Call("GET", paths.briefings(participant_id), 200))
+
+    def record_briefing(self, participant_id: Id, step_index: int) -> R:
+        """Record that the block's briefing was shown (again: stores nothing)."""
+        body = {"step_index": step_index}
+        return self._send(Call("POST", paths.briefings(participant_id), 201, body))
+
+    def exclusion(self, participant_id: Id) -> R:
+        """Whether the questionnaire answer is excluded from the analysis, and the decisions."""
+        return self._send(Call("GET", paths.exclusion(participant_id), 200))
+
+    def exclude_answer(self, participant_id: Id, reason: str) -> R:
+        """Exclude the questionnaire answer from the analysis, with a reason."""
+        body = {"reason": reason}
+        return self._send(Call("POST", paths.exclusion(participant_id), 201, body))
+
+    def include_answer(self, participant_id: Id, reason: str) -> R:
+        """Count an excluded questionnaire answer again, with a reason."""
+        body = {"reason": reason}
+        return self._send(Call("DELETE", paths.exclusion(participant_id), 200, body))
+
     # -- the participant's questionnaire ------------------------------------------------------
 
     def questionnaire(self, token: str) -> R:

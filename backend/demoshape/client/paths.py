@@ -36,6 +36,8 @@ RESUME = "/api/participants/{participant_id}/resume"
 WITHDRAW = "/api/participants/{participant_id}/withdraw"
 REFUSED_ENTRIES = "/api/participants/{participant_id}/refused-entries"
 DISMISSAL = "/api/participants/{participant_id}/refused-entries/{refusal_id}/dismissal"
+BRIEFINGS = "/api/participants/{participant_id}/briefings"
+EXCLUSION = "/api/participants/{participant_id}/questionnaire/exclusion"
 QUESTIONNAIRE = "/api/questionnaire/{token}"
 
 TEMPLATES = (
@@ -61,6 +63,8 @@ TEMPLATES = (
     WITHDRAW,
     REFUSED_ENTRIES,
     DISMISSAL,
+    BRIEFINGS,
+    EXCLUSION,
     QUESTIONNAIRE,
 )
 """Every template above, for checking the client against the server's routes."""
@@ -149,6 +153,16 @@ def refused_entries(participant_id: Id) -> str:
 def dismissal(participant_id: Id, refusal_id: Id) -> str:
     """The dismissal of one refused entry."""
     return fill(DISMISSAL, participant_id=participant_id, refusal_id=refusal_id)
+
+
+def briefings(participant_id: Id) -> str:
+    """The briefings shown to a participant's experimenter."""
+    return fill(BRIEFINGS, participant_id=participant_id)
+
+
+def exclusion(participant_id: Id) -> str:
+    """The exclusion of a participant's questionnaire answer from the analysis."""
+    return fill(EXCLUSION, participant_id=participant_id)
 
 
 def questionnaire(token: str) -> str:

@@ -1,7 +1,8 @@
 """The records the analysis (paper §V-B) and behavioural cloning (§IV-B.5) need, from the DB.
 
 Only complete blocks count (the protocol's number of valid, non-voided demonstrations), and
-only of participants who did not withdraw, as in the paper-layout export.
+only of participants who did not withdraw, as in the paper-layout export. A questionnaire
+answer excluded from the analysis (with a reason) is left out and counted.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from demoshape.services.exports import (
     complete_blocks,
     read_study,
 )
+from demoshape.services.questionnaire_exclusions import is_excluded
 from demoshape.study.session import State
 
 
@@ -29,6 +31,7 @@ def study_data(records: StudyRecords) -> StudyData:
     blocks: list[BlockRecord] = []
     answers: list[AnswerRecord] = []
     excluded = dict.fromkeys(tasks, 0)
+    excluded_answers = 0
     for p in records.participants:
         withdrawn = records.states[p.id] is State.WITHDRAWN
         for condition in p.condition_order:
@@ -40,7 +43,9 @@ def study_data(records: StudyRecords) -> StudyData:
                 distances = tuple(float(d.landing_distance_m or 0.0) for d in kept)
                 blocks.append(BlockRecord(p.ordinal, task, condition, distances))
         response = records.answers.get(p.id)
-        if response is not None and not withdrawn:
+        if response is not None and not withdrawn and is_excluded(records.exclusions[p.id]):
+            excluded_answers += 1
+        elif response is not None and not withdrawn:
             scores = {str(k): float(v) for k, v in response[0].items()}
             answers.append(AnswerRecord(p.ordinal, str(p.condition_order[0]), scores))
     return StudyData(
@@ -54,6 +59,7 @@ def study_data(records: StudyRecords) -> StudyData:
         blocks=tuple(blocks),
         answers=tuple(answers),
         excluded_blocks=excluded,
+        excluded_answers=excluded_answers,
     )
 
 

@@ -2,7 +2,9 @@
 
 Demographics are kept apart from the pseudonymous data and are in none of the exports. The
 JSON export also holds every refused entry (open, re-entered or dismissed), so nothing a
-station typed disappears without a trace; the CSV and the paper's layout hold stored throws.
+station typed disappears without a trace, the briefings shown (step, when), and each
+questionnaire answer with every decision to exclude it from the analysis or include it again
+(with its reason); the CSV and the paper's layout hold stored throws.
 """
 
 from __future__ import annotations
@@ -20,9 +22,22 @@ from demoshape.analysis.paper_data import block_files
 from demoshape.core.reward import deviation
 from demoshape.services import studies
 from demoshape.services.context import ServiceContext
-from demoshape.store import refused
+from demoshape.services.export_rows import (
+    briefing_json,
+    demonstration_json,
+    questionnaire_json,
+    refused_json,
+)
+from demoshape.store import refused, session_notes
 from demoshape.store import repositories as repo
-from demoshape.store.models import Demonstration, Participant, RefusedEntry, SessionEvent
+from demoshape.store.models import (
+    BriefingShown,
+    Demonstration,
+    Participant,
+    QuestionnaireExclusion,
+    RefusedEntry,
+    SessionEvent,
+)
 from demoshape.study.protocol import Protocol
 from demoshape.study.session import State, derive
 from demoshape.study.steps import StepKind
@@ -73,6 +88,8 @@ class StudyRecords:
     events: dict[int, list[SessionEvent]]
     answers: dict[int, tuple[dict[str, Any], str]]
     refused: dict[int, list[RefusedEntry]]
+    briefings: dict[int, list[BriefingShown]]
+    exclusions: dict[int, list[QuestionnaireExclusion]]
 
 
 def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
@@ -89,6 +106,12 @@ def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
         refusals: dict[int, list[RefusedEntry]] = {p.id: [] for p in participants}
         for entry in refused.study_refused_entries(session, study_id):
             refusals[entry.participant_id].append(entry)
+        briefings: dict[int, list[BriefingShown]] = {p.id: [] for p in participants}
+        for shown in session_notes.study_briefings_shown(session, study_id):
+            briefings[shown.participant_id].append(shown)
+        exclusions: dict[int, list[QuestionnaireExclusion]] = {p.id: [] for p in participants}
+        for row in session_notes.study_exclusions(session, study_id):
+            exclusions[row.participant_id].append(row)
         answers: dict[int, tuple[dict[str, Any], str]] = {}
         for p in participants:
             response = repo.questionnaire_response(session, p.id)
@@ -118,6 +141,8 @@ def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
         events=events,
         answers=answers,
         refused=refusals,
+        briefings=briefings,
+        exclusions=exclusions,
     )
 
 
@@ -172,55 +197,6 @@ def _deviations(records: StudyRecords, participant: Participant) -> dict[str, di
     return result
 
 
-def _demonstration_json(demo: Demonstration) -> dict[str, Any]:
-    return {
-        "id": demo.id,
-        "phase": demo.phase,
-        "task": demo.task,
-        "condition": demo.condition,
-        "step_index": demo.step_index,
-        "attempt": demo.attempt,
-        "landing_distance_m": demo.landing_distance_m,
-        "valid": demo.valid,
-        "interval": demo.interval,
-        "robot_base_position_m": demo.robot_base_position_m,
-        "decision": {
-            "counts_before": demo.counts_before,
-            "target_interval": demo.target_interval,
-            "robot_to_target_m": demo.robot_to_target_m,
-            "base_offset_m": demo.base_offset_m,
-            "planner_name": demo.planner_name,
-            "planner_checksum": demo.planner_checksum,
-            "planner_belief": demo.planner_belief,
-        },
-        "joints": demo.joints,
-        "hand_poses": demo.hand_poses,
-        "created_at": demo.created_at.isoformat(),
-        "voided_at": demo.voided_at.isoformat() if demo.voided_at else None,
-        "void_reason": demo.void_reason,
-        "replaces_id": demo.replaces_id,
-    }
-
-
-def _refused_json(entry: RefusedEntry) -> dict[str, Any]:
-    return {
-        "id": entry.id,
-        "key": entry.idempotency_key,
-        "landing_distance_m": entry.landing_distance_m,
-        "robot_base_position_m": entry.robot_base_position_m,
-        "instruction": entry.instruction,
-        "station": entry.station,
-        "status": entry.status,
-        "reason": entry.reason,
-        "typed_at": entry.typed_at.isoformat(),
-        "created_at": entry.created_at.isoformat(),
-        "closed_at": entry.closed_at.isoformat() if entry.closed_at else None,
-        "resolution": entry.resolution,
-        "dismiss_reason": entry.dismiss_reason,
-        "demonstration_id": entry.demonstration_id,
-    }
-
-
 def to_json(records: StudyRecords) -> dict[str, Any]:
     """Everything: study, protocol, participants, events, answers, demonstrations, decisions
     and refused entries."""
@@ -239,9 +215,8 @@ def to_json(records: StudyRecords) -> dict[str, Any]:
                 "enrolled_at": p.enrolled_at.isoformat(),
                 "state": records.states[p.id].value,
                 "e_dev": _deviations(records, p),
-                "questionnaire": None
-                if answers is None
-                else {"answers": answers[0], "submitted_at": answers[1]},
+                "questionnaire": questionnaire_json(answers, records.exclusions[p.id]),
+                "briefings_shown": [briefing_json(b) for b in records.briefings[p.id]],
                 "events": [
                     {
                         "kind": e.kind,
@@ -251,8 +226,8 @@ def to_json(records: StudyRecords) -> dict[str, Any]:
                     }
                     for e in records.events[p.id]
                 ],
-                "demonstrations": [_demonstration_json(d) for d in records.demonstrations[p.id]],
-                "refused_entries": [_refused_json(e) for e in records.refused[p.id]],
+                "demonstrations": [demonstration_json(d) for d in records.demonstrations[p.id]],
+                "refused_entries": [refused_json(e) for e in records.refused[p.id]],
             }
         )
     return {

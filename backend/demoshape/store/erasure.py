@@ -20,10 +20,12 @@ from sqlalchemy.orm import Session
 from demoshape.store.checkpoint import checkpoint_once
 from demoshape.store.models import (
     ApiToken,
+    BriefingShown,
     Demographics,
     Demonstration,
     Erasure,
     Participant,
+    QuestionnaireExclusion,
     QuestionnaireResponse,
     RefusedEntry,
     SessionEvent,
@@ -35,6 +37,8 @@ _PARTICIPANT_TABLES = (
     RefusedEntry,
     Demonstration,
     SessionEvent,
+    BriefingShown,
+    QuestionnaireExclusion,
     QuestionnaireResponse,
     Demographics,
 )

@@ -7,6 +7,8 @@ is bumped by every write to its session, so two concurrent writers cannot both s
 A throw the server refused to store from a station's offline queue is kept as a refused entry
 until the experimenter re-enters or dismisses it; that changes no session state, so it leaves
 the lock version alone.
+A briefing shown and a questionnaire answer's exclusion (or its undoing) are kept in tables
+of their own, which the session's derivation never reads, so they leave it alone as well.
 An erased participant's rows are deleted; what is left is an :class:`Erasure`, an audit row
 with nothing personal in it.
 """
@@ -176,6 +178,33 @@ class QuestionnaireResponse(Base):
     participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), primary_key=True)
     answers: Mapped[dict[str, Any]]
     submitted_at: Mapped[datetime]
+
+
+class BriefingShown(Base):
+    """A condition's briefing shown to the experimenter at the start of a block (once a step)."""
+
+    __tablename__ = "briefings_shown"
+    __table_args__ = (UniqueConstraint("participant_id", "step_index"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"))
+    step_index: Mapped[int] = mapped_column(Integer)
+    condition: Mapped[str] = mapped_column(String(40))
+    shown_at: Mapped[datetime]
+
+
+class QuestionnaireExclusion(Base):
+    """One decision on a questionnaire answer: ``excluded`` from the analysis, or included
+    again; appended, never changed (the newest row is in effect)."""
+
+    __tablename__ = "questionnaire_exclusions"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    participant_id: Mapped[int] = mapped_column(ForeignKey("participants.id"), index=True)
+    excluded: Mapped[bool] = mapped_column(Boolean)
+    reason: Mapped[str] = mapped_column(Text)
+    decided_by: Mapped[str] = mapped_column(String(200))
+    created_at: Mapped[datetime]
 
 
 class RefusedEntry(Base):

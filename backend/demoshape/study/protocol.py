@@ -1,14 +1,28 @@
-"""The study protocol: a frozen, versioned, checksummed description of the whole study."""
+"""The study protocol: a frozen, versioned, checksummed description of the whole study.
+
+Optional fields added after studies were stored (``briefings``) are left out of every dump
+while unset, so a stored protocol without them keeps its canonical JSON and its checksum; the
+price is that a dump does not list every field the schema knows.
+"""
 
 from __future__ import annotations
 
 import hashlib
 import json
 from functools import lru_cache
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializerFunctionWrapHandler,
+    ValidationInfo,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
@@ -26,6 +40,9 @@ MAX_INTERVALS = 100
 MAX_ITEMS = 50
 """The most items a questionnaire may have."""
 Label = Annotated[str, Field(max_length=200), NoNul]
+MAX_BRIEFING = 2000
+"""The most characters of a condition's briefing."""
+Briefing = Annotated[str, Field(min_length=1, max_length=MAX_BRIEFING), NoNul]
 
 
 class _Frozen(BaseModel):
@@ -182,11 +199,15 @@ class Protocol(_Frozen):
     geometry: Geometry
     familiarisation: Familiarisation
     questionnaire: Questionnaire | None
+    briefings: Annotated[dict[Condition, Briefing], Field(max_length=2)] | None = None
+    """What the participant is told before each block of a condition (paper §IV-B.5)."""
 
     @model_validator(mode="after")
     def _consistent(self) -> Protocol:
         if len(set(self.conditions)) != len(self.conditions):
             raise ValueError("conditions must be unique")
+        if self.briefings and not set(self.briefings) <= set(self.conditions):
+            raise ValueError("a briefing is given for a condition the protocol does not have")
         if len({task.id for task in self.tasks}) != len(self.tasks):
             raise ValueError("task ids must be unique")
         if self.questionnaire and self.questionnaire.after_condition > len(self.conditions):
@@ -197,6 +218,18 @@ class Protocol(_Frozen):
         if sum(counts) != self.demonstrations_per_block:
             raise ValueError("the target counts must sum to demonstrations_per_block")
         return self
+
+    @model_serializer(mode="wrap")
+    def _without_unset_briefings(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        dumped: dict[str, Any] = handler(self)
+        if not dumped.get("briefings"):
+            dumped.pop("briefings", None)
+        return dumped
+
+    def briefing(self, condition: str | None) -> str | None:
+        """The briefing given before each block of ``condition``, if the protocol has one."""
+        briefings = self.briefings or {}
+        return next((text for key, text in briefings.items() if key == condition), None)
 
     def binning(self) -> Binning:
         """The feature's intervals; values outside the valid range are invalid throws."""
@@ -231,8 +264,16 @@ def _binning(low: float, high: float, width: float, tolerance: float) -> Binning
     return Binning(low, high, width, OutsideRule.ERROR, tolerance)
 
 
+PAPER_ACTIVE_BRIEFING = (
+    "In this block the robot's base may move after each of your throws. Throw from where the "
+    "robot stands each time, aiming at the target landing area as before."
+)
+"""What the paper's participants were told before active collection (§IV-B.5)."""
+
+
 def paper_ballthrow() -> Protocol:
-    """The paper's protocol (§IV-B): two ball-throwing tasks, natural vs active, 12 each."""
+    """The paper's protocol (§IV-B): two ball-throwing tasks, natural vs active, 12 each,
+    with the paper's briefing before each active block."""
     return Protocol(
         name="Shaping imbalance into balance: forward and backward ball-throwing",
         tasks=[
@@ -270,6 +311,7 @@ def paper_ballthrow() -> Protocol:
             ],
             after_condition=1,
         ),
+        briefings={"active": PAPER_ACTIVE_BRIEFING},
     )
 
 

@@ -24,9 +24,22 @@ from demoshape.web.routes import (
     participants,
     questionnaire,
     refused_entries,
+    session_notes,
     studies,
 )
 from demoshape.web.security_headers import SecurityHeaders
+
+# Routes are matched router by router: the stations' routes come first.
+_ROUTERS = (
+    participants,
+    refused_entries,
+    session_notes,
+    studies,
+    questionnaire,
+    health,
+    auth,
+    analysis,
+)
 
 
 def announce(report: StartupReport) -> None:
@@ -102,8 +115,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.context = context
     app.state.health = HealthChecks(context)
     problems.install(app)
-    # Routes are matched router by router: the stations' routes come first.
-    for module in (participants, refused_entries, studies, questionnaire, health, auth, analysis):
+    for module in _ROUTERS:
         app.include_router(module.router)
     api_docs.install(app)
     pages.install(app)
