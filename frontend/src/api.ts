@@ -60,6 +60,10 @@ export type RefusedEntryIn = Schemas["RefusedEntryIn"];
 export type RefusedEntry = Schemas["RefusedEntryOut"];
 
 export type QuestionnaireView = Schemas["QuestionnaireOut"];
+/** A condition's briefing recorded as shown at the start of a block. */
+export type Briefing = Schemas["BriefingOut"];
+/** Whether a questionnaire answer is left out of the analysis, and every decision on it. */
+export type Exclusion = Schemas["ExclusionOut"];
 
 /** The If-Match header of a write made from the session at ``version``. */
 export function ifMatch(version: number): Record<string, string> {
@@ -70,7 +74,10 @@ export function ifMatch(version: number): Record<string, string> {
 // response model), so their shapes are written out here.
 export interface ExportParticipant {
   id: number;
+  ordinal: number;
   code: string;
+  /** The answer, whether it is excluded from the analysis now and every decision on it. */
+  questionnaire: { submitted_at: string; excluded: boolean; exclusions: { excluded: boolean; reason: string; created_at: string }[] } | null;
   state: string;
   demonstrations: { phase: string; valid: boolean; voided_at: string | null }[];
 }
@@ -115,6 +122,8 @@ export interface StudyAnalysis {
   participants: Record<string, string>;
   tasks: Record<string, TaskAnalysis>;
   questionnaire: (ComparedGroups & { item: string })[];
+  /** How many questionnaire answers the analysis counts, and how many were excluded by hand. */
+  questionnaire_answers: { analysed: number; excluded: number };
   bc: Record<string, Record<string, ComparedGroups>> | null;
 }
 
@@ -228,6 +237,13 @@ export const api = {
       headers: { ...ifMatch(version), "Idempotency-Key": key },
       body,
     }),
+  briefings: (id: number) => call<Briefing[]>(`/api/participants/${id}/briefings`),
+  /** Record a block's briefing as shown (once: recording it again stores nothing). */
+  recordBriefing: (id: number, stepIndex: number) =>
+    call<Briefing>(`/api/participants/${id}/briefings`, { method: "POST", body: { step_index: stepIndex } satisfies Schemas["BriefingIn"] }),
+  /** Exclude a questionnaire answer from the analysis (``exclude``), or count it again. */
+  exclusion: (id: number, exclude: boolean, reason: string) =>
+    call<Exclusion>(`/api/participants/${id}/questionnaire/exclusion`, { method: exclude ? "POST" : "DELETE", body: { reason } satisfies Schemas["ExclusionIn"] }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
   answer: (token: string, answers: Record<string, number>) =>
     call<QuestionnaireView>(`/api/questionnaire/${token}`, { method: "POST", body: { answers } satisfies Schemas["QuestionnaireIn"], auth: false }),

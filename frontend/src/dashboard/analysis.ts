@@ -77,6 +77,7 @@ export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElem
       ? h("p", { class: "muted", id: "questionnaire-pending" }, `${NOT_YET}: no questionnaire answered.`)
       : [
           comparisonTable("analysis-questionnaire", "Item", ["natural first", "active first"], itemRows),
+          analysis.questionnaire_answers.excluded > 0 ? h("p", { class: "muted", id: "questionnaire-excluded" }, `${analysis.questionnaire_answers.excluded} answer${analysis.questionnaire_answers.excluded === 1 ? "" : "s"} excluded from this analysis (see Questionnaire answers).`) : null,
           analysis.questionnaire.some((i) => i.comparison === null) ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`) : null,
         ],
     bcRows.length === 0 ? null : [h("h3", {}, "Behavioural cloning (landing error e_dist, m)"), comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows)],

@@ -6,7 +6,7 @@ import { h, metres, replace } from "../dom";
 import { enqueue, flush, onQueueChange, type Typed } from "../queue";
 import { appliedRange, checkDistance, type Limits } from "../validate";
 import { renderNotStored } from "./not-stored";
-import { announce, stepChange } from "./step-change";
+import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
 import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
 import {
   renderBelief,
@@ -91,13 +91,7 @@ function load(page: Page): Promise<void> {
       // A message belongs to its step, and a failed refresh to the time before this one.
       if (change !== null || page.el.feedback.textContent?.startsWith(REFRESH_FAILED)) page.el.feedback.textContent = "";
       render(page);
-      if (change !== null) {
-        if (page.el.announce.open) page.el.announce.close();
-        announce(page, change, () => {
-          validate(page);
-          focusEntry(page);
-        });
-      }
+      if (change !== null) announceChange(page, change);
     })
     .catch((e: unknown) => {
       if (page.state === null) throw e;
@@ -107,6 +101,41 @@ function load(page: Page): Promise<void> {
       page.loading = null;
     });
   return page.loading;
+}
+
+/**
+ * Announce ``change``; once the experimenter acknowledges it, a briefing it showed is recorded
+ * (an announcement replaced by a newer one was not acknowledged, so it records nothing).
+ */
+function announceChange(page: Page, change: StepChange): void {
+  const dialog = page.el.announce;
+  if (dialog.open) {
+    dialog.dataset.superseded = "true";
+    dialog.close();
+  }
+  announce(page, change, () => {
+    const superseded = dialog.dataset.superseded === "true";
+    delete dialog.dataset.superseded;
+    if (superseded) return;
+    const next = change.next;
+    if (next !== null && briefingFor(page, next) !== null) {
+      api.recordBriefing(page.participantId, next.index).catch((e: unknown) => {
+        page.el.feedback.textContent = `The briefing was not recorded: ${errorText(e)}`;
+      });
+    }
+    validate(page);
+    focusEntry(page);
+  });
+}
+
+/** On opening the page on a block with a briefing and no throw yet: show it unless recorded. */
+async function offerBriefing(page: Page): Promise<void> {
+  const session = page.state?.session;
+  const step = session?.current_step ?? null;
+  if (session?.state !== "block" || step === null || step.attempts > 0 || briefingFor(page, step) === null) return;
+  const shown = await api.briefings(page.participantId).catch(() => null);
+  if (shown === null || shown.some((b) => b.step_index === step.index) || page.el.announce.open) return;
+  announceChange(page, { finished: null, next: step });
 }
 
 function render(page: Page): void {
@@ -247,5 +276,6 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   wireEntry(page);
   await page.load();
   focusEntry(page);
+  await offerBriefing(page);
   return watch(page);
 }

@@ -1,6 +1,8 @@
 // The announcement of a change of step: what was finished (a block's histogram and e_dev),
-// what comes next and what to tell the participant. One key acknowledges it (Enter, Space or
-// Escape); digits typed while it shows go to the entry field, kept there and never sent.
+// what comes next and what to tell the participant, with the protocol's briefing when the next
+// step is a block of a condition that has one (alone when the page opens on such a block with
+// no throw yet). One key acknowledges it (Enter, Space or Escape); digits typed while it shows
+// go to the entry field, kept there and never sent.
 
 import type { Session } from "../api";
 import { h, replace } from "../dom";
@@ -10,10 +12,17 @@ import { targetCounts } from "./session-sections";
 
 type Step = Session["steps"][number];
 
-/** The step finished and the one now current, when a load moved the session on. */
+/** The step finished (null: the page opened on ``next``) and the one now current. */
 export interface StepChange {
-  finished: Step;
+  finished: Step | null;
   next: Step | null;
+}
+
+/** The protocol's briefing for the block ``step``, or null. */
+export function briefingFor(page: Page, step: Step | null): string | null {
+  if (step === null || step.kind !== "block" || step.condition === null || step.condition === undefined) return null;
+  const briefings: Partial<Record<string, string>> = page.study.protocol.briefings ?? {};
+  return briefings[step.condition] ?? null;
 }
 
 /** What changed between two loads of the session, or null when it is still on the same step. */
@@ -31,19 +40,21 @@ function stepName(step: Step): string {
   return "The questionnaire";
 }
 
-/** What the experimenter tells the participant as the next step starts. */
-function toTell(previous: Step, next: Step | null, page: Page): string[] {
+/** What the experimenter tells the participant as the next step starts (the briefing apart). */
+function toTell(previous: Step | null, next: Step | null, page: Page): string[] {
   if (next === null) return ["Thank the participant: the session is complete."];
   if (next.kind === "questionnaire") return ["Hand over the questionnaire (the link and QR code are on this page)."];
   const lines: string[] = [];
-  if (next.task !== previous.task) lines.push(`Now throw ${next.task ?? ""}.`);
+  if (previous !== null && next.task !== previous.task) lines.push(`Now throw ${next.task ?? ""}.`);
   if (next.kind === "familiarisation") lines.push(`Practice throws: try to land inside ${page.study.protocol.feature.low}–${page.study.protocol.feature.high} m.`);
+  else if (briefingFor(page, next) !== null) lines.push("Read the briefing above to the participant.");
   else if (next.condition === "active") lines.push("The robot may now move between throws: throw from where it stands.");
   else lines.push("The robot stays where it is: throw as you like.");
   return lines;
 }
 
-function finishedSummary(page: Page, finished: Step): HTMLElement[] {
+function finishedSummary(page: Page, finished: Step | null): HTMLElement[] {
+  if (finished === null) return [];
   if (finished.kind !== "block" || finished.counts === null || finished.counts === undefined) {
     return [h("p", {}, `${finished.attempts} throw${finished.attempts === 1 ? "" : "s"}, ${finished.valid} valid.`)];
   }
@@ -59,13 +70,16 @@ export function announce(page: Page, change: StepChange, acknowledged: () => voi
   const dialog = page.el.announce;
   const kept = h("p", { id: "announce-kept", class: "muted", "aria-live": "polite" });
   const next = change.next;
-  const ok = h("button", { type: "submit", class: "primary big", id: "announce-ok" }, "Continue (Enter)");
+  const briefing = briefingFor(page, next);
+  const ok = h("button", { type: "submit", class: "primary big", id: "announce-ok" }, briefing === null ? "Continue (Enter)" : "Briefing given: continue (Enter)");
+  const title = change.finished === null ? `Before this block: ${next === null ? "" : stepName(next)}` : `Finished: ${stepName(change.finished)}`;
   const form = h(
     "form",
     { method: "dialog" },
-    h("h2", { id: "announce-title" }, `Finished: ${stepName(change.finished)}`),
+    h("h2", { id: "announce-title" }, title),
     ...finishedSummary(page, change.finished),
-    h("p", { class: "announce-next" }, h("strong", {}, "Next: "), next === null ? "the session is complete" : stepName(next)),
+    change.finished === null ? null : h("p", { class: "announce-next" }, h("strong", {}, "Next: "), next === null ? "the session is complete" : stepName(next)),
+    briefing === null ? null : h("section", { id: "announce-briefing", class: "briefing", "aria-labelledby": "briefing-title" }, h("h3", { id: "briefing-title" }, "Briefing: read it to the participant"), h("p", { id: "briefing-text" }, briefing)),
     h("p", {}, h("strong", {}, "Tell the participant: ")),
     h("ul", { id: "announce-tell" }, toTell(change.finished, next, page).map((line) => h("li", {}, line))),
     kept,

@@ -4,6 +4,7 @@
 import { api, raw, type ExportJson, type Participant, type Study, type StudyAnalysis } from "../api";
 import { h, replace } from "../dom";
 import { analysisSection, fmt, meanSd } from "./analysis";
+import { exclusionsSection } from "./exclusions";
 import { enrolForm, errorText, orderText, protocolForm } from "./forms";
 
 function studiesTable(studies: Study[]): HTMLElement {
@@ -160,6 +161,9 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
   const refresh = (): void => {
     void renderStudy(view, studyId);
   };
+  const decided = (focus: string): void => {
+    void renderStudy(view, studyId).then(() => document.getElementById(focus)?.focus());
+  };
   const showEnrolled = (p: Participant): void => {
     void renderStudy(view, studyId).then(() => {
       const card = document.getElementById("enrolled");
@@ -189,6 +193,7 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
       participants.length === 0 ? h("p", { class: "muted" }, "Nobody enrolled yet.") : h("div", { class: "scroll" }, overviewTable(study, participants, exported, analysis)),
     ),
     analysisSection(study, analysis),
+    exclusionsSection(exported.participants, analysis, decided),
   );
   return () => undefined;
 }
