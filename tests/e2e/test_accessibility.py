@@ -1,5 +1,6 @@
 """The pages checked by axe-core (WCAG 2.1 A and AA rules) in a real browser, in the states a
-session passes through: sign-in, studies, a study, a session with throws, the questionnaire."""
+session passes through: sign-in, studies, a study, a session with throws, the questionnaire, the
+briefing before an active block, a study's questionnaire answers and the exclusion dialog."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient
 from e2e.conftest import PHONE, REPO, new_context, study_with_participant
+from e2e.test_briefings import active_first
+from e2e.test_exclusions import answered
 from web.server import Server
 
 AXE = REPO / "frontend" / "node_modules" / "axe-core" / "axe.min.js"
@@ -84,5 +87,31 @@ def test_the_questionnaire_passes_axe(browser: Browser, server: Server, api: Api
         page.goto(server.url + participant["questionnaire_url"])
         expect(page.locator("#app .loading")).to_have_count(0)
         assert_accessible(page, "questionnaire")
+    finally:
+        context.close()
+
+
+def test_the_briefing_and_the_exclusions_pass_axe(
+    browser: Browser, server: Server, api: ApiClient
+) -> None:
+    briefed = active_first(api)
+    api.end_familiarisation(briefed["id"])
+    study_id, participant = study_with_participant(api)
+    answered(api, study_id, participant["id"], 1)
+    context = new_context(browser, signed_in=True, bypass_csp=True)
+    page = context.new_page()
+    try:
+        page.goto(f"{server.url}/#/participants/{briefed['id']}")
+        expect(page.locator("#briefing-text")).to_be_visible()
+        assert_accessible(page, "the briefing before an active block")
+        page.goto(f"{server.url}/#/studies/{study_id}")
+        expect(page.locator("#answers-table")).to_be_visible()
+        assert_accessible(page, "the questionnaire answers")
+        page.locator(f"#exclusion-{participant['id']}").click()
+        expect(page.locator("#exclusion-dialog")).to_be_visible()
+        assert_accessible(page, "the exclusion dialog")
+        page.keyboard.press("Escape")
+        page.set_viewport_size(PHONE)
+        assert_accessible(page, "the questionnaire answers on a phone")
     finally:
         context.close()

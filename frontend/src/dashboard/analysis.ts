@@ -38,9 +38,10 @@ function comparisonCells(groups: ComparedGroups | null, n: number): HTMLElement[
 }
 
 function comparisonTable(id: string, first: string, groups: [string, string], rows: HTMLElement[]): HTMLElement {
+  // Focusable: on a phone the table scrolls sideways, which the keyboard must reach too.
   return h(
     "div",
-    { class: "scroll" },
+    { class: "scroll", tabindex: "0", role: "region", "aria-label": `${first} table` },
     h(
       "table",
       { class: "table", id },

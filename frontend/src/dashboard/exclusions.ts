@@ -65,7 +65,7 @@ export function exclusionsSection(participants: ExportParticipant[], analysis: S
     h("p", { id: "answers-counted" }, `${counts.analysed} answer${counts.analysed === 1 ? "" : "s"} analysed, ${counts.excluded} excluded by hand.`),
     h(
       "div",
-      { class: "scroll" },
+      { class: "scroll", tabindex: "0", role: "region", "aria-label": "Questionnaire answers table" },
       h(
         "table",
         { class: "table", id: "answers-table" },
