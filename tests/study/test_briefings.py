@@ -15,7 +15,7 @@ from demoshape.study.protocol import MAX_BRIEFING, PAPER_ACTIVE_BRIEFING, Protoc
 STORED_CHECKSUM = "e4fa7b3e344cb6b535c0804f477cf0b322e00fe21d0d7d1676a43224fbb1df41"
 
 
-def _stored_body() -> dict[str, Any]:
+def stored_body() -> dict[str, Any]:
     """The preset's body as a study created before briefings stored it."""
     body = paper_ballthrow().model_dump(mode="json")
     del body["briefings"]
@@ -23,7 +23,7 @@ def _stored_body() -> dict[str, Any]:
 
 
 def test_a_stored_protocol_without_briefings_keeps_its_canonical_json_and_checksum() -> None:
-    stored = _stored_body()
+    stored = stored_body()
     protocol = Protocol.model_validate(stored)
     assert protocol.briefings is None
     assert protocol.checksum() == STORED_CHECKSUM
@@ -32,7 +32,7 @@ def test_a_stored_protocol_without_briefings_keeps_its_canonical_json_and_checks
 
 
 def test_an_empty_briefings_mapping_is_the_same_protocol_as_none() -> None:
-    protocol = Protocol.model_validate(_stored_body() | {"briefings": {}})
+    protocol = Protocol.model_validate(stored_body() | {"briefings": {}})
     assert protocol.checksum() == STORED_CHECKSUM
 
 
@@ -56,11 +56,11 @@ def test_the_preset_carries_the_paper_briefing_into_its_checksum() -> None:
 )
 def test_bad_briefings_are_refused(briefings: dict[str, Any]) -> None:
     with pytest.raises(ValidationError):
-        Protocol.model_validate(_stored_body() | {"briefings": briefings})
+        Protocol.model_validate(stored_body() | {"briefings": briefings})
 
 
 def test_a_briefing_for_a_condition_the_study_leaves_out_is_refused() -> None:
-    body = _stored_body() | {"conditions": ["natural"], "briefings": {"active": "moves"}}
+    body = stored_body() | {"conditions": ["natural"], "briefings": {"active": "moves"}}
     body["questionnaire"] = None
     with pytest.raises(ValidationError, match="condition the protocol does not have"):
         Protocol.model_validate(body)
