@@ -483,7 +483,8 @@ export interface paths {
         };
         /**
          * Export Study
-         * @description Long-format CSV, JSON with everything, or a zip in the paper's layout with a manifest.
+         * @description Long-format CSV, JSON with everything, a zip in the paper's layout with a manifest, or
+         *     the questionnaire answers as CSV (with each answer's exclusion from the analysis).
          */
         get: operations["export_study_api_studies__study_id__export_get"];
         put?: never;
@@ -3752,7 +3753,7 @@ export interface operations {
     export_study_api_studies__study_id__export_get: {
         parameters: {
             query?: {
-                format?: "csv" | "json" | "paper";
+                format?: "csv" | "json" | "paper" | "questionnaire";
             };
             header?: never;
             path: {

@@ -3,6 +3,8 @@ kept; the analysis leaves the answer out and counts it; the JSON export keeps th
 
 from __future__ import annotations
 
+import csv
+import io
 from typing import Any
 
 from demoshape.client import ApiClient, paths
@@ -46,6 +48,15 @@ def test_an_excluded_answer_leaves_the_analysis_and_stays_in_the_export(
     assert kept["excluded"] is True and len(kept["answers"]) == 3
     assert [d["reason"] for d in kept["exclusions"]] == ["answered before the session ended"]
     assert exported[pids[1]]["questionnaire"]["excluded"] is False
+    rows = list(csv.DictReader(io.StringIO(api.export(study_id, "questionnaire"))))
+    assert len(rows) == 9
+    codes = {p["id"]: p["code"] for p in exported.values()}
+    first = [r for r in rows if r["participant_code"] == codes[pids[0]]]
+    assert {(r["excluded"], r["decision_reason"]) for r in first} == {
+        ("1", "answered before the session ended")
+    }
+    assert {r["excluded"] for r in rows if r not in first} == {"0"}
+    assert all(r["score"] in {"1", "2", "3", "4", "5"} for r in rows)
 
 
 def test_undoing_an_exclusion_is_recorded_beside_it(api: ApiClient, study_id: int) -> None:
@@ -62,6 +73,12 @@ def test_undoing_an_exclusion_is_recorded_beside_it(api: ApiClient, study_id: in
     ]
     assert all(d["decided_by"] for d in state["decisions"])
     assert _counts(api, study_id)[0] == {"analysed": 1, "excluded": 0}
+    rows = list(csv.DictReader(io.StringIO(api.export(study_id, "questionnaire"))))
+    # The newest decision's reason, neutralised for a spreadsheet like every free-text cell.
+    assert {(r["excluded"], r["decision_reason"]) for r in rows} == {("0", "the check was wrong")}
+    api.exclude_answer(pid, "=HYPERLINK(2)")
+    rows = list(csv.DictReader(io.StringIO(api.export(study_id, "questionnaire"))))
+    assert {(r["excluded"], r["decision_reason"]) for r in rows} == {("1", "'=HYPERLINK(2)")}
 
 
 def test_an_exclusion_needs_an_answer_and_a_reason(api: ApiClient, study_id: int) -> None:

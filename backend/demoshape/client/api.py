@@ -28,7 +28,7 @@ from demoshape.client.errors import ApiError, decoded
 from demoshape.client.paths import Id
 
 R = TypeVar("R")
-ExportFormat = Literal["csv", "json", "paper"]
+ExportFormat = Literal["csv", "json", "paper", "questionnaire"]
 _RETRY_PAUSE_S = 0.2
 
 
@@ -207,7 +207,8 @@ class Endpoints(ABC, Generic[R]):
         return self._send(Call("GET", paths.participants(study_id), 200))
 
     def export(self, study_id: Id, format: ExportFormat = "json") -> R:
-        """The study's export: JSON (parsed), long-format CSV (text) or the paper's zip (bytes)."""
+        """The study's export: JSON (parsed), long-format CSV or the questionnaire CSV (text),
+        or the paper's zip (bytes)."""
         return self._send(Call("GET", paths.export(study_id), 200, params={"format": format}))
 
     def analysis(self, study_id: Id) -> R:

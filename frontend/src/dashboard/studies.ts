@@ -72,7 +72,7 @@ export async function renderStudies(view: HTMLElement): Promise<() => void> {
   return () => undefined;
 }
 
-function download(studyId: number, format: "csv" | "json" | "paper", status: HTMLElement): void {
+function download(studyId: number, format: "csv" | "json" | "paper" | "questionnaire", status: HTMLElement): void {
   status.textContent = `Preparing the ${format} export…`;
   raw(`/api/studies/${studyId}/export?format=${format}`, { headers: { Accept: "*/*" } })
     .then(async (response) => {
@@ -149,6 +149,7 @@ function studyCard(study: Study, refresh: () => void): HTMLElement {
       h("button", { type: "button", onclick: () => download(study.id, "csv", status) }, "CSV"),
       h("button", { type: "button", onclick: () => download(study.id, "json", status) }, "JSON"),
       h("button", { type: "button", onclick: () => download(study.id, "paper", status) }, "Paper zip"),
+      h("button", { type: "button", onclick: () => download(study.id, "questionnaire", status) }, "Questionnaire CSV"),
       h("button", { type: "button", class: "link", onclick: refresh }, "Refresh"),
     ),
     status,

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query, Response
 
-from demoshape.services import enrolment, exports, sessions, studies
+from demoshape.services import enrolment, exports, questionnaire_export, sessions, studies
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
 from demoshape.web.convert import participant_out, study_out
 from demoshape.web.deps import Admin, ContextDep, Experimenter, SettingsDep
@@ -114,7 +114,13 @@ def list_participants(
     return [participant_out(s, settings.public_url) for s in snapshots]
 
 
-_MEDIA = {"csv": "text/csv; charset=utf-8", "json": "application/json", "paper": "application/zip"}
+_CSV = "text/csv; charset=utf-8"
+_MEDIA = {
+    "csv": _CSV,
+    "json": "application/json",
+    "paper": "application/zip",
+    "questionnaire": _CSV,
+}
 
 
 @router.get(
@@ -125,14 +131,18 @@ _MEDIA = {"csv": "text/csv; charset=utf-8", "json": "application/json", "paper":
 def export_study(
     study_id: StudyId,
     context: ContextDep,
-    format: Annotated[Literal["csv", "json", "paper"], Query()] = "json",
+    format: Annotated[Literal["csv", "json", "paper", "questionnaire"], Query()] = "json",
 ) -> Response:
-    """Long-format CSV, JSON with everything, or a zip in the paper's layout with a manifest."""
+    """Long-format CSV, JSON with everything, a zip in the paper's layout with a manifest, or
+    the questionnaire answers as CSV (with each answer's exclusion from the analysis)."""
     records = exports.read_study(context, study_id)
     name = f"study-{study_id}"
     if format == "csv":
         content: bytes = exports.to_csv(records).encode()
         filename = f"{name}.csv"
+    elif format == "questionnaire":
+        content = questionnaire_export.to_questionnaire_csv(records).encode()
+        filename = f"{name}-questionnaire.csv"
     elif format == "json":
         content = json.dumps(exports.to_json(records), indent=2).encode()
         filename = f"{name}.json"
