@@ -51,6 +51,13 @@ function comparisonTable(id: string, first: string, groups: [string, string], ro
   );
 }
 
+/** How many answers the experimenter left out of the questionnaire's analysis, if any. */
+function excludedNote(analysis: StudyAnalysis): HTMLElement | null {
+  const excluded = analysis.questionnaire_answers.excluded;
+  if (excluded === 0) return null;
+  return h("p", { class: "muted", id: "questionnaire-excluded" }, `${excluded} answer${excluded === 1 ? "" : "s"} excluded from this analysis (see Questionnaire answers).`);
+}
+
 export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElement {
   const taskRows = study.protocol.tasks.map((task) => {
     const deviation = analysis.tasks[task.id]?.deviation ?? null;
@@ -78,9 +85,9 @@ export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElem
       ? h("p", { class: "muted", id: "questionnaire-pending" }, `${NOT_YET}: no questionnaire answered.`)
       : [
           comparisonTable("analysis-questionnaire", "Item", ["natural first", "active first"], itemRows),
-          analysis.questionnaire_answers.excluded > 0 ? h("p", { class: "muted", id: "questionnaire-excluded" }, `${analysis.questionnaire_answers.excluded} answer${analysis.questionnaire_answers.excluded === 1 ? "" : "s"} excluded from this analysis (see Questionnaire answers).`) : null,
           analysis.questionnaire.some((i) => i.comparison === null) ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`) : null,
         ],
+    excludedNote(analysis),
     bcRows.length === 0 ? null : [h("h3", {}, "Behavioural cloning (landing error e_dist, m)"), comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows)],
   );
 }
