@@ -3,12 +3,14 @@ of the block, acknowledged with Enter, recorded once, digits typed meanwhile kep
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
 from demoshape.study.protocol import PAPER_ACTIVE_BRIEFING
+from e2e.conftest import screenshot
 from e2e.test_station import stored, type_throw
 from web.server import Server
 
@@ -64,7 +66,7 @@ def _recorded(page: Page, api: ApiClient, pid: int, steps: list[int]) -> None:
 
 
 def test_a_page_opened_on_a_fresh_active_block_briefs_until_it_is_recorded(
-    page: Page, server: Server, api: ApiClient
+    page: Page, server: Server, api: ApiClient, shots: Path
 ) -> None:
     pid = active_first(api)["id"]
     api.end_familiarisation(pid)
@@ -74,6 +76,7 @@ def test_a_page_opened_on_a_fresh_active_block_briefs_until_it_is_recorded(
     expect(announcement).to_be_visible()
     expect(page.locator("#announce-title")).to_contain_text("Before this block")
     expect(page.locator("#briefing-text")).to_have_text(PAPER_ACTIVE_BRIEFING)
+    screenshot(page, shots, "session-briefing")
     page.keyboard.press("Enter")
     expect(announcement).to_be_hidden()
     expect(page.locator("#distance")).to_be_focused()

@@ -3,10 +3,12 @@ the page's dialog, the analysis shown without the answer, and undone the same wa
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient, paths
-from e2e.conftest import study_with_participant
+from e2e.conftest import screenshot, study_with_participant
 from web.server import Server
 from web.walk import walk
 
@@ -20,7 +22,7 @@ def answered(api: ApiClient, study_id: int, pid: int, seed: int) -> None:
 
 
 def test_an_excluded_answer_leaves_the_analysis_shown_and_comes_back(
-    page: Page, server: Server, api: ApiClient
+    page: Page, server: Server, api: ApiClient, shots: Path
 ) -> None:
     study_id, first = study_with_participant(api)
     second = api.enrol(study_id)
@@ -39,6 +41,8 @@ def test_an_excluded_answer_leaves_the_analysis_shown_and_comes_back(
     page.keyboard.press("Enter")
     expect(page.locator("#confirm-error")).to_have_text("Give a reason first")
     page.keyboard.type("answered before the last block")
+    expect(page.locator("#confirm-error")).to_have_text("")
+    screenshot(page, shots, "study-exclusion-dialog")
     page.keyboard.press("Enter")
     expect(counted).to_have_text("1 answer analysed, 1 excluded by hand.")
     expect(n_cells.first).to_have_text("1")
@@ -46,6 +50,7 @@ def test_an_excluded_answer_leaves_the_analysis_shown_and_comes_back(
     row = page.locator(f'#answers-table tr[data-participant="{first["code"]}"]')
     expect(row).to_contain_text("excluded: answered before the last block")
     expect(page.locator(f"#exclusion-{first['id']}")).to_be_focused()
+    screenshot(page, shots, "study-answers", "#answers")
     assert api.exclusion(first["id"])["excluded"] is True
     # Escape cancels and changes nothing; Enter with a reason counts it again.
     page.keyboard.press("Enter")

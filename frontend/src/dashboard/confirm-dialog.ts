@@ -29,6 +29,10 @@ export function confirmAction(dialog: HTMLDialogElement, ask: Confirmation): Pro
       error,
       h("div", { class: "row" }, yes, no),
     );
+    // The error belongs to the empty field: typing a reason clears it.
+    reason?.addEventListener("input", () => {
+      error.textContent = "";
+    });
     let answer: string | null = null;
     form.addEventListener("submit", (event) => {
       event.preventDefault();
