@@ -68,6 +68,8 @@ def test_a_refused_entry_is_listed_on_every_station_and_re_entered_where_it_was_
 ) -> None:
     pid = enrolled(api, "active")
     api.end_familiarisation(pid)
+    # The active block's briefing was given already, so neither station shows it on opening.
+    api.record_briefing(pid, api.session(pid)["current_step"]["index"])
     station_a, station_b = stations
     a, b = station_a.new_page(), station_b.new_page()
     open_session(a, server, pid, "block")
