@@ -28,7 +28,7 @@ from demoshape.client.errors import ApiError, decoded
 from demoshape.client.paths import Id
 
 R = TypeVar("R")
-ExportFormat = Literal["csv", "json", "paper"]
+ExportFormat = Literal["csv", "json", "paper", "questionnaire"]
 _RETRY_PAUSE_S = 0.2
 
 
@@ -207,7 +207,8 @@ class Endpoints(ABC, Generic[R]):
         return self._send(Call("GET", paths.participants(study_id), 200))
 
     def export(self, study_id: Id, format: ExportFormat = "json") -> R:
-        """The study's export: JSON (parsed), long-format CSV (text) or the paper's zip (bytes)."""
+        """The study's export: JSON (parsed), long-format CSV or the questionnaire CSV (text),
+        or the paper's zip (bytes)."""
         return self._send(Call("GET", paths.export(study_id), 200, params={"format": format}))
 
     def analysis(self, study_id: Id) -> R:
@@ -308,6 +309,31 @@ class Endpoints(ABC, Generic[R]):
         """Close a refused entry without storing it, with a reason."""
         body = {"reason": reason}
         return self._send(Call("POST", paths.dismissal(participant_id, refusal_id), 200, body))
+
+    # -- briefings and questionnaire exclusions ---------------------------------------------
+
+    def briefings(self, participant_id: Id) -> R:
+        """The briefings recorded as shown, by step."""
+        return self._send(Call("GET", paths.briefings(participant_id), 200))
+
+    def record_briefing(self, participant_id: Id, step_index: int) -> R:
+        """Record that the block's briefing was shown (again: stores nothing)."""
+        body = {"step_index": step_index}
+        return self._send(Call("POST", paths.briefings(participant_id), 201, body))
+
+    def exclusion(self, participant_id: Id) -> R:
+        """Whether the questionnaire answer is excluded from the analysis, and the decisions."""
+        return self._send(Call("GET", paths.exclusion(participant_id), 200))
+
+    def exclude_answer(self, participant_id: Id, reason: str) -> R:
+        """Exclude the questionnaire answer from the analysis, with a reason."""
+        body = {"reason": reason}
+        return self._send(Call("POST", paths.exclusion(participant_id), 201, body))
+
+    def include_answer(self, participant_id: Id, reason: str) -> R:
+        """Count an excluded questionnaire answer again, with a reason."""
+        body = {"reason": reason}
+        return self._send(Call("DELETE", paths.exclusion(participant_id), 200, body))
 
     # -- the participant's questionnaire ------------------------------------------------------
 

@@ -38,9 +38,10 @@ function comparisonCells(groups: ComparedGroups | null, n: number): HTMLElement[
 }
 
 function comparisonTable(id: string, first: string, groups: [string, string], rows: HTMLElement[]): HTMLElement {
+  // Focusable: on a phone the table scrolls sideways, which the keyboard must reach too.
   return h(
     "div",
-    { class: "scroll" },
+    { class: "scroll", tabindex: "0", role: "region", "aria-label": `${first} table` },
     h(
       "table",
       { class: "table", id },
@@ -48,6 +49,13 @@ function comparisonTable(id: string, first: string, groups: [string, string], ro
       h("tbody", {}, rows),
     ),
   );
+}
+
+/** How many answers the experimenter left out of the questionnaire's analysis, if any. */
+function excludedNote(analysis: StudyAnalysis): HTMLElement | null {
+  const excluded = analysis.questionnaire_answers.excluded;
+  if (excluded === 0) return null;
+  return h("p", { class: "muted", id: "questionnaire-excluded" }, `${excluded} answer${excluded === 1 ? "" : "s"} excluded from this analysis (see Questionnaire answers).`);
 }
 
 export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElement {
@@ -79,6 +87,7 @@ export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElem
           comparisonTable("analysis-questionnaire", "Item", ["natural first", "active first"], itemRows),
           analysis.questionnaire.some((i) => i.comparison === null) ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`) : null,
         ],
+    excludedNote(analysis),
     bcRows.length === 0 ? null : [h("h3", {}, "Behavioural cloning (landing error e_dist, m)"), comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows)],
   );
 }

@@ -4,6 +4,7 @@
 import { api, raw, type ExportJson, type Participant, type Study, type StudyAnalysis } from "../api";
 import { h, replace } from "../dom";
 import { analysisSection, fmt, meanSd } from "./analysis";
+import { exclusionsSection } from "./exclusions";
 import { enrolForm, errorText, orderText, protocolForm } from "./forms";
 
 function studiesTable(studies: Study[]): HTMLElement {
@@ -71,7 +72,7 @@ export async function renderStudies(view: HTMLElement): Promise<() => void> {
   return () => undefined;
 }
 
-function download(studyId: number, format: "csv" | "json" | "paper", status: HTMLElement): void {
+function download(studyId: number, format: "csv" | "json" | "paper" | "questionnaire", status: HTMLElement): void {
   status.textContent = `Preparing the ${format} export…`;
   raw(`/api/studies/${studyId}/export?format=${format}`, { headers: { Accept: "*/*" } })
     .then(async (response) => {
@@ -148,6 +149,7 @@ function studyCard(study: Study, refresh: () => void): HTMLElement {
       h("button", { type: "button", onclick: () => download(study.id, "csv", status) }, "CSV"),
       h("button", { type: "button", onclick: () => download(study.id, "json", status) }, "JSON"),
       h("button", { type: "button", onclick: () => download(study.id, "paper", status) }, "Paper zip"),
+      h("button", { type: "button", onclick: () => download(study.id, "questionnaire", status) }, "Questionnaire CSV"),
       h("button", { type: "button", class: "link", onclick: refresh }, "Refresh"),
     ),
     status,
@@ -159,6 +161,9 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
   const enrolled = h("div", { id: "enrolled", role: "status", "aria-live": "polite" });
   const refresh = (): void => {
     void renderStudy(view, studyId);
+  };
+  const decided = (focus: string): void => {
+    void renderStudy(view, studyId).then(() => document.getElementById(focus)?.focus());
   };
   const showEnrolled = (p: Participant): void => {
     void renderStudy(view, studyId).then(() => {
@@ -189,6 +194,7 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
       participants.length === 0 ? h("p", { class: "muted" }, "Nobody enrolled yet.") : h("div", { class: "scroll" }, overviewTable(study, participants, exported, analysis)),
     ),
     analysisSection(study, analysis),
+    exclusionsSection(exported.participants, analysis, decided),
   );
   return () => undefined;
 }
