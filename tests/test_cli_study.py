@@ -87,6 +87,8 @@ def test_the_bc_pipeline_on_a_small_synthetic_study(tmp_path: Path) -> None:
     assert bc["unseen"]["summaries"]["active"]["n"] == 19
     assert bc["overall"]["comparison"]["df"] == 17
 
+    other = synthetic(tmp_path / "other")
+    assert run("import-paper-data", str(other), "--study", "another")[0] == 0
     code, _, err = run("evaluate-bc", "--study", "another", "--models", str(folder))
     assert code == 2
     assert "made for another study" in err

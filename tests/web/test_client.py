@@ -27,6 +27,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "create_study": ("paper-ballthrow",),
     "studies": (),
     "study": (1,),
+    "update_study": (1,),
     "replace_protocol": (1, {}),
     "enrol": (1,),
     "participants": (1,),

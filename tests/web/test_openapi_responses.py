@@ -84,7 +84,7 @@ def test_only_the_health_status_is_open_and_its_details_need_a_token(
     [
         ("get", "/api/health", {"503"}),
         ("get", "/api/health/details", {"401", "503"}),
-        ("get", "/api/studies", {"401", "503"}),
+        ("get", "/api/studies", {"401", "422", "503"}),
         ("post", "/api/auth/login", {"400", "401", "413", "415", "422", "429", "503"}),
         ("get", "/api/questionnaire/{token}", {"404", "422", "503"}),
         (

@@ -4,13 +4,17 @@ Every command validates its arguments up front; a bad argument prints one line t
 exits with code 2. ``--json`` prints machine-readable results on stdout. The commands live in
 one module per area (:mod:`.method`, :mod:`.server`, :mod:`.accounts`, :mod:`.study`,
 :mod:`.learning`) and are
-registered here, in the order ``demoshape --help`` lists them. Each command imports what it
+registered here, in the order ``demoshape --help`` lists them, with their docstrings as help
+texts less the reST markup (:func:`.shared.plain_help`). Each command imports what it
 wraps inside its body, so that ``--help`` answers without loading the planners, torch, the
 store or the web stack; the price is that a broken dependency shows only when a command that
 needs it runs.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
 
 import typer
 
@@ -26,6 +30,7 @@ from demoshape.cli.accounts import (
 from demoshape.cli.learning import evaluate_bc, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
 from demoshape.cli.server import backup, restore, serve
+from demoshape.cli.shared import plain_help
 from demoshape.cli.study import analyze, import_paper_data, participant_erase, simulate_study
 
 app = typer.Typer(
@@ -47,29 +52,33 @@ def main() -> None:
     app()
 
 
-token_app = typer.Typer(help="API tokens for scripts (Authorization: Bearer <token>).")
-token_app.command("create")(token_create)
-token_app.command("list")(token_list)
-token_app.command("revoke")(token_revoke)
-user_app = typer.Typer(help="Accounts: admins and experimenters.")
-user_app.command("add")(user_add)
-user_app.command("list")(user_list)
-user_app.command("passwd")(user_passwd)
-user_app.command("remove")(user_remove)
-participant_app = typer.Typer(help="A participant's data: erasure on their request.")
-participant_app.command("erase")(participant_erase)
+def _register(group: typer.Typer, command: Callable[..., Any], name: str | None = None) -> None:
+    group.command(name, help=plain_help(command.__doc__))(command)
 
-app.command()(solve)
-app.command()(simulate)
-app.command("train-ppo")(train_ppo)
-app.command()(serve)
+
+token_app = typer.Typer(help="API tokens for scripts (Authorization: Bearer <token>).")
+_register(token_app, token_create, "create")
+_register(token_app, token_list, "list")
+_register(token_app, token_revoke, "revoke")
+user_app = typer.Typer(help="Accounts: admins and experimenters.")
+_register(user_app, user_add, "add")
+_register(user_app, user_list, "list")
+_register(user_app, user_passwd, "passwd")
+_register(user_app, user_remove, "remove")
+participant_app = typer.Typer(help="A participant's data: erasure on their request.")
+_register(participant_app, participant_erase, "erase")
+
+_register(app, solve)
+_register(app, simulate)
+_register(app, train_ppo, "train-ppo")
+_register(app, serve)
 app.add_typer(user_app, name="user")
 app.add_typer(token_app, name="token")
-app.command()(backup)
-app.command()(restore)
-app.command("simulate-study")(simulate_study)
-app.command("import-paper-data")(import_paper_data)
-app.command()(analyze)
+_register(app, backup)
+_register(app, restore)
+_register(app, simulate_study, "simulate-study")
+_register(app, import_paper_data, "import-paper-data")
+_register(app, analyze)
 app.add_typer(participant_app, name="participant")
-app.command("train-bc")(train_bc)
-app.command("evaluate-bc")(evaluate_bc)
+_register(app, train_bc, "train-bc")
+_register(app, evaluate_bc, "evaluate-bc")

@@ -9,7 +9,7 @@ import typer
 
 from demoshape.cli.shared import (
     JsonOption,
-    StudyNameOption,
+    StudyOption,
     UsageError,
     emit,
     study_errors,
@@ -18,7 +18,7 @@ from demoshape.cli.shared import (
 
 
 def train_bc(
-    study: StudyNameOption,
+    study: StudyOption,
     condition: Annotated[
         str | None, typer.Option("--condition", help="natural or active (default both).")
     ] = None,
@@ -34,14 +34,14 @@ def train_bc(
     from demoshape.services import bc_runs
     from demoshape.services.context import open_context
     from demoshape.services.exports import read_study
-    from demoshape.services.studies import study_named
+    from demoshape.services.studies import study_by_reference
 
     with usage_errors(), study_errors(), open_context() as context:
         if condition not in (None, "natural", "active"):
             raise UsageError("--condition must be 'natural' or 'active'")
         if epochs < 1:
             raise UsageError("--epochs must be at least 1")
-        records = read_study(context, study_named(context, study).id)
+        records = read_study(context, study_by_reference(context, study).id)
         conditions = [condition] if condition else ["natural", "active"]
         config = BCConfig(epochs=epochs, seed=seed)
         policies = bc_runs.train_study(records, conditions, config, progress=not as_json)
@@ -63,19 +63,26 @@ def train_bc(
 
 
 def evaluate_bc(
-    study: StudyNameOption,
+    study: StudyOption,
     models: Annotated[Path, typer.Option("--models", help="The folder train-bc wrote.")],
     as_json: JsonOption = False,
 ) -> None:
     """Roll the study's BC policies out in the simulated Pepper on the paper's test sets."""
     from demoshape.services import bc_runs
+    from demoshape.services.context import open_context
+    from demoshape.services.studies import study_by_reference
     from demoshape.sim import BallisticSimulator, hand_positions
 
     def fk(q: Any) -> Any:
         return hand_positions(q)[0]
 
-    with usage_errors(), BallisticSimulator() as sim:
-        evaluation = bc_runs.evaluate_models(models, study, fk, sim.landing_distance)
+    with usage_errors():
+        with study_errors(), open_context() as context:
+            info = study_by_reference(context, study)
+        with BallisticSimulator() as sim:
+            evaluation = bc_runs.evaluate_models(
+                models, info.id, info.name, fk, sim.landing_distance
+            )
     emit(
         evaluation,
         as_json,

@@ -1,4 +1,5 @@
-"""What every command area shares: one-line usage errors, the ``--json`` output, ``--study``.
+"""What every command area shares: one-line usage errors, the ``--json`` output, ``--study``,
+and help texts made from docstrings without their reST markup.
 
 A bad argument raises :class:`UsageError` (or ``ValueError``) inside :func:`usage_errors`, which
 prints ``error: <message>`` on stderr and exits with code 2; anything else is a bug and keeps its
@@ -8,6 +9,7 @@ traceback.
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Annotated, Any
@@ -46,4 +48,20 @@ def emit(result: dict[str, Any], as_json: bool, render: Callable[[dict[str, Any]
 
 
 JsonOption = Annotated[bool, typer.Option("--json", help="Print JSON on stdout.")]
-StudyNameOption = Annotated[str, typer.Option("--study", help="The study's name.")]
+StudyOption = Annotated[
+    str, typer.Option("--study", help="The study's id or name (all digits: an id).")
+]
+
+# ``literal`` -> literal; :func:`name` -> name, :class:`~a.B` -> B.
+_LITERAL = re.compile(r"``(.+?)``")
+_ROLE = re.compile(r":[a-z]+:`(~?)([^`]+)`")
+
+
+def _role(match: re.Match[str]) -> str:
+    target = match.group(2)
+    return target.rsplit(".", 1)[-1] if match.group(1) else target
+
+
+def plain_help(docstring: str | None) -> str:
+    """A docstring as ``--help`` shows it: literals and roles as their bare text."""
+    return _ROLE.sub(_role, _LITERAL.sub(r"\1", docstring or ""))

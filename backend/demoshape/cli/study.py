@@ -14,7 +14,7 @@ import typer
 
 from demoshape.cli.shared import (
     JsonOption,
-    StudyNameOption,
+    StudyOption,
     UsageError,
     emit,
     study_errors,
@@ -33,7 +33,8 @@ def simulate_study(
         typer.Option("--token", envvar="DEMOSHAPE_API_TOKEN", help="API token (Bearer)."),
     ] = None,
     study: Annotated[
-        int | None, typer.Option("--study", help="Use this study instead of a new one.")
+        str | None,
+        typer.Option("--study", help="Use this study (id or name) instead of a new one."),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
@@ -56,7 +57,8 @@ def import_paper_data(
     path: Annotated[Path, typer.Argument(help="The paper's data folder (or one task's).")],
     task: Annotated[str, typer.Option("--task", help="forward or backward.")] = "forward",
     study: Annotated[
-        str | None, typer.Option("--study", help="Study name (default paper-ballthrow-TASK).")
+        str | None,
+        typer.Option("--study", help="The new study's name (default paper-ballthrow-TASK)."),
     ] = None,
     include_pilot: Annotated[
         bool, typer.Option("--include-pilot", help="Also import the pilot participants.")
@@ -122,7 +124,7 @@ def _render_analysis(result: dict[str, Any]) -> str:
 
 
 def analyze(
-    study: StudyNameOption,
+    study: StudyOption,
     as_json: JsonOption = False,
     report: Annotated[
         Path | None, typer.Option("--report", help="Write Markdown reports with figures here.")
@@ -138,15 +140,15 @@ def analyze(
     from demoshape.services import bc_runs
     from demoshape.services.analysis_records import read_study_data
     from demoshape.services.context import open_context
-    from demoshape.services.studies import study_named
+    from demoshape.services.studies import study_by_reference
 
     with usage_errors(), study_errors(), open_context() as context:
-        info = study_named(context, study)
+        info = study_by_reference(context, study)
         data = read_study_data(context, info.id)
         models = bc or bc_runs.default_models_dir(context.data_dir, info.id)
         errors = None
         if bc is not None or (models / bc_runs.EVALUATION).is_file():
-            errors = bc_runs.read_evaluation(models, data.name)
+            errors = bc_runs.read_evaluation(models, info.id, data.name)
         analysis = analyse_study(data, errors)
         result = analysis.as_dict()
         if report is not None:

@@ -172,9 +172,17 @@ class Endpoints(ABC, Generic[R]):
         body = _present(preset=preset, protocol=protocol, name=name)
         return self._send(Call("POST", paths.STUDIES, 201, body))
 
-    def studies(self) -> R:
-        """Every study."""
-        return self._send(Call("GET", paths.STUDIES, 200))
+    def studies(self, include_archived: bool = False) -> R:
+        """Every study that is not archived (with ``include_archived``: every study)."""
+        params = {"include_archived": "true"} if include_archived else None
+        return self._send(Call("GET", paths.STUDIES, 200, params=params))
+
+    def update_study(
+        self, study_id: Id, *, name: str | None = None, archived: bool | None = None
+    ) -> R:
+        """Rename and/or archive (``archived=False``: unarchive) a study; returns the study."""
+        body = _present(name=name, archived=archived)
+        return self._send(Call("PATCH", paths.study(study_id), 200, body))
 
     def study(self, study_id: Id) -> R:
         """One study with its current protocol."""

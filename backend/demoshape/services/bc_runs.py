@@ -153,17 +153,22 @@ def _read_json(path: Path, schema: str) -> dict[str, Any]:
     return content
 
 
-def _check_study(path: Path, content: Mapping[str, Any], records_name: str) -> None:
+def _check_study(path: Path, content: Mapping[str, Any], study_id: int, name: str) -> None:
+    """By the study's id (a rename keeps it), or by its name in files written before the id."""
     study = content.get("study")
-    if not isinstance(study, dict) or study.get("name") != records_name:
-        raise BCRunError(f"{path}: made for another study, not {records_name!r}")
+    if isinstance(study, dict) and "id" in study:
+        same = study["id"] == study_id
+    else:
+        same = isinstance(study, dict) and study.get("name") == name
+    if not same:
+        raise BCRunError(f"{path}: made for another study, not {name!r} (id {study_id})")
 
 
-def load_models(directory: Path, study_name: str) -> dict[tuple[str, str], BCPolicy]:
+def load_models(directory: Path, study_id: int, study_name: str) -> dict[tuple[str, str], BCPolicy]:
     """The policies listed in the manifest, each verified against its checksum."""
     path = Path(directory) / MANIFEST
     manifest = _read_json(path, MANIFEST_SCHEMA)
-    _check_study(path, manifest, study_name)
+    _check_study(path, manifest, study_id, study_name)
     policies: dict[tuple[str, str], BCPolicy] = {}
     for entry in manifest.get("models", []):
         try:
@@ -185,6 +190,7 @@ def load_models(directory: Path, study_name: str) -> dict[tuple[str, str], BCPol
 
 def evaluate_models(
     directory: Path,
+    study_id: int,
     study_name: str,
     fk: ForwardKinematics,
     land: LandingFunction,
@@ -195,25 +201,25 @@ def evaluate_models(
     (the simulation) and returns x_real.
     """
     directory = Path(directory)
-    policies = load_models(directory, study_name)
+    policies = load_models(directory, study_id, study_name)
     tasks: dict[str, list[dict[str, Any]]] = {}
     for task in sorted({t for t, _ in policies}):
         per = {c: p for (t, c), p in policies.items() if t == task}
         tasks[task] = [r.as_dict() for r in evaluate(per, fk, land)]
     evaluation = {
         "schema_version": EVALUATION_SCHEMA,
-        "study": {"name": study_name},
+        "study": {"id": study_id, "name": study_name},
         "tasks": tasks,
     }
     _write_json(directory / EVALUATION, evaluation)
     return evaluation
 
 
-def read_evaluation(directory: Path, study_name: str) -> dict[str, LandingErrors]:
+def read_evaluation(directory: Path, study_id: int, study_name: str) -> dict[str, LandingErrors]:
     """Per task the landing errors of ``evaluation.json`` (test set -> condition -> e_dist)."""
     path = Path(directory) / EVALUATION
     evaluation = _read_json(path, EVALUATION_SCHEMA)
-    _check_study(path, evaluation, study_name)
+    _check_study(path, evaluation, study_id, study_name)
     result: dict[str, LandingErrors] = {}
     try:
         for task, test_sets in evaluation["tasks"].items():

@@ -16,7 +16,7 @@ from demoshape.services.lookups import find_study, latest_protocol
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demographics, Participant
 from demoshape.study.counterbalance import Assignment, assign
-from demoshape.study.errors import InvalidInputError
+from demoshape.study.errors import InvalidInputError, StateConflictError
 from demoshape.study.questionnaire import random_order
 from demoshape.study.shapes import ParticipantRecord
 
@@ -54,7 +54,10 @@ def enrol(
     at once each see the ones before them and the counterbalancing stays exact.
     """
     with context.database.writing() as session:
-        find_study(session, study_id, lock=True)
+        if find_study(session, study_id, lock=True).archived_at is not None:
+            raise StateConflictError(
+                f"study {study_id} is archived: unarchive it to enrol participants"
+            )
         version = latest_protocol(session, study_id)
         protocol = context.protocol_of(version)
         conditions: list[str] = list(protocol.conditions)

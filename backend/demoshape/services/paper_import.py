@@ -29,11 +29,12 @@ from sqlalchemy.orm import Session
 from demoshape.analysis.paper_data import ParticipantData, read_paper_data
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
-from demoshape.store import repositories as repo
+from demoshape.services.studies import claim_name
 from demoshape.store.models import Demonstration, Participant, ProtocolVersion, SessionEvent, Study
 from demoshape.store.rows import demonstration_row
 from demoshape.study.entries import Decision, Entry
-from demoshape.study.errors import InvalidInputError, StateConflictError
+from demoshape.study.errors import InvalidInputError
+from demoshape.study.names import checked_name
 from demoshape.study.protocol import Protocol, paper_ballthrow
 from demoshape.study.records import Throw, check_throw, classify
 from demoshape.study.session import EventKind
@@ -98,15 +99,12 @@ def import_paper_data(
     """
     protocol = import_protocol(task)
     dataset = read_paper_data(task_folder(path, task), include_pilot=include_pilot)
-    name = (study_name or f"paper-ballthrow-{task}").strip()
-    if not name:
-        raise InvalidInputError("study_name", "the study needs a name")
+    name = checked_name(study_name or f"paper-ballthrow-{task}", "study_name")
     people = sorted(dataset.participants, key=lambda p: (p.pilot, p.participant))
     numbers = sorted({(p.pilot, p.participant) for p in people})
     prepared = planners.prepare(protocol, context.data_dir)
     with context.database.writing() as session:
-        if any(s.name == name for s in repo.studies(session)):
-            raise StateConflictError(f"a study named {name!r} already exists; nothing imported")
+        claim_name(session, name, name)
         now = context.clock()
         study = Study(name=name, created_at=now)
         session.add(study)

@@ -1,4 +1,10 @@
-"""Studies: create one from a protocol, replace its protocol before enrolment, read them."""
+"""Studies: create one from a protocol, rename or archive it, replace its protocol before
+enrolment, read them, find one by id or name.
+
+Names are unique, checked here under :func:`repo.lock_study_names` rather than by a unique
+index (a database made before names were unique may hold duplicates, see migration 0006): the
+price is that study creations and renames take turns, which is rare enough not to matter.
+"""
 
 from __future__ import annotations
 
@@ -11,24 +17,43 @@ from sqlalchemy.orm import Session
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_study, latest_protocol
+from demoshape.services.session_state import read_records
 from demoshape.store import repositories as repo
-from demoshape.store.models import ProtocolVersion, Study
+from demoshape.store.models import Participant, ProtocolVersion, Study
 from demoshape.study.errors import NotFoundError, StateConflictError, StudyError
+from demoshape.study.names import checked_name, default_name, is_id
 from demoshape.study.protocol import Protocol
+from demoshape.study.session import State, derive
+
+
+@dataclass(frozen=True)
+class ParticipantCounts:
+    """How many participants a study enrolled (withdrawn and done ones included), how many
+    finished their session and how many withdrew."""
+
+    enrolled: int = 0
+    done: int = 0
+    withdrawn: int = 0
 
 
 @dataclass(frozen=True)
 class StudyInfo:
-    """A study with its current protocol version and how many participants it enrolled."""
+    """A study with its current protocol version and its participants' counts."""
 
     id: int
     name: str
     created_at: datetime
+    archived_at: datetime | None
     protocol_version: int
     protocol_checksum: str
     protocol_body: dict[str, Any]
     protocol: Protocol
-    participants: int
+    counts: ParticipantCounts
+
+    @property
+    def participants(self) -> int:
+        """How many participants the study enrolled."""
+        return self.counts.enrolled
 
 
 def create_study(context: ServiceContext, protocol: Protocol, name: str | None = None) -> StudyInfo:
@@ -38,13 +63,47 @@ def create_study(context: ServiceContext, protocol: Protocol, name: str | None =
     context.active_planner(prepared)
     with context.database.writing() as session:
         now = context.clock()
-        study = Study(name=name or prepared.name, created_at=now)
+        study = Study(name=claim_name(session, name, prepared.name), created_at=now)
         session.add(study)
         session.flush()
         version = _protocol_row(study.id, 1, prepared, now)
         session.add(version)
         session.flush()
-        return _info(context, study, version, 0)
+        return _info(context, study, version, ParticipantCounts())
+
+
+def claim_name(session: Session, name: str | None, default: str) -> str:
+    """The name a new study gets, inside the transaction that stores it: ``name`` (409 when
+    a study has it), else ``default`` made unique (``"... (2)"``). Writers take turns from here
+    to the end of the transaction."""
+    repo.lock_study_names(session)
+    taken = repo.study_names(session)
+    if name is None:
+        return default_name(checked_name(default, "protocol.name"), taken)
+    chosen = checked_name(name)
+    if chosen in taken:
+        raise StateConflictError(f"a study named {chosen!r} already exists")
+    return chosen
+
+
+def update_study(
+    context: ServiceContext, study_id: int, name: str | None, archived: bool | None
+) -> StudyInfo:
+    """Rename the study and/or archive it (kept whole, refusing enrolment) or unarchive it;
+    the protocol and its checksum stay as they are."""
+    with context.database.writing() as session:
+        if name is not None:
+            repo.lock_study_names(session)
+        study = find_study(session, study_id, lock=True)
+        if name is not None:
+            chosen = checked_name(name)
+            if any(s.id != study_id for s in repo.studies_named(session, chosen)):
+                raise StateConflictError(f"a study named {chosen!r} already exists")
+            study.name = chosen
+        if archived is not None and archived != (study.archived_at is not None):
+            study.archived_at = context.clock() if archived else None
+        session.flush()
+        return _read_info(context, session, study)
 
 
 def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol) -> StudyInfo:
@@ -60,7 +119,7 @@ def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol)
         row = _protocol_row(study_id, number, prepared, context.clock())
         session.add(row)
         session.flush()
-        return _info(context, study, row, 0)
+        return _info(context, study, row, ParticipantCounts())
 
 
 def ensure_planners(context: ServiceContext) -> list[str]:
@@ -89,40 +148,84 @@ def study(context: ServiceContext, study_id: int) -> StudyInfo:
         return _read_info(context, session, find_study(session, study_id))
 
 
-def studies(context: ServiceContext) -> list[StudyInfo]:
-    """Every study with its current protocol version."""
+def studies(context: ServiceContext, include_archived: bool = False) -> list[StudyInfo]:
+    """Every study (the archived ones only with ``include_archived``), oldest first."""
     with context.database.reading() as session:
-        return [_read_info(context, session, s) for s in repo.studies(session)]
+        return [
+            _read_info(context, session, s)
+            for s in repo.studies(session)
+            if include_archived or s.archived_at is None
+        ]
 
 
-def study_named(context: ServiceContext, name: str) -> StudyInfo:
-    """The one study called ``name`` (NotFoundError if none, StateConflictError if several)."""
+def study_by_reference(context: ServiceContext, reference: str) -> StudyInfo:
+    """The study ``reference`` names: all digits is an id, anything else a name.
+
+    NotFoundError for an unknown id or name, StateConflictError for a name several studies
+    have; both messages name the candidates' ids.
+    """
+    value = reference.strip()
+    if is_id(value):
+        return study(context, int(value))
     with context.database.reading() as session:
-        ids = [s.id for s in repo.studies(session) if s.name == name]
+        every = [(s.id, s.name) for s in repo.studies(session)]
+    ids = [i for i, n in every if n == value]
     if not ids:
-        raise NotFoundError(f"there is no study named {name!r}")
+        known = ", ".join(f"{i} ({n!r})" for i, n in every) or "none"
+        raise NotFoundError(f"there is no study named {value!r}; the studies' ids: {known}")
     if len(ids) > 1:
-        raise StateConflictError(f"{len(ids)} studies are named {name!r} (ids {ids})")
+        listed = ", ".join(str(i) for i in ids)
+        raise StateConflictError(
+            f"{len(ids)} studies are named {value!r} (ids {listed}): give the id instead"
+        )
     return study(context, ids[0])
 
 
 def _read_info(context: ServiceContext, session: Session, row: Study) -> StudyInfo:
     version = latest_protocol(session, row.id)
-    return _info(context, row, version, repo.participant_count(session, row.id))
+    states = [_state(context, session, p) for p in repo.participants(session, row.id)]
+    counts = ParticipantCounts(
+        enrolled=len(states),
+        done=states.count(State.DONE),
+        withdrawn=states.count(State.WITHDRAWN),
+    )
+    return _info(context, row, version, counts)
+
+
+def _state(context: ServiceContext, session: Session, participant: Participant) -> State:
+    """The session's state only: no instruction, so no planner (a missing planner file
+    must not take the studies list down)."""
+    records = context.records.get(participant.id, participant.lock_version)
+    if records is None:
+        records = read_records(session, participant)
+        context.records.put(participant.id, participant.lock_version, records)
+    if records.snapshot is not None:
+        return records.snapshot.view.state
+    protocol = context.protocol_of_participant(records.participant)
+    view = derive(
+        protocol,
+        records.participant,
+        records.demonstrations,
+        records.events,
+        records.answered,
+        context.clock(),
+    )
+    return view.state
 
 
 def _info(
-    context: ServiceContext, row: Study, version: ProtocolVersion, participants: int
+    context: ServiceContext, row: Study, version: ProtocolVersion, counts: ParticipantCounts
 ) -> StudyInfo:
     return StudyInfo(
         id=row.id,
         name=row.name,
         created_at=row.created_at,
+        archived_at=row.archived_at,
         protocol_version=version.version,
         protocol_checksum=version.checksum,
         protocol_body=version.body,
         protocol=context.protocol_of(version),
-        participants=participants,
+        counts=counts,
     )
 
 

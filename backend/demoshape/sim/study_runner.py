@@ -200,14 +200,29 @@ def analyse_export(export: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+def _study_id(api: ApiClient, study: str | None) -> int:
+    """A new ``paper-ballthrow`` study's id, or the id of the study ``study`` names (all
+    digits: an id, else a name, which must be one study's)."""
+    if study is None:
+        return int(api.create_study("paper-ballthrow")["id"])
+    value = study.strip()
+    if value.isascii() and value.isdigit():
+        return int(api.study(int(value))["id"])
+    every = api.studies(include_archived=True)
+    ids = [int(s["id"]) for s in every if s["name"] == value]
+    if len(ids) == 1:
+        return ids[0]
+    if ids:
+        raise StudyRunError(f"{len(ids)} studies are named {value!r} (ids {ids}): give the id")
+    known = ", ".join(f"{s['id']} ({s['name']!r})" for s in every) or "none"
+    raise StudyRunError(f"there is no study named {value!r}; the studies' ids: {known}")
+
+
 def _run_study(
-    api: ApiClient, participants: int, seed: int, study_id: int | None
+    api: ApiClient, participants: int, seed: int, study: str | None
 ) -> tuple[int, list[int], int, dict[str, Any]]:
     """The study's id, the enrolled participants, the throws submitted and the JSON export."""
-    if study_id is None:
-        study_id = int(api.create_study("paper-ballthrow")["id"])
-    else:
-        api.study(study_id)
+    study_id = _study_id(api, study)
     enrolled: list[int] = []
     submitted = 0
     for teacher_seed in teacher_seeds(seed, participants):
@@ -222,20 +237,21 @@ def run_simulated_study(
     token: str | None,
     participants: int,
     seed: int,
-    study_id: int | None = None,
+    study: str | None = None,
 ) -> dict[str, Any]:
     """Run ``participants`` simulated sessions on the server and analyse the study's export.
 
-    Creates a ``paper-ballthrow`` study unless ``study_id`` names one. Same seed and a fresh
-    study, same throws. Returns the study, the participants, counts, timing and the analysis
-    (see :func:`analyse_export`). A request the server refuses raises :class:`StudyRunError`.
+    Creates a ``paper-ballthrow`` study unless ``study`` names one (by id or name). Same seed
+    and a fresh study, same throws. Returns the study, the participants, counts, timing and the
+    analysis (see :func:`analyse_export`). A request the server refuses raises
+    :class:`StudyRunError`.
     """
     if participants < 1:
         raise ValueError("--participants must be at least 1")
     started = time.perf_counter()
     try:
         with connect(server_url, token, retries=_RETRIES) as api:
-            study_id, enrolled, submitted, export = _run_study(api, participants, seed, study_id)
+            study_id, enrolled, submitted, export = _run_study(api, participants, seed, study)
     except ApiError as exc:
         raise StudyRunError(str(exc)) from exc
     elapsed = time.perf_counter() - started

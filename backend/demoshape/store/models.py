@@ -59,13 +59,14 @@ class ApiToken(Base):
 
 
 class Study(Base):
-    """A study: a name and its versioned protocol."""
+    """A study: a name, its versioned protocol, and when it was archived (if it is)."""
 
     __tablename__ = "studies"
 
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(200))
     created_at: Mapped[datetime]
+    archived_at: Mapped[datetime | None]
     protocols: Mapped[list[ProtocolVersion]] = relationship(
         back_populates="study", order_by="ProtocolVersion.version"
     )

@@ -14,6 +14,7 @@ from sqlalchemy import (
     insert,
     inspect,
     select,
+    text,
     update,
 )
 from sqlalchemy.orm import Session, make_transient_to_detached, undefer
@@ -51,6 +52,27 @@ def locked_study(session: Session, study_id: int) -> Study | None:
 def studies(session: Session) -> Sequence[Study]:
     """Every study, oldest first."""
     return session.scalars(select(Study).order_by(Study.id)).all()
+
+
+def lock_study_names(session: Session) -> None:
+    """Make the writers of study names take turns until the transaction ends.
+
+    On PostgreSQL the studies table is locked against other writers (reads and enrolments'
+    row locks go on); SQLite's writers take turns anyway.
+    """
+    if session.get_bind().dialect.name == "postgresql":
+        session.execute(text("LOCK TABLE studies IN SHARE ROW EXCLUSIVE MODE"))
+
+
+def study_names(session: Session) -> set[str]:
+    """Every study's name."""
+    return set(session.scalars(select(Study.name)).all())
+
+
+def studies_named(session: Session, name: str) -> Sequence[Study]:
+    """The studies called ``name``, oldest first (several only in databases made before
+    names were unique)."""
+    return session.scalars(select(Study).where(Study.name == name).order_by(Study.id)).all()
 
 
 def latest_protocol(session: Session, study_id: int) -> ProtocolVersion | None:

@@ -10,6 +10,7 @@ fast path.
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from typing import Literal
 
 from demoshape.services.studies import StudyInfo
@@ -27,6 +28,7 @@ from demoshape.web.schemas import (
     StepOut,
     StudyOut,
 )
+from demoshape.web.study_schemas import ParticipantCountsOut
 
 
 def study_out(info: StudyInfo) -> StudyOut:
@@ -39,6 +41,9 @@ def study_out(info: StudyInfo) -> StudyOut:
         protocol_checksum=info.protocol_checksum,
         protocol=info.protocol_body,
         frozen=info.participants > 0,
+        archived=info.archived_at is not None,
+        archived_at=info.archived_at,
+        participants=ParticipantCountsOut(**asdict(info.counts)),
     )
 
 

@@ -9,6 +9,7 @@ from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, model_validato
 
 from demoshape.study.protocol import MAX_ITEMS, PRESETS, Protocol
 from demoshape.study.text import NoNul
+from demoshape.web.study_schemas import ParticipantCountsOut, StudyName
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
 Distance = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=1000.0)]
@@ -29,7 +30,9 @@ class StudyIn(_In):
 
     preset: Literal["paper-ballthrow", "paper-ballthrow-adaptive"] | None = None
     protocol: Protocol | None = None
-    name: Annotated[str, Field(strict=True, min_length=1, max_length=200), NoNul] | None = None
+    name: StudyName | None = Field(
+        default=None, description="Unique, not all digits; default: the protocol's, numbered."
+    )
 
     @model_validator(mode="after")
     def _one_source(self) -> StudyIn:
@@ -60,6 +63,9 @@ class StudyOut(BaseModel):
     protocol_checksum: str
     protocol: dict[str, Any]
     frozen: bool
+    archived: bool
+    archived_at: datetime | None = Field(description="When it was archived; null: it is not.")
+    participants: ParticipantCountsOut
 
 
 class DemographicsIn(_In):

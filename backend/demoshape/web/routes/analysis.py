@@ -28,7 +28,7 @@ def study_analysis(study_id: StudyId, context: ContextDep) -> dict[str, Any]:
     bc = None
     if (models / bc_runs.EVALUATION).is_file():
         try:
-            bc = bc_runs.read_evaluation(models, data.name)
+            bc = bc_runs.read_evaluation(models, study_id, data.name)
         except bc_runs.BCRunError as exc:
             raise HTTPException(500, f"the stored BC evaluation is unusable: {exc}") from exc
     return analyse_study(data, bc).as_dict()

@@ -15,6 +15,7 @@ from demoshape.web.openapi_problems import links
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import ParticipantIn, ParticipantOut, ProtocolIn, StudyIn, StudyOut
+from demoshape.web.study_schemas import StudyPatchIn
 
 router = APIRouter(
     prefix="/api/studies", tags=["studies"], dependencies=[Experimenter], route_class=ApiRoute
@@ -24,6 +25,7 @@ router = APIRouter(
 _STUDY = "/api/studies/{study_id}"
 _OF_STUDY = {
     "GetStudy": ("get", _STUDY),
+    "UpdateStudy": ("patch", _STUDY),
     "ReplaceProtocol": ("put", f"{_STUDY}/protocol"),
     "Enrol": ("post", f"{_STUDY}/participants"),
     "ListParticipants": ("get", f"{_STUDY}/participants"),
@@ -56,20 +58,37 @@ _QUESTIONNAIRE = {
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
     """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
 
-    An admin's token: the protocol is the admin's to set."""
+    An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
+    study has) and not all digits (422); without a name the study takes the protocol's,
+    numbered when it is taken ("... (2)")."""
     return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
 
 
 @router.get("")
-def list_studies(context: ContextDep) -> list[StudyOut]:
-    """Every study."""
-    return [study_out(info) for info in studies.studies(context)]
+def list_studies(
+    context: ContextDep,
+    include_archived: Annotated[
+        bool, Query(description="Also list the archived studies (left out by default).")
+    ] = False,
+) -> list[StudyOut]:
+    """Every study that is not archived (with ``include_archived=true``: every study), oldest
+    first, with its participants' counts."""
+    return [study_out(info) for info in studies.studies(context, include_archived)]
 
 
 @router.get("/{study_id}")
 def get_study(study_id: StudyId, context: ContextDep) -> StudyOut:
     """One study with its current protocol."""
     return study_out(studies.study(context, study_id))
+
+
+@router.patch("/{study_id}")
+def update_study(study_id: StudyId, body: StudyPatchIn, context: ContextDep) -> StudyOut:
+    """Rename and/or archive (or unarchive) a study; an experimenter's token may.
+
+    An archived study is kept whole, left out of the list and refuses enrolment (409); the
+    protocol and its checksum never change here. A name another study has answers 409."""
+    return study_out(studies.update_study(context, study_id, body.name, body.archived))
 
 
 @router.put("/{study_id}/protocol", dependencies=[Admin])
@@ -91,7 +110,8 @@ def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -
 def enrol(
     study_id: StudyId, context: ContextDep, settings: SettingsDep, body: ParticipantIn | None = None
 ) -> ParticipantOut:
-    """Enrol a participant: counterbalanced orders unless overridden with a reason."""
+    """Enrol a participant: counterbalanced orders unless overridden with a reason (409 when
+    the study is archived)."""
     body = body or ParticipantIn()
     override = None
     if body.condition_order is not None and body.task_order is not None:
