@@ -352,7 +352,8 @@ export interface paths {
         };
         /**
          * List Studies
-         * @description Every study.
+         * @description Every study that is not archived (with ``include_archived=true``: every study), oldest
+         *     first, with its participants' counts.
          */
         get: operations["list_studies_api_studies_get"];
         put?: never;
@@ -360,7 +361,9 @@ export interface paths {
          * Create Study
          * @description Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
          *
-         *     An admin's token: the protocol is the admin's to set.
+         *     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
+         *     study has) and not all digits (422); without a name the study takes the protocol's,
+         *     numbered when it is taken ("... (2)").
          */
         post: operations["create_study_api_studies_post"];
         delete?: never;
@@ -386,7 +389,14 @@ export interface paths {
         delete?: never;
         options?: never;
         head?: never;
-        patch?: never;
+        /**
+         * Update Study
+         * @description Rename and/or archive (or unarchive) a study; an experimenter's token may.
+         *
+         *     An archived study is kept whole, left out of the list and refuses enrolment (409); the
+         *     protocol and its checksum never change here. A name another study has answers 409.
+         */
+        patch: operations["update_study_api_studies__study_id__patch"];
         trace?: never;
     };
     "/api/studies/{study_id}/analysis": {
@@ -446,7 +456,8 @@ export interface paths {
         put?: never;
         /**
          * Enrol
-         * @description Enrol a participant: counterbalanced orders unless overridden with a reason.
+         * @description Enrol a participant: counterbalanced orders unless overridden with a reason (409 when
+         *     the study is archived).
          */
         post: operations["enrol_api_studies__study_id__participants_post"];
         delete?: never;
@@ -880,6 +891,19 @@ export interface components {
             username: string;
         };
         /**
+         * ParticipantCountsOut
+         * @description A study's participants: every one enrolled (done and withdrawn included), those whose
+         *     session is done, those who withdrew.
+         */
+        ParticipantCountsOut: {
+            /** Done */
+            done: number;
+            /** Enrolled */
+            enrolled: number;
+            /** Withdrawn */
+            withdrawn: number;
+        };
+        /**
          * ParticipantIn
          * @description Enrolment; orders given by hand override counterbalancing and need a reason.
          */
@@ -1253,7 +1277,10 @@ export interface components {
          * @description A study from a preset or from a full protocol.
          */
         StudyIn: {
-            /** Name */
+            /**
+             * Name
+             * @description Unique, not all digits; default: the protocol's, numbered.
+             */
             name?: string | null;
             /** Preset */
             preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive") | null;
@@ -1264,6 +1291,13 @@ export interface components {
          * @description A study and its current protocol.
          */
         StudyOut: {
+            /** Archived */
+            archived: boolean;
+            /**
+             * Archived At
+             * @description When it was archived; null: it is not.
+             */
+            archived_at: string | null;
             /**
              * Created At
              * Format: date-time
@@ -1275,6 +1309,7 @@ export interface components {
             id: number;
             /** Name */
             name: string;
+            participants: components["schemas"]["ParticipantCountsOut"];
             /** Protocol */
             protocol: {
                 [key: string]: unknown;
@@ -1283,6 +1318,19 @@ export interface components {
             protocol_checksum: string;
             /** Protocol Version */
             protocol_version: number;
+        };
+        /**
+         * StudyPatchIn
+         * @description A new name and/or the archive flag; what is left out stays as it is.
+         */
+        StudyPatchIn: {
+            /**
+             * Archived
+             * @description true: archive (kept whole, hidden from the list, enrolment refused); false: unarchive.
+             */
+            archived?: boolean | null;
+            /** Name */
+            name?: string | null;
         };
         /**
          * SubmissionIn
@@ -2961,7 +3009,10 @@ export interface operations {
     };
     list_studies_api_studies_get: {
         parameters: {
-            query?: never;
+            query?: {
+                /** @description Also list the archived studies (left out by default). */
+                include_archived?: boolean;
+            };
             header?: never;
             path?: never;
             cookie?: never;
@@ -2979,6 +3030,15 @@ export interface operations {
             };
             /** @description No token, or an unknown, expired or revoked one */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3116,6 +3176,105 @@ export interface operations {
             };
             /** @description No such resource */
             404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    update_study_api_studies__study_id__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A study id. */
+                study_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["StudyPatchIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StudyOut"];
+                };
+            };
+            /** @description The request could not be read */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is not JSON */
+            415: {
                 headers: {
                     [name: string]: unknown;
                 };

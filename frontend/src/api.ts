@@ -33,6 +33,8 @@ export type PlannerSpec = Schemas["PlannerSpec"];
 /** The server types a study's stored protocol as a plain object; it is a validated protocol. */
 export type Study = Omit<Schemas["StudyOut"], "protocol"> & { protocol: Protocol };
 export type StudyIn = Schemas["StudyIn"];
+/** A rename and/or archiving (``archived: false`` unarchives). */
+export type StudyPatch = Schemas["StudyPatchIn"];
 export type Participant = Schemas["ParticipantOut"];
 export type ParticipantIn = Schemas["ParticipantIn"];
 export type DemographicsIn = Schemas["DemographicsIn"];
@@ -190,7 +192,9 @@ export const api = {
     call<Schemas["TokenOut"]>("/api/auth/login", { method: "POST", body: { username, password } satisfies Schemas["LoginIn"], auth: false }),
   /** Revokes the token this browser holds (the server forgets it at once). */
   logout: () => raw("/api/auth/logout", { method: "POST" }),
-  studies: () => call<Study[]>("/api/studies"),
+  /** The studies that are not archived; with ``includeArchived`` every study. */
+  studies: (includeArchived = false) => call<Study[]>(includeArchived ? "/api/studies?include_archived=true" : "/api/studies"),
+  updateStudy: (id: number, body: StudyPatch) => call<Study>(`/api/studies/${id}`, { method: "PATCH", body }),
   study: (id: number) => call<Study>(`/api/studies/${id}`),
   createStudy: (body: StudyIn) => call<Study>("/api/studies", { method: "POST", body }),
   participants: (studyId: number) => call<Participant[]>(`/api/studies/${studyId}/participants`),

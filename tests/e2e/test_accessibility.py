@@ -86,3 +86,33 @@ def test_the_questionnaire_passes_axe(browser: Browser, server: Server, api: Api
         assert_accessible(page, "questionnaire")
     finally:
         context.close()
+
+
+def test_the_studies_list_and_its_dialogs_pass_axe(
+    browser: Browser, server: Server, api: ApiClient
+) -> None:
+    kept, _ = study_with_participant(api)
+    gone, _ = study_with_participant(api)
+    api.update_study(gone, archived=True)
+    context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
+    page = context.new_page()
+    try:
+        page.goto(f"{server.url}/#/studies")
+        expect(page.locator(f'#archived-studies tr[data-study="{gone}"]')).to_be_visible()
+        assert_accessible(page, "studies with an archived one")
+        page.locator(f"#rename-{kept}").focus()
+        page.keyboard.press("Enter")
+        expect(page.locator("#rename-name")).to_be_focused()
+        page.keyboard.type("12")
+        page.keyboard.press("Enter")
+        expect(page.locator("#rename-error")).to_contain_text("digits")
+        assert_accessible(page, "the rename dialog with an error")
+        page.keyboard.press("Escape")
+        page.locator(f"#archive-{kept}").click()
+        expect(page.locator("#confirm-yes")).to_be_visible()
+        assert_accessible(page, "the archive confirmation")
+        page.keyboard.press("Escape")
+        page.set_viewport_size(PHONE)
+        assert_accessible(page, "studies on a phone")
+    finally:
+        context.close()

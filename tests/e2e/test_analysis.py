@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import re
 from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 from typing import Any
 
-from playwright.sync_api import Page, expect
+from playwright.sync_api import Page, ViewportSize, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import screenshot, study_with_participant
+from e2e.conftest import PHONE, screenshot, study_with_participant
 from web.server import Server
 from web.walk import walk
+
+LAPTOP: ViewportSize = {"width": 1366, "height": 768}
 
 
 def fixed(value: float | None, digits: int = 3) -> str:
@@ -120,12 +123,43 @@ def test_the_study_page_shows_the_api_analysis(
     # The questionnaire: per item, by the condition met first.
     items = body["questionnaire"]
     assert len(items) == 3
+    questions = {q["id"]: q["text"] for q in study["protocol"]["questionnaire"]["items"]}
+    assert "robot arm's average velocity" in questions["arm_average_velocity"]
     expect(page.locator("#analysis-questionnaire tbody tr")).to_have_count(3)
     for item in items:
         n = sum(s["n"] for s in item["summaries"].values())
         assert n == 4
         expect(
             page.locator(f'#analysis-questionnaire tr[data-item="{item["item"]}"] td')
-        ).to_have_text([item["item"], *comparison_cells(item, n)])
+        ).to_have_text([questions[item["item"]], *comparison_cells(item, n)])
     expect(page.locator("#analysis-bc")).to_have_count(0)
     screenshot(page, shots, "study-analysis", "#analysis")
+
+    # With e_dev values in the table its action stays in view, on a laptop and on a phone.
+    action = f'#participants tr[data-participant="{first["code"]}"] .sticky-action a'
+    for viewport in (LAPTOP, PHONE):
+        page.set_viewport_size(viewport)
+        assert_in_view(page, action)
+    page.locator(action).focus()
+    page.keyboard.press("Enter")
+    expect(page).to_have_url(re.compile(rf"#/participants/{first['id']}$"))
+
+
+def assert_in_view(page: Page, selector: str) -> None:
+    """The element is on screen where it can be clicked, the page scrolled only vertically."""
+    found = page.evaluate(
+        """(selector) => {
+          const el = document.querySelector(selector);
+          window.scrollTo(0, el.getBoundingClientRect().top + window.scrollY - 200);
+          const box = el.getBoundingClientRect();
+          const hit = document.elementFromPoint(box.left + box.width / 2, box.top + box.height / 2);
+          return {
+            left: box.left, right: box.right, width: window.innerWidth,
+            page: document.documentElement.scrollWidth, hit: hit !== null && el.contains(hit),
+          };
+        }""",
+        selector,
+    )
+    assert found["page"] <= found["width"], found
+    assert found["left"] >= 0 and found["right"] <= found["width"], found
+    assert found["hit"], found

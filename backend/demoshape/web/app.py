@@ -14,7 +14,7 @@ from demoshape.services.health import HealthChecks
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
 from demoshape.viz import start_viz_process
-from demoshape.web import api_docs, pages, problems, request_log
+from demoshape.web import api_docs, favicon, pages, problems, request_log
 from demoshape.web.body_limit import BodyLimit
 from demoshape.web.openapi_problems import ApiApp
 from demoshape.web.routes import (
@@ -107,6 +107,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(module.router)
     api_docs.install(app)
     pages.install(app)
+    app.include_router(favicon.router)
     app.add_middleware(BodyLimit)
     request_log.install(app)
     app.add_middleware(SecurityHeaders)  # outermost: the log's 500 and the 413 get it too

@@ -60,7 +60,7 @@ export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElem
   const items = new Map((study.protocol.questionnaire?.items ?? []).map((i) => [i.id, i.text]));
   const itemRows = analysis.questionnaire.map((item) => {
     const n = Object.values(item.summaries).reduce((sum, s) => sum + s.n, 0);
-    return h("tr", { "data-item": item.item }, h("td", { title: items.get(item.item) ?? null }, item.item), comparisonCells(item, n));
+    return h("tr", { "data-item": item.item }, h("td", { class: "question" }, items.get(item.item) ?? item.item), comparisonCells(item, n));
   });
   const bcRows = Object.entries(analysis.bc ?? {}).flatMap(([task, sets]) =>
     Object.entries(sets).map(([set, groups]) => h("tr", {}, h("td", {}, `${task} · ${set}`), comparisonCells(groups, groups.summaries.natural?.n ?? 0))),
@@ -76,7 +76,7 @@ export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElem
     itemRows.length === 0
       ? h("p", { class: "muted", id: "questionnaire-pending" }, `${NOT_YET}: no questionnaire answered.`)
       : [
-          comparisonTable("analysis-questionnaire", "Item", ["natural first", "active first"], itemRows),
+          comparisonTable("analysis-questionnaire", "Question", ["natural first", "active first"], itemRows),
           analysis.questionnaire.some((i) => i.comparison === null) ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`) : null,
         ],
     bcRows.length === 0 ? null : [h("h3", {}, "Behavioural cloning (landing error e_dist, m)"), comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows)],

@@ -223,7 +223,7 @@ export function renderEntries(page: Page, s: State): void {
       : h("div", { class: "scroll" }, h(
           "table",
           { class: "table", id: "entries-table" },
-          h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", {}, "Step"), h("th", {}, "Distance"), h("th", {}, "Interval"), h("th", {}, "Status"), h("th", {}, h("span", { class: "visually-hidden" }, "Correction")))),
+          h("thead", {}, h("tr", {}, h("th", { title: "The entry's id: practice and invalid throws are entries too" }, "Entry"), h("th", {}, "Step"), h("th", {}, "Distance"), h("th", {}, "Interval"), h("th", {}, "Status"), h("th", {}, h("span", { class: "visually-hidden" }, "Correction")))),
           h(
             "tbody",
             {},

@@ -1,60 +1,132 @@
-// Studies: list, create (preset or protocol form), overview with enrolment, progress, e_dev, exports
-// (the forms are in forms.ts, the analysis section in analysis.ts).
+// Studies: list (with participant counts, rename and archive), create (preset or protocol form),
+// overview with enrolment, progress, e_dev, exports (the forms are in forms.ts, the rename and
+// archive dialogs in study-admin.ts, the analysis section in analysis.ts).
 
 import { api, raw, type ExportJson, type Participant, type Study, type StudyAnalysis } from "../api";
 import { h, replace } from "../dom";
 import { analysisSection, fmt, meanSd } from "./analysis";
 import { enrolForm, errorText, orderText, protocolForm } from "./forms";
+import { archiveStudy, countsText, renameStudy } from "./study-admin";
 
-function studiesTable(studies: Study[]): HTMLElement {
+type Action = "rename" | "archive" | "unarchive";
+type Act = (study: Study, action: Action) => void;
+
+function actionButton(study: Study, action: Action, act: Act): HTMLElement {
+  const label = { rename: "Rename", archive: "Archive", unarchive: "Unarchive" }[action];
+  return h("button", { type: "button", class: "small", id: `${action}-${study.id}`, "aria-label": `${label} study ${study.id}`, onclick: () => act(study, action) }, label);
+}
+
+function studiesTable(studies: Study[], act: Act): HTMLElement {
   return h(
     "table",
-    { class: "table" },
-    h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", {}, "Name"), h("th", {}, "Planner"), h("th", {}, "Created"), h("th", {}, "Enrolment"))),
+    { class: "table", id: "studies" },
+    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Planner"), h("th", {}, "Created"), h("th", {}, "Participants"), h("th", {}, h("span", { class: "visually-hidden" }, "Actions")))),
     h(
       "tbody",
       {},
       studies.map((s) =>
         h(
           "tr",
-          {},
+          { "data-study": s.id },
           h("td", {}, s.id),
           h("td", {}, h("a", { href: `#/studies/${s.id}` }, s.name)),
           h("td", {}, s.protocol.planner.kind),
           h("td", {}, new Date(s.created_at).toLocaleString()),
-          h("td", {}, s.frozen ? "participants enrolled (protocol frozen)" : "no participant yet"),
+          h("td", { class: "counts" }, countsText(s)),
+          h("td", { class: "actions" }, h("div", { class: "row" }, actionButton(s, "rename", act), actionButton(s, "archive", act))),
         ),
       ),
     ),
   );
 }
 
-export async function renderStudies(view: HTMLElement): Promise<() => void> {
-  const studies = await api.studies();
-  const status = h("p", { role: "status", "aria-live": "polite", class: "muted" });
+function archivedTable(studies: Study[], act: Act): HTMLElement {
+  return h(
+    "table",
+    { class: "table", id: "archived-studies" },
+    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Archived"), h("th", {}, "Participants"), h("th", {}, h("span", { class: "visually-hidden" }, "Actions")))),
+    h(
+      "tbody",
+      {},
+      studies.map((s) =>
+        h(
+          "tr",
+          { "data-study": s.id, class: "archived" },
+          h("td", {}, s.id),
+          h("td", {}, h("a", { href: `#/studies/${s.id}` }, s.name), " ", h("span", { class: "pill" }, "archived")),
+          h("td", {}, s.archived_at === null ? "—" : new Date(s.archived_at).toLocaleString()),
+          h("td", { class: "counts" }, countsText(s)),
+          h("td", { class: "actions" }, actionButton(s, "unarchive", act)),
+        ),
+      ),
+    ),
+  );
+}
+
+/** After an action: what the status line says and which control gets the focus. */
+interface Outcome {
+  message: string;
+  focus: string;
+}
+
+function acting(view: HTMLElement, dialog: HTMLDialogElement, status: HTMLElement): Act {
+  return (study, action) => {
+    const done = (changed: Study | null, message: (s: Study) => string, focus: (s: Study) => string): void => {
+      if (changed === null) {
+        document.getElementById(`${action}-${study.id}`)?.focus();
+        return;
+      }
+      void renderStudies(view, { message: message(changed), focus: focus(changed) });
+    };
+    const failed = (e: unknown): void => {
+      status.textContent = errorText(e);
+    };
+    if (action === "rename") {
+      void renameStudy(dialog, study).then((s) => done(s, (r) => `Study ${r.id} renamed “${r.name}”.`, (r) => `rename-${r.id}`));
+    } else if (action === "archive") {
+      archiveStudy(dialog, study)
+        .then((s) => done(s, (r) => `Study ${r.id} archived: it takes no enrolment until it is unarchived.`, (r) => `unarchive-${r.id}`))
+        .catch(failed);
+    } else {
+      api
+        .updateStudy(study.id, { archived: false })
+        .then((s) => done(s, (r) => `Study ${r.id} unarchived.`, (r) => `archive-${r.id}`))
+        .catch(failed);
+    }
+  };
+}
+
+export async function renderStudies(view: HTMLElement, after?: Outcome): Promise<() => void> {
+  const every = await api.studies(true);
+  const studies = every.filter((s) => !s.archived);
+  const archived = every.filter((s) => s.archived);
+  const status = h("p", { role: "status", "aria-live": "polite", class: "muted", id: "studies-status" });
+  const dialog = h("dialog", { id: "study-dialog", "aria-labelledby": "dialog-title" });
+  const act = acting(view, dialog, status);
   const open = (study: Study): void => {
     location.hash = `#/studies/${study.id}`;
   };
+  const created = h("p", { role: "status", "aria-live": "polite", class: "muted" });
   const preset = h("button", { type: "button", class: "primary", id: "create-preset" }, "Create from the paper-ballthrow preset");
   preset.addEventListener("click", () => {
-    status.textContent = "Creating (solving the planner)…";
+    created.textContent = "Creating (solving the planner)…";
     preset.disabled = true;
     api
       .createStudy({ preset: "paper-ballthrow" })
       .then(open)
       .catch((e: unknown) => {
-        status.textContent = errorText(e);
+        created.textContent = errorText(e);
         preset.disabled = false;
       });
   });
   const adaptive = h("button", { type: "button", id: "create-adaptive" }, "…or its variant with the adaptive planner");
   adaptive.addEventListener("click", () => {
-    status.textContent = "Creating…";
+    created.textContent = "Creating…";
     api
       .createStudy({ preset: "paper-ballthrow-adaptive" })
       .then(open)
       .catch((e: unknown) => {
-        status.textContent = errorText(e);
+        created.textContent = errorText(e);
       });
   });
   replace(
@@ -64,10 +136,17 @@ export async function renderStudies(view: HTMLElement): Promise<() => void> {
       "section",
       { class: "card", "aria-labelledby": "studies-title" },
       h("h2", { id: "studies-title" }, "All studies"),
-      studies.length === 0 ? h("p", { class: "muted" }, "No study yet.") : studiesTable(studies),
+      studies.length === 0 ? h("p", { class: "muted" }, archived.length === 0 ? "No study yet." : "Every study is archived.") : studiesTable(studies, act),
+      status,
     ),
-    h("section", { class: "card", "aria-labelledby": "create-title" }, h("h2", { id: "create-title" }, "New study"), h("div", { class: "row" }, preset, adaptive), status, h("details", {}, h("summary", {}, "…or create from a protocol form"), protocolForm(open))),
+    archived.length === 0 ? null : h("section", { class: "card", "aria-labelledby": "archived-title" }, h("h2", { id: "archived-title" }, `Archived studies (${archived.length})`), archivedTable(archived, act)),
+    h("section", { class: "card", "aria-labelledby": "create-title" }, h("h2", { id: "create-title" }, "New study"), h("div", { class: "row" }, preset, adaptive), created, h("details", {}, h("summary", {}, "…or create from a protocol form"), protocolForm(open))),
+    dialog,
   );
+  if (after !== undefined) {
+    status.textContent = after.message;
+    document.getElementById(after.focus)?.focus();
+  }
   return () => undefined;
 }
 
@@ -109,7 +188,7 @@ function overviewTable(study: Study, participants: Participant[], exported: Expo
       h("td", {}, p.state),
       h("td", { class: "num" }, h("progress", { max: total, value: done, "aria-label": `${done} of ${total}` }), ` ${done}/${total}`),
       cells,
-      h("td", {}, h("a", { href: `#/participants/${p.id}`, class: "button" }, p.state === "done" || p.state === "withdrawn" ? "Open" : "Run session")),
+      h("td", { class: "sticky-action" }, h("a", { href: `#/participants/${p.id}`, class: "button" }, p.state === "done" || p.state === "withdrawn" ? "Open" : "Run session")),
     );
   });
   return h(
@@ -118,11 +197,11 @@ function overviewTable(study: Study, participants: Participant[], exported: Expo
     h(
       "thead",
       {},
-      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length }, "e_dev of complete blocks (lower is closer to the target)"), h("th", { rowspan: 2 }, h("span", { class: "visually-hidden" }, "Session"))),
-      h("tr", {}, columns.map(([c, t]) => h("th", {}, `${c} · ${t}`))),
+      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length, class: "wrap" }, "e_dev of complete blocks (lower is closer to the target)"), h("th", { rowspan: 2, class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Session"))),
+      h("tr", {}, columns.map(([c, t]) => h("th", { class: "wrap" }, `${c} · ${t}`))),
     ),
     h("tbody", {}, rows),
-    h("tfoot", {}, h("tr", {}, h("th", { colspan: 6 }, "M (SD) over participants"), columns.map(([c, t]) => h("td", { class: "num" }, meanSd(analysis.tasks[t]?.deviation?.summaries[c]))), h("td", {}))),
+    h("tfoot", {}, h("tr", {}, h("th", { colspan: 6 }, "M (SD) over participants"), columns.map(([c, t]) => h("td", { class: "num" }, meanSd(analysis.tasks[t]?.deviation?.summaries[c]))), h("td", { class: "sticky-action" }))),
   );
 }
 
@@ -180,6 +259,7 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
     view,
     h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", `Study ${study.id}`),
     h("h1", {}, study.name),
+    study.archived ? h("p", { class: "notice notice-warn", id: "archived-notice" }, "This study is archived: it takes no enrolment. Unarchive it in the list of studies to enrol again.") : null,
     studyCard(study, refresh),
     h("section", { class: "card", "aria-labelledby": "enrol-title" }, h("h2", { id: "enrol-title" }, "Enrol"), enrolForm(study, showEnrolled), enrolled),
     h(
