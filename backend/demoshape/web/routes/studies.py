@@ -53,7 +53,10 @@ _QUESTIONNAIRE = {
     "",
     status_code=201,
     dependencies=[Admin],
-    responses={201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)}},
+    responses={
+        201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)},
+        409: {"description": "Another study has that name"},
+    },
 )
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
     """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
