@@ -140,6 +140,7 @@ def test_the_study_page_shows_the_api_analysis(
     for viewport in (LAPTOP, PHONE):
         page.set_viewport_size(viewport)
         assert_in_view(page, action)
+    screenshot(page, shots, "study-participants", "#participants-title + div")
     page.locator(action).focus()
     page.keyboard.press("Enter")
     expect(page).to_have_url(re.compile(rf"#/participants/{first['id']}$"))

@@ -4,9 +4,12 @@ icon the browser asks for."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
+from e2e.conftest import screenshot
 from web.server import Server
 
 
@@ -17,7 +20,7 @@ def _study(api: ApiClient, name: str) -> dict[str, object]:
 
 
 def test_rename_archive_and_unarchive_with_the_keyboard(
-    page: Page, server: Server, api: ApiClient
+    page: Page, server: Server, api: ApiClient, shots: Path
 ) -> None:
     study = _study(api, "Keyboard study")
     other = _study(api, "Other study")
@@ -37,6 +40,7 @@ def test_rename_archive_and_unarchive_with_the_keyboard(
     page.keyboard.press("Enter")
     expect(page.locator("#rename-error")).to_contain_text("already exists")
     expect(page.locator("#rename-name")).to_be_focused()
+    screenshot(page, shots, "studies-rename")
     page.keyboard.press("Control+A")
     page.keyboard.type("2024")
     page.keyboard.press("Enter")
@@ -68,6 +72,7 @@ def test_rename_archive_and_unarchive_with_the_keyboard(
     expect(row).to_have_count(0)
     expect(page.locator(f"#unarchive-{sid}")).to_be_focused()
     assert api.study(sid)["archived"] is True
+    screenshot(page, shots, "studies-archived")
     assert sid not in [s["id"] for s in api.studies()]
     assert api.raw.enrol(sid).status_code == 409
     assert len(api.participants(sid)) == 2

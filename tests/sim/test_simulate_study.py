@@ -80,9 +80,10 @@ def test_long_practice_is_ended_by_the_experimenter(
     assert participant["state"] == "done"
 
 
-def test_cli_json_into_an_existing_study(server: Server) -> None:
+@pytest.mark.parametrize("by", ["id", "name"])
+def test_cli_json_into_an_existing_study(server: Server, by: str) -> None:
     with connect(server.url, TOKEN) as api:
-        study = api.create_study("paper-ballthrow")
+        study = api.create_study("paper-ballthrow", name=f"Simulated by {by}")
     result = CliRunner().invoke(
         app,
         [
@@ -94,7 +95,7 @@ def test_cli_json_into_an_existing_study(server: Server) -> None:
             "--seed",
             "3",
             "--study",
-            str(study["id"]),
+            str(study[by]),
             "--json",
         ],
         env={"DEMOSHAPE_API_TOKEN": TOKEN},
@@ -109,6 +110,7 @@ def test_cli_json_into_an_existing_study(server: Server) -> None:
         (["--participants", "0"], "--participants must be at least 1"),
         (["--token", "wrong"], "401"),
         (["--study", "999"], "404"),
+        (["--study", "no such study"], "there is no study named 'no such study'"),
     ],
 )
 def test_cli_errors_are_one_line(server: Server, arguments: list[str], message: str) -> None:

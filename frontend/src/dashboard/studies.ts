@@ -20,7 +20,7 @@ function studiesTable(studies: Study[], act: Act): HTMLElement {
   return h(
     "table",
     { class: "table", id: "studies" },
-    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Planner"), h("th", {}, "Created"), h("th", {}, "Participants"), h("th", {}, h("span", { class: "visually-hidden" }, "Actions")))),
+    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Planner"), h("th", {}, "Created"), h("th", {}, "Participants"), h("th", { class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Actions")))),
     h(
       "tbody",
       {},
@@ -33,7 +33,7 @@ function studiesTable(studies: Study[], act: Act): HTMLElement {
           h("td", {}, s.protocol.planner.kind),
           h("td", {}, new Date(s.created_at).toLocaleString()),
           h("td", { class: "counts" }, countsText(s)),
-          h("td", { class: "actions" }, h("div", { class: "row" }, actionButton(s, "rename", act), actionButton(s, "archive", act))),
+          h("td", { class: "actions sticky-action" }, h("div", { class: "row" }, actionButton(s, "rename", act), actionButton(s, "archive", act))),
         ),
       ),
     ),
@@ -44,7 +44,7 @@ function archivedTable(studies: Study[], act: Act): HTMLElement {
   return h(
     "table",
     { class: "table", id: "archived-studies" },
-    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Archived"), h("th", {}, "Participants"), h("th", {}, h("span", { class: "visually-hidden" }, "Actions")))),
+    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Archived"), h("th", {}, "Participants"), h("th", { class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Actions")))),
     h(
       "tbody",
       {},
@@ -56,7 +56,7 @@ function archivedTable(studies: Study[], act: Act): HTMLElement {
           h("td", {}, h("a", { href: `#/studies/${s.id}` }, s.name), " ", h("span", { class: "pill" }, "archived")),
           h("td", {}, s.archived_at === null ? "—" : new Date(s.archived_at).toLocaleString()),
           h("td", { class: "counts" }, countsText(s)),
-          h("td", { class: "actions" }, actionButton(s, "unarchive", act)),
+          h("td", { class: "actions sticky-action" }, actionButton(s, "unarchive", act)),
         ),
       ),
     ),
