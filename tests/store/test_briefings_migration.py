@@ -16,7 +16,7 @@ from study.test_briefings import STORED_CHECKSUM, stored_body
 
 
 def test_a_stored_protocol_keeps_its_checksum_after_0007(empty_database_url: str) -> None:
-    command.upgrade(alembic_config(empty_database_url), "0005")
+    command.upgrade(alembic_config(empty_database_url), "0006")  # the schema before 0007
     body = stored_body()
     now = datetime(2026, 1, 1, tzinfo=UTC)
     database = Database(empty_database_url)
