@@ -170,7 +170,8 @@ def test_backward_throws_fly_against_x() -> None:
 
 
 def test_parabola_lands_at_the_measured_distance() -> None:
-    times, points = parabola(1.1)
+    times, points = parabola(1.1, (0.05, -0.17, 0.59))
+    np.testing.assert_allclose(points[0], (0.05, -0.17, 0.59))
     assert points[-1, 0] == pytest.approx(1.1)
     assert points[:, 2].max() > points[0, 2]
     assert np.all(np.diff(times) > 0)

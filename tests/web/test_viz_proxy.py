@@ -15,7 +15,7 @@ import pytest
 import websockets
 from websockets.asyncio.client import ClientConnection
 
-from demoshape.client import paths
+from demoshape.client import connect, paths
 from demoshape.web.viz_proxy import VIZ_POLICY
 from web.conftest import AUTH, TOKEN
 from web.server import Server
@@ -159,3 +159,29 @@ def test_the_socket_passes_frames_both_ways_and_closes_cleanly(server: Server) -
         ).status_code
         == 200
     )
+
+
+def test_the_dashboard_tells_the_page_whom_to_follow(server: Server) -> None:
+    with connect(server.url, TOKEN, timeout_s=30.0) as api:
+        study = api.raw.create_study("paper-ballthrow")
+        assert study.status_code == 201, study.text
+        enrolled = api.raw.enrol(int(study.json()["id"]))
+        assert enrolled.status_code == 201, enrolled.text
+    follow = server.url + "/viz/follow"
+    participant = {"participant": enrolled.json()["id"]}
+    refused = httpx.post(follow, params=participant)
+    assert (refused.status_code, refused.headers["content-type"]) == (
+        401,
+        "application/problem+json",
+    )
+    assert httpx.post(follow, params=participant, headers=AUTH).status_code == 204
+    unknown = httpx.post(follow, params={"participant": 999_999}, headers=AUTH)
+    assert (unknown.status_code, unknown.headers["content-type"]) == (
+        404,
+        "application/problem+json",
+    )
+    assert httpx.post(follow, params={"participant": "one"}, headers=AUTH).status_code == 422
+    # Only this route reaches the page's follow path: not the files' route, nor a GET.
+    files = httpx.get(server.url + "/viz/demoshape-follow", params=participant, headers=AUTH)
+    assert files.status_code == 404
+    assert httpx.get(follow, params=participant, headers=AUTH).status_code == 404

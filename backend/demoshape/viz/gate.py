@@ -16,6 +16,9 @@ server; when a viser upgrade stops calling that name, the start fails (the gate 
 was never installed) instead of serving an open page, and the tests that connect without
 the secret fail too.
 
+A request that passes the gate goes to an optional ``intercept`` first (the page's own
+answers, such as which participant to follow: :mod:`demoshape.viz.live`), then to viser.
+
 The share button is hidden and :meth:`NoShareViser.request_share_url` refuses, so neither
 the button nor a hand-made ``ShareUrlRequest`` message can open viser's public tunnel.
 """
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import hmac
 import threading
+from collections.abc import Callable
 from http import HTTPStatus
 from typing import Any
 
@@ -35,6 +39,9 @@ from websockets.http11 import Request, Response
 SECRET_HEADER = "X-Demoshape-Viz-Secret"
 """The header that carries the per-start secret from the proxy to the page's process."""
 
+Intercept = Callable[[ServerConnection, Request], Response | None]
+"""Looks at an admitted request first: a response answers it, None passes it on to viser."""
+
 _starting = threading.Lock()
 
 
@@ -45,21 +52,29 @@ class NoShareViser(viser.ViserServer):
         """Refuse (no URL, no tunnel): the 3D page is never shared outside the study server."""
 
 
-def _gate(secret: str, inner: Any) -> Any:
-    """``inner`` (viser's ``process_request``), run only for requests carrying ``secret``."""
+def _gate(secret: str, inner: Any, intercept: Intercept | None) -> Any:
+    """``intercept``, then ``inner`` (viser's ``process_request``), for requests with ``secret``."""
     expected = secret.encode()
 
     def process_request(connection: ServerConnection, request: Request) -> Response | None:
         sent = request.headers.get(SECRET_HEADER, "").encode()
         if not hmac.compare_digest(sent, expected):
             return connection.respond(HTTPStatus.FORBIDDEN, "Forbidden\n")
+        answered = None if intercept is None else intercept(connection, request)
+        if answered is not None:
+            return answered
         return None if inner is None else inner(connection, request)
 
     return process_request
 
 
-def gated_viser(secret: str, host: str, port: int) -> viser.ViserServer:
-    """A started viser on ``host``:``port`` that refuses requests without ``secret``."""
+def gated_viser(
+    secret: str, host: str, port: int, intercept: Intercept | None = None
+) -> viser.ViserServer:
+    """A started viser on ``host``:``port`` that refuses requests without ``secret``.
+
+    Admitted requests go to ``intercept`` first (see :data:`Intercept`).
+    """
     if not secret:
         raise ValueError("the 3D page needs a secret")
     original = ws_server.serve
@@ -67,7 +82,9 @@ def gated_viser(secret: str, host: str, port: int) -> viser.ViserServer:
 
     class GatedServe(original):  # type: ignore[valid-type, misc]
         def __init__(self, *args: Any, process_request: Any = None, **kwargs: Any) -> None:
-            super().__init__(*args, process_request=_gate(secret, process_request), **kwargs)
+            super().__init__(
+                *args, process_request=_gate(secret, process_request, intercept), **kwargs
+            )
             installed.set()
 
     with _starting:

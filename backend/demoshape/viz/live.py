@@ -4,7 +4,19 @@ Started with the study server (:func:`start_viz`), it polls the services every
 :data:`POLL_PERIOD_S` for the selected participant and redraws when the session changes, so
 an accepted demonstration shows within a second. The experimenter picks the study and the
 participant in the page's dropdowns; until they do, the page follows the newest participant
-of the newest study. The dashboard can select a participant with :meth:`VizHandle.select`.
+of the newest study.
+
+The dashboard asks for a participant in two ways, both through the study server's proxy:
+its "3D view" links open ``/viz/?participant=ID`` (the page's own request carries the
+query), and a dashboard tab that opened the 3D page sends :data:`FOLLOW_PATH` with the same
+query whenever it shows another participant's session page, so the page follows the
+experimenter without polling anything. :meth:`_intercept` reads both before viser does.
+
+One participant for every browser: the page follows the one last asked for, by a link, the
+dashboard or a dropdown of any open page. viser could give each client its own scene and
+GUI, but each would need its own poller and animator (the robot's kinematics at 30 fps per
+open page), in the process kept apart to spare the stations' CPU. The price: two
+experimenters with the 3D page open see the same participant, the one asked for last.
 Viser serves its bundled client: the page needs no internet. It answers only requests that
 carry the start's secret (:mod:`demoshape.viz.gate`), which the study server's proxy adds.
 """
@@ -13,9 +25,13 @@ from __future__ import annotations
 
 import threading
 import time
+from http import HTTPStatus
 from typing import Any
+from urllib.parse import parse_qs
 
 import viser
+from websockets.asyncio.server import ServerConnection
+from websockets.http11 import Request, Response
 
 from demoshape.services import sessions, studies
 from demoshape.services.context import ServiceContext
@@ -28,6 +44,10 @@ POLL_PERIOD_S = 0.25
 LIST_PERIOD_S = 1.0
 """How often the study and participant lists are refreshed."""
 _NONE = "(none)"
+FOLLOW_PATH = "/demoshape-follow"
+"""Answered 204 after following the ``participant`` of its query (404: no such participant)."""
+FOLLOW_PARAM = "participant"
+"""The query parameter, of the page's address or :data:`FOLLOW_PATH`, naming a participant."""
 
 
 class VizHandle:
@@ -37,8 +57,6 @@ class VizHandle:
         self, context: ServiceContext, secret: str, port: int = 0, host: str = "127.0.0.1"
     ) -> None:
         self.context = context
-        self.server = gated_viser(secret, host, port)
-        self.scene = VizScene(self.server)
         self.state: VizState | None = None
         self._studies: dict[str, int] = {}
         self._participants: dict[str, int] = {}
@@ -48,6 +66,8 @@ class VizHandle:
         self._listed_at = 0.0
         self._lock = threading.Lock()
         self._stopped = threading.Event()
+        self.server = gated_viser(secret, host, port, self._intercept)
+        self.scene = VizScene(self.server)
         self.scene.study_dropdown.on_update(self._on_study)
         self.scene.participant_dropdown.on_update(self._on_participant)
         self._poller = threading.Thread(target=self._poll_loop, name="viz-poller", daemon=True)
@@ -76,6 +96,23 @@ class VizHandle:
             self._study_id = snapshot.participant.study_id
             self._participant_id = participant_id
             self._listed_at = 0.0
+
+    def _intercept(self, connection: ServerConnection, request: Request) -> Response | None:
+        """Follow the participant a request asks for; answer :data:`FOLLOW_PATH` here."""
+        path, _, query = request.path.partition("?")
+        asked = parse_qs(query).get(FOLLOW_PARAM, [""])[-1]
+        followed = False
+        if asked.isdigit() and path in ("/", "/index.html", FOLLOW_PATH):
+            try:
+                self.select(int(asked))
+                followed = True
+            except StudyError:
+                followed = False  # the page keeps what it shows
+        if path != FOLLOW_PATH:
+            return None
+        if followed:
+            return connection.respond(HTTPStatus.NO_CONTENT, "")
+        return connection.respond(HTTPStatus.NOT_FOUND, "No such participant\n")
 
     def stop(self) -> None:
         """Stop polling, the animator and the viser server."""

@@ -3,7 +3,8 @@
 Timeline from the moment a throw is drawn: the arm replays the joint trajectory (one sample
 every :data:`~demoshape.sim.release.SAMPLE_PERIOD_S`), the ball leaves the hand at the
 release and flies the simulated (pybullet) flight of that trajectory; without a trajectory it
-flies a parabola from a typical release point to the measured landing point. Then the arm
+flies a parabola from the drawn hand (the arm at rest, :func:`rest_hand`) to the measured
+landing point. Then the arm
 returns to rest while the base drives to the next commanded position.
 
 The simulated throws fly along the robot's +x axis. For a task thrown against x (direction
@@ -14,11 +15,13 @@ area agree: the flight is mirrored about the base.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.sim.ballistics import BALL_RADIUS_M
+from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.release import SAMPLE_PERIOD_S
 from demoshape.sim.rollout import BallisticSimulator
 from demoshape.viz.state import LatestThrow
@@ -31,7 +34,6 @@ MIN_MOVE_S = 0.6
 """Shortest drawn move (also the time the arm takes back to rest)."""
 FLIGHT_SAMPLES = 40
 """Points kept of a flight for drawing (the simulation steps every millisecond)."""
-_PARABOLA_RELEASE = np.array([0.15, -0.15, 0.95])
 _PARABOLA_APEX_M = 0.25
 _PARABOLA_TIME_S = 0.6
 
@@ -120,11 +122,21 @@ def _thinned(
     return times[keep], positions[keep]
 
 
-def parabola(landing_distance_m: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Times and points (robot frame) of a drawn arc from a release point to the landing."""
+@cache
+def rest_hand() -> tuple[float, float, float]:
+    """Where the drawn robot's right hand is (robot frame) with the arm at :data:`REST_ARM`."""
+    x, y, z = hand_positions(REST_ARM)[0]
+    return (float(x), float(y), float(z))
+
+
+def parabola(
+    landing_distance_m: float, release: tuple[float, float, float]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Times and points (robot frame) of a drawn arc from ``release`` to the landing."""
     s = np.linspace(0.0, 1.0, FLIGHT_SAMPLES)
-    end = np.array([landing_distance_m, _PARABOLA_RELEASE[1], BALL_RADIUS_M])
-    points = _PARABOLA_RELEASE + s[:, None] * (end - _PARABOLA_RELEASE)
+    start = np.asarray(release, dtype=np.float64)
+    end = np.array([landing_distance_m, start[1], BALL_RADIUS_M])
+    points = start + s[:, None] * (end - start)
     points[:, 2] += 4 * _PARABOLA_APEX_M * s * (1 - s)
     return s * _PARABOLA_TIME_S, points
 
@@ -144,7 +156,7 @@ def throw_motion(
     else:
         arm = REST_ARM[None, :].copy()
         if throw.landing_distance_m is not None:
-            times, local = parabola(throw.landing_distance_m)
+            times, local = parabola(throw.landing_distance_m, rest_hand())
     positions = _world(local, throw.base_position_m, throw.direction)
     return Motion(
         throw.direction, throw.base_position_m, next_base_m, next_direction, arm, times, positions

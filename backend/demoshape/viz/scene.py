@@ -2,9 +2,10 @@
 
 World frame: the robot's natural position at the origin, x forward, z up. The valid landing
 area moves with the robot (landing distances are measured from where it stands), striped by
-interval with the interval asked for highlighted; the target landing area is fixed on the
-floor. An animator thread plays each new throw (:mod:`demoshape.viz.motion`) at about 30 fps
-and sleeps when nothing moves.
+interval and labelled with each interval's range in metres, the interval asked for
+highlighted and labelled; the target landing area is fixed on the floor and labelled. A
+legend in the panel says what each colour means. An animator thread plays each new throw
+(:mod:`demoshape.viz.motion`) at about 30 fps and sleeps when nothing moves.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from demoshape.sim.kinematics import RECORDED_POSTURE, TRAJECTORY_JOINTS
 from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.urdf import urdf_path
 from demoshape.viz.motion import REST_ARM, Motion, Pose, facing, move_motion, throw_motion
-from demoshape.viz.state import VizState
+from demoshape.viz.state import VizState, metres
 
 FRAME_PERIOD_S = 1 / 30
 ROBOT_NODE = "/robot"
@@ -34,6 +35,24 @@ _ASKED = (250, 204, 21)
 _TARGET = (220, 38, 38)
 _BALL = (249, 115, 22)
 _NO_POINTS = viser.uplot.Series_Points(show=False)
+_NEAR_EDGE_M = _AREA_WIDTH / 2 + 0.03
+_ROW_M = 0.09
+"""The interval labels alternate between two rows in front of the strip, so they never touch."""
+LEGEND = (
+    "**Floor**: grey stripes = the valid landing intervals, measured from the robot;"
+    " yellow = the interval asked for; red = the target area (fixed);"
+    " blue disc = the last landing (grey: invalid)."
+)
+"""The panel's key to the scene's colours."""
+
+
+def interval_label_positions(
+    low: float, width: float, n: int
+) -> tuple[tuple[float, float, float], ...]:
+    """Where (valid area's frame) the label of each interval goes: in front, in two rows."""
+    return tuple(
+        (low + (i + 0.5) * width, -(_NEAR_EDGE_M + (i % 2) * _ROW_M), 0.0) for i in range(n)
+    )
 
 
 def _wxyz(yaw: float) -> tuple[float, float, float, float]:
@@ -70,8 +89,18 @@ class VizScene:
         self._joint_names = self.robot.get_actuated_joint_names()
         self.valid_area = scene.add_frame("/valid_area", show_axes=False)
         self.stripes: list[viser.BoxHandle] = []
+        self.interval_labels: list[viser.LabelHandle] = []
+        self.asked_label = scene.add_label(
+            "/valid_area/asked", "", visible=False, anchor="bottom-center"
+        )
         self.target_area = scene.add_box(
             "/target_area", color=_TARGET, dimensions=(0.2, _AREA_WIDTH, _AREA_HEIGHT)
+        )
+        self.target_label = scene.add_label(
+            "/target_area/label",
+            "target area",
+            position=(0.0, _AREA_WIDTH / 2 + 0.02, 0.0),
+            anchor="bottom-center",
         )
         self.ball = scene.add_icosphere("/ball", radius=BALL_RADIUS_M, color=_BALL, visible=False)
         self.flight = scene.add_spline_catmull_rom(
@@ -89,6 +118,7 @@ class VizScene:
         self.study_dropdown = gui.add_dropdown("Study", ("(none)",))
         self.participant_dropdown = gui.add_dropdown("Participant", ("(none)",))
         self.status = gui.add_markdown("Waiting for a session.")
+        self.legend = gui.add_markdown(LEGEND)
         self.histogram = _add_histogram(gui)
         self.displayed_base_m = 0.0
         self.displayed_yaw = 0.0
@@ -119,14 +149,14 @@ class VizScene:
             or previous.latest is None
             or previous.latest.id != latest.id
         )
+        self._draw_landing(state)
         if latest is not None and new_throw:
-            self._draw_landing(state)
             self.ball.visible = False
             self._play(
                 throw_motion(latest, state.commanded_base_m, state.direction, self.simulator)
             )
         elif latest is None and previous is not None and previous.latest is not None:
-            self.landing.visible = self.flight.visible = self.ball.visible = False
+            self.flight.visible = self.ball.visible = False
         moved = abs(state.commanded_base_m - self.displayed_base_m) > 1e-6
         if not new_throw and (moved or facing(state.direction) != self.displayed_yaw):
             self._play(
@@ -154,28 +184,58 @@ class VizScene:
         for i, stripe in enumerate(self.stripes):
             stripe.visible = i < n
             stripe.color = _ASKED if i == state.target_interval else _STRIPES[i % 2]
+        self._label_intervals(state, n)
         self.target_area.position = (state.target_area_x_m, 0.0, _AREA_HEIGHT)
         self.target_area.dimensions = (state.interval_m, _AREA_WIDTH, _AREA_HEIGHT)
 
+    def _label_intervals(self, state: VizState, n: int) -> None:
+        """Each interval's range under its stripe; the asked one's above it, on the far side."""
+        low = state.valid_range_m[0]
+        positions = interval_label_positions(low, state.interval_m, n)
+        for i, position in enumerate(positions):
+            text = metres(state.interval_range_m(i))
+            if i == len(self.interval_labels):
+                self.interval_labels.append(
+                    self.server.scene.add_label(
+                        f"/valid_area/range_{i}",
+                        text,
+                        position=position,
+                        anchor="top-center",
+                        font_screen_scale=0.75,
+                    )
+                )
+            label = self.interval_labels[i]
+            label.text, label.position = text, position
+        for i, label in enumerate(self.interval_labels):
+            label.visible = i < n
+        asked = state.target_interval
+        self.asked_label.visible = asked is not None
+        if asked is not None:
+            self.asked_label.text = f"asked: {metres(state.interval_range_m(asked))}"
+            self.asked_label.position = (positions[asked][0], _NEAR_EDGE_M, 0.0)
+
     def _draw_landing(self, state: VizState) -> None:
-        latest = state.latest
-        if latest is None or latest.landing_distance_m is None:
+        landing = state.landing
+        if landing is None:
             self.landing.visible = False
             return
-        x = latest.base_position_m + latest.direction * latest.landing_distance_m
-        self.landing.position = (x, 0.0, 0.003)
+        self.landing.position = (landing.x_m, 0.0, 0.003)
         self.landing.wxyz = (1.0, 0.0, 0.0, 0.0)
-        self.landing.color = (30, 64, 175) if latest.valid else (120, 120, 120)
+        self.landing.color = (30, 64, 175) if landing.valid else (120, 120, 120)
         self.landing.visible = True
 
     def _draw_status(self, state: VizState) -> None:
-        latest = state.latest
+        landing = state.landing
         landed = (
             "-"
-            if latest is None or latest.landing_distance_m is None
-            else f"{latest.landing_distance_m:.3f} m" + ("" if latest.valid else " (invalid)")
+            if landing is None
+            else f"{landing.distance_m:.3f} m" + ("" if landing.valid else " (invalid)")
         )
-        asked = "-" if state.target_interval is None else f"interval {state.target_interval + 1}"
+        asked = (
+            "-"
+            if state.target_interval is None
+            else metres(state.interval_range_m(state.target_interval))
+        )
         self.status.content = (
             f"**{state.code}** · {state.state} · task **{state.task}**"
             f" · {state.condition or '-'}\n\n"
@@ -271,6 +331,7 @@ def _add_histogram(gui: viser.GuiApi) -> viser.GuiUplotHandle:
             ),
         ),
         title="Current block vs target",
+        legend=viser.uplot.Legend(live=False),
         scales={"x": viser.uplot.Scale(time=False)},
         aspect=1.4,
     )

@@ -3,6 +3,11 @@
 A :class:`VizState` is a plain, comparable value: the page redraws only when it changes. The
 frame is the robot's world frame of the protocol (:class:`~demoshape.study.protocol.Geometry`):
 x along the robot's forward axis from its natural position, z up.
+
+The latest throw (:attr:`VizState.latest`) is what the page animates, whichever step it
+belongs to; the landing it reports (:attr:`VizState.landing`) is the current step's only, so
+a block starts with no "last landing" although its first animation is the previous block's
+last throw.
 """
 
 from __future__ import annotations
@@ -12,6 +17,7 @@ from dataclasses import dataclass
 from demoshape.services import sessions
 from demoshape.services.context import ServiceContext
 from demoshape.study.protocol import Protocol
+from demoshape.study.session import SessionView
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.study.steps import StepKind
 
@@ -27,6 +33,15 @@ class LatestThrow:
     landing_distance_m: float | None
     valid: bool
     joints: tuple[tuple[float, ...], ...] | None
+
+
+@dataclass(frozen=True)
+class Landing:
+    """Where a throw of the current step landed: its distance and the floor's x (world)."""
+
+    distance_m: float
+    x_m: float
+    valid: bool
 
 
 @dataclass(frozen=True)
@@ -47,10 +62,36 @@ class VizState:
     interval_m: float
     target_area_x_m: float
     latest: LatestThrow | None
+    landing: Landing | None
+
+    def interval_range_m(self, interval: int) -> tuple[float, float]:
+        """The landing distances (m) of ``interval`` (0-based), as the page names it."""
+        low = self.valid_range_m[0] + interval * self.interval_m
+        return (low, low + self.interval_m)
+
+
+def metres(distances: tuple[float, float]) -> str:
+    """How the page names an interval: by its range of landing distances, e.g. "0.70–0.80 m"."""
+    return f"{distances[0]:.2f}–{distances[1]:.2f} m"
 
 
 def _direction(protocol: Protocol, task: str) -> int:
     return next(t.direction for t in protocol.tasks if t.id == task)
+
+
+def current_landing(view: SessionView) -> Landing | None:
+    """The latest throw's landing in the current step (the whole session once it is over)."""
+    current = view.current
+    if current is None:
+        demos = [d for d in view.demonstrations if d.voided_at is None]
+    else:
+        demos = list(view.live.get(current.step.index, ()))
+    demo = demos[-1] if demos else None
+    if demo is None or demo.landing_distance_m is None:
+        return None
+    distance = float(demo.landing_distance_m)
+    direction = _direction(view.protocol, demo.task)
+    return Landing(distance, demo.robot_base_position_m + direction * distance, demo.valid)
 
 
 def state_of(
@@ -101,4 +142,5 @@ def state_of(
         interval_m=protocol.feature.interval,
         target_area_x_m=protocol.geometry.target_area_x(_direction(protocol, task)),
         latest=latest,
+        landing=current_landing(view),
     )

@@ -10,6 +10,10 @@ reached by), so no other site's page can open it. Refused: a browser asking for 
 sent to the dashboard (``/``), which signs in; anything else gets 401 (problem+json); a
 WebSocket is closed before its handshake completes (403).
 
+``POST /viz/follow?participant=ID`` (same credentials) tells the page which participant's
+session the dashboard shows: the page follows it (:data:`demoshape.viz.live.FOLLOW_PATH`).
+The page's process answers that path to this route only: the files' route refuses it.
+
 Both directions run on the server's event loop without blocking it: the files through an
 ``httpx.AsyncClient``, the WebSocket's frames (binary msgpack, as viser sends them) through
 the ``websockets`` client, each frame passed on as it arrives; when either side closes, the
@@ -27,6 +31,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+from typing import Any
 
 import httpx
 import websockets
@@ -38,6 +43,7 @@ from websockets.asyncio.client import ClientConnection
 
 from demoshape.viz import VizProcess
 from demoshape.viz.gate import SECRET_HEADER
+from demoshape.viz.live import FOLLOW_PARAM, FOLLOW_PATH
 from demoshape.web.deps import token_accepted
 from demoshape.web.viz_cookie import VIZ_COOKIE
 
@@ -104,6 +110,39 @@ def viz_without_slash() -> Response:
     return RedirectResponse("/viz/", status_code=308)
 
 
+def _refused() -> HTTPException:
+    return HTTPException(
+        401, "the 3D page needs an experimenter's token", {"WWW-Authenticate": "Bearer"}
+    )
+
+
+async def _upstream(request: Request, viz: VizProcess, path: str, params: Any) -> httpx.Response:
+    """The page's process's answer to ``GET path?params`` (503 when it does not answer)."""
+    client: httpx.AsyncClient = request.app.state.viz_client
+    try:
+        return await client.get(
+            path, params=params, headers={SECRET_HEADER: viz.secret, "Accept-Encoding": "identity"}
+        )
+    except httpx.TransportError as error:
+        raise HTTPException(503, "the 3D page's process does not answer") from error
+
+
+@router.post("/viz/follow", status_code=204)
+async def viz_follow(request: Request, participant: int) -> Response:
+    """Make the 3D page follow ``participant`` (404: unknown; 503: the page is off)."""
+    viz: VizProcess | None = request.app.state.viz
+    if viz is None:
+        raise HTTPException(503, "the 3D view is off")
+    if not await _admitted(request):
+        raise _refused()
+    upstream = await _upstream(request, viz, FOLLOW_PATH, {FOLLOW_PARAM: participant})
+    if upstream.status_code == 404:
+        raise HTTPException(404, f"no participant {participant}")
+    if upstream.status_code != 204:
+        raise HTTPException(503, "the 3D page's process did not follow")
+    return Response(status_code=204, headers={"Cache-Control": "no-store"})
+
+
 @router.get("/viz/{path:path}")
 async def viz_files(request: Request, path: str) -> Response:
     """viser's client files, for a signed-in experimenter (503 when the page is off)."""
@@ -113,18 +152,10 @@ async def viz_files(request: Request, path: str) -> Response:
     if not await _admitted(request):
         if "text/html" in request.headers.get("accept", ""):
             return RedirectResponse("/", status_code=303, headers={"Cache-Control": "no-store"})
-        raise HTTPException(
-            401, "the 3D page needs an experimenter's token", {"WWW-Authenticate": "Bearer"}
-        )
-    client: httpx.AsyncClient = request.app.state.viz_client
-    try:
-        upstream = await client.get(
-            f"/{path}",
-            params=request.query_params,
-            headers={SECRET_HEADER: viz.secret, "Accept-Encoding": "identity"},
-        )
-    except httpx.TransportError as error:
-        raise HTTPException(503, "the 3D page's process does not answer") from error
+        raise _refused()
+    if f"/{path}" == FOLLOW_PATH:
+        raise HTTPException(404, "not a file of the 3D page")
+    upstream = await _upstream(request, viz, f"/{path}", request.query_params)
     headers = {"Content-Security-Policy": VIZ_POLICY, "Cache-Control": "no-store"}
     media_type = upstream.headers.get("content-type", "application/octet-stream")
     return Response(upstream.content, upstream.status_code, headers, media_type)
