@@ -2,16 +2,30 @@
 
 from __future__ import annotations
 
-from playwright.sync_api import Browser, expect
+import re
+from pathlib import Path
+from typing import Any
+
+from playwright.sync_api import Browser, BrowserContext, Locator, Page, expect
 
 from demoshape.client import connect
-from e2e.conftest import new_context, study_with_participant
+from e2e.conftest import new_context, screenshot, study_with_participant
 from web.conftest import TOKEN
 from web.server import Server
 
 PASSWORD = "correct horse battery"
 VIEWER_MS = 60_000
 """viser's client unpacks itself and draws in software here: room for a loaded machine."""
+
+
+def signed_in_page(context: BrowserContext, server: Server) -> Page:
+    """The dashboard signed in with the password, as an experimenter does (it sets the cookie)."""
+    page = context.new_page()
+    page.goto(server.url + "/")
+    page.locator("#password").fill(PASSWORD)
+    page.locator("#password").press("Enter")
+    expect(page.get_by_role("heading", name="Studies", exact=True)).to_be_visible()
+    return page
 
 
 def test_the_3d_view_opens_from_the_dashboard_and_shows_the_next_throw(
@@ -21,11 +35,7 @@ def test_the_3d_view_opens_from_the_dashboard_and_shows_the_next_throw(
         _, participant = study_with_participant(api)
         context = new_context(browser, signed_in=False)
         try:
-            page = context.new_page()
-            page.goto(viz_server.url + "/")
-            page.locator("#password").fill(PASSWORD)
-            page.locator("#password").press("Enter")
-            expect(page.get_by_role("heading", name="Studies", exact=True)).to_be_visible()
+            page = signed_in_page(context, viz_server)
             with context.expect_page() as opened:
                 page.get_by_role("link", name="3D view", exact=True).first.click()
             viewer = opened.value
@@ -54,3 +64,56 @@ def test_without_signing_in_the_3d_view_sends_the_browser_to_sign_in(
         expect(page.locator("#password")).to_be_visible()
     finally:
         context.close()
+
+
+def status(viewer: Page, participant: dict[str, Any]) -> Locator:
+    """The 3D page's status line when it shows ``participant``'s session (its code first)."""
+    return viewer.get_by_text(re.compile(f"^{re.escape(participant['code'])} · "))
+
+
+def test_the_3d_view_opens_on_the_session_pages_participant_and_follows_the_dashboard(
+    browser: Browser, viz_server: Server, shots: Path
+) -> None:
+    with connect(viz_server.url, TOKEN, timeout_s=30.0) as api:
+        study_id, _ = study_with_participant(api)
+        active = {"override_reason": "the 3D page's test"}
+        first = api.raw.enrol(
+            study_id,
+            condition_order=("active", "natural"),
+            task_order=("forward", "backward"),
+            **active,
+        ).json()
+        second, newest = (api.raw.enrol(study_id).json() for _ in range(2))
+        for _ in range(3):  # the first participant's practice ends: a block asks an interval
+            thrown = api.raw.submit_demonstration(first["id"], {"landing_distance_m": 1.0})
+            assert thrown.status_code == 201, thrown.text
+        context = new_context(browser, signed_in=False)
+        try:
+            page = signed_in_page(context, viz_server)
+            page.goto(viz_server.url + f"/#/participants/{second['id']}")
+            link = page.locator("#controls").get_by_role("link", name="3D view", exact=True)
+            expect(link).to_have_attribute("href", f"/viz/?participant={second['id']}")
+            top = page.get_by_role("navigation", name="Main").get_by_role("link", name="3D view")
+            expect(top).to_have_attribute("href", f"/viz/?participant={second['id']}")
+            with context.expect_page() as opened:
+                link.click()
+            viewer = opened.value
+            assert viewer.url == viz_server.url + f"/viz/?participant={second['id']}"
+            # The second participant's session, not the newest's.
+            expect(status(viewer, second)).to_be_visible(timeout=VIEWER_MS)
+            expect(status(viewer, newest)).to_have_count(0)
+            # The experimenter moves to the first participant's session page: the page follows.
+            page.goto(viz_server.url + f"/#/participants/{first['id']}")
+            expect(status(viewer, first)).to_be_visible(timeout=VIEWER_MS)
+            expect(status(viewer, second)).to_have_count(0)
+            thrown = api.raw.submit_demonstration(first["id"], {"landing_distance_m": 0.84})
+            assert thrown.status_code == 201, thrown.text
+            expect(viewer.get_by_text("last landing: 0.840 m")).to_be_visible(timeout=VIEWER_MS)
+            # The asked interval is named by its range in metres, never by a number (the
+            # scene's labels are drawn on the canvas: the screenshot shows them).
+            expect(viewer.get_by_text(re.compile(r"asked: \d\.\d\d–\d\.\d\d m"))).to_be_visible()
+            expect(viewer.get_by_text(re.compile(r"interval \d"))).to_have_count(0)
+            viewer.wait_for_function("() => document.querySelector('canvas') !== null")
+            screenshot(viewer, shots, "viz")
+        finally:
+            context.close()

@@ -13,7 +13,7 @@ from demoshape.sim.rollout import BallisticSimulator
 from demoshape.study.records import Throw
 from demoshape.viz import VizHandle
 from demoshape.viz.motion import REST_ARM, rest_hand, throw_motion
-from demoshape.viz.scene import LEGEND, interval_label_positions
+from demoshape.viz.scene import LEGEND, interval_label_positions, outline_bars
 from demoshape.viz.state import LatestThrow, current_landing, metres, state_of
 from viz.conftest import enrol_active_first, practise, wait_for
 
@@ -28,6 +28,15 @@ def test_interval_labels_alternate_between_two_rows_in_front() -> None:
     assert [round(x, 3) for x, _, _ in positions] == [0.35, 0.45, 0.55, 0.65]
     rows = [y for _, y, _ in positions]
     assert rows[0] == rows[2] < 0 and rows[1] == rows[3] < rows[0]
+
+
+def test_the_target_area_is_outlined_so_the_stripe_inside_shows() -> None:
+    bars = outline_bars(0.2, 0.6)
+    xs = sorted(round(p[0], 3) for p, _ in bars)
+    ys = sorted(round(p[1], 3) for p, _ in bars)
+    assert xs == [-0.1, 0.0, 0.0, 0.1] and ys == [-0.3, 0.0, 0.0, 0.3]
+    # Thin bars: together they cover less than a third of the area.
+    assert sum(d[0] * d[1] for _, d in bars) < 0.2 * 0.6 / 3
 
 
 def test_a_throw_without_a_trajectory_leaves_the_drawn_hand() -> None:
@@ -80,11 +89,12 @@ def test_the_page_labels_intervals_target_and_asked(
     wait_for(lambda: viz.state is not None and viz.state.target_interval is not None, 10.0)
     state = viz.state
     assert state is not None and state.target_interval is not None
-    texts = [label.text for label in viz.scene.interval_labels if label.visible]
-    # The paper's protocol: six intervals of 0.20 m from 0.30 m.
-    assert texts == [f"{a:.2f}–{a + 0.2:.2f} m" for a in (0.3, 0.5, 0.7, 0.9, 1.1, 1.3)]
     asked = metres(state.interval_range_m(state.target_interval))
-    assert viz.scene.asked_label.visible and viz.scene.asked_label.text == f"asked: {asked}"
+    texts = [label.text for label in viz.scene.interval_labels if label.visible]
+    # The paper's protocol: six intervals of 0.20 m from 0.30 m, the asked one marked.
+    named = [f"{a:.2f}–{a + 0.2:.2f} m" for a in (0.3, 0.5, 0.7, 0.9, 1.1, 1.3)]
+    named[state.target_interval] = f"asked: {asked}"
+    assert texts == named
     assert viz.scene.target_label.text == "target area"
     assert viz.scene.legend.content == LEGEND
     status = viz.scene.status.content

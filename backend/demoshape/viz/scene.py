@@ -36,14 +36,29 @@ _TARGET = (220, 38, 38)
 _BALL = (249, 115, 22)
 _NO_POINTS = viser.uplot.Series_Points(show=False)
 _NEAR_EDGE_M = _AREA_WIDTH / 2 + 0.03
-_ROW_M = 0.09
+_ROW_M = 0.12
+_OUTLINE_M = 0.02
+"""The width of the target area's red outline, which leaves the stripe inside it visible."""
 """The interval labels alternate between two rows in front of the strip, so they never touch."""
 LEGEND = (
     "**Floor**: grey stripes = the valid landing intervals, measured from the robot;"
-    " yellow = the interval asked for; red = the target area (fixed);"
+    " yellow = the interval asked for; red outline = the target area (fixed);"
     " blue disc = the last landing (grey: invalid)."
 )
 """The panel's key to the scene's colours."""
+
+
+def outline_bars(
+    length: float, width: float
+) -> tuple[tuple[tuple[float, float, float], tuple[float, float, float]], ...]:
+    """Centres and sizes of the four bars outlining a ``length`` x ``width`` area on the floor."""
+    z, h = _AREA_HEIGHT, 2 * _AREA_HEIGHT
+    return (
+        ((-length / 2, 0.0, z), (_OUTLINE_M, width, h)),
+        ((length / 2, 0.0, z), (_OUTLINE_M, width, h)),
+        ((0.0, -width / 2, z), (length + _OUTLINE_M, _OUTLINE_M, h)),
+        ((0.0, width / 2, z), (length + _OUTLINE_M, _OUTLINE_M, h)),
+    )
 
 
 def interval_label_positions(
@@ -81,8 +96,8 @@ class VizScene:
         self.simulator = BallisticSimulator()
         scene = server.scene
         scene.set_up_direction("+z")
-        server.initial_camera.position = (-0.4, -2.2, 1.3)
-        server.initial_camera.look_at = (0.55, 0.0, 0.35)
+        server.initial_camera.position = (0.45, -1.75, 1.05)
+        server.initial_camera.look_at = (0.95, 0.0, 0.2)
         scene.add_grid("/floor", width=5.0, height=3.0, cell_size=0.1, section_size=0.5)
         self.robot_frame = scene.add_frame(ROBOT_NODE, show_axes=False)
         self.robot = ViserUrdf(server, urdf_path(), root_node_name=ROBOT_NODE)
@@ -90,12 +105,11 @@ class VizScene:
         self.valid_area = scene.add_frame("/valid_area", show_axes=False)
         self.stripes: list[viser.BoxHandle] = []
         self.interval_labels: list[viser.LabelHandle] = []
-        self.asked_label = scene.add_label(
-            "/valid_area/asked", "", visible=False, anchor="bottom-center"
-        )
-        self.target_area = scene.add_box(
-            "/target_area", color=_TARGET, dimensions=(0.2, _AREA_WIDTH, _AREA_HEIGHT)
-        )
+        self.target_area = scene.add_frame("/target_area", show_axes=False)
+        self.target_outline = [
+            scene.add_box(f"/target_area/edge_{i}", color=_TARGET, position=p, dimensions=d)
+            for i, (p, d) in enumerate(outline_bars(0.2, _AREA_WIDTH))
+        ]
         self.target_label = scene.add_label(
             "/target_area/label",
             "target area",
@@ -185,15 +199,20 @@ class VizScene:
             stripe.visible = i < n
             stripe.color = _ASKED if i == state.target_interval else _STRIPES[i % 2]
         self._label_intervals(state, n)
-        self.target_area.position = (state.target_area_x_m, 0.0, _AREA_HEIGHT)
-        self.target_area.dimensions = (state.interval_m, _AREA_WIDTH, _AREA_HEIGHT)
+        self.target_area.position = (state.target_area_x_m, 0.0, 0.0)
+        for bar, (position, size) in zip(
+            self.target_outline, outline_bars(state.interval_m, _AREA_WIDTH), strict=True
+        ):
+            bar.position, bar.dimensions = position, size
 
     def _label_intervals(self, state: VizState, n: int) -> None:
-        """Each interval's range under its stripe; the asked one's above it, on the far side."""
+        """Each interval's range in front of its stripe, the asked one's marked "asked"."""
         low = state.valid_range_m[0]
         positions = interval_label_positions(low, state.interval_m, n)
         for i, position in enumerate(positions):
-            text = metres(state.interval_range_m(i))
+            text = ("asked: " if i == state.target_interval else "") + metres(
+                state.interval_range_m(i)
+            )
             if i == len(self.interval_labels):
                 self.interval_labels.append(
                     self.server.scene.add_label(
@@ -201,18 +220,13 @@ class VizScene:
                         text,
                         position=position,
                         anchor="top-center",
-                        font_screen_scale=0.75,
+                        font_screen_scale=0.85,
                     )
                 )
             label = self.interval_labels[i]
             label.text, label.position = text, position
         for i, label in enumerate(self.interval_labels):
             label.visible = i < n
-        asked = state.target_interval
-        self.asked_label.visible = asked is not None
-        if asked is not None:
-            self.asked_label.text = f"asked: {metres(state.interval_range_m(asked))}"
-            self.asked_label.position = (positions[asked][0], _NEAR_EDGE_M, 0.0)
 
     def _draw_landing(self, state: VizState) -> None:
         landing = state.landing

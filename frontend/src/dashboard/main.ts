@@ -6,6 +6,7 @@ import { h, replace } from "../dom";
 import { flush, onQueueChange, refusedHere, unsent } from "../queue";
 import { renderSession } from "./session";
 import { renderStudies, renderStudy } from "./studies";
+import { followInViz, vizLink } from "./viz-link";
 
 const root = document.getElementById("app") as HTMLElement;
 
@@ -40,7 +41,7 @@ function pendingNotice(): HTMLElement {
   return notice;
 }
 
-function layout(): HTMLElement {
+function layout(participantId: number | null): HTMLElement {
   const main = h("main", { id: "view" });
   replace(
     root,
@@ -53,7 +54,7 @@ function layout(): HTMLElement {
         { "aria-label": "Main" },
         h("a", { href: "#/studies" }, "Studies"),
         h("a", { href: "/docs", target: "_blank", rel: "noopener" }, "API docs"),
-        h("a", { href: "/viz/", target: "_blank", rel: "noopener" }, "3D view"),
+        vizLink(participantId),
         h(
           "button",
           {
@@ -123,9 +124,10 @@ async function route(): Promise<void> {
     renderLogin();
     return;
   }
-  const view = layout();
   const study = /^#\/studies\/(\d+)$/.exec(hash);
   const session = /^#\/participants\/(\d+)$/.exec(hash);
+  const view = layout(session ? Number(session[1]) : null);
+  if (session) followInViz(Number(session[1]));
   try {
     if (study) teardown = await renderStudy(view, Number(study[1]));
     else if (session) teardown = await renderSession(view, Number(session[1]));

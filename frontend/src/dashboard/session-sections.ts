@@ -9,6 +9,7 @@ import { histogram } from "../histogram";
 import { failed, intervalRange, unsentCount, version, type Page, type State } from "./session-page";
 import { confirmAction } from "./confirm-dialog";
 import { openVoid } from "./void-dialog";
+import { vizLink } from "./viz-link";
 
 function title(text: string | null): string {
   return text === null ? "" : text.charAt(0).toUpperCase() + text.slice(1);
@@ -295,7 +296,7 @@ export function renderControls(page: Page, s: State): void {
         ? null
         : h("button", { type: "button", id: "pause", onclick: () => act("pause") }, "Pause"),
     over ? null : h("button", { type: "button", class: "danger", id: "withdraw", onclick: () => void withdraw() }, "Withdraw participant"),
-    h("a", { href: "/viz/", target: "_blank", rel: "noopener" }, "3D view"),
+    vizLink(s.participant.id),
   );
 }
 
