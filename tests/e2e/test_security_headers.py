@@ -69,8 +69,9 @@ def test_pages_run_under_their_policy(browser: Browser, viz_server: Server) -> N
         expect(page.locator(".swagger-ui .opblock-body").first).to_be_visible()
         assert violations(page) == []
 
-        # The 3D page (viser's client unpacks itself, draws, and opens its WebSocket).
-        page.goto(server.url + "/viz/")
+        # The 3D page (viser's client unpacks itself, draws, and opens its WebSocket), on the
+        # participant, as the session page's "3D view" opens it.
+        page.goto(f"{server.url}/viz/?participant={participant['id']}")
         expect(page.get_by_text(participant["code"]).first).to_be_visible(timeout=60_000)
         page.wait_for_selector("canvas")
         assert violations(page) == []

@@ -36,14 +36,15 @@ def test_the_3d_view_opens_from_the_dashboard_and_shows_the_next_throw(
         context = new_context(browser, signed_in=False)
         try:
             page = signed_in_page(context, viz_server)
+            page.goto(viz_server.url + f"/#/participants/{participant['id']}")
+            top = page.get_by_role("navigation", name="Main")
             with context.expect_page() as opened:
-                page.get_by_role("link", name="3D view", exact=True).first.click()
+                top.get_by_role("link", name="3D view", exact=True).click()
             viewer = opened.value
             viewer.wait_for_load_state()
-            assert viewer.url == viz_server.url + "/viz/"
-            # The page follows the newest participant: its code is in the status text.
-            status = viewer.get_by_text(participant["code"]).first
-            expect(status).to_be_visible(timeout=VIEWER_MS)
+            assert viewer.url == viz_server.url + f"/viz/?participant={participant['id']}"
+            # The page shows the participant of the session page: its code is in the status.
+            expect(status(viewer, participant)).to_be_visible(timeout=VIEWER_MS)
             # The theme has arrived (it sets the status's text too): no share button.
             expect(viewer.locator("svg.tabler-icon-share")).to_have_count(0)
             thrown = api.raw.submit_demonstration(participant["id"], {"landing_distance_m": 1.234})
