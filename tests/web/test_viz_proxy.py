@@ -15,7 +15,8 @@ import pytest
 import websockets
 from websockets.asyncio.client import ClientConnection
 
-from demoshape.client import connect, paths
+from demoshape import client as rest
+from demoshape.client import paths
 from demoshape.web.viz_proxy import VIZ_POLICY
 from web.conftest import AUTH, TOKEN
 from web.server import Server
@@ -162,7 +163,7 @@ def test_the_socket_passes_frames_both_ways_and_closes_cleanly(server: Server) -
 
 
 def test_the_dashboard_tells_the_page_whom_to_follow(server: Server) -> None:
-    with connect(server.url, TOKEN, timeout_s=30.0) as api:
+    with rest.connect(server.url, TOKEN, timeout_s=30.0) as api:
         study = api.raw.create_study("paper-ballthrow")
         assert study.status_code == 201, study.text
         enrolled = api.raw.enrol(int(study.json()["id"]))
