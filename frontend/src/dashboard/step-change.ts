@@ -46,7 +46,7 @@ function toTell(previous: Step | null, next: Step | null, page: Page): string[] 
   if (next.kind === "questionnaire") return ["Hand over the questionnaire (the link and QR code are on this page)."];
   const lines: string[] = [];
   if (previous !== null && next.task !== previous.task) lines.push(`Now throw ${next.task ?? ""}.`);
-  if (next.kind === "familiarisation") lines.push(`Practice throws: try to land inside ${page.study.protocol.feature.low}–${page.study.protocol.feature.high} m.`);
+  if (next.kind === "familiarisation") lines.push(`Practice throws: try to land inside ${page.study.protocol.feature.low.toFixed(2)}–${page.study.protocol.feature.high.toFixed(2)} m.`);
   else if (briefingFor(page, next) !== null) lines.push("Read the briefing above to the participant.");
   else if (next.condition === "active") lines.push("The robot may now move between throws: throw from where it stands.");
   else lines.push("The robot stays where it is: throw as you like.");
