@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from clocks import Clock
 from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
@@ -19,7 +20,6 @@ from demoshape.store.database import Database
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
-from study.conftest import Clock
 
 
 def _participant(context: ServiceContext) -> int:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from clocks import Clock
 from demoshape.planning.exact import SolvedPolicy
 from demoshape.services import (
     demonstrations,
@@ -25,7 +26,6 @@ from demoshape.study.errors import (
 from demoshape.study.protocol import Geometry, PlannerSpec, Protocol, paper_ballthrow
 from demoshape.study.records import Throw
 from demoshape.study.steps import StepKind, plan_steps
-from study.conftest import Clock
 
 
 def _participant(

@@ -18,6 +18,7 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
+from clocks import Seconds
 from demoshape.client import paths
 from demoshape.services import accounts
 from demoshape.services.login_limits import LoginLimiter
@@ -27,24 +28,14 @@ from web.conftest import settings_for
 PASSWORD = "correct horse battery"
 
 
-class Clock:
-    """Seconds that move only when a test says so."""
-
-    def __init__(self) -> None:
-        self.now = 1000.0
-
-    def __call__(self) -> float:
-        return self.now
-
-
 @pytest.fixture
-def clock() -> Clock:
+def clock() -> Seconds:
     """The rate limit's clock."""
-    return Clock()
+    return Seconds()
 
 
 @pytest.fixture
-def app(tmp_path: Path, empty_database_url: str, clock: Clock) -> Iterator[FastAPI]:
+def app(tmp_path: Path, empty_database_url: str, clock: Seconds) -> Iterator[FastAPI]:
     """A started app on each backend whose rate limit runs on ``clock``."""
     application = create_app(settings_for(tmp_path, empty_database_url))
     application.state.context.login_limiter = LoginLimiter(clock=clock)
@@ -102,7 +93,7 @@ def checks(monkeypatch: pytest.MonkeyPatch, app: FastAPI) -> HashChecks:
     return watched
 
 
-def test_five_wrong_logins_then_429_until_the_window_frees(app: FastAPI, clock: Clock) -> None:
+def test_five_wrong_logins_then_429_until_the_window_frees(app: FastAPI, clock: Seconds) -> None:
     _fail(app, 5)
     refused = _login(app, "admin", "wrong")
     assert refused.status_code == 429

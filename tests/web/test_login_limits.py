@@ -2,20 +2,11 @@
 
 from __future__ import annotations
 
+from clocks import Seconds
 from demoshape.services.login_limits import Attempt, LoginLimiter, TooManyAttempts
 
 
-class Clock:
-    """Seconds that move only when a test says so."""
-
-    def __init__(self) -> None:
-        self.now = 1000.0
-
-    def __call__(self) -> float:
-        return self.now
-
-
-def _limiter(clock: Clock, **options: int) -> LoginLimiter:
+def _limiter(clock: Seconds, **options: int) -> LoginLimiter:
     return LoginLimiter(max_failures=5, window_s=30.0, clock=clock, **options)
 
 
@@ -25,7 +16,7 @@ def _fail(limiter: LoginLimiter, times: int, address: str = "a", user: str = "u"
 
 
 def test_five_attempts_then_refused_for_the_window() -> None:
-    clock = Clock()
+    clock = Seconds()
     limiter = _limiter(clock)
     _fail(limiter, 5)
     assert limiter.begin("a", "u") == TooManyAttempts(30)
@@ -38,7 +29,7 @@ def test_five_attempts_then_refused_for_the_window() -> None:
 
 
 def test_the_window_slides_one_slot_at_a_time() -> None:
-    clock = Clock()
+    clock = Seconds()
     limiter = _limiter(clock)
     for _ in range(5):
         _fail(limiter, 1)
@@ -51,7 +42,7 @@ def test_the_window_slides_one_slot_at_a_time() -> None:
 
 
 def test_refused_attempts_do_not_extend_the_block() -> None:
-    clock = Clock()
+    clock = Seconds()
     limiter = _limiter(clock)
     _fail(limiter, 5)
     for _ in range(29):
@@ -62,14 +53,14 @@ def test_refused_attempts_do_not_extend_the_block() -> None:
 
 
 def test_an_attempt_counts_when_it_starts() -> None:
-    limiter = _limiter(Clock())
+    limiter = _limiter(Seconds())
     begun = [limiter.begin("a", "u") for _ in range(5)]  # none has finished
     assert all(isinstance(attempt, Attempt) for attempt in begun)
     assert isinstance(limiter.begin("a", "u"), TooManyAttempts)
 
 
 def test_a_success_forgets_the_failures() -> None:
-    limiter = _limiter(Clock())
+    limiter = _limiter(Seconds())
     _fail(limiter, 4)
     attempt = limiter.begin("a", "u")
     assert isinstance(attempt, Attempt)
@@ -79,7 +70,7 @@ def test_a_success_forgets_the_failures() -> None:
 
 
 def test_an_attempt_given_back_does_not_count() -> None:
-    limiter = _limiter(Clock())
+    limiter = _limiter(Seconds())
     _fail(limiter, 4)
     attempt = limiter.begin("a", "u")
     assert isinstance(attempt, Attempt)
@@ -89,7 +80,7 @@ def test_an_attempt_given_back_does_not_count() -> None:
 
 
 def test_keys_are_address_and_username() -> None:
-    limiter = _limiter(Clock())
+    limiter = _limiter(Seconds())
     _fail(limiter, 5)
     _fail(limiter, 5, address="b")
     _fail(limiter, 5, user="v")
@@ -98,7 +89,7 @@ def test_keys_are_address_and_username() -> None:
 
 
 def test_past_max_keys_the_least_recently_tried_are_forgotten() -> None:
-    limiter = _limiter(Clock(), max_keys=2)
+    limiter = _limiter(Seconds(), max_keys=2)
     _fail(limiter, 5, user="first")
     _fail(limiter, 5, user="second")
     assert isinstance(limiter.begin("a", "first"), TooManyAttempts)  # now the most recent

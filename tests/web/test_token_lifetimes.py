@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from clocks import Clock
 from demoshape.client import ApiClient, bearer, paths
 from demoshape.services import users
 from demoshape.store.types import utc_now
@@ -23,24 +24,10 @@ PASSWORD = "a long enough password"
 TTL_S = 600
 
 
-class Clock:
-    """A UTC clock that moves only when a test says so."""
-
-    def __init__(self) -> None:
-        self.now = utc_now()
-
-    def __call__(self) -> datetime:
-        return self.now
-
-    def advance(self, seconds: float) -> None:
-        """Move on by ``seconds``."""
-        self.now += timedelta(seconds=seconds)
-
-
 @pytest.fixture
 def clock() -> Clock:
     """The service context's clock."""
-    return Clock()
+    return Clock(utc_now())
 
 
 @pytest.fixture
