@@ -11,4 +11,7 @@ import pytest
 
 PAPER_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "paper-ballthrow"
 FORWARD = PAPER_DATA / "forward"
-needs_shared = pytest.mark.skipif(not FORWARD.is_dir(), reason="../shared is absent")
+BACKWARD = PAPER_DATA / "backward"
+needs_shared = pytest.mark.skipif(
+    not (FORWARD.is_dir() and BACKWARD.is_dir()), reason="../shared is absent"
+)

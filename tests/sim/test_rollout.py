@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from demoshape.sim.kinematics import hand_positions
-from demoshape.sim.parametric import swing_trajectory
+from demoshape.sim.parametric import BACKWARD_STYLE, swing_trajectory
 from demoshape.sim.release import ReleaseRule
 from demoshape.sim.rollout import (
+    DEFAULT_CONFIG,
     BallisticSimulator,
-    ThrowConfig,
     closed_form_landing_distance,
     release_of,
 )
+from demoshape.sim.tasks import task_config
 
 
 @pytest.mark.parametrize("effort", [0.3, 0.6, 1.0])
@@ -56,15 +59,17 @@ def test_release_leaves_from_the_hand(simulator: BallisticSimulator) -> None:
 
 def test_a_slower_time_base_throws_shorter() -> None:
     q = swing_trajectory(0.8)
-    slow = ThrowConfig(period_s=0.14)
+    slow = replace(DEFAULT_CONFIG, release=replace(DEFAULT_CONFIG.release, period_s=0.14))
     assert closed_form_landing_distance(q, slow) < closed_form_landing_distance(q) - 0.2
 
 
 def test_last_sample_rule_uses_the_end_of_the_trajectory() -> None:
     q = swing_trajectory(1.0)
-    release = release_of(q, ThrowConfig(rule=ReleaseRule.LAST_SAMPLE))
+    last = replace(DEFAULT_CONFIG.release, rule=ReleaseRule.LAST_SAMPLE)
+    release = release_of(q, replace(DEFAULT_CONFIG, release=last))
     assert release.index == len(q) - 1
-    assert release.velocity == pytest.approx(np.zeros(3))  # the arm holds still at the end
+    # the arm holds still at the end: only the push speed is left
+    assert release.velocity == pytest.approx([DEFAULT_CONFIG.release.push_speed_m_s, 0.0, 0.0])
 
 
 @pytest.mark.parametrize(
@@ -73,3 +78,15 @@ def test_last_sample_rule_uses_the_end_of_the_trajectory() -> None:
 def test_rejects_malformed_trajectories(simulator: BallisticSimulator, bad: np.ndarray) -> None:
     with pytest.raises(ValueError):
         simulator.throw(bad)
+
+
+def test_a_backward_throw_lands_behind_the_robot_measured_along_the_throw() -> None:
+    backward = task_config("backward")
+    q = swing_trajectory(0.8, BACKWARD_STYLE)
+    with BallisticSimulator(backward) as sim:
+        outcome = sim.throw(q, base_x=0.5)
+    assert outcome.flight.landing_point[0] < 0.5 - 0.3
+    assert outcome.landing_distance_m == pytest.approx(0.5 - outcome.flight.landing_point[0])
+    assert outcome.landing_distance_m == pytest.approx(
+        closed_form_landing_distance(q, backward), abs=0.01
+    )

@@ -15,13 +15,9 @@ from demoshape.sim.kinematics import (
     hand_trajectory,
 )
 from demoshape.sim.model import PepperModel, load_pepper
-from demoshape.sim.release import SAMPLE_PERIOD_S, Release, ReleaseRule
-from demoshape.sim.rollout import (
-    BallisticSimulator,
-    ThrowConfig,
-    ThrowOutcome,
-    closed_form_landing_distance,
-)
+from demoshape.sim.release import Release, ReleaseModel, ReleaseRule
+from demoshape.sim.rollout import BallisticSimulator, ThrowOutcome, closed_form_landing_distance
+from demoshape.sim.tasks import ThrowConfig, UncalibratedTaskError, task_config
 from demoshape.sim.teacher import SimulatedTeacher, TeacherProfile, Throw, draw_profile
 from demoshape.sim.urdf import urdf_path
 
@@ -30,24 +26,26 @@ __all__ = [
     "BALL_MASS_KG",
     "BALL_RADIUS_M",
     "RECORDED_POSTURE",
-    "SAMPLE_PERIOD_S",
     "TRAJECTORY_JOINTS",
     "BallisticSimulator",
     "Flight",
     "LegPosture",
     "PepperModel",
     "Release",
+    "ReleaseModel",
     "ReleaseRule",
     "SimulatedTeacher",
     "TeacherProfile",
     "Throw",
     "ThrowConfig",
     "ThrowOutcome",
+    "UncalibratedTaskError",
     "closed_form_landing_distance",
     "draw_profile",
     "hand_positions",
     "hand_trajectory",
     "load_pepper",
     "projectile_landing",
+    "task_config",
     "urdf_path",
 ]

@@ -1,79 +1,116 @@
-"""Calibration of the simulation against the paper's recordings (§IV-B, forward throws).
+"""Calibration of the simulation against the paper's recordings (§IV-B), one task at a time.
 
-Two values are not recorded. The leg posture of the robot during the recordings is fitted to
-the recorded hand positions (:func:`fit_leg_posture`). The time base of the 30-sample
-trajectories (see :mod:`.release`) is chosen to minimise the median absolute error between
-the closed-form landing of each replayed throw and its measured landing distance (median,
-because some recordings miss the fast part of the throw).
+Two things are not recorded. The leg posture of the robot during the recordings is fitted to
+the recorded hand positions (:func:`fit_leg_posture`). The release model's three numbers (time
+base, push speed, launch elevation; :mod:`.release`) are fitted to the measured landing
+distances of a task's throws (:func:`fit_release`), with the closed-form flight.
+
+The fit minimises the mean absolute error between replayed and measured landings **plus** the
+1-Wasserstein distance between their distributions. The error alone is not enough: the 30
+samples of a recording determine its landing only in part, so the fit that minimises the error
+shrinks every landing toward the mean (a constant push, a slow time base) and the simulated
+throws would then span too little of the landing area to teach or test anything. The
+Wasserstein term holds the simulated landings' spread to the measured one. The price: the fit
+accepts a slightly larger error (forward about 0.01 m) than the error-only optimum.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import least_squares, minimize_scalar
-from scipy.stats import spearmanr
+from scipy.optimize import least_squares, minimize
 
-from demoshape.sim.ballistics import projectile_landing
-from demoshape.sim.kinematics import RECORDED_POSTURE, LegPosture, hand_positions
-from demoshape.sim.release import ReleaseRule, release_from_hand_path
+from demoshape.sim.ballistics import BALL_RADIUS_M, GRAVITY_M_S2
+from demoshape.sim.kinematics import LegPosture, hand_positions
+from demoshape.sim.release import ReleaseModel, ReleaseRule, checked_path, releasing_interval
 
-
-@dataclass(frozen=True)
-class PeriodFit:
-    """A fitted sample period and how well the replayed throws then land."""
-
-    period_s: float
-    median_abs_error_m: float
-    mean_abs_error_m: float
-    median_error_m: float
-    spearman: float
-    n_throws: int
+PERIOD_BOUNDS_S = (0.02, 0.3)
+"""30 samples over 0.6 s to 9 s: the range of plausible time bases of a recorded throw."""
+PUSH_BOUNDS_M_S = (0.0, 3.0)
+ELEVATION_BOUNDS_RAD = (0.0, math.radians(60.0))
 
 
-def replayed_landings(
-    hand_paths: Sequence[NDArray[np.float64]], period_s: float, rule: ReleaseRule
+@dataclass(frozen=True, eq=False)
+class ReleasePoints:
+    """Per hand path: where the releasing interval ends and the hand's step along the throw."""
+
+    positions: NDArray[np.float64]
+    steps_m: NDArray[np.float64]
+    direction: int
+
+
+def release_points(
+    hand_paths: Sequence[ArrayLike],
+    direction: int,
+    rule: ReleaseRule = ReleaseRule.PEAK_TASK_SPEED,
+) -> ReleasePoints:
+    """The releasing interval of each path; it does not depend on the fitted numbers."""
+    probe = ReleaseModel(period_s=1.0, direction=direction, rule=rule)
+    positions, steps = [], []
+    for hand_path in hand_paths:
+        path = checked_path(hand_path)
+        interval, step = releasing_interval(path, probe)
+        positions.append(path[interval + 1])
+        steps.append(step)
+    return ReleasePoints(np.array(positions), np.array(steps), direction)
+
+
+def closed_form_distances(
+    points: ReleasePoints, period_s: float, push_speed_m_s: float, elevation_rad: float
 ) -> NDArray[np.float64]:
-    """Closed-form landing distances of hand paths (robot at x = 0) for one sample period."""
-    out = np.empty(len(hand_paths))
-    for i, path in enumerate(hand_paths):
-        release = release_from_hand_path(path, period_s, rule)
-        out[i] = projectile_landing(release.position, release.velocity)[0][0]
-    return out
+    """Landing distances (m, along the throw, robot at x = 0) of drag-free flights."""
+    speed = points.steps_m / period_s + push_speed_m_s
+    up = speed * math.sin(elevation_rad)
+    height = points.positions[:, 2] - BALL_RADIUS_M
+    time = (up + np.sqrt(up**2 + 2 * GRAVITY_M_S2 * height)) / GRAVITY_M_S2
+    start = points.direction * points.positions[:, 0]
+    return np.asarray(start + speed * math.cos(elevation_rad) * time, dtype=np.float64)
 
 
-def fit_sample_period(
-    joint_trajectories: Sequence[ArrayLike],
+def calibration_loss(simulated: ArrayLike, measured: ArrayLike) -> float:
+    """Mean absolute error plus the 1-Wasserstein distance of the two samples (m)."""
+    s = np.asarray(simulated, dtype=np.float64)
+    m = np.asarray(measured, dtype=np.float64)
+    return float(np.mean(np.abs(s - m)) + np.mean(np.abs(np.sort(s) - np.sort(m))))
+
+
+def _grid(points: ReleasePoints, measured: NDArray[np.float64]) -> NDArray[np.float64]:
+    best, best_loss = np.zeros(3), math.inf
+    for period in np.geomspace(*PERIOD_BOUNDS_S, 24):
+        for push in np.linspace(*PUSH_BOUNDS_M_S, 31):
+            for elevation in np.linspace(*ELEVATION_BOUNDS_RAD, 13):
+                loss = calibration_loss(
+                    closed_form_distances(points, period, push, elevation), measured
+                )
+                if loss < best_loss:
+                    best, best_loss = np.array([period, push, elevation]), loss
+    return best
+
+
+def fit_release(
+    hand_paths: Sequence[ArrayLike],
     landing_distances_m: ArrayLike,
-    rule: ReleaseRule = ReleaseRule.PEAK_FORWARD_SPEED,
-    posture: LegPosture = RECORDED_POSTURE,
-    bounds_s: tuple[float, float] = (0.02, 0.3),
-) -> PeriodFit:
-    """Fit the sample period to measured landings: a grid, then a bounded refinement."""
+    direction: int,
+    rule: ReleaseRule = ReleaseRule.PEAK_TASK_SPEED,
+) -> ReleaseModel:
+    """The release model that best replays a task's throws (module docstring): a grid, then
+    a bounded Nelder-Mead refinement of the three numbers."""
     measured = np.asarray(landing_distances_m, dtype=np.float64)
-    if len(joint_trajectories) != len(measured) or len(measured) == 0:
-        raise ValueError("one measured landing per trajectory, at least one")
-    paths = [hand_positions(q, posture) for q in joint_trajectories]
+    if len(hand_paths) != len(measured) or len(measured) < 2:
+        raise ValueError("one measured landing per hand path, at least two")
+    points = release_points(hand_paths, direction, rule)
 
-    def loss(period: float) -> float:
-        return float(np.median(np.abs(replayed_landings(paths, period, rule) - measured)))
+    def loss(x: NDArray[np.float64]) -> float:
+        return calibration_loss(closed_form_distances(points, *x), measured)
 
-    grid = np.geomspace(*bounds_s, 60)
-    best = int(np.argmin([loss(p) for p in grid]))
-    lo, hi = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
-    period = float(minimize_scalar(loss, bounds=(lo, hi), method="bounded").x)
-    error = replayed_landings(paths, period, rule) - measured
-    return PeriodFit(
-        period_s=period,
-        median_abs_error_m=float(np.median(np.abs(error))),
-        mean_abs_error_m=float(np.mean(np.abs(error))),
-        median_error_m=float(np.median(error)),
-        spearman=float(spearmanr(error + measured, measured)[0]),
-        n_throws=len(measured),
-    )
+    bounds = [PERIOD_BOUNDS_S, PUSH_BOUNDS_M_S, ELEVATION_BOUNDS_RAD]
+    refined = minimize(loss, _grid(points, measured), method="Nelder-Mead", bounds=bounds)
+    period, push, elevation = (float(v) for v in refined.x)
+    return ReleaseModel(period, push, elevation, direction, rule)
 
 
 @dataclass(frozen=True)

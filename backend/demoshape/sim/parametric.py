@@ -1,12 +1,19 @@
-"""A parametric overhand throw of Pepper's right arm, and its inversion for a landing distance.
+"""A parametric throw of Pepper's right arm, per task, and its inversion for a landing distance.
 
-The throw is sampled like the paper's recordings (30 samples, one every
-:data:`~demoshape.sim.release.SAMPLE_PERIOD_S`): the arm holds a wind-up pose, swings the
-shoulder forward while the elbow opens, with steps growing 0.5 : 1 : 8.5 up to the release
-pose (a flick: the recorded throws often make their fastest move in a single sample), then
-follows through with shrinking steps and holds. The fastest step ends at the release
-pose, so the default release rule releases the ball there; the swing's size (``effort``)
-sets the release speed and hence, monotonically, the landing distance.
+The throw is sampled like the paper's recordings (30 samples, one every time base of the
+task's release model): the arm holds a wind-up pose, swings the shoulder along the throw
+while the elbow opens, with steps growing 0.5 : 1 : 8.5 up to the release pose (a flick: the
+recorded throws often make their fastest move in a single sample), then follows through with
+shrinking steps and holds. The fastest step ends at the release pose, so the task's release
+rule releases the ball there; the swing's size (``effort``) sets the release speed and hence,
+monotonically, the landing distance. Forward (:data:`FORWARD_STYLE`) the shoulder swings down
+in front of the robot, the arm straightening; backward (:data:`BACKWARD_STYLE`) it swings up
+and over. A harder throw lets go later in the swing (``release_shift_rad``): forward nearer
+the horizontal, where the hand moves most along the throw; backward further over the head.
+A weak backward throw thus lets go with the hand still in front of the robot, the only way a
+backward throw lands short: the backward release model's push speed alone carries a ball
+released overhead 0.8 m. The range each style reaches with its task's calibrated throw
+(:func:`landing_range`): forward 0.22 m to 3.19 m, backward 0.30 m to 2.09 m.
 """
 
 from __future__ import annotations
@@ -18,7 +25,8 @@ from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from demoshape.sim.kinematics import ARM_JOINTS
-from demoshape.sim.rollout import DEFAULT_CONFIG, ThrowConfig, closed_form_landing_distance
+from demoshape.sim.rollout import DEFAULT_CONFIG, closed_form_landing_distance
+from demoshape.sim.tasks import ThrowConfig, UncalibratedTaskError
 from demoshape.sim.urdf import joint_specs
 
 N_SAMPLES = 30
@@ -31,16 +39,18 @@ FOLLOW_THROUGH_STEPS = (2.0, 0.8, 0.2)
 class ThrowStyle:
     """A way to throw: the release pose, the swing's sizes and when the swing starts.
 
-    Defaults: the arm raised above the shoulder with the elbow half bent, the pose the
-    paper's recorded throws pass through (RElbowYaw and RWristYaw as recorded). At full
-    effort the shoulder swings ``shoulder_swing_rad`` and the elbow opens
-    ``elbow_swing_rad`` before the release; the trajectory is clipped to the joint limits.
+    Defaults (the forward throw): the arm raised in front of the shoulder, nearly straight
+    at the release (RElbowYaw and RWristYaw as the paper's recorded throws hold them). At
+    full effort the shoulder swings ``shoulder_swing_rad`` and the elbow opens
+    ``elbow_swing_rad`` before the release; the release pose's shoulder pitch moves by
+    ``release_shift_rad`` times the effort; the trajectory is clipped to the joint limits.
     """
 
-    shoulder_pitch_rad: float = -1.25
-    elbow_roll_rad: float = 0.70
-    shoulder_swing_rad: float = 0.75
-    elbow_swing_rad: float = 0.80
+    shoulder_pitch_rad: float = -1.4
+    elbow_roll_rad: float = 0.10
+    shoulder_swing_rad: float = 1.8
+    elbow_swing_rad: float = 1.0
+    release_shift_rad: float = 0.9
     shoulder_roll_rad: float = -0.01
     elbow_yaw_rad: float = 1.53
     wrist_yaw_rad: float = -1.51
@@ -68,7 +78,8 @@ def swing_trajectory(effort: float, style: ThrowStyle = ThrowStyle()) -> NDArray
         raise ValueError("the swing must fit in the 30 samples")
     progress = _profile(effort, style)
     q = np.empty((N_SAMPLES, 6))
-    q[:, 0] = style.shoulder_pitch_rad + style.shoulder_swing_rad * progress
+    release_pitch = style.shoulder_pitch_rad + style.release_shift_rad * effort
+    q[:, 0] = release_pitch + style.shoulder_swing_rad * progress
     q[:, 1] = style.shoulder_roll_rad
     q[:, 2] = style.elbow_yaw_rad
     q[:, 3] = style.elbow_roll_rad - style.elbow_swing_rad * progress
@@ -78,6 +89,30 @@ def swing_trajectory(effort: float, style: ThrowStyle = ThrowStyle()) -> NDArray
     for j, name in enumerate(ARM_JOINTS):
         q[:, j] = np.clip(q[:, j], specs[name].lower, specs[name].upper)
     return q
+
+
+FORWARD_STYLE = ThrowStyle()
+BACKWARD_STYLE = ThrowStyle(
+    shoulder_pitch_rad=0.0,
+    elbow_roll_rad=0.10,
+    shoulder_swing_rad=-2.2,
+    elbow_swing_rad=0.0,
+    release_shift_rad=-2.0,
+)
+TASK_STYLES = {"forward": FORWARD_STYLE, "backward": BACKWARD_STYLE}
+
+
+def task_style(task: str) -> ThrowStyle:
+    """The parametric throw of a task ("forward" or "backward")."""
+    try:
+        return TASK_STYLES[task]
+    except KeyError:
+        raise UncalibratedTaskError(task) from None
+
+
+def style_for(config: ThrowConfig) -> ThrowStyle:
+    """The parametric throw that throws along ``config``'s direction."""
+    return FORWARD_STYLE if config.direction > 0 else BACKWARD_STYLE
 
 
 def landing_range(

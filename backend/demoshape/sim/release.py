@@ -1,37 +1,69 @@
-"""When and how the ball leaves Pepper's hand, from a sampled hand path.
+"""When and how the ball leaves Pepper's hand, from a sampled hand path (§IV-B.1).
 
-The paper's trajectories are 30 samples per throw (§IV-B.1) with no time stamps. Their time
-base, :data:`SAMPLE_PERIOD_S`, is calibrated against the measured landing distances of the
-paper's 408 forward throws by :func:`demoshape.sim.calibration.fit_sample_period`.
+The paper's trajectories are 30 samples per throw with no time stamps, and they often miss the
+fast part of the throw: many recorded hands barely move, yet their balls landed 0.6 m to 1.1 m
+away. A release model with three named physical numbers, fitted per task to the measured
+landings (:mod:`demoshape.sim.calibration`), turns a hand path into the ball's release:
 
-The recorded throws are fast at one moment (often the first samples) and slow at the end: a
-release at the last sample would land every recorded throw within 0.3 m of the robot (mean
-0.12 m, against a measured 0.94 m). The default rule therefore releases the ball at the end
-of the sampled interval where the hand moves forward (+x, towards the landing area) fastest:
-the ball rests in the hand and flies on once the hand stops speeding forward. Of the rules
-tried on the recordings (fastest interval in any direction, farthest-throwing interval,
-fixed launch angle), this one reproduces the measured landings best for its simplicity.
-:attr:`ReleaseRule.LAST_SAMPLE` releases at the end of the trajectory instead, for
-trajectories made to end at the release.
+- the **time base** ``period_s``: the time between two samples;
+- the **push speed** ``push_speed_m_s``: the release speed the recording does not show (the
+  flick that happens between samples), added to the hand's own speed;
+- the **launch elevation** ``elevation_rad``: the angle above the horizontal the ball leaves at.
+
+The ball leaves along the task's direction (``direction``: +1 forward, the robot's +x; -1
+backward, behind the robot): at the end of the sampled interval where the hand moves fastest
+along that direction (the ball rests in the hand and flies on once the hand stops speeding
+along the throw), with speed ``max(step along the direction, 0) / period_s + push_speed_m_s``,
+in the vertical plane of the throw. The price of that simplicity: the hand's sideways and
+vertical motion do not steer the ball, so every simulated throw lands on the robot's x axis.
+:attr:`ReleaseRule.LAST_SAMPLE` releases at the end of the trajectory instead, for trajectories
+made to end at the release.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-SAMPLE_PERIOD_S = 0.0750
-"""Time between two of the 30 samples of a throw (s), fitted to the paper's landings."""
-
 
 class ReleaseRule(StrEnum):
-    """Which sampled interval releases the ball (its end point and its mean velocity)."""
+    """Which sampled interval releases the ball."""
 
-    PEAK_FORWARD_SPEED = "peak-forward-speed"
+    PEAK_TASK_SPEED = "peak-task-speed"
     LAST_SAMPLE = "last-sample"
+
+
+@dataclass(frozen=True)
+class ReleaseModel:
+    """The named numbers of a release (see the module docstring); defaults: no push, level."""
+
+    period_s: float
+    push_speed_m_s: float = 0.0
+    elevation_rad: float = 0.0
+    direction: int = 1
+    rule: ReleaseRule = ReleaseRule.PEAK_TASK_SPEED
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.period_s) and self.period_s > 0):
+            raise ValueError("the sample period must be positive")
+        if not (math.isfinite(self.push_speed_m_s) and self.push_speed_m_s >= 0):
+            raise ValueError("the push speed must not be negative")
+        if not (math.isfinite(self.elevation_rad) and abs(self.elevation_rad) < math.pi / 2):
+            raise ValueError("the launch elevation must lie within (-90, 90) degrees")
+        if self.direction not in (1, -1):
+            raise ValueError("the task direction is +1 (forward) or -1 (backward)")
+        object.__setattr__(self, "rule", ReleaseRule(self.rule))
+
+    def launch_velocity(self, speed_m_s: float) -> NDArray[np.float64]:
+        """The ball's velocity (world frame) for a release speed, along the task's direction."""
+        horizontal = speed_m_s * math.cos(self.elevation_rad)
+        return np.array(
+            [self.direction * horizontal, 0.0, speed_m_s * math.sin(self.elevation_rad)]
+        )
 
 
 @dataclass(frozen=True)
@@ -44,32 +76,35 @@ class Release:
     velocity: NDArray[np.float64]
 
 
-def release_from_hand_path(
-    hand_path: ArrayLike,
-    period_s: float = SAMPLE_PERIOD_S,
-    rule: ReleaseRule = ReleaseRule.PEAK_FORWARD_SPEED,
-) -> Release:
-    """The release from a hand path (n >= 2 samples of x, y, z, one every ``period_s``).
-
-    The velocity is the mean over the releasing interval (backward difference); the position
-    is the hand at the end of it.
-    """
+def checked_path(hand_path: ArrayLike) -> NDArray[np.float64]:
+    """A hand path as n >= 2 finite samples of x, y, z (extra columns dropped)."""
     path = np.asarray(hand_path, dtype=np.float64)
     if path.ndim != 2 or path.shape[0] < 2 or path.shape[1] < 3:
         raise ValueError("a hand path needs at least two samples of x, y, z")
     if not np.all(np.isfinite(path[:, :3])):
         raise ValueError("a hand path must be finite")
-    if not period_s > 0:
-        raise ValueError("the sample period must be positive")
-    steps = np.diff(path[:, :3], axis=0)
-    if rule is ReleaseRule.PEAK_FORWARD_SPEED:
-        interval = int(np.argmax(steps[:, 0]))
+    return path[:, :3]
+
+
+def releasing_interval(path: NDArray[np.float64], model: ReleaseModel) -> tuple[int, float]:
+    """The releasing interval's index and the hand's step along the throw in it (m, >= 0)."""
+    along = model.direction * np.diff(path[:, 0])
+    if model.rule is ReleaseRule.PEAK_TASK_SPEED:
+        interval = int(np.argmax(along))
     else:
-        interval = len(steps) - 1
+        interval = len(along) - 1
+    return interval, max(float(along[interval]), 0.0)
+
+
+def release_from_hand_path(hand_path: ArrayLike, model: ReleaseModel) -> Release:
+    """The release from a hand path sampled every ``model.period_s`` (module docstring)."""
+    path = checked_path(hand_path)
+    interval, step = releasing_interval(path, model)
     end = interval + 1
+    speed = step / model.period_s + model.push_speed_m_s
     return Release(
         index=end,
-        time_s=end * period_s,
-        position=path[end, :3].copy(),
-        velocity=steps[interval] / period_s,
+        time_s=end * model.period_s,
+        position=path[end].copy(),
+        velocity=model.launch_velocity(speed),
     )

@@ -1,8 +1,10 @@
 """A throw: replay a joint trajectory on Pepper's arm, release the ball, fly it, measure.
 
 The arm is taken to reach each sampled joint value (kinematic replay; the paper's BC actions
-are joint targets, §IV-B.1). The landing distance is measured from the robot's standing
-position along its x axis (§IV-B.1), the robot facing the world's +x axis from ``base_x``.
+are joint targets, §IV-B.1). The robot faces the world's +x axis from ``base_x``; the landing
+distance is measured from its standing position along the task's direction (§IV-B.1): along
++x forward, along -x for the backward task, where the pybullet ball touches the floor. A ball
+that lands on the wrong side of the robot has a negative distance; nothing clips it.
 """
 
 from __future__ import annotations
@@ -13,22 +15,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from demoshape.sim.ballistics import TIME_STEP_S, BallFlightSimulator, Flight, projectile_landing
-from demoshape.sim.kinematics import RECORDED_POSTURE, LegPosture, hand_positions
-from demoshape.sim.release import SAMPLE_PERIOD_S, Release, ReleaseRule, release_from_hand_path
+from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.release import Release, release_from_hand_path
 from demoshape.sim.resource import PybulletResource
+from demoshape.sim.tasks import ThrowConfig, task_config
 
-
-@dataclass(frozen=True)
-class ThrowConfig:
-    """How a joint trajectory becomes a release: time base, release rule, leg posture."""
-
-    period_s: float = SAMPLE_PERIOD_S
-    rule: ReleaseRule = ReleaseRule.PEAK_FORWARD_SPEED
-    posture: LegPosture = RECORDED_POSTURE
-
-
-DEFAULT_CONFIG = ThrowConfig()
-"""The calibrated time base, the peak-forward-speed release and the recorded leg posture."""
+DEFAULT_CONFIG = task_config("forward")
+"""The forward task's calibrated throw."""
 
 
 @dataclass(frozen=True)
@@ -55,20 +48,20 @@ def release_of(
 ) -> Release:
     """The ball's release for a joint trajectory (n x 5 or n x 6), in the world frame."""
     path = hand_positions(_checked(joint_trajectory), config.posture, base_x)
-    return release_from_hand_path(path, config.period_s, config.rule)
+    return release_from_hand_path(path, config.release)
 
 
 def closed_form_landing_distance(
     joint_trajectory: ArrayLike, config: ThrowConfig = DEFAULT_CONFIG
 ) -> float:
-    """Landing distance (m) of a drag-free flight in closed form, without pybullet.
+    """Landing distance (m, along the task) of a drag-free flight in closed form, no pybullet.
 
     Agrees with :meth:`BallisticSimulator.throw` to a few millimetres; used where many
     throws must be evaluated (inverting a throw, calibrating the time base).
     """
     release = release_of(joint_trajectory, config)
     point, _ = projectile_landing(release.position, release.velocity)
-    return float(point[0])
+    return float(config.direction * point[0])
 
 
 class BallisticSimulator(PybulletResource):
@@ -87,10 +80,10 @@ class BallisticSimulator(PybulletResource):
         """Replay ``joint_trajectory`` with the robot standing at ``base_x`` and fly the ball."""
         q = _checked(joint_trajectory)
         path = hand_positions(q, self.config.posture, base_x)
-        release = release_from_hand_path(path, self.config.period_s, self.config.rule)
+        release = release_from_hand_path(path, self.config.release)
         flight = self._flight.fly(release.position, release.velocity)
         return ThrowOutcome(
-            landing_distance_m=float(flight.landing_point[0] - base_x),
+            landing_distance_m=float(self.config.direction * (flight.landing_point[0] - base_x)),
             release=release,
             flight=flight,
             hand_path=path,

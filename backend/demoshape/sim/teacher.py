@@ -5,7 +5,8 @@ target area (active collection), they aim at its distance; otherwise (natural co
 they aim at their comfortable distance inside the valid area. The realised intent is the aim
 plus the bias plus Gaussian noise; the teacher then produces the parametric throw
 (:mod:`demoshape.sim.parametric`) in their own style whose ball lands there, and the throw is
-flown in pybullet.
+flown in pybullet. A teacher throws along its throw configuration's task direction, in that task's
+style (:func:`~demoshape.sim.parametric.style_for`).
 
 Population defaults: the natural distance is drawn from N(1.00 m, 0.13 m) and the natural
 spread is 0.14 m, the mean and the spread of the 17 participants' natural-condition means
@@ -16,18 +17,25 @@ spread (0.10 m) and the bias scale (0.05 m) are assumptions.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.sim.kinematics import hand_trajectory
-from demoshape.sim.parametric import ThrowStyle, effort_for_distance, swing_trajectory
+from demoshape.sim.parametric import (
+    FORWARD_STYLE,
+    ThrowStyle,
+    effort_for_distance,
+    style_for,
+    swing_trajectory,
+)
 from demoshape.sim.resource import PybulletResource
-from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator, ThrowConfig
+from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator
+from demoshape.sim.tasks import ThrowConfig
 
 VALID_RANGE_M = (0.3, 1.5)
-"""The valid landing area of the forward task (§IV-B.1)."""
+"""The valid landing area of both tasks (§IV-B.1)."""
 
 
 @dataclass(frozen=True)
@@ -38,7 +46,7 @@ class TeacherProfile:
     bias_m: float = 0.0
     natural_spread_m: float = 0.14
     aim_spread_m: float = 0.10
-    style: ThrowStyle = field(default_factory=ThrowStyle)
+    style: ThrowStyle = FORWARD_STYLE
 
     def __post_init__(self) -> None:
         for name in ("natural_distance_m", "bias_m", "natural_spread_m", "aim_spread_m"):
@@ -48,18 +56,19 @@ class TeacherProfile:
             raise ValueError("spreads must not be negative")
 
 
-def draw_profile(rng: np.random.Generator) -> TeacherProfile:
-    """A teacher drawn from the population described in the module docstring."""
+def draw_profile(rng: np.random.Generator, style: ThrowStyle = FORWARD_STYLE) -> TeacherProfile:
+    """A teacher drawn from the population described in the module docstring, throwing in a
+    personal variant of ``style``."""
     low, high = VALID_RANGE_M
     natural = float(np.clip(rng.normal(1.0, 0.13), low + 0.1, high - 0.1))
-    style = replace(
-        ThrowStyle(),
-        shoulder_pitch_rad=ThrowStyle().shoulder_pitch_rad + float(rng.uniform(-0.08, 0.08)),
-        elbow_roll_rad=ThrowStyle().elbow_roll_rad + float(rng.uniform(-0.08, 0.08)),
+    personal = replace(
+        style,
+        shoulder_pitch_rad=style.shoulder_pitch_rad + float(rng.uniform(-0.08, 0.08)),
+        elbow_roll_rad=style.elbow_roll_rad + float(rng.uniform(-0.08, 0.08)),
         swing_start=int(rng.integers(4, 14)),
     )
     return TeacherProfile(
-        natural_distance_m=natural, bias_m=float(rng.normal(0.0, 0.05)), style=style
+        natural_distance_m=natural, bias_m=float(rng.normal(0.0, 0.05)), style=personal
     )
 
 
@@ -92,7 +101,9 @@ class SimulatedTeacher(PybulletResource):
         config: ThrowConfig = DEFAULT_CONFIG,
     ) -> None:
         self._rng = np.random.default_rng(seed)
-        self.profile = profile if profile is not None else draw_profile(self._rng)
+        self.profile = (
+            profile if profile is not None else draw_profile(self._rng, style_for(config))
+        )
         self.config = config
         self._simulator = BallisticSimulator(config)
 
@@ -109,7 +120,15 @@ class SimulatedTeacher(PybulletResource):
 
     def demonstrate(self, target_distance_m: float | None = None) -> Throw:
         """One throw aimed at ``target_distance_m`` (m from the robot), or a natural one."""
-        intended = self.intended_distance(target_distance_m)
+        return self.throw_to(self.intended_distance(target_distance_m))
+
+    def throw_to(self, intended_distance_m: float) -> Throw:
+        """The throw meant to land ``intended_distance_m`` along the task (no noise added):
+        the teacher's style at the effort whose ball lands there, clipped to the style's
+        reach (:func:`~demoshape.sim.parametric.landing_range`)."""
+        if not math.isfinite(intended_distance_m):
+            raise ValueError("the intended distance must be finite")
+        intended = float(intended_distance_m)
         effort = effort_for_distance(intended, self.profile.style, self.config)
         joints = swing_trajectory(effort, self.profile.style)
         outcome = self._simulator.throw(joints)

@@ -1,15 +1,16 @@
 """The animation of one throw: the arm's swing, the ball's flight, the move to the next spot.
 
 Timeline from the moment a throw is drawn: the arm replays the joint trajectory (one sample
-every :data:`~demoshape.sim.release.SAMPLE_PERIOD_S`), the ball leaves the hand at the
+every time base of the simulator's release model), the ball leaves the hand at the
 release and flies the simulated (pybullet) flight of that trajectory; without a trajectory it
 flies a parabola from the drawn hand (the arm at rest, :func:`rest_hand`) to the measured
 landing point. Then the arm
 returns to rest while the base drives to the next commanded position.
 
-The simulated throws fly along the robot's +x axis. For a task thrown against x (direction
--1) the robot is drawn turned around at its base position, so that arm, flight and landing
-area agree: the flight is mirrored about the base.
+The simulated throws are the forward task's, along the robot's +x axis. For a task thrown
+against x (direction -1) the robot is drawn turned around at its base position, so that arm,
+flight and landing area agree: the flight is mirrored about the base. The price: a backward
+recording is drawn as if it were thrown forward, with the forward task's time base.
 """
 
 from __future__ import annotations
@@ -22,8 +23,7 @@ from numpy.typing import NDArray
 
 from demoshape.sim.ballistics import BALL_RADIUS_M
 from demoshape.sim.kinematics import hand_positions
-from demoshape.sim.release import SAMPLE_PERIOD_S
-from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator
 from demoshape.viz.state import LatestThrow
 
 REST_ARM = np.array([1.55, -0.12, 1.2, 0.52, 0.0, 0.6])
@@ -67,11 +67,12 @@ class Motion:
     arm: NDArray[np.float64]
     flight_times_s: NDArray[np.float64]
     flight_positions: NDArray[np.float64]
+    period_s: float = DEFAULT_CONFIG.release.period_s
 
     @property
     def throw_end_s(self) -> float:
         """When both the swing and the flight are over."""
-        swing = (len(self.arm) - 1) * SAMPLE_PERIOD_S
+        swing = (len(self.arm) - 1) * self.period_s
         flight = float(self.flight_times_s[-1]) if len(self.flight_times_s) else 0.0
         return max(swing, flight)
 
@@ -94,7 +95,7 @@ class Motion:
                 [np.interp(t, self.flight_times_s, self.flight_positions[:, k]) for k in range(3)]
             )
         if t <= self.throw_end_s:
-            sample = min(t / SAMPLE_PERIOD_S, len(self.arm) - 1)
+            sample = min(t / self.period_s, len(self.arm) - 1)
             rows = np.arange(len(self.arm))
             arm = np.array([np.interp(sample, rows, self.arm[:, k]) for k in range(6)])
             return Pose(self.throw_base_m, facing(self.direction), arm, ball)
@@ -159,7 +160,14 @@ def throw_motion(
             times, local = parabola(throw.landing_distance_m, rest_hand())
     positions = _world(local, throw.base_position_m, throw.direction)
     return Motion(
-        throw.direction, throw.base_position_m, next_base_m, next_direction, arm, times, positions
+        throw.direction,
+        throw.base_position_m,
+        next_base_m,
+        next_direction,
+        arm,
+        times,
+        positions,
+        simulator.config.release.period_s,
     )
 
 
