@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from demoshape.core.binning import Binning, OutOfRangeError, OutsideRule
+from demoshape.core.binning import Binning, EdgeRule, OutOfRangeError, OutsideRule
 
 PAPER = Binning(0.3, 1.5, 0.2)
 
@@ -68,9 +68,10 @@ def test_non_finite_values_are_rejected() -> None:
         PAPER.index(float("nan"))
 
 
+@pytest.mark.parametrize("edge", list(EdgeRule))
 @pytest.mark.parametrize("tolerance", [0.0, 0.05])
-def test_one_value_gets_the_interval_the_array_rule_gives(tolerance: float) -> None:
-    binning = Binning(0.3, 1.5, 0.2, OutsideRule.IGNORE, tolerance)
+def test_one_value_gets_the_interval_the_array_rule_gives(tolerance: float, edge: EdgeRule) -> None:
+    binning = Binning(0.3, 1.5, 0.2, OutsideRule.IGNORE, tolerance, edge)
     edges = [float(e) for e in binning.edges]
     # Edges, a hair either side of them, the tolerance's bounds, and a fine grid.
     values = [e + d for e in edges for d in (-1e-12, 0.0, 1e-12, -1e-6, 1e-6)]
@@ -89,3 +90,29 @@ def test_one_value_gets_the_interval_the_array_rule_gives(tolerance: float) -> N
 def test_a_width_whose_count_overflows_is_a_value_error(width: float) -> None:
     with pytest.raises(ValueError, match="too many intervals"):
         Binning(0.3, 1.5, width)
+
+
+def test_the_edge_rule_decides_a_value_computed_on_an_edge() -> None:
+    on_edge = 0.3 + 0.2 * 2  # 0.7 in float64, and (0.7 - 0.3) / 0.2 = 1.9999999999999998
+    truncate = Binning(0.3, 1.5, 0.2, edge=EdgeRule.TRUNCATE)
+    assert PAPER.edge is EdgeRule.ROBUST
+    assert (PAPER.index(on_edge), PAPER.interval_of(on_edge)) == (2, 2)
+    assert (truncate.index(on_edge), truncate.interval_of(on_edge)) == (1, 1)
+    measured = [0.7, 1.0999999999999999, 0.8999999999999999]  # published backward throws
+    assert PAPER.index(measured).tolist() == [2, 4, 3]
+    assert truncate.index(measured).tolist() == [1, 3, 2]
+
+
+def test_truncate_keeps_the_valid_range_the_tolerance_and_the_top_edge() -> None:
+    values = [0.2, 0.28, 0.3, 0.5, 1.1, 1.5, 1.52, 1.6]
+    robust = Binning(0.3, 1.5, 0.2, OutsideRule.IGNORE, 0.025)
+    truncate = Binning(0.3, 1.5, 0.2, OutsideRule.IGNORE, 0.025, "truncate")  # type: ignore[arg-type]
+    assert truncate.edge is EdgeRule.TRUNCATE
+    assert (
+        truncate.index(values).tolist()
+        == robust.index(values).tolist()
+        == [-1, 0, 0, 1, 4, 5, 5, -1]
+    )
+    assert truncate.contains(values).tolist() == robust.contains(values).tolist()
+    with pytest.raises(ValueError):
+        Binning(0.3, 1.5, 0.2, edge="round")  # type: ignore[arg-type]

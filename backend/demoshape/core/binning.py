@@ -1,7 +1,11 @@
 """Binning of a scalar feature into equal intervals (paper §III-B.1, eq. 1).
 
 Intervals are left-closed, ``[l_k, r_k)``, except the last one, which also holds the top edge
-of the valid range. Values outside the valid range follow an explicit :class:`OutsideRule`.
+of the valid range. Values outside the valid range follow an explicit :class:`OutsideRule`;
+a value on an interior edge follows an :class:`EdgeRule`. The default, ``robust``, puts a
+measured 0.7 m in ``[0.7, 0.9)`` although ``(0.7 - 0.3) / 0.2`` is 1.9999... in binary floating
+point; its price is that a value within a relative 1e-9 below an edge counts above it.
+``truncate`` is the paper's own arithmetic, kept to reproduce its printed backward table.
 """
 
 from __future__ import annotations
@@ -30,6 +34,20 @@ class OutsideRule(StrEnum):
     IGNORE = "ignore"
 
 
+class EdgeRule(StrEnum):
+    """How a value on an interior interval edge is assigned.
+
+    ``robust`` (the default) counts it in the interval the edge opens, with a relative slack
+    of 1e-9 of an interval for the floating-point error of ``(x - low) / width``; ``truncate``
+    takes ``floor((x - low) / width)`` as computed in float64, without slack, as the paper's
+    analysis did (0.7 m then lands in ``[0.5, 0.7)``). Both rules treat the valid range, its
+    tolerance and the top edge alike.
+    """
+
+    ROBUST = "robust"
+    TRUNCATE = "truncate"
+
+
 class OutOfRangeError(ValueError):
     """A feature value lies outside the valid range and the rule is ``error``."""
 
@@ -47,6 +65,7 @@ class Binning:
     width: float
     outside: OutsideRule = OutsideRule.ERROR
     tolerance: float = 0.0
+    edge: EdgeRule = EdgeRule.ROBUST
 
     def __post_init__(self) -> None:
         for name in ("low", "high", "width", "tolerance"):
@@ -67,6 +86,7 @@ class Binning:
                 f"of length {self.width}"
             )
         object.__setattr__(self, "outside", OutsideRule(self.outside))
+        object.__setattr__(self, "edge", EdgeRule(self.edge))
 
     @property
     def n_bins(self) -> int:
@@ -82,6 +102,11 @@ class Binning:
     def centres(self) -> NDArray[np.float64]:
         """The N interval centres, in feature units."""
         return self.low + self.width * (np.arange(self.n_bins, dtype=np.float64) + 0.5)
+
+    @property
+    def _edge_slack(self) -> float:
+        """What :class:`EdgeRule` adds to a position (interval units) before flooring it."""
+        return _EDGE_EPS if self.edge is EdgeRule.ROBUST else 0.0
 
     def normalise(self, values: ArrayLike) -> NDArray[np.float64]:
         """The normalised feature phi / l_bin of §III-B.1."""
@@ -106,7 +131,7 @@ class Binning:
         slack = self.tolerance + _EDGE_EPS * self.width
         if not (math.isfinite(value) and self.low - slack <= value <= self.high + slack):
             return None
-        index = math.floor((value - self.low) / self.width + _EDGE_EPS)
+        index = math.floor((value - self.low) / self.width + self._edge_slack)
         return min(max(index, 0), self.n_bins - 1)
 
     def index(self, values: ArrayLike) -> NDArray[np.int64]:
@@ -120,7 +145,7 @@ class Binning:
             raise OutOfRangeError(
                 f"feature value {bad:g} is outside the valid range [{self.low:g}, {self.high:g}]"
             )
-        idx = np.floor(self.position(v) + _EDGE_EPS).astype(np.int64)
+        idx = np.floor(self.position(v) + self._edge_slack).astype(np.int64)
         idx = np.clip(idx, 0, self.n_bins - 1)
         if self.outside is OutsideRule.IGNORE:
             idx = np.where(inside, idx, -1)
