@@ -82,6 +82,7 @@ class DeviationAnalysis:
                 "interval": b.width,
                 "tolerance": b.tolerance,
                 "outside": b.outside.value,
+                "edge": b.edge.value,
             },
             "sd": "population (ddof=0)",
             "cohens_d": "mean difference / sqrt((s1^2 + s2^2) / 2), sample SDs",

@@ -13,6 +13,11 @@ difference over the RMS of the two sample SDs; :mod:`demoshape.analysis.stats`).
 questionnaire: per item, an independent-samples t-test between the groups by the condition
 met first (§V-B.1). BC (§V-B.2): the landing error e_dist per test set and condition with a
 paired t-test natural vs active over the targets, when models were evaluated.
+
+Two choices are the caller's and are reported in the result: the :class:`EdgeRule` of the
+intervals (``truncate`` reproduces the paper's printed backward table) and the
+:class:`PilotMode`, which the records layer applies when it picks the participants (pilots
+exist only in a study imported with ``--include-pilot``).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
 from typing import Any
 
 from demoshape.analysis.real_world import (
@@ -30,10 +36,28 @@ from demoshape.analysis.real_world import (
     analyse_questionnaire,
 )
 from demoshape.analysis.stats import paired, summarise
-from demoshape.core.binning import Binning, OutsideRule
+from demoshape.core.binning import Binning, EdgeRule, OutsideRule
 
 LandingErrors = Mapping[str, Mapping[str, Sequence[float]]]
 """Per BC test set, each condition's landing errors e_dist (m), one per target."""
+
+
+NO_PILOTS = "the study has no pilots (import-paper-data stores them only with --include-pilot)"
+
+
+class PilotMode(StrEnum):
+    """Which participants the analysis takes: the main ones (``exclude``, as the paper did),
+    the pilots on their own (``separate``) or both pooled (``include``)."""
+
+    EXCLUDE = "exclude"
+    SEPARATE = "separate"
+    INCLUDE = "include"
+
+    def takes(self, pilot: bool) -> bool:
+        """Whether a participant (a pilot or not) is analysed in this mode."""
+        if self is PilotMode.INCLUDE:
+            return True
+        return pilot == (self is PilotMode.SEPARATE)
 
 
 @dataclass(frozen=True)
@@ -59,9 +83,11 @@ class AnswerRecord:
 class StudyData:
     """What the analysis of one study needs (see the module docstring).
 
-    ``participants`` maps enrolment numbers to pseudonymous codes; ``excluded_blocks`` counts
-    the blocks left out per task (incomplete, or of a participant who withdrew), and
-    ``excluded_answers`` the questionnaire answers left out of ``answers`` by the experimenter.
+    ``participants`` maps the analysed participants' enrolment numbers to pseudonymous codes;
+    ``excluded_blocks`` counts their blocks left out per task (incomplete, or of a participant
+    who withdrew), and ``excluded_answers`` the questionnaire answers left out of ``answers``
+    by the experimenter. ``pilots`` holds the enrolment numbers of every pilot in the study,
+    analysed or not, and ``pilot_mode`` how the participants were picked.
     """
 
     study_id: int
@@ -75,6 +101,19 @@ class StudyData:
     answers: tuple[AnswerRecord, ...] = ()
     excluded_blocks: Mapping[str, int] = field(default_factory=dict)
     excluded_answers: int = 0
+    pilots: frozenset[int] = frozenset()
+    pilot_mode: PilotMode = PilotMode.EXCLUDE
+
+    def pilots_summary(self) -> dict[str, Any]:
+        """The pilot mode, how many pilots the study has and analyses, and why none, if so."""
+        result: dict[str, Any] = {
+            "mode": self.pilot_mode.value,
+            "in_study": len(self.pilots),
+            "analysed": len(self.pilots & set(self.participants)),
+        }
+        if not self.pilots and self.pilot_mode is not PilotMode.EXCLUDE:
+            result["note"] = NO_PILOTS
+        return result
 
 
 @dataclass(frozen=True)
@@ -118,6 +157,8 @@ class StudyAnalysis:
                     "name": self.data.name,
                     "protocol_checksum": self.data.protocol_checksum,
                 },
+                "edge_rule": self.data.binning.edge.value,
+                "pilots": self.data.pilots_summary(),
                 "participants": {str(k): v for k, v in sorted(self.data.participants.items())},
                 "tasks": {t.task: t.as_dict() for t in self.tasks},
                 "questionnaire": [item.as_dict() for item in self.questionnaire],
@@ -183,8 +224,16 @@ def bc_summary(errors: LandingErrors) -> dict[str, Any]:
     return result
 
 
-def analyse_study(data: StudyData, bc: Mapping[str, LandingErrors] | None = None) -> StudyAnalysis:
-    """The whole analysis; ``bc`` maps a task to its BC landing errors when evaluated."""
+def analyse_study(
+    data: StudyData,
+    bc: Mapping[str, LandingErrors] | None = None,
+    edge_rule: EdgeRule = EdgeRule.ROBUST,
+) -> StudyAnalysis:
+    """The whole analysis; ``bc`` maps a task to its BC landing errors when evaluated.
+
+    The intervals follow ``edge_rule``; the result's ``data`` carries it in its binning.
+    """
+    data = replace(data, binning=replace(data.binning, edge=EdgeRule(edge_rule)))
     responses = [
         QuestionnaireResponse(a.participant, a.first_condition, a.answers) for a in data.answers
     ]

@@ -7,8 +7,9 @@ directly, and report the study domain's errors as usage errors (exit code 2).
 
 from __future__ import annotations
 
+from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
 import typer
 
@@ -20,6 +21,16 @@ from demoshape.cli.shared import (
     study_errors,
     usage_errors,
 )
+
+Choice = TypeVar("Choice", bound=StrEnum)
+
+
+def _choice(option: str, value: str, kind: type[Choice]) -> Choice:
+    """``value`` as a member of ``kind``, or a :class:`UsageError` naming ``option``."""
+    names = [member.value for member in kind]
+    if value not in names:
+        raise UsageError(f"{option} must be one of {', '.join(names)}, not {value!r}")
+    return kind(value)
 
 
 def simulate_study(
@@ -98,8 +109,24 @@ def _render_test(kind: str, test: dict[str, Any] | None) -> str:
     return f"{kind} t({test['df']:g}) = {number('t', 2)}, {p_text}, d = {number('cohens_d', 2)}"
 
 
+def _render_pilots(pilots: dict[str, Any]) -> list[str]:
+    """The pilots' line: how many the study has and what the analysis did with them."""
+    if "note" in pilots:
+        return [f"pilots ({pilots['mode']}): {pilots['note']}"]
+    if not pilots["in_study"]:
+        return []
+    done = {
+        "exclude": "left out (--pilots separate or include analyses them)",
+        "separate": "analysed on their own, without the main participants",
+        "include": "pooled with the main participants",
+    }[pilots["mode"]]
+    return [f"pilots: {pilots['in_study']} in the study, {done}"]
+
+
 def _render_analysis(result: dict[str, Any]) -> str:
-    lines = [f"Study {result['study']['name']!r} (id {result['study']['id']})"]
+    study = result["study"]
+    lines = [f"Study {study['name']!r} (id {study['id']}), edge rule {result['edge_rule']}"]
+    lines += _render_pilots(result["pilots"])
     for task, entry in result["tasks"].items():
         deviation = entry["deviation"]
         if deviation is None:
@@ -133,23 +160,43 @@ def analyze(
         Path | None,
         typer.Option("--bc", help="Models folder with evaluation.json (default: the study's)."),
     ] = None,
+    edge_rule: Annotated[
+        str,
+        typer.Option(
+            "--edge-rule",
+            help="A throw on an interval edge: robust (in the interval it opens) or truncate "
+            "(the paper's floating-point arithmetic, for its printed backward table).",
+        ),
+    ] = "robust",
+    pilots: Annotated[
+        str,
+        typer.Option(
+            "--pilots",
+            help="Pilot participants (imported with --include-pilot): exclude, separate "
+            "(analysed on their own) or include (pooled with the others).",
+        ),
+    ] = "exclude",
 ) -> None:
     """The study's analysis (§V-B): e_dev, paired t-test, Cohen's d, questionnaire, BC."""
-    from demoshape.analysis.study_analysis import analyse_study
+    from demoshape.analysis.study_analysis import PilotMode, analyse_study
     from demoshape.analysis.study_report import write_study_reports
+    from demoshape.core.binning import EdgeRule
     from demoshape.services import bc_runs
     from demoshape.services.analysis_records import read_study_data
     from demoshape.services.context import open_context
     from demoshape.services.studies import study_by_reference
 
+    with usage_errors(), study_errors():
+        rule = _choice("--edge-rule", edge_rule, EdgeRule)
+        mode = _choice("--pilots", pilots, PilotMode)
     with usage_errors(), study_errors(), open_context() as context:
         info = study_by_reference(context, study)
-        data = read_study_data(context, info.id)
+        data = read_study_data(context, info.id, mode)
         models = bc or bc_runs.default_models_dir(context.data_dir, info.id)
         errors = None
         if bc is not None or (models / bc_runs.EVALUATION).is_file():
             errors = bc_runs.read_evaluation(models, info.id, data.name)
-        analysis = analyse_study(data, errors)
+        analysis = analyse_study(data, errors, rule)
         result = analysis.as_dict()
         if report is not None:
             result["report"] = [str(p) for p in write_study_reports(report, analysis)]

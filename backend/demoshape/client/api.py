@@ -219,9 +219,10 @@ class Endpoints(ABC, Generic[R]):
         or the paper's zip (bytes)."""
         return self._send(Call("GET", paths.export(study_id), 200, params={"format": format}))
 
-    def analysis(self, study_id: Id) -> R:
+    def analysis(self, study_id: Id, edge_rule: str = "robust", pilots: str = "exclude") -> R:
         """The study's analysis (e_dev, questionnaire, BC results when evaluated)."""
-        return self._send(Call("GET", paths.analysis(study_id), 200))
+        params = {"edge_rule": edge_rule, "pilots": pilots}
+        return self._send(Call("GET", paths.analysis(study_id), 200, params=params))
 
     # -- a participant's session --------------------------------------------------------------
 

@@ -2,7 +2,9 @@
 
 Only complete blocks count (the protocol's number of valid, non-voided demonstrations), and
 only of participants who did not withdraw, as in the paper-layout export. A questionnaire
-answer excluded from the analysis (with a reason) is left out and counted.
+answer excluded from the analysis (with a reason) is left out and counted. The pilot mode
+picks the participants first: the pilots (imported ones, told by their code) are left out by
+default, analysed on their own, or pooled with the main participants.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from demoshape.analysis.study_analysis import AnswerRecord, BlockRecord, StudyData
+from demoshape.analysis.study_analysis import AnswerRecord, BlockRecord, PilotMode, StudyData
 from demoshape.services.context import ServiceContext
 from demoshape.services.exports import (
     StudyRecords,
@@ -20,19 +22,23 @@ from demoshape.services.exports import (
     complete_blocks,
     read_study,
 )
+from demoshape.services.paper_import import is_pilot_code
 from demoshape.services.questionnaire_exclusions import is_excluded
 from demoshape.study.session import State
 
 
-def study_data(records: StudyRecords) -> StudyData:
-    """The analysis input of a study read by :func:`demoshape.services.exports.read_study`."""
+def study_data(records: StudyRecords, pilots: PilotMode = PilotMode.EXCLUDE) -> StudyData:
+    """The analysis input of a study read by :func:`demoshape.services.exports.read_study`,
+    over the participants ``pilots`` picks."""
     protocol = records.protocol
     tasks = tuple(t.id for t in protocol.tasks)
+    pilot_ordinals = frozenset(p.ordinal for p in records.participants if is_pilot_code(p.code))
+    chosen = [p for p in records.participants if pilots.takes(p.ordinal in pilot_ordinals)]
     blocks: list[BlockRecord] = []
     answers: list[AnswerRecord] = []
     excluded = dict.fromkeys(tasks, 0)
     excluded_answers = 0
-    for p in records.participants:
+    for p in chosen:
         withdrawn = records.states[p.id] is State.WITHDRAWN
         for condition in p.condition_order:
             for task in p.task_order:
@@ -55,17 +61,21 @@ def study_data(records: StudyRecords) -> StudyData:
         tasks=tasks,
         binning=protocol.binning(),
         target=protocol.target_counts(),
-        participants={p.ordinal: p.code for p in records.participants},
+        participants={p.ordinal: p.code for p in chosen},
         blocks=tuple(blocks),
         answers=tuple(answers),
         excluded_blocks=excluded,
         excluded_answers=excluded_answers,
+        pilots=pilot_ordinals,
+        pilot_mode=pilots,
     )
 
 
-def read_study_data(context: ServiceContext, study_id: int) -> StudyData:
+def read_study_data(
+    context: ServiceContext, study_id: int, pilots: PilotMode = PilotMode.EXCLUDE
+) -> StudyData:
     """Read a study and build its analysis input (NotFoundError for an unknown id)."""
-    return study_data(read_study(context, study_id))
+    return study_data(read_study(context, study_id), PilotMode(pilots))
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,6 +8,11 @@ demonstration is stored as the server stores a throw, classified by the protocol
 radius as tolerance, so participant 7's 0.28 m counts in the first interval, as in the
 paper's analysis), with its joint and hand trajectories.
 
+A pilot (``--include-pilot``) is marked by its code, ``paper-s<study>-pilot-KK``, which no
+enrolment gives (theirs are ``P-`` and eight letters): :func:`is_pilot_code` is how the
+analysis tells pilots apart. The price of needing no column for it is that only this import
+can make a pilot.
+
 What the published data do not hold is recorded as such: the condition order is unknown, so
 it is an experimenter override with the reason :data:`IMPORT_REASON`; no practice throws were
 published, so each familiarisation step is ended by an event with that reason; the robot's
@@ -20,6 +25,7 @@ is written in one transaction.
 
 from __future__ import annotations
 
+import re
 import secrets
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +49,7 @@ from demoshape.study.steps import Step, StepKind, plan_steps
 IMPORT_REASON = "imported from the paper's published data"
 # Pilots' numbers may repeat the main participants': their enrolment numbers start here.
 PILOT_ORDINALS = 1001
+_PILOT_CODE = re.compile(r"paper-s\d+-pilot-\d+")
 
 
 @dataclass(frozen=True)
@@ -61,6 +68,16 @@ class ImportReport:
     def as_dict(self) -> dict[str, int | str]:
         """JSON-ready fields."""
         return dict(self.__dict__)
+
+
+def participant_code(study_id: int, number: int, pilot: bool) -> str:
+    """The code of the paper's participant (or pilot) ``number`` imported into a study."""
+    return f"paper-s{study_id}-{'pilot' if pilot else 'sub'}-{number:02d}"
+
+
+def is_pilot_code(code: str) -> bool:
+    """Whether a participant's code is that of an imported pilot."""
+    return _PILOT_CODE.fullmatch(code) is not None
 
 
 def import_protocol(task: str) -> Protocol:
@@ -163,12 +180,11 @@ class _Importer:
         self, ordinal: int, number: int, blocks: list[ParticipantData]
     ) -> list[Demonstration]:
         """Participant K (``number``) of the paper with their blocks (one per condition)."""
-        kind = "pilot" if blocks[0].pilot else "sub"
         participant = Participant(
             study_id=self.study.id,
             protocol_version_id=self.version.id,
             ordinal=ordinal,
-            code=f"paper-s{self.study.id}-{kind}-{number:02d}",
+            code=participant_code(self.study.id, number, blocks[0].pilot),
             condition_order=self.conditions,
             task_order=self.tasks,
             questionnaire_order=[],
