@@ -475,7 +475,8 @@ export interface paths {
          * Study Analysis
          * @description Per task e_dev per participant and condition, M and population SD, paired t-test and
          *     Cohen's d; the questionnaire by the condition met first; BC landing errors when
-         *     ``demoshape evaluate-bc`` ran on the study's default models folder.
+         *     ``demoshape evaluate-bc`` ran on the study's default models folder. The result names
+         *     its ``edge_rule`` and its ``pilots`` (mode, how many in the study and analysed).
          */
         get: operations["study_analysis_api_studies__study_id__analysis_get"];
         put?: never;
@@ -745,6 +746,18 @@ export interface components {
             /** Reason */
             reason: string;
         };
+        /**
+         * EdgeRule
+         * @description How a value on an interior interval edge is assigned.
+         *
+         *     ``robust`` (the default) counts it in the interval the edge opens, with a relative slack
+         *     of 1e-9 of an interval for the floating-point error of ``(x - low) / width``; ``truncate``
+         *     takes ``floor((x - low) / width)`` as computed in float64, without slack, as the paper's
+         *     analysis did (0.7 m then lands in ``[0.5, 0.7)``). Both rules treat the valid range, its
+         *     tolerance and the top edge alike.
+         * @enum {string}
+         */
+        EdgeRule: "robust" | "truncate";
         /**
          * ErasureIn
          * @description Why a participant's data are erased (kept in the erasure's audit: nothing personal).
@@ -1081,6 +1094,13 @@ export interface components {
             /** Task Order */
             task_order: string[];
         };
+        /**
+         * PilotMode
+         * @description Which participants the analysis takes: the main ones (``exclude``, as the paper did),
+         *     the pilots on their own (``separate``) or both pooled (``include``).
+         * @enum {string}
+         */
+        PilotMode: "exclude" | "separate" | "include";
         /**
          * PlannerSpec
          * @description The active condition's planner; ``checksum`` is filled in when the study is created.
@@ -3861,7 +3881,12 @@ export interface operations {
     };
     study_analysis_api_studies__study_id__analysis_get: {
         parameters: {
-            query?: never;
+            query?: {
+                /** @description A throw on an interval edge: `robust` counts it in the interval the edge opens; `truncate` is the paper's floating-point arithmetic, which gives its printed backward table. */
+                edge_rule?: components["schemas"]["EdgeRule"];
+                /** @description The pilot participants (imported with `--include-pilot`): left out, analysed on their own (`separate`) or pooled with the others (`include`). */
+                pilots?: components["schemas"]["PilotMode"];
+            };
             header?: never;
             path: {
                 /** @description A study id. */

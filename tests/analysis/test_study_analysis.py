@@ -22,7 +22,7 @@ from demoshape.analysis.study_analysis import (
     analyse_study,
     bc_summary,
 )
-from demoshape.core.binning import Binning
+from demoshape.core.binning import Binning, EdgeRule
 from demoshape.services import demonstrations, enrolment, questionnaire, session_events, studies
 from demoshape.services.analysis_records import read_study_data
 from demoshape.services.context import ServiceContext
@@ -135,6 +135,30 @@ def test_values_within_the_tolerance_count_at_the_edge() -> None:
     assert counted_dev.deviations[Condition.NATURAL][1] == 0.5
     assert ignored_dev.uncounted[Condition.NATURAL] == 1
     assert ignored_dev.deviations[Condition.NATURAL][1] == 0.375  # (3, 0) against (2, 2)
+
+
+def test_the_edge_rule_reaches_the_intervals() -> None:
+    """[0.5, 0.7), [0.7, 0.9]: (0.7 - 0.5) / 0.2 is 0.9999999999999998 in float64."""
+    edge = 0.5 + 0.2
+    blocks = (
+        BlockRecord(1, "forward", "natural", (0.48, 0.55, edge, edge)),
+        BlockRecord(1, "forward", "active", (0.55, 0.6, 0.8, 0.92)),
+    )
+    study = data(blocks=blocks, binning=Binning(0.5, 0.9, 0.2, tolerance=0.025))
+    robust = analyse_study(study)
+    truncate = analyse_study(study, edge_rule=EdgeRule.TRUNCATE)
+    assert robust.data.binning.edge is EdgeRule.ROBUST
+    assert truncate.data.binning.edge is EdgeRule.TRUNCATE
+    as_robust, as_truncate = robust.as_dict(), truncate.as_dict()
+    assert (as_robust["edge_rule"], as_truncate["edge_rule"]) == ("robust", "truncate")
+    # Robust (2, 2): 0; truncate (4, 0): 0.5. The tolerance's 0.48 and 0.92 count under both.
+    assert deviations_of(as_robust) == {"natural": {"1": 0.0}, "active": {"1": 0.0}}
+    assert deviations_of(as_truncate) == {"natural": {"1": 0.5}, "active": {"1": 0.0}}
+
+
+def deviations_of(result: dict[str, Any]) -> dict[str, dict[str, float]]:
+    found: dict[str, dict[str, float]] = result["tasks"]["forward"]["deviation"]["deviations"]
+    return found
 
 
 def test_bc_summary_pairs_natural_and_active_over_the_targets() -> None:

@@ -113,6 +113,27 @@ def test_bc_results_in_the_default_models_folder_are_included(
     assert "evaluation.json:1" in broken.json()["detail"]
 
 
+def test_the_edge_rule_and_the_pilots_are_query_parameters(api: TestClient, tmp_path: Path) -> None:
+    study_id = imported(api, tmp_path)
+    client = ApiClient(api)
+    default = client.analysis(study_id)
+    assert (default["edge_rule"], default["pilots"]) == (
+        "robust",
+        {"mode": "exclude", "in_study": 0, "analysed": 0},
+    )
+    truncate = client.analysis(study_id, edge_rule="truncate")
+    assert truncate["edge_rule"] == "truncate"
+    assert truncate["tasks"]["forward"]["deviation"]["binning"]["edge"] == "truncate"
+    separate = client.analysis(study_id, pilots="separate")
+    assert separate["tasks"]["forward"]["deviation"] is None
+    assert "--include-pilot" in separate["pilots"]["note"]
+    for params in ({"edge_rule": "round"}, {"pilots": "all"}):
+        refused = api.get(paths.analysis(study_id), params=params)
+        assert refused.status_code == 422
+        assert refused.headers["content-type"] == "application/problem+json"
+        assert refused.json()["errors"][0]["field"].endswith(next(iter(params)))
+
+
 def test_unknown_studies_and_missing_tokens(api: TestClient) -> None:
     missing = ApiClient(api).raw.analysis(99)
     assert missing.status_code == 404
