@@ -94,6 +94,16 @@ def test_the_edge_rule_decides_a_throw_on_an_interval_edge(tmp_path: Path) -> No
     assert "edge rule truncate" in out.splitlines()[0]
 
 
+def test_the_report_names_the_edge_rule(tmp_path: Path) -> None:
+    assert run("import-paper-data", str(synthetic(tmp_path / "paper")), "--study", "s")[0] == 0
+    folder = tmp_path / "report"
+    code, _, err = run(
+        "analyze", "--study", "s", "--edge-rule", "truncate", "--report", str(folder)
+    )
+    assert code == 0, err
+    assert "edge rule truncate." in (folder / "forward" / "report.md").read_text()
+
+
 def test_the_pilot_modes_pick_the_participants(tmp_path: Path) -> None:
     root = synthetic(tmp_path / "paper")
     code, out, err = run("import-paper-data", str(root), "--study", "p", "--include-pilot")

@@ -14,7 +14,10 @@ matters for the published forward data: one active throw (participant 7) landed 
 Counted in the first interval, the analysis gives exactly the paper's numbers (natural
 M = 0.520, SD = 0.116; active M = 0.186, SD = 0.120; t(16) = 10.43, p < .001, d = 2.74).
 Counted in no interval it gives active M = 0.184 and t(16) = 10.23, which the paper does not
-report.
+report. A throw exactly on an interior edge follows the binning's
+:class:`~demoshape.core.binning.EdgeRule`: the default counts it in the interval the edge
+opens; ``truncate``, the paper's float64 arithmetic, changes nothing forward but gives the
+paper's printed backward table.
 """
 
 from __future__ import annotations

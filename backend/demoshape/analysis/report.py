@@ -47,7 +47,7 @@ def _deviation_section(analysis: DeviationAnalysis) -> list[str]:
         "",
         f"Intervals: [{b.low:g} m, {b.high:g} m] in {b.n_bins} left-closed intervals of "
         f"{b.width:g} m (top edge in the last); throws within {b.tolerance:g} m of the valid "
-        "range count in the edge interval, throws further out in none.",
+        f"range count in the edge interval, throws further out in none; edge rule {b.edge}.",
         "SD is the population SD; Cohen's d is the mean difference over the RMS of the two "
         "sample SDs.",
         "",
