@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 # Relative slack when testing a value against an interval edge: measured distances such as
-# 0.9 m land a hair below their edge in binary floating point ((0.9 - 0.3) / 0.2 = 2.9999...).
+# 0.7 m land a hair below their edge in binary floating point ((0.7 - 0.3) / 0.2 = 1.9999...).
 _EDGE_EPS = 1e-9
 
 
