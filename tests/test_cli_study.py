@@ -80,6 +80,11 @@ def test_the_bc_pipeline_on_a_small_synthetic_study(tmp_path: Path) -> None:
     assert (len(overall["targets"]), len(unseen["targets"])) == (18, 19)
     assert np.all(np.isfinite(overall["errors"]["natural"]))
     assert (folder / "evaluation.json").is_file()
+    fidelity = json.loads(out)["replay_fidelity"]["forward"]
+    assert fidelity["cross_validated"]["throws"] == 408
+    assert 0.38 <= fidelity["cross_validated"]["correlation"] < 1
+    code, out, _ = run("evaluate-bc", "--study", study, "--models", str(folder))
+    assert "forward simulator replays the paper's 408 recorded throws with r = 0.46" in out
 
     code, out, err = run("analyze", "--study", study, "--json")
     assert code == 0, err
@@ -164,3 +169,21 @@ def test_a_malformed_copy_is_reported_and_nothing_is_imported(tmp_path: Path) ->
     code, _, err = run("analyze", "--study", "paper-ballthrow-forward")
     assert code == 2
     assert "no study named" in err
+
+
+def test_evaluate_bc_refuses_a_task_the_simulator_is_not_calibrated_for(tmp_path: Path) -> None:
+    code, out, err = run("import-paper-data", str(synthetic(tmp_path / "paper")), "--json")
+    assert code == 0, err
+    study = json.loads(out)["study_name"]
+    code, out, err = run("train-bc", "--study", study, "--epochs", "1", "--json")
+    assert code == 0, err
+    folder = Path(json.loads(out)["folder"])
+    manifest = json.loads((folder / "models.json").read_text())
+    manifest["models"][0]["task"] = "sideways"
+    (folder / "models.json").write_text(json.dumps(manifest))
+    code, _, err = run("evaluate-bc", "--study", study, "--models", str(folder))
+    assert code == 2
+    assert err.strip() == (
+        "error: the simulator is not calibrated for task 'sideways' (only forward, backward)"
+    )
+    assert not (folder / "evaluation.json").exists()

@@ -27,7 +27,7 @@ from demoshape.cli.accounts import (
     user_passwd,
     user_remove,
 )
-from demoshape.cli.learning import evaluate_bc, train_bc
+from demoshape.cli.learning import evaluate_bc, replay_paper_data, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
 from demoshape.cli.server import backup, restore, serve
 from demoshape.cli.shared import plain_help
@@ -82,3 +82,4 @@ _register(app, analyze)
 app.add_typer(participant_app, name="participant")
 _register(app, train_bc, "train-bc")
 _register(app, evaluate_bc, "evaluate-bc")
+_register(app, replay_paper_data, "replay-paper-data")

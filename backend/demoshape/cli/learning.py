@@ -1,4 +1,5 @@
-"""Behavioural cloning on a stored study: ``train-bc`` and ``evaluate-bc`` (§V-B)."""
+"""Behavioural cloning on a stored study, ``train-bc`` and ``evaluate-bc`` (§V-B), and the
+simulator it is evaluated in, ``replay-paper-data``."""
 
 from __future__ import annotations
 
@@ -62,40 +63,83 @@ def train_bc(
     )
 
 
+def _fidelity_line(task: str, fidelity: dict[str, Any]) -> str:
+    f = fidelity["cross_validated"]
+    return (
+        f"{task} simulator replays the paper's {f['throws']} recorded throws with r = "
+        f"{f['correlation']:.2f}, MAE {f['mae_m']:.3f} m (cross-validated by participant)"
+    )
+
+
+def _render_evaluation(result: dict[str, Any], written: Path) -> str:
+    lines = [
+        f"{task} {s['name']}: "
+        + ", ".join(
+            f"{c} e_dist {v['mean']:.3f} (SD {v['sd']:.3f})" for c, v in s["summaries"].items()
+        )
+        for task, sets in result["tasks"].items()
+        for s in sets
+    ]
+    lines += [_fidelity_line(t, f) for t, f in result["replay_fidelity"].items()]
+    lines.append("the simulator is a model fitted to the recordings, not the robot: see README")
+    return "\n".join([*lines, f"results written to {written}"])
+
+
 def evaluate_bc(
     study: StudyOption,
     models: Annotated[Path, typer.Option("--models", help="The folder train-bc wrote.")],
     as_json: JsonOption = False,
 ) -> None:
-    """Roll the study's BC policies out in the simulated Pepper on the paper's test sets."""
+    """Roll the study's BC policies out in the simulated Pepper on the paper's test sets.
+
+    Each task's policies are thrown in that task's calibrated simulator; the result carries
+    how faithfully that simulator replays the paper's recordings. A task the simulator is not
+    calibrated for is refused.
+    """
     from demoshape.services import bc_runs
     from demoshape.services.context import open_context
     from demoshape.services.studies import study_by_reference
-    from demoshape.sim import BallisticSimulator, hand_positions
-
-    def fk(q: Any) -> Any:
-        return hand_positions(q)[0]
 
     with usage_errors():
         with study_errors(), open_context() as context:
             info = study_by_reference(context, study)
-        with BallisticSimulator() as sim:
-            evaluation = bc_runs.evaluate_models(
-                models, info.id, info.name, fk, sim.landing_distance
-            )
-    emit(
-        evaluation,
-        as_json,
-        lambda r: (
-            "\n".join(
-                f"{task} {s['name']}: "
-                + ", ".join(
-                    f"{c} e_dist {v['mean']:.3f} (SD {v['sd']:.3f})"
-                    for c, v in s["summaries"].items()
-                )
-                for task, sets in r["tasks"].items()
-                for s in sets
-            )
-            + f"\nresults written to {models / bc_runs.EVALUATION}"
-        ),
-    )
+        evaluation = bc_runs.evaluate_models(models, info.id, info.name)
+    written = models / bc_runs.EVALUATION
+    emit(evaluation, as_json, lambda r: _render_evaluation(r, written))
+
+
+def replay_paper_data(
+    path: Annotated[Path, typer.Argument(help="The paper's data folder (or one task's).")],
+    task: Annotated[str, typer.Option("--task", help="forward or backward.")] = "forward",
+    cross_validate: Annotated[
+        bool,
+        typer.Option("--cross-validate", help="Also refit per participant (leave one out)."),
+    ] = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Replay the paper's recorded throws in the simulator against their measured landings."""
+    from demoshape.services.paper_replay import replay_report
+
+    with usage_errors():
+        if task not in ("forward", "backward"):
+            raise UsageError("--task must be 'forward' or 'backward'")
+        report = replay_report(path, task, cross_validate=cross_validate)
+    emit(report, as_json, _render_replay)
+
+
+def _render_replay(r: dict[str, Any]) -> str:
+    c = r["calibration"]
+    lines = [
+        f"{r['task']}: {r['throws']} throws of {r['participants']} participants; measured mean "
+        f"{r['measured_mean_m']:.3f} m, simulated {r['simulated_mean_m']:.3f} m, MAE "
+        f"{r['mae_m']:.3f} m, r = {r['correlation']:.3f}, {r['negative']} negative",
+        f"calibration: {c['period_s']:.4f} s a sample, push {c['push_speed_m_s']:.3f} m/s, "
+        f"elevation {c['elevation_deg']:.1f} deg, released along {c['direction']:+d} x",
+    ]
+    if "cross_validated" in r:
+        v = r["cross_validated"]
+        lines.append(
+            f"cross-validated: simulated mean {v['simulated_mean_m']:.3f} m, MAE "
+            f"{v['mae_m']:.3f} m, r = {v['correlation']:.3f}, {v['negative']} negative"
+        )
+    return "\n".join(lines)

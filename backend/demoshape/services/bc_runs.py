@@ -4,8 +4,9 @@ A models folder holds one policy per task and condition, ``<task>-<condition>.pt
 metadata and checksum, :mod:`demoshape.learning.persistence`), the manifest ``models.json``
 (the study, each file's checksum) and, once evaluated, ``evaluation.json``: the landing
 errors e_dist per task, test set and condition that ``demoshape analyze --bc`` and the API
-include. The default folder is ``<data_dir>/bc/study-<id>``. Every file is written to a
-temporary name and renamed, so a failed run leaves the folder as it was.
+include, and the replay fidelity of the simulator that measured them. The default folder is
+``<data_dir>/bc/study-<id>``. Every file is written to a temporary name and renamed, so a
+failed run leaves the folder as it was.
 """
 
 from __future__ import annotations
@@ -18,14 +19,19 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from demoshape.analysis.study_analysis import LandingErrors
 from demoshape.learning.bc import BCConfig, BCPolicy, train_bc
 from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import LandingFunction, evaluate
 from demoshape.learning.persistence import ModelFileError, load_policy, save_policy
-from demoshape.learning.rollout import ForwardKinematics
 from demoshape.services.analysis_records import training_pools
 from demoshape.services.exports import StudyRecords
+from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.tasks import calibration, task_config
 
 MANIFEST = "models.json"
 EVALUATION = "evaluation.json"
@@ -188,28 +194,41 @@ def load_models(directory: Path, study_id: int, study_name: str) -> dict[tuple[s
     return policies
 
 
-def evaluate_models(
-    directory: Path,
-    study_id: int,
-    study_name: str,
-    fk: ForwardKinematics,
-    land: LandingFunction,
-) -> dict[str, Any]:
-    """Roll every task's policies out on the paper's test sets; writes ``evaluation.json``.
+def _hand_position(q: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(hand_positions(q)[0], dtype=np.float64)
 
-    ``fk`` gives the hand position of an arm pose, ``land`` throws a 30 x 5 trajectory
-    (the simulation) and returns x_real.
+
+def replay_fidelity(task: str) -> dict[str, Any]:
+    """How faithfully the task's simulator replays the paper's recordings (sim/tasks.py)."""
+    entry = calibration(task)
+    return {
+        "in_sample": entry.in_sample.as_dict(),
+        "cross_validated": entry.cross_validated.as_dict(),
+    }
+
+
+def evaluate_models(directory: Path, study_id: int, study_name: str) -> dict[str, Any]:
+    """Roll every task's policies out on the paper's test sets in that task's calibrated
+    simulator; writes ``evaluation.json``, with each simulator's replay fidelity.
+
+    A task the simulator is not calibrated for raises
+    :class:`~demoshape.sim.tasks.UncalibratedTaskError` before anything is evaluated.
     """
     directory = Path(directory)
     policies = load_models(directory, study_id, study_name)
+    names = sorted({t for t, _ in policies})
+    configs = {task: task_config(task) for task in names}
     tasks: dict[str, list[dict[str, Any]]] = {}
-    for task in sorted({t for t, _ in policies}):
+    for task in names:
         per = {c: p for (t, c), p in policies.items() if t == task}
-        tasks[task] = [r.as_dict() for r in evaluate(per, fk, land)]
+        with BallisticSimulator(configs[task]) as simulator:
+            land: LandingFunction = simulator.landing_distance
+            tasks[task] = [r.as_dict() for r in evaluate(per, _hand_position, land)]
     evaluation = {
         "schema_version": EVALUATION_SCHEMA,
         "study": {"id": study_id, "name": study_name},
         "tasks": tasks,
+        "replay_fidelity": {task: replay_fidelity(task) for task in names},
     }
     _write_json(directory / EVALUATION, evaluation)
     return evaluation
