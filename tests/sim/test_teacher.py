@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from demoshape.sim.kinematics import hand_trajectory
-from demoshape.sim.teacher import SimulatedTeacher, TeacherProfile, draw_profile
+from demoshape.sim.teacher import SimulatedTeacher, TaskTeachers, TeacherProfile, draw_profile
 
 
 def test_same_seed_same_teacher_and_throws() -> None:
@@ -65,3 +65,17 @@ def test_rejects_bad_profiles_and_targets() -> None:
         TeacherProfile(bias_m=float("nan"))
     with SimulatedTeacher(0) as teacher, pytest.raises(ValueError, match="finite"):
         teacher.demonstrate(float("inf"))
+
+
+def test_each_task_has_its_own_teacher_throwing_along_the_task() -> None:
+    with TaskTeachers(7) as first, TaskTeachers(7) as second:
+        backward = first.for_task("backward")
+        assert backward.config.direction == -1
+        assert first.for_task("forward").config.direction == 1
+        assert first.for_task("my-own-task").config.direction == 1
+        assert first.for_task("backward") is backward
+        # the same person whatever order the tasks come in
+        assert second.for_task("backward").profile == backward.profile
+        throw = backward.throw_to(1.2)
+        assert throw.landing_distance_m == pytest.approx(1.2, abs=0.02)
+        assert np.diff(throw.hand_trajectory[:, 0]).min() < -0.05  # the hand swings back

@@ -9,8 +9,9 @@ distance otherwise; every throw is flown in pybullet and sent with its joint and
 trajectories. The study's export is then analysed as in §V-B.1: e_dev per task, natural vs
 active, paired t-test and Cohen's d (:func:`demoshape.analysis.real_world.analyse_deviation`).
 
-The simulated throws are forward throws; a backward task's landing distance is the same
-distance measured from the robot against its x axis, so the teacher is the same.
+Each task has its own simulated teacher (:class:`~demoshape.sim.teacher.TaskTeachers`),
+throwing along the task's direction in the task's calibrated simulator: a backward throw lands
+behind the robot, its distance measured from the robot along the throw.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from demoshape.analysis.real_world import (
 from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
-from demoshape.sim.teacher import SimulatedTeacher, Throw
+from demoshape.sim.teacher import TaskTeachers, Throw
 
 SESSION_THROW_LIMIT = 1000
 """A session of the paper's protocol takes about 60 throws; this many means it is stuck."""
@@ -99,7 +100,7 @@ def _answer_questionnaire(api: ApiClient, participant_id: int, rng: np.random.Ge
     api.submit_questionnaire(token, answers)
 
 
-def run_session(api: ApiClient, participant_id: int, teacher: SimulatedTeacher, seed: int) -> int:
+def run_session(api: ApiClient, participant_id: int, teachers: TaskTeachers, seed: int) -> int:
     """Walk one participant's session to its end; returns the number of throws submitted.
 
     A refused request raises :class:`~demoshape.client.ApiError`.
@@ -119,7 +120,7 @@ def run_session(api: ApiClient, participant_id: int, teacher: SimulatedTeacher, 
         elif state in ("familiarisation", "block"):
             if throws >= SESSION_THROW_LIMIT:
                 raise StudyRunError(f"participant {participant_id} never finished the session")
-            throw = teacher.demonstrate(aim_of(instruction))
+            throw = teachers.for_task(instruction.get("task")).demonstrate(aim_of(instruction))
             # The answer carries the session's state and next instruction: no extra GET.
             session = api.submit_demonstration(
                 participant_id,
@@ -227,8 +228,8 @@ def _run_study(
     submitted = 0
     for teacher_seed in teacher_seeds(seed, participants):
         enrolled.append(int(api.enrol(study_id)["id"]))
-        with SimulatedTeacher(teacher_seed) as teacher:
-            submitted += run_session(api, enrolled[-1], teacher, teacher_seed)
+        with TaskTeachers(teacher_seed) as teachers:
+            submitted += run_session(api, enrolled[-1], teachers, teacher_seed)
     return study_id, enrolled, submitted, api.export(study_id)
 
 

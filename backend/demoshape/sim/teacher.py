@@ -17,6 +17,7 @@ spread (0.10 m) and the bias scale (0.05 m) are assumptions.
 from __future__ import annotations
 
 import math
+import zlib
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -32,7 +33,7 @@ from demoshape.sim.parametric import (
 )
 from demoshape.sim.resource import PybulletResource
 from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator
-from demoshape.sim.tasks import ThrowConfig
+from demoshape.sim.tasks import CALIBRATIONS, ThrowConfig
 
 VALID_RANGE_M = (0.3, 1.5)
 """The valid landing area of both tasks (§IV-B.1)."""
@@ -142,3 +143,32 @@ class SimulatedTeacher(PybulletResource):
     def close(self) -> None:
         """Release the teacher's pybullet client."""
         self._simulator.close()
+
+
+class TaskTeachers(PybulletResource):
+    """One person's simulated teacher per task, each throwing along its task's direction.
+
+    The teacher of a task is seeded from ``seed`` and the task's name, so it does not depend
+    on the order the tasks come in; a task the simulator has no calibrated throw for (a
+    protocol's own task) gets the forward throw.
+    """
+
+    def __init__(self, seed: int) -> None:
+        self._seed = seed
+        self._teachers: dict[str, SimulatedTeacher] = {}
+
+    def for_task(self, task: str | None) -> SimulatedTeacher:
+        """The teacher of ``task`` (the forward one for ``None``)."""
+        name = task or "forward"
+        if name not in self._teachers:
+            config = CALIBRATIONS[name].config if name in CALIBRATIONS else DEFAULT_CONFIG
+            entropy = [self._seed, zlib.crc32(name.encode())]
+            seed = int(np.random.SeedSequence(entropy).generate_state(1)[0])
+            self._teachers[name] = SimulatedTeacher(seed, config=config)
+        return self._teachers[name]
+
+    def close(self) -> None:
+        """Release every teacher's pybullet client."""
+        for teacher in self._teachers.values():
+            teacher.close()
+        self._teachers.clear()
