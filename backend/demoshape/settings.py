@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 MIN_PASSWORD_LENGTH = 12
@@ -37,6 +37,11 @@ class Settings(BaseSettings):
     # The built pages; None: the ones the installed package carries, or the checkout's
     # frontend/dist (demoshape.web.pages decides, as this layer knows no package layout).
     frontend_dir: Path | None = None
+    # The robot (demoshape.robot.naoqi): tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (2.9,
+    # which also needs the robot's user and password; SecretStr keeps it out of logs and reprs).
+    robot_url: str = ""
+    robot_user: str = ""
+    robot_password: SecretStr = SecretStr("")
 
     @field_validator("frontend_dir", mode="before")
     @classmethod

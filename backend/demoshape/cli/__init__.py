@@ -3,7 +3,7 @@
 Every command validates its arguments up front; a bad argument prints one line to stderr and
 exits with code 2. ``--json`` prints machine-readable results on stdout. The commands live in
 one module per area (:mod:`.method`, :mod:`.server`, :mod:`.accounts`, :mod:`.study`,
-:mod:`.learning`) and are
+:mod:`.learning`, :mod:`.robot`) and are
 registered here, in the order ``demoshape --help`` lists them, with their docstrings as help
 texts less the reST markup (:func:`.shared.plain_help`). Each command imports what it
 wraps inside its body, so that ``--help`` answers without loading the planners, torch, the
@@ -29,6 +29,7 @@ from demoshape.cli.accounts import (
 )
 from demoshape.cli.learning import evaluate_bc, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
+from demoshape.cli.robot import robot_simulate
 from demoshape.cli.server import backup, restore, serve
 from demoshape.cli.shared import plain_help
 from demoshape.cli.study import analyze, import_paper_data, participant_erase, simulate_study
@@ -65,6 +66,8 @@ _register(user_app, user_add, "add")
 _register(user_app, user_list, "list")
 _register(user_app, user_passwd, "passwd")
 _register(user_app, user_remove, "remove")
+robot_app = typer.Typer(help="The robot: a simulated Pepper served over qi.")
+_register(robot_app, robot_simulate, "simulate")
 participant_app = typer.Typer(help="A participant's data: erasure on their request.")
 _register(participant_app, participant_erase, "erase")
 
@@ -82,3 +85,4 @@ _register(app, analyze)
 app.add_typer(participant_app, name="participant")
 _register(app, train_bc, "train-bc")
 _register(app, evaluate_bc, "evaluate-bc")
+app.add_typer(robot_app, name="robot")

@@ -1,0 +1,58 @@
+"""Serve the simulated Pepper on a local qi session until told to stop.
+
+The session listens standalone (it is its own service directory, as a robot's NAOqi is), on
+tcp only: libqi's Python binding cannot give a session a certificate, so it cannot serve
+``tcps`` (the tests put a TLS relay in front of it to exercise the adapter's ``tcps`` path).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+
+from demoshape.robot.qi_runtime import new_session
+from demoshape.robot.sim_clock import SimClock
+from demoshape.robot.sim_pepper import SimPepper
+from demoshape.robot.sim_services import (
+    ALMotion,
+    ALRobotPosture,
+    ALTextToSpeech,
+    DemoshapeSimulation,
+)
+
+
+def serve(
+    listen: str,
+    clock: SimClock,
+    ready: Callable[[str], None],
+    stop: threading.Event,
+    start_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> None:
+    """Listen on ``listen`` (``tcp://HOST:PORT``; port 0: any), call ``ready(url)``, serve.
+
+    Returns when ``stop`` is set, after closing the session.
+    """
+    if not listen.startswith("tcp://"):
+        raise ValueError(
+            "the simulated robot listens on tcp://HOST:PORT "
+            "(libqi's Python binding cannot serve tcps)"
+        )
+    robot = SimPepper(clock, start_pose)
+    session = new_session()
+    try:
+        session.listenStandalone(listen)
+    except RuntimeError as exc:
+        raise ValueError(f"cannot listen on {listen}: {exc}") from None
+    services = {
+        "ALMotion": ALMotion(robot),
+        "ALTextToSpeech": ALTextToSpeech(robot),
+        "ALRobotPosture": ALRobotPosture(robot),
+        "DemoshapeSimulation": DemoshapeSimulation(robot),
+    }
+    for name, service in services.items():
+        session.registerService(name, service)
+    try:
+        ready(session.endpoints()[0])
+        stop.wait()
+    finally:
+        session.close()
