@@ -52,10 +52,10 @@ def robot_simulate(
     with usage_errors():
         clock = SimClock(stepped=stepped_clock, speed=speed)
         pose = _pose(start_pose)
-        for number in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(number, lambda *_: stop.set())
 
         def ready(url: str) -> None:
+            for number in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(number, lambda *_: stop.set())
             clock_kind = "stepped" if stepped_clock else "real"
             result = {"listening": url, "clock": clock_kind, "speed": speed}
             emit(result, as_json, lambda r: f"simulated Pepper on {r['listening']}")

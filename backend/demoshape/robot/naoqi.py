@@ -153,22 +153,22 @@ class NaoqiRobot:
     def disconnect(self) -> None:
         """Stop the base, end a recording (restoring stiffness) and close the connection."""
         with self._lock:
-            session, self._session = self._session, None
             recording, self._recording = self._recording, None
             moving = self._state == RobotState.MOVING
-            self._state = RobotState.DISCONNECTED
-        if session is None:
-            return
         try:
             if moving:
-                self._services["ALMotion"].stopMove()
+                self._stop_base()
             if recording is not None:
-                recording.stop()
-                self._restore_stiffness()
-        except (RuntimeError, RobotError):
-            pass  # closing anyway: the connection is what failed
+                with suppress(RobotError):
+                    recording.stop()
+                with suppress(RobotError):
+                    self._restore_stiffness()
         finally:
-            session.close()
+            with self._lock:
+                session, self._session = self._session, None
+                self._state = RobotState.DISCONNECTED
+            if session is not None:
+                session.close()
 
     def _call(self, service: str, method: str, *args: Any, timeout_s: float | None = None) -> Any:
         """Call a NAOqi method and wait for its answer (:class:`CallTimeoutError` if none)."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from urllib.parse import urlsplit
 
 from demoshape.robot.qi_runtime import new_session
 from demoshape.robot.sim_clock import SimClock
@@ -19,6 +20,22 @@ from demoshape.robot.sim_services import (
     ALTextToSpeech,
     DemoshapeSimulation,
 )
+
+
+def _check_listen_url(listen: str) -> None:
+    """Refuse what libqi would not listen on (it never answers for a port above 65535)."""
+    url = urlsplit(listen)
+    if url.scheme != "tcp":
+        raise ValueError(
+            "the simulated robot listens on tcp://HOST:PORT "
+            "(libqi's Python binding cannot serve tcps)"
+        )
+    try:
+        port = url.port
+    except ValueError:
+        port = None
+    if not url.hostname or port is None or url.path not in ("", "/"):
+        raise ValueError("the listen URL is tcp://HOST:PORT with a port from 0 to 65535")
 
 
 def serve(
@@ -32,11 +49,7 @@ def serve(
 
     Returns when ``stop`` is set, after closing the session.
     """
-    if not listen.startswith("tcp://"):
-        raise ValueError(
-            "the simulated robot listens on tcp://HOST:PORT "
-            "(libqi's Python binding cannot serve tcps)"
-        )
+    _check_listen_url(listen)
     robot = SimPepper(clock, start_pose)
     session = new_session()
     try:

@@ -1,0 +1,96 @@
+"""Connecting, losing and regaining the robot; credentials kept out of sight."""
+
+from __future__ import annotations
+
+import socket
+import threading
+
+import pytest
+
+from demoshape.robot.adapter import Backoff, RobotState, RobotUnavailableError
+from demoshape.robot.naoqi import NaoqiRobot, robot_from_settings
+from demoshape.robot.qi_runtime import Credentials
+from demoshape.settings import Settings
+from robot.simulated import SimulatedRobot, wait_for
+
+QUICK = Backoff(first_s=0.05, factor=2.0, max_s=0.2)
+
+
+def closed_port_url() -> str:
+    """A loopback URL nothing listens on (a robot that is switched off)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return f"tcp://127.0.0.1:{probe.getsockname()[1]}"
+
+
+def test_an_unreachable_robot_is_unavailable() -> None:
+    adapter = NaoqiRobot(closed_port_url(), call_timeout_s=2)
+    with pytest.raises(RobotUnavailableError, match="cannot reach"):
+        adapter.connect()
+    assert adapter.state == RobotState.UNAVAILABLE
+    with pytest.raises(RobotUnavailableError):
+        adapter.move_base(0.1)
+
+
+@pytest.mark.parametrize("url", ["http://pepper:9559", "pepper:9559", ""])
+def test_a_url_that_is_not_qi_is_refused(url: str) -> None:
+    with pytest.raises(ValueError, match="tcp://"):
+        NaoqiRobot(url)
+
+
+def test_a_lost_robot_shows_within_two_seconds_and_reconnects_in_the_same_frame(
+    fresh_robot: SimulatedRobot,
+) -> None:
+    adapter = NaoqiRobot(fresh_robot.url)
+    adapter.connect()
+    fresh_robot.run_while_advancing(lambda: adapter.move_base(0.2))
+    fresh_robot.kill()
+
+    assert wait_for(lambda: adapter.state == RobotState.UNAVAILABLE, timeout_s=2.0) < 2.0
+    with pytest.raises(RobotUnavailableError):
+        adapter.base_position()
+    told_to_stop = threading.Event()
+    told_to_stop.set()
+    assert not adapter.reconnect(told_to_stop, QUICK)  # nothing answers: it gives up when told
+
+    again = SimulatedRobot(listen=fresh_robot.url)
+    try:
+        assert adapter.reconnect(threading.Event(), QUICK)
+        assert adapter.state == RobotState.CONNECTED
+        # The restarted robot stands at its odometry's origin, where the adapter's frame
+        # began: the frame was kept, not fixed again.
+        here = adapter.base_position()
+        assert (here.x, here.y) == pytest.approx((0.0, 0.0), abs=1e-6)
+    finally:
+        adapter.disconnect()
+        again.close()
+
+
+def test_a_robot_lost_during_a_move_fails_the_move(fresh_robot: SimulatedRobot) -> None:
+    adapter = NaoqiRobot(fresh_robot.url)
+    adapter.connect()
+    failure: list[BaseException] = []
+
+    def move() -> None:
+        try:
+            adapter.move_base(0.3)
+        except RobotUnavailableError as exc:
+            failure.append(exc)
+
+    worker = threading.Thread(target=move, daemon=True)
+    worker.start()
+    wait_for(lambda: fresh_robot.motion.moveIsActive())
+    fresh_robot.kill()
+    worker.join(5)
+    assert failure and adapter.state == RobotState.UNAVAILABLE
+
+
+def test_credentials_are_never_shown() -> None:
+    settings = Settings(
+        robot_url="tcps://pepper.local:9503", robot_user="nao", robot_password="s3cret-pw"
+    )
+    adapter = robot_from_settings(settings)
+    assert adapter is not None and adapter.url == "tcps://pepper.local:9503"
+    for text in (repr(settings), str(settings), repr(adapter), repr(Credentials("nao", "pw-2"))):
+        assert "s3cret-pw" not in text and "pw-2" not in text
+    assert robot_from_settings(Settings(robot_url="")) is None
