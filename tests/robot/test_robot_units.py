@@ -133,3 +133,12 @@ def test_simulate_refuses_bad_arguments_on_one_line(arguments: list[str], messag
     result = CliRunner().invoke(app, ["robot", "simulate", *arguments])
     assert result.exit_code == 2
     assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_real_clock_runs_at_its_speed_factor() -> None:
+    seconds = [100.0]
+    clock = SimClock(speed=20.0, monotonic=lambda: seconds[0])
+    seconds[0] += 0.5
+    assert clock.now() == pytest.approx(10.0)
+    with pytest.raises(ValueError):
+        SimClock(speed=0.0)

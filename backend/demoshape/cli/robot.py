@@ -43,7 +43,8 @@ def robot_simulate(
     """Serve the simulated Pepper (ALMotion, ALTextToSpeech, ALRobotPosture and the test
     service DemoshapeSimulation) on a local qi session until interrupted.
 
-    Once it listens it prints the URL it listens on (with ``--json``: one JSON line).
+    Once it listens it prints the URL it listens on (with ``--json``: a JSON object, and
+    nothing else on stdout: libqi's log is silenced).
     """
     from demoshape.robot.sim_clock import SimClock
     from demoshape.robot.sim_server import serve

@@ -106,7 +106,10 @@ class NaoqiRobot:
         return 0 if recording is None else recording.samples
 
     def connect(self) -> None:
-        """Connect; the first connection fixes the frame at the robot's pose."""
+        """Connect; the first connection fixes the frame at the robot's pose.
+
+        Returns at once when connected, or while another thread is connecting.
+        """
         with self._lock:
             if self._state not in (RobotState.DISCONNECTED, RobotState.UNAVAILABLE):
                 return
@@ -131,18 +134,20 @@ class NaoqiRobot:
                 self._origin = (float(pose[0]), float(pose[1]), float(pose[2]))
             self._state = RobotState.CONNECTED
         session.disconnected.connect(lambda _reason: self._lost(session))
+        if not session.isConnected():  # lost before the signal was connected
+            self._lost(session)
 
     def reconnect(self, stop: threading.Event, backoff: Backoff = DEFAULT_BACKOFF) -> bool:
         """Try to connect until it works (True) or ``stop`` is set (False), waiting longer
         after each failure."""
-        for delay in backoff.delays():
+        delays = backoff.delays()
+        while True:
             try:
                 self.connect()
                 return True
             except RobotUnavailableError:
-                if stop.wait(delay):
+                if stop.wait(next(delays)):
                     return False
-        return False  # pragma: no cover - the delays never end
 
     def _lost(self, session: Any) -> None:
         with self._lock:
