@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import socket
+import subprocess
+import sys
 import threading
 
 import pytest
@@ -94,3 +96,15 @@ def test_credentials_are_never_shown() -> None:
     for text in (repr(settings), str(settings), repr(adapter), repr(Credentials("nao", "pw-2"))):
         assert "s3cret-pw" not in text and "pw-2" not in text
     assert robot_from_settings(Settings(robot_url="")) is None
+
+
+def test_qi_prints_nothing_on_stdout() -> None:
+    """libqi warns on stdout at its first session; the adapter's commands print JSON there."""
+    code = (
+        "from demoshape.robot.naoqi import NaoqiRobot\n"
+        "from demoshape.robot.adapter import RobotUnavailableError\n"
+        f"robot = NaoqiRobot({closed_port_url()!r}, call_timeout_s=2)\n"
+        "try:\n    robot.connect()\nexcept RobotUnavailableError:\n    pass\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout == ""

@@ -122,3 +122,29 @@ def test_a_move_stopped_on_the_robot_fails_and_is_stopped_again(
     assert outcome and "stopped" in str(outcome[0])
     assert robot.test.stops() == stops + 2
     assert adapter.state == RobotState.CONNECTED
+
+
+def test_two_moves_at_once_one_is_refused_as_busy(
+    robot: SimulatedRobot, adapter: NaoqiRobot
+) -> None:
+    barrier = threading.Barrier(2)
+    outcomes: list[str] = []
+
+    def move(x: float) -> None:
+        barrier.wait()
+        try:
+            adapter.move_base(x)
+            outcomes.append("moved")
+        except RobotBusyError:
+            outcomes.append("busy")
+
+    workers = [threading.Thread(target=move, args=(x,), daemon=True) for x in (0.1, -0.1)]
+    for worker in workers:
+        worker.start()
+    wait_for(lambda: "busy" in outcomes)
+    while workers[0].is_alive() or workers[1].is_alive():
+        robot.test.advance(0.5)
+        workers[0].join(0.01)
+        workers[1].join(0.01)
+    assert sorted(outcomes) == ["busy", "moved"]
+    assert adapter.state == RobotState.CONNECTED
