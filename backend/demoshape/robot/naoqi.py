@@ -99,12 +99,6 @@ class NaoqiRobot:
         """The current state, without waiting for the robot."""
         return self._state
 
-    @property
-    def recorded_samples(self) -> int:
-        """Samples of the recording under way (0 when none is)."""
-        recording = self._recording
-        return 0 if recording is None else recording.samples
-
     def connect(self) -> None:
         """Connect; the first connection fixes the frame at the robot's pose.
 

@@ -10,7 +10,7 @@ passes.
 stepped clock; ``teach(trajectory, duration_s)`` makes the right arm, if compliant, follow a
 (n, 6) joint trajectory in the paper's columns over ``duration_s`` simulated seconds, as a
 teacher's hand would (any teacher: the simulation only replays joint values); ``spoken()``,
-``stops()``, ``posture()`` and ``now()`` report what happened.
+``stops()`` and ``now()`` report what happened.
 """
 
 from __future__ import annotations
