@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 from functools import cache
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from demoshape.analysis.paper_data import read_paper_data
+from demoshape.services.paper_replay import recorded_throws
 from demoshape.sim.calibration import fit_release
 from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.parametric import swing_trajectory
@@ -24,13 +23,7 @@ TASKS = ("forward", "backward")
 @cache
 def recorded(task: str) -> tuple[RecordedThrow, ...]:
     """The main participants' throws of both conditions (pilots excluded)."""
-    dataset = read_paper_data(Path(PAPER_DATA / task))
-    return tuple(
-        RecordedThrow(p.participant, d.joints, d.landing_distance)
-        for condition in ("natural", "active")
-        for p in dataset.condition(condition)
-        for d in p.demonstrations
-    )
+    return tuple(recorded_throws(PAPER_DATA, task))
 
 
 def _measured(task: str) -> np.ndarray:
