@@ -6,16 +6,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from demoshape.cli import app
-
-runner = CliRunner()
-
-
-def run(*args: str) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args))
-    return result.exit_code, result.stdout, result.stderr
+from cli_runner import run
 
 
 def test_solve_reports_the_contract_fields_and_writes_a_loadable_policy(tmp_path: Path) -> None:

@@ -10,14 +10,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from demoshape.cli import app
+from cli_runner import run
 from demoshape.services import accounts
 from demoshape.services.context import open_context
 from demoshape.settings import Settings
 
-runner = CliRunner()
 PASSWORD = "a long enough password"
 
 
@@ -27,11 +25,6 @@ def settings(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Settings:
     monkeypatch.setenv("DEMOSHAPE_DATA_DIR", str(tmp_path / "data"))
     monkeypatch.setenv("DEMOSHAPE_PASSWORD_HASH_COST", "minimal")
     return Settings()
-
-
-def run(*args: str, stdin: str | None = None) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args), input=stdin)
-    return result.exit_code, result.stdout, result.stderr
 
 
 def _grant(settings: Settings, token: str) -> accounts.Principal | None:

@@ -13,18 +13,15 @@ from typing import Any
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
+from cli_runner import run
 from demoshape.analysis.paper_data import (
     Condition,
     Demonstration,
     ParticipantData,
     write_paper_data,
 )
-from demoshape.cli import app
 from shared_data import PAPER_DATA, needs_shared
-
-runner = CliRunner()
 
 ON_EDGE = 0.3 + 0.2 * 2  # (ON_EDGE - 0.3) / 0.2 = 1.9999999999999998 in float64
 # Against (2, ..., 2): robust counts (2, 2, 4, 4, 0, 0), e_dev 8 / 24; truncate puts the four
@@ -39,11 +36,6 @@ def environment(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'study.db'}")
     monkeypatch.setenv("DEMOSHAPE_DATA_DIR", str(tmp_path / "data"))
     return tmp_path
-
-
-def run(*args: str) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args))
-    return result.exit_code, result.stdout, result.stderr
 
 
 def analysed(study: str, *options: str) -> dict[str, Any]:

@@ -7,16 +7,13 @@ from pathlib import Path
 
 import pytest
 from sqlalchemy import select
-from typer.testing import CliRunner
 
-from demoshape.cli import app
+from cli_runner import run
 from demoshape.services import enrolment, sessions, studies
 from demoshape.services.context import open_context
 from demoshape.settings import Settings
 from demoshape.store.models import Erasure
 from demoshape.study.protocol import paper_ballthrow
-
-runner = CliRunner()
 
 
 @pytest.fixture
@@ -31,11 +28,6 @@ def _enrolled(settings: Settings) -> tuple[int, str]:
         study = studies.create_study(context, paper_ballthrow())
         participant = enrolment.enrol(context, study.id)
     return study.id, participant.code
-
-
-def run(*args: str) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args))
-    return result.exit_code, result.stdout, result.stderr
 
 
 def test_erase_deletes_the_participant_and_records_who(settings: Settings) -> None:

@@ -6,18 +6,10 @@ import json
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from demoshape.cli import app
+from cli_runner import run
 from demoshape.sim.tasks import calibration
 from shared_data import PAPER_DATA, needs_shared
-
-runner = CliRunner()
-
-
-def run(*args: str) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args))
-    return result.exit_code, result.stdout, result.stderr
 
 
 @needs_shared

@@ -8,19 +8,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
+from cli_runner import run
 from demoshape.analysis.paper_data import (
     Condition,
     Demonstration,
     ParticipantData,
     write_paper_data,
 )
-from demoshape.cli import app
 from demoshape.sim import hand_positions
 from shared_data import PAPER_DATA, needs_shared
-
-runner = CliRunner()
 
 START = np.array([1.2, -0.1, 1.5, 1.0, 0.0])
 SWING = np.array([-1.6, 0.0, 0.0, -0.8, 0.0])
@@ -31,11 +28,6 @@ def environment(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'study.db'}")
     monkeypatch.setenv("DEMOSHAPE_DATA_DIR", str(tmp_path / "data"))
     return tmp_path
-
-
-def run(*args: str) -> tuple[int, str, str]:
-    result = runner.invoke(app, list(args))
-    return result.exit_code, result.stdout, result.stderr
 
 
 def throw(strength: float, landing: float) -> Demonstration:

@@ -18,7 +18,7 @@ judged by a model of the robot fitted to the recordings, not by the robot.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 from demoshape.sim.kinematics import RECORDED_POSTURE, LegPosture
@@ -51,14 +51,7 @@ class ReplayFidelity:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready fields."""
-        return {
-            "throws": self.throws,
-            "measured_mean_m": self.measured_mean_m,
-            "simulated_mean_m": self.simulated_mean_m,
-            "mae_m": self.mae_m,
-            "correlation": self.correlation,
-            "negative": self.negative,
-        }
+        return asdict(self)
 
 
 @dataclass(frozen=True)
