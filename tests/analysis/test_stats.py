@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from demoshape.analysis.stats import cohens_d, independent, paired, summarise
+from demoshape.analysis.stats import (
+    cohens_d,
+    cohens_dav,
+    cohens_dz,
+    independent,
+    paired,
+    summarise,
+)
 
 
 def test_summary_uses_the_population_sd() -> None:
@@ -46,3 +53,24 @@ def test_degenerate_effect_size_is_reported_as_null() -> None:
 def test_paired_test_needs_matching_samples(a: list[float], b: list[float]) -> None:
     with pytest.raises(ValueError):
         paired(a, b)
+
+
+def test_d_z_is_the_mean_difference_over_the_sd_of_the_differences() -> None:
+    # Differences 1, 0, 2, 3: mean 1.5, sample SD sqrt(5/3).
+    a, b = [1.0, 2.0, 3.0, 4.0], [0.0, 2.0, 1.0, 1.0]
+    assert cohens_dz(a, b) == pytest.approx(1.5 / math.sqrt(5 / 3))
+    assert cohens_dz(a, b) == pytest.approx(1.161895, abs=1e-6)
+
+
+def test_d_av_is_the_mean_difference_over_the_average_sample_sd() -> None:
+    # Means 2.5 and 1.0; sample SDs sqrt(5/3) and sqrt(2/3).
+    a, b = [1.0, 2.0, 3.0, 4.0], [0.0, 2.0, 1.0, 1.0]
+    assert cohens_dav(a, b) == pytest.approx(1.5 / ((math.sqrt(5 / 3) + math.sqrt(2 / 3)) / 2))
+    assert cohens_dav(a, b) == pytest.approx(1.423494, abs=1e-6)
+
+
+def test_d_z_and_d_av_are_undefined_without_spread() -> None:
+    assert math.isnan(cohens_dz([1.0, 2.0], [0.0, 1.0]))
+    assert math.isnan(cohens_dav([1.0, 1.0], [2.0, 2.0]))
+    with pytest.raises(ValueError):
+        cohens_dz([1.0], [2.0])

@@ -2,7 +2,9 @@
 
 Means come with the population SD (ddof = 0), which is what the paper's tables give. Cohen's d
 is the mean difference over the root-mean-square of the two sample SDs (ddof = 1), which is the
-formula that reproduces the paper's effect sizes.
+formula that reproduces the paper's effect sizes. For paired samples, d_z and d_av follow
+Lakens (2013), "Calculating and reporting effect sizes to facilitate cumulative science",
+Frontiers in Psychology 4:863, eq. 6 and 10, with sample SDs (ddof = 1).
 """
 
 from __future__ import annotations
@@ -62,6 +64,25 @@ def cohens_d(first: ArrayLike, second: ArrayLike) -> float:
     if pooled == 0:
         return math.nan
     return float((a.mean() - b.mean()) / pooled)
+
+
+def cohens_dz(first: ArrayLike, second: ArrayLike) -> float:
+    """d_z = mean(first - second) / SD(first - second), SD with ddof = 1 (Lakens eq. 6)."""
+    diff = np.asarray(first, dtype=np.float64) - np.asarray(second, dtype=np.float64)
+    if diff.size < 2:
+        raise ValueError("d_z needs at least 2 pairs")
+    sd = diff.std(ddof=1)
+    return math.nan if sd == 0 else float(diff.mean() / sd)
+
+
+def cohens_dav(first: ArrayLike, second: ArrayLike) -> float:
+    """d_av = (mean_1 - mean_2) / ((s_1 + s_2) / 2), sample SDs (ddof = 1) (Lakens eq. 10)."""
+    a = np.asarray(first, dtype=np.float64)
+    b = np.asarray(second, dtype=np.float64)
+    if a.size < 2 or b.size < 2:
+        raise ValueError("d_av needs at least 2 values in each sample")
+    average = (a.std(ddof=1) + b.std(ddof=1)) / 2
+    return math.nan if average == 0 else float((a.mean() - b.mean()) / average)
 
 
 def paired(first: ArrayLike, second: ArrayLike) -> Comparison:

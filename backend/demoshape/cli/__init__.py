@@ -3,7 +3,7 @@
 Every command validates its arguments up front; a bad argument prints one line to stderr and
 exits with code 2. ``--json`` prints machine-readable results on stdout. The commands live in
 one module per area (:mod:`.method`, :mod:`.server`, :mod:`.accounts`, :mod:`.study`,
-:mod:`.learning`) and are
+:mod:`.learning`, :mod:`.experiment`) and are
 registered here, in the order ``demoshape --help`` lists them, with their docstrings as help
 texts less the reST markup (:func:`.shared.plain_help`). Each command imports what it
 wraps inside its body, so that ``--help`` answers without loading the planners, torch, the
@@ -27,6 +27,7 @@ from demoshape.cli.accounts import (
     user_passwd,
     user_remove,
 )
+from demoshape.cli.experiment import experiment_bc
 from demoshape.cli.learning import evaluate_bc, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
 from demoshape.cli.server import backup, restore, serve
@@ -67,6 +68,8 @@ _register(user_app, user_passwd, "passwd")
 _register(user_app, user_remove, "remove")
 participant_app = typer.Typer(help="A participant's data: erasure on their request.")
 _register(participant_app, participant_erase, "erase")
+experiment_app = typer.Typer(help="Experiments in simulation, where the truth is known.")
+_register(experiment_app, experiment_bc, "bc")
 
 _register(app, solve)
 _register(app, simulate)
@@ -82,3 +85,4 @@ _register(app, analyze)
 app.add_typer(participant_app, name="participant")
 _register(app, train_bc, "train-bc")
 _register(app, evaluate_bc, "evaluate-bc")
+app.add_typer(experiment_app, name="experiment")

@@ -1,0 +1,88 @@
+"""A teacher of the fitted population (:mod:`.population`) who throws in pybullet.
+
+Each throw is meant to land at the distance the teacher's traits give (their natural habit,
+or their response to the robot's guidance); the parametric throw of the teacher's own style
+whose ball lands exactly there is then flown in pybullet, so the measured landing differs from
+the intended one only by the flight's drag and release. Styles vary around the task's as
+:func:`demoshape.sim.teacher.draw_profile` varies them (release pose +-0.08 rad, swing start).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from demoshape.core.binning import Binning
+from demoshape.sim.kinematics import ARM_JOINTS
+from demoshape.sim.parametric import ThrowStyle
+from demoshape.sim.population import TeacherTraits
+from demoshape.sim.resource import PybulletResource
+from demoshape.sim.rollout import DEFAULT_CONFIG, ThrowConfig
+from demoshape.sim.teacher import SimulatedTeacher, TeacherProfile, Throw
+from demoshape.sim.urdf import joint_specs
+
+TASKS = ("forward",)
+"""The tasks whose throw the simulator knows."""
+
+
+def task_throw(task: str) -> tuple[ThrowConfig, ThrowStyle]:
+    """The calibrated throw and the base style of ``task``."""
+    if task not in TASKS:
+        raise ValueError(f"the simulator knows the tasks {', '.join(TASKS)}, not {task!r}")
+    return DEFAULT_CONFIG, ThrowStyle()
+
+
+def within_limits(arm: ArrayLike) -> NDArray[np.float64]:
+    """Arm joint values (..., 5) clamped to the URDF's limits, as the robot clamps commands.
+
+    A BC policy rolled out closed loop can ask for any value (tens of radians once it has
+    left the demonstrations' states); the arm stops at its limits.
+    """
+    specs = joint_specs()
+    q = np.asarray(arm, dtype=np.float64)[..., : len(ARM_JOINTS)]
+    low = np.array([specs[n].lower for n in ARM_JOINTS])
+    high = np.array([specs[n].upper for n in ARM_JOINTS])
+    return np.asarray(np.clip(q, low, high), dtype=np.float64)
+
+
+def jittered_style(base: ThrowStyle, rng: np.random.Generator) -> ThrowStyle:
+    """A teacher's own style around ``base`` (module docstring)."""
+    return replace(
+        base,
+        shoulder_pitch_rad=base.shoulder_pitch_rad + float(rng.uniform(-0.08, 0.08)),
+        elbow_roll_rad=base.elbow_roll_rad + float(rng.uniform(-0.08, 0.08)),
+        swing_start=int(rng.integers(4, 14)),
+    )
+
+
+class PopulationTeacher(PybulletResource):
+    """A seeded teacher with ``traits`` who throws ``task``'s throw; same seed, same throws."""
+
+    def __init__(self, traits: TeacherTraits, seed: int, task: str = "forward") -> None:
+        config, base = task_throw(task)
+        self._rng = np.random.default_rng(seed)
+        self.traits = traits
+        style = jittered_style(base, self._rng)
+        # No bias and no noise: the intended distance drawn here is thrown as it is.
+        profile = TeacherProfile(
+            natural_distance_m=traits.preferred_m,
+            bias_m=0.0,
+            natural_spread_m=0.0,
+            aim_spread_m=0.0,
+            style=style,
+        )
+        self._thrower = SimulatedTeacher(seed, profile, config)
+
+    def demonstrate(self, aim: float | None, binning: Binning) -> Throw:
+        """A throw aimed at position ``aim`` (interval units of ``binning``), or a natural one."""
+        if aim is None:
+            intended = self.traits.natural_distance(self._rng)
+        else:
+            intended = self.traits.guided_distance(aim, binning, self._rng)
+        return self._thrower.demonstrate(intended)
+
+    def close(self) -> None:
+        """Release the pybullet client."""
+        self._thrower.close()
