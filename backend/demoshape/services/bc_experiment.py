@@ -224,7 +224,8 @@ def run_experiment(
         for seed in settings.seeds:
             per_seed.append(run_seed(population, settings, seed, Path(work)))
             if progress is not None:
-                progress(f"seed {seed} done ({per_seed[-1]['seconds']})")
+                times = ", ".join(f"{k} {v:.1f} s" for k, v in per_seed[-1]["seconds"].items())
+                progress(f"seed {seed} done: {times}")
     names = list(settings.test_sets)
     return {
         "task": settings.task,
