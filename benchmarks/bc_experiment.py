@@ -6,7 +6,8 @@ one after the other in this process. Prints one JSON object (machine, load avera
 after, wall time, per-seed timings, the over-seed spread) and the Markdown table on stderr;
 ``--report DIR`` also writes the report and its figure, ``--out FILE`` the whole result.
 
-    .venv/bin/python benchmarks/bc_experiment.py --task forward [--seeds 5] [--report DIR]
+    .venv/bin/python benchmarks/bc_experiment.py --task forward [--seeds 5] [--workers 2]
+        [--report DIR] [--out FILE]
 """
 
 from __future__ import annotations
@@ -35,11 +36,16 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--teachers", type=int, default=17)
     parser.add_argument("--epochs", type=int, default=300)
+    parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--report", type=Path)
     parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     settings = ExperimentSettings(
-        task=args.task, seeds=tuple(range(args.seeds)), teachers=args.teachers, epochs=args.epochs
+        task=args.task,
+        seeds=tuple(range(args.seeds)),
+        teachers=args.teachers,
+        epochs=args.epochs,
+        workers=args.workers,
     )
     load_before = os.getloadavg()
     started_at = datetime.now(UTC)
@@ -65,6 +71,7 @@ def main() -> None:
         "wall_seconds": round(wall, 1),
         "task": args.task,
         "seeds": args.seeds,
+        "workers": args.workers,
         "per_seed_seconds": [
             {k: round(v, 1) for k, v in s["seconds"].items()} for s in result["per_seed"]
         ],

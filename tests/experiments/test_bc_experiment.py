@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -57,6 +58,7 @@ def test_the_reduced_experiment_reports_the_table_the_report_and_the_figure(
         (("--seeds", "0"), "--seeds must be at least 1"),
         (("--teachers", "1"), "--teachers must be at least 2"),
         (("--epochs", "0"), "--epochs must be at least 1"),
+        (("--workers", "3"), "--workers must be 1 or 2"),
         (("--paper-data", "/nonexistent"), "--paper-data: /nonexistent/forward: not a directory"),
     ],
 )
@@ -75,3 +77,26 @@ def test_the_teachers_can_be_fitted_to_the_papers_data_given() -> None:
     population = json.loads(stdout)["population"]
     assert population["participants"] == 17
     assert population["preferred_mean_m"] == pytest.approx(1.0026, abs=1e-4)
+
+
+def test_two_workers_train_the_same_policies_as_one(tmp_path: Path) -> None:
+    from demoshape.learning.bc import BCConfig
+    from demoshape.services.bc_experiment import collect, experiment_protocol, train_conditions
+    from demoshape.services.context import context_at
+    from demoshape.sim.population import PAPER_POPULATIONS
+    from demoshape.store.migrate import upgrade
+
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    upgrade(url)
+    context = context_at(url, tmp_path, password_cost="minimal")
+    try:
+        traits = PAPER_POPULATIONS["forward"].draw(2, np.random.default_rng(0))
+        records = collect(context, experiment_protocol("forward"), traits, seed=0)
+    finally:
+        context.dispose()
+    config = BCConfig(epochs=2)
+    one, two = train_conditions(records, config, 1), train_conditions(records, config, 2)
+    assert set(one) == set(two) == {"natural", "active"}
+    for condition in one:
+        assert one[condition].metadata.losses == two[condition].metadata.losses
+        assert one[condition].metadata.participants == (1, 2)

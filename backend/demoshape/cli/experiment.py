@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
+
+if TYPE_CHECKING:
+    from demoshape.sim.population import Population
 
 
 def experiment_bc(
@@ -17,6 +20,9 @@ def experiment_bc(
         int, typer.Option("--teachers", help="Simulated teachers per seed (paper: 17).")
     ] = 17,
     epochs: Annotated[int, typer.Option("--epochs", help="BC training epochs (paper: 300).")] = 300,
+    workers: Annotated[
+        int, typer.Option("--workers", help="2: train the two conditions in two processes.")
+    ] = 1,
     paper_data: Annotated[
         Path | None,
         typer.Option(
@@ -39,28 +45,19 @@ def experiment_bc(
     """
     from demoshape.analysis.bc_experiment import table_lines
     from demoshape.analysis.bc_experiment_figure import bc_experiment_figure
-    from demoshape.analysis.paper_data import PaperDataError
-    from demoshape.services.bc_experiment import (
-        ExperimentSettings,
-        paper_population,
-        run_experiment,
-    )
-    from demoshape.sim.population import PAPER_POPULATIONS
+    from demoshape.services.bc_experiment import ExperimentSettings, run_experiment
 
     with usage_errors():
         if seeds < 1:
             raise UsageError("--seeds must be at least 1")
         settings = ExperimentSettings(
-            task=task, seeds=tuple(range(seeds)), teachers=teachers, epochs=epochs
+            task=task,
+            seeds=tuple(range(seeds)),
+            teachers=teachers,
+            epochs=epochs,
+            workers=workers,
         )
-        try:
-            population = (
-                PAPER_POPULATIONS[task]
-                if paper_data is None
-                else paper_population(paper_data, task)
-            )
-        except PaperDataError as exc:
-            raise UsageError(f"--paper-data: {exc}") from exc
+        population = _population(task, paper_data)
     progress = None if as_json else (lambda line: typer.echo(line, err=True))
     result = run_experiment(population, settings, progress)
     if report is not None:
@@ -68,6 +65,20 @@ def experiment_bc(
     if plot is not None:
         result["plot"] = str(bc_experiment_figure(result, plot))
     emit(result, as_json, lambda r: "\n".join(table_lines(r)))
+
+
+def _population(task: str, paper_data: Path | None) -> Population:
+    """The stored fit of ``task``'s teachers, or the fit of the paper's data at ``paper_data``."""
+    from demoshape.analysis.paper_data import PaperDataError
+    from demoshape.services.bc_experiment import paper_population
+    from demoshape.sim.population import PAPER_POPULATIONS
+
+    if paper_data is None:
+        return PAPER_POPULATIONS[task]
+    try:
+        return paper_population(paper_data, task)
+    except PaperDataError as exc:
+        raise UsageError(f"--paper-data: {exc}") from exc
 
 
 def _write_report(result: dict[str, Any], folder: Path) -> dict[str, str]:
