@@ -19,16 +19,23 @@ def run(*args: str) -> tuple[int, str, str]:
     return result.exit_code, result.stdout, result.stderr
 
 
+@pytest.mark.parametrize(
+    ("task", "paper_row"),
+    [
+        ("forward", "| unseen | paper (real robot) | 0.319 (0.169) | 0.216 (0.103) |"),
+        ("backward", "| unseen | paper (real robot) | 1.131 (0.145) | 0.778 (0.111) |"),
+    ],
+)
 def test_the_reduced_experiment_reports_the_table_the_report_and_the_figure(
-    tmp_path: Path,
+    tmp_path: Path, task: str, paper_row: str
 ) -> None:
     report_dir, figure_path = tmp_path / "report", tmp_path / "figure.png"
     code, stdout, _ = run(
-        *REDUCED, "--json", "--report", str(report_dir), "--plot", str(figure_path)
+        *REDUCED, "--task", task, "--json", "--report", str(report_dir), "--plot", str(figure_path)
     )
     assert code == 0
     result = json.loads(stdout)
-    assert (result["task"], result["seeds"], result["teachers"]) == ("forward", [0], 3)
+    assert (result["task"], result["seeds"], result["teachers"]) == (task, [0], 3)
     (seed,) = result["per_seed"]
     # Every teacher finished both blocks through the session code: 12 valid throws each.
     assert seed["demonstrations"] == {"natural": 36, "active": 36}
@@ -45,7 +52,7 @@ def test_the_reduced_experiment_reports_the_table_the_report_and_the_figure(
         assert spread["d_z"]["mean"] == pytest.approx(row["d_z"])
         assert spread["d_z"]["sd"] is None
     report = (report_dir / "report.md").read_text()
-    assert "| unseen | paper (real robot) | 0.319 (0.169) | 0.216 (0.103) |" in report
+    assert paper_row in report
     assert "| overall | 0 |" in report
     for figure in (report_dir / "e_dist.png", figure_path):
         assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -54,7 +61,7 @@ def test_the_reduced_experiment_reports_the_table_the_report_and_the_figure(
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (("--task", "sideways"), "not 'sideways'"),
+        (("--task", "sideways"), "not calibrated for task 'sideways'"),
         (("--seeds", "0"), "--seeds must be at least 1"),
         (("--teachers", "1"), "--teachers must be at least 2"),
         (("--epochs", "0"), "--epochs must be at least 1"),

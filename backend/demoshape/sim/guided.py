@@ -2,9 +2,12 @@
 
 Each throw is meant to land at the distance the teacher's traits give (their natural habit,
 or their response to the robot's guidance); the parametric throw of the teacher's own style
-whose ball lands exactly there is then flown in pybullet, so the measured landing differs from
-the intended one only by the flight's drag and release. Styles vary around the task's as
-:func:`demoshape.sim.teacher.draw_profile` varies them (release pose +-0.08 rad, swing start).
+whose ball lands exactly there (:meth:`~demoshape.sim.teacher.SimulatedTeacher.throw_to`, with
+the task's calibrated throw and style, :mod:`demoshape.sim.tasks`) is then flown in pybullet,
+so the measured landing differs from the intended one only by the flight's drag and by the
+style's reach (an intended distance beyond it is thrown at full effort). Styles vary around
+the task's as :func:`demoshape.sim.teacher.draw_profile` varies them (release pose +-0.08 rad,
+swing start).
 """
 
 from __future__ import annotations
@@ -16,22 +19,21 @@ from numpy.typing import ArrayLike, NDArray
 
 from demoshape.core.binning import Binning
 from demoshape.sim.kinematics import ARM_JOINTS
-from demoshape.sim.parametric import ThrowStyle
+from demoshape.sim.parametric import ThrowStyle, task_style
 from demoshape.sim.population import TeacherTraits
 from demoshape.sim.resource import PybulletResource
-from demoshape.sim.rollout import DEFAULT_CONFIG, ThrowConfig
+from demoshape.sim.tasks import CALIBRATIONS, ThrowConfig, task_config
 from demoshape.sim.teacher import SimulatedTeacher, TeacherProfile, Throw
 from demoshape.sim.urdf import joint_specs
 
-TASKS = ("forward",)
-"""The tasks whose throw the simulator knows."""
+TASKS = tuple(CALIBRATIONS)
+"""The tasks whose throw the simulator is calibrated for."""
 
 
 def task_throw(task: str) -> tuple[ThrowConfig, ThrowStyle]:
-    """The calibrated throw and the base style of ``task``."""
-    if task not in TASKS:
-        raise ValueError(f"the simulator knows the tasks {', '.join(TASKS)}, not {task!r}")
-    return DEFAULT_CONFIG, ThrowStyle()
+    """The calibrated throw and the parametric style of ``task`` (``ValueError`` for a task
+    the simulator is not calibrated for)."""
+    return task_config(task), task_style(task)
 
 
 def within_limits(arm: ArrayLike) -> NDArray[np.float64]:
@@ -65,7 +67,7 @@ class PopulationTeacher(PybulletResource):
         self._rng = np.random.default_rng(seed)
         self.traits = traits
         style = jittered_style(base, self._rng)
-        # No bias and no noise: the intended distance drawn here is thrown as it is.
+        # The traits draw the intended distance; the profile only carries the style.
         profile = TeacherProfile(
             natural_distance_m=traits.preferred_m,
             bias_m=0.0,
@@ -81,7 +83,7 @@ class PopulationTeacher(PybulletResource):
             intended = self.traits.natural_distance(self._rng)
         else:
             intended = self.traits.guided_distance(aim, binning, self._rng)
-        return self._thrower.demonstrate(intended)
+        return self._thrower.throw_to(intended)
 
     def close(self) -> None:
         """Release the pybullet client."""
