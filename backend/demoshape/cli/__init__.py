@@ -3,7 +3,7 @@
 Every command validates its arguments up front; a bad argument prints one line to stderr and
 exits with code 2. ``--json`` prints machine-readable results on stdout. The commands live in
 one module per area (:mod:`.method`, :mod:`.server`, :mod:`.accounts`, :mod:`.study`,
-:mod:`.learning`, :mod:`.robot`) and are
+:mod:`.learning`, :mod:`.robot`, :mod:`.experiment`) and are
 registered here, in the order ``demoshape --help`` lists them, with their docstrings as help
 texts less the reST markup (:func:`.shared.plain_help`). Each command imports what it
 wraps inside its body, so that ``--help`` answers without loading the planners, torch, the
@@ -27,6 +27,7 @@ from demoshape.cli.accounts import (
     user_passwd,
     user_remove,
 )
+from demoshape.cli.experiment import experiment_bc
 from demoshape.cli.learning import evaluate_bc, replay_paper_data, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
 from demoshape.cli.robot import robot_simulate
@@ -70,6 +71,8 @@ robot_app = typer.Typer(help="The robot: a simulated Pepper served over qi.")
 _register(robot_app, robot_simulate, "simulate")
 participant_app = typer.Typer(help="A participant's data: erasure on their request.")
 _register(participant_app, participant_erase, "erase")
+experiment_app = typer.Typer(help="Experiments in simulation, where the truth is known.")
+_register(experiment_app, experiment_bc, "bc")
 
 _register(app, solve)
 _register(app, simulate)
@@ -87,3 +90,4 @@ _register(app, train_bc, "train-bc")
 _register(app, evaluate_bc, "evaluate-bc")
 _register(app, replay_paper_data, "replay-paper-data")
 app.add_typer(robot_app, name="robot")
+app.add_typer(experiment_app, name="experiment")
