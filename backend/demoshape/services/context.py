@@ -17,6 +17,7 @@ from demoshape.planning.base import Planner
 from demoshape.services.login_limits import LoginLimiter
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
+from demoshape.services.robot_station import RobotStation
 from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, private_dir, sqlite_file
@@ -29,8 +30,8 @@ from demoshape.study.protocol import Protocol
 
 class ServiceContext:
     """A database, a data folder, a clock and the password hashing, with the parsed
-    protocols, the loaded planners, the participants' cached records and the failed logins'
-    rate limit."""
+    protocols, the loaded planners, the participants' cached records, the failed logins'
+    rate limit and the station's robot (None until one is attached)."""
 
     def __init__(
         self,
@@ -47,6 +48,7 @@ class ServiceContext:
         self.planners = PlannerCache(self.data_dir)
         self.records = RecordsCache()
         self.login_limiter = LoginLimiter()
+        self.robot: RobotStation | None = None
         self._protocols: dict[str, Protocol] = {}
         self._protocol_by_id: dict[int, Protocol] = {}
 

@@ -7,11 +7,12 @@ same transaction.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from demoshape.services import refused_entries
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
+from demoshape.services.robot_station import moved_by
 from demoshape.services.session_state import (
     advance,
     bump,
@@ -47,6 +48,7 @@ def record(
     key: str | None = None,
     expected_version: int | None = None,
     resolves: int | None = None,
+    manual: bool = False,
 ) -> Recorded:
     """Store a throw in the current familiarisation step or block.
 
@@ -56,6 +58,8 @@ def record(
     (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
     ``resolves`` names the participant's open refused entry this throw re-enters: it is
     closed with the throw, or the throw is refused (404, 409) and nothing is stored.
+    The throw stores how the robot got there (:func:`robot_station.moved_by`; ``manual``: the
+    experimenter moved it by hand).
     """
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
@@ -71,7 +75,11 @@ def record(
         check_version(participant, expected_version)
         if resolves is not None:
             refused_entries.check_resolvable(session, participant.id, resolves)
-        entry = throw_entry(current(context, records), throw)
+        snapshot = current(context, records)
+        entry = throw_entry(snapshot, throw)
+        natural = snapshot.view.protocol.geometry.natural_base_x
+        how = moved_by(context, participant.id, entry.robot_base_position_m, natural, manual)
+        entry = replace(entry, robot_moved_by=how)
         demo = demonstration_row(participant.id, entry, context.clock(), key)
         repo.insert_new(session, demo)
         if resolves is not None:

@@ -26,6 +26,7 @@ def demonstration_json(demo: Demonstration) -> dict[str, Any]:
         "valid": demo.valid,
         "interval": demo.interval,
         "robot_base_position_m": demo.robot_base_position_m,
+        "robot_moved_by": demo.robot_moved_by,
         "decision": {
             "counts_before": demo.counts_before,
             "target_interval": demo.target_interval,

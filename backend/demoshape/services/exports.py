@@ -69,6 +69,7 @@ CSV_COLUMNS = (
     "voided_at",
     "void_reason",
     "replaces_id",
+    "robot_moved_by",
 )
 
 
@@ -291,6 +292,7 @@ def to_csv(records: StudyRecords) -> str:
                     d.voided_at.isoformat() if d.voided_at else "",
                     spreadsheet_text(d.void_reason or ""),
                     d.replaces_id or "",
+                    d.robot_moved_by,
                 ]
             )
     return out.getvalue()

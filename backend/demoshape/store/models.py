@@ -139,6 +139,7 @@ class Demonstration(Base):
     valid: Mapped[bool] = mapped_column(Boolean)
     interval: Mapped[int | None] = mapped_column(Integer)
     robot_base_position_m: Mapped[float] = mapped_column(Float)
+    robot_moved_by: Mapped[str] = mapped_column(String(20), server_default="unconfirmed")
     counts_before: Mapped[list[Any] | None] = mapped_column(JSON)
     target_interval: Mapped[int | None] = mapped_column(Integer)
     robot_to_target_m: Mapped[float | None] = mapped_column(Float)

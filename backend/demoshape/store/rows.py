@@ -37,6 +37,7 @@ def demonstration_row(
         valid=entry.valid,
         interval=entry.interval,
         robot_base_position_m=entry.robot_base_position_m,
+        robot_moved_by=entry.robot_moved_by.value,
         counts_before=None if decision.counts_before is None else list(decision.counts_before),
         target_interval=decision.target_interval,
         robot_to_target_m=decision.robot_to_target_m,

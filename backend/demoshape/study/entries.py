@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from demoshape.study.instructions import Instruction
-from demoshape.study.records import Throw, check_throw, classify
+from demoshape.study.records import MovedBy, Throw, check_throw, classify
 from demoshape.study.session import SessionView, check_accepts_throw
 from demoshape.study.shapes import DemonstrationRecord
 from demoshape.study.snapshot import SessionSnapshot
@@ -69,6 +69,7 @@ class Entry:
     interval: int | None
     robot_base_position_m: float
     decision: Decision
+    robot_moved_by: MovedBy = MovedBy.UNCONFIRMED
 
 
 def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
@@ -107,4 +108,5 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
         interval=interval,
         robot_base_position_m=original.robot_base_position_m if placed is None else placed,
         decision=Decision.of_record(original),
+        robot_moved_by=MovedBy(original.robot_moved_by),
     )

@@ -7,12 +7,24 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from enum import StrEnum
 
 from demoshape.study.errors import InvalidInputError
 from demoshape.study.protocol import Protocol
 
 # The paper's trajectories: 30 samples of 6 values (joints, or hand pose).
 TRAJECTORY_SHAPE = (30, 6)
+
+
+class MovedBy(StrEnum):
+    """How the robot got to where it stood for a throw."""
+
+    ROBOT = "robot"
+    """The robot reported arriving at the throw's position before the throw was submitted."""
+    MANUAL = "manual"
+    """The experimenter moved it by hand and confirmed so with the throw."""
+    UNCONFIRMED = "unconfirmed"
+    """Neither: no robot attached, or it had not reported arriving there."""
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,7 @@ class DemonstrationRecord(Protocol):
     valid: bool
     interval: int | None
     robot_base_position_m: float
+    robot_moved_by: str
     counts_before: list[Any] | None
     target_interval: int | None
     robot_to_target_m: float | None

@@ -9,6 +9,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI
 from starlette.concurrency import run_in_threadpool
 
+from demoshape.services import robot_station
 from demoshape.services.context import context_for
 from demoshape.services.health import HealthChecks
 from demoshape.services.startup import StartupReport, prepare
@@ -90,7 +91,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         checkpointer = context.wal_checkpointer()
         if checkpointer is not None:
             checkpointer.start()
+        robot_station.attach(context, settings)
         yield
+        await run_in_threadpool(robot_station.detach, context)
         await viz_proxy.stop(app)
         if viz is not None:
             viz.stop()

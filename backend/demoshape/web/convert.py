@@ -13,11 +13,14 @@ from __future__ import annotations
 from dataclasses import asdict
 from typing import Literal
 
+from demoshape.services.robot_station import RobotStatus
 from demoshape.services.studies import StudyInfo
 from demoshape.study.instructions import Instruction
+from demoshape.study.records import MovedBy
 from demoshape.study.session import StepStatus
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord
 from demoshape.study.snapshot import SessionSnapshot
+from demoshape.web.robot_schemas import RobotOut
 from demoshape.web.schemas import (
     DecisionOut,
     DemonstrationOut,
@@ -85,6 +88,7 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         valid=demo.valid,
         interval=demo.interval,
         robot_base_position_m=demo.robot_base_position_m,
+        robot_moved_by=MovedBy(demo.robot_moved_by).value,
         decision=DecisionOut(
             counts_before=demo.counts_before,
             target_interval=demo.target_interval,
@@ -156,8 +160,15 @@ def _step_out(status: StepStatus) -> StepOut:
     )
 
 
-def session_out(snapshot: SessionSnapshot) -> SessionOut:
-    """The session's state, progress and next instruction."""
+def robot_out(status: RobotStatus | None) -> RobotOut | None:
+    """The station's robot as a session shows it (None: no robot attached)."""
+    if status is None:
+        return None
+    return RobotOut.model_validate(asdict(status))
+
+
+def session_out(snapshot: SessionSnapshot, robot: RobotStatus | None = None) -> SessionOut:
+    """The session's state, progress and next instruction, and the station's robot."""
     view = snapshot.view
     return SessionOut(
         participant_id=snapshot.participant.id,
@@ -168,4 +179,5 @@ def session_out(snapshot: SessionSnapshot) -> SessionOut:
         robot_base_position_m=view.robot_base_position_m,
         next=instruction_out(snapshot.instruction),
         version=snapshot.participant.lock_version,
+        robot=robot_out(robot),
     )

@@ -9,6 +9,7 @@ from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, model_validato
 
 from demoshape.study.protocol import MAX_ITEMS, PRESETS, Protocol
 from demoshape.study.text import NoNul
+from demoshape.web.robot_schemas import MovedByOut, RobotOut
 from demoshape.web.study_schemas import ParticipantCountsOut, StudyName
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
@@ -140,6 +141,10 @@ class SubmissionIn(DemonstrationIn):
             description="The participant's open refused entry this throw re-enters.",
         )
     )
+    robot_moved_by: Literal["manual"] | None = Field(
+        default=None,
+        description="``manual``: the experimenter moved the robot by hand (stored with the throw).",
+    )
 
 
 class CorrectionIn(_In):
@@ -191,6 +196,7 @@ class DemonstrationOut(BaseModel):
     valid: bool
     interval: int | None
     robot_base_position_m: float
+    robot_moved_by: MovedByOut
     decision: DecisionOut
     has_trajectory: bool
     created_at: datetime
@@ -275,6 +281,7 @@ class SessionOut(BaseModel):
     robot_base_position_m: float
     next: InstructionOut
     version: int = Field(description="The session's version; also its ETag (If-Match).")
+    robot: RobotOut | None = Field(description="The station's robot (null: none attached).")
 
 
 class SubmissionOut(BaseModel):
@@ -284,6 +291,7 @@ class SubmissionOut(BaseModel):
     next: InstructionOut
     state: str
     version: int = Field(description="The session's version after this write (its ETag).")
+    robot: RobotOut | None = Field(description="The station's robot (null: none attached).")
 
 
 class LikertItemOut(BaseModel):

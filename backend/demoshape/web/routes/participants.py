@@ -4,12 +4,19 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from demoshape.services import demonstrations, erasure, session_events, sessions
+from demoshape.services import demonstrations, erasure, robot_station, session_events, sessions
+from demoshape.services.context import ServiceContext
 from demoshape.services.demonstrations import Recorded
 from demoshape.services.transactions import run_transaction
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
-from demoshape.web.convert import demonstration_out, instruction_out, participant_out, session_out
+from demoshape.web.convert import (
+    demonstration_out,
+    instruction_out,
+    participant_out,
+    robot_out,
+    session_out,
+)
 from demoshape.web.deps import (
     Actor,
     Admin,
@@ -49,17 +56,18 @@ def _throw(body: DemonstrationIn) -> Throw:
     )
 
 
-def _submission(recorded: Recorded) -> SubmissionOut:
+def _submission(context: ServiceContext, recorded: Recorded) -> SubmissionOut:
     return SubmissionOut(
         demonstration=demonstration_out(recorded.demonstration),
         next=instruction_out(recorded.snapshot.instruction),
         state=recorded.snapshot.view.state.value,
         version=recorded.snapshot.participant.lock_version,
+        robot=robot_out(robot_station.attend(context, recorded.snapshot)),
     )
 
 
-def _stepped(snapshot: SessionSnapshot, response: Response) -> SessionOut:
-    out = session_out(snapshot)
+def _stepped(context: ServiceContext, snapshot: SessionSnapshot, response: Response) -> SessionOut:
+    out = session_out(snapshot, robot_station.attend(context, snapshot))
     tag(response, out.version)
     return out
 
@@ -110,9 +118,13 @@ async def erase_participant(
 async def get_session(
     participant_id: ParticipantId, context: ContextDep, response: Response
 ) -> SessionOut:
-    """The session's state, progress and the next instruction; its version is the ``ETag``."""
+    """The session's state, progress and the next instruction; its version is the ``ETag``.
+
+    With a robot attached, the answer gives the robot this session's instruction (it serves
+    the session that last received one) and shows its state, which is not part of the
+    version."""
     snapshot = await run_transaction(context, sessions.session, participant_id)
-    return _stepped(snapshot, response)
+    return _stepped(context, snapshot, response)
 
 
 @router.post(
@@ -147,7 +159,10 @@ async def submit_demonstration(
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
     changed since that version is refused with 412. Naming a refused entry
     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-    transaction (409 when it was dealt with already).
+    transaction (409 when it was dealt with already). The robot never delays or refuses a
+    throw: the throw stores how the robot got to its position (``robot`` when it reported
+    arriving there before the throw, ``manual`` when the body says so, else
+    ``unconfirmed``), and the robot is then sent to the next instruction's position.
     """
     recorded = await run_transaction(
         context,
@@ -157,8 +172,9 @@ async def submit_demonstration(
         idempotency_key,
         expected,
         body.resolves_refused_entry_id,
+        body.robot_moved_by == "manual",
     )
-    out = _submission(recorded)
+    out = _submission(context, recorded)
     headers = {"ETag": etag(out.version)}
     if recorded.replayed:
         headers["Idempotent-Replayed"] = "true"
@@ -195,7 +211,7 @@ async def correct_demonstration(
         throw,
         expected,
     )
-    out = _submission(recorded)
+    out = _submission(context, recorded)
     tag(response, out.version)
     return out
 
@@ -212,7 +228,7 @@ async def end_familiarisation(
     snapshot = await run_transaction(
         context, session_events.end_familiarisation, participant_id, _reason(body), expected
     )
-    return _stepped(snapshot, response)
+    return _stepped(context, snapshot, response)
 
 
 @router.post("/{participant_id}/pause")
@@ -227,7 +243,7 @@ async def pause(
     snapshot = await run_transaction(
         context, session_events.pause, participant_id, _reason(body), expected
     )
-    return _stepped(snapshot, response)
+    return _stepped(context, snapshot, response)
 
 
 @router.post("/{participant_id}/resume")
@@ -242,7 +258,7 @@ async def resume(
     snapshot = await run_transaction(
         context, session_events.resume, participant_id, _reason(body), expected
     )
-    return _stepped(snapshot, response)
+    return _stepped(context, snapshot, response)
 
 
 @router.post("/{participant_id}/withdraw")
@@ -257,4 +273,4 @@ async def withdraw(
     snapshot = await run_transaction(
         context, session_events.withdraw, participant_id, _reason(body), expected
     )
-    return _stepped(snapshot, response)
+    return _stepped(context, snapshot, response)

@@ -1,0 +1,62 @@
+"""A study server's robot in tests: the simulated Pepper, and waiting on what a session shows."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+from demoshape.client import ApiClient
+from robot.simulated import SimulatedRobot
+
+Body = dict[str, Any]
+
+
+def enrol_active_first(api: ApiClient, study_id: int) -> int:
+    """A participant whose first block is active (the robot moves between throws), in it."""
+    response = api.raw.enrol(
+        study_id,
+        condition_order=["active", "natural"],
+        task_order=["forward", "backward"],
+        override_reason="the robot's moves are under test",
+    )
+    assert response.status_code == 201, response.text
+    pid = int(response.json()["id"])
+    assert api.raw.end_familiarisation(pid).status_code == 200
+    return pid
+
+
+def session_when(
+    read: Callable[[], Body],
+    holds: Callable[[Body], bool],
+    robot: SimulatedRobot | None = None,
+    timeout_s: float = 30.0,
+) -> Body:
+    """The first session ``read`` returns for which ``holds``, advancing the simulated
+    robot's stepped clock between reads; AssertionError with the last one after
+    ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        body = read()
+        if holds(body):
+            return body
+        if time.monotonic() > deadline:
+            raise AssertionError(f"not within {timeout_s} s: {body.get('robot')}")
+        if robot is not None and robot.process.poll() is None:
+            robot.test.advance(0.1)
+        time.sleep(0.01)
+
+
+def robot_state(state: str) -> Callable[[Body], bool]:
+    """Whether a session's robot is in ``state``."""
+    return lambda body: body["robot"] is not None and body["robot"]["state"] == state
+
+
+def arrived_at_instruction(body: Body) -> bool:
+    """Whether a session's robot stands at its instruction's position (within 1 cm)."""
+    robot = body["robot"]
+    return (
+        robot is not None
+        and robot["state"] == "arrived"
+        and abs(robot["base_position_m"] - body["next"]["base_position_m"]) <= 0.01
+    )
