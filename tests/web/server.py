@@ -36,7 +36,7 @@ class Server:
 
     Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
     is on when ``viz_port`` is not 0. With ``tls`` (a PEM certificate and its key) it serves
-    HTTPS, and :attr:`verify` trusts that certificate.
+    HTTPS, and :attr:`verify` trusts that certificate. ``env`` adds to its environment.
     """
 
     def __init__(
@@ -45,8 +45,10 @@ class Server:
         database_url: str | None = None,
         viz_port: int = 0,
         tls: tuple[Path, Path] | None = None,
+        env: dict[str, str] | None = None,
     ) -> None:
         self.root = root
+        self.env = env or {}
         self.database_url = database_url or f"sqlite:///{root / 'demoshape.db'}"
         self.viz_port = viz_port
         self.tls = tls
@@ -64,13 +66,17 @@ class Server:
         pybullet dominate); the bound leaves room for a loaded CI run, and a server that
         exits is reported at once.
         """
-        env = os.environ | {
-            "DATABASE_URL": self.database_url,
-            "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
-            "DEMOSHAPE_API_TOKEN": TOKEN,
-            "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
-            "DEMOSHAPE_VIZ_PORT": str(self.viz_port),
-        }
+        env = (
+            os.environ
+            | {
+                "DATABASE_URL": self.database_url,
+                "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
+                "DEMOSHAPE_API_TOKEN": TOKEN,
+                "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
+                "DEMOSHAPE_VIZ_PORT": str(self.viz_port),
+            }
+            | self.env
+        )
         files = f", {str(self.tls[0])!r}, {str(self.tls[1])!r}" if self.tls else ""
         code = f"from demoshape.web.server import serve; serve('127.0.0.1', {self.port}{files})"
         log = (self.root / "server.log").open("ab")
