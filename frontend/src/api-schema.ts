@@ -172,7 +172,10 @@ export interface paths {
          *     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
          *     changed since that version is refused with 412. Naming a refused entry
          *     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-         *     transaction (409 when it was dealt with already).
+         *     transaction (409 when it was dealt with already). The robot never delays or refuses a
+         *     throw: the throw stores how the robot got to its position (``robot`` when it reported
+         *     arriving there before the throw, ``manual`` when the body says so, else
+         *     ``unconfirmed``), and the robot is then sent to the next instruction's position.
          */
         post: operations["submit_demonstration_api_participants__participant_id__demonstrations_post"];
         delete?: never;
@@ -352,6 +355,10 @@ export interface paths {
         /**
          * Get Session
          * @description The session's state, progress and the next instruction; its version is the ``ETag``.
+         *
+         *     With a robot attached, the answer gives the robot this session's instruction (it serves
+         *     the session that last received one) and shows its state, which is not part of the
+         *     version.
          */
         get: operations["get_session_api_participants__participant_id__session_get"];
         put?: never;
@@ -727,6 +734,11 @@ export interface components {
             replaces_id: number | null;
             /** Robot Base Position M */
             robot_base_position_m: number;
+            /**
+             * Robot Moved By
+             * @enum {string}
+             */
+            robot_moved_by: "robot" | "manual" | "unconfirmed";
             /** Step Index */
             step_index: number;
             /** Task */
@@ -1351,6 +1363,29 @@ export interface components {
             typed_at: string;
         };
         /**
+         * RobotOut
+         * @description The attached robot as it last reported itself; read apart from the session's
+         *     records, so it changes without changing the session's version.
+         */
+        RobotOut: {
+            /**
+             * Base Position M
+             * @description The base's x in the room as the robot reports it (null: unavailable).
+             */
+            base_position_m: number | null;
+            /**
+             * Problem
+             * @description Why the robot did not reach the instructed position.
+             */
+            problem?: string | null;
+            /**
+             * State
+             * @description ``moving`` from the answer that gives a new position until arrival; ``arrived`` standing at the current instruction's position; ``connected`` with nothing of this session's to follow (or a failed move: see ``problem``); ``unavailable`` when the connection is lost (the server reconnects by itself).
+             * @enum {string}
+             */
+            state: "moving" | "arrived" | "connected" | "unavailable";
+        };
+        /**
          * SessionOut
          * @description The session: state, progress and the next instruction.
          */
@@ -1361,6 +1396,8 @@ export interface components {
             next: components["schemas"]["InstructionOut"];
             /** Participant Id */
             participant_id: number;
+            /** @description The station's robot (null: none attached). */
+            robot: components["schemas"]["RobotOut"] | null;
             /** Robot Base Position M */
             robot_base_position_m: number;
             /** State */
@@ -1499,6 +1536,11 @@ export interface components {
             resolves_refused_entry_id?: number | null;
             /** Robot Base Position M */
             robot_base_position_m?: number | null;
+            /**
+             * Robot Moved By
+             * @description ``manual``: the experimenter moved the robot by hand (stored with the throw).
+             */
+            robot_moved_by?: "manual" | null;
             trajectory?: components["schemas"]["TrajectoryIn"] | null;
         };
         /**
@@ -1508,6 +1550,8 @@ export interface components {
         SubmissionOut: {
             demonstration: components["schemas"]["DemonstrationOut"];
             next: components["schemas"]["InstructionOut"];
+            /** @description The station's robot (null: none attached). */
+            robot: components["schemas"]["RobotOut"] | null;
             /** State */
             state: string;
             /**
