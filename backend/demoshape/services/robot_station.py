@@ -92,9 +92,10 @@ class RobotStation:
         self._stop.set()
         with self._changed:
             self._changed.notify_all()
+        self.robot.disconnect()  # stops a move under way, so the owner returns at once
         for thread in self._threads:
             thread.join(timeout=30)
-        self.robot.disconnect()
+        self.robot.disconnect()  # the owner may have reconnected before it saw the stop
 
     def follow(self, participant_id: int, goal_m: float | None) -> None:
         """Serve ``participant_id`` from now on and move to ``goal_m`` (adapter frame; None:
