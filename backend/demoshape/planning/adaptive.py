@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from demoshape.core.teacher import response_probabilities
 from demoshape.planning.base import Decision, Observation
 from demoshape.planning.induction import Induction, Objective, backward_induction
-from demoshape.planning.problem import CollectionProblem
+from demoshape.planning.problem import CollectionProblem, one_dimensional
 from demoshape.planning.teacher_estimation import TeacherPosterior
 
 AIM_STEP = 0.1
@@ -65,6 +65,7 @@ class AdaptivePlanner:
         truncated: bool = True,
         objective: Objective | str = Objective.DEVIATION,
     ) -> None:
+        one_dimensional(problem, self.name)
         self.problem = problem
         self.aims = aim_grid(problem.n_bins) if aims is None else np.asarray(aims, dtype=np.float64)
         self.truncated = truncated
@@ -120,6 +121,7 @@ class OraclePlanner:
         spread: float,
         aims: NDArray[np.float64] | None = None,
     ) -> None:
+        one_dimensional(problem, self.name)
         self.problem = problem
         self.aims = aim_grid(problem.n_bins) if aims is None else np.asarray(aims, dtype=np.float64)
         self.responses = response_probabilities(self.aims, spread, problem.n_bins, bias=bias)

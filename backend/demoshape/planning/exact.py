@@ -102,7 +102,7 @@ class SolvedPolicy:
         if meta.get("format") != FORMAT:
             raise ValueError(f"{path} is not an exact policy file (format {meta.get('format')!r})")
         spec = meta["problem"]
-        problem = CollectionProblem(tuple(spec["target_counts"]), float(spec["sigma"]))
+        problem = CollectionProblem.from_description(spec)
         policy = cls(
             problem=problem,
             objective=Objective(meta["objective"]),

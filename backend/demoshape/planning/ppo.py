@@ -94,7 +94,7 @@ class PPOModel:
         checksum = meta.pop("checksum", None)
         try:
             spec = meta["problem"]
-            problem = CollectionProblem(tuple(spec["target_counts"]), float(spec["sigma"]))
+            problem = CollectionProblem.from_description(spec)
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{path}: the problem in the metadata is invalid: {exc}") from exc
         model = cls(problem, layers, meta)

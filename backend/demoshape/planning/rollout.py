@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from demoshape.core.teacher import sample_position
 from demoshape.planning.base import Observation, Planner, decide
-from demoshape.planning.problem import CollectionProblem
+from demoshape.planning.problem import CollectionProblem, one_dimensional
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,7 @@ def collect_active(
     learning planner, the history) so far; the demonstration lands at a draw from the teacher's
     Gaussian truncated to the valid range, so its interval follows eq. 3.
     """
+    one_dimensional(problem, planner.name)
     teacher = teacher or SimulatedTeacher(0.0, problem.sigma)
     counts = np.zeros(problem.n_bins, dtype=np.int64)
     history: list[Observation] = []
