@@ -1,7 +1,8 @@
 """The method's commands: ``solve``, ``train-ppo`` and ``simulate`` (paper §III, §IV-A).
 
-They share the collection problem's options (``--bins``, ``--horizon``, ``--sigma``,
-``--target``, ``--target-counts``), which :func:`build_problem` checks and turns into the MDP.
+They share the collection problem's options (``--bins`` or ``--grid``, ``--horizon``,
+``--sigma``, ``--target``, ``--target-counts``), which :func:`.problem_options.build_problem`
+checks and turns into the MDP.
 """
 
 from __future__ import annotations
@@ -11,62 +12,29 @@ from typing import Annotated, Any
 
 import typer
 
+from demoshape.cli.problem_options import (
+    BinsOption,
+    CountsOption,
+    GridOption,
+    HorizonOption,
+    SigmaOption,
+    TargetOption,
+    build_problem,
+    parse_sigmas,
+)
 from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
-from demoshape.core import targets
-from demoshape.planning.problem import CollectionProblem
+from demoshape.cli.simulate_grid import simulate_grid
 
-BinsOption = Annotated[int, typer.Option("--bins", help="Number of intervals N.")]
-HorizonOption = Annotated[
-    int | None,
-    typer.Option(
-        "--horizon", help="Demonstrations per episode T (default: the counts' sum, else 2N)."
-    ),
-]
-SigmaOption = Annotated[float, typer.Option("--sigma", help="Transition sd sigma_d (eq. 4).")]
-TargetOption = Annotated[
-    str | None, typer.Option("--target", help="uniform, normal or bimodal (default uniform).")
-]
-CountsOption = Annotated[
-    str | None, typer.Option("--target-counts", help="Comma-separated target counts c1,..,cN.")
-]
 PlotOption = Annotated[
     Path | None, typer.Option("--plot", help="Write the figures to this PNG file.")
 ]
 
 
-def build_problem(
-    bins: int, horizon: int | None, sigma: float, target: str | None, target_counts: str | None
-) -> CollectionProblem:
-    """The MDP parameters from the shared CLI options (a bad one raises :class:`UsageError`)."""
-    if bins < 1:
-        raise UsageError("--bins must be at least 1")
-    if not sigma > 0:
-        raise UsageError("--sigma must be positive")
-    if target is not None and target_counts is not None:
-        raise UsageError("give either --target or --target-counts, not both")
-    if target_counts is not None:
-        try:
-            values = [float(part) for part in target_counts.split(",")]
-        except ValueError:
-            raise UsageError("--target-counts must be comma-separated whole numbers") from None
-        counts = targets.validated_counts(values, bins)
-        if horizon is not None and int(counts.sum()) != horizon:
-            raise UsageError(
-                f"--target-counts sum to {int(counts.sum())}, but --horizon is {horizon}"
-            )
-        return CollectionProblem(tuple(int(c) for c in counts), sigma)
-    horizon = 2 * bins if horizon is None else horizon
-    if horizon < 1:
-        raise UsageError("--horizon must be at least 1")
-    probabilities = targets.named(target or "uniform", bins)
-    counts = targets.largest_remainder(probabilities, horizon)
-    return CollectionProblem(tuple(int(c) for c in counts), sigma)
-
-
 def solve(
-    bins: BinsOption = 6,
+    bins: BinsOption = None,
+    grid: GridOption = None,
     horizon: HorizonOption = None,
-    sigma: SigmaOption = 0.5,
+    sigma: SigmaOption = "0.5",
     target: TargetOption = None,
     target_counts: CountsOption = None,
     objective: Annotated[
@@ -75,14 +43,14 @@ def solve(
     out: Annotated[Path | None, typer.Option("--out", help="Write the policy file here.")] = None,
     as_json: JsonOption = False,
 ) -> None:
-    """Solve the optimal collection policy exactly by backward induction."""
+    """Solve the optimal collection policy exactly by backward induction (intervals or a grid)."""
     from demoshape.planning.exact import Objective
     from demoshape.planning.exact import solve as solve_exact
 
     with usage_errors():
         if objective not in {o.value for o in Objective}:
             raise UsageError("--objective must be 'deviation' or 'paper'")
-        problem = build_problem(bins, horizon, sigma, target, target_counts)
+        problem = build_problem(bins, horizon, sigma, target, target_counts, grid=grid)
         policy = solve_exact(problem, objective)
     result: dict[str, Any] = {
         "problem": problem.describe(),
@@ -113,9 +81,10 @@ def simulate(
             "--planner", help="natural, greedy, exact or ppo:FILE (default: the paper table)."
         ),
     ] = None,
-    bins: BinsOption = 10,
+    bins: BinsOption = None,
+    grid: GridOption = None,
     horizon: HorizonOption = None,
-    sigma: SigmaOption = 0.5,
+    sigma: SigmaOption = "0.5",
     target: TargetOption = None,
     target_counts: CountsOption = None,
     trials: Annotated[int, typer.Option("--trials", help="Independent trials.")] = 30,
@@ -132,31 +101,31 @@ def simulate(
     as_json: JsonOption = False,
     plot: PlotOption = None,
 ) -> None:
-    """Simulated collection (paper §IV-A): natural vs active e_dev, and the sigma_d sweep."""
-    from demoshape.analysis import figures, simulated_collection
-    from demoshape.settings import Settings
+    """Simulated collection (paper §IV-A): natural vs active e_dev, and the sigma_d sweep.
 
-    cache = Settings().cache_dir
+    With ``--grid``: natural vs exact vs greedy over the grid's cells (no sweep, no figures).
+    """
+    from demoshape.analysis import figures, simulated_collection
+
+    if grid is not None:
+        unused = teacher_bias_sd != 0.0 or teacher_sigma_range is not None or plot is not None
+        options = (bins, grid, horizon, sigma, target, target_counts)
+        simulate_grid(planner, options, trials, seed, unused).emit(as_json)
+        return
     with usage_errors():
         if trials < 1:
             raise UsageError("--trials must be at least 1")
         if planner is None:
-            _check_paper_table(bins, sigma, target, target_counts)
-            report, results, sweep = simulated_collection.paper_experiment(
-                seed,
-                trials,
-                cache,
-                n_bins=bins,
-                horizon=2 * bins if horizon is None else horizon,
-                sigma=sigma,
+            report, results, sweep = _paper_table(
+                (bins, horizon, sigma, target, target_counts), trials, seed, _cache_dir()
             )
         else:
-            problem = build_problem(bins, horizon, sigma, target, target_counts)
+            problem = build_problem(bins, horizon, sigma, target, target_counts, default_bins=10)
             teachers = simulated_collection.TeacherPopulation(
-                teacher_bias_sd, *_spread_range(teacher_sigma_range, sigma)
+                teacher_bias_sd, *_spread_range(teacher_sigma_range, problem.sigma)
             )
             report, trials_run = simulated_collection.run_planner(
-                planner, problem, trials, seed, cache, teachers
+                planner, problem, trials, seed, _cache_dir(), teachers
             )
     if plot is not None:
         if planner is None:
@@ -167,15 +136,35 @@ def simulate(
     emit(report, as_json, _render_simulation)
 
 
-def _check_paper_table(
-    bins: int, sigma: float, target: str | None, target_counts: str | None
-) -> None:
+def _cache_dir() -> Path:
+    from demoshape.settings import Settings
+
+    return Settings().cache_dir
+
+
+def _paper_table(
+    options: tuple[int | None, int | None, str, str | None, str | None],
+    trials: int,
+    seed: int,
+    cache: Path,
+) -> tuple[dict[str, Any], Any, Any]:
+    """The paper's table and sweep (``simulate`` without ``--planner``), its options checked."""
+    from demoshape.analysis import simulated_collection
+
+    bins, horizon, sigma, target, target_counts = options
+    n_bins = 10 if bins is None else bins
     if target is not None or target_counts is not None:
         raise UsageError("--target and --target-counts apply with --planner only")
-    if bins < 1:
+    if n_bins < 1:
         raise UsageError("--bins must be at least 1")
-    if not sigma > 0:
-        raise UsageError("--sigma must be positive")
+    return simulated_collection.paper_experiment(
+        seed,
+        trials,
+        cache,
+        n_bins=n_bins,
+        horizon=2 * n_bins if horizon is None else horizon,
+        sigma=parse_sigmas(sigma, 1)[0],
+    )
 
 
 def _spread_range(text: str | None, sigma: float) -> tuple[float, float]:
@@ -229,9 +218,10 @@ def _render_simulation(report: dict[str, Any]) -> str:
 
 def train_ppo(
     out: Annotated[Path, typer.Option("--out", help="Write the model file here.")],
-    bins: BinsOption = 10,
+    bins: BinsOption = None,
+    grid: GridOption = None,
     horizon: HorizonOption = None,
-    sigma: SigmaOption = 0.5,
+    sigma: SigmaOption = "0.5",
     target: TargetOption = None,
     target_counts: CountsOption = None,
     episodes: Annotated[
@@ -244,7 +234,9 @@ def train_ppo(
     from demoshape.planning import ppo_training
 
     with usage_errors():
-        problem = build_problem(bins, horizon, sigma, target, target_counts)
+        problem = build_problem(
+            bins, horizon, sigma, target, target_counts, grid=grid, default_bins=10
+        )
         budget = ppo_training.DEFAULT_EPISODES if episodes is None else episodes
         if budget < 1:
             raise UsageError("--episodes must be at least 1")
