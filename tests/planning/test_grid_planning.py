@@ -9,6 +9,7 @@ from demoshape.core.grid import grid_transition_matrix, target_counts
 from demoshape.planning.adaptive import AdaptivePlanner, OraclePlanner
 from demoshape.planning.baselines import GreedyPlanner
 from demoshape.planning.cache import load_or_solve, policy_path
+from demoshape.planning.env import ActiveCollectionEnv
 from demoshape.planning.evaluation import evaluate_planner
 from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
 from demoshape.planning.problem import CollectionProblem
@@ -116,3 +117,13 @@ def test_the_one_dimensional_planners_refuse_a_grid() -> None:
         OraclePlanner(problem, 0.0, 0.5)
     with pytest.raises(ValueError, match="one feature"):
         collect_active(GreedyPlanner(problem), problem, np.random.default_rng(0))
+
+
+def test_the_gymnasium_env_collects_over_a_grids_cells() -> None:
+    env = ActiveCollectionEnv((1, 1, 1, 1, 1, 1), 0.5, "deviation", grid=(2, 3), second_sigma=0.3)
+    observation, _ = env.reset(seed=0)
+    assert observation.shape == (6,) and env.action_space.n == 6
+    done = False
+    while not done:
+        observation, _, done, _, info = env.step(5)
+    assert observation.sum() == 6 and "deviation" in info

@@ -3,7 +3,9 @@
 Observation: the counts D_t of eq. 1 (float32, one entry per interval). Action: the interval
 a_t of eq. 2 (0-based). The next count vector follows eq. 3-4. Reward: eq. 5 by default
 (intermediate after step k < T, final after the T-th), or ``-e_dev`` (eq. 6) at the end only
-when ``reward="deviation"``. The episode terminates after T demonstrations. The step itself is
+when ``reward="deviation"``. With ``grid=(N1, N2)`` the intervals are a grid's cells
+(``core.grid``), row-major, the second axis' sigma_d ``second_sigma``. The episode
+terminates after T demonstrations. The step itself is
 :func:`demoshape.planning.transition.step` on a batch of one episode, drawing from the env's
 ``np_random`` (so ``reset(seed=...)`` makes an episode reproducible).
 """
@@ -32,8 +34,10 @@ class ActiveCollectionEnv(gym.Env[NDArray[np.float32], np.int64]):
         target_counts: tuple[int, ...] = (2, 2, 2, 2, 2, 2),
         sigma: float = 0.5,
         reward_kind: RewardKind = "paper",
+        grid: tuple[int, int] | None = None,
+        second_sigma: float | None = None,
     ) -> None:
-        self.problem = CollectionProblem(tuple(target_counts), sigma)
+        self.problem = CollectionProblem(tuple(target_counts), sigma, grid, second_sigma)
         if reward_kind not in REWARD_KINDS:
             raise ValueError("reward_kind must be 'paper' or 'deviation'")
         self.reward_kind = reward_kind
