@@ -28,7 +28,7 @@ def _gaussian_mass(n_bins: int, mean: float, sd: float) -> NDArray[np.float64]:
     if not (math.isfinite(mean) and math.isfinite(sd)) or sd <= 0:
         raise ValueError("a normal target needs a finite mean and a positive sd")
     edges = np.arange(n_bins + 1, dtype=np.float64)
-    cdf = ndtr((edges - mean) / sd)
+    cdf: NDArray[np.float64] = ndtr((edges - mean) / sd)
     return np.diff(cdf)
 
 

@@ -257,7 +257,8 @@ def demonstrations(session: Session, participant_id: int) -> Sequence[Demonstrat
 def demonstration_joints(session: Session, demonstration_id: int) -> list[list[float]] | None:
     """A demonstration's joint trajectory (a deferred column, so read on its own)."""
     query = select(Demonstration.joints).where(Demonstration.id == demonstration_id)
-    return session.scalar(query)
+    joints: list[list[float]] | None = session.scalar(query)
+    return joints
 
 
 def study_demonstrations(session: Session, study_id: int) -> Sequence[Demonstration]:
