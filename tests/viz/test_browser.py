@@ -70,10 +70,12 @@ def test_page_loads_offline_and_draws_the_robot(
         wait_for(lambda: len(viz.server.get_clients()) == 1, 10.0)
         assert viz.state is not None
         page.get_by_text(viz.state.code).first.wait_for(timeout=30_000)
-        # The notice that WebGL renders in software (no GPU here) would cover the scene.
+        # The notice that WebGL renders in software (no GPU here) would cover the scene. A
+        # dispatched click, not a pointer click: a busy software renderer can keep the page from
+        # answering the pointer's actionability checks for longer than any timeout.
         notice = page.locator(".mantine-Notification-root button")
         if notice.count():
-            notice.first.click()
+            notice.first.dispatch_event("click", timeout=60_000)
         with_robot, changed = _robot_toggle(page, viz, deadline_s=60.0)
     finally:
         browser.close()
