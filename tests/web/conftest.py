@@ -11,9 +11,12 @@ from fastapi.testclient import TestClient
 from demoshape.client import ApiClient
 from demoshape.settings import Settings
 from demoshape.web.app import create_app
+from robot.simulated import SimulatedRobot
 
 TOKEN = "test-token-0123456789"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
+START_POSE = (1.0, 0.5, 0.3)
+"""The simulated robot's odometry pose at start (the station's frame starts there)."""
 
 
 def settings_for(tmp_path: Path, database_url: str | None = None) -> Settings:
@@ -50,3 +53,23 @@ def study_id(api: ApiClient) -> int:
     response = api.raw.create_study("paper-ballthrow")
     assert response.status_code == 201, response.text
     return int(response.json()["id"])
+
+
+@pytest.fixture
+def simulated() -> Iterator[SimulatedRobot]:
+    """A simulated Pepper of the test's own (the adapter's frame starts where it stands)."""
+    robot = SimulatedRobot(start_pose=",".join(map(str, START_POSE)))
+    yield robot
+    robot.close()
+
+
+@pytest.fixture
+def station(
+    tmp_path: Path, empty_database_url: str, simulated: SimulatedRobot
+) -> Iterator[ApiClient]:
+    """The API of an app whose station has the simulated robot attached."""
+    settings = settings_for(tmp_path, empty_database_url).model_copy(
+        update={"robot_url": simulated.url}
+    )
+    with TestClient(create_app(settings), headers=AUTH) as client:
+        yield ApiClient(client)

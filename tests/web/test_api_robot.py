@@ -7,39 +7,11 @@ from __future__ import annotations
 import csv
 import io
 import math
-from collections.abc import Iterator
-from pathlib import Path
-
-import pytest
-from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from demoshape.web.app import create_app
 from robot.simulated import SimulatedRobot
-from web.conftest import AUTH, settings_for
+from web.conftest import START_POSE
 from web.robot_station import Body, arrived_at_instruction, enrol_active_first, session_when
-
-START_POSE = (1.0, 0.5, 0.3)
-
-
-@pytest.fixture
-def simulated() -> Iterator[SimulatedRobot]:
-    """A simulated Pepper of the test's own (the adapter's frame starts where it stands)."""
-    robot = SimulatedRobot(start_pose=",".join(map(str, START_POSE)))
-    yield robot
-    robot.close()
-
-
-@pytest.fixture
-def station(
-    tmp_path: Path, empty_database_url: str, simulated: SimulatedRobot
-) -> Iterator[ApiClient]:
-    """The API of an app whose station has the simulated robot attached."""
-    settings = settings_for(tmp_path, empty_database_url).model_copy(
-        update={"robot_url": simulated.url}
-    )
-    with TestClient(create_app(settings), headers=AUTH) as client:
-        yield ApiClient(client)
 
 
 def _throw(api: ApiClient, pid: int, key: str, **extra: object) -> Body:

@@ -53,6 +53,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "include_answer": (2, "the check was wrong"),
     "questionnaire": ("abcdefgh12",),
     "submit_questionnaire": ("abcdefgh12", {"q": 3}),
+    "recording": (1, True),
 }
 
 

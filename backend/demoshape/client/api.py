@@ -319,7 +319,11 @@ class Endpoints(ABC, Generic[R]):
         body = {"reason": reason}
         return self._send(Call("POST", paths.dismissal(participant_id, refusal_id), 200, body))
 
-    # -- briefings and questionnaire exclusions ---------------------------------------------
+    # -- briefings, questionnaire exclusions and the robot's recording ----------------------
+
+    def recording(self, participant_id: Id, on: bool) -> R:
+        """Start (``on``) or stop the station robot's kinesthetic recording; returns the robot."""
+        return self._send(Call("POST" if on else "DELETE", paths.recording(participant_id), 200))
 
     def briefings(self, participant_id: Id) -> R:
         """The briefings recorded as shown, by step."""

@@ -38,6 +38,7 @@ REFUSED_ENTRIES = "/api/participants/{participant_id}/refused-entries"
 DISMISSAL = "/api/participants/{participant_id}/refused-entries/{refusal_id}/dismissal"
 BRIEFINGS = "/api/participants/{participant_id}/briefings"
 EXCLUSION = "/api/participants/{participant_id}/questionnaire/exclusion"
+RECORDING = "/api/participants/{participant_id}/robot/recording"
 QUESTIONNAIRE = "/api/questionnaire/{token}"
 
 TEMPLATES = (
@@ -65,6 +66,7 @@ TEMPLATES = (
     DISMISSAL,
     BRIEFINGS,
     EXCLUSION,
+    RECORDING,
     QUESTIONNAIRE,
 )
 """Every template above, for checking the client against the server's routes."""
@@ -143,6 +145,11 @@ def resume(participant_id: Id) -> str:
 def withdraw(participant_id: Id) -> str:
     """Withdrawing a participant."""
     return fill(WITHDRAW, participant_id=participant_id)
+
+
+def recording(participant_id: Id) -> str:
+    """The station robot's kinesthetic recording for a participant's session."""
+    return fill(RECORDING, participant_id=participant_id)
 
 
 def refused_entries(participant_id: Id) -> str:

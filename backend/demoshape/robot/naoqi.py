@@ -258,6 +258,11 @@ class NaoqiRobot:
                 )
             return reached
 
+    def stop_move(self) -> None:
+        """Stop the base where it is (ALMotion.stopMove); safe from any thread, also while
+        another waits in :meth:`move_base`, which then fails as stopped."""
+        self._stop_base()
+
     def _stop_base(self) -> None:
         with suppress(RobotError):  # the robot is gone: nothing left to stop from here
             self._call("ALMotion", "stopMove")

@@ -71,6 +71,7 @@ class SimPepper:
         self.spoken: list[str] = []
         self.posture = "StandInit"
         self.stops = 0
+        self.angle_reads = 0
 
     def pose(self) -> NDArray[np.float64]:
         """The base's world pose (x, y, theta) now."""

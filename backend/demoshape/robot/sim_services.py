@@ -10,7 +10,7 @@ passes.
 stepped clock; ``teach(trajectory, duration_s)`` makes the right arm, if compliant, follow a
 (n, 6) joint trajectory in the paper's columns over ``duration_s`` simulated seconds, as a
 teacher's hand would (any teacher: the simulation only replays joint values); ``spoken()``,
-``stops()`` and ``now()`` report what happened.
+``stops()``, ``angle_reads()`` and ``now()`` report what happened.
 """
 
 from __future__ import annotations
@@ -82,6 +82,7 @@ class ALMotion:
     @qi_method("getAngles", FloatList, (qi.Dynamic, qi.Bool))
     def get_angles(self, names: Any, use_sensors: bool) -> list[float]:
         """The angles of joints or of the RArm chain."""
+        self._robot.angle_reads += 1
         arm = self._robot.arm()
         return [float(arm[RECORDED_JOINTS.index(j)]) for j in joint_names(names)]
 
@@ -209,3 +210,8 @@ class DemoshapeSimulation:
     def stops(self) -> int:
         """How many times stopMove was called."""
         return self._robot.stops
+
+    @qi_method("angle_reads", qi.Int32, ())
+    def angle_reads(self) -> int:
+        """How many times getAngles was called (a recording's samples, among others)."""
+        return self._robot.angle_reads

@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 from demoshape.services import refused_entries
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
+from demoshape.services.robot_recording import with_recording
 from demoshape.services.robot_station import moved_by
 from demoshape.services.session_state import (
     advance,
@@ -59,7 +60,8 @@ def record(
     ``resolves`` names the participant's open refused entry this throw re-enters: it is
     closed with the throw, or the throw is refused (404, 409) and nothing is stored.
     The throw stores how the robot got there (:func:`robot_station.moved_by`; ``manual``: the
-    experimenter moved it by hand).
+    experimenter moved it by hand) and, carrying no trajectory of its own, the one the
+    station's robot recorded for it (:func:`robot_recording.with_recording`).
     """
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
@@ -76,11 +78,14 @@ def record(
         if resolves is not None:
             refused_entries.check_resolvable(session, participant.id, resolves)
         snapshot = current(context, records)
-        entry = throw_entry(snapshot, throw)
+        recorded = with_recording(context, participant.id, participant.lock_version, throw)
+        entry = throw_entry(snapshot, recorded)
         natural = snapshot.view.protocol.geometry.natural_base_x
         how = moved_by(context, participant.id, entry.robot_base_position_m, natural, manual)
         entry = replace(entry, robot_moved_by=how)
-        demo = demonstration_row(participant.id, entry, context.clock(), key)
+        demo = demonstration_row(
+            participant.id, entry, context.clock(), key, request_sha256=throw.fingerprint()
+        )
         repo.insert_new(session, demo)
         if resolves is not None:
             refused_entries.resolve(session, resolves, demo.id, demo.created_at)

@@ -13,6 +13,11 @@ read, a throw, a correction, a step of the session). Another dashboard reading a
 participant's session therefore takes the robot over; the price of needing no explicit
 "attach to this participant" step is that one station must show one participant at a time.
 
+Recordings are orders the owner carries out (:mod:`demoshape.services.robot_recording`).
+A session that is paused or withdrawn while the base moves stops the base (ALMotion.stopMove,
+sent by the position thread since the owner waits on the move), and a resumed session moves
+again.
+
 Positions: the adapter's frame starts where the robot stood when it first connected, which
 is the protocol's ``natural_base_x``, so the adapter's x is the room's x minus it.
 """
@@ -20,20 +25,22 @@ is the protocol's ``natural_base_x``, so the adapter's x is the room's x minus i
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from contextlib import suppress
+from typing import TYPE_CHECKING, Literal
 
 from demoshape.robot.adapter import (
     ARRIVAL_TOLERANCE_M,
     Backoff,
-    Robot,
     RobotBusyError,
     RobotError,
     RobotState,
     RobotUnavailableError,
+    Trajectory,
 )
 from demoshape.robot.naoqi import robot_from_settings
+from demoshape.services.robot_orders import Held, Order, Recording, RobotStatus, StationRobot
 from demoshape.settings import Settings
+from demoshape.study.errors import StateConflictError
 from demoshape.study.records import MovedBy
 from demoshape.study.session import State
 from demoshape.study.snapshot import SessionSnapshot
@@ -44,39 +51,33 @@ if TYPE_CHECKING:  # the context holds the station
 _LOST = (RobotState.DISCONNECTED, RobotState.CONNECTING, RobotState.UNAVAILABLE)
 
 
-class StationRobot(Robot, Protocol):
-    """A robot the station can reconnect (as :class:`~demoshape.robot.naoqi.NaoqiRobot`)."""
-
-    def reconnect(self, stop: threading.Event, backoff: Backoff = ...) -> bool:
-        """Connect, retrying with ``backoff``, until connected (True) or ``stop`` (False)."""
-        ...
-
-
-@dataclass(frozen=True)
-class RobotStatus:
-    """What a session shows of the robot: ``moving``, ``arrived``, ``connected`` (nothing of
-    this session's to follow, or the move failed: ``problem`` says why) or ``unavailable``;
-    the base's x in the room as the robot last reported it (None when unavailable)."""
-
-    state: str
-    base_position_m: float | None
-    problem: str | None = None
-
-
 class RobotStation:
     """The robot attached to this server and the threads that own it."""
 
-    def __init__(self, robot: StationRobot, backoff: Backoff | None = None, poll_s: float = 0.2):
+    def __init__(
+        self,
+        robot: StationRobot,
+        backoff: Backoff | None = None,
+        poll_s: float = 0.2,
+        order_wait_s: float = 2.0,
+    ):
         self.robot = robot
         self._backoff = backoff or Backoff(first_s=0.2, max_s=2.0)
         self._poll_s = poll_s
+        self._order_wait_s = order_wait_s
         self._changed = threading.Condition()
         self._stop = threading.Event()
         self._participant: int | None = None
+        self._active = False  # the followed session takes throws (not paused, withdrawn...)
         self._goal: float | None = None  # adapter frame
         self._arrived: float | None = None  # where the last move arrived, this connection
         self._failed: tuple[float, str] | None = None
         self._position: float | None = None
+        self._moving_to: float | None = None
+        self._halt = False
+        self._orders: list[Order] = []
+        self._recording: tuple[int, int] | None = None  # participant, version
+        self._held: Held | None = None
         self._threads = [
             threading.Thread(target=self._drive, name="robot-owner", daemon=True),
             threading.Thread(target=self._watch, name="robot-position", daemon=True),
@@ -88,7 +89,8 @@ class RobotStation:
             thread.start()
 
     def stop(self) -> None:
-        """Stop the threads and disconnect the robot (stopping any motion)."""
+        """Stop the threads and disconnect the robot (stopping any motion, ending a recording
+        with the arm's stiffness restored)."""
         self._stop.set()
         with self._changed:
             self._changed.notify_all()
@@ -97,26 +99,39 @@ class RobotStation:
             thread.join(timeout=30)
         self.robot.disconnect()  # the owner may have reconnected before it saw the stop
 
-    def follow(self, participant_id: int, goal_m: float | None) -> None:
+    def follow(self, participant_id: int, goal_m: float | None, active: bool = True) -> None:
         """Serve ``participant_id`` from now on and move to ``goal_m`` (adapter frame; None:
-        stay). Returns at once."""
+        stay). A session that is not ``active`` (paused, withdrawn, finished) stops a move
+        under way and ends its recording. Returns at once."""
         with self._changed:
-            self._participant, self._goal = participant_id, goal_m
+            if goal_m != self._goal:
+                self._failed = None  # a new goal (or the old one again): try it
+            self._participant, self._goal, self._active = participant_id, goal_m, active
+            self._halt = self._halt or (not active and self._moving_to is not None)
             self._changed.notify_all()
 
-    def status(self, participant_id: int, natural_base_x: float) -> RobotStatus:
-        """The robot as ``participant_id``'s session shows it, without calling the robot."""
+    def status(self, participant_id: int, natural_base_x: float, version: int) -> RobotStatus:
+        """The robot as ``participant_id``'s session (at ``version``) shows it, without
+        calling the robot."""
         with self._changed:
             if self.robot.state in _LOST or self._position is None:
                 return RobotStatus("unavailable", None)
             here = natural_base_x + self._position
+            recording = self._recording_of(participant_id, version)
             if participant_id != self._participant or self._goal is None:
-                return RobotStatus("connected", here)
+                return RobotStatus("connected", here, recording=recording)
             if self._near(self._arrived, self._goal):
-                return RobotStatus("arrived", here)
+                return RobotStatus("arrived", here, recording=recording)
             if self._failed is not None and self._near(self._failed[0], self._goal):
-                return RobotStatus("connected", here, self._failed[1])
-            return RobotStatus("moving", here)
+                return RobotStatus("connected", here, self._failed[1], recording)
+            return RobotStatus("moving", here, recording=recording)
+
+    def _recording_of(self, participant_id: int, version: int) -> Recording:
+        if self._recording is not None and self._recording[0] == participant_id:
+            return "recording"
+        if self.held(participant_id, version) is not None:
+            return "recorded"
+        return "none"
 
     def arrived_at(self, participant_id: int, goal_m: float) -> bool:
         """Whether the robot, serving ``participant_id``, arrived at ``goal_m`` (adapter frame)
@@ -128,35 +143,152 @@ class RobotStation:
                 and self._near(self._arrived, goal_m)
             )
 
+    def order(self, kind: Literal["start", "stop"], participant_id: int, version: int) -> None:
+        """Have the owner start or stop ``participant_id``'s recording (the session at
+        ``version``), waiting at most ``order_wait_s``; :class:`StateConflictError` when the
+        robot cannot. An order taken but not done in time completes on its own."""
+        order = Order(kind, participant_id, version)
+        with self._changed:
+            if self.robot.state in _LOST:
+                raise StateConflictError("the robot is unavailable (the server reconnects)")
+            if kind == "start" and self._moving_to is not None:
+                raise StateConflictError("the robot is moving: record once it has arrived")
+            self._orders.append(order)
+            self._changed.notify_all()
+        if order.done.wait(self._order_wait_s):
+            if order.error is not None:
+                raise StateConflictError(order.error)
+            return
+        with self._changed:
+            if order in self._orders:
+                self._orders.remove(order)
+                raise StateConflictError(
+                    f"the robot did not take the order within {self._order_wait_s:g} s "
+                    f"(it is {self.robot.state.value}); try again"
+                )
+
+    def finish_recording(self, participant_id: int) -> None:
+        """End ``participant_id``'s recording under way, if any, keeping it for the throw
+        (bounded wait; a recording not ended in time is not stored)."""
+        with self._changed:
+            under_way = self._recording
+        if under_way is not None and under_way[0] == participant_id:
+            with suppress(StateConflictError):
+                self.order("stop", participant_id, under_way[1])
+
+    def held(self, participant_id: int, version: int) -> Trajectory | None:
+        """The trajectory recorded for ``participant_id``'s session at ``version`` (None)."""
+        held = self._held
+        if held is None or (held.participant_id, held.version) != (participant_id, version):
+            return None
+        return held.trajectory
+
     @staticmethod
     def _near(a: float | None, b: float | None) -> bool:
         return a is not None and b is not None and abs(a - b) <= ARRIVAL_TOLERANCE_M
 
     def _drive(self) -> None:
-        """The owner: keep connected, and move whenever the goal is not where it arrived."""
+        """The owner: keep connected, carry out orders, end abandoned recordings, and move
+        whenever the goal is not where it arrived."""
         while not self._stop.is_set():
             if self.robot.state in _LOST:
                 self._forget()
                 if not self.robot.reconnect(self._stop, self._backoff):
                     return
+                self._end_recording()  # the arm stayed compliant while the link was down
                 self._read_position()
                 continue
-            goal = self._next_goal()
-            if goal is not None:
-                self._move(goal)
+            work = self._next_work()
+            if isinstance(work, Order):
+                self._carry_out(work)
+            elif work == "abandoned":
+                self._end_recording()
+            elif work is not None:
+                self._move(work)
 
-    def _next_goal(self) -> float | None:
-        """The goal to move to once there is one (None after ``poll_s`` without one)."""
+    def _next_work(self) -> Order | Literal["abandoned"] | float | None:
+        """An order, an abandoned recording or a goal to move to, once there is one (None
+        after ``poll_s`` without any)."""
         with self._changed:
-            self._changed.wait_for(lambda: self._pending() or self._stop.is_set(), self._poll_s)
+            self._changed.wait_for(
+                lambda: (
+                    bool(self._orders)
+                    or self._abandoned()
+                    or self._pending()
+                    or self._stop.is_set()
+                ),
+                self._poll_s,
+            )
+            if self._orders:
+                return self._orders.pop(0)
+            if self._abandoned():
+                return "abandoned"
             return self._goal if self._pending() else None
+
+    def _abandoned(self) -> bool:
+        """A recording whose session was paused, withdrawn, finished or taken over."""
+        return self._recording is not None and (
+            self._recording[0] != self._participant or not self._active
+        )
 
     def _pending(self) -> bool:
         goal = self._goal
         failed = self._failed is not None and self._near(self._failed[0], goal)
-        return goal is not None and not failed and not self._near(self._arrived, goal)
+        return (
+            goal is not None
+            and self._recording is None
+            and not failed
+            and not self._near(self._arrived, goal)
+        )
+
+    def _carry_out(self, order: Order) -> None:
+        try:
+            if order.kind == "start":
+                self._start_recording(order)
+            else:
+                self._stop_recording(order)
+        except RobotError as exc:
+            order.error = str(exc)
+        finally:
+            order.done.set()
+
+    def _start_recording(self, order: Order) -> None:
+        if self._recording is not None:
+            if self._recording[0] != order.participant_id:
+                raise RobotBusyError("the robot is recording another session")
+            return
+        self.robot.start_recording()
+        with self._changed:
+            self._recording, self._held = (order.participant_id, order.version), None
+
+    def _stop_recording(self, order: Order) -> None:
+        under_way = self._recording
+        if under_way is None or under_way[0] != order.participant_id:
+            if self.held(order.participant_id, order.version) is None:
+                raise RobotError("no recording is under way")
+            return
+        try:
+            trajectory = self.robot.stop_recording()
+        finally:
+            with self._changed:
+                self._recording = None
+        with self._changed:
+            self._held = Held(under_way[0], under_way[1], trajectory)
+
+    def _end_recording(self) -> None:
+        """End a recording nobody will store, restoring the arm's stiffness."""
+        if self._recording is None:
+            return
+        with suppress(RobotError):
+            self.robot.stop_recording()
+        with self._changed:
+            self._recording = None
 
     def _move(self, goal: float) -> None:
+        with self._changed:
+            if not self._pending() or self._goal != goal:
+                return  # paused or redirected since it was taken
+            self._moving_to = goal
         try:
             pose = self.robot.move_base(goal)
         except RobotBusyError:
@@ -168,6 +300,9 @@ class RobotStation:
             with self._changed:
                 self._failed = (goal, str(exc))
             return
+        finally:
+            with self._changed:
+                self._moving_to = None
         with self._changed:
             self._arrived, self._failed, self._position = goal, None, pose.x
 
@@ -177,8 +312,14 @@ class RobotStation:
             self._arrived = self._failed = self._position = None
 
     def _watch(self) -> None:
-        while not self._stop.wait(self._poll_s):
-            if self.robot.state not in _LOST:
+        """Read the base's position every ``poll_s``; stop the base when told to halt."""
+        while not self._stop.is_set():
+            with self._changed:
+                self._changed.wait_for(lambda: self._halt or self._stop.is_set(), self._poll_s)
+                halt, self._halt = self._halt, False
+            if halt:
+                self.robot.stop_move()
+            elif self.robot.state not in _LOST:
                 self._read_position()
 
     def _read_position(self) -> None:
@@ -195,9 +336,13 @@ def _goal(snapshot: SessionSnapshot) -> float | None:
     """The instruction's base position in the adapter's frame (None: nothing to move to, as
     in a paused, withdrawn or finished session)."""
     base = snapshot.instruction.base_position_m
-    if base is None or snapshot.view.state not in (State.FAMILIARISATION, State.BLOCK):
+    if base is None or not _takes_throws(snapshot):
         return None
     return base - snapshot.view.protocol.geometry.natural_base_x
+
+
+def _takes_throws(snapshot: SessionSnapshot) -> bool:
+    return snapshot.view.state in (State.FAMILIARISATION, State.BLOCK)
 
 
 def attend(context: ServiceContext, snapshot: SessionSnapshot) -> RobotStatus | None:
@@ -207,8 +352,9 @@ def attend(context: ServiceContext, snapshot: SessionSnapshot) -> RobotStatus | 
     if station is None:
         return None
     participant_id = snapshot.participant.id
-    station.follow(participant_id, _goal(snapshot))
-    return station.status(participant_id, snapshot.view.protocol.geometry.natural_base_x)
+    station.follow(participant_id, _goal(snapshot), _takes_throws(snapshot))
+    natural = snapshot.view.protocol.geometry.natural_base_x
+    return station.status(participant_id, natural, snapshot.participant.lock_version)
 
 
 def moved_by(

@@ -23,8 +23,11 @@ def demonstration_row(
     created_at: datetime,
     idempotency_key: str | None = None,
     replaces_id: int | None = None,
+    request_sha256: str | None = None,
 ) -> Demonstration:
-    """The new row of ``entry`` (not yet added to a session)."""
+    """The new row of ``entry`` (not yet added to a session); ``request_sha256`` is the
+    fingerprint of the throw as submitted, when the server added to it (default: the
+    entry's throw's)."""
     step, throw, decision = entry.step, entry.throw, entry.decision
     return Demonstration(
         participant_id=participant_id,
@@ -50,6 +53,6 @@ def demonstration_row(
         hand_poses=_rows(throw.hand_poses),
         created_at=created_at,
         idempotency_key=idempotency_key,
-        request_sha256=throw.fingerprint(),
+        request_sha256=request_sha256 or throw.fingerprint(),
         replaces_id=replaces_id,
     )

@@ -25,6 +25,7 @@ from demoshape.web.routes import (
     participants,
     questionnaire,
     refused_entries,
+    robot,
     session_notes,
     studies,
 )
@@ -35,6 +36,7 @@ _ROUTERS = (
     participants,
     refused_entries,
     session_notes,
+    robot,
     studies,
     questionnaire,
     health,

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import asdict
 from typing import Literal
 
-from demoshape.services.robot_station import RobotStatus
+from demoshape.services.robot_orders import RobotStatus
 from demoshape.services.studies import StudyInfo
 from demoshape.study.instructions import Instruction
 from demoshape.study.records import MovedBy

@@ -25,3 +25,9 @@ class RobotOut(BaseModel):
     problem: str | None = Field(
         default=None, description="Why the robot did not reach the instructed position."
     )
+    recording: Literal["none", "recording", "recorded"] = Field(
+        default="none",
+        description="The kinesthetic recording: ``recording`` under way (the arm is "
+        "compliant); ``recorded``, kept for this session's next throw, which stores it; "
+        "``none``.",
+    )

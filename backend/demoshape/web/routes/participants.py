@@ -3,8 +3,16 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
 
-from demoshape.services import demonstrations, erasure, robot_station, session_events, sessions
+from demoshape.services import (
+    demonstrations,
+    erasure,
+    robot_recording,
+    robot_station,
+    session_events,
+    sessions,
+)
 from demoshape.services.context import ServiceContext
 from demoshape.services.demonstrations import Recorded
 from demoshape.services.transactions import run_transaction
@@ -162,8 +170,12 @@ async def submit_demonstration(
     transaction (409 when it was dealt with already). The robot never delays or refuses a
     throw: the throw stores how the robot got to its position (``robot`` when it reported
     arriving there before the throw, ``manual`` when the body says so, else
-    ``unconfirmed``), and the robot is then sent to the next instruction's position.
+    ``unconfirmed``), and the robot is then sent to the next instruction's position. A
+    throw without a trajectory of its own stores the one the robot recorded for it (a
+    recording still under way is ended first, waiting at most 2 s for the robot).
     """
+    if context.robot is not None:
+        await run_in_threadpool(robot_recording.finish, context, participant_id)
     recorded = await run_transaction(
         context,
         demonstrations.record,

@@ -1,0 +1,62 @@
+"""The vocabulary of the station's robot: what it needs of a robot, what a session shows of
+it, and the recording orders its owner thread carries out.
+
+Orders are mutable (the owner sets ``done`` and ``error``), the price of handing a result
+back across threads without a queue of replies; everything a session shows is frozen.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Literal, Protocol
+
+from demoshape.robot.adapter import Backoff, Robot, Trajectory
+
+
+class StationRobot(Robot, Protocol):
+    """A robot the station can reconnect (as :class:`~demoshape.robot.naoqi.NaoqiRobot`)."""
+
+    def reconnect(self, stop: threading.Event, backoff: Backoff = ...) -> bool:
+        """Connect, retrying with ``backoff``, until connected (True) or ``stop`` (False)."""
+        ...
+
+    def stop_move(self) -> None:
+        """Stop the base where it is (from any thread, while another waits on the move)."""
+        ...
+
+
+Recording = Literal["none", "recording", "recorded"]
+
+
+@dataclass
+class Order:
+    """A recording order for the owner thread; ``done`` is set with ``error`` (None: done)."""
+
+    kind: Literal["start", "stop"]
+    participant_id: int
+    version: int
+    done: threading.Event = field(default_factory=threading.Event)
+    error: str | None = None
+
+
+@dataclass(frozen=True)
+class Held:
+    """A recorded trajectory kept for the throw after it (the session at ``version``)."""
+
+    participant_id: int
+    version: int
+    trajectory: Trajectory
+
+
+@dataclass(frozen=True)
+class RobotStatus:
+    """What a session shows of the robot: ``moving``, ``arrived``, ``connected`` (nothing of
+    this session's to follow, or the move failed: ``problem`` says why) or ``unavailable``;
+    the base's x in the room as the robot last reported it (None when unavailable); and
+    whether a kinesthetic recording is under way or held for the session's next throw."""
+
+    state: str
+    base_position_m: float | None
+    problem: str | None = None
+    recording: Recording = "none"

@@ -1,0 +1,73 @@
+"""Kinesthetic recording through the server: the dashboard's record and stop, and the throw
+that stores what was recorded.
+
+Recording is an order the station's owner thread carries out: a request queues it and waits
+at most the station's ``order_wait_s`` for the answer, so a robot busy with a move costs the
+request that bounded wait and a 409, never a lost throw. A recording belongs to the session's
+version it started at: the throw that follows it (same version) stores it, and any write
+between them (a correction, a step) leaves it unused rather than attaching it to the wrong
+throw; the price is that such a recording must be made again. A throw ends a recording still
+under way (bounded too: a recording not ended in time is not stored, the throw is). The arm's
+stiffness is restored whenever a recording ends: stopped, taken by a throw, the session
+paused, withdrawn or taken over, the connection lost (restored on reconnection) or the
+station stopped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Literal
+
+from demoshape.services.context import ServiceContext
+from demoshape.services.robot_orders import RobotStatus
+from demoshape.services.robot_station import attend
+from demoshape.study.errors import StateConflictError
+from demoshape.study.records import Throw
+from demoshape.study.session import State
+from demoshape.study.snapshot import SessionSnapshot
+
+
+def order(
+    context: ServiceContext, snapshot: SessionSnapshot, kind: Literal["start", "stop"]
+) -> RobotStatus:
+    """Start or stop the kinesthetic recording of ``snapshot``'s session; the robot's status
+    after it. :class:`StateConflictError` without a robot, when the session takes no throw,
+    or when the robot cannot (unavailable, moving, not answering within the bounded wait)."""
+    station = context.robot
+    if station is None:
+        raise StateConflictError("no robot is attached to this station")
+    if snapshot.view.state not in (State.FAMILIARISATION, State.BLOCK):
+        raise StateConflictError(
+            f"the session is {snapshot.view.state.value}: it takes no demonstration"
+        )
+    status = attend(context, snapshot)  # the robot serves this session from now on
+    assert status is not None
+    station.order(kind, snapshot.participant.id, snapshot.participant.lock_version)
+    status = attend(context, snapshot)
+    assert status is not None
+    return status
+
+
+def finish(context: ServiceContext, participant_id: int) -> None:
+    """End ``participant_id``'s recording under way, if any, for the throw about to be stored
+    (waits a bounded time; nothing to do without a robot)."""
+    if context.robot is not None:
+        context.robot.finish_recording(participant_id)
+
+
+def with_recording(
+    context: ServiceContext, participant_id: int, version: int, throw: Throw
+) -> Throw:
+    """``throw`` with the trajectory recorded for the session at ``version``, in the paper's
+    layout (30 x 6 joints and hand poses), unless it carries one of its own."""
+    station = context.robot
+    if station is None or throw.joints is not None:
+        return throw
+    held = station.held(participant_id, version)
+    if held is None:
+        return throw
+    return replace(
+        throw,
+        joints=tuple(tuple(float(v) for v in row) for row in held.joints),
+        hand_poses=tuple(tuple(float(v) for v in row) for row in held.hand),
+    )

@@ -1,0 +1,174 @@
+"""Kinesthetic recording through the server, and the safety of a paused or withdrawn session:
+the simulated Pepper (a separate ``demoshape robot simulate`` process, over qi) records what
+its test hook's teacher does with the compliant arm, the next throw stores it and the export
+carries it; stiffness comes back on every way out; pausing stops a move under way."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from demoshape.client import ApiClient
+from robot.simulated import SimulatedRobot, wait_for
+from web.robot_station import (
+    Body,
+    arrived_at_instruction,
+    enrol_active_first,
+    robot_state,
+    session_when,
+)
+
+TEACH_S = 1.0
+
+
+def teacher() -> list[list[float]]:
+    """A (30, 6) joint trajectory within the joint limits: the shoulder swings forward."""
+    q = np.tile(np.array([-1.2, -0.3, 1.2, 0.9, 0.1, 0.6]), (30, 1))
+    q[:, 0] = np.linspace(-1.2, 0.4, 30)
+    q[:, 3] = np.linspace(0.9, 0.2, 30)
+    rows: list[list[float]] = q.tolist()
+    return rows
+
+
+def _ready(api: ApiClient, simulated: SimulatedRobot) -> int:
+    """A participant in an active block, the robot standing at its instruction."""
+    study = api.raw.create_study("paper-ballthrow").json()["id"]
+    pid = enrol_active_first(api, study)
+    session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+    return pid
+
+
+def _teach(simulated: SimulatedRobot) -> None:
+    """The teacher moves the compliant arm through :func:`teacher`, and the recording has
+    sampled the arm after it ended."""
+    simulated.test.teach(teacher(), TEACH_S)
+    simulated.test.advance(TEACH_S + 0.5)
+    after = simulated.test.angle_reads()
+    wait_for(lambda: simulated.test.angle_reads() >= after + 2)
+
+
+def _stiffness(simulated: SimulatedRobot) -> list[float]:
+    return list(simulated.motion.getStiffnesses("RArm"))
+
+
+def _throw(api: ApiClient, pid: int, key: str, **extra: Any) -> Body:
+    response = api.raw.submit_demonstration(
+        pid, {"landing_distance_m": 1.0, **extra}, idempotency_key=key
+    )
+    assert response.status_code == 201, response.text
+    body: Body = response.json()
+    return body
+
+
+def _exported_joints(api: ApiClient, study_id: int) -> list[Any]:
+    demos = api.export(study_id)["participants"][0]["demonstrations"]
+    return [d["joints"] for d in demos]
+
+
+def test_a_recorded_demonstration_is_stored_with_the_next_throw_and_exported(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    pid = _ready(api, simulated)
+    assert api.session(pid)["robot"]["recording"] == "none"
+    started = api.recording(pid, True)
+    assert started["recording"] == "recording"
+    assert _stiffness(simulated) == [0.0] * 6
+    _teach(simulated)
+    stopped = api.recording(pid, False)
+    assert stopped["recording"] == "recorded"
+    assert _stiffness(simulated) == [1.0] * 6
+    assert api.session(pid)["robot"]["recording"] == "recorded"
+    version = api.session(pid)["version"]
+
+    stored = _throw(api, pid, "recorded")
+
+    assert stored["demonstration"]["has_trajectory"] is True
+    assert stored["robot"]["recording"] == "none"  # used: the next throw has none
+    assert stored["version"] == version + 1  # record and stop wrote nothing
+    plain = _throw(api, pid, "plain")
+    assert plain["demonstration"]["has_trajectory"] is False
+    study_id = api.participant(pid)["study_id"]
+    joints, nothing = _exported_joints(api, study_id)
+    assert nothing is None
+    assert np.shape(joints) == (30, 6)
+    np.testing.assert_allclose(joints[-1], teacher()[-1], atol=1e-6)
+    hands = api.export(study_id)["participants"][0]["demonstrations"][0]["hand_poses"]
+    assert np.shape(hands) == (30, 6) and np.all(np.isfinite(hands))
+
+
+def test_a_throw_ends_a_recording_under_way_and_a_retry_of_it_is_a_replay(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    pid = _ready(api, simulated)
+    api.recording(pid, True)
+    _teach(simulated)
+
+    stored = _throw(api, pid, "during")
+
+    assert stored["demonstration"]["has_trajectory"] is True
+    assert _stiffness(simulated) == [1.0] * 6
+    retried = api.raw.submit_demonstration(
+        pid, {"landing_distance_m": 1.0}, idempotency_key="during"
+    )
+    assert retried.status_code == 201, retried.text
+    assert retried.headers["Idempotent-Replayed"] == "true"
+    assert retried.json()["demonstration"]["id"] == stored["demonstration"]["id"]
+
+
+def test_pausing_ends_a_recording_restoring_stiffness_and_refuses_a_new_one(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    pid = _ready(api, simulated)
+    api.recording(pid, True)
+    assert _stiffness(simulated) == [0.0] * 6
+    assert api.raw.pause(pid).status_code == 200
+    wait_for(lambda: _stiffness(simulated) == [1.0] * 6)
+    assert api.session(pid)["robot"]["recording"] == "none"
+    refused = api.raw.recording(pid, True)
+    assert refused.status_code == 409
+    assert refused.headers["content-type"] == "application/problem+json"
+    assert "paused" in refused.json()["detail"]
+    assert api.raw.resume(pid).status_code == 200
+    assert api.raw.recording(pid, False).status_code == 409  # nothing under way
+    _throw(api, pid, "after")
+    assert api.demonstrations(pid)[-1]["has_trajectory"] is False
+
+
+def test_a_session_that_is_paused_stops_a_move_under_way_and_moves_on_when_resumed(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    pid = _ready(api, simulated)
+    shown = api.session(pid)
+    throws = 0
+    answer = shown
+    while abs(answer["next"]["base_position_m"] - shown["next"]["base_position_m"]) <= 0.01:
+        answer = _throw(api, pid, f"t{throws}")
+        throws += 1
+    goal = answer["next"]["base_position_m"]
+    wait_for(lambda: simulated.motion.moveIsActive())
+    simulated.test.advance(0.1)  # under way, far from the goal
+    stops = simulated.test.stops()
+
+    paused = api.raw.pause(pid)
+
+    assert paused.status_code == 200
+    wait_for(lambda: simulated.test.stops() > stops)
+    wait_for(lambda: not simulated.motion.moveIsActive())
+    simulated.test.advance(5.0)  # the whole move's time: a move left running would arrive
+    still = session_when(lambda: api.session(pid), robot_state("connected"))
+    assert abs(still["robot"]["base_position_m"] - goal) > 0.01
+    assert api.raw.resume(pid).status_code == 200
+    back = session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+    assert abs(back["robot"]["base_position_m"] - goal) <= 0.01
+
+
+def test_recording_without_a_robot_is_refused(api: ApiClient, study_id: int) -> None:
+    pid = enrol_active_first(api, study_id)
+    refused = api.raw.recording(pid, True)
+    assert refused.status_code == 409
+    assert "no robot" in refused.json()["detail"]
