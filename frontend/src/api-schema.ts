@@ -175,7 +175,9 @@ export interface paths {
          *     transaction (409 when it was dealt with already). The robot never delays or refuses a
          *     throw: the throw stores how the robot got to its position (``robot`` when it reported
          *     arriving there before the throw, ``manual`` when the body says so, else
-         *     ``unconfirmed``), and the robot is then sent to the next instruction's position.
+         *     ``unconfirmed``), and the robot is then sent to the next instruction's position. A
+         *     throw without a trajectory of its own stores the one the robot recorded for it (a
+         *     recording still under way is ended first, waiting at most 2 s for the robot).
          */
         post: operations["submit_demonstration_api_participants__participant_id__demonstrations_post"];
         delete?: never;
@@ -340,6 +342,39 @@ export interface paths {
          */
         post: operations["resume_api_participants__participant_id__resume_post"];
         delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/participants/{participant_id}/robot/recording": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Start Recording
+         * @description Start the kinesthetic recording: the robot's right arm goes compliant and its joints
+         *     and hand pose are sampled until stop or the next throw.
+         *
+         *     409 without a robot, when the session takes no throw (paused, withdrawn, finished), or
+         *     when the robot cannot start (unavailable, moving, not answering within 2 s). Starting a
+         *     recording already under way for the session does nothing.
+         */
+        post: operations["start_recording_api_participants__participant_id__robot_recording_post"];
+        /**
+         * Stop Recording
+         * @description Stop the recording: the arm's stiffness is restored and the trajectory, resampled to
+         *     the paper's 30 samples, is kept for the session's next throw (``recording: recorded``).
+         *
+         *     A write of the session before that throw (a correction, a step) leaves it unused. 409
+         *     without a recording under way or when the robot cannot stop it in time.
+         */
+        delete: operations["stop_recording_api_participants__participant_id__robot_recording_delete"];
         options?: never;
         head?: never;
         patch?: never;
@@ -1378,6 +1413,13 @@ export interface components {
              * @description Why the robot did not reach the instructed position.
              */
             problem?: string | null;
+            /**
+             * Recording
+             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``none``.
+             * @default none
+             * @enum {string}
+             */
+            recording?: "none" | "recording" | "recorded";
             /**
              * State
              * @description ``moving`` from the answer that gives a new position until arrival; ``arrived`` standing at the current instruction's position; ``connected`` with nothing of this session's to follow (or a failed move: see ``problem``); ``unavailable`` when the connection is lost (the server reconnects by itself).
@@ -3284,6 +3326,142 @@ export interface operations {
             };
             /** @description The request body is not JSON */
             415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    start_recording_api_participants__participant_id__robot_recording_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RobotOut"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    stop_recording_api_participants__participant_id__robot_recording_delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description A participant id. */
+                participant_id: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RobotOut"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No such resource */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not allowed in the current state */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -55,6 +55,8 @@ export type Demonstration = Schemas["DemonstrationOut"];
 export type DemonstrationIn = Schemas["DemonstrationIn"];
 export type SubmissionIn = Schemas["SubmissionIn"];
 export type Submission = Schemas["SubmissionOut"];
+/** The station's robot as a session shows it (null in a session: no robot attached). */
+export type RobotStatus = Schemas["RobotOut"];
 /** What a station showed when an entry was typed: kept with a refused entry. */
 export type ShownInstruction = Schemas["ShownInstruction"];
 export type RefusedEntryIn = Schemas["RefusedEntryIn"];
@@ -248,6 +250,8 @@ export const api = {
   /** Exclude a questionnaire answer from the analysis (``exclude``), or count it again. */
   exclusion: (id: number, exclude: boolean, reason: string) =>
     call<Exclusion>(`/api/participants/${id}/questionnaire/exclusion`, { method: exclude ? "POST" : "DELETE", body: { reason } satisfies Schemas["ExclusionIn"] }),
+  /** Start (``on``) or stop the station robot's kinesthetic recording of the session's next throw. */
+  recording: (id: number, on: boolean) => call<RobotStatus>(`/api/participants/${id}/robot/recording`, { method: on ? "POST" : "DELETE" }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
   answer: (token: string, answers: Record<string, number>) =>
     call<QuestionnaireView>(`/api/questionnaire/${token}`, { method: "POST", body: { answers } satisfies Schemas["QuestionnaireIn"], auth: false }),

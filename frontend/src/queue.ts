@@ -11,7 +11,7 @@
 // here, marked refused. 401 keeps the entry (and asks for sign-in); 429, 5xx and no answer
 // keep it and retry.
 
-import { ApiError, api, ifMatch, raw, type DemonstrationIn, type ShownInstruction, type Submission } from "./api";
+import { ApiError, api, ifMatch, raw, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
 
 export interface Refusal {
   status: number;
@@ -31,6 +31,8 @@ export interface Pending {
   robotPosition?: number | null;
   /** Whether the value lies in the protocol's valid area (counted towards the step's end). */
   valid?: boolean;
+  /** The experimenter moved the robot by hand to where it stood for this throw. */
+  movedByHand?: boolean;
   createdAt: string;
   lastError: string | null;
   /** The server refused to store it; the entry waits for that refusal to be recorded. */
@@ -142,7 +144,7 @@ async function submit(entry: Pending, result: FlushResult): Promise<"next" | "st
     const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
       method: "POST",
       headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
-      body: { landing_distance_m: entry.landing_distance_m } satisfies DemonstrationIn,
+      body: { landing_distance_m: entry.landing_distance_m, ...(entry.movedByHand === true ? { robot_moved_by: "manual" } : {}) } satisfies SubmissionIn,
     });
     const submission = (await response.json()) as Submission;
     knowVersion(entry.participantId, submission.version);
@@ -249,6 +251,8 @@ export interface Typed {
   instruction: ShownInstruction;
   robotPosition: number | null;
   valid: boolean;
+  /** The experimenter moved the robot there by hand (sent as ``robot_moved_by: manual``). */
+  movedByHand?: boolean;
 }
 
 /**
@@ -267,6 +271,7 @@ export function enqueue(participantId: number, distance: number | null, version:
     typedUnder: typed.instruction,
     robotPosition: typed.robotPosition,
     valid: typed.valid,
+    ...(typed.movedByHand === true ? { movedByHand: true } : {}),
     createdAt: new Date().toISOString(),
     lastError: null,
   };

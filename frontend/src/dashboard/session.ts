@@ -6,6 +6,7 @@ import { h, metres, replace } from "../dom";
 import { enqueue, flush, onQueueChange, type Typed } from "../queue";
 import { appliedRange, checkDistance, type Limits } from "../validate";
 import { renderNotStored } from "./not-stored";
+import { renderRobot, robotCard, robotWait, takeMovedByHand, wireRobot } from "./robot";
 import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
 import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
 import {
@@ -75,7 +76,7 @@ function layout(view: HTMLElement, page: Page, code: string): void {
     h("h1", { class: "visually-hidden" }, `Session of ${code}`),
     h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", h("a", { href: `#/studies/${page.study.id}` }, `Study ${page.study.id}`), " / ", code),
     el.progress,
-    h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, el.unsent, el.notStored, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),
+    h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, robotCard(page), el.unsent, el.notStored, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),
     el.dialog,
     el.announce,
   );
@@ -152,6 +153,7 @@ function render(page: Page): void {
   renderUnsent(page);
   renderNotStored(page, state);
   page.el.form.hidden = !accepting(page);
+  renderRobot(page);
   renderWait(page);
   // A re-render may remove the element that had focus (Resume becomes Pause): give it back.
   const focused = document.activeElement;
@@ -163,18 +165,20 @@ function focusEntry(page: Page): void {
   if (open(page) && !page.el.dialog.open && !page.el.announce.open) page.el.input.focus();
 }
 
-/** Stop taking throws while the queued ones leave the next one unknown, and say why. */
+/** Stop taking throws while the queued ones leave the next one unknown, or while the robot
+ * has not reached the instruction's position, and say why. */
 function renderWait(page: Page): void {
-  const reason = accepting(page) ? waitReason(page) : null;
+  const reason = accepting(page) ? (waitReason(page) ?? robotWait(page)) : null;
   page.el.wait.hidden = reason === null;
   page.el.wait.textContent = reason ?? "";
   page.el.invalid.disabled = !accepting(page) || reason !== null;
   validate(page);
 }
 
-/** Whether the form takes a throw now: the session accepts one and none waits in its way. */
+/** Whether the form takes a throw now: the session accepts one, none waits in its way and
+ * the robot (if one is attached) stands at the instruction or was moved there by hand. */
 function open(page: Page): boolean {
-  return accepting(page) && waitReason(page) === null;
+  return accepting(page) && waitReason(page) === null && robotWait(page) === null;
 }
 
 /** What a throw is typed under: the instruction on screen and where the robot stands. */
@@ -210,7 +214,7 @@ function validate(page: Page): ReturnType<typeof checkDistance> {
 /** Queue a throw, send the queue, and tell what became of it. */
 async function send(page: Page, state: State, distance: number | null): Promise<void> {
   const { input, feedback } = page.el;
-  enqueue(page.participantId, distance, state.session.version, typedUnder(page, state, distance));
+  enqueue(page.participantId, distance, state.session.version, { ...typedUnder(page, state, distance), movedByHand: takeMovedByHand(page) });
   input.value = "";
   validate(page);
   feedback.textContent = `Sending ${distance === null ? "an invalid throw" : metres(distance, 3)}…`;
@@ -274,6 +278,7 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   const page: Page = { participantId, study, limits, n, edges, el: skeleton(limits), state: null, loading: null, timer: undefined, qrFor: null, load: () => load(page) };
   layout(view, page, participant.code);
   wireEntry(page);
+  wireRobot(page);
   await page.load();
   focusEntry(page);
   await offerBriefing(page);

@@ -1,0 +1,120 @@
+"""The station's robot on the run-a-session page, in Chromium, against a real server that
+drives the simulated Pepper (a separate ``demoshape robot simulate`` process, stepped clock):
+the entry waits, visibly, for the robot to arrive or for "moved by hand" (sent with the next
+throw), and R / S bracket a kinesthetic recording that the next throw stores. Without a robot
+the page shows none of it."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import Browser, Page, expect
+
+from demoshape.client import ApiClient, connect
+from e2e.conftest import acknowledge_step, new_context, study_with_participant
+from e2e.test_accessibility import assert_accessible
+from robot.simulated import SimulatedRobot, wait_for
+from web.conftest import TOKEN
+from web.robot_station import arrived_at_instruction, enrol_active_first, session_when
+from web.server import Server
+
+
+@pytest.fixture
+def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
+    """A server with the simulated robot attached."""
+    simulated = SimulatedRobot()
+    server = Server(tmp_path, env={"DEMOSHAPE_ROBOT_URL": simulated.url})
+    try:
+        server.start()
+        yield server, simulated
+    finally:
+        server.stop()
+        simulated.close()
+
+
+def _teach(simulated: SimulatedRobot) -> None:
+    """A teacher swings the compliant arm; the recording samples it after the swing."""
+    rows = [[-1.2 + 1.6 * k / 29, -0.3, 1.2, 0.9 - 0.7 * k / 29, 0.1, 0.6] for k in range(30)]
+    simulated.test.teach(rows, 1.0)
+    simulated.test.advance(1.5)
+    after = simulated.test.angle_reads()
+    wait_for(lambda: simulated.test.angle_reads() >= after + 2)
+
+
+def test_the_entry_waits_for_the_robot_or_for_moved_by_hand_and_records_a_demonstration(
+    browser: Browser, lab: tuple[Server, SimulatedRobot]
+) -> None:
+    server, simulated = lab
+    context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
+    page = context.new_page()
+    with connect(server.url, TOKEN, timeout_s=30.0) as api:
+        study = api.raw.create_study("paper-ballthrow").json()["id"]
+        pid = enrol_active_first(api, study)
+        page.goto(f"{server.url}/#/participants/{pid}")
+        expect(page.locator("#step-announcement")).to_be_visible()  # the block's briefing
+        acknowledge_step(page)
+        # The stepped clock has not moved: the robot cannot have arrived, and the entry waits.
+        wait = page.locator("#entry-wait")
+        expect(wait).to_contain_text("Waiting for the robot to arrive")
+        expect(page.locator("#robot-state")).to_contain_text("Moving to")
+        expect(page.locator("#record")).to_be_disabled()
+        assert_accessible(page, "a session waiting for the robot")
+        session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+        expect(page.locator("#robot-state")).to_contain_text("Arrived at")
+        expect(wait).to_be_hidden()
+        _record_and_throw(page, api, pid, simulated)
+        _throw_until_the_robot_moves(page, api, pid)
+        expect(wait).to_contain_text("Waiting for the robot")
+        page.locator("#distance").press("h")  # moved by hand: the entry opens
+        expect(wait).to_be_hidden()
+        expect(page.locator("#moved-by-hand")).to_have_attribute("aria-pressed", "true")
+        page.keyboard.type("1.2")
+        page.keyboard.press("Enter")
+        expect(page.locator("#feedback")).to_contain_text("Recorded 1.200")
+        assert api.demonstrations(pid)[-1]["robot_moved_by"] == "manual"
+    context.close()
+
+
+def _record_and_throw(page: Page, api: ApiClient, pid: int, simulated: SimulatedRobot) -> None:
+    """R records, the teacher moves the arm, S stops; the next throw stores the recording."""
+    page.locator("#distance").press("r")
+    expect(page.locator("#recording-state")).to_contain_text("Recording")
+    assert list(simulated.motion.getStiffnesses("RArm")) == [0.0] * 6
+    _teach(simulated)
+    page.locator("#distance").press("s")
+    expect(page.locator("#recording-state")).to_contain_text("Recorded")
+    assert list(simulated.motion.getStiffnesses("RArm")) == [1.0] * 6
+    expect(page.locator("#distance")).to_have_value("")  # the letters went nowhere
+    page.keyboard.type("1.0")
+    page.keyboard.press("Enter")
+    expect(page.locator("#feedback")).to_contain_text("Recorded 1.000")
+    stored = api.demonstrations(pid)[-1]
+    assert stored["has_trajectory"] is True
+    assert stored["robot_moved_by"] == "robot"
+
+
+def _throw_until_the_robot_moves(page: Page, api: ApiClient, pid: int) -> None:
+    """Throw (without advancing the robot's clock) until an instruction moves the robot."""
+    for _ in range(20):
+        if api.session(pid)["robot"]["state"] == "moving":
+            return
+        page.keyboard.type("1.0")
+        page.keyboard.press("Enter")
+        expect(page.locator("#feedback")).to_contain_text("Recorded 1.000")
+    raise AssertionError("no instruction moved the robot")
+
+
+def test_without_a_robot_the_page_shows_none_and_the_entry_never_waits_for_one(
+    page: Page, server: Server, api: ApiClient
+) -> None:
+    _, participant = study_with_participant(api)
+    page.goto(f"{server.url}/#/participants/{participant['id']}")
+    expect(page.locator("#distance")).to_be_focused()
+    expect(page.locator("#robot")).to_be_hidden()
+    expect(page.locator("#entry-wait")).to_be_hidden()
+    page.keyboard.type("1.0")
+    page.keyboard.press("Enter")
+    expect(page.locator("#feedback")).to_contain_text("Recorded 1.000")
+    assert api.demonstrations(participant["id"])[-1]["robot_moved_by"] == "unconfirmed"
