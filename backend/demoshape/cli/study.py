@@ -47,17 +47,26 @@ def simulate_study(
         str | None,
         typer.Option("--study", help="Use this study (id or name) instead of a new one."),
     ] = None,
+    robot: Annotated[
+        str | None,
+        typer.Option(
+            "--robot",
+            help="The simulated Pepper the server drives (tcp://HOST:PORT of `robot simulate`): "
+            "each throw waits for it and is recorded on it.",
+        ),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Run K simulated participants through a running server and print the analysis table."""
     import httpx
 
+    from demoshape.sim.robot_hands import RobotHandsError
     from demoshape.sim.study_runner import StudyRunError, render_table, run_simulated_study
 
     with usage_errors():
         try:
-            result = run_simulated_study(server, token, participants, seed, study)
-        except StudyRunError as exc:
+            result = run_simulated_study(server, token, participants, seed, study, robot)
+        except (StudyRunError, RobotHandsError) as exc:
             raise UsageError(str(exc)) from None
         except httpx.TransportError as exc:
             raise UsageError(f"cannot reach {server}: {exc}") from None

@@ -9,6 +9,10 @@ distance otherwise; every throw is flown in pybullet and sent with its joint and
 trajectories. The study's export is then analysed as in §V-B.1: e_dev per task, natural vs
 active, paired t-test and Cohen's d (:func:`demoshape.analysis.real_world.analyse_deviation`).
 
+With ``robot`` (:mod:`demoshape.sim.robot_hands`) the server drives the simulated Pepper: each
+throw waits for the robot to arrive, is recorded kinesthetically on it and is sent without a
+trajectory, so the stored one is the server's recording.
+
 Each task has its own simulated teacher (:class:`~demoshape.sim.teacher.TaskTeachers`),
 throwing along the task's direction in the task's calibrated simulator: a backward throw lands
 behind the robot, its distance measured from the robot along the throw.
@@ -19,6 +23,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
+from contextlib import nullcontext
 from typing import Any
 
 import numpy as np
@@ -32,6 +37,7 @@ from demoshape.analysis.real_world import (
 from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
+from demoshape.sim.robot_hands import RobotHands
 from demoshape.sim.teacher import TaskTeachers, Throw
 
 SESSION_THROW_LIMIT = 1000
@@ -45,6 +51,7 @@ _RETRIES = 2
 # landing distances as more important than the arm's speed or the hand's final position.
 _ITEM_MEANS = {"landing_distance_diversity": 4.2}
 _DEFAULT_ITEM_MEAN = 3.2
+_MOVED_BY = ("robot", "manual", "unconfirmed")
 
 
 class StudyRunError(RuntimeError):
@@ -100,10 +107,32 @@ def _answer_questionnaire(api: ApiClient, participant_id: int, rng: np.random.Ge
     api.submit_questionnaire(token, answers)
 
 
-def run_session(api: ApiClient, participant_id: int, teachers: TaskTeachers, seed: int) -> int:
+def _throw_body(
+    api: ApiClient,
+    participant_id: int,
+    throw: Throw,
+    instruction: Mapping[str, Any],
+    hands: RobotHands | None,
+) -> Demonstration:
+    """The throw's body; with ``hands``, once the robot arrived and recorded the throw."""
+    if hands is None:
+        return demonstration_body(throw, instruction.get("base_position_m"))
+    hands.arrived(api, participant_id)
+    hands.demonstrate(api, participant_id, throw.joint_trajectory)
+    return {"landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4)}
+
+
+def run_session(
+    api: ApiClient,
+    participant_id: int,
+    teachers: TaskTeachers,
+    seed: int,
+    hands: RobotHands | None = None,
+) -> int:
     """Walk one participant's session to its end; returns the number of throws submitted.
 
-    A refused request raises :class:`~demoshape.client.ApiError`.
+    With ``hands`` each throw waits for the station's robot and is recorded on it. A refused
+    request raises :class:`~demoshape.client.ApiError`.
     """
     rng = np.random.default_rng(seed)
     throws = 0
@@ -124,7 +153,7 @@ def run_session(api: ApiClient, participant_id: int, teachers: TaskTeachers, see
             # The answer carries the session's state and next instruction: no extra GET.
             session = api.submit_demonstration(
                 participant_id,
-                demonstration_body(throw, instruction.get("base_position_m")),
+                _throw_body(api, participant_id, throw, instruction, hands),
                 idempotency_key=f"sim-{participant_id}-{throws}",
             )
             throws += 1
@@ -220,7 +249,7 @@ def _study_id(api: ApiClient, study: str | None) -> int:
 
 
 def _run_study(
-    api: ApiClient, participants: int, seed: int, study: str | None
+    api: ApiClient, participants: int, seed: int, study: str | None, hands: RobotHands | None
 ) -> tuple[int, list[int], int, dict[str, Any]]:
     """The study's id, the enrolled participants, the throws submitted and the JSON export."""
     study_id = _study_id(api, study)
@@ -229,7 +258,7 @@ def _run_study(
     for teacher_seed in teacher_seeds(seed, participants):
         enrolled.append(int(api.enrol(study_id)["id"]))
         with TaskTeachers(teacher_seed) as teachers:
-            submitted += run_session(api, enrolled[-1], teachers, teacher_seed)
+            submitted += run_session(api, enrolled[-1], teachers, teacher_seed, hands)
     return study_id, enrolled, submitted, api.export(study_id)
 
 
@@ -239,31 +268,42 @@ def run_simulated_study(
     participants: int,
     seed: int,
     study: str | None = None,
+    robot: str | None = None,
 ) -> dict[str, Any]:
     """Run ``participants`` simulated sessions on the server and analyse the study's export.
 
     Creates a ``paper-ballthrow`` study unless ``study`` names one (by id or name). Same seed
-    and a fresh study, same throws. Returns the study, the participants, counts, timing and the
-    analysis (see :func:`analyse_export`). A request the server refuses raises
-    :class:`StudyRunError`.
+    and a fresh study, same throws. ``robot`` is the URL of the simulated Pepper the server
+    drives: each throw is then recorded on it. Returns the study, the participants, counts
+    (with how each throw's robot got there), timing and the analysis (see
+    :func:`analyse_export`). A request the server refuses raises :class:`StudyRunError`, the
+    simulated robot failing :class:`~demoshape.sim.robot_hands.RobotHandsError`.
     """
     if participants < 1:
         raise ValueError("--participants must be at least 1")
     started = time.perf_counter()
     try:
-        with connect(server_url, token, retries=_RETRIES) as api:
-            study_id, enrolled, submitted, export = _run_study(api, participants, seed, study)
+        with (
+            connect(server_url, token, retries=_RETRIES) as api,
+            RobotHands(robot) if robot is not None else nullcontext() as hands,
+        ):
+            study_id, enrolled, submitted, export = _run_study(
+                api, participants, seed, study, hands
+            )
     except ApiError as exc:
         raise StudyRunError(str(exc)) from exc
     elapsed = time.perf_counter() - started
-    stored = sum(len(p["demonstrations"]) for p in export["participants"])
+    demos = [d for p in export["participants"] for d in p["demonstrations"]]
+    moved_by = {how: sum(d["robot_moved_by"] == how for d in demos) for how in _MOVED_BY}
     return {
         "server": server_url,
+        "robot": robot,
         "study_id": study_id,
         "seed": seed,
         "participants": enrolled,
         "demonstrations_submitted": submitted,
-        "demonstrations_in_export": stored,
+        "demonstrations_in_export": len(demos),
+        "robot_moved_by": moved_by,
         "seconds": elapsed,
         "analysis": analyse_export(export),
     }
