@@ -167,12 +167,13 @@ async def submit_demonstration(
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
     changed since that version is refused with 412. Naming a refused entry
     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-    transaction (409 when it was dealt with already). The robot never delays or refuses a
-    throw: the throw stores how the robot got to its position (``robot`` when it reported
-    arriving there before the throw, ``manual`` when the body says so, else
-    ``unconfirmed``), and the robot is then sent to the next instruction's position. A
-    throw without a trajectory of its own stores the one the robot recorded for it (a
-    recording still under way is ended first, waiting at most 2 s for the robot).
+    transaction (409 when it was dealt with already). The robot never refuses a throw (and
+    delays one only while a recording ends, below): the throw stores how the robot got to
+    its position (``robot`` when it reported arriving there before the throw, ``manual``
+    when the body says so, else ``unconfirmed``), and the robot is then sent to the next
+    instruction's position. A throw without a trajectory of its own stores the one the
+    robot recorded for it (a recording still under way is ended first, waiting at most 2 s
+    for the robot).
     """
     if context.robot is not None:
         await run_in_threadpool(robot_recording.finish, context, participant_id)
