@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 
 from demoshape.client import ApiClient
 from robot.simulated import SimulatedRobot, wait_for
@@ -20,6 +21,8 @@ from web.robot_station import (
 )
 
 TEACH_S = 1.0
+SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
+"""For tests of the robot alone: the database's part is the first test's, on both backends."""
 
 
 def teacher() -> list[list[float]]:
@@ -98,6 +101,7 @@ def test_a_recorded_demonstration_is_stored_with_the_next_throw_and_exported(
     assert np.shape(hands) == (30, 6) and np.all(np.isfinite(hands))
 
 
+@SQLITE_ONLY
 def test_a_throw_ends_a_recording_under_way_and_a_retry_of_it_is_a_replay(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
@@ -118,6 +122,7 @@ def test_a_throw_ends_a_recording_under_way_and_a_retry_of_it_is_a_replay(
     assert retried.json()["demonstration"]["id"] == stored["demonstration"]["id"]
 
 
+@SQLITE_ONLY
 def test_pausing_ends_a_recording_restoring_stiffness_and_refuses_a_new_one(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
@@ -138,6 +143,7 @@ def test_pausing_ends_a_recording_restoring_stiffness_and_refuses_a_new_one(
     assert api.demonstrations(pid)[-1]["has_trajectory"] is False
 
 
+@SQLITE_ONLY
 def test_a_session_that_is_paused_stops_a_move_under_way_and_moves_on_when_resumed(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
@@ -167,6 +173,7 @@ def test_a_session_that_is_paused_stops_a_move_under_way_and_moves_on_when_resum
     assert abs(back["robot"]["base_position_m"] - goal) <= 0.01
 
 
+@SQLITE_ONLY
 def test_recording_without_a_robot_is_refused(api: ApiClient, study_id: int) -> None:
     pid = enrol_active_first(api, study_id)
     refused = api.raw.recording(pid, True)
