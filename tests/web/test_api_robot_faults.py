@@ -81,6 +81,7 @@ def test_a_robot_killed_mid_block_and_restarted_loses_nothing(
         thread.start()
         try:
             submitter.wait_for_more(3)
+            killing = time.monotonic()  # a throw answered after this may see the robot gone
             simulated.kill()
             killed = time.monotonic()
             lost = session_when(
@@ -112,7 +113,7 @@ def test_a_robot_killed_mid_block_and_restarted_loses_nothing(
         assert [d["robot_moved_by"] for d in stored if d["id"] == manual_id] == ["manual"]
         during = submitter.stored_between(noticed, outage_end)
         assert during and {d["robot_moved_by"] for d in during} == {"unconfirmed"}
-        before = submitter.stored_between(0.0, killed)
+        before = submitter.stored_between(0.0, killing)
         assert before and {d["robot_moved_by"] for d in before} == {"robot"}
         after = submitter.stored_between(arrived, float("inf"))
         assert after and {d["robot_moved_by"] for d in after} == {"robot"}

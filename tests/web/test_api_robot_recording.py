@@ -1,17 +1,22 @@
 """Kinesthetic recording through the server, and the safety of a paused or withdrawn session:
 the simulated Pepper (a separate ``demoshape robot simulate`` process, over qi) records what
 its test hook's teacher does with the compliant arm, the next throw stores it and the export
-carries it; stiffness comes back on every way out; pausing stops a move under way."""
+carries it; stiffness comes back on every way out (stop, throw, pause, the server stopping);
+pausing stops a move under way."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
+from demoshape.web.app import create_app
 from robot.simulated import SimulatedRobot, wait_for
+from web.conftest import AUTH, settings_for
 from web.robot_station import (
     Body,
     arrived_at_instruction,
@@ -179,3 +184,18 @@ def test_recording_without_a_robot_is_refused(api: ApiClient, study_id: int) -> 
     refused = api.raw.recording(pid, True)
     assert refused.status_code == 409
     assert "no robot" in refused.json()["detail"]
+
+
+@SQLITE_ONLY
+def test_stopping_the_server_during_a_recording_restores_stiffness(
+    tmp_path: Path, empty_database_url: str, simulated: SimulatedRobot
+) -> None:
+    settings = settings_for(tmp_path, empty_database_url).model_copy(
+        update={"robot_url": simulated.url}
+    )
+    with TestClient(create_app(settings), headers=AUTH) as client:
+        api = ApiClient(client)
+        pid = _ready(api, simulated)
+        api.recording(pid, True)
+        assert _stiffness(simulated) == [0.0] * 6
+    assert _stiffness(simulated) == [1.0] * 6
