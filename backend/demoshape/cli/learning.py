@@ -87,24 +87,48 @@ def _render_evaluation(result: dict[str, Any], written: Path) -> str:
 
 def evaluate_bc(
     study: StudyOption,
-    models: Annotated[Path, typer.Option("--models", help="The folder train-bc wrote.")],
+    models: Annotated[
+        Path | None,
+        typer.Option("--models", help="The folder train-bc wrote (default DATA_DIR/bc/study-ID)."),
+    ] = None,
+    robot: Annotated[
+        str | None,
+        typer.Option("--robot", help="Play the policies on this robot (tcp://HOST:9559 ...)."),
+    ] = None,
+    targets: Annotated[
+        str | None,
+        typer.Option("--targets", help="With --robot: overall, unseen or a file of distances."),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", help="With --robot: the trial order's seed.")
+    ] = None,
     as_json: JsonOption = False,
 ) -> None:
-    """Roll the study's BC policies out in the simulated Pepper on the paper's test sets.
+    """Roll the study's BC policies out in the simulated Pepper on the paper's test sets, or,
+    with ``--robot``, play them on the robot while the experimenter types each landing.
 
-    Each task's policies are thrown in that task's calibrated simulator; the result carries
-    how faithfully that simulator replays the paper's recordings. A task the simulator is not
-    calibrated for is refused.
+    In the simulator each task's policies are thrown in that task's calibrated simulator; the
+    result carries how faithfully that simulator replays the paper's recordings. A task the
+    simulator is not calibrated for is refused. On the robot the evaluation is stored and an
+    interrupted one resumes with the same command (:mod:`demoshape.cli.robot_evaluation`).
     """
     from demoshape.services import bc_runs
     from demoshape.services.context import open_context
     from demoshape.services.studies import study_by_reference
 
+    if robot is not None:
+        from demoshape.cli.robot_evaluation import evaluate_on_robot
+
+        evaluate_on_robot(study, models, robot, targets or "overall", seed, as_json)
+        return
     with usage_errors():
+        if targets is not None or seed is not None:
+            raise UsageError("--targets and --seed go with --robot (the simulator runs both sets)")
         with study_errors(), open_context() as context:
             info = study_by_reference(context, study)
-        evaluation = bc_runs.evaluate_models(models, info.id, info.name)
-    written = models / bc_runs.EVALUATION
+            folder = models or bc_runs.default_models_dir(context.data_dir, info.id)
+        evaluation = bc_runs.evaluate_models(folder, info.id, info.name)
+    written = folder / bc_runs.EVALUATION
     emit(evaluation, as_json, lambda r: _render_evaluation(r, written))
 
 

@@ -329,6 +329,18 @@ class NaoqiRobot:
                 timeout_s=timeout,
             )
 
+    def arm_angles(self) -> list[float]:
+        """The right arm's six values now (RShoulderPitch ... RHand), from its sensors."""
+        return [float(v) for v in self._call("ALMotion", "getAngles", ARM, True)]
+
+    def arm_stiffness(self) -> list[float]:
+        """The stiffness of the right arm's six joints (0..1)."""
+        return [float(v) for v in self._call("ALMotion", "getStiffnesses", ARM)]
+
+    def set_arm_stiffness(self, stiffness: float | list[float]) -> None:
+        """Set the right arm's stiffness: one value for every joint, or one per joint."""
+        self._call("ALMotion", "setStiffnesses", ARM, stiffness)
+
     def say(self, text: str) -> None:
         """Speak ``text`` (ALTextToSpeech.say)."""
         if not text.strip():

@@ -71,6 +71,7 @@ class SimPepper:
         self.spoken: list[str] = []
         self.posture = "StandInit"
         self.stops = 0
+        self.played: ArmMotion | None = None
 
     def pose(self) -> NDArray[np.float64]:
         """The base's world pose (x, y, theta) now."""
@@ -121,6 +122,13 @@ class SimPepper:
             self._arm_generation += 1
             self.clock.wake()
             return self._arm_generation, clipped.end
+
+    def start_interpolation(self, motion: ArmMotion) -> tuple[int, float]:
+        """Start a commanded interpolation as :meth:`start_arm`, kept as the last played one."""
+        with self._lock:
+            started = self.start_arm(motion)
+            self.played = self._arm
+            return started
 
     def wait_arm(self, motion: tuple[int, float]) -> bool:
         """Wait for a started arm motion: True when it ended, False when superseded."""

@@ -10,7 +10,9 @@ passes.
 stepped clock; ``teach(trajectory, duration_s)`` makes the right arm, if compliant, follow a
 (n, 6) joint trajectory in the paper's columns over ``duration_s`` simulated seconds, as a
 teacher's hand would (any teacher: the simulation only replays joint values); ``spoken()``,
-``stops()`` and ``now()`` report what happened.
+``stops()`` and ``now()`` report what happened; ``lastThrowLanding(task)`` is where the
+ball of the last angleInterpolation would have landed (:mod:`.sim_throw`), so a test can type
+the landing an experimenter would have measured.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from demoshape.robot.adapter import RECORDED_JOINTS
 from demoshape.robot.qi_runtime import qi_method
 from demoshape.robot.sim_motion import ArmMotion
 from demoshape.robot.sim_pepper import POSTURE_SECONDS, POSTURES, SimPepper, joint_names
+from demoshape.robot.sim_throw import played_landing
 
 FloatList = qi.List(qi.Float)
 
@@ -112,7 +115,7 @@ class ALMotion:
         if isinstance(names, str) and len(joints) == 1:
             angles, times = [angles], [times]
         robot = self._robot
-        started = robot.start_arm(robot.interpolation(joints, list(angles), list(times)))
+        started = robot.start_interpolation(robot.interpolation(joints, list(angles), list(times)))
 
         def wait() -> None:
             robot.wait_arm(started)
@@ -209,3 +212,10 @@ class DemoshapeSimulation:
     def stops(self) -> int:
         """How many times stopMove was called."""
         return self._robot.stops
+
+    @qi_method("lastThrowLanding", qi.Double, (qi.String,))
+    def last_throw_landing(self, task: str) -> float:
+        """Where the ball of the last played interpolation lands, thrown as ``task``'s."""
+        if self._robot.played is None:
+            raise ValueError("no throw has been played")
+        return played_landing(self._robot.played, task)

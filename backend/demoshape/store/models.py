@@ -255,3 +255,41 @@ class Erasure(Base):
     erased_at: Mapped[datetime]
     erased_by: Mapped[str] = mapped_column(String(200))
     reason: Mapped[str] = mapped_column(Text)
+
+
+class RobotEvaluation(Base):
+    """One evaluation of a study's BC policies played on the robot (§V-B.2): the targets,
+    the models it plays (the manifest's checksums), the seed of its stored trial order."""
+
+    __tablename__ = "robot_evaluations"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    study_id: Mapped[int] = mapped_column(ForeignKey("studies.id"), index=True)
+    test_set: Mapped[str] = mapped_column(String(200))
+    targets: Mapped[list[Any]]
+    seed: Mapped[int] = mapped_column(Integer)
+    models_dir: Mapped[str] = mapped_column(Text)
+    models_checksum: Mapped[str] = mapped_column(String(64))
+    robot_url: Mapped[str] = mapped_column(String(300))
+    created_at: Mapped[datetime]
+    completed_at: Mapped[datetime | None]
+
+
+class RobotEvaluationTrial(Base):
+    """One throw of an evaluation, in its stored place of the order: the trajectory played
+    and, once typed, the measured landing (``measured``) or that there is none (``skipped``)."""
+
+    __tablename__ = "robot_evaluation_trials"
+    __table_args__ = (UniqueConstraint("evaluation_id", "position"),)
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    evaluation_id: Mapped[int] = mapped_column(ForeignKey("robot_evaluations.id"), index=True)
+    position: Mapped[int] = mapped_column(Integer)
+    task: Mapped[str] = mapped_column(String(40))
+    condition: Mapped[str] = mapped_column(String(40))
+    target_m: Mapped[float] = mapped_column(Float)
+    joints: Mapped[list[Any]]
+    played_at: Mapped[datetime | None]
+    outcome: Mapped[str | None] = mapped_column(String(20))
+    landing_m: Mapped[float | None] = mapped_column(Float)
+    entered_at: Mapped[datetime | None]
