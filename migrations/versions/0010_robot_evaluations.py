@@ -50,6 +50,7 @@ def upgrade() -> None:
         sa.Column("condition", sa.String(length=40), nullable=False),
         sa.Column("target_m", sa.Float(), nullable=False),
         sa.Column("joints", sa.JSON(), nullable=False),
+        sa.Column("beyond_limits_rad", sa.Float(), nullable=False),
         sa.Column("played_at", UTCDateTime(), nullable=True),
         sa.Column("outcome", sa.String(length=20), nullable=True),
         sa.Column("landing_m", sa.Float(), nullable=True),

@@ -30,11 +30,18 @@ def wait_for(condition: Callable[[], bool], timeout_s: float = 10.0) -> float:
 
 
 class SimulatedRobot:
-    """A ``demoshape robot simulate --stepped-clock`` process and a qi session to it."""
+    """A ``demoshape robot simulate`` process (``--stepped-clock``, or a real clock ``speed``
+    times faster than real time) and a qi session to it."""
 
-    def __init__(self, listen: str = "tcp://127.0.0.1:0", start_pose: str = "0,0,0") -> None:
+    def __init__(
+        self,
+        listen: str = "tcp://127.0.0.1:0",
+        start_pose: str = "0,0,0",
+        speed: float | None = None,
+    ) -> None:
         code = "from demoshape.cli import main; main()"
-        arguments = ["robot", "simulate", "--listen", listen, "--stepped-clock"]
+        clock = ["--stepped-clock"] if speed is None else ["--speed", str(speed)]
+        arguments = ["robot", "simulate", "--listen", listen, *clock]
         self.process = subprocess.Popen(
             [sys.executable, "-c", code, *arguments, "--start-pose", start_pose, "--json"],
             stdout=subprocess.PIPE,

@@ -153,6 +153,11 @@ def render(result: dict[str, Any]) -> str:
         if row["skipped"]:
             line += f"; {row['skipped']} skipped"
         lines.append(line)
+    if result["clipped"]:
+        lines.append(
+            f"{result['clipped']} of {len(result['trials'])} policy trajectories went beyond "
+            "a joint limit and were clipped to it before they were played"
+        )
     return "\n".join(lines)
 
 

@@ -24,7 +24,8 @@ from numpy.typing import ArrayLike, NDArray
 from demoshape.learning.bc import BCPolicy
 from demoshape.learning.evaluation import TEST_SETS, TestSetResult
 from demoshape.learning.rollout import rollout
-from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.kinematics import TRAJECTORY_JOINTS, hand_positions
+from demoshape.sim.urdf import joint_specs
 
 TARGET_RANGE_M = (0.05, 5.0)
 """Target distances a targets file may give (the paper's lie within [0.3, 2.0] m)."""
@@ -90,11 +91,33 @@ def trial_order(
     return tuple(order)
 
 
-def played_joints(policy: BCPolicy, target_m: float, hand_opening: float) -> NDArray[np.float64]:
-    """The (30, 6) trajectory the robot plays: the policy's closed-loop rollout for
-    ``target_m`` (five arm joints) and the hand held at ``hand_opening`` (RHand)."""
+@dataclass(frozen=True, eq=False)
+class PlayedThrow:
+    """The (30, 6) trajectory the robot plays, and by how much the policy's rollout went
+    beyond a joint limit before it was clipped to the limits (rad, 0 when it did not)."""
+
+    joints: NDArray[np.float64]
+    beyond_limits_rad: float
+
+
+def joint_limits() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lower and upper limits of the six trajectory joints (the URDF's, as the robot's)."""
+    specs = joint_specs()
+    return (
+        np.array([specs[j].lower for j in TRAJECTORY_JOINTS]),
+        np.array([specs[j].upper for j in TRAJECTORY_JOINTS]),
+    )
+
+
+def played_throw(policy: BCPolicy, target_m: float, hand_opening: float) -> PlayedThrow:
+    """The policy's closed-loop rollout for ``target_m`` (five arm joints) with the hand
+    held at ``hand_opening`` (RHand), clipped to the joint limits: a robot cannot go beyond
+    them (NAOqi clamps a command that does), so the clipped trajectory is what is thrown."""
     arm = rollout(policy, float(target_m), hand_position)
-    return np.hstack([arm, np.full((len(arm), 1), float(hand_opening))])
+    joints = np.hstack([arm, np.full((len(arm), 1), float(hand_opening))])
+    lower, upper = joint_limits()
+    clipped = np.clip(joints, lower, upper)
+    return PlayedThrow(clipped, float(np.max(np.abs(joints - clipped))))
 
 
 def _table(task: str, name: str, outcomes: Sequence[TrialOutcome]) -> dict[str, Any]:

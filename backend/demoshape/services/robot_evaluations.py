@@ -24,7 +24,7 @@ from demoshape.learning.robot_trials import (
     TrialOutcome,
     analyse,
     as_rows,
-    played_joints,
+    played_throw,
     policies_by_task,
     trial_order,
 )
@@ -58,6 +58,7 @@ class Trial:
     joints: tuple[tuple[float, ...], ...]
     outcome: str | None
     landing_m: float | None
+    beyond_limits_rad: float
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,7 @@ def _trial(row: RobotEvaluationTrial) -> Trial:
         joints=tuple(tuple(float(v) for v in r) for r in row.joints),
         outcome=row.outcome,
         landing_m=row.landing_m,
+        beyond_limits_rad=row.beyond_limits_rad,
     )
 
 
@@ -131,17 +133,22 @@ def _trial_rows(
     for task in grouped:
         task_config(task)  # an uncalibrated task has no time base to play at: refused first
     order = trial_order(sorted(grouped), conditions, targets, seed)
-    return [
-        RobotEvaluationTrial(
-            position=k,
-            task=p.task,
-            condition=p.condition,
-            target_m=p.target_m,
-            joints=as_rows(played_joints(grouped[p.task][p.condition], p.target_m, hand_opening)),
+    rows = []
+    for k, p in enumerate(order):
+        if p.condition not in grouped[p.task]:
+            continue
+        played = played_throw(grouped[p.task][p.condition], p.target_m, hand_opening)
+        rows.append(
+            RobotEvaluationTrial(
+                position=k,
+                task=p.task,
+                condition=p.condition,
+                target_m=p.target_m,
+                joints=as_rows(played.joints),
+                beyond_limits_rad=played.beyond_limits_rad,
+            )
         )
-        for k, p in enumerate(order)
-        if p.condition in grouped[p.task]
-    ]
+    return rows
 
 
 def open_evaluation(
@@ -221,6 +228,7 @@ def evaluation_result(context: ServiceContext, evaluation_id: int) -> dict[str, 
     outcomes = [TrialOutcome(t.planned, t.landing_m) for t in trials if t.outcome is not None]
     return fields | {
         "entered": len(outcomes),
+        "clipped": sum(t.beyond_limits_rad > 0 for t in trials),
         "trials": [
             {
                 "position": t.position,
@@ -229,6 +237,7 @@ def evaluation_result(context: ServiceContext, evaluation_id: int) -> dict[str, 
                 "target_m": t.planned.target_m,
                 "outcome": t.outcome,
                 "landing_m": t.landing_m,
+                "beyond_limits_rad": t.beyond_limits_rad,
             }
             for t in trials
         ],

@@ -277,7 +277,8 @@ class RobotEvaluation(Base):
 
 class RobotEvaluationTrial(Base):
     """One throw of an evaluation, in its stored place of the order: the trajectory played
-    and, once typed, the measured landing (``measured``) or that there is none (``skipped``)."""
+    (clipped to the joint limits) and, once typed, the measured landing (``measured``) or
+    that there is none (``skipped``)."""
 
     __tablename__ = "robot_evaluation_trials"
     __table_args__ = (UniqueConstraint("evaluation_id", "position"),)
@@ -289,6 +290,8 @@ class RobotEvaluationTrial(Base):
     condition: Mapped[str] = mapped_column(String(40))
     target_m: Mapped[float] = mapped_column(Float)
     joints: Mapped[list[Any]]
+    # How far the policy's rollout went beyond a joint limit before it was clipped (rad).
+    beyond_limits_rad: Mapped[float] = mapped_column(Float)
     played_at: Mapped[datetime | None]
     outcome: Mapped[str | None] = mapped_column(String(20))
     landing_m: Mapped[float | None] = mapped_column(Float)
