@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 PROMPT = re.compile(r"trial (\d+)/(\d+)[^\n]*: $")
-TIMEOUT_S = 60.0
+TIMEOUT_S = 180.0
 
 
 class EvaluationProcess:

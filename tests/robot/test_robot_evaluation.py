@@ -4,8 +4,9 @@ landings typed from where the simulator's ball landed, interrupted and resumed."
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -37,11 +38,18 @@ def study(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> str:
 
 
 @pytest.fixture
-def fast_robot() -> Iterator[SimulatedRobot]:
-    """A simulated Pepper whose clock runs 40 times faster than real time."""
-    simulated = SimulatedRobot(speed=40.0)
-    yield simulated
-    simulated.close()
+def fast_robots() -> Iterator[Callable[[], SimulatedRobot]]:
+    """Simulated Peppers whose clocks run 40 times faster than real time, made on demand."""
+    made: list[SimulatedRobot] = []
+
+    def make() -> SimulatedRobot:
+        made.append(SimulatedRobot(speed=40.0))
+        made[-1].motion.setStiffnesses("RArm", 0.7)
+        return made[-1]
+
+    yield make
+    for simulated in made:
+        simulated.close()
 
 
 def simulated_landings(root: Path, name: str) -> dict[tuple[float, str], float]:
@@ -65,48 +73,75 @@ def answer_throw(evaluation: EvaluationProcess, robot: SimulatedRobot) -> float:
     return landing
 
 
-def test_the_evaluation_runs_on_the_robot_and_resumes_after_an_interruption(
-    tmp_path: Path, study: str, fast_robot: SimulatedRobot
+def assert_arm_restored(robot: SimulatedRobot) -> None:
+    """The arm has the stiffness it had before the evaluation, in the rest posture."""
+    assert robot.motion.getStiffnesses("RArm") == pytest.approx([0.7] * 6)
+    assert robot.session.service("ALRobotPosture").getPosture() == "StandInit"
+
+
+def test_the_evaluation_runs_on_the_robot_and_resumes_after_each_interruption(
+    tmp_path: Path, study: str, fast_robots: Callable[[], SimulatedRobot]
 ) -> None:
     targets = tmp_path / "targets.txt"
     targets.write_text("# three targets\n0.5\n1.0, 1.5\n")
-    arguments = ["--study", study, "--robot", fast_robot.url, "--targets", str(targets)]
+    arguments = ["--study", study, "--targets", str(targets)]
     env = environment(tmp_path)
-    fast_robot.motion.setStiffnesses("RArm", 0.7)
+    robot = fast_robots()
 
-    first = EvaluationProcess([*arguments, "--seed", str(SEED)], env)
-    typed = [answer_throw(first, fast_robot)]
+    # Ctrl-C at the third trial, after two typed landings (one typed wrong twice first).
+    first = EvaluationProcess([*arguments, "--robot", robot.url, "--seed", str(SEED)], env)
+    typed = [answer_throw(first, robot)]
     assert "load the ball" in first.prompt()
     first.answer("")
+    for wrong in ("far", "9"):  # not a number, then beyond the sane range: asked again
+        assert "landing" in first.prompt()
+        first.answer(wrong)
     assert "landing" in first.prompt()
-    first.answer("far")  # not a number: asked again
-    assert "landing" in first.prompt()
-    first.answer("9")  # beyond the sane range: asked again
-    assert "landing" in first.prompt()
-    typed.append(float(fast_robot.test.lastThrowLanding("forward")))
+    typed.append(float(robot.test.lastThrowLanding("forward")))
     first.answer(f"{typed[-1]:.6f}")
     assert "trial 3/6" in first.prompt()
     first.interrupt()
     code, out, err = first.finish()
-
     assert code == 130, err
     assert out == ""
     assert "'far' is not a distance in metres" in err and "9 m is outside" in err
     assert err.rstrip().endswith(
         "interrupted: 2 of 6 trials are stored; the same command resumes evaluation #1"
     )
-    assert fast_robot.motion.getStiffnesses("RArm") == pytest.approx([0.7] * 6)
-    assert fast_robot.session.service("ALRobotPosture").getPosture() == "StandInit"
+    assert_arm_restored(robot)
 
-    second = EvaluationProcess([*arguments, "--seed", "99", "--json"], env)
+    # Resumed (its own seed kept): a skip, a throw after the robot was pushed off its base
+    # position, then the robot is lost.
+    second = EvaluationProcess([*arguments, "--robot", robot.url, "--seed", "99"], env)
     assert "trial 3/6" in second.prompt()
     assert "resuming evaluation #1" in second.stderr and "(seed 7): 2 of 6" in second.stderr
     second.answer("skip")
-    typed += [answer_throw(second, fast_robot) for _ in range(3)]
+    robot.motion.moveTo(0.3, 0.0, 0.0)
+    typed.append(answer_throw(second, robot))
+    assert robot.motion.getRobotPosition(True) == pytest.approx([0.0, 0.0, 0.0], abs=1e-6)
+    assert "trial 5/6" in second.prompt()
+    robot.kill()
+    second.answer("")
     code, out, err = second.finish()
+    assert code == 2, err
+    lost = err.rstrip().rsplit("error: ", 1)[-1]  # not connected, or lost during the call
+    assert lost.startswith(f"the robot at {robot.url}: ") and "\n" not in lost
+    assert lost.endswith("4 of 6 trials are stored; the same command resumes evaluation #1")
 
+    # Resumed on another robot, to the end.
+    robot = fast_robots()
+    third = EvaluationProcess([*arguments, "--robot", robot.url, "--json"], env)
+    typed += [answer_throw(third, robot) for _ in range(2)]
+    code, out, err = third.finish()
     assert code == 0, err
-    result = json.loads(out)
+    assert_arm_restored(robot)
+    check_result(json.loads(out), typed, simulated_landings(tmp_path, study))
+
+
+def check_result(
+    result: dict[str, Any], typed: list[float], expected: dict[tuple[float, str], float]
+) -> None:
+    """The stored order, the typed landings and the paper's table over them."""
     assert result["complete"] and result["seed"] == SEED and result["entered"] == 6
     order = trial_order(["forward"], ["active", "natural"], TARGETS, SEED)
     trials = result["trials"]
@@ -116,10 +151,8 @@ def test_the_evaluation_runs_on_the_robot_and_resumes_after_an_interruption(
     assert [t["outcome"] for t in trials] == ["measured"] * 2 + ["skipped"] + ["measured"] * 3
     measured = [t for t in trials if t["outcome"] == "measured"]
     assert [t["landing_m"] for t in measured] == pytest.approx(typed, abs=1e-6)
-    expected = simulated_landings(tmp_path, study)
     for t in measured:  # the robot threw each trial's own trajectory, in the stored order
         assert t["landing_m"] == pytest.approx(expected[(t["target_m"], t["condition"])], abs=2e-3)
-
     table = result["tasks"]["forward"]
     skipped = trials[2]["target_m"]
     assert table["skipped"] == 1 and table["dropped_targets"] == [skipped]
@@ -134,7 +167,6 @@ def test_the_evaluation_runs_on_the_robot_and_resumes_after_an_interruption(
         assert summary["mean"] == pytest.approx(np.mean(errors))
         assert summary["sd"] == pytest.approx(np.std(errors))
     assert table["comparison"]["df"] == 1
-    assert fast_robot.motion.getStiffnesses("RArm") == pytest.approx([0.7] * 6)
 
 
 def test_an_unreachable_robot_is_one_line_and_exit_code_2(study: str) -> None:
@@ -165,3 +197,8 @@ def test_a_bad_targets_file_is_one_line_and_exit_code_2(tmp_path: Path, study: s
         )
         assert code == 2, content
         assert message in err and len(err.strip().splitlines()) == 1, err
+    code, _, err = run("evaluate-bc", "--study", study, "--targets", "overall")
+    assert code == 2
+    assert err.strip() == (
+        "error: --targets and --seed go with --robot (the simulator runs both sets)"
+    )

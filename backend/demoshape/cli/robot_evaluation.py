@@ -215,7 +215,8 @@ def _play_all(context: ServiceContext, run: EvaluationRun, robot: Any) -> dict[s
         raise interrupted(runs.evaluation_result(context, run.id)) from None
     except RobotError as exc:
         result = runs.evaluation_result(context, run.id)
-        line = stopped(str(exc), result["entered"], len(result["trials"]), run.id)
+        reason = f"the robot at {robot.url}: {exc}"
+        line = stopped(reason, result["entered"], len(result["trials"]), run.id)
         raise UsageError(line) from None
     return runs.evaluation_result(context, run.id)
 
