@@ -17,7 +17,7 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import typer
 
@@ -25,6 +25,9 @@ from demoshape.cli.shared import UsageError, emit, study_errors, usage_errors
 from demoshape.learning.robot_trials import checked_targets, paper_targets
 from demoshape.services.context import ServiceContext
 from demoshape.services.robot_evaluations import EvaluationRun, TargetSet
+
+if TYPE_CHECKING:  # importing the adapter loads qi, which only a robot run needs
+    from demoshape.robot.naoqi import NaoqiRobot
 
 LANDING_RANGE_M = (-1.0, 6.0)
 """What a typed landing may be (m along the task's direction; negative: behind the robot)."""
@@ -202,7 +205,7 @@ def _announce(run: EvaluationRun) -> None:
     )
 
 
-def _play_all(context: ServiceContext, run: EvaluationRun, robot: Any) -> dict[str, Any]:
+def _play_all(context: ServiceContext, run: EvaluationRun, robot: NaoqiRobot) -> dict[str, Any]:
     """Throw the pending trials; the result, or the exit that says how far it got."""
     from demoshape.robot.adapter import RobotError
     from demoshape.services import robot_evaluations as runs
