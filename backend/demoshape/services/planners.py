@@ -3,6 +3,8 @@
 Exact policies live in ``<data_dir>/cache/exact-<problem key>-<objective>.npz``, PPO models
 in ``<data_dir>/models`` (a protocol naming a file anywhere else is refused). A request
 never solves anything: :meth:`PlannerCache.get` only loads a file and checks its checksum.
+A study over two features whose policy is more than a request may solve is solved in the
+background (:mod:`demoshape.services.planner_solves`), its creation refused until it is done.
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ from demoshape.planning import cache
 from demoshape.planning.adaptive import AdaptivePlanner, aim_grid
 from demoshape.planning.base import Planner
 from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
-from demoshape.study.errors import InvalidInputError, PlannerUnavailableError
+from demoshape.services.planner_solves import RETRY_AFTER_S, BackgroundSolves
+from demoshape.study.errors import InvalidInputError, PlannerSolvingError, PlannerUnavailableError
 from demoshape.study.protocol import PlannerSpec, Protocol
 
 # The exact solver visits every count vector, C(T + N, N) of them, each with its N successors.
@@ -25,6 +28,9 @@ from demoshape.study.protocol import PlannerSpec, Protocol
 # takes well under the 2 s a request may take, even on a loaded machine (docs/benchmarks.md,
 # API refusals). The paper's N = 6, T = 12 is 111,384.
 MAX_EXACT_WORK = 3_000_000
+# Over a grid, a policy beyond the request's budget is solved in the background, up to this
+# much work: the 3 x 3 grid with T = 18 is 42 million (4.7 million count vectors, about 4 s).
+MAX_GRID_WORK = 50_000_000
 
 
 def policy_path(data_dir: Path, protocol: Protocol) -> Path:
@@ -67,10 +73,14 @@ def file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
+def prepare(
+    protocol: Protocol, data_dir: Path, background: BackgroundSolves | None = None
+) -> Protocol:
     """Make the protocol's planner available on disk; return the protocol with its checksum.
 
-    Exact: solve the policy unless a valid cached file exists. PPO: the model file must be in
+    Exact: solve the policy unless a valid cached file exists; over a grid, one beyond the
+    request's budget is left to ``background`` when given (:class:`PlannerSolvingError` until
+    it is on disk), solved here otherwise (start-up, commands). PPO: the model file must be in
     ``<data_dir>/models``, load and be trained for the protocol's problem; its sha256 is
     recorded. Adaptive: nothing to
     prepare; its checksum names its problem and aim grid. Raises
@@ -81,16 +91,7 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     if spec.kind == "adaptive":
         checksum = adaptive_planner(protocol).checksum
     elif spec.kind == "exact":
-        problem = protocol.problem()
-        states = math.comb(problem.horizon + problem.n_bins, problem.n_bins)
-        if states * problem.n_bins > MAX_EXACT_WORK:
-            raise InvalidInputError(
-                "protocol.demonstrations_per_block",
-                "too many intervals and demonstrations for the exact planner; use a PPO model",
-            )
-        path = policy_path(data_dir, protocol)
-        cached = _cached_policy_checksum(path, protocol)
-        checksum = cached or solve(protocol.problem(), Objective(spec.objective)).save(path)
+        checksum = _exact_checksum(protocol, data_dir, background)
     else:
         model = model_file(data_dir, protocol)
         field = "protocol.planner.model_path"
@@ -112,6 +113,30 @@ def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
             "protocol.planner.checksum", "the planner does not match the protocol's checksum"
         )
     return protocol.model_copy(update={"planner": spec.model_copy(update={"checksum": checksum})})
+
+
+def _exact_checksum(protocol: Protocol, data_dir: Path, background: BackgroundSolves | None) -> str:
+    """The checksum of the protocol's exact policy, cached or solved (see :func:`prepare`)."""
+    problem = protocol.problem()
+    work = math.comb(problem.horizon + problem.n_bins, problem.n_bins) * problem.n_bins
+    if work > (MAX_EXACT_WORK if problem.grid is None else MAX_GRID_WORK):
+        raise InvalidInputError(
+            "protocol.demonstrations_per_block",
+            "too many intervals and demonstrations for the exact planner; use a PPO model",
+        )
+    path = policy_path(data_dir, protocol)
+    cached = _cached_policy_checksum(path, protocol)
+    if cached is not None:
+        return cached
+    objective = Objective(protocol.planner.objective)
+    if work > MAX_EXACT_WORK and background is not None:
+        state = background.start(problem, objective, path)
+        raise PlannerSolvingError(
+            f"the exact policy over the {problem.n_bins} cells is {state} off the request "
+            f"path; try again in {RETRY_AFTER_S} s",
+            RETRY_AFTER_S,
+        )
+    return solve(problem, objective).save(path)
 
 
 def adaptive_planner(protocol: Protocol) -> AdaptivePlanner:
@@ -177,6 +202,7 @@ class PlannerCache:
 
     def __init__(self, data_dir: Path) -> None:
         self.data_dir = data_dir
+        self.background = BackgroundSolves()
         self._planners: dict[str, Planner] = {}
         self._lock = threading.Lock()
 

@@ -58,8 +58,9 @@ class StudyInfo:
 
 def create_study(context: ServiceContext, protocol: Protocol, name: str | None = None) -> StudyInfo:
     """A new study with ``protocol`` as version 1; its planner is prepared and loaded first
-    (so that no submission loads it)."""
-    prepared = planners.prepare(protocol, context.data_dir)
+    (so that no submission loads it), a large one over a grid in the background
+    (:class:`PlannerSolvingError` meanwhile)."""
+    prepared = planners.prepare(protocol, context.data_dir, context.planners.background)
     context.active_planner(prepared)
     with context.database.writing() as session:
         now = context.clock()
@@ -108,7 +109,7 @@ def update_study(
 
 def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol) -> StudyInfo:
     """A new protocol version; refused once a participant is enrolled (frozen)."""
-    prepared = planners.prepare(protocol, context.data_dir)
+    prepared = planners.prepare(protocol, context.data_dir, context.planners.background)
     context.active_planner(prepared)
     with context.database.writing() as session:
         study = find_study(session, study_id)

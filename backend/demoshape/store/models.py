@@ -157,6 +157,11 @@ class Demonstration(Base):
     replaces_id: Mapped[int | None] = mapped_column(ForeignKey("demonstrations.id"))
     voided_at: Mapped[datetime | None]
     void_reason: Mapped[str | None] = mapped_column(Text)
+    # A protocol over two features (migration 0011): the second measurement, the robot's y
+    # and the cell asked for as its two intervals; null for one feature.
+    lateral_offset_m: Mapped[float | None] = mapped_column(Float)
+    robot_base_position_y_m: Mapped[float | None] = mapped_column(Float)
+    target_cell: Mapped[list[Any] | None] = mapped_column(JSON)
 
 
 class SessionEvent(Base):

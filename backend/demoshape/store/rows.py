@@ -52,4 +52,7 @@ def demonstration_row(
         idempotency_key=idempotency_key,
         request_sha256=throw.fingerprint(),
         replaces_id=replaces_id,
+        lateral_offset_m=throw.lateral_offset_m,
+        robot_base_position_y_m=entry.robot_base_position_y_m,
+        target_cell=None if decision.target_cell is None else list(decision.target_cell),
     )

@@ -7,8 +7,9 @@ then added to :class:`Entry` (or :class:`Decision`), the model and a migration.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from demoshape.study.instructions import Instruction
 from demoshape.study.records import MovedBy, Throw, check_throw, classify
@@ -20,10 +21,12 @@ from demoshape.study.steps import Step, StepKind
 
 @dataclass(frozen=True)
 class Decision:
-    """What the robot was told for a throw: the block's counts before it, the planner's aim."""
+    """What the robot was told for a throw: the block's counts before it, the planner's aim
+    (over two features ``target_interval`` is the cell, ``target_cell`` its two intervals)."""
 
     counts_before: tuple[int, ...] | None = None
     target_interval: int | None = None
+    target_cell: tuple[int, int] | None = None
     robot_to_target_m: float | None = None
     base_offset_m: float | None = None
     planner_name: str | None = None
@@ -37,6 +40,7 @@ class Decision:
         return cls(
             counts_before=counts,
             target_interval=instruction.target_interval,
+            target_cell=instruction.target_cell,
             robot_to_target_m=instruction.robot_to_target_m,
             base_offset_m=instruction.base_offset_m,
             planner_name=instruction.planner_name,
@@ -50,6 +54,7 @@ class Decision:
         return cls(
             counts_before=None if demo.counts_before is None else tuple(demo.counts_before),
             target_interval=demo.target_interval,
+            target_cell=None if demo.target_cell is None else _pair(demo.target_cell),
             robot_to_target_m=demo.robot_to_target_m,
             base_offset_m=demo.base_offset_m,
             planner_name=demo.planner_name,
@@ -58,9 +63,14 @@ class Decision:
         )
 
 
+def _pair(cell: Sequence[Any]) -> tuple[int, int]:
+    return int(cell[0]), int(cell[1])
+
+
 @dataclass(frozen=True)
 class Entry:
-    """A demonstration to store: its step, attempt, throw, classification and decision."""
+    """A demonstration to store: its step, attempt, throw, classification and decision
+    (``robot_base_position_y_m``: where the robot stood sideways, over two features)."""
 
     step: Step
     attempt: int
@@ -70,6 +80,7 @@ class Entry:
     robot_base_position_m: float
     decision: Decision
     robot_moved_by: MovedBy = MovedBy.UNCONFIRMED
+    robot_base_position_y_m: float | None = None
 
 
 def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
@@ -82,7 +93,8 @@ def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
     instruction = snapshot.instruction
     base = instruction.base_position_m
     placed = base if throw.robot_base_position_m is None else throw.robot_base_position_m
-    valid, interval = classify(view.protocol, throw.landing_distance_m)
+    placed_y = throw.robot_base_position_y_m
+    valid, interval = classify(view.protocol, throw.landing_distance_m, throw.lateral_offset_m)
     return Entry(
         step=current.step,
         attempt=current.attempts + 1,
@@ -91,15 +103,16 @@ def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
         interval=interval,
         robot_base_position_m=float(placed if placed is not None else 0.0),
         decision=Decision.of_instruction(instruction, current.step.kind is StepKind.BLOCK),
+        robot_base_position_y_m=instruction.base_position_y_m if placed_y is None else placed_y,
     )
 
 
 def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: Throw) -> Entry:
     """The re-entry of a voided demonstration: its step and decision, the new measurement."""
     check_throw(view.protocol, throw)
-    valid, interval = classify(view.protocol, throw.landing_distance_m)
+    valid, interval = classify(view.protocol, throw.landing_distance_m, throw.lateral_offset_m)
     status = view.steps[original.step_index]
-    placed = throw.robot_base_position_m
+    placed, placed_y = throw.robot_base_position_m, throw.robot_base_position_y_m
     return Entry(
         step=status.step,
         attempt=sum(1 for d in view.demonstrations if d.step_index == original.step_index) + 1,
@@ -109,4 +122,5 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
         robot_base_position_m=original.robot_base_position_m if placed is None else placed,
         decision=Decision.of_record(original),
         robot_moved_by=MovedBy(original.robot_moved_by),
+        robot_base_position_y_m=original.robot_base_position_y_m if placed_y is None else placed_y,
     )

@@ -38,3 +38,11 @@ class InvalidInputError(StudyError):
 
 class PlannerUnavailableError(StudyError):
     """The protocol's planner file is missing or does not match the protocol's checksum."""
+
+
+class PlannerSolvingError(PlannerUnavailableError):
+    """The protocol's exact policy is being solved off the request path; ask again later."""
+
+    def __init__(self, message: str, retry_after_s: int) -> None:
+        super().__init__(message)
+        self.retry_after_s = retry_after_s

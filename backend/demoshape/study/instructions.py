@@ -6,15 +6,21 @@ where the teacher should aim; the robot stands so that the fixed target landing 
 that distance from it (interval i's centre for the paper's planners), clamped to its base
 travel limits (see :class:`~demoshape.study.protocol.Geometry`). The offset is from where the
 robot is now.
+
+Over two features the planner asks for a cell; the robot stands in x for its distance interval
+and in y for its lateral one (both centres), and the instruction says both: ``target_cell``,
+``base_position_y_m`` and the target area's lateral offset from the robot. The station's robot
+follows x only for now; y is in the instruction for it to follow.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
 
-from demoshape.planning.base import Observation, Planner, decide
+from demoshape.planning.base import Decision, Observation, Planner, decide
 from demoshape.planning.baselines import NaturalPlanner
 from demoshape.study.session import FamiliarisationStatus, SessionView, StepStatus
 from demoshape.study.steps import StepKind
@@ -46,6 +52,51 @@ class Instruction:
     planner_checksum: str | None = None
     planner_belief: dict[str, float] | None = None
     familiarisation: FamiliarisationStatus | None = None
+    target_cell: tuple[int, int] | None = None
+    target_lateral_m: tuple[float, float] | None = None
+    base_position_y_m: float | None = None
+    base_offset_y_m: float | None = None
+    robot_to_target_y_m: float | None = None
+
+
+@dataclass(frozen=True)
+class _Sideways:
+    """An instruction's y placement over two features (all ``None`` over one)."""
+
+    target_cell: tuple[int, int] | None = None
+    target_lateral_m: tuple[float, float] | None = None
+    base_position_y_m: float | None = None
+    base_offset_y_m: float | None = None
+    robot_to_target_y_m: float | None = None
+    clamped: bool = False
+
+
+def _bounds(edges: np.ndarray, interval: int) -> tuple[float, float]:
+    return round(float(edges[interval]), _DECIMALS), round(float(edges[interval + 1]), _DECIMALS)
+
+
+def _sideways(view: SessionView, lateral_interval: int | None) -> _Sideways:
+    """Where the robot stands in y: the natural y, or so that the target area (on the natural
+    throw line) lies at the lateral interval's centre from it, within the y limits."""
+    cells = view.protocol.grid_binning()
+    limits = view.protocol.geometry.y_limits()
+    here = view.robot_base_position_y_m
+    if cells is None or limits is None or here is None:
+        return _Sideways()
+    area = view.protocol.geometry.base_y
+    desired = area
+    bounds = None
+    if lateral_interval is not None:
+        bounds = _bounds(cells.second.edges, lateral_interval)
+        desired = area - (cells.second.low + (lateral_interval + 0.5) * cells.second.width)
+    base = min(max(desired, limits[0]), limits[1])
+    return _Sideways(
+        target_lateral_m=bounds,
+        base_position_y_m=round(base, _DECIMALS),
+        base_offset_y_m=round(base - here, _DECIMALS),
+        robot_to_target_y_m=round(area - base, _DECIMALS),
+        clamped=abs(base - desired) > 1e-9,
+    )
 
 
 def _toward(here: float, base: float, area: float) -> bool | None:
@@ -82,20 +133,8 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         if active_planner is None:
             raise ValueError("an active block needs the protocol's planner")
         planner = active_planner
-    binning = view.protocol.binning()
     decision = decide(planner, np.asarray(counts, dtype=np.int64), _history(view, step.index))
-    desired = geometry.natural_base_x
-    bounds: tuple[float, float] | None = None
-    interval: int | None = None
-    if decision is not None:
-        interval = decision.interval
-        edges = binning.edges
-        bounds = (
-            round(float(edges[interval]), _DECIMALS),
-            round(float(edges[interval + 1]), _DECIMALS),
-        )
-        aim_m = binning.low + decision.aim * binning.width
-        desired = area - _direction(view, task) * aim_m
+    desired, interval, bounds, sideways = _aim(view, task, area, decision)
     base = min(max(desired, geometry.travel_min), geometry.travel_max)
     return Instruction(
         state=view.state.value,
@@ -111,11 +150,40 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         base_offset_m=round(base - here, _DECIMALS),
         robot_to_target_m=round(abs(area - base), _DECIMALS),
         toward_target_area=_toward(here, base, area),
-        clamped=abs(base - desired) > 1e-9,
+        clamped=abs(base - desired) > 1e-9 or sideways.clamped,
         planner_name=planner.name,
         planner_checksum=planner.checksum,
         planner_belief=None if decision is None else decision.belief,
+        **_sideways_fields(sideways),
     )
+
+
+def _sideways_fields(sideways: _Sideways) -> dict[str, Any]:
+    fields = asdict(sideways)
+    del fields["clamped"]
+    return fields
+
+
+def _aim(
+    view: SessionView, task: str, area: float, decision: Decision | None
+) -> tuple[float, int | None, tuple[float, float] | None, _Sideways]:
+    """The desired x, the interval (or cell) asked for, its distance bounds and the y
+    placement: the paper's placement along the throw, and over two features the cell's."""
+    binning = view.protocol.binning()
+    if decision is None:
+        return view.protocol.geometry.natural_base_x, None, None, _sideways(view, None)
+    aim_m = binning.low + decision.aim * binning.width
+    interval = decision.interval
+    distance_interval, lateral_interval = interval, None
+    cells = view.protocol.grid_binning()
+    if cells is not None:
+        distance_interval, lateral_interval = divmod(interval, cells.second.n_bins)
+        aim_m = binning.low + (distance_interval + 0.5) * binning.width
+    sideways = _sideways(view, lateral_interval)
+    if lateral_interval is not None:
+        sideways = replace(sideways, target_cell=(distance_interval, lateral_interval))
+    bounds = _bounds(binning.edges, distance_interval)
+    return area - _direction(view, task) * aim_m, interval, bounds, sideways
 
 
 def _practice(view: SessionView, current: StepStatus, area: float) -> Instruction:
@@ -130,6 +198,7 @@ def _practice(view: SessionView, current: StepStatus, area: float) -> Instructio
         robot_to_target_m=round(abs(area - base), _DECIMALS),
         toward_target_area=_toward(view.robot_base_position_m, base, area),
         familiarisation=current.familiarisation,
+        **_sideways_fields(_sideways(view, None)),
     )
 
 

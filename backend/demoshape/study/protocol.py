@@ -1,8 +1,14 @@
 """The study protocol: a frozen, versioned, checksummed description of the whole study.
 
-Optional fields added after studies were stored (``briefings``) are left out of every dump
-while unset, so a stored protocol without them keeps its canonical JSON and its checksum; the
-price is that a dump does not list every field the schema knows.
+Optional fields added after studies were stored (``briefings``, the second feature
+``lateral``, the geometry's y travel) are left out of every dump while unset, so a stored
+protocol without them keeps its canonical JSON and its checksum; the price is that a dump does
+not list every field the schema knows.
+
+A protocol bins one feature (the landing distance along the throw, as the paper) or two: with
+``lateral`` the lateral offset from the throw line as well, over a grid of N1 x N2 cells
+(:mod:`demoshape.core.grid`, row-major); its counts, target and planner are then over the
+cells, and the robot asks for a cell by where it stands in x and y.
 """
 
 from __future__ import annotations
@@ -14,8 +20,6 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
-    BaseModel,
-    ConfigDict,
     Field,
     SerializerFunctionWrapHandler,
     ValidationInfo,
@@ -24,40 +28,34 @@ from pydantic import (
     model_validator,
 )
 
-from demoshape.core import targets
+from demoshape.core import grid, targets
 from demoshape.core.binning import Binning, OutsideRule
+from demoshape.core.grid import GridBinning
 from demoshape.planning.problem import CollectionProblem
+from demoshape.study.protocol_parts import (
+    Familiarisation,
+    Frozen,
+    Identifier,
+    LikertItem,
+    Questionnaire,
+    Task,
+    drop_unset,
+)
 from demoshape.study.text import NoNul
 
 SCHEMA_VERSION: Literal["demoshape-protocol/1"] = "demoshape-protocol/1"
 
 Metres = Annotated[float, Field(allow_inf_nan=False, ge=-100.0, le=100.0)]
 PositiveMetres = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=100.0)]
-Identifier = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_-]{0,39}$")]
 Condition = Literal["natural", "active"]
 MAX_INTERVALS = 100
 """The most intervals a feature may have (a block holds at most 100 demonstrations)."""
-MAX_ITEMS = 50
-"""The most items a questionnaire may have."""
-Label = Annotated[str, Field(max_length=200), NoNul]
 MAX_BRIEFING = 2000
 """The most characters of a condition's briefing."""
 Briefing = Annotated[str, Field(min_length=1, max_length=MAX_BRIEFING), NoNul]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-
-class Task(_Frozen):
-    """A task; ``direction`` is +1 when the ball flies along the robot's x axis, -1 against."""
-
-    id: Identifier
-    label: Annotated[str, Field(min_length=1, max_length=200), NoNul]
-    direction: Literal[1, -1]
-
-
-class Feature(_Frozen):
+class Feature(Frozen):
     """The binned feature: its valid range, interval length and the largest plausible value.
 
     ``tolerance`` widens the valid range on both sides: a throw that lands within it of an edge
@@ -89,8 +87,25 @@ class Feature(_Frozen):
         return self
 
 
-class Target(_Frozen):
-    """The target distribution: a named kind, or explicit counts per interval."""
+class LateralFeature(Feature):
+    """The second binned feature: the landing's lateral offset from the throw line, metres,
+    + to the robot's left; ``plausible_max`` bounds its magnitude. ``sigma_d`` is the teacher
+    model's spread along it (interval units; default: the protocol's ``sigma_d``)."""
+
+    name: Identifier = "lateral_offset"
+    low: Metres
+    sigma_d: Annotated[float, Field(allow_inf_nan=False, gt=0, le=100)] | None = None
+
+    @model_validator(mode="after")
+    def _symmetric_plausibility(self) -> LateralFeature:
+        if self.plausible_max < -self.low:
+            raise ValueError("plausible_max must not be below the valid range's magnitude")
+        return self
+
+
+class Target(Frozen):
+    """The target distribution: a named kind (over a grid: the kind along both axes, their
+    product), or explicit counts per interval (over a grid: per cell, row-major)."""
 
     kind: Literal["uniform", "normal", "bimodal", "counts"]
     counts: (
@@ -105,7 +120,7 @@ class Target(_Frozen):
         return self
 
 
-class PlannerSpec(_Frozen):
+class PlannerSpec(Frozen):
     """The active condition's planner; ``checksum`` is filled in when the study is created.
 
     ``exact`` follows the paper's policy (solved once, cached on disk); ``ppo`` a trained model
@@ -127,64 +142,60 @@ class PlannerSpec(_Frozen):
         return self
 
 
-class Geometry(_Frozen):
+class Geometry(Frozen):
     """Where the robot stands (x along its forward axis, metres, in the room's frame).
 
     Natural collection: the robot stays at ``natural_base_x``. Active collection: the target
     landing area is fixed at ``target_area_distance`` from the natural position in the task's
     direction, and the robot asks for interval i by standing so that the area lies at the
     interval's centre from it: base = area - direction * centre_i, clamped to the travel limits.
+    Over two features the robot also moves sideways (y, + to its left, which it faces in both
+    tasks): the area lies on the natural throw line, y = ``natural_base_y``, and the robot asks
+    for lateral interval j by standing at base_y = area_y - centre_j, within the y limits.
     """
 
     natural_base_x: Metres = 0.0
     target_area_distance: PositiveMetres
     travel_min: Metres
     travel_max: Metres
+    natural_base_y: Metres | None = None
+    travel_min_y: Metres | None = None
+    travel_max_y: Metres | None = None
 
     @model_validator(mode="after")
     def _limits(self) -> Geometry:
         if not self.travel_min <= self.natural_base_x <= self.travel_max:
             raise ValueError("the natural position must lie within the travel limits")
+        if (self.travel_min_y is None) != (self.travel_max_y is None):
+            raise ValueError("give both y travel limits or neither")
+        if self.travel_min_y is None or self.travel_max_y is None:
+            if self.natural_base_y is not None:
+                raise ValueError("a natural y position needs the y travel limits")
+        elif not self.travel_min_y <= self.base_y <= self.travel_max_y:
+            raise ValueError("the natural y position must lie within the y travel limits")
         return self
+
+    @model_serializer(mode="wrap")
+    def _without_unset_y(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        return drop_unset(handler(self), ("natural_base_y", "travel_min_y", "travel_max_y"))
+
+    @property
+    def base_y(self) -> float:
+        """The robot's natural y position (0 when the geometry has no y travel)."""
+        return 0.0 if self.natural_base_y is None else self.natural_base_y
+
+    def y_limits(self) -> tuple[float, float] | None:
+        """The robot's y travel limits, if it moves sideways (a protocol over two features)."""
+        if self.travel_min_y is None or self.travel_max_y is None:
+            return None
+        return self.travel_min_y, self.travel_max_y
 
     def target_area_x(self, direction: int) -> float:
         """The target landing area's position for a task thrown in ``direction``."""
         return self.natural_base_x + direction * self.target_area_distance
 
 
-class Familiarisation(_Frozen):
-    """Practice before each task's first block: ends after a run of valid throws or a time."""
-
-    consecutive_valid: Annotated[int, Field(ge=1, le=100)] = 3
-    time_limit_s: Annotated[float, Field(allow_inf_nan=False, gt=0, le=86_400)] = 300.0
-
-
-class LikertItem(_Frozen):
-    """One questionnaire item."""
-
-    id: Identifier
-    text: Annotated[str, Field(min_length=1, max_length=500), NoNul]
-
-
-class Questionnaire(_Frozen):
-    """Likert items given after the ``after_condition``-th condition, in a random order."""
-
-    items: Annotated[list[LikertItem], Field(min_length=1, max_length=MAX_ITEMS)]
-    scale_min: Literal[1] = 1
-    scale_max: Annotated[int, Field(ge=2, le=10)] = 5
-    low_label: Label = "not important at all"
-    high_label: Label = "extremely important"
-    after_condition: Annotated[int, Field(ge=1, le=10)] = 1
-
-    @model_validator(mode="after")
-    def _unique_items(self) -> Questionnaire:
-        ids = [item.id for item in self.items]
-        if len(set(ids)) != len(ids):
-            raise ValueError("questionnaire item ids must be unique")
-        return self
-
-
-class Protocol(_Frozen):
+class Protocol(Frozen):
     """Everything a study fixes before its first participant (paper §IV-B)."""
 
     schema_version: Literal["demoshape-protocol/1"] = SCHEMA_VERSION
@@ -193,6 +204,8 @@ class Protocol(_Frozen):
     conditions: Annotated[list[Condition], Field(min_length=1, max_length=2)]
     demonstrations_per_block: Annotated[int, Field(ge=1, le=100)]
     feature: Feature
+    lateral: LateralFeature | None = None
+    """The second binned feature, if the protocol bins two (a grid of cells)."""
     target: Target
     sigma_d: Annotated[float, Field(allow_inf_nan=False, gt=0, le=100)]
     planner: PlannerSpec
@@ -212,19 +225,23 @@ class Protocol(_Frozen):
             raise ValueError("task ids must be unique")
         if self.questionnaire and self.questionnaire.after_condition > len(self.conditions):
             raise ValueError("the questionnaire comes after a condition that does not exist")
+        if self.lateral is not None:
+            if self.geometry.y_limits() is None:
+                raise ValueError("a protocol over two features needs the geometry's y limits")
+            if self.planner.kind == "adaptive":
+                raise ValueError("the adaptive planner works along one feature, not a grid")
+            if self.n_cells > MAX_INTERVALS:
+                raise ValueError(f"a grid may have at most {MAX_INTERVALS} cells")
         counts = self.target_counts()
-        if len(counts) != self.binning().n_bins:
-            raise ValueError(f"the target needs {self.binning().n_bins} counts")
+        if len(counts) != self.n_cells:
+            raise ValueError(f"the target needs {self.n_cells} counts")
         if sum(counts) != self.demonstrations_per_block:
             raise ValueError("the target counts must sum to demonstrations_per_block")
         return self
 
     @model_serializer(mode="wrap")
     def _without_unset_briefings(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
-        dumped: dict[str, Any] = handler(self)
-        if not dumped.get("briefings"):
-            dumped.pop("briefings", None)
-        return dumped
+        return drop_unset(handler(self), ("briefings", "lateral"))
 
     def briefing(self, condition: str | None) -> str | None:
         """The briefing given before each block of ``condition``, if the protocol has one."""
@@ -236,18 +253,41 @@ class Protocol(_Frozen):
         feature = self.feature
         return _binning(feature.low, feature.high, feature.interval, feature.tolerance)
 
+    def grid_binning(self) -> GridBinning | None:
+        """The grid of the two features' intervals (``None``: the protocol bins one)."""
+        lateral = self.lateral
+        if lateral is None:
+            return None
+        second = _binning(lateral.low, lateral.high, lateral.interval, lateral.tolerance)
+        return GridBinning(self.binning(), second)
+
+    @property
+    def n_cells(self) -> int:
+        """How many intervals (over two features: cells) a block's counts have."""
+        first = self.binning().n_bins
+        lateral = self.grid_binning()
+        return first if lateral is None else lateral.n_cells
+
     def target_counts(self) -> tuple[int, ...]:
-        """n_targ: the target number of demonstrations per interval in one block."""
+        """n_targ: the target number of demonstrations per interval (or cell) in one block."""
         if self.target.counts is not None:
             return tuple(self.target.counts)
-        n_bins = self.binning().n_bins
-        probabilities = targets.named(self.target.kind, n_bins)
-        counts = targets.largest_remainder(list(probabilities), self.demonstrations_per_block)
+        cells = self.grid_binning()
+        horizon = self.demonstrations_per_block
+        if cells is not None:
+            counts = grid.target_counts(self.target.kind, cells.shape, horizon)
+        else:
+            probabilities = targets.named(self.target.kind, self.binning().n_bins)
+            counts = targets.largest_remainder(list(probabilities), horizon)
         return tuple(int(c) for c in np.asarray(counts))
 
     def problem(self) -> CollectionProblem:
-        """The active-collection MDP this protocol's planner solves."""
-        return CollectionProblem(self.target_counts(), self.sigma_d)
+        """The active-collection MDP this protocol's planner solves (over a grid's cells)."""
+        cells = self.grid_binning()
+        if cells is None or self.lateral is None:
+            return CollectionProblem(self.target_counts(), self.sigma_d)
+        second = self.lateral.sigma_d
+        return CollectionProblem(self.target_counts(), self.sigma_d, cells.shape, second)
 
     def canonical_json(self) -> str:
         """The protocol as canonical JSON (sorted keys, no spaces), the input of its checksum."""
@@ -326,4 +366,27 @@ def paper_ballthrow_adaptive() -> Protocol:
     )
 
 
-PRESETS = {"paper-ballthrow": paper_ballthrow, "paper-ballthrow-adaptive": paper_ballthrow_adaptive}
+def paper_ballthrow_2d() -> Protocol:
+    """The paper's protocol over two features (its §VI future work): 3 landing-distance
+    intervals of 0.4 m over [0.3, 1.5] m x 3 lateral intervals of 0.2 m centred on the throw
+    line, 18 demonstrations a block (2 per cell), the exact planner over the 9 cells."""
+    body = paper_ballthrow().model_dump(mode="json")
+    body["name"] = "Shaping two features at once: forward and backward ball-throwing"
+    body["demonstrations_per_block"] = 18
+    body["feature"] |= {"interval": 0.4}
+    body["lateral"] = {
+        "low": -0.3,
+        "high": 0.3,
+        "interval": 0.2,
+        "plausible_max": 10.0,
+        "tolerance": 0.025,
+    }
+    body["geometry"] |= {"natural_base_y": 0.0, "travel_min_y": -0.5, "travel_max_y": 0.5}
+    return Protocol.model_validate(body)
+
+
+PRESETS = {
+    "paper-ballthrow": paper_ballthrow,
+    "paper-ballthrow-adaptive": paper_ballthrow_adaptive,
+    "paper-ballthrow-2d": paper_ballthrow_2d,
+}

@@ -6,7 +6,7 @@ import random
 from collections.abc import Mapping
 
 from demoshape.study.errors import InvalidInputError
-from demoshape.study.protocol import Questionnaire
+from demoshape.study.protocol_parts import Questionnaire
 
 
 def random_order(questionnaire: Questionnaire, rng: random.Random) -> list[str]:

@@ -33,17 +33,31 @@ class Throw:
 
     ``landing_distance_m`` is ``None`` for a ball that missed the landing area unmeasured.
     ``robot_base_position_m`` is where the robot actually stood, when not where instructed.
+    Over two features, ``lateral_offset_m`` is the landing's offset from the throw line (+ to
+    the robot's left) and ``robot_base_position_y_m`` the robot's y, when not as instructed.
     """
 
     landing_distance_m: float | None
     robot_base_position_m: float | None = None
     joints: tuple[tuple[float, ...], ...] | None = None
     hand_poses: tuple[tuple[float, ...], ...] | None = None
+    lateral_offset_m: float | None = None
+    robot_base_position_y_m: float | None = None
 
     def fingerprint(self) -> str:
-        """sha256 of the throw's content, to tell a retry from a different submission."""
-        text = json.dumps(asdict(self), sort_keys=True, separators=(",", ":"))
+        """sha256 of the throw's content, to tell a retry from a different submission.
+
+        The two-feature fields count only when given, so a one-feature throw's fingerprint is
+        what it was before they existed (a stored key's retry still matches)."""
+        content = asdict(self)
+        for name in _SECOND_FEATURE_FIELDS:
+            if content[name] is None:
+                del content[name]
+        text = json.dumps(content, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
+
+
+_SECOND_FEATURE_FIELDS = ("lateral_offset_m", "robot_base_position_y_m")
 
 
 def _check_trajectory(field: str, rows: Sequence[Sequence[float]] | None) -> None:
@@ -76,9 +90,46 @@ def check_throw(protocol: Protocol, throw: Throw) -> None:
         )
     _check_trajectory("joints", throw.joints)
     _check_trajectory("hand_poses", throw.hand_poses)
+    _check_lateral(protocol, throw)
 
 
-def classify(protocol: Protocol, distance: float | None) -> tuple[bool, int | None]:
-    """Whether a landing distance is inside the valid area, and its interval if so."""
-    interval = None if distance is None else protocol.binning().interval_of(distance)
+def _check_lateral(protocol: Protocol, throw: Throw) -> None:
+    """The two-feature fields: given exactly when the protocol bins the lateral offset."""
+    lateral, base_y = throw.lateral_offset_m, throw.robot_base_position_y_m
+    limits = protocol.geometry.y_limits()
+    if protocol.lateral is None or limits is None:
+        for name, value in zip(_SECOND_FEATURE_FIELDS, (lateral, base_y), strict=True):
+            if value is not None:
+                raise InvalidInputError(name, "this protocol bins the landing distance only")
+        return
+    plausible = protocol.lateral.plausible_max
+    if throw.landing_distance_m is not None and lateral is None:
+        raise InvalidInputError(
+            "lateral_offset_m", "this protocol bins the lateral offset too: give both"
+        )
+    if throw.landing_distance_m is None and lateral is not None:
+        raise InvalidInputError("lateral_offset_m", "a ball not measured has no lateral offset")
+    if lateral is not None and not (math.isfinite(lateral) and abs(lateral) <= plausible):
+        raise InvalidInputError(
+            "lateral_offset_m", f"a lateral offset lies in [-{plausible:g}, {plausible:g}] m"
+        )
+    if base_y is not None and not (math.isfinite(base_y) and limits[0] <= base_y <= limits[1]):
+        raise InvalidInputError(
+            "robot_base_position_y_m",
+            f"the robot travels sideways within [{limits[0]:g}, {limits[1]:g}] m",
+        )
+
+
+def classify(
+    protocol: Protocol, distance: float | None, lateral: float | None = None
+) -> tuple[bool, int | None]:
+    """Whether a throw lands inside the valid area, and its interval if so (over two
+    features: inside both valid ranges, and its cell)."""
+    if distance is None:
+        return False, None
+    cells = protocol.grid_binning()
+    if cells is None:
+        interval = protocol.binning().interval_of(distance)
+    else:
+        interval = None if lateral is None else cells.interval_of(distance, lateral)
     return interval is not None, interval

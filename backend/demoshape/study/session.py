@@ -18,7 +18,8 @@ from enum import StrEnum
 
 from demoshape.core.reward import deviation
 from demoshape.study.errors import StateConflictError
-from demoshape.study.protocol import Protocol, Questionnaire
+from demoshape.study.protocol import Protocol
+from demoshape.study.protocol_parts import Questionnaire
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord, SessionEventRecord
 from demoshape.study.steps import Step, StepKind, plan_steps
 
@@ -82,7 +83,8 @@ class StepStatus:
 class SessionView:
     """Everything the session's state is derived from, and the state itself.
 
-    ``live`` holds each step's non-voided demonstrations in order, by step index.
+    ``live`` holds each step's non-voided demonstrations in order, by step index;
+    ``robot_base_position_y_m`` is set for a protocol over two features.
     """
 
     protocol: Protocol
@@ -92,10 +94,11 @@ class SessionView:
     robot_base_position_m: float
     demonstrations: tuple[DemonstrationRecord, ...]
     live: Mapping[int, tuple[DemonstrationRecord, ...]]
+    robot_base_position_y_m: float | None = None
 
     def counts(self, step: Step) -> tuple[int, ...]:
-        """Valid, non-voided demonstrations per interval in ``step``."""
-        counts = [0] * self.protocol.binning().n_bins
+        """Valid, non-voided demonstrations per interval (or cell) in ``step``."""
+        counts = [0] * self.protocol.n_cells
         for demo in self.live.get(step.index, ()):
             if demo.valid:
                 counts[int(demo.interval or 0)] += 1
@@ -173,7 +176,16 @@ def derive(
         robot_base_position_m=base,
         demonstrations=tuple(demonstrations),
         live={index: tuple(live) for index, live in live_by_step.items()},
+        robot_base_position_y_m=_base_y(protocol, demonstrations),
     )
+
+
+def _base_y(protocol: Protocol, demonstrations: Sequence[DemonstrationRecord]) -> float | None:
+    """Where the robot stands sideways: at the last throw, else its natural y (two features)."""
+    if protocol.lateral is None:
+        return None
+    last = demonstrations[-1].robot_base_position_y_m if demonstrations else None
+    return protocol.geometry.base_y if last is None else last
 
 
 def _status(
@@ -198,8 +210,9 @@ def _status(
 
 
 def block_counts(protocol: Protocol, live: Sequence[DemonstrationRecord]) -> tuple[int, ...]:
-    """n_T: a block's valid, non-voided demonstrations per interval of the protocol's feature."""
-    counts = [0] * protocol.binning().n_bins
+    """n_T: a block's valid, non-voided demonstrations per interval of the protocol's feature
+    (over two features: per cell, row-major)."""
+    counts = [0] * protocol.n_cells
     for demo in live:
         if demo.valid and demo.interval is not None:
             counts[demo.interval] += 1

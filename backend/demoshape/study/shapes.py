@@ -45,6 +45,9 @@ class DemonstrationRecord(Protocol):
     robot_moved_by: str
     counts_before: list[Any] | None
     target_interval: int | None
+    lateral_offset_m: float | None
+    robot_base_position_y_m: float | None
+    target_cell: list[Any] | None
     robot_to_target_m: float | None
     base_offset_m: float | None
     planner_name: str | None

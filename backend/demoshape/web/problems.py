@@ -21,6 +21,7 @@ from starlette.types import Scope, Send
 from demoshape.study.errors import (
     InvalidInputError,
     NotFoundError,
+    PlannerSolvingError,
     PlannerUnavailableError,
     StaleVersionError,
     StateConflictError,
@@ -137,7 +138,10 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(PlannerUnavailableError)
     async def _planner(request: Request, exc: PlannerUnavailableError) -> JSONResponse:
-        return problem(503, str(exc), request)
+        headers = None
+        if isinstance(exc, PlannerSolvingError):
+            headers = {"Retry-After": str(exc.retry_after_s)}
+        return problem(503, str(exc), request, headers=headers)
 
     @app.exception_handler(HTTPException)
     async def _http(request: Request, exc: HTTPException) -> JSONResponse:

@@ -7,7 +7,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, model_validator
 
-from demoshape.study.protocol import MAX_ITEMS, PRESETS, Protocol
+from demoshape.study.protocol import PRESETS, Protocol
+from demoshape.study.protocol_parts import MAX_ITEMS
 from demoshape.study.text import NoNul
 from demoshape.web.robot_schemas import MovedByOut, RobotOut
 from demoshape.web.study_schemas import ParticipantCountsOut, StudyName
@@ -29,7 +30,9 @@ class _In(BaseModel):
 class StudyIn(_In):
     """A study from a preset or from a full protocol."""
 
-    preset: Literal["paper-ballthrow", "paper-ballthrow-adaptive"] | None = None
+    preset: Literal["paper-ballthrow", "paper-ballthrow-adaptive", "paper-ballthrow-2d"] | None = (
+        None
+    )
     protocol: Protocol | None = None
     name: StudyName | None = Field(
         default=None, description="Unique, not all digits; default: the protocol's, numbered."

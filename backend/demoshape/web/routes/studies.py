@@ -56,14 +56,21 @@ _QUESTIONNAIRE = {
     responses={
         201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)},
         409: {"description": "Another study has that name"},
+        503: {
+            "description": "The exact policy over a grid is being solved in the background: "
+            "ask again after Retry-After seconds.",
+            "headers": {"Retry-After": {"description": "Seconds to wait."}},
+        },
     },
 )
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
-    """Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
+    """Create a study from a preset or a protocol; solves its planner.
 
     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
     study has) and not all digits (422); without a name the study takes the protocol's,
-    numbered when it is taken ("... (2)")."""
+    numbered when it is taken ("... (2)"). A protocol over two features whose exact policy
+    is too large for a request is solved in the background: 503 with Retry-After until it is
+    ready, then the same request creates the study."""
     return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
 
 

@@ -1,0 +1,24 @@
+"""A small protocol over two features for tests: the 2-D preset on a 2 x 2 grid, T = 4."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from demoshape.study.protocol import Protocol, paper_ballthrow_2d
+
+
+def small_grid_body(**changes: Any) -> dict[str, Any]:
+    """The ``paper-ballthrow-2d`` preset's body on 2 x 2 cells of 0.4 m x 0.2 m over
+    [0.3, 1.1] m x [-0.2, 0.2] m, one demonstration a cell, then ``changes``."""
+    body = paper_ballthrow_2d().model_dump(mode="json")
+    body["name"] = "Two features, small"
+    body["demonstrations_per_block"] = 4
+    body["feature"] |= {"high": 1.1}
+    body["lateral"] |= {"low": -0.2, "high": 0.2}
+    body["geometry"] |= {"target_area_distance": 0.7}
+    return body | changes
+
+
+def small_grid_protocol(**changes: Any) -> Protocol:
+    """:func:`small_grid_body` as a protocol."""
+    return Protocol.model_validate(small_grid_body(**changes))
