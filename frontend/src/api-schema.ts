@@ -431,11 +431,13 @@ export interface paths {
         put?: never;
         /**
          * Create Study
-         * @description Create a study from the ``paper-ballthrow`` preset or a protocol; solves its planner.
+         * @description Create a study from a preset or a protocol; solves its planner.
          *
          *     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
          *     study has) and not all digits (422); without a name the study takes the protocol's,
-         *     numbered when it is taken ("... (2)").
+         *     numbered when it is taken ("... (2)"). A protocol over two features whose exact policy
+         *     is too large for a request is solved in the background: 503 with Retry-After until it is
+         *     ready, then the same request creates the study.
          */
         post: operations["create_study_api_studies_post"];
         delete?: never;
@@ -675,6 +677,14 @@ export interface components {
             planner_name: string | null;
             /** Robot To Target M */
             robot_to_target_m: number | null;
+            /**
+             * Target Cell
+             * @description Over two features: the cell asked for as its (distance, lateral) intervals; `target_interval` is then the cell, row-major.
+             */
+            target_cell?: [
+                number,
+                number
+            ] | null;
             /** Target Interval */
             target_interval: number | null;
         };
@@ -699,8 +709,18 @@ export interface components {
         DemonstrationIn: {
             /** Landing Distance M */
             landing_distance_m: number | null;
+            /**
+             * Lateral Offset M
+             * @description A protocol over two features: the landing's offset from the throw line (+ to the robot's left); required with a landing distance, refused otherwise.
+             */
+            lateral_offset_m?: number | null;
             /** Robot Base Position M */
             robot_base_position_m?: number | null;
+            /**
+             * Robot Base Position Y M
+             * @description A protocol over two features: where the robot stood sideways, when not where instructed.
+             */
+            robot_base_position_y_m?: number | null;
             trajectory?: components["schemas"]["TrajectoryIn"] | null;
         };
         /**
@@ -726,6 +746,11 @@ export interface components {
             interval: number | null;
             /** Landing Distance M */
             landing_distance_m: number | null;
+            /**
+             * Lateral Offset M
+             * @description Over two features: the landing's offset (+ robot's left).
+             */
+            lateral_offset_m?: number | null;
             /** Participant Id */
             participant_id: number;
             /** Phase */
@@ -734,6 +759,11 @@ export interface components {
             replaces_id: number | null;
             /** Robot Base Position M */
             robot_base_position_m: number;
+            /**
+             * Robot Base Position Y M
+             * @description Over two features: where the robot stood sideways.
+             */
+            robot_base_position_y_m?: number | null;
             /**
              * Robot Moved By
              * @enum {string}
@@ -908,6 +938,9 @@ export interface components {
          *     landing area is fixed at ``target_area_distance`` from the natural position in the task's
          *     direction, and the robot asks for interval i by standing so that the area lies at the
          *     interval's centre from it: base = area - direction * centre_i, clamped to the travel limits.
+         *     Over two features the robot also moves sideways (y, + to its left, which it faces in both
+         *     tasks): the area lies on the natural throw line, y = ``natural_base_y``, and the robot asks
+         *     for lateral interval j by standing at base_y = area_y - centre_j, within the y limits.
          */
         Geometry: {
             /**
@@ -915,12 +948,18 @@ export interface components {
              * @default 0
              */
             natural_base_x?: number;
+            /** Natural Base Y */
+            natural_base_y?: number | null;
             /** Target Area Distance */
             target_area_distance: number;
             /** Travel Max */
             travel_max: number;
+            /** Travel Max Y */
+            travel_max_y?: number | null;
             /** Travel Min */
             travel_min: number;
+            /** Travel Min Y */
+            travel_min_y?: number | null;
         };
         /**
          * HealthDetailsOut
@@ -961,8 +1000,15 @@ export interface components {
         InstructionOut: {
             /** Base Offset M */
             base_offset_m: number | null;
+            /** Base Offset Y M */
+            base_offset_y_m?: number | null;
             /** Base Position M */
             base_position_m: number | null;
+            /**
+             * Base Position Y M
+             * @description Over two features: where the robot stands sideways (+ its left). The station's robot follows x only for now.
+             */
+            base_position_y_m?: number | null;
             /** Clamped */
             clamped: boolean;
             /** Condition */
@@ -992,10 +1038,23 @@ export interface components {
             planner_name: string | null;
             /** Robot To Target M */
             robot_to_target_m: number | null;
+            /**
+             * Robot To Target Y M
+             * @description Over two features: the target area's lateral offset from the robot.
+             */
+            robot_to_target_y_m?: number | null;
             /** State */
             state: string;
             /** Step Index */
             step_index: number | null;
+            /**
+             * Target Cell
+             * @description Over two features: the cell asked for as its (distance, lateral) intervals; `target_interval` is then the cell, row-major.
+             */
+            target_cell?: [
+                number,
+                number
+            ] | null;
             /**
              * Target Interval
              * @description The interval asked for, 0-based (0: lowest).
@@ -1006,6 +1065,14 @@ export interface components {
                 number,
                 number
             ] | null;
+            /**
+             * Target Lateral M
+             * @description Over two features: the lateral interval asked for (m).
+             */
+            target_lateral_m?: [
+                number,
+                number
+            ] | null;
             /** Task */
             task: string | null;
             /**
@@ -1013,6 +1080,40 @@ export interface components {
              * @description Whether the move brings the robot closer to the task's target area (null: it stays). In the backward task `backward` is toward it.
              */
             toward_target_area?: boolean | null;
+        };
+        /**
+         * LateralFeature
+         * @description The second binned feature: the landing's lateral offset from the throw line, metres,
+         *     + to the robot's left; ``plausible_max`` bounds its magnitude. ``sigma_d`` is the teacher
+         *     model's spread along it (interval units; default: the protocol's ``sigma_d``).
+         */
+        LateralFeature: {
+            /** High */
+            high: number;
+            /** Interval */
+            interval: number;
+            /** Low */
+            low: number;
+            /**
+             * Name
+             * @default lateral_offset
+             */
+            name?: string;
+            /** Plausible Max */
+            plausible_max: number;
+            /** Sigma D */
+            sigma_d?: number | null;
+            /**
+             * Tolerance
+             * @default 0
+             */
+            tolerance?: number;
+            /**
+             * Unit
+             * @default m
+             * @constant
+             */
+            unit?: "m";
         };
         /**
          * LikertItem
@@ -1183,6 +1284,7 @@ export interface components {
             familiarisation: components["schemas"]["Familiarisation"];
             feature: components["schemas"]["Feature"];
             geometry: components["schemas"]["Geometry"];
+            lateral?: components["schemas"]["LateralFeature"] | null;
             /** Name */
             name: string;
             planner: components["schemas"]["PlannerSpec"];
@@ -1400,6 +1502,11 @@ export interface components {
             robot: components["schemas"]["RobotOut"] | null;
             /** Robot Base Position M */
             robot_base_position_m: number;
+            /**
+             * Robot Base Position Y M
+             * @description Over two features: where the robot stands sideways.
+             */
+            robot_base_position_y_m?: number | null;
             /** State */
             state: string;
             /** Steps */
@@ -1473,7 +1580,7 @@ export interface components {
              */
             name?: string | null;
             /** Preset */
-            preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive") | null;
+            preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive" | "paper-ballthrow-2d") | null;
             protocol?: components["schemas"]["Protocol"] | null;
         };
         /**
@@ -1530,12 +1637,22 @@ export interface components {
             /** Landing Distance M */
             landing_distance_m: number | null;
             /**
+             * Lateral Offset M
+             * @description A protocol over two features: the landing's offset from the throw line (+ to the robot's left); required with a landing distance, refused otherwise.
+             */
+            lateral_offset_m?: number | null;
+            /**
              * Resolves Refused Entry Id
              * @description The participant's open refused entry this throw re-enters.
              */
             resolves_refused_entry_id?: number | null;
             /** Robot Base Position M */
             robot_base_position_m?: number | null;
+            /**
+             * Robot Base Position Y M
+             * @description A protocol over two features: where the robot stood sideways, when not where instructed.
+             */
+            robot_base_position_y_m?: number | null;
             /**
              * Robot Moved By
              * @description ``manual``: the experimenter moved the robot by hand (stored with the throw).
@@ -1562,7 +1679,8 @@ export interface components {
         };
         /**
          * Target
-         * @description The target distribution: a named kind, or explicit counts per interval.
+         * @description The target distribution: a named kind (over a grid: the kind along both axes, their
+         *     product), or explicit counts per interval (over a grid: per cell, row-major).
          */
         Target: {
             /** Counts */
@@ -3754,9 +3872,11 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description The study's planner or the database is unavailable */
+            /** @description The exact policy over a grid is being solved in the background: ask again after Retry-After seconds. */
             503: {
                 headers: {
+                    /** @description Seconds to wait. */
+                    "Retry-After"?: unknown;
                     [name: string]: unknown;
                 };
                 content: {

@@ -18,6 +18,10 @@ report. A throw exactly on an interior edge follows the binning's
 :class:`~demoshape.core.binning.EdgeRule`: the default counts it in the interval the edge
 opens; ``truncate``, the paper's float64 arithmetic, changes nothing forward but gives the
 paper's printed backward table.
+
+Over two features (beyond the paper) a block's throws are (distance, lateral offset) pairs and
+e_dev is over the grid's cells (:class:`~demoshape.core.grid.GridBinning`); a throw outside
+either range counts in no cell.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from demoshape.analysis.paper_data import Condition, PaperDataset
 from demoshape.analysis.stats import Comparison, Summary, independent, paired, summarise
 from demoshape.core import targets
 from demoshape.core.binning import Binning, OutsideRule
+from demoshape.core.grid import GridBinning
 from demoshape.core.reward import deviation
 
 # A condition key: a Condition or its name.
@@ -47,17 +52,42 @@ def uniform_target(binning: Binning, demonstrations: int) -> NDArray[np.int64]:
     return targets.largest_remainder(targets.uniform(binning.n_bins), demonstrations)
 
 
+def _counts(values: NDArray[np.float64], binning: Binning, lateral: Binning | None) -> Any:
+    if lateral is None:
+        return binning.counts(values)
+    return GridBinning(binning, lateral).counts(values[:, 0], values[:, 1])
+
+
+def _uncounted(values: NDArray[np.float64], binning: Binning, lateral: Binning | None) -> int:
+    if lateral is None:
+        return int((~binning.contains(values)).sum())
+    inside = binning.contains(values[:, 0]) & lateral.contains(values[:, 1])
+    return int((~inside).sum())
+
+
+def _throws(values: ArrayLike, lateral: Binning | None) -> NDArray[np.float64]:
+    """A block's throws: distances, or (distance, lateral offset) rows over two features."""
+    array = np.asarray(values, dtype=np.float64)
+    return np.atleast_1d(array) if lateral is None else array.reshape(-1, 2)
+
+
 def participant_deviation(
     landing_distances: ArrayLike,
     binning: Binning = PAPER_BINNING,
     target: ArrayLike | None = None,
+    lateral: Binning | None = None,
 ) -> float:
-    """Eq. 6 for one participant's block; the target defaults to uniform over the block."""
-    values = np.atleast_1d(np.asarray(landing_distances, dtype=np.float64))
-    if values.size == 0:
+    """Eq. 6 for one participant's block; the target defaults to uniform over the block.
+
+    With ``lateral`` the throws are (distance, lateral offset) pairs and eq. 6 is over the
+    cells of the two binnings (``target`` then per cell, row-major; it must be given)."""
+    values = _throws(landing_distances, lateral)
+    if len(values) == 0:
         raise ValueError("a block needs at least one demonstration")
-    goal = uniform_target(binning, values.size) if target is None else np.asarray(target)
-    return float(deviation(binning.counts(values), goal))
+    if target is None and lateral is not None:
+        raise ValueError("a block over two features needs its target over the cells")
+    goal = uniform_target(binning, len(values)) if target is None else np.asarray(target)
+    return float(deviation(_counts(values, binning, lateral), goal))
 
 
 @dataclass(frozen=True)
@@ -65,7 +95,8 @@ class DeviationAnalysis:
     """e_dev per participant and condition, summaries and the paired natural-vs-active test.
 
     ``uncounted`` is the number of throws per condition that fell in no interval (outside the
-    valid range by more than the tolerance).
+    valid range by more than the tolerance); ``lateral`` is the second feature's binning of an
+    analysis over two features.
     """
 
     binning: Binning
@@ -74,19 +105,13 @@ class DeviationAnalysis:
     summaries: dict[Condition, Summary]
     paired_participants: tuple[int, ...]
     comparison: Comparison | None
+    lateral: Binning | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready fields (condition and participant keys as strings)."""
-        b = self.binning
-        return {
-            "binning": {
-                "low": b.low,
-                "high": b.high,
-                "interval": b.width,
-                "tolerance": b.tolerance,
-                "outside": b.outside.value,
-                "edge": b.edge.value,
-            },
+        extra = {} if self.lateral is None else {"lateral_binning": _binning_json(self.lateral)}
+        return extra | {
+            "binning": _binning_json(self.binning),
             "sd": "population (ddof=0)",
             "cohens_d": "mean difference / sqrt((s1^2 + s2^2) / 2), sample SDs",
             "deviations": {
@@ -100,16 +125,29 @@ class DeviationAnalysis:
         }
 
 
+def _binning_json(b: Binning) -> dict[str, Any]:
+    return {
+        "low": b.low,
+        "high": b.high,
+        "interval": b.width,
+        "tolerance": b.tolerance,
+        "outside": b.outside.value,
+        "edge": b.edge.value,
+    }
+
+
 def analyse_deviation(
     landing: Mapping[ConditionKey, Mapping[int, ArrayLike]],
     binning: Binning = PAPER_BINNING,
     target: ArrayLike | None = None,
+    lateral: Binning | None = None,
 ) -> DeviationAnalysis:
     """§V-B.1: e_dev per participant and condition, and natural vs active (paired t-test).
 
-    ``landing`` maps a condition to each participant's landing distances in one block. The
-    paired test runs over the participants present under both conditions (natural minus
-    active), when there are at least two of them.
+    ``landing`` maps a condition to each participant's landing distances in one block (with
+    ``lateral``: their (distance, lateral offset) pairs, e_dev over the cells). The paired
+    test runs over the participants present under both conditions (natural minus active),
+    when there are at least two of them.
     """
     deviations: dict[Condition, dict[int, float]] = {}
     uncounted: dict[Condition, int] = {}
@@ -117,9 +155,11 @@ def analyse_deviation(
         key = Condition(condition)
         if not blocks:
             raise ValueError(f"no participants under {key.value}")
-        deviations[key] = {k: participant_deviation(v, binning, target) for k, v in blocks.items()}
+        deviations[key] = {
+            k: participant_deviation(v, binning, target, lateral) for k, v in blocks.items()
+        }
         uncounted[key] = sum(
-            int((~binning.contains(np.asarray(v, dtype=np.float64))).sum()) for v in blocks.values()
+            _uncounted(_throws(v, lateral), binning, lateral) for v in blocks.values()
         )
     summaries = {c: summarise(list(d.values())) for c, d in deviations.items()}
     both = tuple(
@@ -133,7 +173,7 @@ def analyse_deviation(
             [deviations[Condition.NATURAL][k] for k in both],
             [deviations[Condition.ACTIVE][k] for k in both],
         )
-    return DeviationAnalysis(binning, deviations, uncounted, summaries, both, comparison)
+    return DeviationAnalysis(binning, deviations, uncounted, summaries, both, comparison, lateral)
 
 
 def landing_by_condition(

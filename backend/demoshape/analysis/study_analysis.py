@@ -2,7 +2,8 @@
 
 The study layer (:mod:`demoshape.services.analysis_records`) gathers a :class:`StudyData`: per
 task the complete blocks of the participants who did not withdraw, each block's valid,
-non-voided landing distances in order, the protocol's intervals and target, and the
+non-voided landing distances in order (over two features with their lateral offsets, e_dev
+then over the cells), the protocol's intervals and target, and the
 questionnaire answers with the condition each participant met first. This module imports
 neither the web nor the store.
 
@@ -62,12 +63,21 @@ class PilotMode(StrEnum):
 
 @dataclass(frozen=True)
 class BlockRecord:
-    """A participant's complete block: the valid, non-voided landing distances in order."""
+    """A participant's complete block: the valid, non-voided landing distances in order
+    (over two features also their lateral offsets, in the same order)."""
 
     participant: int
     task: str
     condition: str
     landing_distances: tuple[float, ...]
+    lateral_offsets: tuple[float, ...] | None = None
+
+    def throws(self) -> list[float] | list[list[float]]:
+        """The distances, or over two features the (distance, lateral offset) pairs."""
+        if self.lateral_offsets is None:
+            return list(self.landing_distances)
+        pairs = zip(self.landing_distances, self.lateral_offsets, strict=True)
+        return [[d, lateral] for d, lateral in pairs]
 
 
 @dataclass(frozen=True)
@@ -87,7 +97,8 @@ class StudyData:
     ``excluded_blocks`` counts their blocks left out per task (incomplete, or of a participant
     who withdrew), and ``excluded_answers`` the questionnaire answers left out of ``answers``
     by the experimenter. ``pilots`` holds the enrolment numbers of every pilot in the study,
-    analysed or not, and ``pilot_mode`` how the participants were picked.
+    analysed or not, and ``pilot_mode`` how the participants were picked. ``lateral`` is the
+    second feature's binning of a study over two features (``target`` is then per cell).
     """
 
     study_id: int
@@ -103,6 +114,7 @@ class StudyData:
     excluded_answers: int = 0
     pilots: frozenset[int] = frozenset()
     pilot_mode: PilotMode = PilotMode.EXCLUDE
+    lateral: Binning | None = None
 
     def pilots_summary(self) -> dict[str, Any]:
         """The pilot mode, how many pilots the study has and analyses, and why none, if so."""
@@ -183,20 +195,25 @@ def _finite(value: Any) -> Any:
     return value
 
 
-def landing_by_condition(data: StudyData, task: str) -> dict[str, dict[int, list[float]]]:
-    """One task's landing distances: condition -> participant -> the block's distances."""
-    result: dict[str, dict[int, list[float]]] = {}
+def landing_by_condition(
+    data: StudyData, task: str
+) -> dict[str, dict[int, list[float] | list[list[float]]]]:
+    """One task's throws: condition -> participant -> the block's distances (over two
+    features: (distance, lateral offset) pairs)."""
+    result: dict[str, dict[int, list[float] | list[list[float]]]] = {}
     for block in data.blocks:
         if block.task == task:
-            result.setdefault(block.condition, {})[block.participant] = list(
-                block.landing_distances
-            )
+            result.setdefault(block.condition, {})[block.participant] = block.throws()
     return result
 
 
 def analysis_binning(data: StudyData) -> Binning:
     """The protocol's intervals, counting values beyond the tolerance in no interval."""
     return replace(data.binning, outside=OutsideRule.IGNORE)
+
+
+def _analysis_lateral(data: StudyData) -> Binning | None:
+    return None if data.lateral is None else replace(data.lateral, outside=OutsideRule.IGNORE)
 
 
 def analyse_task(data: StudyData, task: str) -> TaskAnalysis:
@@ -206,7 +223,9 @@ def analyse_task(data: StudyData, task: str) -> TaskAnalysis:
     excluded = data.excluded_blocks.get(task, 0)
     if not landing:
         return TaskAnalysis(task, None, 0, excluded)
-    deviation = analyse_deviation(landing, analysis_binning(data), data.target)
+    deviation = analyse_deviation(
+        landing, analysis_binning(data), data.target, _analysis_lateral(data)
+    )
     return TaskAnalysis(task, deviation, blocks, excluded)
 
 
@@ -233,7 +252,9 @@ def analyse_study(
 
     The intervals follow ``edge_rule``; the result's ``data`` carries it in its binning.
     """
-    data = replace(data, binning=replace(data.binning, edge=EdgeRule(edge_rule)))
+    edge = EdgeRule(edge_rule)
+    lateral = None if data.lateral is None else replace(data.lateral, edge=edge)
+    data = replace(data, binning=replace(data.binning, edge=edge), lateral=lateral)
     responses = [
         QuestionnaireResponse(a.participant, a.first_condition, a.answers) for a in data.answers
     ]

@@ -42,13 +42,16 @@ class Trajectory(TypedDict):
 class Demonstration(TypedDict, total=False):
     """A throw as the API takes it; ``landing_distance_m`` ``None`` is a missed throw.
 
-    ``resolves_refused_entry_id`` names the refused entry this throw re-enters.
+    ``resolves_refused_entry_id`` names the refused entry this throw re-enters; a protocol
+    over two features takes ``lateral_offset_m`` (and ``robot_base_position_y_m``) too.
     """
 
     landing_distance_m: Required[float | None]
     robot_base_position_m: float
     trajectory: Trajectory
     resolves_refused_entry_id: int
+    lateral_offset_m: float | None
+    robot_base_position_y_m: float
 
 
 @dataclass(frozen=True)

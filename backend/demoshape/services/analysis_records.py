@@ -31,6 +31,7 @@ def study_data(records: StudyRecords, pilots: PilotMode = PilotMode.EXCLUDE) -> 
     """The analysis input of a study read by :func:`demoshape.services.exports.read_study`,
     over the participants ``pilots`` picks."""
     protocol = records.protocol
+    cells = protocol.grid_binning()
     tasks = tuple(t.id for t in protocol.tasks)
     pilot_ordinals = frozenset(p.ordinal for p in records.participants if is_pilot_code(p.code))
     chosen = [p for p in records.participants if pilots.takes(p.ordinal in pilot_ordinals)]
@@ -47,7 +48,10 @@ def study_data(records: StudyRecords, pilots: PilotMode = PilotMode.EXCLUDE) -> 
                     excluded[task] += 1
                     continue
                 distances = tuple(float(d.landing_distance_m or 0.0) for d in kept)
-                blocks.append(BlockRecord(p.ordinal, task, condition, distances))
+                lateral = None
+                if protocol.lateral is not None:
+                    lateral = tuple(float(d.lateral_offset_m or 0.0) for d in kept)
+                blocks.append(BlockRecord(p.ordinal, task, condition, distances, lateral))
         response = records.answers.get(p.id)
         if response is not None and not withdrawn and is_excluded(records.exclusions[p.id]):
             excluded_answers += 1
@@ -68,6 +72,7 @@ def study_data(records: StudyRecords, pilots: PilotMode = PilotMode.EXCLUDE) -> 
         excluded_answers=excluded_answers,
         pilots=pilot_ordinals,
         pilot_mode=pilots,
+        lateral=None if cells is None else cells.second,
     )
 
 

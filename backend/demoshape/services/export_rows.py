@@ -14,7 +14,8 @@ from demoshape.store.models import (
 
 
 def demonstration_json(demo: Demonstration) -> dict[str, Any]:
-    """A demonstration with the planner's decision it was made under, and its trajectory."""
+    """A demonstration with the planner's decision it was made under, and its trajectory
+    (over two features: the lateral offset, the robot's y and the cell asked for)."""
     return {
         "id": demo.id,
         "phase": demo.phase,
@@ -27,9 +28,12 @@ def demonstration_json(demo: Demonstration) -> dict[str, Any]:
         "interval": demo.interval,
         "robot_base_position_m": demo.robot_base_position_m,
         "robot_moved_by": demo.robot_moved_by,
+        "lateral_offset_m": demo.lateral_offset_m,
+        "robot_base_position_y_m": demo.robot_base_position_y_m,
         "decision": {
             "counts_before": demo.counts_before,
             "target_interval": demo.target_interval,
+            "target_cell": demo.target_cell,
             "robot_to_target_m": demo.robot_to_target_m,
             "base_offset_m": demo.base_offset_m,
             "planner_name": demo.planner_name,

@@ -70,7 +70,13 @@ CSV_COLUMNS = (
     "void_reason",
     "replaces_id",
     "robot_moved_by",
+    "lateral_offset_m",
+    "robot_base_position_y_m",
+    "target_cell",
 )
+"""The columns; the last three are filled for a protocol over two features (``target_cell``:
+the distance and lateral intervals asked for; ``interval`` and ``target_interval`` are then
+cells, row-major)."""
 
 
 @dataclass(frozen=True)
@@ -190,7 +196,7 @@ def _deviations(records: StudyRecords, participant: Participant) -> dict[str, di
             )
             if kept is None:
                 continue
-            counts = [0] * protocol.binning().n_bins
+            counts = [0] * protocol.n_cells
             for demo in kept:
                 counts[int(demo.interval or 0)] += 1
             e_dev = float(deviation(counts, protocol.target_counts()))
@@ -257,6 +263,10 @@ def spreadsheet_text(value: str) -> str:
     return value
 
 
+def _number(value: float | None) -> str:
+    return "" if value is None else repr(value)
+
+
 def to_csv(records: StudyRecords) -> str:
     """One row per demonstration (practice, invalid and voided ones included); free-text
     cells that a spreadsheet would evaluate as a formula start with ``'``."""
@@ -293,6 +303,9 @@ def to_csv(records: StudyRecords) -> str:
                     spreadsheet_text(d.void_reason or ""),
                     d.replaces_id or "",
                     d.robot_moved_by,
+                    _number(d.lateral_offset_m),
+                    _number(d.robot_base_position_y_m),
+                    "" if d.target_cell is None else " ".join(map(str, d.target_cell)),
                 ]
             )
     return out.getvalue()
@@ -302,7 +315,9 @@ def paper_files(records: StudyRecords) -> dict[str, bytes]:
     """The paper's layout: ``<task>/<condition>/landing_dists_sub_K.csv`` and trajectories.
 
     K is the participant's enrolment number; only complete blocks of participants who have
-    not withdrawn are written; trajectory files only when every demonstration has both.
+    not withdrawn are written; trajectory files only when every demonstration has both. The
+    paper's layout has no place for a second feature: its lateral offsets are in the CSV and
+    JSON exports.
     """
     files: dict[str, bytes] = {}
     for p, task, condition, kept in complete_blocks(records):

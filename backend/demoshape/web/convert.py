@@ -10,8 +10,9 @@ fast path.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict
-from typing import Literal
+from typing import Any, Literal
 
 from demoshape.services.robot_station import RobotStatus
 from demoshape.services.studies import StudyInfo
@@ -89,9 +90,12 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         interval=demo.interval,
         robot_base_position_m=demo.robot_base_position_m,
         robot_moved_by=MovedBy(demo.robot_moved_by).value,
+        lateral_offset_m=demo.lateral_offset_m,
+        robot_base_position_y_m=demo.robot_base_position_y_m,
         decision=DecisionOut(
             counts_before=demo.counts_before,
             target_interval=demo.target_interval,
+            target_cell=None if demo.target_cell is None else _cell(demo.target_cell),
             robot_to_target_m=demo.robot_to_target_m,
             base_offset_m=demo.base_offset_m,
             planner_name=demo.planner_name,
@@ -104,6 +108,10 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         void_reason=demo.void_reason,
         replaces_id=demo.replaces_id,
     )
+
+
+def _cell(cell: Sequence[Any]) -> tuple[int, int]:
+    return int(cell[0]), int(cell[1])
 
 
 def instruction_out(instruction: Instruction) -> InstructionOut:
@@ -143,6 +151,11 @@ def instruction_out(instruction: Instruction) -> InstructionOut:
             time_limit_s=fam.time_limit_s,
             ended=None if fam.ended is None else fam.ended.value,
         ),
+        target_cell=instruction.target_cell,
+        target_lateral_m=instruction.target_lateral_m,
+        base_position_y_m=instruction.base_position_y_m,
+        base_offset_y_m=instruction.base_offset_y_m,
+        robot_to_target_y_m=instruction.robot_to_target_y_m,
     )
 
 
@@ -177,6 +190,7 @@ def session_out(snapshot: SessionSnapshot, robot: RobotStatus | None = None) -> 
         current_step=None if view.current is None else _step_out(view.current),
         steps=[_step_out(s) for s in view.steps],
         robot_base_position_m=view.robot_base_position_m,
+        robot_base_position_y_m=view.robot_base_position_y_m,
         next=instruction_out(snapshot.instruction),
         version=snapshot.participant.lock_version,
         robot=robot_out(robot),

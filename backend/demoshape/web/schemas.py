@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
-from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from demoshape.study.protocol import PRESETS, Protocol
 from demoshape.study.protocol_parts import MAX_ITEMS
@@ -133,6 +133,16 @@ class DemonstrationIn(_In):
     landing_distance_m: Distance | None
     robot_base_position_m: Position | None = None
     trajectory: TrajectoryIn | None = None
+    lateral_offset_m: Position | None = Field(
+        default=None,
+        description="A protocol over two features: the landing's offset from the throw line "
+        "(+ to the robot's left); required with a landing distance, refused otherwise.",
+    )
+    robot_base_position_y_m: Position | None = Field(
+        default=None,
+        description="A protocol over two features: where the robot stood sideways, when not "
+        "where instructed.",
+    )
 
 
 class SubmissionIn(DemonstrationIn):
@@ -174,6 +184,11 @@ class DecisionOut(BaseModel):
 
     counts_before: list[int] | None
     target_interval: int | None
+    target_cell: tuple[int, int] | None = Field(
+        default=None,
+        description="Over two features: the cell asked for as its (distance, lateral) "
+        "intervals; `target_interval` is then the cell, row-major.",
+    )
     robot_to_target_m: float | None
     base_offset_m: float | None
     planner_name: str | None
@@ -200,6 +215,12 @@ class DemonstrationOut(BaseModel):
     interval: int | None
     robot_base_position_m: float
     robot_moved_by: MovedByOut
+    lateral_offset_m: float | None = Field(
+        default=None, description="Over two features: the landing's offset (+ robot's left)."
+    )
+    robot_base_position_y_m: float | None = Field(
+        default=None, description="Over two features: where the robot stood sideways."
+    )
     decision: DecisionOut
     has_trajectory: bool
     created_at: datetime
@@ -251,6 +272,24 @@ class InstructionOut(BaseModel):
         description="The adaptive planner's current belief about the teacher (interval units).",
     )
     familiarisation: FamiliarisationOut | None
+    target_cell: tuple[int, int] | None = Field(
+        default=None,
+        description="Over two features: the cell asked for as its (distance, lateral) "
+        "intervals; `target_interval` is then the cell, row-major.",
+    )
+    target_lateral_m: tuple[float, float] | None = Field(
+        default=None, description="Over two features: the lateral interval asked for (m)."
+    )
+    base_position_y_m: float | None = Field(
+        default=None,
+        description="Over two features: where the robot stands sideways (+ its left). The "
+        "station's robot follows x only for now.",
+    )
+    base_offset_y_m: float | None = None
+    robot_to_target_y_m: float | None = Field(
+        default=None,
+        description="Over two features: the target area's lateral offset from the robot.",
+    )
 
 
 class StepOut(BaseModel):
@@ -282,6 +321,9 @@ class SessionOut(BaseModel):
     current_step: StepOut | None
     steps: list[StepOut]
     robot_base_position_m: float
+    robot_base_position_y_m: float | None = Field(
+        default=None, description="Over two features: where the robot stands sideways."
+    )
     next: InstructionOut
     version: int = Field(description="The session's version; also its ETag (If-Match).")
     robot: RobotOut | None = Field(description="The station's robot (null: none attached).")
@@ -329,67 +371,3 @@ class QuestionnaireIn(_In):
         ],
         Field(max_length=MAX_ITEMS),
     ]
-
-
-Count = Annotated[int, Field(strict=True, ge=0, le=10_000)]
-EntryKey = Annotated[
-    str, Field(strict=True, min_length=1, max_length=200, pattern=r"^[\x21-\x7e]+$")
-]
-
-
-class ShownInstruction(_In):
-    """The instruction a station showed when an entry was typed (as the session gave it)."""
-
-    state: ShortText
-    step_index: Count | None = None
-    task: ShortText | None = None
-    condition: ShortText | None = None
-    demonstration_number: Count | None = None
-    demonstrations_needed: Count | None = None
-    target_interval: Count | None = None
-    base_position_m: Position | None = None
-
-
-class RefusedEntryIn(_In):
-    """A queued entry the server refused: the entry as typed, what it was typed under, why."""
-
-    key: EntryKey = Field(
-        description="The queued entry's Idempotency-Key; recording it again stores nothing."
-    )
-    landing_distance_m: Distance | None
-    robot_base_position_m: Position | None = Field(
-        description="Where the robot stood, as the station showed it, when the entry was typed."
-    )
-    instruction: ShownInstruction
-    station: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
-    status: Annotated[int, Field(strict=True, ge=400, le=499)] = Field(
-        description="The status of the refusal (a 4xx other than 401 and 429)."
-    )
-    reason: Reason = Field(description="The server's reason, as its problem said.")
-    typed_at: AwareDatetime
-
-
-class DismissalIn(_In):
-    """Why a refused entry is dismissed without being stored."""
-
-    reason: Reason
-
-
-class RefusedEntryOut(BaseModel):
-    """A refused entry: open until re-entered (``demonstration_id``) or dismissed."""
-
-    id: int
-    participant_id: int
-    key: str
-    landing_distance_m: float | None
-    robot_base_position_m: float | None
-    instruction: ShownInstruction
-    station: str
-    status: int
-    reason: str
-    typed_at: datetime
-    created_at: datetime
-    closed_at: datetime | None
-    resolution: Literal["re-entered", "dismissed"] | None
-    dismiss_reason: str | None
-    demonstration_id: int | None

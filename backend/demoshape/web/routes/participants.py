@@ -53,6 +53,8 @@ def _throw(body: DemonstrationIn) -> Throw:
         robot_base_position_m=body.robot_base_position_m,
         joints=None if trajectory is None else tuple(tuple(r) for r in trajectory.joints),
         hand_poses=None if trajectory is None else tuple(tuple(r) for r in trajectory.hand_poses),
+        lateral_offset_m=body.lateral_offset_m,
+        robot_base_position_y_m=body.robot_base_position_y_m,
     )
 
 

@@ -15,9 +15,14 @@ from demoshape.services import refused_entries
 from demoshape.services.transactions import run_transaction
 from demoshape.study.shapes import RefusedEntryRecord
 from demoshape.web.deps import ContextDep, Experimenter
+from demoshape.web.refused_schemas import (
+    DismissalIn,
+    RefusedEntryIn,
+    RefusedEntryOut,
+    ShownInstruction,
+)
 from demoshape.web.routes.ids import MAX_ID, ParticipantId
 from demoshape.web.routing import ApiRoute
-from demoshape.web.schemas import DismissalIn, RefusedEntryIn, RefusedEntryOut, ShownInstruction
 
 router = APIRouter(
     prefix="/api/participants",

@@ -1,0 +1,75 @@
+"""Request and response bodies of the refused entries: a throw a station typed that the server
+refused, kept until re-entered or dismissed."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Literal
+
+from pydantic import AwareDatetime, BaseModel, Field
+
+from demoshape.study.text import NoNul
+from demoshape.web.schemas import Distance, Position, Reason, ShortText, _In
+
+Count = Annotated[int, Field(strict=True, ge=0, le=10_000)]
+EntryKey = Annotated[
+    str, Field(strict=True, min_length=1, max_length=200, pattern=r"^[\x21-\x7e]+$")
+]
+
+
+class ShownInstruction(_In):
+    """The instruction a station showed when an entry was typed (as the session gave it)."""
+
+    state: ShortText
+    step_index: Count | None = None
+    task: ShortText | None = None
+    condition: ShortText | None = None
+    demonstration_number: Count | None = None
+    demonstrations_needed: Count | None = None
+    target_interval: Count | None = None
+    base_position_m: Position | None = None
+
+
+class RefusedEntryIn(_In):
+    """A queued entry the server refused: the entry as typed, what it was typed under, why."""
+
+    key: EntryKey = Field(
+        description="The queued entry's Idempotency-Key; recording it again stores nothing."
+    )
+    landing_distance_m: Distance | None
+    robot_base_position_m: Position | None = Field(
+        description="Where the robot stood, as the station showed it, when the entry was typed."
+    )
+    instruction: ShownInstruction
+    station: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
+    status: Annotated[int, Field(strict=True, ge=400, le=499)] = Field(
+        description="The status of the refusal (a 4xx other than 401 and 429)."
+    )
+    reason: Reason = Field(description="The server's reason, as its problem said.")
+    typed_at: AwareDatetime
+
+
+class DismissalIn(_In):
+    """Why a refused entry is dismissed without being stored."""
+
+    reason: Reason
+
+
+class RefusedEntryOut(BaseModel):
+    """A refused entry: open until re-entered (``demonstration_id``) or dismissed."""
+
+    id: int
+    participant_id: int
+    key: str
+    landing_distance_m: float | None
+    robot_base_position_m: float | None
+    instruction: ShownInstruction
+    station: str
+    status: int
+    reason: str
+    typed_at: datetime
+    created_at: datetime
+    closed_at: datetime | None
+    resolution: Literal["re-entered", "dismissed"] | None
+    dismiss_reason: str | None
+    demonstration_id: int | None

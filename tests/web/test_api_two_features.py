@@ -1,0 +1,93 @@
+"""A study over two features through the API: both measurements in, the robot's x and y and the
+cell asked for out, in the exports and in the analysis's e_dev over the cells."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import pytest
+
+from demoshape.client import ApiClient
+from two_features import small_grid_body
+
+
+def _participant(api: ApiClient) -> int:
+    response = api.raw.create_study(protocol=small_grid_body())
+    assert response.status_code == 201, response.text
+    study_id = int(response.json()["id"])
+    enrolled = api.enrol(
+        study_id,
+        condition_order=["active", "natural"],
+        task_order=["forward", "backward"],
+        override_reason="test order",
+    )
+    pid = int(enrolled["id"])
+    api.end_familiarisation(pid)
+    return pid
+
+
+def test_a_block_over_the_cells_end_to_end(api: ApiClient) -> None:
+    pid = _participant(api)
+    session = api.session(pid)
+    assert session["robot_base_position_y_m"] == 0.0
+    for _ in range(4):
+        step = session["next"]
+        i1, i2 = step["target_cell"]
+        assert step["target_interval"] == i1 * 2 + i2
+        body = {
+            "landing_distance_m": step["robot_to_target_m"],
+            "lateral_offset_m": step["robot_to_target_y_m"],
+        }
+        session = api.submit_demonstration(pid, body)
+        demo = session["demonstration"]
+        assert demo["interval"] == step["target_interval"] and demo["valid"]
+        assert demo["decision"]["target_cell"] == [i1, i2]
+        assert demo["robot_base_position_y_m"] == step["base_position_y_m"]
+        assert demo["lateral_offset_m"] == step["robot_to_target_y_m"]
+    after = api.session(pid)
+    block = next(s for s in after["steps"] if s["kind"] == "block" and s["complete"])
+    assert block["counts"] == [1, 1, 1, 1] and block["deviation"] == 0.0
+    study_id = int(api.participant(pid)["study_id"])
+    export = api.export(study_id)
+    (exported,) = export["participants"]
+    assert exported["e_dev"]["active"]["forward"] == 0.0
+    ys = {d["robot_base_position_y_m"] for d in exported["demonstrations"] if d["valid"]}
+    assert ys == {-0.1, 0.1}
+    rows = list(csv.DictReader(io.StringIO(api.raw.export(study_id, "csv").text)))
+    assert {r["target_cell"] for r in rows} == {"0 0", "0 1", "1 0", "1 1"}
+    assert {r["lateral_offset_m"] for r in rows} == {"-0.1", "0.1"}
+    analysis = api.analysis(study_id)["tasks"]["forward"]["deviation"]
+    assert analysis["deviations"]["active"] == {"1": 0.0}
+    assert analysis["lateral_binning"]["low"] == -0.2
+
+
+@pytest.mark.parametrize(
+    ("body", "field"),
+    [
+        ({"landing_distance_m": 0.9}, "lateral_offset_m"),
+        ({"landing_distance_m": 0.9, "lateral_offset_m": 20.0}, "lateral_offset_m"),
+        (
+            {"landing_distance_m": 0.9, "lateral_offset_m": 0.0, "robot_base_position_y_m": 2.0},
+            "robot_base_position_y_m",
+        ),
+    ],
+)
+def test_a_missing_or_implausible_second_measurement_is_named(
+    api: ApiClient, body: dict[str, float], field: str
+) -> None:
+    pid = _participant(api)
+    response = api.raw.submit_demonstration(pid, body)
+    assert response.status_code == 422, response.text
+    assert response.headers["content-type"] == "application/problem+json"
+    assert [e["field"] for e in response.json()["errors"]] == [field]
+
+
+def test_a_one_feature_study_answers_as_before(api: ApiClient, study_id: int) -> None:
+    pid = int(api.enrol(study_id)["id"])
+    answer = api.submit_demonstration(pid, {"landing_distance_m": 0.9})
+    assert answer["demonstration"]["lateral_offset_m"] is None
+    assert answer["next"]["target_cell"] is None and answer["next"]["base_position_y_m"] is None
+    refused = api.raw.submit_demonstration(pid, {"landing_distance_m": 0.9, "lateral_offset_m": 0})
+    assert refused.status_code == 422
+    assert refused.json()["errors"][0]["field"] == "lateral_offset_m"
