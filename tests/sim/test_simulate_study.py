@@ -59,6 +59,47 @@ def test_two_participants_end_to_end(server: Server) -> None:
     assert "forward" in render_table(result)
 
 
+def test_two_features_end_to_end(server: Server) -> None:
+    """The 2-D preset: its 3 x 3 exact policy is solved in the background (the creation is
+    asked again after each Retry-After), then every block covers the cells."""
+    result = CliRunner().invoke(
+        app,
+        [
+            "simulate-study",
+            "--server",
+            server.url,
+            "--participants",
+            "1",
+            "--seed",
+            "4",
+            "--protocol",
+            "paper-ballthrow-2d",
+            "--json",
+        ],
+        env={"DEMOSHAPE_API_TOKEN": TOKEN},
+    )
+    assert result.exit_code == 0, result.output
+    run = json.loads(result.stdout)
+    with connect(server.url, TOKEN) as api:
+        export = api.export(run["study_id"])
+    assert export["protocol"]["body"]["lateral"]["interval"] == 0.2
+    (participant,) = export["participants"]
+    assert participant["state"] == "done"
+    blocks = [d for d in participant["demonstrations"] if d["phase"] == "block" and d["valid"]]
+    assert len(blocks) == 2 * 2 * 18
+    assert all(d["lateral_offset_m"] is not None for d in blocks)
+    active = [d for d in blocks if d["condition"] == "active"]
+    assert {tuple(d["decision"]["target_cell"]) for d in active} == {
+        (i, j) for i in range(3) for j in range(3)
+    }
+    assert {d["robot_base_position_y_m"] for d in active} == {-0.2, 0.0, 0.2}
+    assert {d["robot_base_position_y_m"] for d in blocks if d["condition"] == "natural"} == {0.0}
+    for analysis in run["analysis"]["tasks"].values():
+        assert analysis["lateral_binning"]["interval"] == 0.2
+        natural, active_e = (analysis["deviations"][c]["1"] for c in ("natural", "active"))
+        assert active_e < natural
+
+
 def test_same_seed_same_throws(server: Server) -> None:
     first = run_simulated_study(server.url, TOKEN, participants=1, seed=11)
     second = run_simulated_study(server.url, TOKEN, participants=1, seed=11)
@@ -111,6 +152,8 @@ def test_cli_json_into_an_existing_study(server: Server, by: str) -> None:
         (["--token", "wrong"], "401"),
         (["--study", "999"], "404"),
         (["--study", "no such study"], "there is no study named 'no such study'"),
+        (["--protocol", "paper-ballthrow-3d"], "--protocol must be one of"),
+        (["--protocol", "paper-ballthrow-2d", "--study", "1"], "--study names an existing"),
     ],
 )
 def test_cli_errors_are_one_line(server: Server, arguments: list[str], message: str) -> None:

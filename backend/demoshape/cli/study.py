@@ -47,16 +47,30 @@ def simulate_study(
         str | None,
         typer.Option("--study", help="Use this study (id or name) instead of a new one."),
     ] = None,
+    protocol: Annotated[
+        str | None,
+        typer.Option(
+            "--protocol",
+            help="The new study's preset: paper-ballthrow (default), paper-ballthrow-adaptive "
+            "or paper-ballthrow-2d (two features).",
+        ),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Run K simulated participants through a running server and print the analysis table."""
     import httpx
 
     from demoshape.sim.study_runner import StudyRunError, render_table, run_simulated_study
+    from demoshape.study.protocol import PRESETS
 
     with usage_errors():
+        if protocol is not None and study is not None:
+            raise UsageError("--protocol makes a new study; --study names an existing one")
+        preset = protocol or "paper-ballthrow"
+        if preset not in PRESETS:
+            raise UsageError(f"--protocol must be one of {', '.join(PRESETS)}, not {preset!r}")
         try:
-            result = run_simulated_study(server, token, participants, seed, study)
+            result = run_simulated_study(server, token, participants, seed, study, preset)
         except StudyRunError as exc:
             raise UsageError(str(exc)) from None
         except httpx.TransportError as exc:

@@ -12,13 +12,19 @@ active, paired t-test and Cohen's d (:func:`demoshape.analysis.real_world.analys
 Each task has its own simulated teacher (:class:`~demoshape.sim.teacher.TaskTeachers`),
 throwing along the task's direction in the task's calibrated simulator: a backward throw lands
 behind the robot, its distance measured from the robot along the throw.
+
+A protocol over two features (``paper-ballthrow-2d``) also asks for a lateral offset: the
+teacher aims at the instruction's ``robot_to_target_y_m`` in an active block and lands around
+the throw line otherwise, by the stated model of :mod:`demoshape.sim.lateral` (the pybullet
+throw is planar); the analysis is then e_dev over the cells. Its exact policy may be solved in
+the background on the server: the study's creation is asked again after each ``Retry-After``.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -30,8 +36,9 @@ from demoshape.analysis.real_world import (
     analyse_questionnaire,
 )
 from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
-from demoshape.core import targets
+from demoshape.core import grid, targets
 from demoshape.core.binning import Binning, OutsideRule
+from demoshape.sim.lateral import LateralTeachers
 from demoshape.sim.teacher import TaskTeachers, Throw
 
 SESSION_THROW_LIMIT = 1000
@@ -45,6 +52,8 @@ _RETRIES = 2
 # landing distances as more important than the arm's speed or the hand's final position.
 _ITEM_MEANS = {"landing_distance_diversity": 4.2}
 _DEFAULT_ITEM_MEAN = 3.2
+CREATION_WAIT_S = 600.0
+"""How long a study's creation waits for the server to solve its planner in the background."""
 
 
 class StudyRunError(RuntimeError):
@@ -57,8 +66,11 @@ def teacher_seeds(seed: int, participants: int) -> list[int]:
     return [int(child.generate_state(1)[0]) for child in children]
 
 
-def demonstration_body(throw: Throw, base_position_m: float | None) -> Demonstration:
-    """The API body of a simulated throw: landing distance, where the robot stood, trajectory."""
+def demonstration_body(
+    throw: Throw, base_position_m: float | None, lateral_offset_m: float | None = None
+) -> Demonstration:
+    """The API body of a simulated throw: landing distance, where the robot stood, trajectory
+    (and over two features the lateral offset)."""
     body: Demonstration = {
         "landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4),
         "trajectory": {
@@ -68,6 +80,8 @@ def demonstration_body(throw: Throw, base_position_m: float | None) -> Demonstra
     }
     if base_position_m is not None:
         body["robot_base_position_m"] = float(base_position_m)
+    if lateral_offset_m is not None:
+        body["lateral_offset_m"] = round(lateral_offset_m, 4)
     return body
 
 
@@ -76,6 +90,20 @@ def aim_of(instruction: Mapping[str, Any]) -> float | None:
     if instruction.get("condition") == "active" and instruction.get("target_interval") is not None:
         return float(instruction["robot_to_target_m"])
     return None
+
+
+def lateral_aim_of(instruction: Mapping[str, Any]) -> float | None:
+    """Where the teacher aims sideways: the target area when the robot asks for a cell."""
+    if instruction.get("condition") == "active" and instruction.get("target_cell") is not None:
+        return float(instruction["robot_to_target_y_m"])
+    return None
+
+
+def _lateral(instruction: Mapping[str, Any], sideways: LateralTeachers) -> float | None:
+    """The throw's lateral offset over two features (``None``: the protocol bins one)."""
+    if instruction.get("base_position_y_m") is None:
+        return None
+    return sideways.offset(instruction.get("task"), lateral_aim_of(instruction))
 
 
 def questionnaire_answers(
@@ -106,6 +134,7 @@ def run_session(api: ApiClient, participant_id: int, teachers: TaskTeachers, see
     A refused request raises :class:`~demoshape.client.ApiError`.
     """
     rng = np.random.default_rng(seed)
+    sideways = LateralTeachers(seed)
     throws = 0
     practice = 0
     session = api.session(participant_id)
@@ -121,10 +150,11 @@ def run_session(api: ApiClient, participant_id: int, teachers: TaskTeachers, see
             if throws >= SESSION_THROW_LIMIT:
                 raise StudyRunError(f"participant {participant_id} never finished the session")
             throw = teachers.for_task(instruction.get("task")).demonstrate(aim_of(instruction))
+            lateral = _lateral(instruction, sideways)
             # The answer carries the session's state and next instruction: no extra GET.
             session = api.submit_demonstration(
                 participant_id,
-                demonstration_body(throw, instruction.get("base_position_m")),
+                demonstration_body(throw, instruction.get("base_position_m"), lateral),
                 idempotency_key=f"sim-{participant_id}-{throws}",
             )
             throws += 1
@@ -136,8 +166,7 @@ def run_session(api: ApiClient, participant_id: int, teachers: TaskTeachers, see
     return throws
 
 
-def _binning(protocol: Mapping[str, Any]) -> Binning:
-    feature = protocol["feature"]
+def _binning(feature: Mapping[str, Any]) -> Binning:
     return Binning(
         float(feature["low"]),
         float(feature["high"]),
@@ -147,20 +176,23 @@ def _binning(protocol: Mapping[str, Any]) -> Binning:
     )
 
 
-def _target(protocol: Mapping[str, Any], binning: Binning) -> list[int]:
+def _target(protocol: Mapping[str, Any], binning: Binning, lateral: Binning | None) -> list[int]:
     target = protocol["target"]
     if target["kind"] == "counts":
         return [int(c) for c in target["counts"]]
+    horizon = int(protocol["demonstrations_per_block"])
+    if lateral is not None:
+        shape = (binning.n_bins, lateral.n_bins)
+        return [int(c) for c in grid.target_counts(str(target["kind"]), shape, horizon)]
     probabilities = targets.named(str(target["kind"]), binning.n_bins)
-    counts = targets.largest_remainder(probabilities, int(protocol["demonstrations_per_block"]))
-    return [int(c) for c in counts]
+    return [int(c) for c in targets.largest_remainder(probabilities, horizon)]
 
 
 def _block_landings(
-    participant: Mapping[str, Any], task: str, condition: str
-) -> list[float] | None:
+    participant: Mapping[str, Any], task: str, condition: str, two_features: bool
+) -> list[float] | list[list[float]] | None:
     kept = [
-        float(d["landing_distance_m"])
+        d
         for d in participant["demonstrations"]
         if d["phase"] == "block"
         and d["task"] == task
@@ -168,24 +200,30 @@ def _block_landings(
         and d["valid"]
         and d["voided_at"] is None
     ]
-    return kept or None
+    if not kept:
+        return None
+    if two_features:
+        return [[float(d["landing_distance_m"]), float(d["lateral_offset_m"])] for d in kept]
+    return [float(d["landing_distance_m"]) for d in kept]
 
 
 def analyse_export(export: Mapping[str, Any]) -> dict[str, Any]:
-    """e_dev natural vs active per task (§V-B.1) and the questionnaire, from a JSON export."""
+    """e_dev natural vs active per task (§V-B.1; over two features, over the cells) and the
+    questionnaire, from a JSON export."""
     protocol = export["protocol"]["body"]
-    binning = _binning(protocol)
-    target = _target(protocol, binning)
+    binning = _binning(protocol["feature"])
+    lateral = _binning(protocol["lateral"]) if protocol.get("lateral") else None
+    target = _target(protocol, binning, lateral)
     tasks: dict[str, Any] = {}
     for task in protocol["tasks"]:
-        landing: dict[str, dict[int, list[float]]] = {}
+        landing: dict[str, dict[int, list[float] | list[list[float]]]] = {}
         for condition in protocol["conditions"]:
             for participant in export["participants"]:
-                kept = _block_landings(participant, task["id"], condition)
+                kept = _block_landings(participant, task["id"], condition, lateral is not None)
                 if kept is not None:
                     landing.setdefault(condition, {})[int(participant["ordinal"])] = kept
         if landing:
-            tasks[task["id"]] = analyse_deviation(landing, binning, target).as_dict()
+            tasks[task["id"]] = analyse_deviation(landing, binning, target, lateral).as_dict()
     responses = [
         QuestionnaireResponse(
             participant=int(p["ordinal"]),
@@ -201,11 +239,30 @@ def analyse_export(export: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def _study_id(api: ApiClient, study: str | None) -> int:
-    """A new ``paper-ballthrow`` study's id, or the id of the study ``study`` names (all
+def create_study(
+    api: ApiClient,
+    preset: str,
+    sleep: Callable[[float], None] = time.sleep,
+    clock: Callable[[], float] = time.monotonic,
+) -> int:
+    """A new study of ``preset``; while the server solves its planner in the background
+    (503 with Retry-After) the creation is asked again, for up to :data:`CREATION_WAIT_S`."""
+    deadline = clock() + CREATION_WAIT_S
+    while True:
+        try:
+            return int(api.create_study(preset)["id"])
+        except ApiError as exc:
+            retry = exc.response.headers.get("Retry-After")
+            if exc.status != 503 or retry is None or clock() >= deadline:
+                raise
+            sleep(min(float(retry), max(deadline - clock(), 0.0)))
+
+
+def _study_id(api: ApiClient, study: str | None, preset: str) -> int:
+    """A new study's id (of ``preset``), or the id of the study ``study`` names (all
     digits: an id, else a name, which must be one study's)."""
     if study is None:
-        return int(api.create_study("paper-ballthrow")["id"])
+        return create_study(api, preset)
     value = study.strip()
     if value.isascii() and value.isdigit():
         return int(api.study(int(value))["id"])
@@ -220,10 +277,10 @@ def _study_id(api: ApiClient, study: str | None) -> int:
 
 
 def _run_study(
-    api: ApiClient, participants: int, seed: int, study: str | None
+    api: ApiClient, participants: int, seed: int, study: str | None, preset: str
 ) -> tuple[int, list[int], int, dict[str, Any]]:
     """The study's id, the enrolled participants, the throws submitted and the JSON export."""
-    study_id = _study_id(api, study)
+    study_id = _study_id(api, study, preset)
     enrolled: list[int] = []
     submitted = 0
     for teacher_seed in teacher_seeds(seed, participants):
@@ -239,10 +296,11 @@ def run_simulated_study(
     participants: int,
     seed: int,
     study: str | None = None,
+    preset: str = "paper-ballthrow",
 ) -> dict[str, Any]:
     """Run ``participants`` simulated sessions on the server and analyse the study's export.
 
-    Creates a ``paper-ballthrow`` study unless ``study`` names one (by id or name). Same seed
+    Creates a study of ``preset`` unless ``study`` names one (by id or name). Same seed
     and a fresh study, same throws. Returns the study, the participants, counts, timing and the
     analysis (see :func:`analyse_export`). A request the server refuses raises
     :class:`StudyRunError`.
@@ -252,7 +310,9 @@ def run_simulated_study(
     started = time.perf_counter()
     try:
         with connect(server_url, token, retries=_RETRIES) as api:
-            study_id, enrolled, submitted, export = _run_study(api, participants, seed, study)
+            study_id, enrolled, submitted, export = _run_study(
+                api, participants, seed, study, preset
+            )
     except ApiError as exc:
         raise StudyRunError(str(exc)) from exc
     elapsed = time.perf_counter() - started
