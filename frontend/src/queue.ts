@@ -24,6 +24,8 @@ export interface Pending {
   key: string;
   participantId: number;
   landing_distance_m: number | null;
+  /** Over two features, the lateral offset (absent over one, and in older pages' entries). */
+  lateral_offset_m?: number | null;
   /** The session version this entry expects to find (absent in entries of older pages). */
   expectedVersion?: number;
   /** What the station showed when it was typed, and where the robot stood then. */
@@ -142,7 +144,7 @@ async function submit(entry: Pending, result: FlushResult): Promise<"next" | "st
     const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
       method: "POST",
       headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
-      body: { landing_distance_m: entry.landing_distance_m } satisfies DemonstrationIn,
+      body: { landing_distance_m: entry.landing_distance_m, ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }) } satisfies DemonstrationIn,
     });
     const submission = (await response.json()) as Submission;
     knowVersion(entry.participantId, submission.version);
@@ -256,13 +258,14 @@ export interface Typed {
  * It expects the newest version known, advanced by one for each entry of this participant
  * still waiting ahead of it (every stored throw advances the version by one).
  */
-export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed): Pending {
+export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed, lateral?: number | null): Pending {
   knowVersion(participantId, version);
   const ahead = unsent().filter((p) => p.participantId === participantId).length;
   const entry: Pending = {
     key: newKey(),
     participantId,
     landing_distance_m: distance,
+    ...(lateral === undefined ? {} : { lateral_offset_m: lateral }),
     expectedVersion: (known.get(participantId) ?? version) + ahead,
     typedUnder: typed.instruction,
     robotPosition: typed.robotPosition,

@@ -21,6 +21,9 @@ export interface Skeleton {
   instruction: HTMLElement;
   input: HTMLInputElement;
   help: HTMLParagraphElement;
+  /** The lateral offset's field, over two features (else null). */
+  lateralInput: HTMLInputElement | null;
+  lateralHelp: HTMLParagraphElement | null;
   record: HTMLButtonElement;
   invalid: HTMLButtonElement;
   feedback: HTMLParagraphElement;
@@ -47,6 +50,8 @@ export interface Page {
   /** The feature's intervals, and their n + 1 edges in metres. */
   readonly n: number;
   readonly edges: number[];
+  /** A protocol over two features: the lateral offset's limits and intervals (else null). */
+  readonly lateral: { limits: Limits; n: number } | null;
   readonly el: Skeleton;
   /** The last load; null until the first one. */
   state: State | null;

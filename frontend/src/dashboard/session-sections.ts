@@ -6,6 +6,7 @@ import QRCode from "qrcode";
 import { api, type Instruction, type Study } from "../api";
 import { h, metres, replace } from "../dom";
 import { histogram } from "../histogram";
+import { cellsChart, sidewaysLine } from "./lateral";
 import { failed, intervalRange, unsentCount, version, type Page, type State } from "./session-page";
 import { confirmAction } from "./confirm-dialog";
 import { openVoid } from "./void-dialog";
@@ -122,6 +123,7 @@ export function renderInstruction(page: Page, s: State): void {
     h("p", { class: "kicker" }, kicker),
     h("p", { class: "headline", id: "headline" }, robotAction(next)),
     where,
+    sidewaysLine(s),
     h("p", { class: "tell", id: "tell" }, h("span", { class: "tell-label" }, "Tell the participant: "), participantLine(page, next, st)),
     planner,
   );
@@ -177,10 +179,11 @@ export function renderChart(page: Page, s: State): void {
     else outside += 1;
   }
   const isBlock = step.kind === "block";
+  const cells = page.lateral === null ? null : cellsChart(page, s, isBlock ? targetCounts(page.study, page.n * page.lateral.n) : null);
   replace(
     page.el.chart,
     h("h2", {}, isBlock ? `This block: ${step.condition} · ${step.task}` : `Practice: ${step.task}`),
-    histogram({ edges: page.edges, counts, target: isBlock ? targetCounts(page.study, n) : null, outside, highlight: s.session.next.target_interval }),
+    cells ?? histogram({ edges: page.edges, counts, target: isBlock ? targetCounts(page.study, n) : null, outside, highlight: s.session.next.target_interval }),
   );
 }
 

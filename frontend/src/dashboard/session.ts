@@ -4,7 +4,8 @@
 import { api, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
 import { enqueue, flush, onQueueChange, type Typed } from "../queue";
-import { appliedRange, checkDistance, type Limits } from "../validate";
+import { appliedRange, checkDistance, type Check, type Limits } from "../validate";
+import { checkLateral, lateralField, lateralHelp, lateralLimits } from "./lateral";
 import { renderNotStored } from "./not-stored";
 import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
 import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
@@ -27,25 +28,31 @@ function helpText(limits: Limits): string {
   return `Metres from the robot's standing position; valid ${appliedRange(limits)}${band}. Enter records it.`;
 }
 
-function skeleton(limits: Limits): Skeleton {
+function skeleton(limits: Limits, lateral: Limits | null): Skeleton {
   const input = h("input", { id: "distance", name: "distance", inputmode: "decimal", autocomplete: "off", "aria-describedby": "distance-help", "aria-invalid": "false" });
   const help = h("p", { id: "distance-help", class: "help" }, helpText(limits));
   const record = h("button", { type: "submit", class: "primary big", id: "record" }, "Record throw");
   const invalid = h("button", { type: "button", class: "big warn", id: "invalid-throw" }, "Invalid throw (not measurable)");
   const feedback = h("p", { id: "feedback", role: "status", "aria-live": "polite" });
   const wait = h("p", { id: "entry-wait", class: "notice notice-warn", role: "status", hidden: true });
+  const side = lateral === null ? null : lateralField(lateral);
   const form = h(
     "form",
     // Hidden until the session has loaded: an Enter before then would have nowhere to go.
-    { class: "card entry", id: "entry", "aria-label": "Landing distance", hidden: true },
+    { class: "card entry", id: "entry", "aria-label": side ? "Landing distance and lateral offset" : "Landing distance", hidden: true },
     h("label", { for: "distance", class: "big-label" }, "Landing distance (m)"),
-    h("div", { class: "entry-row" }, input, record),
+    h("div", { class: "entry-row" }, input, side ? null : record),
     help,
+    side?.label ?? null,
+    side ? h("div", { class: "entry-row" }, side.input, record) : null,
+    side?.help ?? null,
     h("div", { class: "row" }, invalid),
     wait,
     feedback,
   );
   return {
+    lateralInput: side?.input ?? null,
+    lateralHelp: side?.help ?? null,
     progress: h("section", { class: "card progress", id: "progress", "aria-label": "Progress" }),
     instruction: h("section", { class: "instruction", id: "instruction", "aria-live": "polite", "aria-label": "Instruction" }),
     input,
@@ -195,23 +202,34 @@ function typedUnder(page: Page, state: State, distance: number | null): Typed {
   return { instruction, robotPosition: next.base_position_m ?? state.session.robot_base_position_m, valid };
 }
 
-/** Check the typed distance, and say what is wrong with it under the input. */
-function validate(page: Page): ReturnType<typeof checkDistance> {
-  const { input, help, record } = page.el;
-  const check = checkDistance(input.value, page.limits);
+/** Show a check's message under its field (its help when there is nothing to say). */
+function show(input: HTMLInputElement, help: HTMLParagraphElement, check: Check, text: string): void {
   const warning = check.kind === "ok" ? check.warning : null;
   input.setAttribute("aria-invalid", String(check.kind === "error"));
   help.className = check.kind === "error" ? "help error" : warning ? "help warn" : "help";
-  help.textContent = check.kind === "error" ? check.message : warning ? warning : helpText(page.limits);
-  record.disabled = check.kind !== "ok" || !open(page);
-  return check;
+  help.textContent = check.kind === "error" ? check.message : warning ? warning : text;
+}
+
+/** Check the typed distance (and lateral offset), and say what is wrong under each input. */
+function validate(page: Page): { distance: Check; lateral: Check | null } {
+  const { input, help, record, lateralInput, lateralHelp: sideHelp } = page.el;
+  const distance = checkDistance(input.value, page.limits);
+  show(input, help, distance, helpText(page.limits));
+  let lateral: Check | null = null;
+  if (page.lateral !== null && lateralInput !== null && sideHelp !== null) {
+    lateral = checkLateral(lateralInput.value, page.lateral.limits);
+    show(lateralInput, sideHelp, lateral, lateralHelp(page.lateral.limits));
+  }
+  record.disabled = distance.kind !== "ok" || (lateral !== null && lateral.kind !== "ok") || !open(page);
+  return { distance, lateral };
 }
 
 /** Queue a throw, send the queue, and tell what became of it. */
-async function send(page: Page, state: State, distance: number | null): Promise<void> {
-  const { input, feedback } = page.el;
-  enqueue(page.participantId, distance, state.session.version, typedUnder(page, state, distance));
+async function send(page: Page, state: State, distance: number | null, lateral: number | null = null): Promise<void> {
+  const { input, feedback, lateralInput } = page.el;
+  enqueue(page.participantId, distance, state.session.version, typedUnder(page, state, distance), page.lateral === null ? undefined : lateral);
   input.value = "";
+  if (lateralInput !== null) lateralInput.value = "";
   validate(page);
   feedback.textContent = `Sending ${distance === null ? "an invalid throw" : metres(distance, 3)}…`;
   const result = await flush();
@@ -219,7 +237,8 @@ async function send(page: Page, state: State, distance: number | null): Promise<
   const last = result.sent[result.sent.length - 1];
   if (last) {
     const d = last.demonstration;
-    parts.push(`Recorded ${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)}${d.valid ? "" : " (invalid)"}.`);
+    const side = d.lateral_offset_m === null || d.lateral_offset_m === undefined ? "" : `, ${metres(d.lateral_offset_m, 3)} lateral`;
+    parts.push(`Recorded ${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)}${side}${d.valid ? "" : " (invalid)"}.`);
   }
   for (const r of result.rejected) parts.push(`Not stored: ${r.entry.landing_distance_m ?? "invalid throw"} — ${errorText(r.error)} (kept under "Not stored").`);
   if (result.waiting > 0) parts.push("Not yet sent: kept on this device, retrying.");
@@ -230,13 +249,27 @@ async function send(page: Page, state: State, distance: number | null): Promise<
 
 function wireEntry(page: Page): void {
   const { form, input, help, invalid } = page.el;
+  const side = page.el.lateralInput;
   form.addEventListener("submit", (event) => {
     event.preventDefault();
-    const check = validate(page);
-    if (check.kind === "ok" && page.state !== null && open(page)) void send(page, page.state, check.value);
-    else if (check.kind === "empty") help.textContent = "Type the landing distance first";
+    const { distance, lateral } = validate(page);
+    if (distance.kind === "empty") help.textContent = "Type the landing distance first";
+    else if (distance.kind === "ok" && lateral?.kind !== "error" && page.state !== null && open(page)) {
+      if (lateral === null || lateral.kind === "ok") void send(page, page.state, distance.value, lateral?.kind === "ok" ? lateral.value : null);
+    }
   });
   input.addEventListener("input", () => validate(page));
+  // Over two features Enter in the distance moves on to the lateral offset (the record button
+  // is disabled until both are typed, so the form itself would not take the Enter).
+  input.addEventListener("keydown", (event) => {
+    if (event.key !== "Enter" || side === null) return;
+    const { distance, lateral } = validate(page);
+    if (distance.kind === "ok" && lateral?.kind !== "ok") {
+      event.preventDefault();
+      side.focus();
+    }
+  });
+  side?.addEventListener("input", () => validate(page));
   page.el.dialog.addEventListener("close", () => focusEntry(page));
   invalid.addEventListener("click", () => {
     if (page.state !== null && open(page)) void send(page, page.state, null);
@@ -271,7 +304,9 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   const limits: Limits = { low: feature.low, high: feature.high, tolerance: feature.tolerance ?? 0, plausibleMax: feature.plausible_max };
   const n = Math.round((feature.high - feature.low) / feature.interval);
   const edges = Array.from({ length: n + 1 }, (_, i) => feature.low + i * feature.interval);
-  const page: Page = { participantId, study, limits, n, edges, el: skeleton(limits), state: null, loading: null, timer: undefined, qrFor: null, load: () => load(page) };
+  const side = lateralLimits(study);
+  const lateral = side === null || !study.protocol.lateral ? null : { limits: side, n: Math.round((side.high - side.low) / study.protocol.lateral.interval) };
+  const page: Page = { participantId, study, limits, n, edges, lateral, el: skeleton(limits, side), state: null, loading: null, timer: undefined, qrFor: null, load: () => load(page) };
   layout(view, page, participant.code);
   wireEntry(page);
   await page.load();
