@@ -21,6 +21,7 @@ from demoshape.services.enrolment import OrderOverride
 from demoshape.study.errors import InvalidInputError, PlannerSolvingError
 from demoshape.study.protocol import paper_ballthrow, paper_ballthrow_2d
 from demoshape.study.records import Throw, classify
+from demoshape.viz.state import state_of
 from two_features import small_grid_body, small_grid_protocol
 
 
@@ -166,3 +167,15 @@ def _participant(
     study = studies.create_study(context, protocol)
     override = OrderOverride(conditions, ("forward", "backward"), "test order")
     return enrolment.enrol(context, study.id, override).id
+
+
+def test_the_3d_page_shows_the_distance_along_a_grid(context: ServiceContext) -> None:
+    pid = _participant(context, small_grid_protocol(), ("active", "natural"))
+    session_events.end_familiarisation(context, pid, None)
+    snapshot = sessions.session(context, pid)
+    cell = snapshot.instruction.target_cell
+    assert cell is not None
+    demonstrations.record(context, pid, Throw(0.5, lateral_offset_m=0.1))
+    drawn = state_of(context, sessions.session(context, pid))
+    assert drawn.counts == (1, 0) and drawn.target_counts == (2, 2)
+    assert state_of(context, snapshot).target_interval == cell[0]

@@ -4,6 +4,10 @@ A :class:`VizState` is a plain, comparable value: the page redraws only when it 
 frame is the robot's world frame of the protocol (:class:`~demoshape.study.protocol.Geometry`):
 x along the robot's forward axis from its natural position, z up.
 
+Over two features the page shows the landing distance only, for now: the block's counts and
+target summed over the lateral intervals, the distance interval of the cell asked for; the
+price is that the page does not show the lateral balance (the dashboard's heat map does).
+
 The latest throw (:attr:`VizState.latest`) is what the page animates, whichever step it
 belongs to; the landing it reports (:attr:`VizState.landing`) is the current step's only, so
 a block starts with no "last landing" although its first animation is the previous block's
@@ -75,6 +79,15 @@ def metres(distances: tuple[float, float]) -> str:
     return f"{distances[0]:.2f}–{distances[1]:.2f} m"
 
 
+def _along_distance(protocol: Protocol, per_cell: tuple[int, ...]) -> tuple[int, ...]:
+    """Counts per distance interval: per cell counts summed over the lateral intervals."""
+    cells = protocol.grid_binning()
+    if cells is None:
+        return per_cell
+    n1, n2 = cells.shape
+    return tuple(sum(per_cell[i * n2 : (i + 1) * n2]) for i in range(n1))
+
+
 def _direction(protocol: Protocol, task: str) -> int:
     return next(t.direction for t in protocol.tasks if t.id == task)
 
@@ -135,9 +148,15 @@ def state_of(
         direction=_direction(protocol, task),
         condition=block.condition if block is not None else None,
         commanded_base_m=view.robot_base_position_m if commanded is None else commanded,
-        counts=view.counts(block) if block is not None else (0,) * protocol.binning().n_bins,
-        target_counts=protocol.target_counts(),
-        target_interval=instruction.target_interval,
+        counts=_along_distance(
+            protocol, view.counts(block) if block is not None else (0,) * protocol.n_cells
+        ),
+        target_counts=_along_distance(protocol, protocol.target_counts()),
+        target_interval=(
+            instruction.target_interval
+            if instruction.target_cell is None
+            else instruction.target_cell[0]
+        ),
         valid_range_m=(protocol.feature.low, protocol.feature.high),
         interval_m=protocol.feature.interval,
         target_area_x_m=protocol.geometry.target_area_x(_direction(protocol, task)),
