@@ -8,6 +8,10 @@ trajectories, then the export and the analysis. Prints one JSON object (timings,
 the analysis table's numbers) and the table on stderr.
 
     .venv/bin/python benchmarks/simulated_study.py [--participants 17] [--seed 0]
+        [--protocol paper-ballthrow-2d]
+
+The wall time includes the creation of the study: for ``paper-ballthrow-2d`` its 3 x 3 exact
+policy is solved in the background on the server while the creation is asked again.
 """
 
 from __future__ import annotations
@@ -30,15 +34,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--participants", type=int, default=17)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--protocol", default="paper-ballthrow")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp, running_server(Path(tmp)) as (port, _process):
         url = f"http://127.0.0.1:{port}"
-        result = run_simulated_study(url, TOKEN, args.participants, args.seed)
+        result = run_simulated_study(url, TOKEN, args.participants, args.seed, preset=args.protocol)
     throws = int(result["demonstrations_submitted"])
     tasks: dict[str, Any] = result["analysis"]["tasks"]
     summary = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores",
         "python": platform.python_version(),
+        "protocol": args.protocol,
         "participants": args.participants,
         "seed": args.seed,
         "throws_submitted": throws,

@@ -7,8 +7,11 @@ import csv
 import io
 
 import pytest
+from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
+from demoshape.services import planners
+from demoshape.services.context import ServiceContext
 from two_features import small_grid_body
 
 
@@ -91,3 +94,17 @@ def test_a_one_feature_study_answers_as_before(api: ApiClient, study_id: int) ->
     refused = api.raw.submit_demonstration(pid, {"landing_distance_m": 0.9, "lateral_offset_m": 0})
     assert refused.status_code == 422
     assert refused.json()["errors"][0]["field"] == "lateral_offset_m"
+
+
+def test_a_grid_policy_too_large_for_a_request_answers_503_until_solved(
+    client: TestClient, api: ApiClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(planners, "MAX_EXACT_WORK", 10)
+    first = api.raw.create_study(protocol=small_grid_body())
+    assert first.status_code == 503, first.text
+    assert first.headers["Retry-After"] == "5"
+    assert first.headers["content-type"] == "application/problem+json"
+    assert "off the request path" in first.json()["detail"]
+    context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
+    context.planners.background.wait()
+    assert api.raw.create_study(protocol=small_grid_body()).status_code == 201
