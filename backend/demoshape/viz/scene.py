@@ -23,6 +23,7 @@ from demoshape.sim.ballistics import BALL_RADIUS_M
 from demoshape.sim.kinematics import RECORDED_POSTURE, TRAJECTORY_JOINTS
 from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.urdf import urdf_path
+from demoshape.viz.cells import CellsOverlay
 from demoshape.viz.motion import REST_ARM, Motion, Pose, facing, move_motion, throw_motion
 from demoshape.viz.state import VizState, metres
 
@@ -43,7 +44,8 @@ _OUTLINE_M = 0.02
 LEGEND = (
     "**Floor**: grey stripes = the valid landing intervals, measured from the robot;"
     " yellow = the interval asked for; red outline = the target area (fixed);"
-    " blue disc = the last landing (grey: invalid)."
+    " blue disc = the last landing (grey: invalid). Over two features, tiles = the cells"
+    " (count/target; green as they fill, red over target, yellow asked)."
 )
 """The panel's key to the scene's colours."""
 
@@ -134,6 +136,7 @@ class VizScene:
         self.status = gui.add_markdown("Waiting for a session.")
         self.legend = gui.add_markdown(LEGEND)
         self.histogram = _add_histogram(gui)
+        self.cells = CellsOverlay(server)
         self.displayed_base_m = 0.0
         self.displayed_yaw = 0.0
         self._motion: Motion | None = None
@@ -151,6 +154,7 @@ class VizScene:
     def show(self, state: VizState, previous: VizState | None) -> None:
         """Draw ``state``; a new throw (or a new commanded position) starts an animation."""
         self._draw_areas(state)
+        self.cells.draw(state)
         x, counts, target = histogram_series(
             state.counts, state.target_counts, state.valid_range_m[0], state.interval_m
         )

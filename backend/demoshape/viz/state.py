@@ -4,9 +4,10 @@ A :class:`VizState` is a plain, comparable value: the page redraws only when it 
 frame is the robot's world frame of the protocol (:class:`~demoshape.study.protocol.Geometry`):
 x along the robot's forward axis from its natural position, z up.
 
-Over two features the page shows the landing distance only, for now: the block's counts and
-target summed over the lateral intervals, the distance interval of the cell asked for; the
-price is that the page does not show the lateral balance (the dashboard's heat map does).
+Over two features the stripes, the histogram and the status follow the landing distance (the
+block's counts and target summed over the lateral intervals, the distance interval of the cell
+asked for) and :attr:`VizState.cells` holds the grid, drawn on the floor with each cell's count
+against its target; the robot is drawn on its x axis only (it moves in x only, for now).
 
 The latest throw (:attr:`VizState.latest`) is what the page animates, whichever step it
 belongs to; the landing it reports (:attr:`VizState.landing`) is the current step's only, so
@@ -49,6 +50,24 @@ class Landing:
 
 
 @dataclass(frozen=True)
+class CellsView:
+    """A block over two features: the lateral intervals, and per cell (row-major) the valid
+    throws and the target; ``asked`` is the cell the robot asks for."""
+
+    lateral_range_m: tuple[float, float]
+    lateral_interval_m: float
+    counts: tuple[int, ...]
+    target_counts: tuple[int, ...]
+    asked: int | None
+
+    @property
+    def n_lateral(self) -> int:
+        """N2, the lateral intervals."""
+        low, high = self.lateral_range_m
+        return round((high - low) / self.lateral_interval_m)
+
+
+@dataclass(frozen=True)
 class VizState:
     """One participant's session as drawn: the block's histogram, the commanded position."""
 
@@ -67,6 +86,7 @@ class VizState:
     target_area_x_m: float
     latest: LatestThrow | None
     landing: Landing | None
+    cells: CellsView | None = None
 
     def interval_range_m(self, interval: int) -> tuple[float, float]:
         """The landing distances (m) of ``interval`` (0-based), as the page names it."""
@@ -140,6 +160,7 @@ def state_of(
         )
     task = instruction.task or (latest.task if latest else protocol.tasks[0].id)
     commanded = instruction.base_position_m
+    per_cell = view.counts(block) if block is not None else (0,) * protocol.n_cells
     return VizState(
         participant_id=snapshot.participant.id,
         code=snapshot.participant.code,
@@ -148,9 +169,7 @@ def state_of(
         direction=_direction(protocol, task),
         condition=block.condition if block is not None else None,
         commanded_base_m=view.robot_base_position_m if commanded is None else commanded,
-        counts=_along_distance(
-            protocol, view.counts(block) if block is not None else (0,) * protocol.n_cells
-        ),
+        counts=_along_distance(protocol, per_cell),
         target_counts=_along_distance(protocol, protocol.target_counts()),
         target_interval=(
             instruction.target_interval
@@ -162,4 +181,14 @@ def state_of(
         target_area_x_m=protocol.geometry.target_area_x(_direction(protocol, task)),
         latest=latest,
         landing=current_landing(view),
+        cells=_cells(protocol, per_cell, instruction.target_interval),
+    )
+
+
+def _cells(protocol: Protocol, per_cell: tuple[int, ...], asked: int | None) -> CellsView | None:
+    lateral = protocol.lateral
+    if lateral is None:
+        return None
+    return CellsView(
+        (lateral.low, lateral.high), lateral.interval, per_cell, protocol.target_counts(), asked
     )
