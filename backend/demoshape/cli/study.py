@@ -55,17 +55,32 @@ def simulate_study(
             "each throw waits for it and is recorded on it.",
         ),
     ] = None,
+    protocol: Annotated[
+        str | None,
+        typer.Option(
+            "--protocol",
+            help="The new study's preset: paper-ballthrow (default), paper-ballthrow-adaptive "
+            "or paper-ballthrow-2d (two features).",
+        ),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Run K simulated participants through a running server and print the analysis table."""
     import httpx
 
     from demoshape.sim.robot_hands import RobotHandsError
-    from demoshape.sim.study_runner import StudyRunError, render_table, run_simulated_study
+    from demoshape.sim.study_report import render_table
+    from demoshape.sim.study_runner import StudyRunError, run_simulated_study
+    from demoshape.study.protocol import PRESETS
 
     with usage_errors():
+        if protocol is not None and study is not None:
+            raise UsageError("--protocol makes a new study; --study names an existing one")
+        preset = protocol or "paper-ballthrow"
+        if preset not in PRESETS:
+            raise UsageError(f"--protocol must be one of {', '.join(PRESETS)}, not {preset!r}")
         try:
-            result = run_simulated_study(server, token, participants, seed, study, robot)
+            result = run_simulated_study(server, token, participants, seed, study, preset, robot)
         except (StudyRunError, RobotHandsError) as exc:
             raise UsageError(str(exc)) from None
         except httpx.TransportError as exc:

@@ -4,15 +4,8 @@ It depends on ``httpx`` alone, so the simulator, the benchmarks and the tests ca
 the paths are in :mod:`demoshape.client.paths`.
 """
 
-from demoshape.client.api import (
-    ApiClient,
-    Demonstration,
-    ExportFormat,
-    RawApi,
-    Trajectory,
-    bearer,
-    connect,
-)
+from demoshape.client.api import ApiClient, ExportFormat, RawApi, bearer, connect
+from demoshape.client.bodies import Demonstration, Trajectory
 from demoshape.client.errors import ApiError, decoded
 
 __all__ = [

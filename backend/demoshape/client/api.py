@@ -19,36 +19,18 @@ from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Generic, Literal, Required, TypedDict, TypeVar
+from typing import Any, Generic, Literal, TypeVar
 
 import httpx
 
 from demoshape.client import paths
+from demoshape.client.bodies import Demonstration
 from demoshape.client.errors import ApiError, decoded
 from demoshape.client.paths import Id
 
 R = TypeVar("R")
 ExportFormat = Literal["csv", "json", "paper", "questionnaire"]
 _RETRY_PAUSE_S = 0.2
-
-
-class Trajectory(TypedDict):
-    """A throw's 30 x 6 joint angles and hand poses."""
-
-    joints: Sequence[Sequence[float]]
-    hand_poses: Sequence[Sequence[float]]
-
-
-class Demonstration(TypedDict, total=False):
-    """A throw as the API takes it; ``landing_distance_m`` ``None`` is a missed throw.
-
-    ``resolves_refused_entry_id`` names the refused entry this throw re-enters.
-    """
-
-    landing_distance_m: Required[float | None]
-    robot_base_position_m: float
-    trajectory: Trajectory
-    resolves_refused_entry_id: int
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ teacher (:class:`~demoshape.sim.teacher.SimulatedTeacher`) aims at the target ar
 robot asks for an interval (the instruction's ``robot_to_target_m``) and at their comfortable
 distance otherwise; every throw is flown in pybullet and sent with its joint and hand
 trajectories. The study's export is then analysed as in §V-B.1: e_dev per task, natural vs
-active, paired t-test and Cohen's d (:func:`demoshape.analysis.real_world.analyse_deviation`).
+active, paired t-test and Cohen's d (:mod:`demoshape.sim.study_report`).
 
 With ``robot`` (:mod:`demoshape.sim.robot_hands`) the server drives the simulated Pepper: each
 throw waits for the robot to arrive, is recorded kinesthetically on it and is sent without a
@@ -16,28 +16,27 @@ trajectory, so the stored one is the server's recording.
 Each task has its own simulated teacher (:class:`~demoshape.sim.teacher.TaskTeachers`),
 throwing along the task's direction in the task's calibrated simulator: a backward throw lands
 behind the robot, its distance measured from the robot along the throw.
+
+A protocol over two features (``paper-ballthrow-2d``) also asks for a lateral offset: the
+teacher aims at the instruction's ``robot_to_target_y_m`` in an active block and lands around
+the throw line otherwise, by the stated model of :mod:`demoshape.sim.lateral` (the pybullet
+throw is planar); the analysis is then e_dev over the cells. Its exact policy may be solved in
+the background on the server: the study's creation is asked again after each ``Retry-After``.
 """
 
 from __future__ import annotations
 
-import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from contextlib import nullcontext
 from typing import Any
 
 import numpy as np
 
-from demoshape.analysis.real_world import (
-    BALL_RADIUS,
-    QuestionnaireResponse,
-    analyse_deviation,
-    analyse_questionnaire,
-)
 from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
-from demoshape.core import targets
-from demoshape.core.binning import Binning, OutsideRule
+from demoshape.sim.lateral import LateralTeachers
 from demoshape.sim.robot_hands import RobotHands
+from demoshape.sim.study_report import analyse_export
 from demoshape.sim.teacher import TaskTeachers, Throw
 
 SESSION_THROW_LIMIT = 1000
@@ -52,6 +51,8 @@ _RETRIES = 2
 _ITEM_MEANS = {"landing_distance_diversity": 4.2}
 _DEFAULT_ITEM_MEAN = 3.2
 _MOVED_BY = ("robot", "manual", "unconfirmed")
+CREATION_WAIT_S = 600.0
+"""How long a study's creation waits for the server to solve its planner in the background."""
 
 
 class StudyRunError(RuntimeError):
@@ -64,8 +65,11 @@ def teacher_seeds(seed: int, participants: int) -> list[int]:
     return [int(child.generate_state(1)[0]) for child in children]
 
 
-def demonstration_body(throw: Throw, base_position_m: float | None) -> Demonstration:
-    """The API body of a simulated throw: landing distance, where the robot stood, trajectory."""
+def demonstration_body(
+    throw: Throw, base_position_m: float | None, lateral_offset_m: float | None = None
+) -> Demonstration:
+    """The API body of a simulated throw: landing distance, where the robot stood, trajectory
+    (and over two features the lateral offset)."""
     body: Demonstration = {
         "landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4),
         "trajectory": {
@@ -75,6 +79,8 @@ def demonstration_body(throw: Throw, base_position_m: float | None) -> Demonstra
     }
     if base_position_m is not None:
         body["robot_base_position_m"] = float(base_position_m)
+    if lateral_offset_m is not None:
+        body["lateral_offset_m"] = round(lateral_offset_m, 4)
     return body
 
 
@@ -83,6 +89,20 @@ def aim_of(instruction: Mapping[str, Any]) -> float | None:
     if instruction.get("condition") == "active" and instruction.get("target_interval") is not None:
         return float(instruction["robot_to_target_m"])
     return None
+
+
+def lateral_aim_of(instruction: Mapping[str, Any]) -> float | None:
+    """Where the teacher aims sideways: the target area when the robot asks for a cell."""
+    if instruction.get("condition") == "active" and instruction.get("target_cell") is not None:
+        return float(instruction["robot_to_target_y_m"])
+    return None
+
+
+def _lateral(instruction: Mapping[str, Any], sideways: LateralTeachers) -> float | None:
+    """The throw's lateral offset over two features (``None``: the protocol bins one)."""
+    if instruction.get("base_position_y_m") is None:
+        return None
+    return sideways.offset(instruction.get("task"), lateral_aim_of(instruction))
 
 
 def questionnaire_answers(
@@ -113,13 +133,17 @@ def _throw_body(
     throw: Throw,
     instruction: Mapping[str, Any],
     hands: RobotHands | None,
+    lateral_offset_m: float | None,
 ) -> Demonstration:
     """The throw's body; with ``hands``, once the robot arrived and recorded the throw."""
     if hands is None:
-        return demonstration_body(throw, instruction.get("base_position_m"))
+        return demonstration_body(throw, instruction.get("base_position_m"), lateral_offset_m)
     hands.arrived(api, participant_id)
     hands.demonstrate(api, participant_id, throw.joint_trajectory)
-    return {"landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4)}
+    body: Demonstration = {"landing_distance_m": round(max(throw.landing_distance_m, 0.0), 4)}
+    if lateral_offset_m is not None:
+        body["lateral_offset_m"] = round(lateral_offset_m, 4)
+    return body
 
 
 def run_session(
@@ -135,6 +159,7 @@ def run_session(
     request raises :class:`~demoshape.client.ApiError`.
     """
     rng = np.random.default_rng(seed)
+    sideways = LateralTeachers(seed)
     throws = 0
     practice = 0
     session = api.session(participant_id)
@@ -150,10 +175,11 @@ def run_session(
             if throws >= SESSION_THROW_LIMIT:
                 raise StudyRunError(f"participant {participant_id} never finished the session")
             throw = teachers.for_task(instruction.get("task")).demonstrate(aim_of(instruction))
+            lateral = _lateral(instruction, sideways)
             # The answer carries the session's state and next instruction: no extra GET.
             session = api.submit_demonstration(
                 participant_id,
-                _throw_body(api, participant_id, throw, instruction, hands),
+                _throw_body(api, participant_id, throw, instruction, hands, lateral),
                 idempotency_key=f"sim-{participant_id}-{throws}",
             )
             throws += 1
@@ -165,76 +191,30 @@ def run_session(
     return throws
 
 
-def _binning(protocol: Mapping[str, Any]) -> Binning:
-    feature = protocol["feature"]
-    return Binning(
-        float(feature["low"]),
-        float(feature["high"]),
-        float(feature["interval"]),
-        OutsideRule.IGNORE,
-        tolerance=BALL_RADIUS,
-    )
+def create_study(
+    api: ApiClient,
+    preset: str,
+    sleep: Callable[[float], None] = time.sleep,
+    clock: Callable[[], float] = time.monotonic,
+) -> int:
+    """A new study of ``preset``; while the server solves its planner in the background
+    (503 with Retry-After) the creation is asked again, for up to :data:`CREATION_WAIT_S`."""
+    deadline = clock() + CREATION_WAIT_S
+    while True:
+        try:
+            return int(api.create_study(preset)["id"])
+        except ApiError as exc:
+            retry = exc.response.headers.get("Retry-After")
+            if exc.status != 503 or retry is None or clock() >= deadline:
+                raise
+            sleep(min(float(retry), max(deadline - clock(), 0.0)))
 
 
-def _target(protocol: Mapping[str, Any], binning: Binning) -> list[int]:
-    target = protocol["target"]
-    if target["kind"] == "counts":
-        return [int(c) for c in target["counts"]]
-    probabilities = targets.named(str(target["kind"]), binning.n_bins)
-    counts = targets.largest_remainder(probabilities, int(protocol["demonstrations_per_block"]))
-    return [int(c) for c in counts]
-
-
-def _block_landings(
-    participant: Mapping[str, Any], task: str, condition: str
-) -> list[float] | None:
-    kept = [
-        float(d["landing_distance_m"])
-        for d in participant["demonstrations"]
-        if d["phase"] == "block"
-        and d["task"] == task
-        and d["condition"] == condition
-        and d["valid"]
-        and d["voided_at"] is None
-    ]
-    return kept or None
-
-
-def analyse_export(export: Mapping[str, Any]) -> dict[str, Any]:
-    """e_dev natural vs active per task (§V-B.1) and the questionnaire, from a JSON export."""
-    protocol = export["protocol"]["body"]
-    binning = _binning(protocol)
-    target = _target(protocol, binning)
-    tasks: dict[str, Any] = {}
-    for task in protocol["tasks"]:
-        landing: dict[str, dict[int, list[float]]] = {}
-        for condition in protocol["conditions"]:
-            for participant in export["participants"]:
-                kept = _block_landings(participant, task["id"], condition)
-                if kept is not None:
-                    landing.setdefault(condition, {})[int(participant["ordinal"])] = kept
-        if landing:
-            tasks[task["id"]] = analyse_deviation(landing, binning, target).as_dict()
-    responses = [
-        QuestionnaireResponse(
-            participant=int(p["ordinal"]),
-            first_condition=p["condition_order"][0],
-            answers=p["questionnaire"]["answers"],
-        )
-        for p in export["participants"]
-        if p["questionnaire"] is not None
-    ]
-    return {
-        "tasks": tasks,
-        "questionnaire": [item.as_dict() for item in analyse_questionnaire(responses)],
-    }
-
-
-def _study_id(api: ApiClient, study: str | None) -> int:
-    """A new ``paper-ballthrow`` study's id, or the id of the study ``study`` names (all
+def _study_id(api: ApiClient, study: str | None, preset: str) -> int:
+    """A new study's id (of ``preset``), or the id of the study ``study`` names (all
     digits: an id, else a name, which must be one study's)."""
     if study is None:
-        return int(api.create_study("paper-ballthrow")["id"])
+        return create_study(api, preset)
     value = study.strip()
     if value.isascii() and value.isdigit():
         return int(api.study(int(value))["id"])
@@ -249,10 +229,15 @@ def _study_id(api: ApiClient, study: str | None) -> int:
 
 
 def _run_study(
-    api: ApiClient, participants: int, seed: int, study: str | None, hands: RobotHands | None
+    api: ApiClient,
+    participants: int,
+    seed: int,
+    study: str | None,
+    preset: str,
+    hands: RobotHands | None,
 ) -> tuple[int, list[int], int, dict[str, Any]]:
     """The study's id, the enrolled participants, the throws submitted and the JSON export."""
-    study_id = _study_id(api, study)
+    study_id = _study_id(api, study, preset)
     enrolled: list[int] = []
     submitted = 0
     for teacher_seed in teacher_seeds(seed, participants):
@@ -268,16 +253,18 @@ def run_simulated_study(
     participants: int,
     seed: int,
     study: str | None = None,
+    preset: str = "paper-ballthrow",
     robot: str | None = None,
 ) -> dict[str, Any]:
     """Run ``participants`` simulated sessions on the server and analyse the study's export.
 
-    Creates a ``paper-ballthrow`` study unless ``study`` names one (by id or name). Same seed
-    and a fresh study, same throws. ``robot`` is the URL of the simulated Pepper the server
-    drives: each throw is then recorded on it. Returns the study, the participants, counts
-    (with how each throw's robot got there), timing and the analysis (see
-    :func:`analyse_export`). A request the server refuses raises :class:`StudyRunError`, the
-    simulated robot failing :class:`~demoshape.sim.robot_hands.RobotHandsError`.
+    Creates a study of ``preset`` unless ``study`` names one (by id or name). Same seed and a
+    fresh study, same throws. ``robot`` is the URL of the simulated Pepper the server drives:
+    each throw is then recorded on it. Returns the study, the participants, counts (with how
+    each throw's robot got there), timing and the analysis (see
+    :func:`~demoshape.sim.study_report.analyse_export`). A
+    request the server refuses raises :class:`StudyRunError`, the simulated robot failing
+    :class:`~demoshape.sim.robot_hands.RobotHandsError`.
     """
     if participants < 1:
         raise ValueError("--participants must be at least 1")
@@ -288,7 +275,7 @@ def run_simulated_study(
             RobotHands(robot) if robot is not None else nullcontext() as hands,
         ):
             study_id, enrolled, submitted, export = _run_study(
-                api, participants, seed, study, hands
+                api, participants, seed, study, preset, hands
             )
     except ApiError as exc:
         raise StudyRunError(str(exc)) from exc
@@ -307,41 +294,3 @@ def run_simulated_study(
         "seconds": elapsed,
         "analysis": analyse_export(export),
     }
-
-
-def _cell(summary: Mapping[str, Any] | None) -> str:
-    if summary is None:
-        return "-"
-    return f"{summary['mean']:.3f} ({summary['sd']:.3f}, n={summary['n']})"
-
-
-def _number(value: float | None, digits: int) -> str:
-    return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
-
-
-def _p_value(value: float | None) -> str:
-    if value is not None and 0 <= value < 0.001:
-        return "<.001"
-    return _number(value, 3)
-
-
-def render_table(result: Mapping[str, Any]) -> str:
-    """The analysis table of a :func:`run_simulated_study` result, for the terminal."""
-    lines = [
-        f"study {result['study_id']}: {len(result['participants'])} simulated participants, "
-        f"{result['demonstrations_submitted']} throws submitted, "
-        f"{result['demonstrations_in_export']} in the export ({result['seconds']:.1f} s)",
-        "e_dev (eq. 6), natural vs active: mean (population SD), paired t-test, Cohen's d",
-        f"{'task':<10} {'natural':<24} {'active':<24} {'t':>7} {'df':>4} {'p':>8} {'d':>6}",
-    ]
-    for task, analysis in result["analysis"]["tasks"].items():
-        summaries = analysis["summaries"]
-        comparison = analysis["comparison"] or {}
-        df = comparison.get("df")
-        lines.append(
-            f"{task:<10} {_cell(summaries.get('natural')):<24} "
-            f"{_cell(summaries.get('active')):<24} {_number(comparison.get('t'), 2):>7} "
-            f"{_number(df, 0):>4} {_p_value(comparison.get('p')):>8} "
-            f"{_number(comparison.get('cohens_d'), 2):>6}"
-        )
-    return "\n".join(lines)
