@@ -19,17 +19,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from numpy.typing import NDArray
-
 from demoshape.analysis.study_analysis import LandingErrors
 from demoshape.learning.bc import BCConfig, BCPolicy, train_bc
 from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import LandingFunction, evaluate
 from demoshape.learning.persistence import ModelFileError, load_policy, save_policy
+from demoshape.learning.robot_trials import hand_position
 from demoshape.services.analysis_records import training_pools
 from demoshape.services.exports import StudyRecords
-from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.tasks import calibration, task_config
 
@@ -194,10 +191,6 @@ def load_models(directory: Path, study_id: int, study_name: str) -> dict[tuple[s
     return policies
 
 
-def _hand_position(q: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.asarray(hand_positions(q)[0], dtype=np.float64)
-
-
 def replay_fidelity(task: str) -> dict[str, Any]:
     """How faithfully the task's simulator replays the paper's recordings (sim/tasks.py)."""
     entry = calibration(task)
@@ -223,7 +216,7 @@ def evaluate_models(directory: Path, study_id: int, study_name: str) -> dict[str
         per = {c: p for (t, c), p in policies.items() if t == task}
         with BallisticSimulator(configs[task]) as simulator:
             land: LandingFunction = simulator.landing_distance
-            tasks[task] = [r.as_dict() for r in evaluate(per, _hand_position, land)]
+            tasks[task] = [r.as_dict() for r in evaluate(per, hand_position, land)]
     evaluation = {
         "schema_version": EVALUATION_SCHEMA,
         "study": {"id": study_id, "name": study_name},
