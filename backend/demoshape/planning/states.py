@@ -8,6 +8,9 @@ densely from 0. Ranking, unranking and the ranks of all successors n + e_i are v
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.special import comb
@@ -80,91 +83,81 @@ class CountIndex:
         return np.diff(prefixes, axis=1)
 
 
-class LayerBlocks:
-    """Per-state data of every layer of an N-interval problem, laid out for backward induction.
+def index_dtype(states: int) -> type[np.signedinteger[Any]]:
+    """The narrowest signed integer type that ranks ``states`` count vectors."""
+    return np.int32 if states < 2**31 else np.int64
 
-    The count vectors of sum k, in rank order, fall into blocks m = 0..k: block m holds the
-    vectors whose first N - 1 counts sum to m (the last count is k - m), ranks starting at
-    C(m + N - 2, N - 1), its rows in the rank order of the (N - 1)-interval vectors of sum m.
-    This class keeps, for the N - 1 first intervals and every m, the rows' L1 gap to the target,
-    their overshoot above it, and the rank offsets of their successors; all are built by
-    concatenating the tables of one interval fewer, so nothing is ranked or unranked one by one.
+
+def successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
+    """Ranks of n + e_i, i < N - 1, for every count vector n of sum below ``steps``: (N - 1, L).
+
+    Column u is the vector of rank u in any layer k >= (its first N - 1 counts' sum) whose last
+    count makes the sum k: in this numbering a vector keeps its rank from layer to layer, so one
+    table serves every layer (layer k is columns 0..C(k + N - 1, N - 1) - 1), row i holds the
+    successor's rank in layer k + 1, and n + e_{N-1} has rank u itself (no row). Built a
+    combination position at a time: the d-combinations in colex order are, for each largest
+    element x, the first C(x, d - 1) (d - 1)-combinations with x appended, whose successors
+    gain C(x + 1, d) and whose own rank becomes a successor of the larger combinations.
+    """
+    if n_bins < 1 or steps < 1:
+        raise ValueError("need at least one interval and one step")
+    top = steps - 1
+    binom = CountIndex(n_bins, steps)._binom
+    dtype = index_dtype(int(binom[steps + n_bins - 1, n_bins - 1]))
+    table = np.zeros((0, 1), dtype=dtype)
+    for d in range(1, n_bins):
+        size = int(binom[top + d, d])
+        grown = np.empty((d, size), dtype=dtype)
+        for x in range(d - 1, top + d):
+            start, length = int(binom[x, d]), int(binom[x, d - 1])
+            shift = dtype(binom[x + 1, d])
+            np.add(table[:, :length], shift, out=grown[: d - 1, start : start + length])
+            np.add(np.arange(length, dtype=dtype), shift, out=grown[d - 1, start : start + length])
+        table = grown
+    return table
+
+
+@dataclass(frozen=True)
+class TargetTables:
+    """Per-vector distances to a target, in the numbering of :func:`successor_table`.
+
+    ``gap[u]`` and ``overshoot[u]`` are sum_i |n_targ^i - n^i| and sum_i max(0, n^i - n_targ^i)
+    over the first N - 1 intervals of vector u, ``inner_sum[u]`` their count; the last interval's
+    share follows from the layer k (its count is k - inner_sum[u]).
     """
 
-    def __init__(self, target: NDArray[np.int64]) -> None:
-        self.target = np.asarray(target, dtype=np.int64)
-        self.n_bins = int(self.target.size)
-        self.horizon = int(self.target.sum())
-        self.index = CountIndex(self.n_bins, self.horizon)
-        self._gap, self._overshoot, self._offsets = self._inner_tables()
+    target: NDArray[np.int64]
+    gap: NDArray[np.int16]
+    overshoot: NDArray[np.int16]
+    inner_sum: NDArray[np.int16]
 
-    def _inner_tables(
-        self,
-    ) -> tuple[list[NDArray[np.int16]], list[NDArray[np.int16]], list[NDArray[np.int32]]]:
-        horizon = self.horizon
+    @classmethod
+    def build(cls, target: NDArray[np.int64], steps: int) -> TargetTables:
+        """The tables of every vector with sum at most ``steps`` (target entries may be < 0)."""
+        target = np.asarray(target, dtype=np.int64)
         empty = np.zeros(0, dtype=np.int16)
-        # Zero intervals: one (empty) vector of sum 0, none of larger sums.
-        gap = [np.zeros(1, dtype=np.int16)] + [empty] * horizon
-        overshoot = list(gap)
-        offsets = [np.zeros((1, 0), dtype=np.int32)] + [np.zeros((0, 0), dtype=np.int32)] * horizon
-        binom = self.index._binom
-        for n in range(self.n_bins - 1):
-            t = int(self.target[n])
-            new_gap, new_over, new_offsets = [], [], []
-            for m in range(horizon + 1):
-                blocks = range(m + 1)
-                new_gap.append(
-                    np.concatenate([gap[b] + abs(t - (m - b)) for b in blocks]).astype(np.int16)
-                )
-                new_over.append(
-                    np.concatenate([overshoot[b] + max(0, m - b - t) for b in blocks]).astype(
-                        np.int16
-                    )
-                )
-                width = n + 1
-                parts = []
-                for b in blocks:
-                    part = np.zeros((offsets[b].shape[0], width), dtype=np.int32)
-                    if n > 0:
-                        part[:, :n] = offsets[b] + binom[b + n - 1, n - 1]
-                    parts.append(part)
-                new_offsets.append(np.concatenate(parts))
-            gap, overshoot, offsets = new_gap, new_over, new_offsets
-        return gap, overshoot, offsets
+        # Per sum m, in rank order, over the intervals added so far (none: one empty vector).
+        gap = [np.zeros(1, dtype=np.int16)] + [empty] * steps
+        over = list(gap)
+        for t in target[:-1].tolist():
+            shares = range(steps + 1)
+            gap = [
+                np.concatenate([gap[b] + abs(t - (m - b)) for b in range(m + 1)]).astype(np.int16)
+                for m in shares
+            ]
+            over = [
+                np.concatenate([over[b] + max(0, m - b - t) for b in range(m + 1)]).astype(np.int16)
+                for m in shares
+            ]
+        sums = np.repeat(np.arange(steps + 1, dtype=np.int16), [len(g) for g in gap])
+        return cls(target, np.concatenate(gap), np.concatenate(over), sums)
 
-    def blocks(self, k: int) -> range:
-        """The block numbers m of layer k."""
-        return range(k + 1)
+    def layer_gap(self, k: int, rows: slice) -> NDArray[np.int16]:
+        """sum_i |n_targ^i - n^i| of vectors ``rows`` in layer k."""
+        surplus = self.inner_sum[rows] + np.int16(self.target[-1] - k)
+        return np.asarray(self.gap[rows] + np.abs(surplus), dtype=np.int16)
 
-    def block_start(self, m: int) -> int:
-        """Rank of the first vector of block m (the same in every layer that has it)."""
-        n = self.n_bins
-        return int(self.index._binom[m + n - 2, n - 1]) if n > 1 else 0
-
-    def block_size(self, m: int) -> int:
-        """Number of vectors in block m."""
-        return int(self._gap[m].shape[0])
-
-    def gap(self, k: int, m: int) -> NDArray[np.int64]:
-        """sum_i |n_targ^i - n^i| of each vector of block m in layer k."""
-        last = abs(int(self.target[-1]) - (k - m))
-        return self._gap[m].astype(np.int64) + last
-
-    def overshoot(self, k: int, m: int) -> NDArray[np.int64]:
-        """sum_i max(0, n^i - n_targ^i) of each vector of block m in layer k."""
-        last = max(0, (k - m) - int(self.target[-1]))
-        return self._overshoot[m].astype(np.int64) + last
-
-    def successor_ranks(self, m: int) -> NDArray[np.int64]:
-        """Ranks in layer k + 1 of each vector of block m plus e_i, shape (size, N).
-
-        Adding to the last interval keeps the rank; adding to interval i < N - 1 moves the
-        vector to block m + 1, shifted by C(m + N - 2, N - 2) plus its inner offset.
-        """
-        n = self.n_bins
-        size = self.block_size(m)
-        own = self.block_start(m) + np.arange(size, dtype=np.int64)
-        ranks = np.repeat(own[:, None], n, axis=1)
-        if n > 1:
-            ranks[:, :-1] += self._offsets[m] + int(self.index._binom[m + n - 2, n - 2])
-        return ranks
+    def layer_overshoot(self, k: int, rows: slice) -> NDArray[np.int16]:
+        """sum_i max(0, n^i - n_targ^i) of vectors ``rows`` in layer k."""
+        excess = np.int16(k - self.target[-1]) - self.inner_sum[rows]
+        return np.asarray(self.overshoot[rows] + np.maximum(excess, 0), dtype=np.int16)
