@@ -2,12 +2,14 @@
 
 import functools
 import itertools
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from demoshape.core.reward import deviation, reward
+from demoshape.planning.cache import load_or_solve, policy_path
 from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
 from demoshape.planning.problem import CollectionProblem
 
@@ -144,13 +146,46 @@ def test_damaged_policy_file_is_rejected(tmp_path: Path) -> None:
     path = tmp_path / "policy.npz"
     policy.save(path)
     data = dict(np.load(path))
-    data["layer_0003"] = (data["layer_0003"] + 1) % 3
+    data["actions"] = data["actions"].copy()
+    data["actions"][3] ^= 0x11
     np.savez(path, **data)
     with pytest.raises(ValueError, match="checksum"):
         SolvedPolicy.load(path)
     path.write_bytes(b"not a policy")
     with pytest.raises(ValueError, match="not an exact policy"):
         SolvedPolicy.load(path)
+
+
+def test_a_file_of_the_first_format_is_refused_and_the_cache_rebuilds_it(tmp_path: Path) -> None:
+    problem = CollectionProblem((2, 2, 2), 0.5)
+    policy = solve(problem, Objective.DEVIATION)
+    path = policy_path(tmp_path, problem, Objective.DEVIATION)
+    meta = policy.metadata() | {"format": "demoshape-exact-policy/1"}
+    layers = {f"layer_{k:04d}": layer for k, layer in enumerate(policy.actions)}
+    np.savez_compressed(path, meta=np.array(json.dumps(meta)), **layers)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="format 'demoshape-exact-policy/1'"):
+        SolvedPolicy.load(path)
+    rebuilt = load_or_solve(problem, Objective.DEVIATION, tmp_path)
+    assert rebuilt.checksum() == policy.checksum()
+    assert SolvedPolicy.load(path).checksum() == policy.checksum()
+
+
+def test_checksums_are_those_protocols_recorded_before_the_second_format() -> None:
+    uniform = solve(CollectionProblem((2,) * 6, 0.5), Objective.DEVIATION)
+    grid = solve(CollectionProblem((1,) * 9, 0.5, (3, 3)), Objective.PAPER)
+    assert uniform.checksum() == "0d3a721b9c81856f95dfc75bf96f1cb0d7d39f56528df019814ef01811f7098d"
+    assert grid.checksum() == "28a1802cff835c74eb685ebb581b1e3bf072703b6b4af174c258e156b04ced4c"
+
+
+@pytest.mark.parametrize("n_bins", [1, 3, 16, 17])
+def test_every_action_survives_the_file(tmp_path: Path, n_bins: int) -> None:
+    counts = (3,) * n_bins if n_bins <= 3 else (1, 2) + (0,) * (n_bins - 3) + (1,)
+    problem = CollectionProblem(counts, 0.4)
+    policy = solve(problem, Objective.PAPER)
+    policy.save(tmp_path / "p.npz")
+    loaded = SolvedPolicy.load(tmp_path / "p.npz")
+    for mine, theirs in zip(policy.actions, loaded.actions, strict=True):
+        np.testing.assert_array_equal(mine, theirs)
 
 
 @pytest.mark.parametrize("counts", [[0, 0], [1, 1, 1, 1], [-1, 0, 0], [3, 2, 1]])

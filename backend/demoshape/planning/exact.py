@@ -1,7 +1,13 @@
 """The exact planner: the optimal policy over every count vector (paper §III-B.5), its file.
 
 The policy comes from :func:`demoshape.planning.induction.backward_induction`; it is saved to and
-loaded from a checksummed file so that a server never solves on a request.
+loaded from a checksummed file so that a server never solves on a request. The file (format 2)
+holds every layer's actions in one array, two actions a byte when there are at most 16, stored
+without compression: writing 20 million actions takes a fraction of a second instead of the
+seconds zlib spends, for a file of 10 MB instead of about 5 MB. A file of another format is
+refused (a cache rebuilds it). The checksum covers the policy, not its file: it is defined as
+it was for format 1, so that a policy re-solved into the new format keeps the checksum that
+protocols recorded.
 """
 
 from __future__ import annotations
@@ -23,7 +29,9 @@ from demoshape.planning.states import CountIndex
 
 __all__ = ["ExactPlanner", "Objective", "SolvedPolicy", "solve"]
 
-FORMAT = "demoshape-exact-policy/1"
+FORMAT = "demoshape-exact-policy/2"
+# The checksum's definition: the identity it hashes names the first format, whatever the file's.
+_CHECKSUM_FORMAT = "demoshape-exact-policy/1"
 
 
 @dataclass(frozen=True)
@@ -59,6 +67,7 @@ class SolvedPolicy:
         """sha256 over the metadata's identity and every action."""
         digest = hashlib.sha256()
         identity = {k: v for k, v in self.metadata().items() if k != "seconds"}
+        identity["format"] = _CHECKSUM_FORMAT
         digest.update(json.dumps(identity, sort_keys=True).encode())
         for layer in self.actions:
             digest.update(np.ascontiguousarray(layer).tobytes())
@@ -78,11 +87,12 @@ class SolvedPolicy:
         return int(self.actions[k][rank])
 
     def save(self, path: Path) -> str:
-        """Write the policy to ``path`` (compressed npz); returns its checksum."""
+        """Write the policy to ``path`` (format 2, written atomically); returns its checksum."""
         meta = self.metadata() | {"checksum": self.checksum()}
-        arrays = {f"layer_{k:04d}": layer for k, layer in enumerate(self.actions)}
+        flat = np.concatenate(self.actions)
+        packed = _packed(flat) if self.problem.n_bins <= _PACKED_ACTIONS else flat
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)  # type: ignore[arg-type]
+        np.savez(buffer, meta=np.array(json.dumps(meta)), actions=packed)
         path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
         tmp = path.with_name(path.name + ".tmp")
         tmp.write_bytes(buffer.getvalue())
@@ -95,26 +105,48 @@ class SolvedPolicy:
         try:
             with np.load(path, allow_pickle=False) as data:
                 meta = json.loads(str(data["meta"]))
-                layers = sorted(name for name in data.files if name.startswith("layer_"))
-                actions = tuple(data[name] for name in layers)
+                stored = data["actions"] if meta.get("format") == FORMAT else None
         except (OSError, ValueError, KeyError) as exc:
             raise ValueError(f"{path} is not an exact policy file: {exc}") from exc
-        if meta.get("format") != FORMAT:
+        if stored is None:
             raise ValueError(f"{path} is not an exact policy file (format {meta.get('format')!r})")
-        spec = meta["problem"]
-        problem = CollectionProblem.from_description(spec)
+        problem = CollectionProblem.from_description(meta["problem"])
+        index = CountIndex(problem.n_bins, problem.horizon)
+        sizes = [index.layer_size(k) for k in range(problem.horizon)]
+        flat = _unpacked(stored, sum(sizes)) if problem.n_bins <= _PACKED_ACTIONS else stored
+        if flat.shape != (sum(sizes),):
+            raise ValueError(f"{path}: {flat.size} actions for {sum(sizes)} states")
         policy = cls(
             problem=problem,
             objective=Objective(meta["objective"]),
-            actions=actions,
+            actions=tuple(np.split(flat, np.cumsum(sizes)[:-1])),
             expected_deviation=float(meta["expected_deviation"]),
             expected_return=float(meta["expected_return"]),
             seconds=float(meta["seconds"]),
-            index=CountIndex(problem.n_bins, problem.horizon),
+            index=index,
         )
         if policy.checksum() != meta.get("checksum"):
             raise ValueError(f"{path}: checksum mismatch, the file is damaged")
         return policy
+
+
+# Up to this many actions (0..15) two share a byte in the file.
+_PACKED_ACTIONS = 16
+
+
+def _packed(actions: NDArray[np.integer[Any]]) -> NDArray[np.uint8]:
+    """Two actions a byte: the even-indexed one in the low nibble."""
+    padded = np.zeros(actions.size + actions.size % 2, dtype=np.uint8)
+    padded[: actions.size] = actions
+    return np.asarray(padded[0::2] | (padded[1::2] << 4), dtype=np.uint8)
+
+
+def _unpacked(packed: NDArray[np.uint8], count: int) -> NDArray[np.uint8]:
+    """The ``count`` actions of :func:`_packed` (a wrong length fails the caller's shape check)."""
+    flat = np.empty(2 * packed.size, dtype=np.uint8)
+    flat[0::2] = packed & 0x0F
+    flat[1::2] = packed >> 4
+    return flat[:count] if flat.size in (count, count + 1) else flat
 
 
 def solve(problem: CollectionProblem, objective: Objective | str) -> SolvedPolicy:
