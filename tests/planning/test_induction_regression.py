@@ -14,7 +14,7 @@ from demoshape.core.teacher import response_probabilities
 from demoshape.planning import induction
 from demoshape.planning.induction import Induction, backward_induction
 from demoshape.planning.problem import CollectionProblem
-from demoshape.planning.states import CountIndex, successor_table
+from demoshape.planning.states import CountIndex, reused_tables, successor_table
 
 PREVIOUS = {
     ((2, 2, 2, 2, 2, 2), 0.5, "deviation"): (
@@ -133,3 +133,11 @@ def test_successor_table_holds_the_ranks_of_counts_plus_one(n_bins: int, steps: 
         successors = index.successor_ranks(vectors)
         np.testing.assert_array_equal(table[:, : index.layer_size(k)], successors[:, :-1].T)
         np.testing.assert_array_equal(successors[:, -1], np.arange(index.layer_size(k)))
+
+
+def test_a_table_is_built_once_per_size_only_within_a_reuse_block() -> None:
+    with reused_tables():
+        first = successor_table(4, 5)
+        assert successor_table(4, 5) is first
+        assert successor_table(4, 6) is not first
+    assert successor_table(4, 5) is not successor_table(4, 5)

@@ -150,6 +150,7 @@ def _paper_table(
 ) -> tuple[dict[str, Any], Any, Any]:
     """The paper's table and sweep (``simulate`` without ``--planner``), its options checked."""
     from demoshape.analysis import simulated_collection
+    from demoshape.planning.states import reused_tables
 
     bins, horizon, sigma, target, target_counts = options
     n_bins = 10 if bins is None else bins
@@ -157,14 +158,16 @@ def _paper_table(
         raise UsageError("--target and --target-counts apply with --planner only")
     if n_bins < 1:
         raise UsageError("--bins must be at least 1")
-    return simulated_collection.paper_experiment(
-        seed,
-        trials,
-        cache,
-        n_bins=n_bins,
-        horizon=2 * n_bins if horizon is None else horizon,
-        sigma=parse_sigmas(sigma, 1)[0],
-    )
+    # The table's 15 solves share one size: its successor table is built once.
+    with reused_tables():
+        return simulated_collection.paper_experiment(
+            seed,
+            trials,
+            cache,
+            n_bins=n_bins,
+            horizon=2 * n_bins if horizon is None else horizon,
+            sigma=parse_sigmas(sigma, 1)[0],
+        )
 
 
 def _spread_range(text: str | None, sigma: float) -> tuple[float, float]:

@@ -8,6 +8,8 @@ densely from 0. Ranking, unranking and the ranks of all successors n + e_i are v
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -88,7 +90,35 @@ def index_dtype(states: int) -> type[np.signedinteger[Any]]:
     return np.int32 if states < 2**31 else np.int64
 
 
+# Tables kept by the innermost open :func:`reused_tables` block, by (N, steps).
+_KEPT: list[dict[tuple[int, int], NDArray[np.signedinteger[Any]]]] = []
+
+
+@contextmanager
+def reused_tables() -> Iterator[None]:
+    """Within this block a successor table is built once per size and kept until its end.
+
+    For a batch of solves of one size (the paper's table solves 15 problems of N = 10,
+    T = 20); outside it nothing is kept, so a server does not hold a table it no longer needs.
+    """
+    _KEPT.append({})
+    try:
+        yield
+    finally:
+        _KEPT.pop()
+
+
 def successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
+    """The table of :func:`build_successor_table`, reused within a :func:`reused_tables` block."""
+    if not _KEPT:
+        return build_successor_table(n_bins, steps)
+    kept = _KEPT[-1]
+    if (n_bins, steps) not in kept:
+        kept[(n_bins, steps)] = build_successor_table(n_bins, steps)
+    return kept[(n_bins, steps)]
+
+
+def build_successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
     """Ranks of n + e_i, i < N - 1, for every count vector n of sum below ``steps``: (N - 1, L).
 
     Column u is the vector of rank u in any layer k >= (its first N - 1 counts' sum) whose last
