@@ -14,11 +14,12 @@ missing (an interval already over its target has a negative entry).
 
 Layer by layer, one successor table serves every layer (:func:`successor_table`), and the rows
 go through in chunks small enough for the CPU cache and the BLAS's single-thread path, on
-threads that release the GIL in numpy. The price is the table in memory (N int32 per state of
-layer T - 1, 276 MB for N = 10, T = 20) beside two layers of values. The Q values of a chunk
-are the same ``successor values @ P^T`` products as before, so the chosen actions do not depend
-on the chunking; a 1-row product takes another BLAS path, so the first row of a layer (and every
-row of a problem of at most two intervals, one row a block) is computed on its own, as it was.
+threads that release the GIL in numpy. The price is the table in memory (N - 1 int32 per state
+of layer T - 1, 248 MB for N = 10, T = 20) beside two layers of values. Each Q value is the same
+BLAS dot product over the N successors as in the block-by-block solver this one replaced, so the
+chosen actions are its actions whatever the chunking; a 1-row product takes another BLAS path,
+so the first row of a layer (and every row of a problem of at most two intervals, one row a
+block there) is computed on its own, as it was.
 """
 
 from __future__ import annotations
