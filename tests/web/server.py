@@ -36,7 +36,8 @@ class Server:
 
     Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
     is on when ``viz_port`` is not 0. With ``tls`` (a PEM certificate and its key) it serves
-    HTTPS, and :attr:`verify` trusts that certificate. ``env`` adds to its environment.
+    HTTPS, and :attr:`verify` trusts that certificate. ``env`` adds to its environment. With
+    ``workers`` above 1 it serves from that many worker processes (PostgreSQL only).
     """
 
     def __init__(
@@ -46,8 +47,10 @@ class Server:
         viz_port: int = 0,
         tls: tuple[Path, Path] | None = None,
         env: dict[str, str] | None = None,
+        workers: int = 1,
     ) -> None:
         self.root = root
+        self.workers = workers
         self.env = env or {}
         self.database_url = database_url or f"sqlite:///{root / 'demoshape.db'}"
         self.viz_port = viz_port
@@ -78,7 +81,11 @@ class Server:
             | self.env
         )
         files = f", {str(self.tls[0])!r}, {str(self.tls[1])!r}" if self.tls else ""
-        code = f"from demoshape.web.server import serve; serve('127.0.0.1', {self.port}{files})"
+        files = files or ", None, None"
+        code = (
+            "from demoshape.web.server import serve; "
+            f"serve('127.0.0.1', {self.port}{files}, workers={self.workers})"
+        )
         log = (self.root / "server.log").open("ab")
         self.process = subprocess.Popen(
             [sys.executable, "-c", code], env=env, stdout=log, stderr=log
@@ -94,6 +101,7 @@ class Server:
             except httpx.TransportError:
                 pass
             time.sleep(0.1)
+        self.kill()  # its workers die with it
         raise TimeoutError("the server did not start")
 
     def viz_process_port(self) -> int:
@@ -102,6 +110,11 @@ class Server:
         found = re.search(r"its process on http://127\.0\.0\.1:(\d+)", log)
         assert found is not None, log
         return int(found.group(1))
+
+    def worker_pids(self) -> list[int]:
+        """The worker processes' ids, as the server's log names them (none with 1 worker)."""
+        log = (self.root / "server.log").read_text()
+        return [int(pid) for pid in re.findall(r"worker \d+ of \d+ \(pid (\d+)\)", log)]
 
     def kill(self) -> None:
         """SIGKILL the server (no clean shutdown) and reap it."""
@@ -114,19 +127,24 @@ class Server:
         """Stop the server cleanly."""
         if self.process is not None and self.process.poll() is None:
             self.process.terminate()
-            self.process.wait(timeout=10)
+            self.process.wait(timeout=30)
         self.process = None
 
 
 @contextmanager
 def server_on_each_backend(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory, label: str
+    request: pytest.FixtureRequest,
+    tmp_path_factory: pytest.TempPathFactory,
+    label: str,
 ) -> Iterator[Server]:
-    """A started server on a fresh database of ``request.param``'s backend, stopped after."""
+    """A started server on a fresh database of ``request.param``'s backend, stopped after;
+    ``postgresql:2`` is PostgreSQL served by 2 workers."""
     root = tmp_path_factory.mktemp(label)
-    with fresh_database(str(request.param), root, request) as url:
-        running = Server(root, url)
-        running.start()
+    backend, _, count = str(request.param).partition(":")
+    workers = int(count or 1)
+    with fresh_database(backend, root, request) as url:
+        running = Server(root, url, workers=workers)
+        running.start(timeout=120.0 * workers)  # each worker imports the app itself
         yield running
         running.stop()
 

@@ -2,7 +2,7 @@
 
 Two experimenters acting on the same participant from the version of the session they were
 shown (``If-Match``) can never both succeed; enrolments raced from many stations keep the
-counterbalancing exact.
+counterbalancing exact. On PostgreSQL the tests run against 2 worker processes as well.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from web.server import Server, race, server_on_each_backend
 ROUNDS = 8
 
 
-@pytest.fixture(scope="module", params=BACKENDS)
+@pytest.fixture(scope="module", params=[*BACKENDS, "postgresql:2"])
 def server(
     request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> Iterator[Server]:

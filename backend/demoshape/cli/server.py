@@ -46,10 +46,15 @@ def serve(
     ssl_keyfile: Annotated[
         Path | None, typer.Option("--ssl-keyfile", help="The certificate's private key (PEM).")
     ] = None,
+    workers: Annotated[
+        int,
+        typer.Option("--workers", help="Server processes (above 1: PostgreSQL only)."),
+    ] = 1,
 ) -> None:
     """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first.
 
-    With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS. A
+    With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS. With
+    ``--workers K`` (PostgreSQL, no robot) the start-up runs once and K processes serve. A
     ``DEMOSHAPE_API_TOKEN`` shorter than 32 characters, or ``DEMOSHAPE_ADMIN_PASSWORD`` shorter
     than 12, is refused before anything else runs.
     """
@@ -65,7 +70,17 @@ def serve(
         for option, file in (("--ssl-certfile", ssl_certfile), ("--ssl-keyfile", ssl_keyfile)):
             if file is not None and not file.is_file():
                 raise UsageError(f"{option}: {file} is not a file")
-    run_server(host, port, ssl_certfile, ssl_keyfile)
+        _check_workers(workers)
+    run_server(host, port, ssl_certfile, ssl_keyfile, workers)
+
+
+def _check_workers(workers: int) -> None:
+    from demoshape.services.startup import workers_refusal
+    from demoshape.settings import Settings
+
+    refusal = workers_refusal(Settings(), workers)
+    if refusal is not None:
+        raise UsageError(refusal)
 
 
 @contextmanager

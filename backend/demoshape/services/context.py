@@ -14,7 +14,7 @@ from datetime import datetime
 from pathlib import Path
 
 from demoshape.planning.base import Planner
-from demoshape.services.login_limits import LoginLimiter
+from demoshape.services.login_limits import DatabaseLoginLimiter, Limiter, LoginLimiter
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
 from demoshape.services.robot_station import RobotStation
@@ -47,7 +47,10 @@ class ServiceContext:
         self.passwords = PasswordHashing(password_cost)
         self.planners = PlannerCache(self.data_dir)
         self.records = RecordsCache()
-        self.login_limiter = LoginLimiter()
+        # One process serves SQLite; several may serve PostgreSQL and must count the same.
+        self.login_limiter: Limiter = (
+            LoginLimiter() if database.embedded else DatabaseLoginLimiter(database, clock)
+        )
         self.robot: RobotStation | None = None
         self._protocols: dict[str, Protocol] = {}
         self._protocol_by_id: dict[int, Protocol] = {}

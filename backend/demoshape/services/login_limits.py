@@ -8,14 +8,18 @@ are being hashed. A success forgets the key's failures, and an attempt that ende
 (the database down, say) is given back: only wrong credentials count. Input refused before
 the check (422) never reaches the limiter.
 
-The price: the state is this process's memory, so a restart forgets it and each of several
-server processes would allow its own 5 (:class:`LoginLimiter`'s three methods are what a
-database-backed version would keep). The address is the one the server sees: behind a reverse
+Two implementations keep the same three methods. On SQLite, whose server is one process,
+:class:`LoginLimiter` keeps the attempts in memory: a restart forgets them, and at most
+``MAX_KEYS`` keys are held (past that the least recently tried are forgotten, so a spray of
+over 10,000 names can reset a key's count; each of those attempts still costs a hash, one at a
+time: see :mod:`demoshape.services.accounts`). On PostgreSQL, where several server processes
+may serve, :class:`DatabaseLoginLimiter` keeps them in the database
+(:mod:`demoshape.store.login_attempts`), so every process counts the same 5 and a restart
+forgets nothing; its price is a write transaction per counted attempt (about a millisecond,
+beside a hash of 60 ms) and a clock that is the wall clock, so a clock set back by hand
+lengthens the window by as much. The address is the one the server sees: behind a reverse
 proxy every client shares the proxy's, and a flood on a username then refuses that name to
-everyone for up to 30 s, rather than trusting a forwarded header a client can forge. At most
-``MAX_KEYS`` keys are held; past that the least recently tried are forgotten, so a spray of
-over 10,000 names can reset a key's count (each of those attempts still costs a hash, one at
-a time: see :mod:`demoshape.services.accounts`).
+everyone for up to 30 s, rather than trusting a forwarded header a client can forge.
 """
 
 from __future__ import annotations
@@ -26,6 +30,11 @@ import time
 from collections import OrderedDict, deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from datetime import datetime, timedelta
+from typing import Protocol
+
+from demoshape.store import login_attempts
+from demoshape.store.database import Database
 
 MAX_FAILURES = 5
 WINDOW_S = 30.0
@@ -36,10 +45,12 @@ Key = tuple[str, str]
 
 @dataclass(frozen=True)
 class Attempt:
-    """A counted attempt: its key and when it started (the limiter's clock)."""
+    """A counted attempt: its key and when it started (the limiter's clock), and its row when
+    the database holds it."""
 
     key: Key
     started: float
+    row: int | None = None
 
 
 @dataclass(frozen=True)
@@ -47,6 +58,24 @@ class TooManyAttempts:
     """A refused attempt: how many whole seconds until the key may try again."""
 
     retry_after_s: int
+
+
+def _retry_after(oldest: float, window_s: float, now: float) -> TooManyAttempts:
+    wait = math.ceil(oldest + window_s - now)
+    return TooManyAttempts(min(max(wait, 1), math.ceil(window_s)))
+
+
+class Limiter(Protocol):
+    """What a login asks of a rate limit (see the module's docstring)."""
+
+    def begin(self, address: str, username: str) -> Attempt | TooManyAttempts:
+        """Count an attempt of ``username`` from ``address``, or refuse it."""
+
+    def succeeded(self, attempt: Attempt) -> None:
+        """The credentials were right: forget the key's failures."""
+
+    def give_back(self, attempt: Attempt) -> None:
+        """The attempt ended in an error, not in wrong credentials: it does not count."""
 
 
 class LoginLimiter:
@@ -80,8 +109,7 @@ class LoginLimiter:
                 started.popleft()
             self._attempts.move_to_end(key)
             if len(started) >= self.max_failures:
-                wait = math.ceil(started[0] + self.window_s - now)
-                return TooManyAttempts(min(max(wait, 1), math.ceil(self.window_s)))
+                return _retry_after(started[0], self.window_s, now)
             started.append(now)
             while len(self._attempts) > self.max_keys:
                 self._attempts.popitem(last=False)
@@ -98,3 +126,44 @@ class LoginLimiter:
             started = self._attempts.get(attempt.key)
             if started is not None and attempt.started in started:
                 started.remove(attempt.started)
+
+
+class DatabaseLoginLimiter:
+    """:class:`LoginLimiter`'s rule with the attempts in the database, shared by every
+    process on it; ``clock`` is the service context's (aware UTC datetimes)."""
+
+    def __init__(
+        self,
+        database: Database,
+        clock: Callable[[], datetime],
+        max_failures: int = MAX_FAILURES,
+        window_s: float = WINDOW_S,
+    ) -> None:
+        self.max_failures = max_failures
+        self.window_s = window_s
+        self._database = database
+        self._clock = clock
+
+    def begin(self, address: str, username: str) -> Attempt | TooManyAttempts:
+        """Count an attempt of ``username`` from ``address``, or refuse it."""
+        now = self._clock()
+        since = now - timedelta(seconds=self.window_s)
+        with self._database.writing() as session:
+            counted = login_attempts.count_attempt(
+                session, address, username, now, since, self.max_failures
+            )
+        if isinstance(counted, login_attempts.Refused):
+            return _retry_after(counted.oldest.timestamp(), self.window_s, now.timestamp())
+        return Attempt((address, username), now.timestamp(), counted.row)
+
+    def succeeded(self, attempt: Attempt) -> None:
+        """The credentials were right: forget the key's failures."""
+        with self._database.writing() as session:
+            login_attempts.forget_attempts(session, *attempt.key)
+
+    def give_back(self, attempt: Attempt) -> None:
+        """The attempt ended in an error, not in wrong credentials: it does not count."""
+        if attempt.row is None:
+            return
+        with self._database.writing() as session:
+            login_attempts.give_back(session, attempt.row)

@@ -1,12 +1,15 @@
-"""Start-up: migrate the database, create the admin on first run, make the planners ready."""
+"""Start-up: migrate the database, create the admin on first run, make the planners ready, and
+say whether several server processes may serve the settings' database."""
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 from demoshape.services import accounts, studies
 from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
+from demoshape.store.database import is_sqlite
 from demoshape.store.migrate import upgrade
 
 
@@ -38,3 +41,26 @@ def prepare(settings: Settings, context: ServiceContext) -> StartupReport:
     )
     problems = studies.ensure_planners(context)
     return StartupReport(name, admin.generated_password, admin.created, problems, ignored)
+
+
+def workers_refusal(settings: Settings, workers: int, platform: str = sys.platform) -> str | None:
+    """Why ``workers`` server processes cannot serve ``settings``, or ``None`` if they can.
+
+    Several workers need PostgreSQL (on SQLite they would queue on the file's lock), Linux
+    (each worker dies with its parent through ``prctl``) and no robot: the station's robot is
+    held by the process that serves its routes, and K processes would each connect one.
+    """
+    if workers < 1:
+        return "--workers must be at least 1"
+    if workers == 1:
+        return None
+    if is_sqlite(settings.database_url):
+        return "--workers above 1 needs PostgreSQL: DATABASE_URL names a SQLite database"
+    if platform != "linux":
+        return f"--workers above 1 needs Linux (this is {platform})"
+    if settings.robot_url:
+        return (
+            "--workers above 1 cannot hold DEMOSHAPE_ROBOT_URL's robot in one process: "
+            "serve the robot's station with --workers 1"
+        )
+    return None

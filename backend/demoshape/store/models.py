@@ -60,6 +60,18 @@ class ApiToken(Base):
     expires_at: Mapped[datetime | None]
 
 
+class LoginAttempt(Base):
+    """A counted login attempt of ``username`` from ``address``, kept while it is in the rate
+    limit's window (:mod:`demoshape.services.login_limits`); a success deletes the key's."""
+
+    __tablename__ = "login_attempts"
+
+    id: Mapped[int] = mapped_column(primary_key=True)
+    address: Mapped[str] = mapped_column(String(100), index=True)
+    username: Mapped[str] = mapped_column(String(80))
+    started_at: Mapped[datetime] = mapped_column(index=True)
+
+
 class Study(Base):
     """A study: a name, its versioned protocol, and when it was archived (if it is)."""
 

@@ -5,6 +5,6 @@ study server; :func:`~demoshape.viz.live.start_viz` serves it from the calling p
 """
 
 from demoshape.viz.live import VizHandle, start_viz
-from demoshape.viz.process import VizProcess, start_viz_process
+from demoshape.viz.process import VizAddress, VizProcess, start_viz_process
 
-__all__ = ["VizHandle", "VizProcess", "start_viz", "start_viz_process"]
+__all__ = ["VizAddress", "VizHandle", "VizProcess", "start_viz", "start_viz_process"]

@@ -18,6 +18,7 @@ import os
 import secrets
 import signal
 import threading
+from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from pathlib import Path
 
@@ -26,6 +27,15 @@ START_TIMEOUT_S = 60.0
 _PARENT_CHECK_S = 0.5
 HOST = "127.0.0.1"
 """The page's process listens on loopback only; the study server is its one client."""
+
+
+@dataclass(frozen=True)
+class VizAddress:
+    """Where the page's process listens and the secret it wants: all a proxy needs to reach
+    it, from the server's process or from any of its workers."""
+
+    url: str
+    secret: str
 
 
 class VizProcess:
@@ -66,6 +76,11 @@ class VizProcess:
     def url(self) -> str:
         """The page's loopback address (it answers only requests carrying :attr:`secret`)."""
         return f"http://{HOST}:{self.port}"
+
+    @property
+    def address(self) -> VizAddress:
+        """The page's address and secret, for the proxies that reach it."""
+        return VizAddress(self.url, self.secret)
 
     def stop(self) -> None:
         """End the page's process (SIGTERM, then SIGKILL after 5 s)."""

@@ -5,16 +5,17 @@ from __future__ import annotations
 import gc
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from dataclasses import dataclass
 
 from fastapi import FastAPI
 from starlette.concurrency import run_in_threadpool
 
 from demoshape.services import robot_station
-from demoshape.services.context import context_for
+from demoshape.services.context import ServiceContext, context_for
 from demoshape.services.health import HealthChecks
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
-from demoshape.viz import start_viz_process
+from demoshape.viz import VizAddress, VizProcess, start_viz_process
 from demoshape.web import api_docs, favicon, pages, problems, request_log, viz_proxy
 from demoshape.web.body_limit import BodyLimit
 from demoshape.web.openapi_problems import ApiApp
@@ -68,30 +69,49 @@ def announce(report: StartupReport) -> None:
         )
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
-    """The app on ``settings`` (default: from the environment); start-up migrates the DB."""
+@dataclass(frozen=True)
+class WorkerOf:
+    """The app is one of several worker processes: the server's parent process did the
+    start-up (migrations, the admin, the planners) and runs the 3D page at ``viz`` (None:
+    off); a worker attaches no robot and runs no checkpointer."""
+
+    viz: VizAddress | None
+
+
+async def _start_up(app: FastAPI, settings: Settings, context: ServiceContext) -> VizProcess | None:
+    """The start-up of the one server process: migrate, make the admin, start the 3D page."""
+    report = await run_in_threadpool(prepare, settings, context)
+    announce(report)
+    viz = None
+    if settings.viz_port:
+        viz = await run_in_threadpool(start_viz_process, settings.database_url, settings.data_dir)
+        print(f"demoshape: 3D page at /viz/ (its process on {viz.url})", flush=True)
+    viz_proxy.start(app, None if viz is None else viz.address)
+    return viz
+
+
+def create_app(settings: Settings | None = None, worker: WorkerOf | None = None) -> FastAPI:
+    """The app on ``settings`` (default: from the environment); start-up migrates the DB,
+    unless the app is a ``worker`` of a server whose parent process did."""
     settings = settings or Settings()
     context = context_for(settings)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        report = await run_in_threadpool(prepare, settings, context)
-        announce(report)
         viz = None
-        if settings.viz_port:
-            viz = await run_in_threadpool(
-                start_viz_process, settings.database_url, settings.data_dir
-            )
-            print(f"demoshape: 3D page at /viz/ (its process on {viz.url})", flush=True)
-        viz_proxy.start(app, viz)
+        if worker is None:
+            viz = await _start_up(app, settings, context)
+        else:
+            viz_proxy.start(app, worker.viz)
         # Everything loaded so far (numpy, scipy, the planners, the ORM) lives as long as the
         # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
         gc.collect()
         gc.freeze()
-        checkpointer = context.wal_checkpointer()
+        checkpointer = context.wal_checkpointer() if worker is None else None
         if checkpointer is not None:
             checkpointer.start()
-        robot_station.attach(context, settings)
+        if worker is None:
+            robot_station.attach(context, settings)
         yield
         await run_in_threadpool(robot_station.detach, context)
         await viz_proxy.stop(app)

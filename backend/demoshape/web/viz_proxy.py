@@ -41,7 +41,7 @@ from starlette.requests import HTTPConnection
 from starlette.websockets import WebSocketDisconnect, WebSocketState
 from websockets.asyncio.client import ClientConnection
 
-from demoshape.viz import VizProcess
+from demoshape.viz import VizAddress
 from demoshape.viz.gate import SECRET_HEADER
 from demoshape.viz.live import FOLLOW_PARAM, FOLLOW_PATH
 from demoshape.web.deps import token_accepted
@@ -73,7 +73,7 @@ _PASSED_ON = frozenset((1000, 1001, 1002, 1003, 1007, 1008, 1009, 1010, 1011))
 router = APIRouter(include_in_schema=False)
 
 
-def start(app: FastAPI, viz: VizProcess | None) -> None:
+def start(app: FastAPI, viz: VizAddress | None) -> None:
     """Proxy ``/viz/`` to ``viz`` (None: the page is off)."""
     app.state.viz = viz
     app.state.viz_client = None
@@ -116,7 +116,7 @@ def _refused() -> HTTPException:
     )
 
 
-async def _upstream(request: Request, viz: VizProcess, path: str, params: Any) -> httpx.Response:
+async def _upstream(request: Request, viz: VizAddress, path: str, params: Any) -> httpx.Response:
     """The page's process's answer to ``GET path?params`` (503 when it does not answer)."""
     client: httpx.AsyncClient = request.app.state.viz_client
     try:
@@ -130,7 +130,7 @@ async def _upstream(request: Request, viz: VizProcess, path: str, params: Any) -
 @router.post("/viz/follow", status_code=204)
 async def viz_follow(request: Request, participant: int) -> Response:
     """Make the 3D page follow ``participant`` (404: unknown; 503: the page is off)."""
-    viz: VizProcess | None = request.app.state.viz
+    viz: VizAddress | None = request.app.state.viz
     if viz is None:
         raise HTTPException(503, "the 3D view is off")
     if not await _admitted(request):
@@ -146,7 +146,7 @@ async def viz_follow(request: Request, participant: int) -> Response:
 @router.get("/viz/{path:path}")
 async def viz_files(request: Request, path: str) -> Response:
     """viser's client files, for a signed-in experimenter (503 when the page is off)."""
-    viz: VizProcess | None = request.app.state.viz
+    viz: VizAddress | None = request.app.state.viz
     if viz is None:
         return HTMLResponse(_VIZ_OFF, status_code=503, headers={"Cache-Control": "no-store"})
     if not await _admitted(request):
@@ -165,7 +165,7 @@ async def viz_files(request: Request, path: str) -> Response:
 @router.websocket("/viz/{path:path}")
 async def viz_socket(websocket: WebSocket, path: str = "") -> None:
     """viser's WebSocket, for a signed-in experimenter's page of this origin."""
-    viz: VizProcess | None = websocket.app.state.viz
+    viz: VizAddress | None = websocket.app.state.viz
     origin = websocket.headers.get("origin")
     if viz is None or (origin is not None and origin != _own_origin(websocket)):
         await websocket.close(_REFUSED)

@@ -1,0 +1,198 @@
+"""``serve --workers 2`` on PostgreSQL: what must hold across the worker processes.
+
+A request is sent to one chosen worker by stopping the others (SIGSTOP) while its connection
+is opened: only a running process can accept it, and a connection stays with the process that
+accepted it. The last test SIGKILLs the server's parent process and waits for every worker,
+and the 3D page's process, to go.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import time
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
+from functools import partial
+from pathlib import Path
+
+import httpx
+import pytest
+
+from cli_runner import run
+from databases import fresh_database
+from demoshape.client import ApiClient, connect
+from web.conftest import TOKEN
+from web.server import Server, race
+
+PASSWORD = "correct horse battery"
+DEADLINE_S = 60.0
+
+
+@pytest.fixture(scope="module")
+def server(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[Server]:
+    """A server of 2 workers on a fresh PostgreSQL database, with the 3D page on."""
+    root = tmp_path_factory.mktemp("workers")
+    with fresh_database("postgresql", root, request) as url:
+        running = Server(root, url, viz_port=1, workers=2)
+        running.start(timeout=300.0)
+        assert len(running.worker_pids()) == 2
+        yield running
+        running.stop()
+
+
+def _client_port(response: httpx.Response) -> int:
+    """The local port of the connection ``response`` came on."""
+    stream = response.extensions["network_stream"]
+    return int(stream.get_extra_info("client_addr")[1])
+
+
+@contextmanager
+def _pinned(
+    server: Server, index: int, token: str | None = TOKEN
+) -> Iterator[tuple[ApiClient, int]]:
+    """A client whose connection worker ``index`` accepted, and that connection's port."""
+    others = [pid for k, pid in enumerate(server.worker_pids()) if k != index]
+    with connect(server.url, token, timeout_s=DEADLINE_S) as api:
+        for pid in others:
+            os.kill(pid, signal.SIGSTOP)
+        try:
+            port = _client_port(api.raw.health())
+        finally:
+            for pid in others:
+                os.kill(pid, signal.SIGCONT)
+        yield api, port
+
+
+def _on(port: int, response: httpx.Response) -> httpx.Response:
+    """``response``, checked to have come on the pinned connection ``port``."""
+    assert _client_port(response) == port, "the connection moved to another worker"
+    return response
+
+
+def _wait_until(condition: Callable[[], bool], what: str) -> None:
+    deadline = time.monotonic() + DEADLINE_S
+    while not condition():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.05)
+
+
+def test_a_write_in_one_worker_is_read_in_the_other(server: Server) -> None:
+    with _pinned(server, 0) as (first, at_first), _pinned(server, 1) as (second, at_second):
+        study = _on(at_first, first.raw.create_study("paper-ballthrow"))
+        enrolled = _on(at_first, first.raw.enrol(study.json()["id"]))
+        pid = enrolled.json()["id"]
+        for api, port in ((first, at_first), (second, at_second)):  # each caches the session
+            assert _on(port, api.raw.demonstrations(pid)).json() == []
+            before = _on(port, api.raw.session(pid)).headers["ETag"]
+        stored = _on(at_second, second.raw.submit_demonstration(pid, {"landing_distance_m": 0.7}))
+        assert stored.status_code == 201, stored.text
+        seen = _on(at_first, first.raw.session(pid))
+        assert seen.headers["ETag"] == stored.headers["ETag"] != before
+        listed = _on(at_first, first.raw.demonstrations(pid)).json()
+        assert [d["landing_distance_m"] for d in listed] == [0.7]
+
+
+def test_the_same_key_sent_to_both_workers_is_one_throw(server: Server) -> None:
+    with _pinned(server, 0) as (first, at_first), _pinned(server, 1) as (second, at_second):
+        study = _on(at_first, first.raw.create_study("paper-ballthrow"))
+        pid = _on(at_first, first.raw.enrol(study.json()["id"])).json()["id"]
+        for round_ in range(4):
+            body = {"landing_distance_m": 0.5 + 0.1 * round_}
+            send = [
+                partial(api.raw.submit_demonstration, pid, body, idempotency_key=f"k{round_}")
+                for api in (first, second)
+            ]
+            responses = race(send)
+            for port, response in zip((at_first, at_second), responses, strict=True):
+                assert _on(port, response).status_code == 201, response.text
+            replayed = [r.headers.get("Idempotent-Replayed") for r in responses]
+            assert sorted(replayed, key=str) == [None, "true"], replayed
+        listed = _on(at_second, second.raw.demonstrations(pid)).json()
+        assert len(listed) == 4
+
+
+def test_the_login_limit_counts_the_attempts_of_every_worker(server: Server) -> None:
+    with _pinned(server, 0, None) as (first, at_first), _pinned(server, 1, None) as (second, at_2):
+        for attempt in range(5):
+            api, port = (first, at_first) if attempt % 2 else (second, at_2)
+            wrong = _on(port, api.raw.login("admin", f"wrong password {attempt}"))
+            assert wrong.status_code == 401, wrong.text
+        for api, port in ((first, at_first), (second, at_2)):
+            refused = _on(port, api.raw.login("admin", PASSWORD))
+            assert refused.status_code == 429, refused.text
+            assert 1 <= int(refused.headers["Retry-After"]) <= 30
+
+
+def test_a_token_revoked_or_expired_in_one_worker_is_refused_by_the_other(
+    server: Server,
+) -> None:
+    with _pinned(server, 0) as (first, at_first):
+        issued = _on(at_first, first.raw.create_token("two workers")).json()
+        short = _on(at_first, first.raw.create_token("short", expires_in_s=3)).json()
+    with ExitStack() as stack:
+        by_second, at_second = stack.enter_context(_pinned(server, 1, issued["token"]))
+        assert _on(at_second, by_second.raw.tokens()).status_code == 200
+        with _pinned(server, 0, issued["token"]) as (by_first, at_first):
+            assert _on(at_first, by_first.raw.logout()).status_code == 204
+        assert _on(at_second, by_second.raw.tokens()).status_code == 401
+        expiring, at_expiring = stack.enter_context(_pinned(server, 1, short["token"]))
+        _wait_until(
+            lambda: _on(at_expiring, expiring.raw.tokens()).status_code == 401,
+            "the expired token is still accepted",
+        )
+
+
+def test_every_worker_reaches_the_one_3d_page(server: Server) -> None:
+    log = (server.root / "server.log").read_text()
+    assert log.count("its process on http://") == 1, log
+    for index in range(2):
+        with _pinned(server, index) as (api, port):
+            page = _on(port, api.http.get("/viz/", headers={"Accept": "text/html"}))
+            assert page.status_code == 200, page.text
+            assert page.headers["Content-Security-Policy"].startswith("default-src 'self'")
+
+
+def _gone(pid: int) -> bool:
+    """Whether process ``pid`` has exited (a zombie nobody reaped has)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] == "Z"
+    except (FileNotFoundError, ProcessLookupError):
+        return True
+
+
+def _listening(port: int) -> bool:
+    with socket.socket() as probe:
+        return probe.connect_ex(("127.0.0.1", port)) == 0
+
+
+def test_the_workers_and_the_3d_page_die_with_a_killed_parent(server: Server) -> None:
+    workers, viz_port = server.worker_pids(), server.viz_process_port()
+    assert not any(_gone(pid) for pid in workers)
+    server.kill()
+    for pid in workers:
+        _wait_until(lambda pid=pid: _gone(pid), f"worker {pid} outlived its parent")
+    _wait_until(lambda: not _listening(viz_port), "the 3D page outlived the server")
+
+
+def test_several_workers_need_postgresql(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'demoshape.db'}")
+    code, _, stderr = run("serve", "--workers", "2")
+    assert code == 2
+    assert stderr.strip().splitlines() == [
+        "error: --workers above 1 needs PostgreSQL: DATABASE_URL names a SQLite database"
+    ]
+    assert not (tmp_path / "demoshape.db").exists()
+
+
+def test_several_workers_refuse_a_robot(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("DATABASE_URL", "postgresql+psycopg://nobody@127.0.0.1:1/none")
+    monkeypatch.setenv("DEMOSHAPE_ROBOT_URL", "tcp://127.0.0.1:9559")
+    code, _, stderr = run("serve", "--workers", "2")
+    assert code == 2
+    assert len(stderr.strip().splitlines()) == 1
+    assert "DEMOSHAPE_ROBOT_URL" in stderr
+    assert run("serve", "--workers", "0")[0] == 2
