@@ -2,12 +2,15 @@
 
 ``demoshape.web.server.serve`` on a database (by default a fresh SQLite file under the run's
 folder), with its data and its log (``server.log``, one line per request: a file, since nobody
-reads a pipe while it runs) under that folder, and ``TOKEN`` accepted as an API token.
+reads a pipe while it runs) under that folder, and ``TOKEN`` accepted as an API token. With
+``workers`` above 1 it is ``serve --workers``: the CPU measures then add up the parent and its
+workers (:func:`server_pids`).
 """
 
 from __future__ import annotations
 
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -33,7 +36,7 @@ def free_port() -> int:
 
 @contextmanager
 def running_server(
-    root: Path, database_url: str | None = None, *, viz: bool = False
+    root: Path, database_url: str | None = None, *, viz: bool = False, workers: int = 1
 ) -> Iterator[tuple[int, subprocess.Popen[bytes]]]:
     """The server's port and process while it runs; stopped (SIGTERM) afterwards.
 
@@ -48,20 +51,22 @@ def running_server(
     }
     if not viz:
         env["DEMOSHAPE_VIZ_PORT"] = "0"
-    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port})"
+    code = f"from demoshape.web.server import serve; serve('127.0.0.1', {port}, workers={workers})"
     log_path = root / "server.log"
     with log_path.open("ab") as log:
         process = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=log, stderr=log)
     try:
-        _wait_until_up(port, process, log_path)
+        _wait_until_up(port, process, log_path, START_TIMEOUT_S * workers)
         yield port, process
     finally:
         process.terminate()
         process.wait(timeout=30)
 
 
-def _wait_until_up(port: int, process: subprocess.Popen[bytes], log: Path) -> None:
-    deadline = time.monotonic() + START_TIMEOUT_S
+def _wait_until_up(
+    port: int, process: subprocess.Popen[bytes], log: Path, timeout_s: float
+) -> None:
+    deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if process.poll() is not None:
             break
@@ -74,18 +79,28 @@ def _wait_until_up(port: int, process: subprocess.Popen[bytes], log: Path) -> No
     raise SystemExit(f"the server did not start:\n{log.read_text()[-2000:]}")
 
 
-def cpu_seconds(pid: int) -> float:
-    """CPU seconds (user and system) process ``pid`` has used."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+def server_pids(root: Path, pid: int) -> list[int]:
+    """The server's process ``pid`` and the workers its log (under ``root``) names."""
+    log = (root / "server.log").read_text(errors="replace")
+    return [pid, *(int(p) for p in re.findall(r"worker \d+ of \d+ \(pid (\d+)\)", log))]
 
 
-def run_queue_seconds(pid: int) -> float:
-    """Time the server's threads spent runnable but waiting for a CPU (Linux schedstat)."""
+def cpu_seconds(pids: list[int]) -> float:
+    """CPU seconds (user and system) processes ``pids`` have used."""
+    ticks = 0
+    for pid in pids:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        ticks += int(fields[11]) + int(fields[12])
+    return ticks / os.sysconf("SC_CLK_TCK")
+
+
+def run_queue_seconds(pids: list[int]) -> float:
+    """Time the processes' threads spent runnable but waiting for a CPU (Linux schedstat)."""
     total = 0
-    for task in Path(f"/proc/{pid}/task").iterdir():
-        try:
-            total += int((task / "schedstat").read_text().split()[1])
-        except (FileNotFoundError, IndexError, ValueError):
-            continue  # a thread that ended, or no schedstat on this kernel
+    for pid in pids:
+        for task in Path(f"/proc/{pid}/task").iterdir():
+            try:
+                total += int((task / "schedstat").read_text().split()[1])
+            except (FileNotFoundError, IndexError, ValueError):
+                continue  # a thread that ended, or no schedstat on this kernel
     return total / 1e9

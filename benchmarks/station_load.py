@@ -1,14 +1,15 @@
 """A multi-station lab under load: 8 stations x 12 demonstrations, on SQLite or PostgreSQL.
 
-Starts the real server (``demoshape.web.server.serve``, uvicorn, one process, the 3D page as
-``--viz`` says, off by default) in a child process on a fresh database, creates one ``paper-
-ballthrow`` study and enrols one participant per station. Each station is a thread with its own
-keep-alive HTTP/1.1 connection (stdlib client) that runs its participant through the first task's
-familiarisation (throws until 3 valid in a row) and the first 12-demonstration block (natural or
-active, as counterbalancing gives it), the way the station's operator would: every throw is one
-``POST /api/participants/{id}/demonstrations`` with the landing distance and the throw's 30 x 6
-joint and hand trajectories, and the response carries the next instruction. Every submission's
-round trip is timed (familiarisation and block, invalid throws included).
+Starts the real server (``demoshape.web.server.serve``, uvicorn, one process or ``--workers``
+worker processes, the 3D page as ``--viz`` says, off by default) in a child process on a fresh
+database, creates one ``paper-ballthrow`` study and enrols one participant per station. Each
+station is a thread with its own keep-alive HTTP/1.1 connection (stdlib client) that runs its
+participant through the first task's familiarisation (throws until 3 valid in a row) and the
+first 12-demonstration block (natural or active, as counterbalancing gives it), the way the
+station's operator would: every throw is one ``POST /api/participants/{id}/demonstrations`` with
+the landing distance and the throw's 30 x 6 joint and hand trajectories, and the response
+carries the next instruction. Every submission's round trip is timed (familiarisation and block,
+invalid throws included).
 
 Pacing: ``--pace-s`` is the mean time between a station's throws (each pause uniform in
 [0.5, 1.5] x that, and the stations start at random offsets within one pause), like stations
@@ -26,12 +27,16 @@ The 3D page (``--viz off,closed,open``, comma-separated, alternating within each
 databases; default ``off``): ``off`` runs the server with ``DEMOSHAPE_VIZ_PORT=0``, ``closed``
 with the page's process running and no page open, ``open`` with one page connected through
 ``/viz/`` for the whole run (``viz_page.OpenPage``: viser's WebSocket as the browser opens it,
-every frame read). The last lines are a table of all runs pooled (nearest-rank p99).
+every frame read). ``--workers 1,2`` alternates 1 and 2 worker processes within each run
+(above 1 on PostgreSQL only; SQLite runs with 1). After each run every station's throws are
+counted in the database: a run whose stored throws differ from its submissions fails. The
+last lines are a table of all runs pooled (nearest-rank p99) with the throughput.
 
     .venv/bin/python benchmarks/station_load.py                            # SQLite, both pacings
     .venv/bin/python benchmarks/station_load.py --databases sqlite,postgres --runs 3
     .venv/bin/python benchmarks/station_load.py --database-url URL --pace back-to-back --json
     .venv/bin/python benchmarks/station_load.py --pace station --viz off,closed,open --runs 2
+    .venv/bin/python benchmarks/station_load.py --databases postgres --workers 1,2 --stations 64
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ from typing import Any
 
 from demoshape.client import connect, paths
 from pg_cluster import fresh_database, postgres_cluster
-from serving import TOKEN, cpu_seconds, run_queue_seconds, running_server
+from serving import TOKEN, cpu_seconds, run_queue_seconds, running_server, server_pids
 from station_report import describe, render
 from viz_page import OpenPage
 
@@ -172,19 +177,24 @@ def one_run(
     trajectories: bool,
     seed: int,
     viz: str = "off",
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Start a server on ``database_url``, run the stations, return the measurements.
 
     ``viz``: the 3D page ``off``, on and ``closed``, or ``open`` (one page connected all along).
     """
-    with running_server(root, database_url, viz=viz != "off") as (port, process):
-        with connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
-            study = admin.create_study("paper-ballthrow")
-            people = [admin.enrol(study["id"]) for _ in range(stations)]
+    serving = running_server(root, database_url, viz=viz != "off", workers=workers)
+    with serving as (port, process), connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
+        study = admin.create_study("paper-ballthrow")
+        people = [admin.enrol(study["id"]) for _ in range(stations)]
+        pids = server_pids(root, process.pid)
         with OpenPage(port) if viz == "open" else nullcontext() as page:
-            measured = _stations(port, process.pid, people, pace_s, trajectories, seed)
+            measured = _stations(port, pids, people, pace_s, trajectories, seed)
         if page is not None:
             measured |= {"viz_frames": page.frames, "viz_bytes": page.bytes}
+        stored = sum(len(admin.demonstrations(p["id"])) for p in people)
+        if "error" not in measured and stored != measured["submissions"]:
+            measured["error"] = f"{stored} throws stored for {measured['submissions']} submitted"
     if "error" in measured:
         log = (root / "server.log").read_text(errors="replace")
         raise SystemExit(
@@ -195,7 +205,7 @@ def one_run(
 
 def _stations(
     port: int,
-    server_pid: int,
+    server: list[int],
     people: list[dict[str, Any]],
     pace_s: float,
     trajectories: bool,
@@ -220,13 +230,13 @@ def _stations(
     for thread in threads:
         thread.start()
     barrier.wait()
-    cpu_before, waited_before = cpu_seconds(server_pid), run_queue_seconds(server_pid)
+    cpu_before, waited_before = cpu_seconds(server), run_queue_seconds(server)
     started = time.perf_counter()
     for thread in threads:
         thread.join()
     wall = time.perf_counter() - started
-    cpu = cpu_seconds(server_pid) - cpu_before
-    waited = run_queue_seconds(server_pid) - waited_before
+    cpu = cpu_seconds(server) - cpu_before
+    waited = run_queue_seconds(server) - waited_before
     if errors:
         return {"error": errors[0]}
     done = [r for r in results if r is not None]
@@ -273,6 +283,9 @@ def main() -> None:
         default="off",
         help="comma-separated: off, closed (the page's process on), open (a page through /viz/)",
     )
+    parser.add_argument(
+        "--workers", default="1", help="comma-separated server processes, e.g. 1,2 (default 1)"
+    )
     args = parser.parse_args()
     vizs = [mode.strip() for mode in args.viz.split(",") if mode.strip()]
     if not vizs or set(vizs) - {"off", "closed", "open"}:
@@ -282,6 +295,16 @@ def main() -> None:
         parser.error("--databases takes sqlite and/or postgres")
     if args.database_url and "postgres" not in databases:
         databases = ["postgres"]
+    try:
+        counts = sorted({int(count) for count in args.workers.split(",") if count.strip()})
+    except ValueError:
+        parser.error("--workers takes whole numbers, e.g. 1,2")
+    if not counts or counts[0] < 1:
+        parser.error("--workers takes whole numbers from 1, e.g. 1,2")
+    # Several workers serve PostgreSQL only: SQLite runs with one.
+    settings = [
+        (d, v, w) for d in databases for v in vizs for w in counts if w == 1 or d == "postgres"
+    ]
     paces = {"station": [args.pace_s], "back-to-back": [0.0], "both": [args.pace_s, 0.0]}
     needs_cluster = "postgres" in databases and not args.database_url
     runs: list[dict[str, Any]] = []
@@ -291,10 +314,10 @@ def main() -> None:
     ):
         for pace_s in paces[args.pace]:
             for run in range(args.runs):
-                # Alternating databases within a run (same seed, so the same throws) keeps a
+                # Alternating settings within a run (same seed, so the same throws) keeps a
                 # change in the machine's load from favouring one of them.
-                for database, viz in ((d, v) for d in databases for v in vizs):
-                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}-viz-{viz}")
+                for database, viz, workers in settings:
+                    root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}-viz-{viz}-w{workers}")
                     root.mkdir()
                     fresh = (
                         fresh_database(postgres)
@@ -303,38 +326,63 @@ def main() -> None:
                     )
                     with fresh as url:
                         assert url is not None
-                        trajectories = not args.no_trajectory
                         result = one_run(
-                            url, root, args.stations, pace_s, trajectories, seed=run, viz=viz
+                            url,
+                            root,
+                            args.stations,
+                            pace_s,
+                            not args.no_trajectory,
+                            seed=run,
+                            viz=viz,
+                            workers=workers,
                         )
-                    line = describe(database, args.stations, pace_s, result) | {"viz": viz}
+                    line = describe(database, args.stations, pace_s, result)
+                    line |= {"viz": viz, "workers": workers}
                     runs.append(line | {"timings_ms": [round(t, 3) for t in result["timings"]]})
                     if not args.json:
                         print(render(line), flush=True)
-    pooled = []
-    for pace_s in paces[args.pace]:
-        for database, viz in ((d, v) for d in databases for v in vizs):
-            timings = [
-                t
-                for line in runs
-                if (line["database"], line["pace_s"], line["viz"]) == (database, pace_s, viz)
-                for t in line["timings_ms"]
-            ]
-            total = {"timings": timings, "submissions": len(timings)}
-            described = describe(database, args.stations, pace_s, total)
-            pooled.append(described | {"runs": args.runs, "viz": viz})
+    pooled = [
+        _pooled(runs, pace_s, setting, args) for pace_s in paces[args.pace] for setting in settings
+    ]
     if args.json:
         print(json.dumps({"runs": runs, "pooled": pooled}, indent=2))
         return
-    print("\n| database | pacing | 3D page | runs | submissions | p50 | p99 | max |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(
+        "\n| database | workers | pacing | 3D page | runs | submissions | throughput "
+        "| p50 | p99 | max |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for line in pooled:
         pace = "back to back" if line["pace_s"] == 0 else f"a throw every {line['pace_s']:g} s"
         page = {"off": "off", "closed": "on, closed", "open": "open via /viz/"}[line["viz"]]
         print(
-            f"| {line['database']} | {pace} | {page} | {line['runs']} | {line['submissions']} | "
+            f"| {line['database']} | {line['workers']} | {pace} | {page} | {line['runs']} | "
+            f"{line['submissions']} | {line['throughput_per_s']:.1f}/s | "
             f"{line['p50_ms']:.1f} ms | {line['p99_ms']:.1f} ms | {line['max_ms']:.1f} ms |"
         )
+
+
+def _pooled(
+    runs: list[dict[str, Any]], pace_s: float, setting: tuple[str, str, int], args: Any
+) -> dict[str, Any]:
+    """The runs of one pacing and setting (database, 3D page, workers) pooled."""
+    database, viz, workers = setting
+    mine = [
+        line
+        for line in runs
+        if (line["database"], line["pace_s"], line["viz"], line["workers"])
+        == (database, pace_s, viz, workers)
+    ]
+    timings = [t for line in mine for t in line["timings_ms"]]
+    total = {"timings": timings, "submissions": len(timings)}
+    described = describe(database, args.stations, pace_s, total)
+    wall = sum(line["wall_s"] for line in mine)
+    return described | {
+        "runs": args.runs,
+        "viz": viz,
+        "workers": workers,
+        "throughput_per_s": len(timings) / wall,
+    }
 
 
 @contextmanager

@@ -42,6 +42,8 @@ def describe(database: str, stations: int, pace_s: float, result: dict[str, Any]
     ):
         if key in result:
             line[key] = result[key]
+    if "wall_s" in result:
+        line["throughput_per_s"] = result["submissions"] / result["wall_s"]
     if "server_cpu_s" in result:
         # Per submission when back to back; paced, idle time's background work is in it too.
         line["server_cpu_ms_per_submission"] = 1000 * result["server_cpu_s"] / result["submissions"]
@@ -57,12 +59,15 @@ def render(line: dict[str, Any]) -> str:
     pace = "back-to-back" if line["pace_s"] == 0 else f"pace={line['pace_s']:g}s"
     if "viz" in line:
         pace += f" viz={line['viz']}"
+    if "workers" in line:
+        pace += f" workers={line['workers']}"
     text = (
         f"{line['database']} stations={line['stations']} {pace} submissions={line['submissions']} "
     )
     text += (
         f"(familiarisation {line['familiarisation_submissions']}, first blocks "
         f"{line['first_blocks']}, reconnects {line['reconnects']}) wall={line['wall_s']:.1f}s "
+        f"throughput={line['throughput_per_s']:.1f}/s "
         f"server-cpu={line['server_cpu_ms_per_submission']:.1f}ms/submission "
         f"({line['server_cpu_percent']:.0f}% of a core) "
         f"waiting-for-cpu={line['server_run_queue_ms_per_submission']:.1f}ms/submission "
