@@ -7,6 +7,12 @@ a submission only the row's lock version. With them the cache keeps the session 
 them when that does not depend on the time, so a request at the same version derives nothing.
 Cached objects are never modified: a write appends to a copy of the lists and replaces the
 participant by a copy at its new lock version.
+
+With several server processes (``serve --workers``) each keeps its own cache, validated the
+same way, so a write in one is seen by the next read in any other; nothing is broadcast. The
+price: every request reads the participant's row, and a process whose entry another process
+made stale reads the whole session again on its next request there (a station's requests land
+on whichever worker accepted its connection).
 """
 
 from __future__ import annotations
