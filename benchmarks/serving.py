@@ -56,7 +56,8 @@ def running_server(
     with log_path.open("ab") as log:
         process = subprocess.Popen([sys.executable, "-c", code], env=env, stdout=log, stderr=log)
     try:
-        _wait_until_up(port, process, log_path, START_TIMEOUT_S * workers)
+        # Each worker imports the app itself: on a loaded machine that takes minutes.
+        _wait_until_up(port, process, log_path, START_TIMEOUT_S * (1 + 2 * (workers - 1)))
         yield port, process
     finally:
         process.terminate()

@@ -62,13 +62,15 @@ class Server:
         )
         self.process: subprocess.Popen[bytes] | None = None
 
-    def start(self, timeout: float = 120.0) -> None:
+    def start(self, timeout: float | None = None) -> None:
         """Start the server and wait until its health check answers 200.
 
         A start takes 7-13 s on a 2-core machine under a load of 5 (the imports of torch and
-        pybullet dominate); the bound leaves room for a loaded CI run, and a server that
-        exits is reported at once.
+        pybullet dominate); the bound (120 s, and 240 s more for each further worker, which
+        imports the app itself) leaves room for a loaded CI run, and a server that exits is
+        reported at once.
         """
+        timeout = 120.0 * (2 * self.workers - 1) if timeout is None else timeout
         env = (
             os.environ
             | {
@@ -144,7 +146,7 @@ def server_on_each_backend(
     workers = int(count or 1)
     with fresh_database(backend, root, request) as url:
         running = Server(root, url, workers=workers)
-        running.start(timeout=120.0 * workers)  # each worker imports the app itself
+        running.start()
         yield running
         running.stop()
 

@@ -38,7 +38,7 @@ def server(
     root = tmp_path_factory.mktemp("workers")
     with fresh_database("postgresql", root, request) as url:
         running = Server(root, url, viz_port=1, workers=2)
-        running.start(timeout=300.0)
+        running.start()
         assert len(running.worker_pids()) == 2
         yield running
         running.stop()
