@@ -5,7 +5,7 @@ trial order; each trial its place in that order, the trajectory played and the l
 experimenter typed (or that the throw was skipped), so an interrupted evaluation resumes.
 
 Revision ID: 0010
-Revises: 0008
+Revises: 0009
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from alembic import op
 from demoshape.store.types import UTCDateTime
 
 revision = "0010"
-down_revision = "0008"
+down_revision = "0009"
 branch_labels = None
 depends_on = None
 
