@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from demoshape.client import connect
+from demoshape.sim.study_runner import create_study
 from web.conftest import TOKEN
 from web.server import Server
 
@@ -28,10 +30,19 @@ CHECKS = (
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[Server]:
-    """A real server on a fresh SQLite database."""
+    """A real server on a fresh SQLite database whose presets' planners are ready.
+
+    A preset over two features answers its first creation with a documented 503 and
+    Retry-After while its policy is solved in the background; a server that has made one
+    study of it answers at once (the policy is cached), as a station's server does after its
+    first day; the check that no answer is a server error then judges the server's failures,
+    not that one deliberate answer.
+    """
     running = Server(tmp_path)
     running.start(timeout=60)
     try:
+        with connect(running.url, TOKEN) as api:
+            create_study(api, "paper-ballthrow-2d")
         yield running
     finally:
         running.stop()
