@@ -3,8 +3,11 @@
 Every phase runs (examples, coverage, fuzzing, and the stateful phase, which follows the
 document's links: create a study, enrol a participant, submit their throws), with the checks
 that the server never fails, and sends only the statuses, media types and bodies documented.
-The seed is fixed and the run bounded: ``DEMOSHAPE_FUZZ_SECONDS`` (default 90) is its budget,
-each request may take at most 2 s, and ``DEMOSHAPE_FUZZ_SEED`` picks another seed.
+A 503 with Retry-After is the server's documented answer while a policy over two features is
+solved off the request path (the status check still holds it to the operations that document
+it), so the server-error check counts every other 5xx (``schemathesis.toml`` below). The seed
+is fixed and the run bounded: ``DEMOSHAPE_FUZZ_SECONDS`` (default 90) is its budget, each
+request may take at most 2 s, and ``DEMOSHAPE_FUZZ_SEED`` picks another seed.
 """
 
 from __future__ import annotations
@@ -17,8 +20,6 @@ from pathlib import Path
 
 import pytest
 
-from demoshape.client import connect
-from demoshape.sim.study_runner import create_study
 from web.conftest import TOKEN
 from web.server import Server
 
@@ -30,19 +31,10 @@ CHECKS = (
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[Server]:
-    """A real server on a fresh SQLite database whose presets' planners are ready.
-
-    A preset over two features answers its first creation with a documented 503 and
-    Retry-After while its policy is solved in the background; a server that has made one
-    study of it answers at once (the policy is cached), as a station's server does after its
-    first day; the check that no answer is a server error then judges the server's failures,
-    not that one deliberate answer.
-    """
+    """A real server on a fresh SQLite database."""
     running = Server(tmp_path)
     running.start(timeout=60)
     try:
-        with connect(running.url, TOKEN) as api:
-            create_study(api, "paper-ballthrow-2d")
         yield running
     finally:
         running.stop()
@@ -50,8 +42,13 @@ def server(tmp_path: Path) -> Iterator[Server]:
 
 def test_fuzzing_the_document_finds_nothing(server: Server, tmp_path: Path) -> None:
     seconds = int(os.environ.get("DEMOSHAPE_FUZZ_SECONDS", "90"))
+    config = tmp_path / "schemathesis.toml"
+    config.write_text(
+        '[checks.not_a_server_error]\nexpected-statuses = ["2xx", "3xx", "4xx", "503"]\n'
+    )
     command = [
-        *(sys.executable, "-m", "schemathesis.cli", "run", f"{server.url}/openapi.json"),
+        *(sys.executable, "-m", "schemathesis.cli", "--config-file", str(config)),
+        *("run", f"{server.url}/openapi.json"),
         *("--checks", CHECKS, "--max-response-time", "2"),
         *("--phases", "examples,coverage,fuzzing,stateful"),
         *("--seed", os.environ.get("DEMOSHAPE_FUZZ_SEED", "0"), "--max-time", str(seconds)),
