@@ -85,9 +85,14 @@ def _work(sock: socket.socket, plan: WorkerPlan) -> None:
 
 
 def listening_socket(host: str, port: int) -> socket.socket:
-    """A TCP socket bound to ``host:port`` and listening, which child processes can inherit."""
+    """A TCP socket bound to ``host:port`` and listening, which child processes can inherit.
+
+    Made with the protocol named (``IPPROTO_TCP``): asyncio sets ``TCP_NODELAY`` on the
+    connections a socket accepts only when its protocol says TCP, and without it a response
+    written in two parts waited for the client's delayed ACK (about 40 ms a request).
+    """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
-    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     try:
         sock.bind((host, port))
