@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import socket
+from concurrent.futures import ThreadPoolExecutor
 
 from demoshape.web.workers import listening_socket
 
@@ -30,5 +31,10 @@ async def _accepted_nodelay(sock: socket.socket) -> int:
 
 def test_connections_accepted_on_the_shared_socket_send_without_delay() -> None:
     """Nagle's algorithm off (TCP_NODELAY) on what the workers accept, as on uvicorn's own
-    socket: with it on, each two-part response waited for the client's delayed ACK."""
-    assert asyncio.run(_accepted_nodelay(listening_socket("127.0.0.1", 0))) != 0
+    socket: with it on, each two-part response waited for the client's delayed ACK.
+
+    The probe's event loop runs in a thread of its own: a browser test's sync Playwright may
+    hold a running loop in this one."""
+    sock = listening_socket("127.0.0.1", 0)
+    with ThreadPoolExecutor(1) as thread:
+        assert thread.submit(asyncio.run, _accepted_nodelay(sock)).result(30) != 0

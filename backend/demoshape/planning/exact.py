@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from demoshape.planning.files import write_atomically
 from demoshape.planning.induction import Objective, backward_induction
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.states import CountIndex
@@ -93,10 +94,7 @@ class SolvedPolicy:
         packed = _packed(flat) if self.problem.n_bins <= _PACKED_ACTIONS else flat
         buffer = io.BytesIO()
         np.savez(buffer, meta=np.array(json.dumps(meta)), actions=packed)
-        path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_bytes(buffer.getvalue())
-        tmp.replace(path)
+        write_atomically(path, buffer.getvalue())
         return str(meta["checksum"])
 
     @classmethod

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from demoshape.planning.files import write_atomically
 from demoshape.planning.problem import CollectionProblem
 
 FORMAT = "demoshape-ppo-policy/1"
@@ -71,10 +72,7 @@ class PPOModel:
             arrays[f"weight_{i:02d}"], arrays[f"bias_{i:02d}"] = w, b
         buffer = io.BytesIO()
         np.savez_compressed(buffer, meta=np.array(meta), **arrays)  # type: ignore[arg-type]
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_bytes(buffer.getvalue())
-        tmp.replace(path)
+        write_atomically(path, buffer.getvalue(), folder_mode=0o777)
         return checksum
 
     @classmethod
