@@ -31,17 +31,19 @@ def wait_for(condition: Callable[[], bool], timeout_s: float = 10.0) -> float:
 
 class SimulatedRobot:
     """A ``demoshape robot simulate`` process (``--stepped-clock``, or a real clock ``speed``
-    times faster than real time) and a qi session to it."""
+    times faster than real time; the right arm at ``arm_stiffness``) and a qi session to it."""
 
     def __init__(
         self,
         listen: str = "tcp://127.0.0.1:0",
         start_pose: str = "0,0,0",
         speed: float | None = None,
+        arm_stiffness: float = 1.0,
     ) -> None:
         code = "from demoshape.cli import main; main()"
         clock = ["--stepped-clock"] if speed is None else ["--speed", str(speed)]
         arguments = ["robot", "simulate", "--listen", listen, *clock]
+        arguments += ["--arm-stiffness", str(arm_stiffness)]
         self.process = subprocess.Popen(
             [sys.executable, "-c", code, *arguments, "--start-pose", start_pose, "--json"],
             stdout=subprocess.PIPE,

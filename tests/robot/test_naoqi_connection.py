@@ -34,6 +34,28 @@ def test_an_unreachable_robot_is_unavailable() -> None:
         adapter.move_base(0.1)
 
 
+def test_disconnecting_ends_an_attempt_to_reach_a_robot_that_does_not_answer() -> None:
+    with socket.socket() as silent:  # accepts the connection, never speaks qi
+        silent.bind(("127.0.0.1", 0))
+        silent.listen()
+        adapter = NaoqiRobot(f"tcp://127.0.0.1:{silent.getsockname()[1]}", call_timeout_s=60)
+        failure: list[BaseException] = []
+
+        def connect() -> None:
+            try:
+                adapter.connect()
+            except RobotUnavailableError as exc:
+                failure.append(exc)
+
+        attempt = threading.Thread(target=connect, daemon=True)
+        attempt.start()
+        wait_for(lambda: adapter.state == RobotState.CONNECTING)
+        adapter.disconnect()
+        attempt.join(2.0)  # not the 60 s the attempt would otherwise have waited
+        assert not attempt.is_alive() and failure
+        assert adapter.state == RobotState.DISCONNECTED
+
+
 @pytest.mark.parametrize("url", ["http://pepper:9559", "pepper:9559", ""])
 def test_a_url_that_is_not_qi_is_refused(url: str) -> None:
     with pytest.raises(ValueError, match="tcp://"):
@@ -96,6 +118,9 @@ def test_credentials_are_never_shown() -> None:
     for text in (repr(settings), str(settings), repr(adapter), repr(Credentials("nao", "pw-2"))):
         assert "s3cret-pw" not in text and "pw-2" not in text
     assert robot_from_settings(Settings(robot_url="")) is None
+    chosen = robot_from_settings(settings, "tcps://other.local:9503")
+    assert chosen is not None and chosen.url == "tcps://other.local:9503"
+    assert chosen._credentials == Credentials("nao", "s3cret-pw")  # the settings' account
 
 
 def test_qi_prints_nothing_on_stdout() -> None:

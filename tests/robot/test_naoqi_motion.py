@@ -23,7 +23,7 @@ from robot.simulated import SimulatedRobot, wait_for
 @pytest.fixture
 def adapter(robot: SimulatedRobot) -> Iterator[NaoqiRobot]:
     """An adapter connected to the module's robot; its frame starts where the robot stands."""
-    connected = NaoqiRobot(robot.url, limits=TravelLimits(-0.5, 0.5, 0.1), move_timeout_s=20)
+    connected = NaoqiRobot(robot.url, limits=TravelLimits(-0.5, 0.5, -0.1, 0.1), move_timeout_s=20)
     connected.connect()
     yield connected
     connected.disconnect()
@@ -148,3 +148,18 @@ def test_two_moves_at_once_one_is_refused_as_busy(
         workers[1].join(0.01)
     assert sorted(outcomes) == ["busy", "moved"]
     assert adapter.state == RobotState.CONNECTED
+
+
+def test_the_limits_a_move_is_given_let_it_go_sideways_within_them_and_only_there(
+    robot: SimulatedRobot, adapter: NaoqiRobot
+) -> None:
+    sideways = TravelLimits(-0.5, 0.5, y_min=-0.3, y_max=0.2)  # beyond the adapter's own 0.1
+    reached = robot.run_while_advancing(lambda: adapter.move_base(0.1, -0.25, sideways))
+    assert abs(reached.x - 0.1) <= 0.01 and abs(reached.y + 0.25) <= 0.01
+    before = robot.motion.getRobotPosition(True)
+    for y in (0.25, -0.31):
+        with pytest.raises(MoveRefusedError, match="sideways"):
+            adapter.move_base(0.1, y, sideways)
+    assert robot.motion.getRobotPosition(True) == before
+    back = robot.run_while_advancing(lambda: adapter.move_base(0.0, 0.0))
+    assert back.distance_to(0.0, 0.0) <= 0.01

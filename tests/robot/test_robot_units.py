@@ -30,12 +30,18 @@ def test_resampling_keeps_the_ends_and_interpolates_between() -> None:
 
 
 def test_travel_limits() -> None:
-    limits = TravelLimits(-0.5, 0.5, 0.0)
+    limits = TravelLimits(-0.5, 0.5)  # no sideways travel
     limits.check(0.5, 0.0)
     limits.check(-0.5, 0.0)
-    for x, y in ((0.5001, 0.0), (0.0, 0.01), (math.nan, 0.0), (0.0, math.inf)):
+    for x, y in ((0.5001, 0.0), (0.0, 0.01), (0.0, -0.01), (math.nan, 0.0), (0.0, math.inf)):
         with pytest.raises(MoveRefusedError):
             limits.check(x, y)
+    sideways = TravelLimits(-0.5, 0.5, y_min=-0.2, y_max=0.4)
+    sideways.check(0.0, -0.2)
+    sideways.check(0.0, 0.4)
+    for y in (-0.2001, 0.4001):
+        with pytest.raises(MoveRefusedError, match="sideways"):
+            sideways.check(0.0, y)
 
 
 def test_backoff_doubles_up_to_its_ceiling() -> None:

@@ -38,6 +38,16 @@ def robot_simulate(
     start_pose: Annotated[
         str, typer.Option("--start-pose", help="The base's odometry pose at start: x,y,theta.")
     ] = "0,0,0",
+    arm_stiffness: Annotated[
+        float,
+        typer.Option(
+            "--arm-stiffness",
+            min=0.0,
+            max=1.0,
+            help="The right arm's stiffness at start (0: compliant, as an arm a network loss "
+            "left so during a recording; for tests).",
+        ),
+    ] = 1.0,
     as_json: JsonOption = False,
 ) -> None:
     """Serve the simulated Pepper (ALMotion, ALTextToSpeech, ALRobotPosture and the test
@@ -61,4 +71,4 @@ def robot_simulate(
             result = {"listening": url, "clock": clock_kind, "speed": speed}
             emit(result, as_json, lambda r: f"simulated Pepper on {r['listening']}")
 
-        serve(listen, clock, ready, stop, pose)
+        serve(listen, clock, ready, stop, pose, arm_stiffness)

@@ -67,10 +67,12 @@ class MoveFailedError(RobotError):
 
 @dataclass(frozen=True)
 class TravelLimits:
-    """How far the base may be sent, in the adapter's frame (m)."""
+    """How far the base may be sent, in the adapter's frame (m); by default it stays on its
+    x axis (no sideways travel)."""
 
     x_min: float = -0.5
     x_max: float = 0.5
+    y_min: float = 0.0
     y_max: float = 0.0
 
     def check(self, x: float, y: float) -> None:
@@ -81,9 +83,10 @@ class TravelLimits:
             raise MoveRefusedError(
                 f"x = {x:.3f} m is outside [{self.x_min:.3f}, {self.x_max:.3f}] m"
             )
-        if abs(y) > self.y_max:
+        if not self.y_min <= y <= self.y_max:
             raise MoveRefusedError(
-                f"y = {y:.3f} m is beyond the sideways limit of {self.y_max:.3f} m"
+                f"y = {y:.3f} m is outside the sideways limits [{self.y_min:.3f}, "
+                f"{self.y_max:.3f}] m"
             )
 
 
@@ -151,8 +154,11 @@ class Robot(Protocol):
         """The base's pose in the adapter's frame."""
         ...
 
-    def move_base(self, x_offset: float, y_offset: float = 0.0) -> Pose2D:
-        """Move to (x, y) facing +x and wait for arrival; the pose reached."""
+    def move_base(
+        self, x_offset: float, y_offset: float = 0.0, limits: TravelLimits | None = None
+    ) -> Pose2D:
+        """Move to (x, y) facing +x, within ``limits`` (default: the adapter's own), and wait
+        for arrival; the pose reached."""
         ...
 
     def start_recording(self) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from typing import Any
@@ -48,6 +49,7 @@ FRAME_ROBOT = 2
 PLAY_LEAD_S = 1.0
 """Time to reach a played trajectory's first pose from wherever the arm is."""
 _IDLE = (RobotState.CONNECTED,)
+_CONNECT_SLICE_MS = 100
 DEFAULT_LIMITS = TravelLimits()
 DEFAULT_BACKOFF = Backoff()
 
@@ -100,36 +102,49 @@ class NaoqiRobot:
         return self._state
 
     def connect(self) -> None:
-        """Connect; the first connection fixes the frame at the robot's pose.
-
-        Returns at once when connected, or while another thread is connecting.
-        """
+        """Connect; the first connection fixes the frame at the robot's pose. Returns at once
+        when connected or while another thread connects; :meth:`disconnect` ends an attempt."""
         with self._lock:
             if self._state not in (RobotState.DISCONNECTED, RobotState.UNAVAILABLE):
                 return
             self._state = RobotState.CONNECTING
         session = new_session(self._credentials)
         try:
-            session.connect(self.url, _async=True).value(int(self._call_timeout_s * 1000))
+            self._wait_connected(session.connect(self.url, _async=True))
             services = {
                 name: session.service(name)
                 for name in ("ALMotion", "ALTextToSpeech", "ALRobotPosture")
             }
             pose = services["ALMotion"].getRobotPosition(True)
+            with self._lock:
+                if self._state != RobotState.CONNECTING:  # disconnect() came meanwhile
+                    raise RuntimeError("the attempt was ended")
+                self._session, self._services = session, services
+                if self._origin is None:
+                    self._origin = (float(pose[0]), float(pose[1]), float(pose[2]))
+                self._state = RobotState.CONNECTED
         except RuntimeError as exc:
             session.close()
-            self._state = RobotState.UNAVAILABLE
+            with self._lock:
+                if self._state == RobotState.CONNECTING:
+                    self._state = RobotState.UNAVAILABLE
             raise RobotUnavailableError(
                 f"cannot reach the robot at {self.url}: {_message(exc)}"
             ) from None
-        with self._lock:
-            self._session, self._services = session, services
-            if self._origin is None:
-                self._origin = (float(pose[0]), float(pose[1]), float(pose[2]))
-            self._state = RobotState.CONNECTED
         session.disconnected.connect(lambda _reason: self._lost(session))
         if not session.isConnected():  # lost before the signal was connected
             self._lost(session)
+
+    def _wait_connected(self, future: Any) -> None:
+        """Wait for qi's connection in short slices, so that :meth:`disconnect` ends an
+        attempt at once (a robot that does not answer would hold it the whole timeout)."""
+        deadline = time.monotonic() + self._call_timeout_s
+        while future.wait(_CONNECT_SLICE_MS) == qi.FutureState.Running:
+            if self._state != RobotState.CONNECTING:
+                raise RuntimeError("the attempt was ended")
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"no answer within {self._call_timeout_s:g} s")
+        future.value()  # raises the connection's error, if it failed
 
     def reconnect(self, stop: threading.Event, backoff: Backoff = DEFAULT_BACKOFF) -> bool:
         """Try to connect until it works (True) or ``stop`` is set (False), waiting longer
@@ -222,14 +237,17 @@ class NaoqiRobot:
         heading = (theta - otheta + math.pi) % (2 * math.pi) - math.pi
         return Pose2D(c * dx + s * dy, -s * dx + c * dy, heading)
 
-    def move_base(self, x_offset: float, y_offset: float = 0.0) -> Pose2D:
-        """Move to (x, y) of the frame facing +x, within the travel limits; the pose reached.
+    def move_base(
+        self, x_offset: float, y_offset: float = 0.0, limits: TravelLimits | None = None
+    ) -> Pose2D:
+        """Move to (x, y) of the frame facing +x, within ``limits`` (default: the adapter's
+        own, :attr:`limits`); the pose reached.
 
         :class:`MoveRefusedError` (nothing moves) outside the limits; :class:`MoveFailedError`
         when the move times out, is stopped or ends more than 1 cm away. The base is stopped on
         every way out but arrival.
         """
-        self.limits.check(x_offset, y_offset)
+        (limits or self.limits).check(x_offset, y_offset)
         with self._busy(RobotState.MOVING):
             reached: Pose2D | None = None
             try:
@@ -366,12 +384,16 @@ class NaoqiRobot:
                 raise RobotError(f"the robot could not reach the posture {name!r}")
 
 
-def robot_from_settings(settings: Settings, **options: Any) -> NaoqiRobot | None:
-    """The robot ``DEMOSHAPE_ROBOT_URL`` names (None when unset), with
-    ``DEMOSHAPE_ROBOT_USER`` and ``DEMOSHAPE_ROBOT_PASSWORD`` when a user is set."""
-    if not settings.robot_url:
+def robot_from_settings(
+    settings: Settings, url: str | None = None, **options: Any
+) -> NaoqiRobot | None:
+    """The robot at ``url`` (default: ``DEMOSHAPE_ROBOT_URL``; None when neither is set), with
+    ``DEMOSHAPE_ROBOT_USER`` and ``DEMOSHAPE_ROBOT_PASSWORD`` when a user is set (the only
+    source of a robot's credentials)."""
+    url = url or settings.robot_url
+    if not url:
         return None
     credentials = None
     if settings.robot_user:
         credentials = Credentials(settings.robot_user, settings.robot_password.get_secret_value())
-    return NaoqiRobot(settings.robot_url, credentials, **options)
+    return NaoqiRobot(url, credentials, **options)

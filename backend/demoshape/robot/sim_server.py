@@ -44,13 +44,16 @@ def serve(
     ready: Callable[[str], None],
     stop: threading.Event,
     start_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    arm_stiffness: float = 1.0,
 ) -> None:
-    """Listen on ``listen`` (``tcp://HOST:PORT``; port 0: any), call ``ready(url)``, serve.
+    """Listen on ``listen`` (``tcp://HOST:PORT``; port 0: any), call ``ready(url)``, serve
+    the robot standing at ``start_pose``, its right arm at ``arm_stiffness``.
 
     Returns when ``stop`` is set, after closing the session.
     """
     _check_listen_url(listen)
     robot = SimPepper(clock, start_pose)
+    robot.stiffness.update(dict.fromkeys(robot.stiffness, arm_stiffness))
     session = new_session()
     try:
         session.listenStandalone(listen)
