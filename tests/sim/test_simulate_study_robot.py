@@ -19,6 +19,7 @@ from demoshape.cli import app
 from demoshape.client import connect
 from robot.simulated import SimulatedRobot
 from web.conftest import TOKEN
+from web.robot_station import robot_server
 from web.server import Server
 
 pytestmark = pytest.mark.slow
@@ -27,14 +28,8 @@ pytestmark = pytest.mark.slow
 @pytest.fixture
 def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
     """A server with the simulated robot attached."""
-    simulated = SimulatedRobot()
-    server = Server(tmp_path, env={"DEMOSHAPE_ROBOT_URL": simulated.url})
-    try:
-        server.start()
-        yield server, simulated
-    finally:
-        server.stop()
-        simulated.close()
+    with robot_server(tmp_path) as running:
+        yield running
 
 
 def _reduced_study(server: Server) -> int:

@@ -1,15 +1,38 @@
-"""A study server's robot in tests: the simulated Pepper, and waiting on what a session shows."""
+"""A study server's robot in tests: a real server with the simulated Pepper, and waiting on
+what a session shows."""
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from demoshape.client import ApiClient
 from robot.simulated import SimulatedRobot
+from web.server import Server
 
 Body = dict[str, Any]
+
+
+@contextmanager
+def robot_server(
+    root: Path, attached: bool = True, listen: str = "tcp://127.0.0.1:0"
+) -> Iterator[tuple[Server, SimulatedRobot]]:
+    """A real server (files under ``root``) and the simulated Pepper (its own process,
+    stepped clock, listening on ``listen``), attached through ``DEMOSHAPE_ROBOT_URL`` unless
+    not ``attached`` (then the API or the dashboard attaches it); both stopped afterwards."""
+    simulated = SimulatedRobot(listen=listen)
+    try:
+        server = Server(root, env={"DEMOSHAPE_ROBOT_URL": simulated.url} if attached else {})
+        try:
+            server.start()
+            yield server, simulated
+        finally:
+            server.stop()
+    finally:
+        simulated.close()
 
 
 def enrol_active_first(api: ApiClient, study_id: int) -> int:

@@ -85,6 +85,7 @@ def test_each_instruction_moves_the_robot_and_the_throw_says_how_it_got_there(
     arrived = session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
     # The robot's state is read apart from the records: arriving changes no version.
     assert arrived["version"] == moving.json()["version"] == by_hand["version"]
+    assert arrived["robot"]["base_position_y_m"] is None  # one feature: the x is all it shows
     assert api.raw.session(pid).headers["ETag"] == moving.headers["ETag"]
     x, y, _ = simulated.motion.getRobotPosition(True)
     start_x, start_y = START_POSE[:2]

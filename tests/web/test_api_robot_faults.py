@@ -18,7 +18,13 @@ import pytest
 from demoshape.client import ApiClient
 from robot.simulated import SimulatedRobot
 from web.conftest import AUTH
-from web.robot_station import arrived_at_instruction, enrol_active_first, session_when
+from web.robot_station import (
+    arrived_at_instruction,
+    enrol_active_first,
+    robot_server,
+    robot_state,
+    session_when,
+)
 from web.server import Server, free_port
 
 INVALID_M = 5.0
@@ -57,12 +63,8 @@ class Submitter:
 @pytest.fixture
 def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
     """A server with the simulated robot (on a port of its own, to restart it) attached."""
-    simulated = SimulatedRobot(listen=f"tcp://127.0.0.1:{free_port()}")
-    server = Server(tmp_path, env={"DEMOSHAPE_ROBOT_URL": simulated.url})
-    server.start()
-    yield server, simulated
-    server.stop()
-    simulated.close()
+    with robot_server(tmp_path, listen=f"tcp://127.0.0.1:{free_port()}") as running:
+        yield running
 
 
 def test_a_robot_killed_mid_block_and_restarted_loses_nothing(
@@ -117,3 +119,39 @@ def test_a_robot_killed_mid_block_and_restarted_loses_nothing(
         assert before and {d["robot_moved_by"] for d in before} == {"robot"}
         after = submitter.stored_between(arrived, float("inf"))
         assert after and {d["robot_moved_by"] for d in after} == {"robot"}
+
+
+def test_a_robot_killed_during_a_recording_leaves_the_throw_stored_and_saying_why(
+    lab: tuple[Server, SimulatedRobot],
+) -> None:
+    server, simulated = lab
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
+        api = ApiClient(http)
+        study = api.raw.create_study("paper-ballthrow").json()["id"]
+        pid = enrol_active_first(api, study)
+        session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+        assert api.recording(pid, True)["recording"] == "recording"
+
+        simulated.kill()
+
+        lost = session_when(lambda: api.session(pid), robot_state("unavailable"))
+        assert lost["robot"]["recording"] == "lost"
+        sent = time.monotonic()
+        answer = api.raw.submit_demonstration(pid, {"landing_distance_m": 1.0})
+        assert answer.status_code == 201, answer.text
+        assert time.monotonic() - sent < 2.0  # the broken recording does not hold the throw
+        assert answer.json()["demonstration"]["has_trajectory"] is False
+        assert answer.json()["robot"]["recording"] == "lost"  # the trace of why
+        # The robot comes back with the arm as the recording left it, compliant (as after a
+        # network loss; a rebooted Pepper comes back stiff): the server restores it.
+        back = SimulatedRobot(listen=simulated.url, arm_stiffness=0.0)
+        try:
+            again = session_when(lambda: api.session(pid), arrived_at_instruction, back, 60)
+            assert list(back.motion.getStiffnesses("RArm")) == [1.0] * 6
+            assert again["robot"]["recording"] == "lost"  # until the next recording starts
+            assert api.recording(pid, True)["recording"] == "recording"
+            assert api.recording(pid, False)["recording"] == "recorded"
+        finally:
+            back.close()
+        (stored,) = api.demonstrations(pid)
+        assert stored["has_trajectory"] is False

@@ -148,11 +148,9 @@ def test_pausing_ends_a_recording_restoring_stiffness_and_refuses_a_new_one(
     assert api.demonstrations(pid)[-1]["has_trajectory"] is False
 
 
-@SQLITE_ONLY
-def test_a_session_that_is_paused_stops_a_move_under_way_and_moves_on_when_resumed(
-    station: ApiClient, simulated: SimulatedRobot
-) -> None:
-    api = station
+def _moving(api: ApiClient, simulated: SimulatedRobot) -> tuple[int, float]:
+    """A participant whose throws moved the robot to a new position, the base under way
+    there and far from it; the participant and the goal."""
     pid = _ready(api, simulated)
     shown = api.session(pid)
     throws = 0
@@ -160,9 +158,38 @@ def test_a_session_that_is_paused_stops_a_move_under_way_and_moves_on_when_resum
     while abs(answer["next"]["base_position_m"] - shown["next"]["base_position_m"]) <= 0.01:
         answer = _throw(api, pid, f"t{throws}")
         throws += 1
-    goal = answer["next"]["base_position_m"]
     wait_for(lambda: simulated.motion.moveIsActive())
-    simulated.test.advance(0.1)  # under way, far from the goal
+    simulated.test.advance(0.1)
+    return pid, answer["next"]["base_position_m"]
+
+
+@SQLITE_ONLY
+def test_a_participant_withdrawn_while_the_base_moves_stops_it_for_good(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    pid, goal = _moving(api, simulated)
+    stops = simulated.test.stops()
+
+    withdrawn = api.raw.withdraw(pid, "the participant left")
+
+    assert withdrawn.status_code == 200, withdrawn.text
+    wait_for(lambda: simulated.test.stops() > stops)  # ALMotion.stopMove, over qi
+    wait_for(lambda: not simulated.motion.moveIsActive())
+    stopped = simulated.motion.getRobotPosition(True)
+    simulated.test.advance(5.0)  # the whole move's time: a move left running would arrive
+    assert simulated.motion.getRobotPosition(True) == stopped
+    still = session_when(lambda: api.session(pid), robot_state("connected"))
+    assert abs(still["robot"]["base_position_m"] - goal) > 0.01
+    assert still["state"] == "withdrawn"
+
+
+@SQLITE_ONLY
+def test_a_session_that_is_paused_stops_a_move_under_way_and_moves_on_when_resumed(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    pid, goal = _moving(api, simulated)
     stops = simulated.test.stops()
 
     paused = api.raw.pause(pid)

@@ -54,6 +54,9 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "questionnaire": ("abcdefgh12",),
     "submit_questionnaire": ("abcdefgh12", {"q": 3}),
     "recording": (1, True),
+    "station_robot": (),
+    "attach_robot": ("tcp://127.0.0.1:9559",),
+    "detach_robot": (),
 }
 
 

@@ -301,11 +301,23 @@ class Endpoints(ABC, Generic[R]):
         body = {"reason": reason}
         return self._send(Call("POST", paths.dismissal(participant_id, refusal_id), 200, body))
 
-    # -- briefings, questionnaire exclusions and the robot's recording ----------------------
+    # -- the station's robot, its recording, briefings and questionnaire exclusions ---------
 
     def recording(self, participant_id: Id, on: bool) -> R:
         """Start (``on``) or stop the station robot's kinesthetic recording; returns the robot."""
         return self._send(Call("POST" if on else "DELETE", paths.recording(participant_id), 200))
+
+    def station_robot(self) -> R:
+        """The robot attached to the station (``url`` null: none)."""
+        return self._send(Call("GET", paths.STATION_ROBOT, 200))
+
+    def attach_robot(self, url: str) -> R:
+        """Attach the robot at ``url`` (``tcp://HOST:PORT`` or ``tcps://HOST:PORT``)."""
+        return self._send(Call("PUT", paths.STATION_ROBOT, 200, {"url": url}))
+
+    def detach_robot(self) -> R:
+        """Detach the station's robot, releasing it (stiffness restored)."""
+        return self._send(Call("DELETE", paths.STATION_ROBOT, 200))
 
     def briefings(self, participant_id: Id) -> R:
         """The briefings recorded as shown, by step."""

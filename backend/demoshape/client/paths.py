@@ -39,6 +39,7 @@ DISMISSAL = "/api/participants/{participant_id}/refused-entries/{refusal_id}/dis
 BRIEFINGS = "/api/participants/{participant_id}/briefings"
 EXCLUSION = "/api/participants/{participant_id}/questionnaire/exclusion"
 RECORDING = "/api/participants/{participant_id}/robot/recording"
+STATION_ROBOT = "/api/station/robot"
 QUESTIONNAIRE = "/api/questionnaire/{token}"
 
 TEMPLATES = (
@@ -67,6 +68,7 @@ TEMPLATES = (
     BRIEFINGS,
     EXCLUSION,
     RECORDING,
+    STATION_ROBOT,
     QUESTIONNAIRE,
 )
 """Every template above, for checking the client against the server's routes."""

@@ -12,8 +12,8 @@ from dataclasses import dataclass, replace
 from demoshape.services import refused_entries
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
+from demoshape.services.robot_follow import moved_by
 from demoshape.services.robot_recording import with_recording
-from demoshape.services.robot_station import moved_by
 from demoshape.services.session_state import (
     advance,
     bump,
@@ -59,7 +59,7 @@ def record(
     (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
     ``resolves`` names the participant's open refused entry this throw re-enters: it is
     closed with the throw, or the throw is refused (404, 409) and nothing is stored.
-    The throw stores how the robot got there (:func:`robot_station.moved_by`; ``manual``: the
+    The throw stores how the robot got there (:func:`robot_follow.moved_by`; ``manual``: the
     experimenter moved it by hand) and, carrying no trajectory of its own, the one the
     station's robot recorded for it (:func:`robot_recording.with_recording`).
     """
@@ -80,8 +80,9 @@ def record(
         snapshot = current(context, records)
         recorded = with_recording(context, participant.id, participant.lock_version, throw)
         entry = throw_entry(snapshot, recorded)
-        natural = snapshot.view.protocol.geometry.natural_base_x
-        how = moved_by(context, participant.id, entry.robot_base_position_m, natural, manual)
+        placed = (entry.robot_base_position_m, entry.robot_base_position_y_m)
+        geometry = snapshot.view.protocol.geometry
+        how = moved_by(context, participant.id, placed, geometry, manual)
         entry = replace(entry, robot_moved_by=how)
         demo = demonstration_row(
             participant.id, entry, context.clock(), key, request_sha256=throw.fingerprint()

@@ -19,8 +19,8 @@ from dataclasses import replace
 from typing import Literal
 
 from demoshape.services.context import ServiceContext
+from demoshape.services.robot_follow import attend
 from demoshape.services.robot_orders import RobotStatus
-from demoshape.services.robot_station import attend
 from demoshape.study.errors import StateConflictError
 from demoshape.study.records import Throw
 from demoshape.study.session import State

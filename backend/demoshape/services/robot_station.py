@@ -18,18 +18,21 @@ A session that is paused or withdrawn while the base moves stops the base (ALMot
 sent by the position thread since the owner waits on the move), and a resumed session moves
 again.
 
-Positions: the adapter's frame starts where the robot stood when it first connected, which
-is the protocol's ``natural_base_x``, so the adapter's x is the room's x minus it.
+Positions are (x, y) in the adapter's frame (:class:`~demoshape.services.robot_orders.Spot`),
+which starts where the robot stood when it first connected: the protocol's natural position
+(:mod:`demoshape.services.robot_follow` turns a session's instruction into a goal there).
+A recording that the connection's loss broke shows as ``lost`` for its session until the next
+recording starts (the throw stored after it has no trajectory, and the session says why); the
+price of keeping that trace in memory only is that a restarted server forgets it.
 """
 
 from __future__ import annotations
 
 import threading
 from contextlib import suppress
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 from demoshape.robot.adapter import (
-    ARRIVAL_TOLERANCE_M,
     Backoff,
     RobotBusyError,
     RobotError,
@@ -37,16 +40,16 @@ from demoshape.robot.adapter import (
     RobotUnavailableError,
     Trajectory,
 )
-from demoshape.robot.naoqi import robot_from_settings
-from demoshape.services.robot_orders import Held, Order, Recording, RobotStatus, StationRobot
-from demoshape.settings import Settings
+from demoshape.services.robot_orders import (
+    Goal,
+    Held,
+    Order,
+    Recording,
+    RobotStatus,
+    Spot,
+    StationRobot,
+)
 from demoshape.study.errors import StateConflictError
-from demoshape.study.records import MovedBy
-from demoshape.study.session import State
-from demoshape.study.snapshot import SessionSnapshot
-
-if TYPE_CHECKING:  # the context holds the station
-    from demoshape.services.context import ServiceContext
 
 _LOST = (RobotState.DISCONNECTED, RobotState.CONNECTING, RobotState.UNAVAILABLE)
 
@@ -69,14 +72,15 @@ class RobotStation:
         self._stop = threading.Event()
         self._participant: int | None = None
         self._active = False  # the followed session takes throws (not paused, withdrawn...)
-        self._goal: float | None = None  # adapter frame
-        self._arrived: float | None = None  # where the last move arrived, this connection
-        self._failed: tuple[float, str] | None = None
-        self._position: float | None = None
-        self._moving_to: float | None = None
+        self._goal: Goal | None = None
+        self._arrived: Spot | None = None  # where the last move arrived, this connection
+        self._failed: tuple[Spot, str] | None = None
+        self._position: Spot | None = None
+        self._moving_to: Goal | None = None
         self._halt = False
         self._orders: list[Order] = []
         self._recording: tuple[int, int] | None = None  # participant, version
+        self._lost: int | None = None  # whose recording the connection's loss broke
         self._held: Held | None = None
         self._threads = [
             threading.Thread(target=self._drive, name="robot-owner", daemon=True),
@@ -99,48 +103,57 @@ class RobotStation:
             thread.join(timeout=30)
         self.robot.disconnect()  # the owner may have reconnected before it saw the stop
 
-    def follow(self, participant_id: int, goal_m: float | None, active: bool = True) -> None:
-        """Serve ``participant_id`` from now on and move to ``goal_m`` (adapter frame; None:
-        stay). A session that is not ``active`` (paused, withdrawn, finished) stops a move
-        under way and ends its recording. Returns at once."""
+    def follow(self, participant_id: int, goal: Goal | None, active: bool = True) -> None:
+        """Serve ``participant_id`` from now on and move to ``goal`` (None: stay). A session
+        that is not ``active`` (paused, withdrawn, finished) stops a move under way and ends
+        its recording. Returns at once."""
         with self._changed:
-            if goal_m != self._goal:
+            if goal != self._goal:
                 self._failed = None  # a new goal (or the old one again): try it
-            self._participant, self._goal, self._active = participant_id, goal_m, active
+            self._participant, self._goal, self._active = participant_id, goal, active
             self._halt = self._halt or (not active and self._moving_to is not None)
             self._changed.notify_all()
 
-    def status(self, participant_id: int, natural_base_x: float, version: int) -> RobotStatus:
-        """The robot as ``participant_id``'s session (at ``version``) shows it, without
+    def status(
+        self, participant_id: int, version: int, origin: Spot, lateral: bool = False
+    ) -> RobotStatus:
+        """The robot as ``participant_id``'s session (at ``version``) shows it, in the room
+        (the adapter's frame starts at ``origin``; its y only when ``lateral``), without
         calling the robot."""
         with self._changed:
-            if self.robot.state in _LOST or self._position is None:
-                return RobotStatus("unavailable", None)
-            here = natural_base_x + self._position
             recording = self._recording_of(participant_id, version)
-            if participant_id != self._participant or self._goal is None:
-                return RobotStatus("connected", here, recording=recording)
-            if self._near(self._arrived, self._goal):
-                return RobotStatus("arrived", here, recording=recording)
-            if self._failed is not None and self._near(self._failed[0], self._goal):
-                return RobotStatus("connected", here, self._failed[1], recording)
-            return RobotStatus("moving", here, recording=recording)
+            if self.robot.state in _LOST or self._position is None:
+                return RobotStatus("unavailable", None, recording=recording)
+            here = origin.plus(self._position)
+            y = here.y if lateral else None
+            goal = None if self._goal is None else self._goal.spot
+            state, problem = "moving", None
+            if participant_id != self._participant or goal is None:
+                state = "connected"
+            elif goal.near(self._arrived):
+                state = "arrived"
+            elif self._failed is not None and goal.near(self._failed[0]):
+                state, problem = "connected", self._failed[1]
+            return RobotStatus(state, here.x, problem, recording, y)
 
     def _recording_of(self, participant_id: int, version: int) -> Recording:
-        if self._recording is not None and self._recording[0] == participant_id:
-            return "recording"
+        under_way = self._recording
+        if under_way is not None and under_way[0] == participant_id:
+            return "lost" if self.robot.state in _LOST else "recording"
+        if self._lost == participant_id:
+            return "lost"
         if self.held(participant_id, version) is not None:
             return "recorded"
         return "none"
 
-    def arrived_at(self, participant_id: int, goal_m: float) -> bool:
-        """Whether the robot, serving ``participant_id``, arrived at ``goal_m`` (adapter frame)
+    def arrived_at(self, participant_id: int, spot: Spot) -> bool:
+        """Whether the robot, serving ``participant_id``, arrived at ``spot`` (adapter frame)
         and has stayed connected since."""
         with self._changed:
             return (
                 participant_id == self._participant
                 and self.robot.state not in _LOST
-                and self._near(self._arrived, goal_m)
+                and spot.near(self._arrived)
             )
 
     def order(self, kind: Literal["start", "stop"], participant_id: int, version: int) -> None:
@@ -183,10 +196,6 @@ class RobotStation:
             return None
         return held.trajectory
 
-    @staticmethod
-    def _near(a: float | None, b: float | None) -> bool:
-        return a is not None and b is not None and abs(a - b) <= ARRIVAL_TOLERANCE_M
-
     def _drive(self) -> None:
         """The owner: keep connected, carry out orders, end abandoned recordings, and move
         whenever the goal is not where it arrived."""
@@ -206,7 +215,7 @@ class RobotStation:
             elif work is not None:
                 self._move(work)
 
-    def _next_work(self) -> Order | Literal["abandoned"] | float | None:
+    def _next_work(self) -> Order | Literal["abandoned"] | Goal | None:
         """An order, an abandoned recording or a goal to move to, once there is one (None
         after ``poll_s`` without any)."""
         with self._changed:
@@ -233,13 +242,10 @@ class RobotStation:
 
     def _pending(self) -> bool:
         goal = self._goal
-        failed = self._failed is not None and self._near(self._failed[0], goal)
-        return (
-            goal is not None
-            and self._recording is None
-            and not failed
-            and not self._near(self._arrived, goal)
-        )
+        if goal is None or self._recording is not None:
+            return False
+        failed = self._failed is not None and goal.spot.near(self._failed[0])
+        return not failed and not goal.spot.near(self._arrived)
 
     def _carry_out(self, order: Order) -> None:
         try:
@@ -260,6 +266,7 @@ class RobotStation:
         self.robot.start_recording()
         with self._changed:
             self._recording, self._held = (order.participant_id, order.version), None
+            self._lost = None
 
     def _stop_recording(self, order: Order) -> None:
         under_way = self._recording
@@ -284,13 +291,13 @@ class RobotStation:
         with self._changed:
             self._recording = None
 
-    def _move(self, goal: float) -> None:
+    def _move(self, goal: Goal) -> None:
         with self._changed:
             if not self._pending() or self._goal != goal:
                 return  # paused or redirected since it was taken
             self._moving_to = goal
         try:
-            pose = self.robot.move_base(goal)
+            pose = self.robot.move_base(goal.spot.x, goal.spot.y, goal.limits)
         except RobotBusyError:
             self._stop.wait(self._poll_s)
             return
@@ -298,18 +305,22 @@ class RobotStation:
             return  # the loop reconnects, then moves again
         except RobotError as exc:
             with self._changed:
-                self._failed = (goal, str(exc))
+                self._failed = (goal.spot, str(exc))
             return
         finally:
             with self._changed:
                 self._moving_to = None
         with self._changed:
-            self._arrived, self._failed, self._position = goal, None, pose.x
+            self._arrived, self._failed = goal.spot, None
+            self._position = Spot(pose.x, pose.y)
 
     def _forget(self) -> None:
-        """A lost connection: the robot may have been moved by hand since it arrived."""
+        """A lost connection: the robot may have been moved by hand since it arrived, and a
+        recording under way is broken (it is ended, stiffness restored, on reconnection)."""
         with self._changed:
             self._arrived = self._failed = self._position = None
+            if self._recording is not None:
+                self._lost = self._recording[0]
 
     def _watch(self) -> None:
         """Read the base's position every ``poll_s``; stop the base when told to halt."""
@@ -324,70 +335,9 @@ class RobotStation:
 
     def _read_position(self) -> None:
         try:
-            x = self.robot.base_position().x
+            pose = self.robot.base_position()
         except RobotError:
             return
         with self._changed:
             if self.robot.state not in _LOST:
-                self._position = x
-
-
-def _goal(snapshot: SessionSnapshot) -> float | None:
-    """The instruction's base position in the adapter's frame (None: nothing to move to, as
-    in a paused, withdrawn or finished session)."""
-    base = snapshot.instruction.base_position_m
-    if base is None or not _takes_throws(snapshot):
-        return None
-    return base - snapshot.view.protocol.geometry.natural_base_x
-
-
-def _takes_throws(snapshot: SessionSnapshot) -> bool:
-    return snapshot.view.state in (State.FAMILIARISATION, State.BLOCK)
-
-
-def attend(context: ServiceContext, snapshot: SessionSnapshot) -> RobotStatus | None:
-    """Give the session's instruction to the station's robot, if one is attached, and the
-    robot's status for that session (None without a robot). Never waits for the robot."""
-    station = context.robot
-    if station is None:
-        return None
-    participant_id = snapshot.participant.id
-    station.follow(participant_id, _goal(snapshot), _takes_throws(snapshot))
-    natural = snapshot.view.protocol.geometry.natural_base_x
-    return station.status(participant_id, natural, snapshot.participant.lock_version)
-
-
-def moved_by(
-    context: ServiceContext,
-    participant_id: int,
-    position_m: float,
-    natural_base_x: float,
-    manual: bool,
-) -> MovedBy:
-    """How the robot got to ``position_m`` (room frame) for a throw submitted now: by hand
-    when the experimenter says so, by itself when it reported arriving there, else
-    unconfirmed."""
-    if manual:
-        return MovedBy.MANUAL
-    station = context.robot
-    if station is not None and station.arrived_at(participant_id, position_m - natural_base_x):
-        return MovedBy.ROBOT
-    return MovedBy.UNCONFIRMED
-
-
-def attach(context: ServiceContext, settings: Settings) -> RobotStation | None:
-    """Attach and start ``DEMOSHAPE_ROBOT_URL``'s robot to ``context`` (None when unset)."""
-    robot = robot_from_settings(settings)
-    if robot is None:
-        return None
-    station = RobotStation(robot)
-    context.robot = station
-    station.start()
-    return station
-
-
-def detach(context: ServiceContext) -> None:
-    """Stop the attached robot's threads and disconnect it, if one is attached."""
-    station, context.robot = context.robot, None
-    if station is not None:
-        station.stop()
+                self._position = Spot(pose.x, pose.y)

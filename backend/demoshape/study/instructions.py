@@ -9,8 +9,8 @@ robot is now.
 
 Over two features the planner asks for a cell; the robot stands in x for its distance interval
 and in y for its lateral one (both centres), and the instruction says both: ``target_cell``,
-``base_position_y_m`` and the target area's lateral offset from the robot. The station's robot
-follows x only for now; y is in the instruction for it to follow.
+``base_position_y_m`` and the target area's lateral offset from the robot; the station's robot
+moves to both.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from fastapi import FastAPI
 from starlette.concurrency import run_in_threadpool
 
-from demoshape.services import robot_station
+from demoshape.services import robot_attachment
 from demoshape.services.context import ServiceContext, context_for
 from demoshape.services.health import HealthChecks
 from demoshape.services.startup import StartupReport, prepare
@@ -28,6 +28,7 @@ from demoshape.web.routes import (
     refused_entries,
     robot,
     session_notes,
+    station,
     studies,
 )
 from demoshape.web.security_headers import SecurityHeaders
@@ -38,6 +39,7 @@ _ROUTERS = (
     refused_entries,
     session_notes,
     robot,
+    station,
     studies,
     questionnaire,
     health,
@@ -113,9 +115,9 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
         if checkpointer is not None:
             checkpointer.start()
         if worker is None:
-            robot_station.attach(context, settings)
+            robot_attachment.attach_from_settings(context, settings)
         yield
-        await run_in_threadpool(robot_station.detach, context)
+        await run_in_threadpool(robot_attachment.detach, context)
         await viz_proxy.stop(app)
         if viz is not None:
             viz.stop()
@@ -135,6 +137,7 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
     )
     app.state.settings = settings
     app.state.context = context
+    app.state.worker = worker
     app.state.health = HealthChecks(context)
     problems.install(app)
     for module in _ROUTERS:

@@ -1,4 +1,5 @@
-"""The station's robot as a session shows it, and how a throw's robot got to its position."""
+"""The station's robot as a session shows it, how a throw's robot got to its position, and
+the robot attached to the station."""
 
 from __future__ import annotations
 
@@ -22,12 +23,50 @@ class RobotOut(BaseModel):
     base_position_m: float | None = Field(
         description="The base's x in the room as the robot reports it (null: unavailable)."
     )
+    base_position_y_m: float | None = Field(
+        default=None,
+        description="Over two features: the base's y in the room (+ its left) as the robot "
+        "reports it (null: unavailable, or a protocol over one feature).",
+    )
     problem: str | None = Field(
         default=None, description="Why the robot did not reach the instructed position."
     )
-    recording: Literal["none", "recording", "recorded"] = Field(
+    recording: Literal["none", "recording", "recorded", "lost"] = Field(
         default="none",
         description="The kinesthetic recording: ``recording`` under way (the arm is "
         "compliant); ``recorded``, kept for this session's next throw, which stores it; "
-        "``none``.",
+        "``lost`` with the robot's connection (the throw after it is stored without a "
+        "trajectory; the stiffness is restored when the server reconnects; shown until the "
+        "next recording starts); ``none``.",
     )
+
+
+class RobotAddressIn(BaseModel):
+    """The robot to attach to the station: its address only (a ``tcps`` robot's user and
+    password are the server's settings, never sent)."""
+
+    url: str = Field(
+        min_length=1,
+        max_length=300,
+        description="``tcp://HOST:PORT`` (NAOqi 2.5, port 9559) or ``tcps://HOST:PORT`` "
+        "(NAOqi 2.9, port 9503), without a user or password.",
+        examples=["tcp://192.0.2.10:9559"],
+    )
+
+
+class StationRobotOut(BaseModel):
+    """The robot attached to the station (the server's one process holds its connection)."""
+
+    url: str | None = Field(description="Its address (null: no robot attached).")
+    state: (
+        Literal[
+            "disconnected",
+            "connecting",
+            "connected",
+            "moving",
+            "recording",
+            "playing",
+            "unavailable",
+        ]
+        | None
+    ) = Field(description="What the adapter last saw (null: no robot attached).")

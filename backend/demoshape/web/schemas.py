@@ -282,8 +282,8 @@ class InstructionOut(BaseModel):
     )
     base_position_y_m: float | None = Field(
         default=None,
-        description="Over two features: where the robot stands sideways (+ its left). The "
-        "station's robot follows x only for now.",
+        description="Over two features: where the robot stands sideways (+ its left); the "
+        "station's robot moves there as it moves to `base_position_m`.",
     )
     base_offset_y_m: float | None = None
     robot_to_target_y_m: float | None = Field(

@@ -8,8 +8,8 @@ from starlette.concurrency import run_in_threadpool
 from demoshape.services import (
     demonstrations,
     erasure,
+    robot_follow,
     robot_recording,
-    robot_station,
     session_events,
     sessions,
 )
@@ -72,12 +72,12 @@ def _submission(context: ServiceContext, recorded: Recorded) -> SubmissionOut:
         next=instruction_out(recorded.snapshot.instruction),
         state=recorded.snapshot.view.state.value,
         version=recorded.snapshot.participant.lock_version,
-        robot=robot_out(robot_station.attend(context, recorded.snapshot)),
+        robot=robot_out(robot_follow.attend(context, recorded.snapshot)),
     )
 
 
 def _stepped(context: ServiceContext, snapshot: SessionSnapshot, response: Response) -> SessionOut:
-    out = session_out(snapshot, robot_station.attend(context, snapshot))
+    out = session_out(snapshot, robot_follow.attend(context, snapshot))
     tag(response, out.version)
     return out
 
