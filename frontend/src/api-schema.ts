@@ -451,6 +451,40 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/station/robot": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Station Robot
+         * @description The robot attached to the station (``url`` null: none).
+         */
+        get: operations["station_robot_api_station_robot_get"];
+        /**
+         * Attach Robot
+         * @description Attach the robot at ``url``, replacing (and first releasing) the one attached before;
+         *     the server connects on its own time and the sessions show the robot's state.
+         *
+         *     A ``tcps`` robot's user and password are the server's ``DEMOSHAPE_ROBOT_USER`` and
+         *     ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422). 409 when the
+         *     server runs several worker processes.
+         */
+        put: operations["attach_robot_api_station_robot_put"];
+        post?: never;
+        /**
+         * Detach Robot
+         * @description Detach the station's robot (nothing to do without one): its move is stopped, a
+         *     recording under way ends with the arm's stiffness restored, its connection is closed.
+         */
+        delete: operations["detach_robot_api_station_robot_delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/studies": {
         parameters: {
             query?: never;
@@ -1042,7 +1076,7 @@ export interface components {
             base_position_m: number | null;
             /**
              * Base Position Y M
-             * @description Over two features: where the robot stands sideways (+ its left). The station's robot follows x only for now.
+             * @description Over two features: where the robot stands sideways (+ its left); the station's robot moves there as it moves to `base_position_m`.
              */
             base_position_y_m?: number | null;
             /** Clamped */
@@ -1501,6 +1535,19 @@ export interface components {
             typed_at: string;
         };
         /**
+         * RobotAddressIn
+         * @description The robot to attach to the station: its address only (a ``tcps`` robot's user and
+         *     password are the server's settings, never sent).
+         */
+        RobotAddressIn: {
+            /**
+             * Url
+             * @description ``tcp://HOST:PORT`` (NAOqi 2.5, port 9559) or ``tcps://HOST:PORT`` (NAOqi 2.9, port 9503), without a user or password.
+             * @example tcp://192.0.2.10:9559
+             */
+            url: string;
+        };
+        /**
          * RobotOut
          * @description The attached robot as it last reported itself; read apart from the session's
          *     records, so it changes without changing the session's version.
@@ -1512,17 +1559,22 @@ export interface components {
              */
             base_position_m: number | null;
             /**
+             * Base Position Y M
+             * @description Over two features: the base's y in the room (+ its left) as the robot reports it (null: unavailable, or a protocol over one feature).
+             */
+            base_position_y_m?: number | null;
+            /**
              * Problem
              * @description Why the robot did not reach the instructed position.
              */
             problem?: string | null;
             /**
              * Recording
-             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``none``.
+             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``lost`` with the robot's connection (the throw after it is stored without a trajectory; the stiffness is restored when the server reconnects; shown until the next recording starts); ``none``.
              * @default none
              * @enum {string}
              */
-            recording?: "none" | "recording" | "recorded";
+            recording?: "none" | "recording" | "recorded" | "lost";
             /**
              * State
              * @description ``moving`` from the answer that gives a new position until arrival; ``arrived`` standing at the current instruction's position; ``connected`` with nothing of this session's to follow (or a failed move: see ``problem``); ``unavailable`` when the connection is lost (the server reconnects by itself).
@@ -1581,6 +1633,22 @@ export interface components {
             target_interval?: number | null;
             /** Task */
             task?: string | null;
+        };
+        /**
+         * StationRobotOut
+         * @description The robot attached to the station (the server's one process holds its connection).
+         */
+        StationRobotOut: {
+            /**
+             * State
+             * @description What the adapter last saw (null: no robot attached).
+             */
+            state: ("disconnected" | "connecting" | "connected" | "moving" | "recording" | "playing" | "unavailable") | null;
+            /**
+             * Url
+             * @description Its address (null: no robot attached).
+             */
+            url: string | null;
         };
         /**
          * StepOut
@@ -3898,6 +3966,178 @@ export interface operations {
             };
             /** @description Invalid input; errors names the fields */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    station_robot_api_station_robot_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StationRobotOut"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    attach_robot_api_station_robot_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RobotAddressIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StationRobotOut"];
+                };
+            };
+            /** @description The request could not be read */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The server runs several worker processes */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is too large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The request body is not JSON */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Invalid input; errors names the fields */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    detach_robot_api_station_robot_delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StationRobotOut"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The server runs several worker processes */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

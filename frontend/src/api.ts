@@ -57,6 +57,8 @@ export type SubmissionIn = Schemas["SubmissionIn"];
 export type Submission = Schemas["SubmissionOut"];
 /** The station's robot as a session shows it (null in a session: no robot attached). */
 export type RobotStatus = Schemas["RobotOut"];
+/** The robot attached to the station (``url`` null: none). */
+export type StationRobot = Schemas["StationRobotOut"];
 /** What a station showed when an entry was typed: kept with a refused entry. */
 export type ShownInstruction = Schemas["ShownInstruction"];
 export type RefusedEntryIn = Schemas["RefusedEntryIn"];
@@ -252,6 +254,10 @@ export const api = {
     call<Exclusion>(`/api/participants/${id}/questionnaire/exclusion`, { method: exclude ? "POST" : "DELETE", body: { reason } satisfies Schemas["ExclusionIn"] }),
   /** Start (``on``) or stop the station robot's kinesthetic recording of the session's next throw. */
   recording: (id: number, on: boolean) => call<RobotStatus>(`/api/participants/${id}/robot/recording`, { method: on ? "POST" : "DELETE" }),
+  /** The robot attached to the station; attaching replaces it, detaching releases it. */
+  stationRobot: () => call<StationRobot>("/api/station/robot"),
+  attachRobot: (url: string) => call<StationRobot>("/api/station/robot", { method: "PUT", body: { url } satisfies Schemas["RobotAddressIn"] }),
+  detachRobot: () => call<StationRobot>("/api/station/robot", { method: "DELETE" }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
   answer: (token: string, answers: Record<string, number>) =>
     call<QuestionnaireView>(`/api/questionnaire/${token}`, { method: "POST", body: { answers } satisfies Schemas["QuestionnaireIn"], auth: false }),

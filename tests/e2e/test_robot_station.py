@@ -1,8 +1,9 @@
 """The station's robot on the run-a-session page, in Chromium, against a real server that
 drives the simulated Pepper (a separate ``demoshape robot simulate`` process, stepped clock):
 the entry waits, visibly, for the robot to arrive or for "moved by hand" (sent with the next
-throw), and R / S bracket a kinesthetic recording that the next throw stores. Without a robot
-the page shows none of it."""
+throw), and R / S bracket a kinesthetic recording that the next throw stores. The Robot card
+attaches a robot by its address and detaches it, from the keyboard. Without a robot the page
+shows none of the rest."""
 
 from __future__ import annotations
 
@@ -17,21 +18,20 @@ from e2e.conftest import acknowledge_step, new_context, study_with_participant
 from e2e.test_accessibility import assert_accessible
 from robot.simulated import SimulatedRobot, wait_for
 from web.conftest import TOKEN
-from web.robot_station import arrived_at_instruction, enrol_active_first, session_when
+from web.robot_station import (
+    arrived_at_instruction,
+    enrol_active_first,
+    robot_server,
+    session_when,
+)
 from web.server import Server
 
 
 @pytest.fixture
 def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
     """A server with the simulated robot attached."""
-    simulated = SimulatedRobot()
-    server = Server(tmp_path, env={"DEMOSHAPE_ROBOT_URL": simulated.url})
-    try:
-        server.start()
-        yield server, simulated
-    finally:
-        server.stop()
-        simulated.close()
+    with robot_server(tmp_path) as running:
+        yield running
 
 
 def _teach(simulated: SimulatedRobot) -> None:
@@ -112,9 +112,49 @@ def test_without_a_robot_the_page_shows_none_and_the_entry_never_waits_for_one(
     _, participant = study_with_participant(api)
     page.goto(f"{server.url}/#/participants/{participant['id']}")
     expect(page.locator("#distance")).to_be_focused()
-    expect(page.locator("#robot")).to_be_hidden()
+    expect(page.locator("#robot-attached")).to_have_text("No robot is attached to this station.")
+    expect(page.locator("#robot-state")).to_have_count(0)
+    expect(page.locator("#detach-robot")).to_be_disabled()
     expect(page.locator("#entry-wait")).to_be_hidden()
     page.keyboard.type("1.0")
     page.keyboard.press("Enter")
     expect(page.locator("#feedback")).to_contain_text("Recorded 1.000")
     assert api.demonstrations(participant["id"])[-1]["robot_moved_by"] == "unconfirmed"
+
+
+def test_the_experimenter_attaches_and_detaches_the_robot_from_the_session_page(
+    browser: Browser, tmp_path: Path
+) -> None:
+    with robot_server(tmp_path, attached=False) as (server, simulated):
+        context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
+        page = context.new_page()
+        with connect(server.url, TOKEN, timeout_s=30.0) as api:
+            study = api.raw.create_study("paper-ballthrow").json()["id"]
+            pid = enrol_active_first(api, study)
+            page.goto(f"{server.url}/#/participants/{pid}")
+            expect(page.locator("#step-announcement")).to_be_visible()  # the block's briefing
+            acknowledge_step(page)
+            expect(page.locator("#robot-attached")).to_contain_text("No robot is attached")
+            field = page.get_by_label("Robot address")
+            field.focus()
+            page.keyboard.type("tcps://nao:s3cret-pw@pepper:9503")  # letters are no shortcuts
+            page.keyboard.press("Enter")
+            expect(page.locator("#robot-url-error")).to_contain_text("no user or password")
+            expect(field).to_have_attribute("aria-invalid", "true")
+            expect(field).to_be_focused()
+            assert_accessible(page, "a refused robot address")
+            field.fill("")
+            page.keyboard.type(simulated.url)
+            page.keyboard.press("Enter")
+            expect(page.locator("#robot-attached")).to_have_text(f"Attached: {simulated.url}.")
+            expect(field).not_to_have_attribute("aria-invalid", "true")
+            session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+            expect(page.locator("#robot-state")).to_contain_text("Arrived at")
+            assert_accessible(page, "a robot attached from the session page")
+            page.locator("#detach-robot").focus()
+            page.keyboard.press("Enter")
+            expect(page.locator("#robot-attached")).to_contain_text("No robot is attached")
+            expect(page.locator("#robot-state")).to_have_count(0)
+            assert api.station_robot()["url"] is None
+        context.close()
+        assert "s3cret" not in (server.root / "server.log").read_text()

@@ -2,17 +2,33 @@
 // arrive at the instruction's position (or for the experimenter's "moved by hand", which goes
 // with the next throw rather than as a write of its own), and the kinesthetic recording's
 // record and stop. Without a robot attached (the session's `robot` is null) none of it shows
-// and the entry never waits for it.
+// and the entry never waits for it; the card then only offers to attach one by its address
+// (the station's one robot, which Detach releases).
 //
 // Shortcuts are single letters, which the distance field never takes (it holds digits, a
 // comma or a period), so they work while it has the focus: H moved by hand, R record, S stop.
+// They are not listened for in the address field, which takes letters.
 
-import { api, type RobotStatus } from "../api";
+import { ApiError, api, type RobotStatus, type StationRobot } from "../api";
 import { h, metres, replace } from "../dom";
 import { accepting, errorText, type Page } from "./session-page";
 
+interface AttachUi {
+  form: HTMLFormElement;
+  input: HTMLInputElement;
+  detach: HTMLButtonElement;
+  error: HTMLElement;
+  note: HTMLElement;
+  /** Whether the last session showed a robot: when that changes, the address is asked again. */
+  present: boolean | undefined;
+}
+
 interface RobotUi {
   card: HTMLElement;
+  /** The robot's state and the recording: rebuilt at each render. */
+  status: HTMLElement;
+  /** The address field: built once, so a render never takes what is being typed. */
+  attach: AttachUi;
   /** The experimenter said the robot was moved by hand: sent with the next throw. */
   manual: boolean;
   /** A quicker refresh while the entry waits for the robot. */
@@ -27,11 +43,58 @@ const uis = new WeakMap<Page, RobotUi>();
 function ui(page: Page): RobotUi {
   let found = uis.get(page);
   if (found === undefined) {
-    const card = h("section", { class: "card", id: "robot", "aria-label": "Robot", hidden: true });
-    found = { card, manual: false, timer: undefined, busy: false };
+    const status = h("div", { id: "robot-status" });
+    const attach = attachForm(page);
+    const card = h("section", { class: "card", id: "robot", "aria-labelledby": "robot-title" }, h("h2", { id: "robot-title" }, "Robot"), status, attach.form);
+    found = { card, status, attach, manual: false, timer: undefined, busy: false };
     uis.set(page, found);
   }
   return found;
+}
+
+function attachForm(page: Page): AttachUi {
+  const error = h("p", { class: "error", id: "robot-url-error", "aria-live": "polite" });
+  const note = h("p", { id: "robot-attached", role: "status" });
+  const input = h("input", { id: "robot-url", name: "url", type: "text", inputmode: "url", autocomplete: "off", spellcheck: "false", placeholder: "tcp://HOST:9559", "aria-describedby": "robot-url-help robot-url-error" });
+  const detach = h("button", { type: "button", id: "detach-robot", onclick: () => void attachRobot(page, null) }, "Detach");
+  const form = h(
+    "form",
+    { id: "robot-attach", novalidate: true, "aria-label": "The station's robot" },
+    h("div", { class: "field" }, h("label", { for: "robot-url" }, "Robot address"), input, h("p", { class: "help", id: "robot-url-help" }, "tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (NAOqi 2.9; its account is the server's settings)")),
+    h("div", { class: "row" }, h("button", { type: "submit", id: "attach-robot" }, "Attach"), detach),
+    error,
+    note,
+  );
+  form.addEventListener("submit", (event) => {
+    event.preventDefault();
+    void attachRobot(page, input.value.trim());
+  });
+  return { form, input, detach, error, note, present: undefined };
+}
+
+/** Show the station's robot in the address field (unless it is being edited). */
+function showAttached(page: Page): (robot: StationRobot) => void {
+  return (robot) => {
+    const attach = ui(page).attach;
+    if (document.activeElement !== attach.input && robot.url !== null) attach.input.value = robot.url;
+    attach.note.textContent = robot.url === null ? "No robot is attached to this station." : `Attached: ${robot.url}.`;
+  };
+}
+
+/** Attach the robot at ``url`` (null: detach the station's robot), then reload the session. */
+async function attachRobot(page: Page, url: string | null): Promise<void> {
+  const attach = ui(page).attach;
+  attach.error.textContent = "";
+  attach.input.removeAttribute("aria-invalid");
+  try {
+    showAttached(page)(url === null ? await api.detachRobot() : await api.attachRobot(url));
+  } catch (e: unknown) {
+    const field = e instanceof ApiError ? e.errors.find((error) => error.field === "url") : undefined;
+    if (field !== undefined) attach.input.setAttribute("aria-invalid", "true");
+    attach.error.textContent = `${url === null ? "Not detached" : "Not attached"}: ${field?.message ?? errorText(e)}`;
+    if (field !== undefined) attach.input.focus();
+  }
+  await page.load();
 }
 
 function robotOf(page: Page): RobotStatus | null {
@@ -48,7 +111,7 @@ export function robotCard(page: Page): HTMLElement {
 export function robotWait(page: Page): string | null {
   const robot = robotOf(page);
   if (robot === null || !accepting(page) || robot.state === "arrived" || ui(page).manual) return null;
-  const goal = metres(page.state?.session.next.base_position_m ?? null);
+  const goal = goalOf(page);
   const byHand = `or move it there by hand and press "Moved by hand" (${KEYS.manual.toUpperCase()})`;
   if (robot.state === "moving") return `Waiting for the robot to arrive at ${goal}, ${byHand}.`;
   if (robot.state === "unavailable") return `The robot is unavailable: move it to ${goal} by hand and press "Moved by hand" (${KEYS.manual.toUpperCase()}).`;
@@ -64,13 +127,24 @@ export function takeMovedByHand(page: Page): boolean {
   return manual;
 }
 
-function stateText(robot: RobotStatus, goal: number | null | undefined): string {
-  const here = metres(robot.base_position_m);
+/** A base position: x, and y when the protocol moves the robot sideways too. */
+function where(x: number | null | undefined, y: number | null | undefined): string {
+  return y === null || y === undefined ? metres(x) : `${metres(x)}, ${metres(y)} to the side`;
+}
+
+/** The instruction's base position (over two features, both coordinates). */
+function goalOf(page: Page): string {
+  const next = page.state?.session.next;
+  return where(next?.base_position_m, next?.base_position_y_m);
+}
+
+function stateText(robot: RobotStatus, goal: string): string {
+  const here = where(robot.base_position_m, robot.base_position_y_m);
   switch (robot.state) {
     case "arrived":
       return `Arrived at ${here}.`;
     case "moving":
-      return `Moving to ${metres(goal)} (now at ${here}).`;
+      return `Moving to ${goal} (now at ${here}).`;
     case "unavailable":
       return "Unavailable: the server reconnects by itself.";
     default:
@@ -81,6 +155,7 @@ function stateText(robot: RobotStatus, goal: number | null | undefined): string 
 function recordingText(robot: RobotStatus): string {
   if (robot.recording === "recording") return `Recording: guide the arm through the throw, then Stop (${KEYS.stop.toUpperCase()}).`;
   if (robot.recording === "recorded") return "Recorded: stored with the next throw.";
+  if (robot.recording === "lost") return "A recording was lost with the robot's connection: the throw after it is stored without a trajectory (record again once the robot is back).";
   return "";
 }
 
@@ -93,19 +168,23 @@ function button(id: string, label: string, key: string, onClick: () => void, dis
 export function renderRobot(page: Page): void {
   const state = ui(page);
   const robot = robotOf(page);
-  state.card.hidden = robot === null;
   window.clearTimeout(state.timer);
+  state.attach.detach.disabled = robot === null;
+  if (state.attach.present !== (robot !== null)) {
+    state.attach.present = robot !== null; // attached or detached here or at another station
+    void api.stationRobot().then(showAttached(page), () => undefined);
+  }
   if (robot === null) {
     state.manual = false;
+    replace(state.status);
     return;
   }
   if (robot.state === "arrived") state.manual = false;
   const takes = accepting(page);
   const recording = robot.recording ?? "none";
-  const goal = page.state?.session.next.base_position_m;
+  const goal = goalOf(page);
   replace(
-    state.card,
-    h("h2", {}, "Robot"),
+    state.status,
     h("p", { id: "robot-state", role: "status" }, stateText(robot, goal)),
     h(
       "div",
@@ -151,5 +230,5 @@ export function wireRobot(page: Page): void {
     if (target !== null && !target.disabled) target.click();
   };
   page.el.form.addEventListener("keydown", onKey);
-  ui(page).card.addEventListener("keydown", onKey);
+  ui(page).status.addEventListener("keydown", onKey);
 }
