@@ -52,7 +52,8 @@ async def attach_robot(
     body: RobotAddressIn, request: Request, context: ContextDep, settings: SettingsDep
 ) -> StationRobotOut:
     """Attach the robot at ``url``, replacing (and first releasing) the one attached before;
-    the server connects on its own time and the sessions show the robot's state.
+    the server connects on its own time and the sessions show the robot's state. The robot's
+    frame starts where it stands then: attach it at the protocol's natural position.
 
     A ``tcps`` robot's user and password are the server's ``DEMOSHAPE_ROBOT_USER`` and
     ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422). 409 when the
