@@ -188,6 +188,18 @@ def test_several_workers_need_postgresql(tmp_path: Path, monkeypatch: pytest.Mon
     assert not (tmp_path / "demoshape.db").exists()
 
 
+def test_a_robot_url_that_is_no_robots_address_is_refused_before_the_start(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'demoshape.db'}")
+    monkeypatch.setenv("DEMOSHAPE_ROBOT_URL", "tcps://nao:s3cret-pw@pepper:9503")
+    code, _, stderr = run("serve")
+    assert code == 2
+    assert len(stderr.strip().splitlines()) == 1
+    assert "DEMOSHAPE_ROBOT_URL" in stderr and "s3cret" not in stderr
+    assert not (tmp_path / "demoshape.db").exists()
+
+
 def test_several_workers_refuse_a_robot(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("DATABASE_URL", "postgresql+psycopg://nobody@127.0.0.1:1/none")
     monkeypatch.setenv("DEMOSHAPE_ROBOT_URL", "tcp://127.0.0.1:9559")

@@ -71,7 +71,22 @@ def serve(
             if file is not None and not file.is_file():
                 raise UsageError(f"{option}: {file} is not a file")
         _check_workers(workers)
+        _check_robot_url()
     run_server(host, port, ssl_certfile, ssl_keyfile, workers)
+
+
+def _check_robot_url() -> None:
+    """Refuse a ``DEMOSHAPE_ROBOT_URL`` that is no robot's address before anything starts."""
+    from demoshape.services.robot_attachment import checked_url
+    from demoshape.settings import Settings
+    from demoshape.study.errors import InvalidInputError
+
+    url = Settings().robot_url
+    if url:
+        try:
+            checked_url(url)
+        except InvalidInputError as exc:
+            raise UsageError(f"DEMOSHAPE_ROBOT_URL: {exc.message}") from None
 
 
 def _check_workers(workers: int) -> None:
