@@ -5,8 +5,9 @@ In one run, interleaved ``--rounds`` times so that a changing load hits all alik
 * ``reference``: ``exact_reference.c`` (single-thread backward induction in C over
   combinadic-ranked count vectors, the same tie rule), compiled here with ``cc -O2``;
 * ``new``: ``demoshape solve --bins N --horizon T --json`` from this checkout;
-* ``old``: the same command from a detached git worktree of ``--old`` (default: the commit
-  before the layered solver), made in a temporary directory and removed afterwards.
+* ``old``: the same command from a detached git worktree of ``--old`` (default: the layered
+  per-state solver, before the shortfall classes), made in a temporary directory and removed
+  afterwards.
 
 With ``--simulate`` it also times ``demoshape simulate --json`` (the paper's table and sweep,
 15 exact solves) for new and old, each with a fresh, empty cache. Each time is the wall time of
@@ -35,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-PREVIOUS = "ea6d354"
+PREVIOUS = "7ee1c08"
 
 
 def timed(command: Sequence[str], env: dict[str, str]) -> tuple[float, float, str]:

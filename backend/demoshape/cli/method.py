@@ -158,7 +158,8 @@ def _paper_table(
         raise UsageError("--target and --target-counts apply with --planner only")
     if n_bins < 1:
         raise UsageError("--bins must be at least 1")
-    # The table's 15 solves share one size: its successor table is built once.
+    # The table's 15 solves are five sigmas for each of three targets: a target's shortfall
+    # codes are built once.
     with reused_tables():
         return simulated_collection.paper_experiment(
             seed,

@@ -8,10 +8,10 @@ densely from 0. Ranking, unranking and the ranks of all successors n + e_i are v
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Hashable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -90,16 +90,19 @@ def index_dtype(states: int) -> type[np.signedinteger[Any]]:
     return np.int32 if states < 2**31 else np.int64
 
 
-# Tables kept by the innermost open :func:`reused_tables` block, by (N, steps).
-_KEPT: list[dict[tuple[int, int], NDArray[np.signedinteger[Any]]]] = []
+# Tables kept by the innermost open :func:`reused_tables` block, by what they were built for.
+_KEPT: list[dict[Hashable, Any]] = []
+
+_Table = TypeVar("_Table")
 
 
 @contextmanager
 def reused_tables() -> Iterator[None]:
-    """Within this block a successor table is built once per size and kept until its end.
+    """Within this block a table is built once for what it serves and kept until its end.
 
-    For a batch of solves of one size (the paper's table solves 15 problems of N = 10,
-    T = 20); outside it nothing is kept, so a server does not hold a table it no longer needs.
+    For a batch of solves (the paper's table solves 15 problems of N = 10, T = 20, five sigmas
+    for each of three targets); outside it nothing is kept, so a server does not hold a table
+    it no longer needs.
     """
     _KEPT.append({})
     try:
@@ -108,14 +111,19 @@ def reused_tables() -> Iterator[None]:
         _KEPT.pop()
 
 
+def reused(key: Hashable, build: Callable[[], _Table]) -> _Table:
+    """``build()``, kept within a :func:`reused_tables` block for the next call with ``key``."""
+    if not _KEPT:
+        return build()
+    kept = _KEPT[-1]
+    if key not in kept:
+        kept[key] = build()
+    return cast(_Table, kept[key])
+
+
 def successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
     """The table of :func:`build_successor_table`, reused within a :func:`reused_tables` block."""
-    if not _KEPT:
-        return build_successor_table(n_bins, steps)
-    kept = _KEPT[-1]
-    if (n_bins, steps) not in kept:
-        kept[(n_bins, steps)] = build_successor_table(n_bins, steps)
-    return kept[(n_bins, steps)]
+    return reused(("successors", n_bins, steps), lambda: build_successor_table(n_bins, steps))
 
 
 def build_successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
