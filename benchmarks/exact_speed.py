@@ -13,7 +13,8 @@ With ``--simulate`` it also times ``demoshape simulate --json`` (the paper's tab
 15 exact solves) for new and old, each with a fresh, empty cache. Each time is the wall time of
 the whole command (interpreter start, imports, solve, output); peak memory is the command's
 own (``wait4``; the solver runs in one process). The reference's actions are compared byte
-for byte with the new solver's. Run it under ``nice``; it prints the load before and after.
+for byte with the policy file the new command writes in the timed commands' environment. Run it
+under ``nice``; it prints the load before and after.
 
     PYTHONPATH=backend nice .venv/bin/python benchmarks/exact_speed.py [--rounds 3] [--simulate]
 """
@@ -65,15 +66,11 @@ def reference_input(path: Path, n_bins: int, horizon: int) -> None:
     path.write_text(f"{n_bins} {horizon} 0\n{' '.join(map(str, counts))}\n" + "\n".join(rows))
 
 
-def same_actions(actions_file: Path, n_bins: int, horizon: int) -> bool:
-    """Whether the reference chose what the new solver chooses, state for state."""
-    from demoshape.core.targets import largest_remainder, uniform
-    from demoshape.planning.exact import solve
-    from demoshape.planning.problem import CollectionProblem
+def same_actions(actions_file: Path, policy_file: Path) -> bool:
+    """Whether the reference chose what the new solver's policy file holds, state for state."""
+    from demoshape.planning.exact import SolvedPolicy
 
-    counts = tuple(int(c) for c in largest_remainder(uniform(n_bins), horizon))
-    policy = solve(CollectionProblem(counts, 0.5), "deviation")
-    ours = np.concatenate(policy.actions)
+    ours = np.concatenate(SolvedPolicy.load(policy_file).actions)
     theirs = np.fromfile(actions_file, dtype=np.uint8)
     return bool(ours.shape == theirs.shape and np.array_equal(ours, theirs))
 
@@ -144,9 +141,11 @@ def run_rounds(
                 seconds, peak, _ = timed([demoshape, "simulate", "--json"], env)
             results[f"{which} simulate"].append((seconds, peak))
             print(f"round {round_number}: {which} simulate {seconds:.2f} s", flush=True)
-    print(
-        "reference actions identical:", same_actions(work / "actions.bin", args.bins, args.horizon)
-    )
+    # The policy is solved by the command, in its environment: OpenBLAS's threads can move a
+    # near-tie's rounding, so an in-process solve here could differ from the timed ones.
+    policy_file = work / "policy.npz"
+    timed([*solve, "--out", str(policy_file)], envs["new"])
+    print("reference actions identical:", same_actions(work / "actions.bin", policy_file))
     return results
 
 
