@@ -21,9 +21,11 @@ the same N successor values as each of its vectors' columns there, and a BLAS pr
 more columns gives a column the same floats wherever it sits, so actions and values are that
 solver's bit for bit. A one-column product takes another BLAS path: the per-state solver solves
 the first vector of every layer on its own (every vector when N <= 2), so this one does too, and
-pads a lone class column to two. The price: a pass over every count vector of a layer to find
-its class and hand it its action (most of the time left for N = 10, T = 20), and the per-state
-solver's work where classes are as many as vectors.
+pads a lone class column to two. With a single action numpy's product is a matrix-vector one,
+whose floats depend on a column's place; there the two solvers agree to rounding only (no planner
+plans with one action over more than one interval). The price: the shortfall codes of every
+vector's first N - 1 intervals (55 MB, about 0.15 s for N = 10, T = 20) and a pass over every
+vector of a layer to hand it its class's action, done on the pool while the next layer is solved.
 """
 
 from __future__ import annotations
