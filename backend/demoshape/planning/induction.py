@@ -160,7 +160,7 @@ def backward_induction(
     values = classes.terminal_values(horizon)
     first = complex(values[classes.first_code(steps)])
     threads = _threads(workers)
-    # Each layer's vectors get their actions on the pool while the next layer is solved.
+    # With two threads, each layer's vectors get their actions while the next layer is solved.
     handed: list[tuple[Future[NDArray[np.integer[Any]]], int | None]] = []
     with ThreadPoolExecutor(threads) as pool:
         for k in range(steps - 1, -1, -1):
@@ -172,7 +172,9 @@ def backward_induction(
                 first = complex(layer.values[classes.first_code(k)])
             else:
                 first, first_action = classes.first_vector(layer, first)
-            handed.append((pool.submit(shortfalls.by_vector, k, layer.chosen), first_action))
+            handed.append(
+                (_handed_out(shortfalls, layer, pool if threads > 1 else None), first_action)
+            )
             values = layer.values
         actions = [future.result() for future, _ in reversed(handed)]
     for layer_actions, (_, first_action) in zip(actions, reversed(handed), strict=True):
@@ -180,6 +182,17 @@ def backward_induction(
             layer_actions[0] = first_action
     index = CountIndex(remaining.size, steps)
     return Induction(tuple(actions), first.real, first.imag, index)
+
+
+def _handed_out(
+    shortfalls: Shortfalls, layer: _Layer, pool: ThreadPoolExecutor | None
+) -> Future[NDArray[np.integer[Any]]]:
+    """The actions of layer k's vectors, from the pool or (without one) already at hand."""
+    if pool is not None:
+        return pool.submit(shortfalls.by_vector, layer.k, layer.chosen)
+    done: Future[NDArray[np.integer[Any]]] = Future()
+    done.set_result(shortfalls.by_vector(layer.k, layer.chosen))
+    return done
 
 
 @dataclass(frozen=True)
