@@ -1437,6 +1437,11 @@ export interface components {
             /** Landing Distance M */
             landing_distance_m: number | null;
             /**
+             * Lateral Offset M
+             * @description Over two features: the lateral offset as typed (+ to the robot's left).
+             */
+            lateral_offset_m?: number | null;
+            /**
              * Reason
              * @description The server's reason, as its problem said.
              */
@@ -1446,6 +1451,11 @@ export interface components {
              * @description Where the robot stood, as the station showed it, when the entry was typed.
              */
             robot_base_position_m: number | null;
+            /**
+             * Robot Base Position Y M
+             * @description Over two features: where the robot stood sideways when the entry was typed.
+             */
+            robot_base_position_y_m?: number | null;
             /** Station */
             station: string;
             /**
@@ -1482,6 +1492,11 @@ export interface components {
             key: string;
             /** Landing Distance M */
             landing_distance_m: number | null;
+            /**
+             * Lateral Offset M
+             * @description Over two features: the lateral offset typed (null over one).
+             */
+            lateral_offset_m?: number | null;
             /** Participant Id */
             participant_id: number;
             /** Reason */
@@ -1490,6 +1505,11 @@ export interface components {
             resolution: ("re-entered" | "dismissed") | null;
             /** Robot Base Position M */
             robot_base_position_m: number | null;
+            /**
+             * Robot Base Position Y M
+             * @description Over two features: the robot's y when typed (null over one).
+             */
+            robot_base_position_y_m?: number | null;
             /** Station */
             station: string;
             /** Status */
@@ -1567,6 +1587,11 @@ export interface components {
         ShownInstruction: {
             /** Base Position M */
             base_position_m?: number | null;
+            /**
+             * Base Position Y M
+             * @description Over two features: where the robot was told to stand sideways.
+             */
+            base_position_y_m?: number | null;
             /** Condition */
             condition?: string | null;
             /** Demonstration Number */
@@ -1577,6 +1602,14 @@ export interface components {
             state: string;
             /** Step Index */
             step_index?: number | null;
+            /**
+             * Target Cell
+             * @description Over two features: the cell asked for, as its two intervals.
+             */
+            target_cell?: [
+                number,
+                number
+            ] | null;
             /** Target Interval */
             target_interval?: number | null;
             /** Task */

@@ -5,11 +5,11 @@
 // throw made under an instruction that no longer holds.
 //
 // An entry leaves the queue only once the server has stored it or holds its refusal. A refusal
-// (a 4xx other than 401 and 429) is recorded on the server with the value, the instruction and
-// the robot position it was typed under, where every station lists it as "Not stored" until
-// the experimenter re-enters or dismisses it; until that record is accepted the entry stays
-// here, marked refused. 401 keeps the entry (and asks for sign-in); 429, 5xx and no answer
-// keep it and retry.
+// (a 4xx other than 401 and 429) is recorded on the server with the value (over two features
+// the lateral offset too), the instruction and the robot position it was typed under, where
+// every station lists it as "Not stored" until the experimenter re-enters or dismisses it;
+// until that record is accepted the entry stays here, marked refused. 401 keeps the entry
+// (and asks for sign-in); 429, 5xx and no answer keep it and retry.
 
 import { ApiError, api, ifMatch, raw, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
 
@@ -31,6 +31,8 @@ export interface Pending {
   /** What the station showed when it was typed, and where the robot stood then. */
   typedUnder?: ShownInstruction;
   robotPosition?: number | null;
+  /** Over two features, where the robot stood sideways (absent over one). */
+  robotPositionY?: number | null;
   /** Whether the value lies in the protocol's valid area (counted towards the step's end). */
   valid?: boolean;
   /** The experimenter moved the robot by hand to where it stood for this throw. */
@@ -188,6 +190,8 @@ async function recordRefusal(entry: Pending & { refusal: Refusal }): Promise<"ne
       key: entry.key,
       landing_distance_m: entry.landing_distance_m,
       robot_base_position_m: entry.robotPosition ?? null,
+      ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }),
+      ...(entry.robotPositionY === undefined ? {} : { robot_base_position_y_m: entry.robotPositionY }),
       instruction: entry.typedUnder ?? { state: "unknown" },
       station: station(),
       status: entry.refusal.status,
@@ -256,6 +260,8 @@ export function knowVersion(participantId: number, version: number): void {
 export interface Typed {
   instruction: ShownInstruction;
   robotPosition: number | null;
+  /** Over two features, where the robot stands sideways (absent over one). */
+  robotPositionY?: number | null;
   valid: boolean;
   /** The experimenter moved the robot there by hand (sent as ``robot_moved_by: manual``). */
   movedByHand?: boolean;
@@ -277,6 +283,7 @@ export function enqueue(participantId: number, distance: number | null, version:
     expectedVersion: (known.get(participantId) ?? version) + ahead,
     typedUnder: typed.instruction,
     robotPosition: typed.robotPosition,
+    ...(typed.robotPositionY === undefined ? {} : { robotPositionY: typed.robotPositionY }),
     valid: typed.valid,
     ...(typed.movedByHand === true ? { movedByHand: true } : {}),
     createdAt: new Date().toISOString(),

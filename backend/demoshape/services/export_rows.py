@@ -50,12 +50,15 @@ def demonstration_json(demo: Demonstration) -> dict[str, Any]:
 
 
 def refused_json(entry: RefusedEntry) -> dict[str, Any]:
-    """A refused entry, open or closed."""
+    """A refused entry, open or closed (over two features with the lateral offset typed and the
+    robot's y; null over one)."""
     return {
         "id": entry.id,
         "key": entry.idempotency_key,
         "landing_distance_m": entry.landing_distance_m,
         "robot_base_position_m": entry.robot_base_position_m,
+        "lateral_offset_m": entry.lateral_offset_m,
+        "robot_base_position_y_m": entry.robot_base_position_y_m,
         "instruction": entry.instruction,
         "station": entry.station,
         "status": entry.status,

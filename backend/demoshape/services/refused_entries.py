@@ -2,11 +2,13 @@
 
 A station whose queued throw is refused (412: another station acted first; 409: the session
 moved on; 422: not a valid entry) records the refusal here, with the value, the instruction
-and the robot position it was typed under, so every station sees it until the experimenter
-re-enters it (a normal submission that names the refusal, stored in the same transaction:
-:func:`resolve`) or dismisses it with a reason. Nothing about it changes the session's state,
-so none of these writes advances the session's version: the price is that a station learns of
-a new refusal from its own list (``GET .../refused-entries``), not from the session's ETag.
+and the robot position it was typed under (over two features the lateral offset typed and the
+robot's y too, so no measurement disappears with the refusal), so every station sees it until
+the experimenter re-enters it (a normal submission that names the refusal, stored in the same
+transaction: :func:`resolve`) or dismisses it with a reason. Nothing about it changes the
+session's state, so none of these writes advances the session's version: the price is that a
+station learns of a new refusal from its own list (``GET .../refused-entries``), not from the
+session's ETag.
 """
 
 from __future__ import annotations
@@ -44,6 +46,9 @@ class Refusal:
     status: int
     reason: str
     typed_at: datetime
+    # Over two features: the lateral offset as typed and where the robot stood sideways.
+    lateral_offset_m: float | None = None
+    robot_base_position_y_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,8 @@ def _row(participant_id: int, refusal: Refusal, now: datetime) -> RefusedEntry:
         idempotency_key=refusal.key,
         landing_distance_m=refusal.landing_distance_m,
         robot_base_position_m=refusal.robot_base_position_m,
+        lateral_offset_m=refusal.lateral_offset_m,
+        robot_base_position_y_m=refusal.robot_base_position_y_m,
         instruction=dict(refusal.instruction),
         station=refusal.station,
         status=refusal.status,

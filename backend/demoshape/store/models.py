@@ -230,7 +230,8 @@ class RefusedEntry(Base):
     """A throw a station typed that the server refused to store, kept until dealt with.
 
     ``instruction`` is what the station showed when it was typed (step, condition, aim, robot
-    position); it is closed once, either ``re-entered`` (``demonstration_id``: the stored
+    position); over two features the lateral offset and the robot's y are kept too (null over
+    one). It is closed once, either ``re-entered`` (``demonstration_id``: the stored
     throw) or ``dismissed`` with a reason.
     """
 
@@ -242,6 +243,9 @@ class RefusedEntry(Base):
     idempotency_key: Mapped[str] = mapped_column(String(200))
     landing_distance_m: Mapped[float | None] = mapped_column(Float)
     robot_base_position_m: Mapped[float | None] = mapped_column(Float)
+    # A protocol over two features (migration 0012): the lateral offset typed, the robot's y.
+    lateral_offset_m: Mapped[float | None] = mapped_column(Float)
+    robot_base_position_y_m: Mapped[float | None] = mapped_column(Float)
     instruction: Mapped[dict[str, Any]]
     station: Mapped[str] = mapped_column(String(120))
     status: Mapped[int] = mapped_column(Integer)

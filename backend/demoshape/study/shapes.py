@@ -89,6 +89,8 @@ class RefusedEntryRecord(Protocol):
     idempotency_key: str
     landing_distance_m: float | None
     robot_base_position_m: float | None
+    lateral_offset_m: float | None
+    robot_base_position_y_m: float | None
     instruction: dict[str, Any]
     station: str
     status: int

@@ -4,7 +4,7 @@ refused, kept until re-entered or dismissed."""
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import AwareDatetime, BaseModel, Field
 
@@ -12,6 +12,7 @@ from demoshape.study.text import NoNul
 from demoshape.web.schemas import Distance, Position, Reason, ShortText, _In
 
 Count = Annotated[int, Field(strict=True, ge=0, le=10_000)]
+TWO_FEATURE_FIELDS = ("target_cell", "base_position_y_m")
 EntryKey = Annotated[
     str, Field(strict=True, min_length=1, max_length=200, pattern=r"^[\x21-\x7e]+$")
 ]
@@ -28,6 +29,18 @@ class ShownInstruction(_In):
     demonstrations_needed: Count | None = None
     target_interval: Count | None = None
     base_position_m: Position | None = None
+    target_cell: tuple[Count, Count] | None = Field(
+        default=None, description="Over two features: the cell asked for, as its two intervals."
+    )
+    base_position_y_m: Position | None = Field(
+        default=None, description="Over two features: where the robot was told to stand sideways."
+    )
+
+    def stored(self) -> dict[str, Any]:
+        """The instruction as kept: the fields of two features only when given, so that a
+        refusal over one feature is kept exactly as before they existed."""
+        unset = {name for name in TWO_FEATURE_FIELDS if getattr(self, name) is None}
+        return self.model_dump(exclude=unset)
 
 
 class RefusedEntryIn(_In):
@@ -39,6 +52,14 @@ class RefusedEntryIn(_In):
     landing_distance_m: Distance | None
     robot_base_position_m: Position | None = Field(
         description="Where the robot stood, as the station showed it, when the entry was typed."
+    )
+    lateral_offset_m: Position | None = Field(
+        default=None,
+        description="Over two features: the lateral offset as typed (+ to the robot's left).",
+    )
+    robot_base_position_y_m: Position | None = Field(
+        default=None,
+        description="Over two features: where the robot stood sideways when the entry was typed.",
     )
     instruction: ShownInstruction
     station: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
@@ -63,6 +84,12 @@ class RefusedEntryOut(BaseModel):
     key: str
     landing_distance_m: float | None
     robot_base_position_m: float | None
+    lateral_offset_m: float | None = Field(
+        default=None, description="Over two features: the lateral offset typed (null over one)."
+    )
+    robot_base_position_y_m: float | None = Field(
+        default=None, description="Over two features: the robot's y when typed (null over one)."
+    )
     instruction: ShownInstruction
     station: str
     status: int

@@ -1,17 +1,29 @@
 // The "Not stored" list: entries the server refused to store (from any station), each with the
-// server's reason, the value typed and the instruction and robot position it was typed under,
-// until the experimenter re-enters it (from the position it was actually thrown from) or
-// dismisses it with a reason. Entries refused here whose refusal the server does not hold yet
-// are listed too, from this device's queue.
+// server's reason, the value typed (over two features with its lateral offset) and the
+// instruction and robot position it was typed under, until the experimenter re-enters it (from
+// the position it was actually thrown from) or dismisses it with a reason. Entries refused here
+// whose refusal the server does not hold yet are listed too, from this device's queue.
 
 import { api, type RefusedEntry, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
 import { forget, newKey, refusedHere, type Pending } from "../queue";
 import { checkDistance } from "../validate";
+import { checkLateral } from "./lateral";
 import { accepting, errorText, intervalRange, version, type Page, type State } from "./session-page";
 
 function value(distance: number | null): string {
   return distance === null ? "invalid throw" : metres(distance, 3);
+}
+
+/** The value typed: the distance and, over two features, the lateral offset. */
+function typedValue(entry: { landing_distance_m: number | null; lateral_offset_m?: number | null }): string {
+  const lateral = entry.lateral_offset_m;
+  return lateral === null || lateral === undefined ? value(entry.landing_distance_m) : `${value(entry.landing_distance_m)}, ${metres(lateral, 3)} lateral`;
+}
+
+/** Where the robot stood: x, and y over two features. */
+function robotAt(x: number | null | undefined, y: number | null | undefined): string {
+  return y === null || y === undefined ? metres(x) : `x ${metres(x)}, y ${metres(y)}`;
 }
 
 /** One line for an instruction: the step, the demonstration, the aim. */
@@ -23,17 +35,20 @@ export function shown(instruction: ShownInstruction, edges: readonly number[]): 
   const k = instruction.demonstration_number;
   if (instruction.state === "block" && k !== null && k !== undefined) parts.push(`demonstration ${k} of ${instruction.demonstrations_needed ?? "?"}`);
   const aim = instruction.target_interval;
-  if (aim !== null && aim !== undefined) parts.push(`planner asked for ${intervalRange(edges, aim)}`);
+  const cell = instruction.target_cell;
+  if (cell !== null && cell !== undefined) parts.push(`planner asked for cell ${cell[0] + 1},${cell[1] + 1}`);
+  else if (aim !== null && aim !== undefined) parts.push(`planner asked for ${intervalRange(edges, aim)}`);
   return parts.join(", ");
 }
 
 function typedUnder(page: Page, entry: RefusedEntry): string {
-  return `${shown(entry.instruction, page.edges)}; robot at ${metres(entry.robot_base_position_m)}`;
+  return `${shown(entry.instruction, page.edges)}; robot at ${robotAt(entry.robot_base_position_m, entry.robot_base_position_y_m)}`;
 }
 
 function now(page: Page, s: State): string {
   const next = s.session.next;
-  return `${shown({ ...next, state: s.session.state }, page.edges)}; robot at ${metres(next.base_position_m ?? s.session.robot_base_position_m)}`;
+  const y = page.lateral === null ? null : (next.base_position_y_m ?? s.session.robot_base_position_y_m);
+  return `${shown({ ...next, state: s.session.state }, page.edges)}; robot at ${robotAt(next.base_position_m ?? s.session.robot_base_position_m, y)}`;
 }
 
 function item(page: Page, s: State, entry: RefusedEntry): HTMLElement {
@@ -41,7 +56,7 @@ function item(page: Page, s: State, entry: RefusedEntry): HTMLElement {
   return h(
     "li",
     { class: "not-stored-entry", "data-id": entry.id },
-    h("strong", { class: "not-stored-value" }, value(entry.landing_distance_m)),
+    h("strong", { class: "not-stored-value" }, typedValue(entry)),
     ` — refused (${entry.status}): `,
     h("span", { class: "not-stored-reason" }, entry.reason),
     h("br"),
@@ -60,7 +75,7 @@ function localItem(entry: Pending): HTMLElement {
   return h(
     "li",
     { class: "not-stored-entry local", "data-key": entry.key },
-    h("strong", { class: "not-stored-value" }, value(entry.landing_distance_m)),
+    h("strong", { class: "not-stored-value" }, typedValue(entry)),
     ` — refused (${entry.refusal?.status ?? "?"}): `,
     h("span", { class: "not-stored-reason" }, entry.refusal?.reason ?? ""),
     h("br"),
@@ -95,28 +110,54 @@ export function renderNotStored(page: Page, s: State): void {
 interface Fields {
   distance: HTMLInputElement;
   position: HTMLInputElement;
+  /** Over two features: the lateral offset and the robot's sideways position. */
+  lateral: HTMLInputElement | null;
+  positionY: HTMLInputElement | null;
   error: HTMLParagraphElement;
+}
+
+function number(input: HTMLInputElement): number | null {
+  const text = input.value.trim();
+  const parsed = Number(text.replace(",", "."));
+  return text === "" || !Number.isFinite(parsed) ? null : parsed;
+}
+
+/** The second measurement and the robot's y of a re-entry over two features ({} over one),
+ * or the message that says what is missing. */
+function secondFeature(page: Page, fields: Fields): { lateral_offset_m?: number; robot_base_position_y_m?: number } | { message: string; input: HTMLInputElement } {
+  if (page.lateral === null || fields.lateral === null || fields.positionY === null) return {};
+  const check = checkLateral(fields.lateral.value, page.lateral.limits);
+  if (check.kind !== "ok") return { message: check.kind === "error" ? check.message : "Type the lateral offset", input: fields.lateral };
+  const y = number(fields.positionY);
+  if (y === null) return { message: "Type where the robot stood sideways for this throw, in metres", input: fields.positionY };
+  return { lateral_offset_m: check.value, robot_base_position_y_m: y };
 }
 
 function reEnter(page: Page, entry: RefusedEntry, fields: Fields): void {
   const check = checkDistance(fields.distance.value, page.limits);
-  const position = Number(fields.position.value.trim().replace(",", "."));
+  const position = number(fields.position);
   if (check.kind !== "ok") {
     fields.error.textContent = check.kind === "error" ? check.message : "Type the landing distance";
     fields.distance.focus();
     return;
   }
-  if (fields.position.value.trim() === "" || !Number.isFinite(position)) {
+  if (position === null) {
     fields.error.textContent = "Type where the robot stood for this throw, in metres";
     fields.position.focus();
     return;
   }
-  const body = { landing_distance_m: check.value, robot_base_position_m: position, resolves_refused_entry_id: entry.id };
+  const second = secondFeature(page, fields);
+  if ("message" in second) {
+    fields.error.textContent = second.message;
+    second.input.focus();
+    return;
+  }
+  const body = { landing_distance_m: check.value, robot_base_position_m: position, ...second, resolves_refused_entry_id: entry.id };
   api
     .reEnter(page.participantId, version(page), newKey(), body)
     .then(() => {
       page.el.dialog.close();
-      page.el.feedback.textContent = `Re-entered ${metres(check.value, 3)}, thrown with the robot at ${metres(position)}.`;
+      page.el.feedback.textContent = `Re-entered ${typedValue({ landing_distance_m: check.value, lateral_offset_m: second.lateral_offset_m })}, thrown with the robot at ${robotAt(position, second.robot_base_position_y_m)}.`;
       return page.load();
     })
     .catch((e: unknown) => {
@@ -125,17 +166,31 @@ function reEnter(page: Page, entry: RefusedEntry, fields: Fields): void {
     });
 }
 
+/** The re-entry's inputs of the second feature with their labels (none over one feature). */
+function secondInputs(page: Page, fields: Fields): HTMLElement[] {
+  if (page.lateral === null || fields.lateral === null || fields.positionY === null) return [];
+  return [
+    h("label", { for: "reenter-lateral" }, "Lateral offset (m, + = robot's left)"),
+    fields.lateral,
+    h("label", { for: "reenter-position-y" }, "Robot's sideways position it was thrown from (m)"),
+    fields.positionY,
+  ];
+}
+
 function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
   const dialog = page.el.dialog;
+  const two = page.lateral !== null;
   const fields: Fields = {
     distance: h("input", { id: "reenter-distance", inputmode: "decimal", autocomplete: "off", value: entry.landing_distance_m ?? "" }),
     position: h("input", { id: "reenter-position", inputmode: "decimal", autocomplete: "off", value: entry.robot_base_position_m ?? "" }),
+    lateral: two ? h("input", { id: "reenter-lateral", inputmode: "decimal", autocomplete: "off", value: entry.lateral_offset_m ?? "" }) : null,
+    positionY: two ? h("input", { id: "reenter-position-y", inputmode: "decimal", autocomplete: "off", value: entry.robot_base_position_y_m ?? entry.instruction.base_position_y_m ?? "" }) : null,
     error: h("p", { class: "error", role: "alert", id: "reenter-error" }),
   };
   const form = h(
     "form",
     { method: "dialog", novalidate: true },
-    h("h2", { id: "dialog-title" }, `Re-enter ${value(entry.landing_distance_m)} (not stored)`),
+    h("h2", { id: "dialog-title" }, `Re-enter ${typedValue(entry)} (not stored)`),
     h("p", { class: "muted" }, `Refused: ${entry.reason}`),
     h(
       "dl",
@@ -149,6 +204,7 @@ function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
     fields.distance,
     h("label", { for: "reenter-position" }, "Robot position it was thrown from (m)"),
     fields.position,
+    ...secondInputs(page, fields),
     fields.error,
     h("div", { class: "row" }, h("button", { type: "submit", class: "primary", id: "reenter-confirm" }, "Store this throw"), h("button", { type: "button", onclick: () => dialog.close() }, "Cancel")),
   );
@@ -168,7 +224,7 @@ function openDismissal(page: Page, entry: RefusedEntry): void {
   const form = h(
     "form",
     { method: "dialog", novalidate: true },
-    h("h2", { id: "dialog-title" }, `Dismiss ${value(entry.landing_distance_m)} (not stored)`),
+    h("h2", { id: "dialog-title" }, `Dismiss ${typedValue(entry)} (not stored)`),
     h("p", { class: "muted" }, "The throw stays out of the data; the refusal and your reason are kept."),
     h("label", { for: "dismiss-reason" }, "Reason (required)"),
     reason,
@@ -186,7 +242,7 @@ function openDismissal(page: Page, entry: RefusedEntry): void {
       .dismissRefusal(page.participantId, entry.id, reason.value.trim())
       .then(() => {
         dialog.close();
-        page.el.feedback.textContent = `Dismissed ${value(entry.landing_distance_m)}: not stored.`;
+        page.el.feedback.textContent = `Dismissed ${typedValue(entry)}: not stored.`;
         return page.load();
       })
       .catch((e: unknown) => {

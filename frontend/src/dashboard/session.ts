@@ -200,10 +200,13 @@ function typedUnder(page: Page, state: State, distance: number | null): Typed {
     demonstrations_needed: next.demonstrations_needed,
     target_interval: next.target_interval,
     base_position_m: next.base_position_m,
+    ...(page.lateral === null ? {} : { target_cell: next.target_cell ?? null, base_position_y_m: next.base_position_y_m ?? null }),
   };
   const { low, high, tolerance } = page.limits;
   const valid = distance !== null && distance >= low - tolerance && distance <= high + tolerance;
-  return { instruction, robotPosition: next.base_position_m ?? state.session.robot_base_position_m, valid };
+  const robotPosition = next.base_position_m ?? state.session.robot_base_position_m;
+  if (page.lateral === null) return { instruction, robotPosition, valid };
+  return { instruction, robotPosition, robotPositionY: next.base_position_y_m ?? state.session.robot_base_position_y_m ?? null, valid };
 }
 
 /** Show a check's message under its field (its help when there is nothing to say). */
