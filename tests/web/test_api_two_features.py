@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import io
+import zipfile
 
 import pytest
 from fastapi.testclient import TestClient
@@ -63,6 +64,29 @@ def test_a_block_over_the_cells_end_to_end(api: ApiClient) -> None:
     analysis = api.analysis(study_id)["tasks"]["forward"]["deviation"]
     assert analysis["deviations"]["active"] == {"1": 0.0}
     assert analysis["lateral_binning"]["low"] == -0.2
+
+
+def test_the_paper_zip_carries_the_second_feature(api: ApiClient) -> None:
+    pid = _participant(api)
+    thrown = []
+    for _ in range(4):
+        step = api.session(pid)["next"]
+        body = {
+            "landing_distance_m": step["robot_to_target_m"],
+            "lateral_offset_m": step["robot_to_target_y_m"],
+        }
+        thrown.append((body, step["base_position_y_m"], step["target_cell"]))
+        api.submit_demonstration(pid, body)
+    participant = api.participant(pid)
+    ordinal = participant["ordinal"]
+    archive = zipfile.ZipFile(io.BytesIO(api.export(int(participant["study_id"]), "paper")))
+    folder = "forward/active/"
+    lateral = archive.read(f"{folder}lateral_offsets_sub_{ordinal}.csv").decode().split()
+    assert [float(v) for v in lateral] == [body["lateral_offset_m"] for body, _, _ in thrown]
+    robot_y = archive.read(f"{folder}robot_base_y_sub_{ordinal}.csv").decode().split()
+    assert [float(v) for v in robot_y] == [y for _, y, _ in thrown]
+    cells = archive.read(f"{folder}target_cells_sub_{ordinal}.csv").decode().splitlines()
+    assert cells == [f"{i} {j}" for _, _, (i, j) in thrown]
 
 
 @pytest.mark.parametrize(

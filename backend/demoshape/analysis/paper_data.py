@@ -7,6 +7,13 @@ lines of the six right-arm joint values) and ``robot_hand_trajs_sub_K.csv`` (sam
 right hand's pose x, y, z, and three angles in the robot base frame). ``<condition>/pilot/``
 holds pilot participants in the same layout; their numbers may repeat the main ones.
 
+A block over two features (a demoshape study, not the paper's) adds, in the same spirit and the
+same order, ``lateral_offsets_sub_K.csv`` (one lateral offset in metres per line, + to the
+robot's left), ``robot_base_y_sub_K.csv`` (the robot's y in metres when thrown) and, when the
+planner asked for a cell at every demonstration, ``target_cells_sub_K.csv`` (the distance and
+lateral intervals asked for, 0-based, two integers a line). Readers of the paper's three files
+ignore them.
+
 Reading is strict and all-or-nothing: any malformed line or missing file raises
 :class:`PaperDataError` naming the file (and the line), and nothing is returned.
 """
@@ -37,6 +44,12 @@ _FILES = {
     "joints": "robot_trajs_sub_{}.csv",
     "hand": "robot_hand_trajs_sub_{}.csv",
 }
+GRID_FILES = {
+    "lateral": "lateral_offsets_sub_{}.csv",
+    "robot_y": "robot_base_y_sub_{}.csv",
+    "cells": "target_cells_sub_{}.csv",
+}
+"""The files of a block's second feature (see the module text), by kind."""
 _NAME = re.compile(r"(landing_dists|robot_trajs|robot_hand_trajs)_sub_(\d+)\.csv")
 
 
@@ -262,6 +275,24 @@ def block_files(
     if joints is not None and hand is not None:
         files[names["joints"]] = _trajectory_file(joints)
         files[names["hand"]] = _trajectory_file(hand)
+    return files
+
+
+def grid_block_files(
+    participant: int,
+    lateral_offsets: Sequence[float],
+    robot_y: Sequence[float],
+    target_cells: Sequence[tuple[int, int]] | None = None,
+) -> dict[str, str]:
+    """A block's second feature beside :func:`block_files`: file name to text, one line per
+    demonstration in the same order; the cells' file only when ``target_cells`` is given."""
+    names = {kind: pattern.format(participant) for kind, pattern in GRID_FILES.items()}
+    files = {
+        names["lateral"]: "".join(_number(v) + "\n" for v in lateral_offsets),
+        names["robot_y"]: "".join(_number(v) + "\n" for v in robot_y),
+    }
+    if target_cells is not None:
+        files[names["cells"]] = "".join(f"{i} {j}\n" for i, j in target_cells)
     return files
 
 

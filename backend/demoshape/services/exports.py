@@ -4,7 +4,9 @@ Demographics are kept apart from the pseudonymous data and are in none of the ex
 JSON export also holds every refused entry (open, re-entered or dismissed), so nothing a
 station typed disappears without a trace, the briefings shown (step, when), and each
 questionnaire answer with every decision to exclude it from the analysis or include it again
-(with its reason); the CSV and the paper's layout hold stored throws.
+(with its reason); the CSV and the paper's layout hold stored throws. Over two features the
+paper's layout gains files of the second feature beside the paper's three (and a
+``second_feature`` entry in its manifest), so its one-feature zips stay as they were.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from demoshape.analysis.paper_data import block_files
+from demoshape.analysis.paper_data import GRID_FILES, block_files, grid_block_files
 from demoshape.core.reward import deviation
 from demoshape.services import studies
 from demoshape.services.context import ServiceContext
@@ -315,11 +317,13 @@ def paper_files(records: StudyRecords) -> dict[str, bytes]:
     """The paper's layout: ``<task>/<condition>/landing_dists_sub_K.csv`` and trajectories.
 
     K is the participant's enrolment number; only complete blocks of participants who have
-    not withdrawn are written; trajectory files only when every demonstration has both. The
-    paper's layout has no place for a second feature: its lateral offsets are in the CSV and
-    JSON exports.
+    not withdrawn are written; trajectory files only when every demonstration has both. Over
+    two features each block also has its lateral offsets, the robot's y and (active blocks)
+    the cells asked for, in files of the same spirit (``analysis.paper_data.GRID_FILES``); over
+    one feature the files are the paper's three and nothing else.
     """
     files: dict[str, bytes] = {}
+    two_features = records.protocol.lateral is not None
     for p, task, condition, kept in complete_blocks(records):
         complete = all(d.joints is not None and d.hand_poses is not None for d in kept)
         block = block_files(
@@ -328,9 +332,21 @@ def paper_files(records: StudyRecords) -> dict[str, bytes]:
             [d.joints or [] for d in kept] if complete else None,
             [d.hand_poses or [] for d in kept] if complete else None,
         )
+        if two_features:
+            block |= _second_feature(p.ordinal, kept)
         for name, text in block.items():
             files[f"{task}/{condition}/{name}"] = text.encode()
     return files
+
+
+def _second_feature(ordinal: int, kept: Sequence[Demonstration]) -> dict[str, str]:
+    cells = [d.target_cell for d in kept]
+    return grid_block_files(
+        ordinal,
+        [float(d.lateral_offset_m or 0.0) for d in kept],
+        [float(d.robot_base_position_y_m or 0.0) for d in kept],
+        None if None in cells else [(int(c[0]), int(c[1])) for c in cells if c is not None],
+    )
 
 
 def to_paper_zip(records: StudyRecords) -> bytes:
@@ -348,6 +364,8 @@ def to_paper_zip(records: StudyRecords) -> bytes:
         },
         "files": {path: hashlib.sha256(data).hexdigest() for path, data in sorted(files.items())},
     }
+    if records.protocol.lateral is not None:
+        manifest["second_feature"] = dict(GRID_FILES)
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
         for path, data in sorted(files.items()):
