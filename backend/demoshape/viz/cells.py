@@ -1,11 +1,13 @@
 """The grid of a block over two features on the 3D page's floor: one tile per cell, labelled
 with its count against its target.
 
-Tiles lie in the valid area's frame (which moves with the robot along x), lateral offsets along
-y (+ to the robot's left), a little above the distance stripes. A tile's shade says how full the
-cell is: grey while empty, greener as it fills, red once over its target; the cell asked for is
-yellow. The price of drawing in the valid area's frame: the robot's y is not drawn (the page's
-robot moves in x only), so the tiles sit on the natural throw line.
+Tiles lie in the valid area's frame (which moves with the robot in x and y and turns with it),
+a little above the distance stripes. Lateral offsets are world y from the robot, as the
+instruction measures them (its y = the target area's minus the lateral centre, in both tasks),
+so a task thrown against x, whose frame is turned around, draws them mirrored in that frame. A
+tile's shade says how full the cell is: grey while empty, greener as it fills, red once over its
+target; the cell asked for is yellow. The price of drawing in the valid area's frame: the tiles
+follow the drawn robot, so while it drives to its next position they travel with it.
 """
 
 from __future__ import annotations
@@ -38,6 +40,14 @@ def cell_label(count: int, target: int) -> str:
     return f"{count}/{target}"
 
 
+def cell_centre(state: VizState, cells: CellsView, k: int) -> tuple[float, float]:
+    """Where cell ``k``'s tile lies in the valid area's frame (turned with the robot)."""
+    i, j = divmod(k, cells.n_lateral)
+    x = state.valid_range_m[0] + (i + 0.5) * state.interval_m
+    lateral = cells.lateral_range_m[0] + (j + 0.5) * cells.lateral_interval_m
+    return x, state.direction * lateral
+
+
 class CellsOverlay:
     """The tiles and their labels, made on first use and hidden for a one-feature block."""
 
@@ -67,9 +77,7 @@ class CellsOverlay:
             )
 
     def _draw_cell(self, state: VizState, cells: CellsView, k: int) -> None:
-        i, j = divmod(k, cells.n_lateral)
-        x = state.valid_range_m[0] + (i + 0.5) * state.interval_m
-        y = cells.lateral_range_m[0] + (j + 0.5) * cells.lateral_interval_m
+        x, y = cell_centre(state, cells, k)
         tile, label = self.tiles[k], self.labels[k]
         tile.position = (x, y, _HEIGHT)
         tile.dimensions = (

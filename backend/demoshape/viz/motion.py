@@ -5,7 +5,8 @@ every time base of the simulator's release model), the ball leaves the hand at t
 release and flies the simulated (pybullet) flight of that trajectory; without a trajectory it
 flies a parabola from the drawn hand (the arm at rest, :func:`rest_hand`) to the measured
 landing point. Then the arm
-returns to rest while the base drives to the next commanded position.
+returns to rest while the base drives to the next commanded position (in x and, over two
+features, in y: the drive is drawn straight at one speed).
 
 The simulated throws are the forward task's, along the robot's +x axis. For a task thrown
 against x (direction -1) the robot is drawn turned around at its base position, so that arm,
@@ -42,13 +43,15 @@ _PARABOLA_TIME_S = 0.6
 class Pose:
     """The drawn robot and ball at one instant (``ball`` None: still in the hand).
 
-    ``yaw`` (rad) turns the robot about z: 0 faces +x, pi faces -x.
+    ``yaw`` (rad) turns the robot about z: 0 faces +x, pi faces -x; ``base_y`` is its sideways
+    position (0 over one feature).
     """
 
     base_x: float
     yaw: float
     arm: NDArray[np.float64]
     ball: NDArray[np.float64] | None
+    base_y: float = 0.0
 
 
 def facing(direction: int) -> float:
@@ -58,7 +61,8 @@ def facing(direction: int) -> float:
 
 @dataclass(frozen=True)
 class Motion:
-    """A throw from ``throw_base_m``, then the move to ``next_base_m`` facing ``next_direction``."""
+    """A throw from ``throw_base_m``, then the move to ``next_base_m`` facing ``next_direction``
+    (``throw_base_y_m`` and ``next_base_y_m``: the robot's y then and after, over two features)."""
 
     direction: int
     throw_base_m: float
@@ -68,6 +72,8 @@ class Motion:
     flight_times_s: NDArray[np.float64]
     flight_positions: NDArray[np.float64]
     period_s: float = DEFAULT_CONFIG.release.period_s
+    throw_base_y_m: float = 0.0
+    next_base_y_m: float = 0.0
 
     @property
     def throw_end_s(self) -> float:
@@ -80,7 +86,10 @@ class Motion:
     def move_s(self) -> float:
         """How long the drive to the next position takes."""
         turn = 0.0 if self.direction == self.next_direction else 2 * MIN_MOVE_S
-        return max(MIN_MOVE_S, turn, abs(self.next_base_m - self.throw_base_m) / MOVE_SPEED_M_S)
+        drive = float(
+            np.hypot(self.next_base_m - self.throw_base_m, self.next_base_y_m - self.throw_base_y_m)
+        )
+        return max(MIN_MOVE_S, turn, drive / MOVE_SPEED_M_S)
 
     @property
     def duration_s(self) -> float:
@@ -98,21 +107,25 @@ class Motion:
             sample = min(t / self.period_s, len(self.arm) - 1)
             rows = np.arange(len(self.arm))
             arm = np.array([np.interp(sample, rows, self.arm[:, k]) for k in range(6)])
-            return Pose(self.throw_base_m, facing(self.direction), arm, ball)
+            return Pose(self.throw_base_m, facing(self.direction), arm, ball, self.throw_base_y_m)
         s = min((t - self.throw_end_s) / self.move_s, 1.0)
         eased = 0.5 - 0.5 * np.cos(np.pi * s)
         arm_s = min((t - self.throw_end_s) / MIN_MOVE_S, 1.0)
         arm = self.arm[-1] + (REST_ARM - self.arm[-1]) * arm_s
         base = self.throw_base_m + (self.next_base_m - self.throw_base_m) * float(eased)
+        base_y = self.throw_base_y_m + (self.next_base_y_m - self.throw_base_y_m) * float(eased)
         start, end = facing(self.direction), facing(self.next_direction)
-        return Pose(base, start + (end - start) * float(eased), arm, ball)
+        return Pose(base, start + (end - start) * float(eased), arm, ball, base_y)
 
 
-def _world(local: NDArray[np.float64], base_x: float, direction: int) -> NDArray[np.float64]:
-    """Points of the robot's frame at the origin, placed at ``base_x`` facing ``direction``."""
+def _world(
+    local: NDArray[np.float64], base_x: float, base_y: float, direction: int
+) -> NDArray[np.float64]:
+    """Points of the robot's frame at the origin, placed at (``base_x``, ``base_y``) facing
+    ``direction``."""
     world = np.array(local, dtype=np.float64)
     world[:, 0] = base_x + direction * local[:, 0]
-    world[:, 1] = direction * local[:, 1]
+    world[:, 1] = base_y + direction * local[:, 1]
     return world
 
 
@@ -143,9 +156,14 @@ def parabola(
 
 
 def throw_motion(
-    throw: LatestThrow, next_base_m: float, next_direction: int, simulator: BallisticSimulator
+    throw: LatestThrow,
+    next_base_m: float,
+    next_direction: int,
+    simulator: BallisticSimulator,
+    next_base_y_m: float = 0.0,
 ) -> Motion:
-    """The animation of ``throw``, then the move to ``next_base_m`` facing ``next_direction``."""
+    """The animation of ``throw``, then the move to (``next_base_m``, ``next_base_y_m``) facing
+    ``next_direction``."""
     times = np.zeros(0)
     local = np.zeros((0, 3))
     if throw.joints is not None:
@@ -158,7 +176,7 @@ def throw_motion(
         arm = REST_ARM[None, :].copy()
         if throw.landing_distance_m is not None:
             times, local = parabola(throw.landing_distance_m, rest_hand())
-    positions = _world(local, throw.base_position_m, throw.direction)
+    positions = _world(local, throw.base_position_m, throw.base_position_y_m, throw.direction)
     return Motion(
         throw.direction,
         throw.base_position_m,
@@ -168,14 +186,29 @@ def throw_motion(
         times,
         positions,
         simulator.config.release.period_s,
+        throw_base_y_m=throw.base_position_y_m,
+        next_base_y_m=next_base_y_m,
     )
 
 
 def move_motion(
-    from_direction: int, from_base_m: float, to_direction: int, to_base_m: float
+    from_direction: int,
+    from_base_m: float,
+    to_direction: int,
+    to_base_m: float,
+    ys: tuple[float, float] = (0.0, 0.0),
 ) -> Motion:
-    """Only the drive (and turn) from one position to another, the arm at rest."""
+    """Only the drive (and turn) from one position to another, the arm at rest; ``ys`` are the
+    robot's y before and after (over two features)."""
     rest = REST_ARM[None, :].copy()
     return Motion(
-        from_direction, from_base_m, to_base_m, to_direction, rest, np.zeros(0), np.zeros((0, 3))
+        from_direction,
+        from_base_m,
+        to_base_m,
+        to_direction,
+        rest,
+        np.zeros(0),
+        np.zeros((0, 3)),
+        throw_base_y_m=ys[0],
+        next_base_y_m=ys[1],
     )

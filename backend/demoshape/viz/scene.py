@@ -1,7 +1,8 @@
 """The viser scene: floor and landing areas, Pepper from its URDF, the ball, the histogram.
 
-World frame: the robot's natural position at the origin, x forward, z up. The valid landing
-area moves with the robot (landing distances are measured from where it stands), striped by
+World frame: the robot's natural position at the origin, x forward, z up; over two features
+the robot stands where the instruction puts it in y too. The valid landing area moves with the
+robot (landing distances are measured from where it stands), striped by
 interval and labelled with each interval's range in metres, the interval asked for
 highlighted and labelled; the target landing area is fixed on the floor and labelled. A
 legend in the panel says what each colour means. An animator thread plays each new throw
@@ -138,6 +139,7 @@ class VizScene:
         self.histogram = _add_histogram(gui)
         self.cells = CellsOverlay(server)
         self.displayed_base_m = 0.0
+        self.displayed_base_y_m = 0.0
         self.displayed_yaw = 0.0
         self._motion: Motion | None = None
         self._started = 0.0
@@ -171,11 +173,20 @@ class VizScene:
         if latest is not None and new_throw:
             self.ball.visible = False
             self._play(
-                throw_motion(latest, state.commanded_base_m, state.direction, self.simulator)
+                throw_motion(
+                    latest,
+                    state.commanded_base_m,
+                    state.direction,
+                    self.simulator,
+                    state.commanded_base_y_m,
+                )
             )
         elif latest is None and previous is not None and previous.latest is not None:
             self.flight.visible = self.ball.visible = False
-        moved = abs(state.commanded_base_m - self.displayed_base_m) > 1e-6
+        moved = (
+            abs(state.commanded_base_m - self.displayed_base_m) > 1e-6
+            or abs(state.commanded_base_y_m - self.displayed_base_y_m) > 1e-6
+        )
         if not new_throw and (moved or facing(state.direction) != self.displayed_yaw):
             self._play(
                 move_motion(
@@ -183,6 +194,7 @@ class VizScene:
                     self.displayed_base_m,
                     state.direction,
                     state.commanded_base_m,
+                    (self.displayed_base_y_m, state.commanded_base_y_m),
                 )
             )
 
@@ -237,7 +249,7 @@ class VizScene:
         if landing is None:
             self.landing.visible = False
             return
-        self.landing.position = (landing.x_m, 0.0, 0.003)
+        self.landing.position = (landing.x_m, landing.y_m, 0.003)
         self.landing.wxyz = (1.0, 0.0, 0.0, 0.0)
         self.landing.color = (30, 64, 175) if landing.valid else (120, 120, 120)
         self.landing.visible = True
@@ -257,7 +269,7 @@ class VizScene:
         self.status.content = (
             f"**{state.code}** · {state.state} · task **{state.task}**"
             f" · {state.condition or '-'}\n\n"
-            f"Robot to **{state.commanded_base_m:+.3f} m** · asked: {asked}"
+            f"Robot to **{_where(state)}** · asked: {asked}"
             f" · last landing: {landed}\n\n"
             f"Block: {sum(state.counts)} / {sum(state.target_counts)} valid"
         )
@@ -291,9 +303,10 @@ class VizScene:
             self._posed_arm = pose.arm.copy()
         # The valid landing area is measured from the robot: it travels and turns with it.
         for frame in (self.robot_frame, self.valid_area):
-            frame.position = (pose.base_x, 0.0, 0.0)
+            frame.position = (pose.base_x, pose.base_y, 0.0)
             frame.wxyz = _wxyz(pose.yaw)
         self.displayed_base_m = pose.base_x
+        self.displayed_base_y_m = pose.base_y
         self.displayed_yaw = pose.yaw
         if pose.ball is not None:
             self.ball.position = pose.ball
@@ -328,6 +341,13 @@ class VizScene:
         self._wake.set()
         self._animator.join(timeout=2.0)
         self.simulator.close()
+
+
+def _where(state: VizState) -> str:
+    """The commanded position as the status says it: x, and y over two features."""
+    if state.cells is None:
+        return f"{state.commanded_base_m:+.3f} m"
+    return f"x {state.commanded_base_m:+.3f} m, y {state.commanded_base_y_m:+.3f} m"
 
 
 def _add_histogram(gui: viser.GuiApi) -> viser.GuiUplotHandle:

@@ -7,7 +7,8 @@ x along the robot's forward axis from its natural position, z up.
 Over two features the stripes, the histogram and the status follow the landing distance (the
 block's counts and target summed over the lateral intervals, the distance interval of the cell
 asked for) and :attr:`VizState.cells` holds the grid, drawn on the floor with each cell's count
-against its target; the robot is drawn on its x axis only (it moves in x only, for now).
+against its target; the robot is drawn where the instruction puts it in x and y (the station's
+real robot follows x only, for now, so the page may show it sideways of the real one).
 
 The latest throw (:attr:`VizState.latest`) is what the page animates, whichever step it
 belongs to; the landing it reports (:attr:`VizState.landing`) is the current step's only, so
@@ -38,15 +39,19 @@ class LatestThrow:
     landing_distance_m: float | None
     valid: bool
     joints: tuple[tuple[float, ...], ...] | None
+    base_position_y_m: float = 0.0
 
 
 @dataclass(frozen=True)
 class Landing:
-    """Where a throw of the current step landed: its distance and the floor's x (world)."""
+    """Where a throw of the current step landed: its distance and the floor's x and y (world;
+    over two features y is the robot's y plus the lateral offset, as the instruction measures
+    it)."""
 
     distance_m: float
     x_m: float
     valid: bool
+    y_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -69,7 +74,8 @@ class CellsView:
 
 @dataclass(frozen=True)
 class VizState:
-    """One participant's session as drawn: the block's histogram, the commanded position."""
+    """One participant's session as drawn: the block's histogram, the commanded position (its
+    y is 0 over one feature)."""
 
     participant_id: int
     code: str
@@ -87,6 +93,7 @@ class VizState:
     latest: LatestThrow | None
     landing: Landing | None
     cells: CellsView | None = None
+    commanded_base_y_m: float = 0.0
 
     def interval_range_m(self, interval: int) -> tuple[float, float]:
         """The landing distances (m) of ``interval`` (0-based), as the page names it."""
@@ -124,7 +131,8 @@ def current_landing(view: SessionView) -> Landing | None:
         return None
     distance = float(demo.landing_distance_m)
     direction = _direction(view.protocol, demo.task)
-    return Landing(distance, demo.robot_base_position_m + direction * distance, demo.valid)
+    y = (demo.robot_base_position_y_m or 0.0) + (demo.lateral_offset_m or 0.0)
+    return Landing(distance, demo.robot_base_position_m + direction * distance, demo.valid, y)
 
 
 def state_of(
@@ -149,6 +157,7 @@ def state_of(
                 landing_distance_m=demo.landing_distance_m,
                 valid=demo.valid,
                 joints=sessions.joints(context, demo.id) if demo.has_trajectory else None,
+                base_position_y_m=demo.robot_base_position_y_m or 0.0,
             )
     current = view.current
     # The block on show: the current one, else the latest block with throws.
@@ -182,7 +191,15 @@ def state_of(
         latest=latest,
         landing=current_landing(view),
         cells=_cells(protocol, per_cell, instruction.target_interval),
+        commanded_base_y_m=_commanded_y(view, instruction.base_position_y_m),
     )
+
+
+def _commanded_y(view: SessionView, instructed: float | None) -> float:
+    """The robot's y: the instruction's, else where it stands (0 over one feature)."""
+    if instructed is not None:
+        return instructed
+    return view.robot_base_position_y_m or 0.0
 
 
 def _cells(protocol: Protocol, per_cell: tuple[int, ...], asked: int | None) -> CellsView | None:
