@@ -1,6 +1,8 @@
 // A block's throws over a grid of two features as a heat map: one cell per pair of intervals
 // (rows: landing distance, nearest the robot at the bottom; columns: lateral offset, the robot's
 // left on the left), each showing its count against its target and shaded by how full it is.
+// The shade stops at half opacity so that the counts on it (dark, dark red over target) keep a
+// contrast of 4.5:1 or more; its text alternative names every cell by its ranges in metres.
 
 const SVG = "http://www.w3.org/2000/svg";
 
@@ -32,8 +34,14 @@ export function heatmap(data: HeatmapData): SVGSVGElement {
   svg.setAttribute("viewBox", `0 0 ${width} ${height}`);
   svg.setAttribute("class", "heatmap");
   svg.setAttribute("role", "img");
-  const summary = data.counts.map((c, k) => `cell ${Math.floor(k / n2) + 1},${(k % n2) + 1}: ${c}${data.target ? ` of ${data.target[k]}` : ""}`);
-  svg.setAttribute("aria-label", `This block's throws per cell (distance, lateral): ${summary.join(", ")}; outside: ${data.outside}`);
+  const range = (edges: number[], i: number): string => `${(edges[i] ?? 0).toFixed(2)}–${(edges[i + 1] ?? 0).toFixed(2)} m`;
+  const summary = data.counts.map((c, k) => {
+    const i1 = Math.floor(k / n2);
+    const i2 = k % n2;
+    const asked = k === data.highlight ? " (asked for)" : "";
+    return `cell ${i1 + 1},${i2 + 1} (distance ${range(data.distanceEdges, i1)}, lateral ${range(data.lateralEdges, i2)})${asked}: ${c}${data.target ? ` of ${data.target[k]}` : ""}`;
+  });
+  svg.setAttribute("aria-label", `This block's throws per cell: ${summary.join("; ")}; outside either range: ${data.outside}`);
   const scale = Math.max(1, ...data.counts, ...(data.target ?? []));
   for (let i1 = 0; i1 < n1; i1++) {
     for (let i2 = 0; i2 < n2; i2++) {
@@ -45,7 +53,7 @@ export function heatmap(data: HeatmapData): SVGSVGElement {
       const y = top + (n1 - 1 - i1) * cell;
       const full = target !== undefined && target > 0 ? Math.min(count / target, 1.5) / 1.5 : count / scale;
       const cls = k === data.highlight ? "cell cell-target" : "cell";
-      svg.append(el("rect", { x: x + 2, y: y + 2, width: cell - 4, height: cell - 4, class: cls, "fill-opacity": (0.1 + 0.5 * full).toFixed(2), "data-cell": k }));
+      svg.append(el("rect", { x: x + 2, y: y + 2, width: cell - 4, height: cell - 4, class: cls, "fill-opacity": (0.1 + 0.4 * full).toFixed(2), "data-cell": k }));
       const label = target === undefined ? String(count) : `${count}/${target}`;
       svg.append(el("text", { x: x + cell / 2, y: y + cell / 2 + 5, "text-anchor": "middle", class: count > (target ?? Infinity) ? "count over" : "count" }, label));
     }
