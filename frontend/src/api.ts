@@ -200,6 +200,9 @@ export async function call<T>(path: string, options: RequestOptions = {}): Promi
 /** The steps the experimenter takes by hand, each a POST with an optional reason. */
 type StepAction = "familiarisation/end" | "pause" | "resume" | "withdraw";
 
+/** A voided throw typed again: its distance and, over two features, its lateral offset. */
+export type ReEntry = Pick<Schemas["DemonstrationIn"], "landing_distance_m" | "lateral_offset_m">;
+
 export const api = {
   login: (username: string, password: string) =>
     call<Schemas["TokenOut"]>("/api/auth/login", { method: "POST", body: { username, password } satisfies Schemas["LoginIn"], auth: false }),
@@ -218,11 +221,11 @@ export const api = {
   participant: (id: number) => call<Participant>(`/api/participants/${id}`),
   session: (id: number) => call<Session>(`/api/participants/${id}/session`),
   demonstrations: (id: number) => call<Demonstration[]>(`/api/participants/${id}/demonstrations`),
-  correct: (id: number, version: number, demonstrationId: number, reason: string, reEnter: number | null | undefined) =>
+  correct: (id: number, version: number, demonstrationId: number, reason: string, reEnter: ReEntry | undefined) =>
     call<Submission>(`/api/participants/${id}/demonstrations/${demonstrationId}/correction`, {
       method: "POST",
       headers: ifMatch(version),
-      body: (reEnter === undefined ? { reason } : { reason, re_enter: { landing_distance_m: reEnter } }) satisfies Schemas["CorrectionIn"],
+      body: (reEnter === undefined ? { reason } : { reason, re_enter: reEnter }) satisfies Schemas["CorrectionIn"],
     }),
   step: (id: number, version: number, action: StepAction, reason?: string) =>
     call<Session>(`/api/participants/${id}/${action}`, {

@@ -160,3 +160,35 @@ def test_a_refused_throw_keeps_its_lateral_offset_and_is_re_entered_with_it(
     assert (demos[-1]["landing_distance_m"], demos[-1]["lateral_offset_m"]) == (0.5, -0.04)
     assert demos[-1]["robot_base_position_y_m"] == shown["base_position_y_m"]
     assert list(api.refused_entries(pid)) == []
+
+
+def test_a_voided_throw_is_re_entered_with_both_measurements(
+    axe_context: BrowserContext, server: Server, api: ApiClient
+) -> None:
+    pid = _active_block(api, "Two features voided in the browser")
+    instruction = api.session(pid)["next"]
+    page = axe_context.new_page()
+    _open(page, server, pid)
+    page.keyboard.type("1.4")
+    page.keyboard.press("Enter")
+    page.keyboard.type("0")
+    page.keyboard.press("Enter")
+    expect(page.locator("#feedback")).to_contain_text("lateral")
+    row = page.locator("#entries-table tbody tr").first
+    demo_id = int(row.get_attribute("data-id") or "0")
+    row.get_by_role("button").click()
+    page.locator("#void-reason").fill("typed the wrong cell")
+    page.locator("#void-reenter").fill(str(instruction["robot_to_target_m"]))
+    page.locator("#void-confirm").click()
+    # A distance alone is no re-entry over two features: the dialog asks for the offset.
+    expect(page.locator("#void-error")).to_have_text("Re-enter the lateral offset too")
+    expect(page.locator("#void-reenter-lateral")).to_be_focused()
+    assert_accessible(page, "the void dialog over two features")
+    page.locator("#void-reenter-lateral").fill(str(instruction["robot_to_target_y_m"]))
+    page.locator("#void-confirm").click()
+    expect(page.locator(f'#entries-table tr[data-id="{demo_id}"]')).to_have_class("voided")
+    expect(page.locator("#feedback")).to_contain_text("lateral")
+    (live,) = [d for d in api.demonstrations(pid) if d["voided_at"] is None]
+    assert live["lateral_offset_m"] == instruction["robot_to_target_y_m"]
+    assert live["landing_distance_m"] == instruction["robot_to_target_m"]
+    assert live["robot_base_position_y_m"] == instruction["base_position_y_m"]
