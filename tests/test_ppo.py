@@ -9,7 +9,7 @@ from demoshape.planning.baselines import NaturalPlanner
 from demoshape.planning.evaluation import evaluate_planner
 from demoshape.planning.exact import ExactPlanner, solve
 from demoshape.planning.ppo import PPOModel, PPOPlanner, features
-from demoshape.planning.ppo_training import train_ppo
+from demoshape.planning.ppo_training import PAPER_SETTINGS, train_ppo
 from demoshape.planning.problem import CollectionProblem
 
 PROBLEM = CollectionProblem((2, 2, 2), 0.5)
@@ -29,16 +29,17 @@ class RandomPlanner:
 
 @pytest.fixture(scope="module")
 def model() -> PPOModel:
-    return train_ppo(PROBLEM, episodes=1000, seed=0, progress=False)
+    return train_ppo(PROBLEM, episodes=8000, seed=0, progress=False)
 
 
 def test_training_runs_whole_rollouts_and_records_its_metadata(model: PPOModel) -> None:
     meta = model.metadata
     assert meta["problem"] == PROBLEM.describe()
-    assert meta["seed"] == 0 and meta["episodes"] == 1000
-    assert meta["episodes_trained"] == 1024  # 8 rollouts of 128 episodes at once
-    assert meta["settings"]["batch_size"] == 64 and meta["settings"]["gamma"] == 1.0
-    assert meta["settings"]["learning_rate"] == 3e-4
+    assert meta["seed"] == 0 and meta["episodes"] == 8000
+    assert meta["episodes_trained"] == 8192  # 8 rollouts of 1024 episodes at once
+    assert meta["settings"]["batch_size"] == 1024 and meta["settings"]["gamma"] == 1.0
+    assert meta["settings"]["learning_rate"] == 1e-3
+    assert meta["selected"]["of"] == 8 and 7 <= meta["selected"]["update"] <= 8
     assert set(meta["versions"]) == {"torch", "stable_baselines3", "gymnasium", "numpy"}
     assert meta["training_seconds"] > 0
 
@@ -55,7 +56,7 @@ def test_numpy_actor_matches_the_sb3_policy() -> None:
     import torch
     from stable_baselines3 import PPO
 
-    env = ppo_training.CollectionVecEnv(PROBLEM, ppo_training.PPOSettings().n_envs)
+    env = ppo_training.CollectionVecEnv(PROBLEM, 128)
     agent = PPO("MlpPolicy", env, seed=3, device="cpu")
     head = agent.policy.action_net
     assert isinstance(head, torch.nn.Linear)
@@ -76,10 +77,21 @@ def test_numpy_actor_matches_the_sb3_policy() -> None:
 
 def test_training_is_seeded() -> None:
     problem = CollectionProblem((2, 1, 1), 0.5)
-    first = train_ppo(problem, episodes=64, seed=5, progress=False)
-    second = train_ppo(problem, episodes=64, seed=5, progress=False)
-    other = train_ppo(problem, episodes=64, seed=6, progress=False)
+    first = train_ppo(problem, episodes=2048, seed=5, progress=False)
+    second = train_ppo(problem, episodes=2048, seed=5, progress=False)
+    other = train_ppo(problem, episodes=2048, seed=6, progress=False)
     assert first.checksum() == second.checksum() != other.checksum()
+
+
+def test_the_papers_settings_train_as_before() -> None:
+    model = train_ppo(PROBLEM, episodes=1000, seed=0, progress=False, settings=PAPER_SETTINGS)
+    meta = model.metadata
+    assert meta["episodes_trained"] == 1024  # 8 rollouts of 128 episodes at once
+    assert meta["settings"]["batch_size"] == 64 and meta["settings"]["learning_rate"] == 3e-4
+    assert "selected" not in meta  # the final update's policy
+    optimum = solve(PROBLEM, "deviation").expected_deviation
+    trained, _ = evaluate_planner(PPOPlanner(model), PROBLEM, 2000, seed=1)
+    assert trained < 1.25 * optimum
 
 
 def test_save_and_load_round_trip(model: PPOModel, tmp_path: Path) -> None:

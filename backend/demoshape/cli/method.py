@@ -231,6 +231,13 @@ def train_ppo(
         int | None, typer.Option("--episodes", help="Training budget (default: documented).")
     ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Training seed.")] = 0,
+    paper_settings: Annotated[
+        bool,
+        typer.Option(
+            "--paper-settings",
+            help="The paper's minibatch 64 and learning rate 3e-4, as before (README).",
+        ),
+    ] = False,
     as_json: JsonOption = False,
 ) -> None:
     """Train the PPO planner (stable-baselines3) and save it with its metadata."""
@@ -240,10 +247,17 @@ def train_ppo(
         problem = build_problem(
             bins, horizon, sigma, target, target_counts, grid=grid, default_bins=10
         )
-        budget = ppo_training.DEFAULT_EPISODES if episodes is None else episodes
+        settings, default_budget = (
+            (ppo_training.PAPER_SETTINGS, ppo_training.PAPER_SETTINGS_EPISODES)
+            if paper_settings
+            else (ppo_training.PPOSettings(), ppo_training.DEFAULT_EPISODES)
+        )
+        budget = default_budget if episodes is None else episodes
         if budget < 1:
             raise UsageError("--episodes must be at least 1")
-        model = ppo_training.train_ppo(problem, episodes=budget, seed=seed, progress=not as_json)
+        model = ppo_training.train_ppo(
+            problem, episodes=budget, seed=seed, progress=not as_json, settings=settings
+        )
     checksum = model.save(out)
     result = {
         "file": str(out),

@@ -10,12 +10,21 @@ the exact optimum's expected e_dev. The choices here:
   the fraction of steps left: the state of eq. 1 made explicit for the network;
 * reward: -e_dev (eq. 6) at the end of the episode, the quantity the planner is judged by
   (eq. 5, ``reward="paper"``, is an option: 1.05-1.07x at the default budget, seeds 0-1);
-* 128 episodes stepped at once by a numpy-vectorised SB3 ``VecEnv`` (lockstep: every episode
-  lasts T steps), one episode per env per rollout (n_steps = T, 128 T samples per update,
-  ten epochs of minibatches of 64); SB3's other defaults (64x64 tanh MLP, GAE lambda 0.95,
-  clip 0.2, no entropy bonus); one torch thread (two took 2.7x as long, other jobs running).
-* DEFAULT_EPISODES = 20,000: 1.02-1.06x the exact optimum over seeds 0-4 (mean 1.04x), in
-  about two minutes of training on this 2-core machine (the paper's 4000 episodes: 1.13x).
+* 1024 episodes stepped at once by a numpy-vectorised SB3 ``VecEnv`` (lockstep: every episode
+  lasts T steps), one episode per env per rollout (n_steps = T, 1024 T samples per update),
+  four epochs of minibatches of 1024 at a learning rate of 1e-3 (:class:`.ppo_update.LeanPPO`,
+  SB3's update without its logging, Adam fused); SB3's other defaults (64x64 tanh MLP, GAE
+  lambda 0.95, clip 0.2, no entropy bonus); one torch thread. A gradient step costs about the
+  same at 64 samples as at 1024 (torch's per-operation overhead dominates this MLP), so few
+  large minibatches train on many cheap simulated episodes: the previous defaults (the
+  paper's minibatch 64 and rate 3e-4, 128 envs, 10 epochs: ``PAPER_SETTINGS``) took about
+  two minutes for 20,000 episodes. The price: the paper's minibatch and learning rate are no
+  longer the defaults, and training needs three times the episodes (cheap here, a simulator;
+  not so for a real teacher).
+* the policy kept is the best of the last quarter of updates' on 5000 simulated episodes
+  (:mod:`.ppo_selection`), not the last update's.
+* DEFAULT_EPISODES = 60,000 (59 updates): see docs/benchmarks.md, "PPO training", for the
+  measured ratios to the exact optimum and the times.
 
 This module imports torch and SB3 (the ``VecEnv`` base class) when it is imported, so only the
 training command loads it; the trained actor is saved as a :class:`PPOModel` (``planning.ppo``).
@@ -32,30 +41,41 @@ import numpy as np
 import stable_baselines3
 import torch
 from numpy.typing import NDArray
-from stable_baselines3 import PPO
-from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import VecEnv
 
 from demoshape.planning.ppo import FORMAT, PPOModel, features
+from demoshape.planning.ppo_selection import BestRecentPolicy
+from demoshape.planning.ppo_update import LeanPPO, actor_layers
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.transition import RewardKind, step
 
-DEFAULT_EPISODES = 20_000
+DEFAULT_EPISODES = 60_000
 
 
 @dataclass(frozen=True)
 class PPOSettings:
-    """PPO's settings: the paper's batch size, learning rate and gamma (§IV-A), then ours."""
+    """PPO's settings (reasons in the module docstring); the paper's are ``PAPER_SETTINGS``."""
 
-    batch_size: int = 64
-    learning_rate: float = 3e-4
+    batch_size: int = 1024
+    learning_rate: float = 1e-3
     gamma: float = 1.0
-    n_envs: int = 128
+    n_envs: int = 1024
     episodes_per_rollout: int = 1
-    n_epochs: int = 10
+    n_epochs: int = 4
     net_arch: tuple[int, ...] = (64, 64)
     reward: RewardKind = "deviation"
     torch_threads: int = 1
+    select_fraction: float = 0.25
+    select_episodes: int = 5000
+
+
+# The paper's minibatch 64 and learning rate 3e-4 (gamma 1), with the previous defaults
+# otherwise (128 envs, 10 epochs, the final update's policy kept), for the previous default
+# budget: ``train-ppo --paper-settings``.
+PAPER_SETTINGS = PPOSettings(
+    batch_size=64, learning_rate=3e-4, n_envs=128, n_epochs=10, select_fraction=0.0
+)
+PAPER_SETTINGS_EPISODES = 20_000
 
 
 class CollectionVecEnv(VecEnv):
@@ -127,23 +147,11 @@ class CollectionVecEnv(VecEnv):
         return [False for _ in self._get_indices(indices)]
 
 
-def actor_layers(
-    policy: ActorCriticPolicy,
-) -> list[tuple[NDArray[np.float32], NDArray[np.float32]]]:
-    """(weight, bias) of the policy MLP's linear layers and of the action head, in order."""
-    linears = [m for m in policy.mlp_extractor.policy_net if isinstance(m, torch.nn.Linear)]
-    head = policy.action_net
-    if not isinstance(head, torch.nn.Linear):
-        raise TypeError(f"expected a linear action head, got {type(head).__name__}")
-    linears.append(head)
-    return [(m.weight.detach().numpy().copy(), m.bias.detach().numpy().copy()) for m in linears]
-
-
 def _learn(
     problem: CollectionProblem, episodes: int, seed: int, progress: bool, settings: PPOSettings
-) -> PPO:
+) -> tuple[LeanPPO, BestRecentPolicy]:
     """SB3's PPO trained on :class:`CollectionVecEnv` for whole rollouts reaching the budget."""
-    model = PPO(
+    model = LeanPPO(
         "MlpPolicy",
         CollectionVecEnv(problem, settings.n_envs, settings.reward),
         learning_rate=settings.learning_rate,
@@ -151,14 +159,24 @@ def _learn(
         batch_size=settings.batch_size,
         n_epochs=settings.n_epochs,
         gamma=settings.gamma,
-        policy_kwargs={"net_arch": list(settings.net_arch)},
+        policy_kwargs={
+            "net_arch": list(settings.net_arch),
+            "optimizer_kwargs": {"eps": 1e-5, "fused": True},  # SB3's eps, one fused kernel
+        },
         seed=seed,
         device="cpu",
     )
     per_rollout = settings.n_envs * settings.episodes_per_rollout
-    whole = -(-episodes // per_rollout) * per_rollout  # the bar then ends at 100 %
-    model.learn(total_timesteps=whole * problem.horizon, progress_bar=progress)
-    return model
+    updates = -(-episodes // per_rollout)  # whole rollouts: the bar then ends at 100 %
+    selection = BestRecentPolicy(
+        problem, updates, settings.select_fraction, settings.select_episodes, seed
+    )
+    model.learn(
+        total_timesteps=updates * per_rollout * problem.horizon,
+        progress_bar=progress,
+        callback=selection,
+    )
+    return model, selection
 
 
 def train_ppo(
@@ -182,7 +200,7 @@ def train_ppo(
     torch.set_num_threads(settings.torch_threads)
     try:
         started = time.perf_counter()
-        model = _learn(problem, episodes, seed, progress, settings)
+        model, selection = _learn(problem, episodes, seed, progress, settings)
         seconds = time.perf_counter() - started
     finally:
         torch.set_num_threads(threads)
@@ -201,4 +219,8 @@ def train_ppo(
         },
         "training_seconds": seconds,
     }
-    return PPOModel(problem, tuple(actor_layers(model.policy)), meta)
+    if selection.best is None:
+        return PPOModel(problem, tuple(actor_layers(model.policy)), meta)
+    score, update, layers = selection.best
+    meta["selected"] = {"update": update, "of": selection.updates, "mean_deviation": score}
+    return PPOModel(problem, tuple(layers), meta)
