@@ -119,3 +119,18 @@ def test_simulate_paper_table_renders_and_plots(tmp_path: Path) -> None:
     assert code == 0
     assert "uniform" in stdout and "Sensitivity" in stdout
     assert (tmp_path / "paper.png").stat().st_size > 0
+
+
+def test_train_ppo_with_the_papers_settings(tmp_path: Path) -> None:
+    from demoshape.planning.ppo import PPOModel
+
+    out = tmp_path / "paper.npz"
+    code, stdout, stderr = run(
+        "train-ppo", "--out", str(out), "--bins", "3", "--horizon", "6", "--episodes", "100",
+        "--paper-settings", "--json",
+    )  # fmt: skip
+    assert code == 0, stderr
+    assert json.loads(stdout)["episodes"] == 100
+    meta = PPOModel.load(out).metadata
+    assert meta["settings"]["batch_size"] == 64 and meta["settings"]["n_envs"] == 128
+    assert meta["episodes_trained"] == 128 and "selected" not in meta

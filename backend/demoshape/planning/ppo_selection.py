@@ -16,10 +16,12 @@ chosen on that sample: judge it on other episodes (the benchmark does).
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 from numpy.typing import NDArray
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import ActorCriticPolicy
 
 from demoshape.core.reward import deviation
 from demoshape.planning.ppo import PPOModel
@@ -84,7 +86,7 @@ class BestRecentPolicy(BaseCallback):
     def _judge(self) -> None:
         if self.done < self.first:
             return
-        layers = actor_layers(self.model.policy)
+        layers = actor_layers(cast(ActorCriticPolicy, self.model.policy))
         score = mean_deviation(layers, self.problem, self.uniforms)
         if self.best is None or score < self.best[0]:
             self.best = (score, self.done, layers)

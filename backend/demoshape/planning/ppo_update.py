@@ -112,6 +112,6 @@ class LeanPPO(PPO):
             loss = loss + self.ent_coef * -torch.mean(entropy)
         loss = loss + self.vf_coef * functional.mse_loss(rollout.returns[index], values)
         policy.optimizer.zero_grad()
-        loss.backward()
+        loss.backward()  # type: ignore[no-untyped-call]
         torch.nn.utils.clip_grad_norm_(policy.parameters(), self.max_grad_norm)
         policy.optimizer.step()
