@@ -1,9 +1,11 @@
-"""A small protocol over two features for tests: the 2-D preset on a 2 x 2 grid, T = 4."""
+"""A small protocol over two features for tests: the 2-D preset on a 2 x 2 grid, T = 4, and a
+participant of it in its first, active, block."""
 
 from __future__ import annotations
 
 from typing import Any
 
+from demoshape.client import ApiClient
 from demoshape.study.protocol import Protocol, paper_ballthrow_2d
 
 
@@ -22,3 +24,22 @@ def small_grid_body(**changes: Any) -> dict[str, Any]:
 def small_grid_protocol(**changes: Any) -> Protocol:
     """:func:`small_grid_body` as a protocol."""
     return Protocol.model_validate(small_grid_body(**changes))
+
+
+def in_active_block(api: ApiClient, **changes: Any) -> tuple[int, int]:
+    """A study of :func:`small_grid_body` (with ``changes``) and a participant enrolled to start
+    with the active condition and the forward task, past familiarisation.
+
+    Returns (study id, participant id)."""
+    response = api.raw.create_study(protocol=small_grid_body(**changes))
+    assert response.status_code == 201, response.text
+    study_id = int(response.json()["id"])
+    enrolled = api.enrol(
+        study_id,
+        condition_order=["active", "natural"],
+        task_order=["forward", "backward"],
+        override_reason="test order",
+    )
+    pid = int(enrolled["id"])
+    api.end_familiarisation(pid)
+    return study_id, pid

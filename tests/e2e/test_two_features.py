@@ -13,7 +13,7 @@ from playwright.sync_api import Browser, BrowserContext, Page, expect
 from demoshape.client import ApiClient
 from e2e.conftest import new_context
 from e2e.test_accessibility import assert_accessible
-from two_features import small_grid_body
+from two_features import in_active_block
 from web.server import Server
 
 
@@ -23,21 +23,6 @@ def axe_context(browser: Browser) -> Iterator[BrowserContext]:
     context = new_context(browser, signed_in=True, bypass_csp=True)
     yield context
     context.close()
-
-
-def _active_block(api: ApiClient, name: str) -> int:
-    study = api.raw.create_study(protocol=small_grid_body(name=name))
-    assert study.status_code == 201, study.text
-    pid = int(
-        api.enrol(
-            int(study.json()["id"]),
-            condition_order=["active", "natural"],
-            task_order=["forward", "backward"],
-            override_reason="browser test",
-        )["id"]
-    )
-    api.end_familiarisation(pid)
-    return pid
 
 
 def _open(page: Page, server: Server, pid: int) -> None:
@@ -53,7 +38,7 @@ def _open(page: Page, server: Server, pid: int) -> None:
 def test_both_measurements_in_one_form_and_the_cells_against_target(
     axe_context: BrowserContext, server: Server, api: ApiClient
 ) -> None:
-    pid = _active_block(api, "Two features in the browser")
+    pid = in_active_block(api, name="Two features in the browser")[1]
     instruction = api.session(pid)["next"]
     page = axe_context.new_page()
     _open(page, server, pid)
@@ -122,7 +107,7 @@ def _assert_counts_legible(page: Page) -> None:
 def test_a_refused_throw_keeps_its_lateral_offset_and_is_re_entered_with_it(
     axe_context: BrowserContext, server: Server, api: ApiClient
 ) -> None:
-    pid = _active_block(api, "Two features refused")
+    pid = in_active_block(api, name="Two features refused")[1]
     shown = api.session(pid)["next"]
     page = axe_context.new_page()
     _open(page, server, pid)
@@ -165,7 +150,7 @@ def test_a_refused_throw_keeps_its_lateral_offset_and_is_re_entered_with_it(
 def test_a_voided_throw_is_re_entered_with_both_measurements(
     axe_context: BrowserContext, server: Server, api: ApiClient
 ) -> None:
-    pid = _active_block(api, "Two features voided in the browser")
+    pid = in_active_block(api, name="Two features voided in the browser")[1]
     instruction = api.session(pid)["next"]
     page = axe_context.new_page()
     _open(page, server, pid)

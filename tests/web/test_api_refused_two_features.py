@@ -7,23 +7,8 @@ from __future__ import annotations
 from typing import Any
 
 from demoshape.client import ApiClient
-from two_features import small_grid_body
+from two_features import in_active_block
 from web.test_api_refused_entries import open_entries, record, refusal, submit
-
-
-def _participant(api: ApiClient) -> tuple[int, int]:
-    response = api.raw.create_study(protocol=small_grid_body())
-    assert response.status_code == 201, response.text
-    study_id = int(response.json()["id"])
-    enrolled = api.enrol(
-        study_id,
-        condition_order=["active", "natural"],
-        task_order=["forward", "backward"],
-        override_reason="test order",
-    )
-    pid = int(enrolled["id"])
-    api.end_familiarisation(pid)
-    return study_id, pid
 
 
 def _typed_under(step: dict[str, Any]) -> dict[str, Any]:
@@ -40,7 +25,7 @@ def _typed_under(step: dict[str, Any]) -> dict[str, Any]:
 
 
 def test_a_refusal_keeps_the_lateral_offset_and_the_robots_y(api: ApiClient) -> None:
-    study_id, pid = _participant(api)
+    study_id, pid = in_active_block(api)
     step = api.session(pid)["next"]
     body = refusal(
         landing_distance_m=0.5,
@@ -68,7 +53,7 @@ def test_a_refusal_keeps_the_lateral_offset_and_the_robots_y(api: ApiClient) -> 
 
 
 def test_a_re_entry_over_two_features_stores_both_measurements(api: ApiClient) -> None:
-    _, pid = _participant(api)
+    _, pid = in_active_block(api)
     step = api.session(pid)["next"]
     entry = record(api, pid, refusal(lateral_offset_m=0.05, instruction=_typed_under(step))).json()
     session = api.session(pid)
@@ -84,7 +69,7 @@ def test_a_re_entry_over_two_features_stores_both_measurements(api: ApiClient) -
 
 
 def test_a_two_feature_field_out_of_bounds_is_named(api: ApiClient) -> None:
-    _, pid = _participant(api)
+    _, pid = in_active_block(api)
     for field in ("lateral_offset_m", "robot_base_position_y_m"):
         answer = record(api, pid, refusal(**{field: 5000.0}))
         assert answer.status_code == 422, answer.text

@@ -13,23 +13,9 @@ from demoshape.robot.adapter import TravelLimits
 from demoshape.services.robot_follow import limits
 from demoshape.study.protocol import paper_ballthrow, paper_ballthrow_2d
 from robot.simulated import SimulatedRobot
-from two_features import small_grid_body
+from two_features import in_active_block
 from web.conftest import START_POSE
 from web.robot_station import Body, session_when
-
-
-def _participant(api: ApiClient) -> int:
-    """A participant of the 2-D preset on 2 x 2 cells, in its first (active) block."""
-    study = api.raw.create_study(protocol=small_grid_body())
-    assert study.status_code == 201, study.text
-    enrolled = api.enrol(
-        int(study.json()["id"]),
-        condition_order=["active", "natural"],
-        task_order=["forward", "backward"],
-        override_reason="the robot's moves are under test",
-    )
-    api.end_familiarisation(int(enrolled["id"]))
-    return int(enrolled["id"])
 
 
 def _arrived_in_x_and_y(body: Body) -> bool:
@@ -54,7 +40,7 @@ def test_the_robot_arrives_at_each_instructed_x_and_y(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
     api = station
-    pid = _participant(api)
+    pid = in_active_block(api)[1]
     goals = []
     for k in range(4):  # the block: one throw a cell
         shown = session_when(lambda: api.session(pid), _arrived_in_x_and_y, simulated)

@@ -13,26 +13,11 @@ from fastapi.testclient import TestClient
 from demoshape.client import ApiClient
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
-from two_features import small_grid_body
-
-
-def _participant(api: ApiClient) -> int:
-    response = api.raw.create_study(protocol=small_grid_body())
-    assert response.status_code == 201, response.text
-    study_id = int(response.json()["id"])
-    enrolled = api.enrol(
-        study_id,
-        condition_order=["active", "natural"],
-        task_order=["forward", "backward"],
-        override_reason="test order",
-    )
-    pid = int(enrolled["id"])
-    api.end_familiarisation(pid)
-    return pid
+from two_features import in_active_block, small_grid_body
 
 
 def test_a_block_over_the_cells_end_to_end(api: ApiClient) -> None:
-    pid = _participant(api)
+    _, pid = in_active_block(api)
     session = api.session(pid)
     assert session["robot_base_position_y_m"] == 0.0
     for _ in range(4):
@@ -67,7 +52,7 @@ def test_a_block_over_the_cells_end_to_end(api: ApiClient) -> None:
 
 
 def test_the_paper_zip_carries_the_second_feature(api: ApiClient) -> None:
-    pid = _participant(api)
+    _, pid = in_active_block(api)
     thrown = []
     for _ in range(4):
         step = api.session(pid)["next"]
@@ -103,7 +88,7 @@ def test_the_paper_zip_carries_the_second_feature(api: ApiClient) -> None:
 def test_a_missing_or_implausible_second_measurement_is_named(
     api: ApiClient, body: dict[str, float], field: str
 ) -> None:
-    pid = _participant(api)
+    _, pid = in_active_block(api)
     response = api.raw.submit_demonstration(pid, body)
     assert response.status_code == 422, response.text
     assert response.headers["content-type"] == "application/problem+json"
