@@ -470,8 +470,7 @@ export interface paths {
          *     frame starts where it stands then: attach it at the protocol's natural position.
          *
          *     A ``tcps`` robot's user and password are the server's ``DEMOSHAPE_ROBOT_USER`` and
-         *     ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422). 409 when the
-         *     server runs several worker processes.
+         *     ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422).
          */
         put: operations["attach_robot_api_station_robot_put"];
         post?: never;
@@ -4096,15 +4095,6 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description The server runs several worker processes */
-            409: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/problem+json": components["schemas"]["Problem"];
-                };
-            };
             /** @description The request body is too large */
             413: {
                 headers: {
@@ -4163,15 +4153,6 @@ export interface operations {
             };
             /** @description No token, or an unknown, expired or revoked one */
             401: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/problem+json": components["schemas"]["Problem"];
-                };
-            };
-            /** @description The server runs several worker processes */
-            409: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -16,13 +16,14 @@ from playwright.sync_api import Browser, Page, expect
 from demoshape.client import ApiClient, connect
 from e2e.conftest import acknowledge_step, new_context, study_with_participant
 from e2e.test_accessibility import assert_accessible
-from robot.simulated import SimulatedRobot, wait_for
+from robot.simulated import SimulatedRobot
 from web.conftest import TOKEN
 from web.robot_station import (
     arrived_at_instruction,
     enrol_active_first,
     robot_server,
     session_when,
+    teach,
 )
 from web.server import Server
 
@@ -32,15 +33,6 @@ def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
     """A server with the simulated robot attached."""
     with robot_server(tmp_path) as running:
         yield running
-
-
-def _teach(simulated: SimulatedRobot) -> None:
-    """A teacher swings the compliant arm; the recording samples it after the swing."""
-    rows = [[-1.2 + 1.6 * k / 29, -0.3, 1.2, 0.9 - 0.7 * k / 29, 0.1, 0.6] for k in range(30)]
-    simulated.test.teach(rows, 1.0)
-    simulated.test.advance(1.5)
-    after = simulated.test.angle_reads()
-    wait_for(lambda: simulated.test.angle_reads() >= after + 2)
 
 
 def test_the_entry_waits_for_the_robot_or_for_moved_by_hand_and_records_a_demonstration(
@@ -82,7 +74,7 @@ def _record_and_throw(page: Page, api: ApiClient, pid: int, simulated: Simulated
     page.locator("#distance").press("r")
     expect(page.locator("#recording-state")).to_contain_text("Recording")
     assert list(simulated.motion.getStiffnesses("RArm")) == [0.0] * 6
-    _teach(simulated)
+    teach(simulated)
     page.locator("#distance").press("s")
     expect(page.locator("#recording-state")).to_contain_text("Recorded")
     assert list(simulated.motion.getStiffnesses("RArm")) == [1.0] * 6

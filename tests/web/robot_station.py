@@ -9,11 +9,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from demoshape.client import ApiClient
-from robot.simulated import SimulatedRobot
+from robot.simulated import SimulatedRobot, wait_for
 from web.server import Server
 
 Body = dict[str, Any]
+TEACH_S = 1.0
 
 
 @contextmanager
@@ -83,3 +86,21 @@ def arrived_at_instruction(body: Body) -> bool:
         and robot["state"] == "arrived"
         and abs(robot["base_position_m"] - body["next"]["base_position_m"]) <= 0.01
     )
+
+
+def teacher() -> list[list[float]]:
+    """A (30, 6) joint trajectory within the joint limits: the shoulder swings forward."""
+    q = np.tile(np.array([-1.2, -0.3, 1.2, 0.9, 0.1, 0.6]), (30, 1))
+    q[:, 0] = np.linspace(-1.2, 0.4, 30)
+    q[:, 3] = np.linspace(0.9, 0.2, 30)
+    rows: list[list[float]] = q.tolist()
+    return rows
+
+
+def teach(simulated: SimulatedRobot) -> None:
+    """The teacher moves the compliant arm through :func:`teacher`, and the recording has
+    sampled the arm after it ended."""
+    simulated.test.teach(teacher(), TEACH_S)
+    simulated.test.advance(TEACH_S + 0.5)
+    after = simulated.test.angle_reads()
+    wait_for(lambda: simulated.test.angle_reads() >= after + 2)

@@ -6,15 +6,12 @@ stiffness restored); a bad address is a 422 naming ``url``, and never a credenti
 from __future__ import annotations
 
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from demoshape.web.app import WorkerOf, create_app
 from robot.simulated import SimulatedRobot
-from web.conftest import AUTH, settings_for
 from web.robot_station import arrived_at_instruction, enrol_active_first, session_when
 
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
@@ -115,16 +112,3 @@ def test_choosing_the_robot_needs_a_token(client: TestClient) -> None:
     assert anonymous.raw.station_robot().status_code == 401
     assert anonymous.raw.attach_robot("tcp://127.0.0.1:9559").status_code == 401
     assert anonymous.raw.detach_robot().status_code == 401
-
-
-@SQLITE_ONLY
-def test_a_worker_of_several_refuses_to_hold_a_robot(
-    tmp_path: Path, empty_database_url: str
-) -> None:
-    app = create_app(settings_for(tmp_path, empty_database_url), WorkerOf(viz=None))
-    with TestClient(app, headers=AUTH) as client:
-        api = ApiClient(client)
-        for refused in (api.raw.attach_robot("tcp://127.0.0.1:9559"), api.raw.detach_robot()):
-            assert refused.status_code == 409, refused.text
-            assert "--workers 1" in refused.json()["detail"]
-        assert api.station_robot()["url"] is None

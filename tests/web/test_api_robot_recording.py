@@ -23,20 +23,12 @@ from web.robot_station import (
     enrol_active_first,
     robot_state,
     session_when,
+    teach,
+    teacher,
 )
 
-TEACH_S = 1.0
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
 """For tests of the robot alone: the database's part is the first test's, on both backends."""
-
-
-def teacher() -> list[list[float]]:
-    """A (30, 6) joint trajectory within the joint limits: the shoulder swings forward."""
-    q = np.tile(np.array([-1.2, -0.3, 1.2, 0.9, 0.1, 0.6]), (30, 1))
-    q[:, 0] = np.linspace(-1.2, 0.4, 30)
-    q[:, 3] = np.linspace(0.9, 0.2, 30)
-    rows: list[list[float]] = q.tolist()
-    return rows
 
 
 def _ready(api: ApiClient, simulated: SimulatedRobot) -> int:
@@ -45,15 +37,6 @@ def _ready(api: ApiClient, simulated: SimulatedRobot) -> int:
     pid = enrol_active_first(api, study)
     session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
     return pid
-
-
-def _teach(simulated: SimulatedRobot) -> None:
-    """The teacher moves the compliant arm through :func:`teacher`, and the recording has
-    sampled the arm after it ended."""
-    simulated.test.teach(teacher(), TEACH_S)
-    simulated.test.advance(TEACH_S + 0.5)
-    after = simulated.test.angle_reads()
-    wait_for(lambda: simulated.test.angle_reads() >= after + 2)
 
 
 def _stiffness(simulated: SimulatedRobot) -> list[float]:
@@ -83,7 +66,7 @@ def test_a_recorded_demonstration_is_stored_with_the_next_throw_and_exported(
     started = api.recording(pid, True)
     assert started["recording"] == "recording"
     assert _stiffness(simulated) == [0.0] * 6
-    _teach(simulated)
+    teach(simulated)
     stopped = api.recording(pid, False)
     assert stopped["recording"] == "recorded"
     assert _stiffness(simulated) == [1.0] * 6
@@ -113,7 +96,7 @@ def test_a_throw_ends_a_recording_under_way_and_a_retry_of_it_is_a_replay(
     api = station
     pid = _ready(api, simulated)
     api.recording(pid, True)
-    _teach(simulated)
+    teach(simulated)
 
     stored = _throw(api, pid, "during")
 

@@ -1,29 +1,23 @@
 """``serve --workers 2`` on PostgreSQL: what must hold across the worker processes.
 
-A request is sent to one chosen worker by stopping the others (SIGSTOP) while its connection
-is opened: only a running process can accept it, and a connection stays with the process that
-accepted it. The last test SIGKILLs the server's parent process and waits for every worker,
-and the 3D page's process, to go.
+Each request goes to one chosen worker (:mod:`web.pinned`). The last test SIGKILLs the
+server's parent process and waits for every worker, and the 3D page's process, to go.
 """
 
 from __future__ import annotations
 
-import os
-import signal
 import socket
 import time
 from collections.abc import Callable, Iterator
-from contextlib import ExitStack, contextmanager
+from contextlib import ExitStack
 from functools import partial
 from pathlib import Path
 
-import httpx
 import pytest
 
 from cli_runner import run
 from databases import fresh_database
-from demoshape.client import ApiClient, connect
-from web.conftest import TOKEN
+from web.pinned import on, pinned
 from web.server import Server, race
 
 PASSWORD = "correct horse battery"
@@ -44,35 +38,6 @@ def server(
         running.stop()
 
 
-def _client_port(response: httpx.Response) -> int:
-    """The local port of the connection ``response`` came on."""
-    stream = response.extensions["network_stream"]
-    return int(stream.get_extra_info("client_addr")[1])
-
-
-@contextmanager
-def _pinned(
-    server: Server, index: int, token: str | None = TOKEN
-) -> Iterator[tuple[ApiClient, int]]:
-    """A client whose connection worker ``index`` accepted, and that connection's port."""
-    others = [pid for k, pid in enumerate(server.worker_pids()) if k != index]
-    with connect(server.url, token, timeout_s=DEADLINE_S) as api:
-        for pid in others:
-            os.kill(pid, signal.SIGSTOP)
-        try:
-            port = _client_port(api.raw.health())
-        finally:
-            for pid in others:
-                os.kill(pid, signal.SIGCONT)
-        yield api, port
-
-
-def _on(port: int, response: httpx.Response) -> httpx.Response:
-    """``response``, checked to have come on the pinned connection ``port``."""
-    assert _client_port(response) == port, "the connection moved to another worker"
-    return response
-
-
 def _wait_until(condition: Callable[[], bool], what: str) -> None:
     deadline = time.monotonic() + DEADLINE_S
     while not condition():
@@ -81,25 +46,25 @@ def _wait_until(condition: Callable[[], bool], what: str) -> None:
 
 
 def test_a_write_in_one_worker_is_read_in_the_other(server: Server) -> None:
-    with _pinned(server, 0) as (first, at_first), _pinned(server, 1) as (second, at_second):
-        study = _on(at_first, first.raw.create_study("paper-ballthrow"))
-        enrolled = _on(at_first, first.raw.enrol(study.json()["id"]))
+    with pinned(server, 0) as (first, at_first), pinned(server, 1) as (second, at_second):
+        study = on(at_first, first.raw.create_study("paper-ballthrow"))
+        enrolled = on(at_first, first.raw.enrol(study.json()["id"]))
         pid = enrolled.json()["id"]
         for api, port in ((first, at_first), (second, at_second)):  # each caches the session
-            assert _on(port, api.raw.demonstrations(pid)).json() == []
-            before = _on(port, api.raw.session(pid)).headers["ETag"]
-        stored = _on(at_second, second.raw.submit_demonstration(pid, {"landing_distance_m": 0.7}))
+            assert on(port, api.raw.demonstrations(pid)).json() == []
+            before = on(port, api.raw.session(pid)).headers["ETag"]
+        stored = on(at_second, second.raw.submit_demonstration(pid, {"landing_distance_m": 0.7}))
         assert stored.status_code == 201, stored.text
-        seen = _on(at_first, first.raw.session(pid))
+        seen = on(at_first, first.raw.session(pid))
         assert seen.headers["ETag"] == stored.headers["ETag"] != before
-        listed = _on(at_first, first.raw.demonstrations(pid)).json()
+        listed = on(at_first, first.raw.demonstrations(pid)).json()
         assert [d["landing_distance_m"] for d in listed] == [0.7]
 
 
 def test_the_same_key_sent_to_both_workers_is_one_throw(server: Server) -> None:
-    with _pinned(server, 0) as (first, at_first), _pinned(server, 1) as (second, at_second):
-        study = _on(at_first, first.raw.create_study("paper-ballthrow"))
-        pid = _on(at_first, first.raw.enrol(study.json()["id"])).json()["id"]
+    with pinned(server, 0) as (first, at_first), pinned(server, 1) as (second, at_second):
+        study = on(at_first, first.raw.create_study("paper-ballthrow"))
+        pid = on(at_first, first.raw.enrol(study.json()["id"])).json()["id"]
         for round_ in range(4):
             body = {"landing_distance_m": 0.5 + 0.1 * round_}
             send = [
@@ -108,21 +73,21 @@ def test_the_same_key_sent_to_both_workers_is_one_throw(server: Server) -> None:
             ]
             responses = race(send)
             for port, response in zip((at_first, at_second), responses, strict=True):
-                assert _on(port, response).status_code == 201, response.text
+                assert on(port, response).status_code == 201, response.text
             replayed = [r.headers.get("Idempotent-Replayed") for r in responses]
             assert sorted(replayed, key=str) == [None, "true"], replayed
-        listed = _on(at_second, second.raw.demonstrations(pid)).json()
+        listed = on(at_second, second.raw.demonstrations(pid)).json()
         assert len(listed) == 4
 
 
 def test_the_login_limit_counts_the_attempts_of_every_worker(server: Server) -> None:
-    with _pinned(server, 0, None) as (first, at_first), _pinned(server, 1, None) as (second, at_2):
+    with pinned(server, 0, None) as (first, at_first), pinned(server, 1, None) as (second, at_2):
         for attempt in range(5):
             api, port = (first, at_first) if attempt % 2 else (second, at_2)
-            wrong = _on(port, api.raw.login("admin", f"wrong password {attempt}"))
+            wrong = on(port, api.raw.login("admin", f"wrong password {attempt}"))
             assert wrong.status_code == 401, wrong.text
         for api, port in ((first, at_first), (second, at_2)):
-            refused = _on(port, api.raw.login("admin", PASSWORD))
+            refused = on(port, api.raw.login("admin", PASSWORD))
             assert refused.status_code == 429, refused.text
             assert 1 <= int(refused.headers["Retry-After"]) <= 30
 
@@ -130,18 +95,18 @@ def test_the_login_limit_counts_the_attempts_of_every_worker(server: Server) -> 
 def test_a_token_revoked_or_expired_in_one_worker_is_refused_by_the_other(
     server: Server,
 ) -> None:
-    with _pinned(server, 0) as (first, at_first):
-        issued = _on(at_first, first.raw.create_token("two workers")).json()
-        short = _on(at_first, first.raw.create_token("short", expires_in_s=3)).json()
+    with pinned(server, 0) as (first, at_first):
+        issued = on(at_first, first.raw.create_token("two workers")).json()
+        short = on(at_first, first.raw.create_token("short", expires_in_s=3)).json()
     with ExitStack() as stack:
-        by_second, at_second = stack.enter_context(_pinned(server, 1, issued["token"]))
-        assert _on(at_second, by_second.raw.tokens()).status_code == 200
-        with _pinned(server, 0, issued["token"]) as (by_first, at_first):
-            assert _on(at_first, by_first.raw.logout()).status_code == 204
-        assert _on(at_second, by_second.raw.tokens()).status_code == 401
-        expiring, at_expiring = stack.enter_context(_pinned(server, 1, short["token"]))
+        by_second, at_second = stack.enter_context(pinned(server, 1, issued["token"]))
+        assert on(at_second, by_second.raw.tokens()).status_code == 200
+        with pinned(server, 0, issued["token"]) as (by_first, at_first):
+            assert on(at_first, by_first.raw.logout()).status_code == 204
+        assert on(at_second, by_second.raw.tokens()).status_code == 401
+        expiring, at_expiring = stack.enter_context(pinned(server, 1, short["token"]))
         _wait_until(
-            lambda: _on(at_expiring, expiring.raw.tokens()).status_code == 401,
+            lambda: on(at_expiring, expiring.raw.tokens()).status_code == 401,
             "the expired token is still accepted",
         )
 
@@ -150,8 +115,8 @@ def test_every_worker_reaches_the_one_3d_page(server: Server) -> None:
     log = (server.root / "server.log").read_text()
     assert log.count("its process on http://") == 1, log
     for index in range(2):
-        with _pinned(server, index) as (api, port):
-            page = _on(port, api.http.get("/viz/", headers={"Accept": "text/html"}))
+        with pinned(server, index) as (api, port):
+            page = on(port, api.http.get("/viz/", headers={"Accept": "text/html"}))
             assert page.status_code == 200, page.text
             assert page.headers["Content-Security-Policy"].startswith("default-src 'self'")
 
@@ -200,11 +165,8 @@ def test_a_robot_url_that_is_no_robots_address_is_refused_before_the_start(
     assert not (tmp_path / "demoshape.db").exists()
 
 
-def test_several_workers_refuse_a_robot(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_fewer_than_one_worker_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("DATABASE_URL", "postgresql+psycopg://nobody@127.0.0.1:1/none")
-    monkeypatch.setenv("DEMOSHAPE_ROBOT_URL", "tcp://127.0.0.1:9559")
-    code, _, stderr = run("serve", "--workers", "2")
+    code, _, stderr = run("serve", "--workers", "0")
     assert code == 2
-    assert len(stderr.strip().splitlines()) == 1
-    assert "DEMOSHAPE_ROBOT_URL" in stderr
-    assert run("serve", "--workers", "0")[0] == 2
+    assert stderr.strip().splitlines() == ["error: --workers must be at least 1"]

@@ -54,7 +54,7 @@ def serve(
     """Run the study server (API, pages) on ``DATABASE_URL``, migrating it first.
 
     With ``--ssl-certfile`` and ``--ssl-keyfile`` (both or neither) it serves HTTPS. With
-    ``--workers K`` (PostgreSQL, no robot) the start-up runs once and K processes serve. A
+    ``--workers K`` (PostgreSQL) the start-up runs once and K processes serve. A
     ``DEMOSHAPE_API_TOKEN`` shorter than 32 characters, or ``DEMOSHAPE_ADMIN_PASSWORD`` shorter
     than 12, is refused before anything else runs.
     """

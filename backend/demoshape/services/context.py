@@ -17,7 +17,7 @@ from demoshape.planning.base import Planner
 from demoshape.services.login_limits import DatabaseLoginLimiter, Limiter, LoginLimiter
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
-from demoshape.services.robot_station import RobotStation
+from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, private_dir, sqlite_file
@@ -31,7 +31,7 @@ from demoshape.study.protocol import Protocol
 class ServiceContext:
     """A database, a data folder, a clock and the password hashing, with the parsed
     protocols, the loaded planners, the participants' cached records, the failed logins'
-    rate limit and the station's robot (None until one is attached)."""
+    rate limit and the desk of the station's robot."""
 
     def __init__(
         self,
@@ -51,7 +51,8 @@ class ServiceContext:
         self.login_limiter: Limiter = (
             LoginLimiter() if database.embedded else DatabaseLoginLimiter(database, clock)
         )
-        self.robot: RobotStation | None = None
+        # The server's app gives it a desk that attaches robots (or reaches its parent's).
+        self.robot: RobotDesk = LocalDesk(None)
         self._protocols: dict[str, Protocol] = {}
         self._protocol_by_id: dict[int, Protocol] = {}
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from demoshape.robot.adapter import TravelLimits
 from demoshape.services.context import ServiceContext
+from demoshape.services.robot_desk import Attendance
 from demoshape.services.robot_orders import Goal, RobotStatus, Spot
 from demoshape.study.protocol import Geometry
 from demoshape.study.records import MovedBy
@@ -57,15 +58,16 @@ def takes_throws(snapshot: SessionSnapshot) -> bool:
 def attend(context: ServiceContext, snapshot: SessionSnapshot) -> RobotStatus | None:
     """Give the session's instruction to the station's robot, if one is attached, and the
     robot's status for that session (None without a robot). Never waits for the robot."""
-    station = context.robot
-    if station is None:
-        return None
-    participant_id = snapshot.participant.id
-    station.follow(participant_id, goal(snapshot), takes_throws(snapshot))
     geometry = snapshot.view.protocol.geometry
-    lateral = geometry.y_limits() is not None
-    version = snapshot.participant.lock_version
-    return station.status(participant_id, version, origin(geometry), lateral)
+    session = Attendance(
+        participant_id=snapshot.participant.id,
+        version=snapshot.participant.lock_version,
+        goal=goal(snapshot),
+        active=takes_throws(snapshot),
+        origin=origin(geometry),
+        lateral=geometry.y_limits() is not None,
+    )
+    return context.robot.attend(session)
 
 
 def moved_by(
@@ -80,9 +82,8 @@ def moved_by(
     arriving there, else unconfirmed."""
     if manual:
         return MovedBy.MANUAL
-    station = context.robot
     x, y = position
     spot = Spot(x, geometry.base_y if y is None else y).minus(origin(geometry))
-    if station is not None and station.arrived_at(participant_id, spot):
+    if context.robot.arrived_at(participant_id, spot):
         return MovedBy.ROBOT
     return MovedBy.UNCONFIRMED

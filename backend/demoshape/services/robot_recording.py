@@ -33,26 +33,23 @@ def order(
     """Start or stop the kinesthetic recording of ``snapshot``'s session; the robot's status
     after it. :class:`StateConflictError` without a robot, when the session takes no throw,
     or when the robot cannot (unavailable, moving, not answering within the bounded wait)."""
-    station = context.robot
-    if station is None:
-        raise StateConflictError("no robot is attached to this station")
     if snapshot.view.state not in (State.FAMILIARISATION, State.BLOCK):
         raise StateConflictError(
             f"the session is {snapshot.view.state.value}: it takes no demonstration"
         )
-    status = attend(context, snapshot)  # the robot serves this session from now on
-    assert status is not None
-    station.order(kind, snapshot.participant.id, snapshot.participant.lock_version)
+    if attend(context, snapshot) is None:  # else the robot serves this session from now on
+        raise StateConflictError("no robot is attached to this station")
+    context.robot.order(kind, snapshot.participant.id, snapshot.participant.lock_version)
     status = attend(context, snapshot)
-    assert status is not None
+    if status is None:
+        raise StateConflictError("the robot was detached meanwhile")
     return status
 
 
 def finish(context: ServiceContext, participant_id: int) -> None:
     """End ``participant_id``'s recording under way, if any, for the throw about to be stored
     (waits a bounded time; nothing to do without a robot)."""
-    if context.robot is not None:
-        context.robot.finish_recording(participant_id)
+    context.robot.finish_recording(participant_id)
 
 
 def with_recording(
@@ -60,10 +57,9 @@ def with_recording(
 ) -> Throw:
     """``throw`` with the trajectory recorded for the session at ``version``, in the paper's
     layout (30 x 6 joints and hand poses), unless it carries one of its own."""
-    station = context.robot
-    if station is None or throw.joints is not None:
+    if throw.joints is not None:
         return throw
-    held = station.held(participant_id, version)
+    held = context.robot.held(participant_id, version)
     if held is None:
         return throw
     return replace(

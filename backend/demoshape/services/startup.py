@@ -46,9 +46,8 @@ def prepare(settings: Settings, context: ServiceContext) -> StartupReport:
 def workers_refusal(settings: Settings, workers: int, platform: str = sys.platform) -> str | None:
     """Why ``workers`` server processes cannot serve ``settings``, or ``None`` if they can.
 
-    Several workers need PostgreSQL (on SQLite they would queue on the file's lock), Linux
-    (each worker dies with its parent through ``prctl``) and no robot: the station's robot is
-    held by the process that serves its routes, and K processes would each connect one.
+    Several workers need PostgreSQL (on SQLite they would queue on the file's lock) and
+    Linux (each worker dies with its parent through ``prctl``).
     """
     if workers < 1:
         return "--workers must be at least 1"
@@ -58,9 +57,4 @@ def workers_refusal(settings: Settings, workers: int, platform: str = sys.platfo
         return "--workers above 1 needs PostgreSQL: DATABASE_URL names a SQLite database"
     if platform != "linux":
         return f"--workers above 1 needs Linux (this is {platform})"
-    if settings.robot_url:
-        return (
-            "--workers above 1 cannot hold DEMOSHAPE_ROBOT_URL's robot in one process: "
-            "serve the robot's station with --workers 1"
-        )
     return None

@@ -46,3 +46,8 @@ class PlannerSolvingError(PlannerUnavailableError):
     def __init__(self, message: str, retry_after_s: int) -> None:
         super().__init__(message)
         self.retry_after_s = retry_after_s
+
+
+class StationUnreachableError(StudyError):
+    """The process holding the station's robot did not answer (a worker of a server of
+    several processes asks its parent)."""

@@ -13,6 +13,8 @@ from starlette.concurrency import run_in_threadpool
 from demoshape.services import robot_attachment
 from demoshape.services.context import ServiceContext, context_for
 from demoshape.services.health import HealthChecks
+from demoshape.services.robot_desk import LocalDesk
+from demoshape.services.robot_link import LinkAddress, RemoteDesk
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
 from demoshape.viz import VizAddress, VizProcess, start_viz_process
@@ -76,10 +78,11 @@ def announce(report: StartupReport) -> None:
 @dataclass(frozen=True)
 class WorkerOf:
     """The app is one of several worker processes: the server's parent process did the
-    start-up (migrations, the admin, the planners) and runs the 3D page at ``viz`` (None:
-    off); a worker attaches no robot and runs no checkpointer."""
+    start-up (migrations, the admin, the planners), runs the 3D page at ``viz`` (None: off)
+    and holds the station's robot, reached at ``robot``; a worker runs no checkpointer."""
 
     viz: VizAddress | None
+    robot: LinkAddress
 
 
 async def _start_up(app: FastAPI, settings: Settings, context: ServiceContext) -> VizProcess | None:
@@ -99,6 +102,11 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
     unless the app is a ``worker`` of a server whose parent process did."""
     settings = settings or Settings()
     context = context_for(settings)
+    context.robot = (
+        LocalDesk(robot_attachment.connector(settings))
+        if worker is None
+        else RemoteDesk(worker.robot)
+    )
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -115,9 +123,9 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
         if checkpointer is not None:
             checkpointer.start()
         if worker is None:
-            robot_attachment.attach_from_settings(context, settings)
+            robot_attachment.attach_from_settings(context.robot, settings)
         yield
-        await run_in_threadpool(robot_attachment.detach, context)
+        await run_in_threadpool(context.robot.close)
         await viz_proxy.stop(app)
         if viz is not None:
             viz.stop()

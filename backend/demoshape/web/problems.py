@@ -25,6 +25,7 @@ from demoshape.study.errors import (
     PlannerUnavailableError,
     StaleVersionError,
     StateConflictError,
+    StationUnreachableError,
 )
 
 MEDIA_TYPE = "application/problem+json"
@@ -142,6 +143,10 @@ def install(app: FastAPI) -> None:
         if isinstance(exc, PlannerSolvingError):
             headers = {"Retry-After": str(exc.retry_after_s)}
         return problem(503, str(exc), request, headers=headers)
+
+    @app.exception_handler(StationUnreachableError)
+    async def _station(request: Request, exc: StationUnreachableError) -> JSONResponse:
+        return problem(503, str(exc), request)
 
     @app.exception_handler(HTTPException)
     async def _http(request: Request, exc: HTTPException) -> JSONResponse:

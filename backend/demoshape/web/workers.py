@@ -1,17 +1,20 @@
 """``serve --workers K``: a parent process and K worker processes serving one listening socket.
 
-The parent does the start-up once (the migrations, the admin, every study's planner on disk,
-the 3D page's process), binds the socket, and starts K workers with multiprocessing's
-``spawn``: each imports the app afresh, so no connection pool, thread or lock is inherited
-half-used from a fork. Each worker runs its own uvicorn and event loop on the socket, and the
-kernel hands each new connection to whichever worker accepts it first. A worker asks the
-kernel for SIGTERM when its parent dies (Linux's ``PR_SET_PDEATHSIG``), so a parent killed
-with SIGKILL leaves no worker behind; the 3D page's process watches its parent by itself
-(:mod:`demoshape.viz.process`), and every worker proxies ``/viz/`` to that one process.
+The parent does the start-up once (the migrations, the admin, every study's planner on disk, the
+3D page's process), holds the station's robot (attached from ``DEMOSHAPE_ROBOT_URL`` or later by
+any worker's request: :mod:`demoshape.services.robot_link`), binds the socket, and starts K
+workers with multiprocessing's ``spawn``: each imports the app afresh, so no connection pool,
+thread or lock is inherited half-used from a fork. Each worker runs its own uvicorn and event
+loop on the socket, and the kernel hands each new connection to whichever worker accepts it
+first. A worker asks the kernel for SIGTERM when its parent dies (Linux's ``PR_SET_PDEATHSIG``),
+so a parent killed with SIGKILL leaves no worker behind; the 3D page's process watches its
+parent by itself (:mod:`demoshape.viz.process`), and every worker proxies ``/viz/`` to that one
+process.
 
-What must hold across workers is kept in the database, which is why several workers need
-PostgreSQL (:func:`demoshape.services.startup.workers_refusal`): on SQLite the workers would
-queue on one file's lock through SQLite's busy handler, which sleeps in steps of milliseconds.
+What must hold across workers is kept in the database (the robot: in the parent), which is why
+several workers need PostgreSQL (:func:`demoshape.services.startup.workers_refusal`): on SQLite
+the workers would queue on one file's lock through SQLite's busy handler, which sleeps in steps
+of milliseconds.
 
 The price: a worker that exits is not replaced. The parent then stops the others and exits
 with code 1, so whatever restarts the server (systemd, a container's restart policy) runs the
@@ -34,7 +37,10 @@ from types import FrameType
 
 import uvicorn
 
+from demoshape.services import robot_attachment
 from demoshape.services.context import context_for
+from demoshape.services.robot_desk import LocalDesk
+from demoshape.services.robot_link import DeskHost, LinkAddress
 from demoshape.services.startup import prepare
 from demoshape.settings import Settings
 from demoshape.viz import VizAddress, start_viz_process
@@ -49,10 +55,12 @@ _WATCH_S = 0.5
 
 @dataclass(frozen=True)
 class WorkerPlan:
-    """What a worker is told over the spawn pipe: its parent, the 3D page, the TLS files."""
+    """What a worker is told over the spawn pipe: its parent, the 3D page, the robot's desk,
+    the TLS files."""
 
     parent: int
     viz: VizAddress | None
+    robot: LinkAddress
     ssl_certfile: Path | None
     ssl_keyfile: Path | None
 
@@ -70,7 +78,7 @@ def die_with_parent(parent: int) -> None:
 def _work(sock: socket.socket, plan: WorkerPlan) -> None:
     """A worker: serve the app on the parent's socket until SIGTERM or the parent's death."""
     die_with_parent(plan.parent)
-    app = create_app(Settings(), WorkerOf(plan.viz))
+    app = create_app(Settings(), WorkerOf(plan.viz, plan.robot))
     config = uvicorn.Config(
         app,
         log_level="warning",
@@ -155,15 +163,20 @@ def serve_workers(
     finally:
         context.dispose()
     sock = listening_socket(host, port)
+    desk = LocalDesk(robot_attachment.connector(settings))
+    host_of_desk = DeskHost(desk)
     viz = None
     processes: list[BaseProcess] = []
     try:
+        robot_attachment.attach_from_settings(desk, settings)
+        host_of_desk.start()
         if settings.viz_port:
             viz = start_viz_process(settings.database_url, settings.data_dir)
             print(f"demoshape: 3D page at /viz/ (its process on {viz.url})", flush=True)
         plan = WorkerPlan(
             os.getpid(),
             None if viz is None else viz.address,
+            host_of_desk.address,
             None if tls is None else tls[0],
             None if tls is None else tls[1],
         )
@@ -177,5 +190,7 @@ def serve_workers(
     finally:
         _stop(processes)
         sock.close()
+        host_of_desk.stop()
+        desk.close()
         if viz is not None:
             viz.stop()

@@ -177,7 +177,7 @@ async def submit_demonstration(
     robot recorded for it (a recording still under way is ended first, waiting at most 2 s
     for the robot).
     """
-    if context.robot is not None:
+    if context.robot.might_record:
         await run_in_threadpool(robot_recording.finish, context, participant_id)
     recorded = await run_transaction(
         context,

@@ -1,0 +1,187 @@
+"""The station's robot as the use cases reach it: a desk that holds at most one attached robot.
+
+The use cases never hold a :class:`RobotStation` themselves: they ask the context's desk, whose
+every call answers the case of no robot attached (no status, not arrived, nothing held, an
+order refused). One process holds the robot (its connection and its threads) in a
+:class:`LocalDesk`: the server's, or under ``serve --workers K`` the parent process, whose
+workers reach it through :class:`~demoshape.services.robot_link.RemoteDesk` with the same
+methods. That is why every argument and answer here is a small frozen value.
+
+Attaching replaces the robot attached before, which is released first (its move stopped, a
+recording under way ended with the arm's stiffness restored, the connection closed), so two
+stations never drive one robot. Attaching and detaching are serialised by the desk's lock,
+while the session calls read the attached station without it: a release that waits on a
+robot's threads delays no session read, the price being that a read racing a release may
+still see the station being released (and then shows it unavailable).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+from demoshape.robot.adapter import Trajectory
+from demoshape.services.robot_orders import Goal, RobotStatus, Spot, StationRobot
+from demoshape.services.robot_station import RobotStation
+from demoshape.study.errors import StateConflictError
+
+RecordingOrder = Literal["start", "stop"]
+Connector = Callable[[str], StationRobot]
+"""The robot at a checked address, not yet connected (with the settings' credentials)."""
+
+
+@dataclass(frozen=True)
+class AttachedRobot:
+    """The station's robot: its address and the adapter's state (both None: none attached)."""
+
+    url: str | None
+    state: str | None
+
+
+@dataclass(frozen=True)
+class Attendance:
+    """A session as the robot follows it: whose it is and at which version, where its
+    instruction puts the robot (None: stay), whether it takes throws now, where the adapter's
+    frame starts in the room, and whether the protocol has a lateral feature."""
+
+    participant_id: int
+    version: int
+    goal: Goal | None
+    active: bool
+    origin: Spot
+    lateral: bool
+
+
+class RobotDesk(Protocol):
+    """What the use cases ask of the station's robot; each answers for no robot attached."""
+
+    @property
+    def might_record(self) -> bool:
+        """False only when no recording can be under way (no robot attached here)."""
+        ...
+
+    def attached(self) -> AttachedRobot:
+        """The robot attached now, without calling it."""
+        ...
+
+    def attach(self, url: str) -> AttachedRobot:
+        """Release the attached robot, if any, and attach the one at the checked ``url``."""
+        ...
+
+    def detach(self) -> AttachedRobot:
+        """Release the attached robot, if any."""
+        ...
+
+    def attend(self, session: Attendance) -> RobotStatus | None:
+        """Have the robot follow ``session``; its status for it (None without a robot)."""
+        ...
+
+    def arrived_at(self, participant_id: int, spot: Spot) -> bool:
+        """Whether the robot, serving ``participant_id``, arrived at ``spot`` and stayed
+        connected since (False without a robot)."""
+        ...
+
+    def order(self, kind: RecordingOrder, participant_id: int, version: int) -> None:
+        """Start or stop a recording; :class:`StateConflictError` when it cannot be done."""
+        ...
+
+    def finish_recording(self, participant_id: int) -> None:
+        """End ``participant_id``'s recording under way, if any, keeping it for the throw."""
+        ...
+
+    def held(self, participant_id: int, version: int) -> Trajectory | None:
+        """The trajectory recorded for the session at ``version`` (None: none)."""
+        ...
+
+    def close(self) -> None:
+        """Let go of the desk when the process stops."""
+        ...
+
+
+class LocalDesk:
+    """The desk of the process that holds the robot: at most one :class:`RobotStation`."""
+
+    def __init__(self, connect: Connector | None) -> None:
+        """A desk attaching robots through ``connect`` (None: this process attaches none)."""
+        self._connect = connect
+        self._station: RobotStation | None = None
+        self._attaching = threading.Lock()
+
+    @property
+    def might_record(self) -> bool:
+        """Whether a robot is attached (only then can a recording be under way)."""
+        return self._station is not None
+
+    def attached(self) -> AttachedRobot:
+        """The robot attached now, without calling it."""
+        station = self._station
+        if station is None:
+            return AttachedRobot(None, None)
+        return AttachedRobot(station.robot.url, station.robot.state.value)
+
+    def attach(self, url: str) -> AttachedRobot:
+        """Release the attached robot, if any, and attach the one at ``url``; its thread
+        connects on its own time, so a robot that does not answer shows as unavailable and
+        the call returns at once."""
+        if self._connect is None:
+            raise StateConflictError("this process attaches no robot")
+        robot = self._connect(url)
+        with self._attaching:
+            self._release()
+            station = RobotStation(robot)
+            self._station = station
+            station.start()
+        return self.attached()
+
+    def detach(self) -> AttachedRobot:
+        """Release the attached robot, if any: its motion stopped, a recording ended with the
+        arm's stiffness restored, its connection closed."""
+        with self._attaching:
+            self._release()
+        return self.attached()
+
+    def _release(self) -> None:
+        station, self._station = self._station, None
+        if station is not None:
+            station.stop()
+
+    def attend(self, session: Attendance) -> RobotStatus | None:
+        """Have the robot follow ``session`` and return its status for it (never waits for
+        the robot; None without one)."""
+        station = self._station
+        if station is None:
+            return None
+        station.follow(session.participant_id, session.goal, session.active)
+        return station.status(
+            session.participant_id, session.version, session.origin, session.lateral
+        )
+
+    def arrived_at(self, participant_id: int, spot: Spot) -> bool:
+        """Whether the robot, serving ``participant_id``, arrived at ``spot``."""
+        station = self._station
+        return station is not None and station.arrived_at(participant_id, spot)
+
+    def order(self, kind: RecordingOrder, participant_id: int, version: int) -> None:
+        """Have the robot start or stop the recording (bounded wait); 409 material
+        (:class:`StateConflictError`) without a robot or when it cannot."""
+        station = self._station
+        if station is None:
+            raise StateConflictError("no robot is attached to this station")
+        station.order(kind, participant_id, version)
+
+    def finish_recording(self, participant_id: int) -> None:
+        """End ``participant_id``'s recording under way, if any (bounded wait)."""
+        station = self._station
+        if station is not None:
+            station.finish_recording(participant_id)
+
+    def held(self, participant_id: int, version: int) -> Trajectory | None:
+        """The trajectory recorded for the session at ``version``, if any."""
+        station = self._station
+        return None if station is None else station.held(participant_id, version)
+
+    def close(self) -> None:
+        """Release the attached robot: the process that holds it is stopping."""
+        self.detach()

@@ -1,0 +1,250 @@
+"""The station's robot across processes: the parent of ``serve --workers K`` holds it, and
+every worker reaches it over a Unix socket.
+
+One process must hold the robot's connection (two connections would drive one robot), and the
+session calls that reach it come to whichever worker accepted the request. So the parent
+keeps the one :class:`~demoshape.services.robot_desk.LocalDesk` and serves its methods on a
+socket (:class:`DeskHost`); a worker's context has a :class:`RemoteDesk` with the same
+methods, each a round trip of a few small frozen values. ``multiprocessing.connection`` frames
+and pickles them, and it authenticates both ends with a key the parent draws and hands to its
+workers through their spawn pipe; the socket lives in a folder only the server's user can
+enter. Only authenticated peers are unpickled, and only the desk's methods are called.
+
+The standard library's managers do the same with proxies, but their calls wait without a
+bound, and a worker's session read must not hang on its parent: here a reply not received in
+time closes that connection and answers 503 (:class:`StationUnreachableError`). The price of
+the round trip is a fraction of a millisecond on every session read and throw of a worker,
+robot or not, since only the parent knows whether one is attached.
+"""
+
+from __future__ import annotations
+
+import os
+import secrets
+import shutil
+import socket
+import tempfile
+import threading
+from contextlib import suppress
+from dataclasses import dataclass
+from multiprocessing import AuthenticationError
+from multiprocessing.connection import Client, Connection, Listener
+from pathlib import Path
+from typing import Any
+
+from demoshape.robot.adapter import Trajectory
+from demoshape.services.robot_desk import (
+    AttachedRobot,
+    Attendance,
+    RecordingOrder,
+    RobotDesk,
+)
+from demoshape.services.robot_orders import RobotStatus, Spot
+from demoshape.study.errors import StateConflictError, StationUnreachableError
+
+_CALLS = (
+    "attached",
+    "attach",
+    "detach",
+    "attend",
+    "arrived_at",
+    "order",
+    "finish_recording",
+    "held",
+)
+
+
+@dataclass(frozen=True)
+class ReplyBounds:
+    """How long a worker waits for its parent's answer (s): to a session's call, which never
+    waits for the robot; to a recording's order or end, which waits the station's bounded
+    time; to an attach or detach, whose release joins the robot's two threads (30 s each at
+    most)."""
+
+    call_s: float = 5.0
+    order_s: float = 15.0
+    release_s: float = 90.0
+
+    def of(self, call: str) -> float:
+        """The bound of the desk's method ``call``."""
+        if call in ("attach", "detach"):
+            return self.release_s
+        if call in ("order", "finish_recording"):
+            return self.order_s
+        return self.call_s
+
+
+@dataclass(frozen=True)
+class LinkAddress:
+    """Where a worker reaches its parent's desk: the socket's path and the shared key."""
+
+    path: str
+    authkey: bytes
+
+
+class DeskHost:
+    """The parent's side: serves ``desk``'s methods on a Unix socket, one thread a worker's
+    connection, until :meth:`stop`."""
+
+    def __init__(self, desk: RobotDesk) -> None:
+        self._desk = desk
+        self._folder = Path(tempfile.mkdtemp(prefix="demoshape-robot-"))  # mode 0700
+        self.address = LinkAddress(str(self._folder / "desk"), secrets.token_bytes(32))
+        self._listener = Listener(self.address.path, "AF_UNIX", authkey=self.address.authkey)
+        self._stopping = threading.Event()
+        self._lock = threading.Lock()
+        self._served: set[Connection] = set()
+        self._accepting = threading.Thread(target=self._accept, name="robot-desk", daemon=True)
+
+    def start(self) -> None:
+        """Accept the workers' connections from now on."""
+        self._accepting.start()
+
+    def stop(self) -> None:
+        """Accept no more connections, end the ones served (their calls under way finish
+        first) and remove the socket."""
+        self._stopping.set()
+        with suppress(OSError), Client(self.address.path, "AF_UNIX", self.address.authkey):
+            pass  # wakes the accepting thread, which then sees the stop
+        self._accepting.join(timeout=5)
+        self._listener.close()
+        with self._lock:
+            served = list(self._served)
+        for connection in served:
+            # Shut down, not closed: that wakes the thread waiting on it, which closes it.
+            with suppress(OSError), socket.socket(fileno=os.dup(connection.fileno())) as end:
+                end.shutdown(socket.SHUT_RDWR)
+        shutil.rmtree(self._folder, ignore_errors=True)
+
+    def _accept(self) -> None:
+        while not self._stopping.is_set():
+            try:
+                connection = self._listener.accept()
+            except (OSError, EOFError, AuthenticationError):
+                continue  # a peer without the key, or one that left during the handshake
+            if self._stopping.is_set():
+                connection.close()
+                return
+            threading.Thread(
+                target=self._serve, args=(connection,), name="robot-desk-call", daemon=True
+            ).start()
+
+    def _serve(self, connection: Connection) -> None:
+        with self._lock:
+            self._served.add(connection)
+        try:
+            while True:
+                name, args = connection.recv()
+                connection.send(self._answer(name, args))
+        except (OSError, EOFError):
+            pass  # the worker stopped, or this host did
+        finally:
+            with self._lock:
+                self._served.discard(connection)
+            connection.close()
+
+    def _answer(self, name: str, args: tuple[Any, ...]) -> tuple[str, Any]:
+        if name not in _CALLS:
+            return "failed", f"the robot's desk has no call {name!r}"
+        try:
+            return "ok", getattr(self._desk, name)(*args)
+        except StateConflictError as exc:
+            return "conflict", str(exc)
+        except Exception as exc:  # reported to the worker, whose request answers 500
+            return "failed", f"{type(exc).__name__}: {exc}"
+
+
+class RemoteDesk:
+    """A worker's side: each call a round trip to the parent's desk, on a connection of its
+    own taken from a pool (so concurrent requests do not queue on one)."""
+
+    def __init__(self, address: LinkAddress, bounds: ReplyBounds | None = None) -> None:
+        self._address = address
+        self._bounds = bounds or ReplyBounds()
+        self._idle: list[Connection] = []
+        self._lock = threading.Lock()
+
+    @property
+    def might_record(self) -> bool:
+        """Always: only the parent knows whether a recording is under way."""
+        return True
+
+    def attached(self) -> AttachedRobot:
+        """The robot the parent holds now."""
+        answer: AttachedRobot = self._call("attached")
+        return answer
+
+    def attach(self, url: str) -> AttachedRobot:
+        """Have the parent release its robot and attach the one at the checked ``url``."""
+        answer: AttachedRobot = self._call("attach", url)
+        return answer
+
+    def detach(self) -> AttachedRobot:
+        """Have the parent release its robot."""
+        answer: AttachedRobot = self._call("detach")
+        return answer
+
+    def attend(self, session: Attendance) -> RobotStatus | None:
+        """The parent's robot follows ``session``; its status for it."""
+        answer: RobotStatus | None = self._call("attend", session)
+        return answer
+
+    def arrived_at(self, participant_id: int, spot: Spot) -> bool:
+        """Whether the parent's robot, serving ``participant_id``, arrived at ``spot``."""
+        answer: bool = self._call("arrived_at", participant_id, spot)
+        return answer
+
+    def order(self, kind: RecordingOrder, participant_id: int, version: int) -> None:
+        """Have the parent's robot start or stop a recording (its bounded wait)."""
+        self._call("order", kind, participant_id, version)
+
+    def finish_recording(self, participant_id: int) -> None:
+        """End ``participant_id``'s recording under way on the parent's robot, if any."""
+        self._call("finish_recording", participant_id)
+
+    def held(self, participant_id: int, version: int) -> Trajectory | None:
+        """The trajectory the parent's robot recorded for the session at ``version``."""
+        answer: Trajectory | None = self._call("held", participant_id, version)
+        return answer
+
+    def close(self) -> None:
+        """Close the pooled connections (the parent keeps its robot)."""
+        with self._lock:
+            idle, self._idle = self._idle, []
+        for connection in idle:
+            connection.close()
+
+    def _call(self, name: str, *args: Any) -> Any:
+        reply_s = self._bounds.of(name)
+        connection = self._connection()
+        try:
+            connection.send((name, args))
+            if not connection.poll(reply_s):
+                raise StationUnreachableError(
+                    f"the server's robot process did not answer within {reply_s:g} s"
+                )
+            kind, value = connection.recv()
+        except (OSError, EOFError):
+            connection.close()
+            raise StationUnreachableError("the server's robot process closed the link") from None
+        except BaseException:
+            connection.close()  # a reply may still come: this connection is out of step
+            raise
+        with self._lock:
+            self._idle.append(connection)
+        if kind == "conflict":
+            raise StateConflictError(value)
+        if kind == "failed":
+            raise RuntimeError(f"the server's robot process failed: {value}")
+        return value
+
+    def _connection(self) -> Connection:
+        with self._lock:
+            if self._idle:
+                return self._idle.pop()
+        try:
+            return Client(self._address.path, "AF_UNIX", self._address.authkey)
+        except (OSError, EOFError, AuthenticationError) as exc:
+            raise StationUnreachableError(
+                f"the server's robot process cannot be reached: {exc}"
+            ) from None
