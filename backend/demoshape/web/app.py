@@ -13,7 +13,7 @@ from starlette.concurrency import run_in_threadpool
 from demoshape.services import robot_attachment
 from demoshape.services.context import ServiceContext, context_for
 from demoshape.services.health import HealthChecks
-from demoshape.services.robot_desk import LocalDesk
+from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.services.robot_link import LinkAddress, RemoteDesk
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.settings import Settings
@@ -97,16 +97,19 @@ async def _start_up(app: FastAPI, settings: Settings, context: ServiceContext) -
     return viz
 
 
+def _desk(settings: Settings, worker: WorkerOf | None) -> RobotDesk:
+    """The one process's robot desk, or a worker's link to its parent's."""
+    if worker is None:
+        return LocalDesk(robot_attachment.connector(settings))
+    return RemoteDesk(worker.robot)
+
+
 def create_app(settings: Settings | None = None, worker: WorkerOf | None = None) -> FastAPI:
     """The app on ``settings`` (default: from the environment); start-up migrates the DB,
     unless the app is a ``worker`` of a server whose parent process did."""
     settings = settings or Settings()
     context = context_for(settings)
-    context.robot = (
-        LocalDesk(robot_attachment.connector(settings))
-        if worker is None
-        else RemoteDesk(worker.robot)
-    )
+    context.robot = _desk(settings, worker)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
