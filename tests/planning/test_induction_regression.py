@@ -14,7 +14,8 @@ from demoshape.core.teacher import response_probabilities
 from demoshape.planning import induction
 from demoshape.planning.induction import Induction, backward_induction
 from demoshape.planning.problem import CollectionProblem
-from demoshape.planning.states import CountIndex, reused_tables, successor_table
+from demoshape.planning.states import CountIndex, reused, reused_tables
+from planning.reference_induction import successor_table
 
 PREVIOUS = {
     ((2, 2, 2, 2, 2, 2), 0.5, "deviation"): (
@@ -135,9 +136,12 @@ def test_successor_table_holds_the_ranks_of_counts_plus_one(n_bins: int, steps: 
         np.testing.assert_array_equal(successors[:, -1], np.arange(index.layer_size(k)))
 
 
-def test_a_table_is_built_once_per_size_only_within_a_reuse_block() -> None:
+def test_a_table_is_built_once_per_key_only_within_a_reuse_block() -> None:
+    def table(size: int) -> object:
+        return reused(("table", size), lambda: np.zeros(size))
+
     with reused_tables():
-        first = successor_table(4, 5)
-        assert successor_table(4, 5) is first
-        assert successor_table(4, 6) is not first
-    assert successor_table(4, 5) is not successor_table(4, 5)
+        first = table(5)
+        assert table(5) is first
+        assert table(6) is not first
+    assert table(5) is not table(5)

@@ -9,10 +9,11 @@ import pytest
 
 from demoshape.core.teacher import response_probabilities
 from demoshape.planning import induction
-from demoshape.planning.induction import Induction, backward_induction, backward_induction_by_state
+from demoshape.planning.induction import Induction, backward_induction
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.shortfalls import Shortfalls
 from demoshape.planning.states import CountIndex
+from planning.reference_induction import backward_induction_by_state
 
 
 def assert_identical(ours: Induction, reference: Induction) -> None:

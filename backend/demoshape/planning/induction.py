@@ -15,8 +15,8 @@ missing (an interval already over its target has a negative entry).
 The solver works on shortfall classes (:mod:`demoshape.planning.shortfalls`): the count vectors
 of a layer that lack the same amounts of each interval share their future, so a layer is solved
 once per class (at most 59,049 columns a layer for N = 10, T = 20, instead of up to 6.9 million)
-and every vector takes its class's action. The per-state solver it replaced stays as
-:func:`backward_induction_by_state`, the reference it is tested against. A class's column holds
+and every vector takes its class's action. The per-state solver it replaced is the reference
+it is held to, in ``tests/planning/reference_induction.py``. A class's column holds
 the same N successor values as each of its vectors' columns there, and a BLAS product of two or
 more columns gives a column the same floats wherever it sits, so actions and values are that
 solver's bit for bit. A one-column product takes another BLAS path: the per-state solver solves
@@ -31,7 +31,6 @@ vector of a layer to hand it its class's action, done on the pool while the next
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from enum import StrEnum
@@ -41,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.planning.shortfalls import Shortfalls
-from demoshape.planning.states import CountIndex, TargetTables, reused, successor_table
+from demoshape.planning.states import CountIndex, reused
 
 # Columns per product: at this size the temporaries stay in cache and OpenBLAS on one thread.
 _CHUNK = 4096
@@ -75,7 +74,7 @@ class _Layer:
 
     Values are complex: the real part is W for e_dev, the imaginary part for eq. 5, so that one
     gather fetches both and one product over their interleaved floats gives both. They are
-    indexed by rank (the per-state solver) or by shortfall code (the class solver).
+    indexed by shortfall code (by rank in the per-state reference of the tests).
     """
 
     k: int
@@ -279,45 +278,6 @@ class _Classes:
         return complex(choice.deviation[0], paper[0]), int(choice.actions[0])
 
 
-def backward_induction_by_state(
-    remaining: NDArray[np.int64],
-    responses: NDArray[np.float64],
-    horizon: int,
-    objective: Objective | str,
-    workers: int | None = None,
-) -> Induction:
-    """:func:`backward_induction` vector by vector: the reference the class solver is held to.
-
-    One successor table serves every layer (:func:`successor_table`); the rows go through in
-    chunks; the first row of a layer (every row when N <= 2) is solved on its own.
-    """
-    objective, remaining, steps = _checked(remaining, responses, objective)
-    index = CountIndex(remaining.size, steps)
-    targets = TargetTables.build(remaining, steps)
-    chooser = _Chooser(responses, objective, _bound(remaining, steps))
-    solve_rows = _row_solver(successor_table(remaining.size, steps), targets, chooser)
-    action_dtype = np.uint8 if responses.shape[0] <= 256 else np.uint16
-
-    gap = targets.layer_gap(steps, slice(0, index.layer_size(steps)))
-    values = np.empty(gap.shape, dtype=np.complex128)
-    values.real, values.imag = gap / (2.0 * horizon), -gap
-    actions: list[NDArray[np.integer[Any]]] = [np.empty(0, dtype=action_dtype)] * steps
-    threads = _threads(workers)
-    with ThreadPoolExecutor(threads) as pool:
-        for k in range(steps - 1, -1, -1):
-            size = index.layer_size(k)
-            layer = _Layer(k, values, np.empty(size, np.complex128), np.empty(size, action_dtype))
-            ranges = _ranges(size, remaining.size)
-            if size < 2 * _TASK or threads < 2:
-                for rows in ranges:
-                    solve_rows(layer, rows)
-            else:
-                list(pool.map(lambda rows, layer=layer: solve_rows(layer, rows), ranges))
-            actions[k] = layer.chosen
-            values = layer.values
-    return Induction(tuple(actions), float(values[0].real), float(values[0].imag), index)
-
-
 def _checked(
     remaining: NDArray[np.int64], responses: NDArray[np.float64], objective: Objective | str
 ) -> tuple[Objective, NDArray[np.int64], int]:
@@ -335,39 +295,6 @@ def _checked(
 def _threads(workers: int | None) -> int:
     """The threads to use: ``workers``, or the machine's cores, at most 2; at least 1."""
     return max(1, min(2, os.cpu_count() or 1) if workers is None else workers)
-
-
-def _ranges(size: int, n_bins: int) -> list[tuple[int, int]]:
-    """Row ranges of a layer: row 0 alone (and every row for N <= 2), then tasks."""
-    if n_bins <= 2:
-        return [(row, row + 1) for row in range(size)]
-    return [(0, 1)] + [(start, min(start + _TASK, size)) for start in range(1, size, _TASK)]
-
-
-def _row_solver(
-    table: NDArray[np.signedinteger[Any]], targets: TargetTables, chooser: _Chooser
-) -> Callable[[_Layer, tuple[int, int]], None]:
-    """The function that solves rows [first, stop) of a layer, a chunk at a time."""
-    n_bins = table.shape[0] + 1
-
-    def solve_rows(layer: _Layer, bounds: tuple[int, int]) -> None:
-        first, stop = bounds
-        buffer = np.empty((n_bins, min(_CHUNK, stop - first)), dtype=np.complex128)
-        for start in range(first, stop, _CHUNK):
-            rows = slice(start, min(start + _CHUNK, stop))
-            gathered = buffer[:, : rows.stop - start]
-            # Indices are in range by construction: "wrap" lets take write into ``out`` directly.
-            np.take(layer.next_values, table[:, rows], out=gathered[:-1], mode="wrap")
-            gathered[-1] = layer.next_values[rows]
-            choice = chooser.choose(gathered)
-            layer.chosen[rows] = choice.actions
-            layer.values.real[rows] = choice.deviation
-            paper = choice.paper
-            if layer.k > 0:
-                paper -= targets.layer_overshoot(layer.k, rows)
-            layer.values.imag[rows] = paper
-
-    return solve_rows
 
 
 def _bound(target: NDArray[np.int64], steps: int) -> float:

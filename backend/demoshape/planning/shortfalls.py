@@ -26,7 +26,7 @@ class Shortfalls:
     """The shortfall codes of the count vectors of sum below ``steps``, by block.
 
     ``inner_code[u]`` is the code's share of the first N - 1 intervals of vector u in the
-    numbering of :func:`demoshape.planning.states.successor_table` (a vector keeps its rank from
+    numbering of :class:`demoshape.planning.states.CountIndex` (a vector keeps its rank from
     layer to layer, its last count making up the layer's sum); the vectors whose first N - 1
     counts sum to b are the block ``block_starts[b]:block_starts[b + 1]``, so within a layer the
     last interval's share of the code is the same for a whole block.

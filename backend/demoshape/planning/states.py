@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 from typing import Any, TypeVar, cast
 
 import numpy as np
@@ -85,11 +84,6 @@ class CountIndex:
         return np.diff(prefixes, axis=1)
 
 
-def index_dtype(states: int) -> type[np.signedinteger[Any]]:
-    """The narrowest signed integer type that ranks ``states`` count vectors."""
-    return np.int32 if states < 2**31 else np.int64
-
-
 # Tables kept by the innermost open :func:`reused_tables` block, by what they were built for.
 _KEPT: list[dict[Hashable, Any]] = []
 
@@ -119,83 +113,3 @@ def reused(key: Hashable, build: Callable[[], _Table]) -> _Table:
     if key not in kept:
         kept[key] = build()
     return cast(_Table, kept[key])
-
-
-def successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
-    """The table of :func:`build_successor_table`, reused within a :func:`reused_tables` block."""
-    return reused(("successors", n_bins, steps), lambda: build_successor_table(n_bins, steps))
-
-
-def build_successor_table(n_bins: int, steps: int) -> NDArray[np.signedinteger[Any]]:
-    """Ranks of n + e_i, i < N - 1, for every count vector n of sum below ``steps``: (N - 1, L).
-
-    Column u is the vector of rank u in any layer k >= (its first N - 1 counts' sum) whose last
-    count makes the sum k: in this numbering a vector keeps its rank from layer to layer, so one
-    table serves every layer (layer k is columns 0..C(k + N - 1, N - 1) - 1), row i holds the
-    successor's rank in layer k + 1, and n + e_{N-1} has rank u itself (no row). Built a
-    combination position at a time: the d-combinations in colex order are, for each largest
-    element x, the first C(x, d - 1) (d - 1)-combinations with x appended, whose successors
-    gain C(x + 1, d) and whose own rank becomes a successor of the larger combinations.
-    """
-    if n_bins < 1 or steps < 1:
-        raise ValueError("need at least one interval and one step")
-    top = steps - 1
-    binom = CountIndex(n_bins, steps)._binom
-    dtype = index_dtype(int(binom[steps + n_bins - 1, n_bins - 1]))
-    table = np.zeros((0, 1), dtype=dtype)
-    for d in range(1, n_bins):
-        size = int(binom[top + d, d])
-        grown = np.empty((d, size), dtype=dtype)
-        for x in range(d - 1, top + d):
-            start, length = int(binom[x, d]), int(binom[x, d - 1])
-            shift = dtype(binom[x + 1, d])
-            np.add(table[:, :length], shift, out=grown[: d - 1, start : start + length])
-            np.add(np.arange(length, dtype=dtype), shift, out=grown[d - 1, start : start + length])
-        table = grown
-    return table
-
-
-@dataclass(frozen=True)
-class TargetTables:
-    """Per-vector distances to a target, in the numbering of :func:`successor_table`.
-
-    ``gap[u]`` and ``overshoot[u]`` are sum_i |n_targ^i - n^i| and sum_i max(0, n^i - n_targ^i)
-    over the first N - 1 intervals of vector u, ``inner_sum[u]`` their count; the last interval's
-    share follows from the layer k (its count is k - inner_sum[u]).
-    """
-
-    target: NDArray[np.int64]
-    gap: NDArray[np.int16]
-    overshoot: NDArray[np.int16]
-    inner_sum: NDArray[np.int16]
-
-    @classmethod
-    def build(cls, target: NDArray[np.int64], steps: int) -> TargetTables:
-        """The tables of every vector with sum at most ``steps`` (target entries may be < 0)."""
-        target = np.asarray(target, dtype=np.int64)
-        empty = np.zeros(0, dtype=np.int16)
-        # Per sum m, in rank order, over the intervals added so far (none: one empty vector).
-        gap = [np.zeros(1, dtype=np.int16)] + [empty] * steps
-        over = list(gap)
-        for t in target[:-1].tolist():
-            shares = range(steps + 1)
-            gap = [
-                np.concatenate([gap[b] + abs(t - (m - b)) for b in range(m + 1)]).astype(np.int16)
-                for m in shares
-            ]
-            over = [
-                np.concatenate([over[b] + max(0, m - b - t) for b in range(m + 1)]).astype(np.int16)
-                for m in shares
-            ]
-        sums = np.repeat(np.arange(steps + 1, dtype=np.int16), [len(g) for g in gap])
-        return cls(target, np.concatenate(gap), np.concatenate(over), sums)
-
-    def layer_gap(self, k: int, rows: slice) -> NDArray[np.int16]:
-        """sum_i |n_targ^i - n^i| of vectors ``rows`` in layer k."""
-        surplus = self.inner_sum[rows] + np.int16(self.target[-1] - k)
-        return np.asarray(self.gap[rows] + np.abs(surplus), dtype=np.int16)
-
-    def layer_overshoot(self, k: int, rows: slice) -> NDArray[np.int16]:
-        """sum_i max(0, n^i - n_targ^i) of vectors ``rows`` in layer k."""
-        excess = np.int16(k - self.target[-1]) - self.inner_sum[rows]
-        return np.asarray(self.overshoot[rows] + np.maximum(excess, 0), dtype=np.int16)
