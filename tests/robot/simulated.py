@@ -29,6 +29,25 @@ def wait_for(condition: Callable[[], bool], timeout_s: float = 10.0) -> float:
     return time.monotonic() - started
 
 
+def move_under_way(
+    move: Callable[[], object], robot: SimulatedRobot, error: type[BaseException]
+) -> tuple[threading.Thread, list[BaseException]]:
+    """``move()`` on a thread of its own, once ``robot``'s base moves: the thread, and the list
+    that holds the ``error`` the move raised once it has raised one."""
+    raised: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            move()
+        except error as exc:
+            raised.append(exc)
+
+    worker = threading.Thread(target=run, daemon=True)
+    worker.start()
+    wait_for(lambda: robot.motion.moveIsActive())
+    return worker, raised
+
+
 class SimulatedRobot:
     """A ``demoshape robot simulate`` process (``--stepped-clock``, or a real clock ``speed``
     times faster than real time; the right arm at ``arm_stiffness``) and a qi session to it."""

@@ -13,7 +13,7 @@ from demoshape.robot.adapter import Backoff, RobotState, RobotUnavailableError
 from demoshape.robot.naoqi import NaoqiRobot, robot_from_settings
 from demoshape.robot.qi_runtime import Credentials
 from demoshape.settings import Settings
-from robot.simulated import SimulatedRobot, wait_for
+from robot.simulated import SimulatedRobot, move_under_way, wait_for
 
 QUICK = Backoff(first_s=0.05, factor=2.0, max_s=0.2)
 
@@ -93,17 +93,9 @@ def test_a_lost_robot_shows_within_two_seconds_and_reconnects_in_the_same_frame(
 def test_a_robot_lost_during_a_move_fails_the_move(fresh_robot: SimulatedRobot) -> None:
     adapter = NaoqiRobot(fresh_robot.url)
     adapter.connect()
-    failure: list[BaseException] = []
-
-    def move() -> None:
-        try:
-            adapter.move_base(0.3)
-        except RobotUnavailableError as exc:
-            failure.append(exc)
-
-    worker = threading.Thread(target=move, daemon=True)
-    worker.start()
-    wait_for(lambda: fresh_robot.motion.moveIsActive())
+    worker, failure = move_under_way(
+        lambda: adapter.move_base(0.3), fresh_robot, RobotUnavailableError
+    )
     fresh_robot.kill()
     worker.join(5)
     assert failure and adapter.state == RobotState.UNAVAILABLE

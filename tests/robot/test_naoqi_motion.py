@@ -17,7 +17,7 @@ from demoshape.robot.adapter import (
 )
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.sim_motion import BASE_SPEED_M_S
-from robot.simulated import SimulatedRobot, wait_for
+from robot.simulated import SimulatedRobot, move_under_way, wait_for
 
 
 @pytest.fixture
@@ -104,17 +104,7 @@ def test_a_move_that_does_not_arrive_in_time_is_stopped(robot: SimulatedRobot) -
 def test_a_move_stopped_on_the_robot_fails_and_is_stopped_again(
     robot: SimulatedRobot, adapter: NaoqiRobot
 ) -> None:
-    outcome: list[BaseException] = []
-
-    def move() -> None:
-        try:
-            adapter.move_base(0.45)
-        except MoveFailedError as exc:
-            outcome.append(exc)
-
-    worker = threading.Thread(target=move, daemon=True)
-    worker.start()
-    wait_for(lambda: robot.motion.moveIsActive())
+    worker, outcome = move_under_way(lambda: adapter.move_base(0.45), robot, MoveFailedError)
     robot.test.advance(0.1)
     stops = robot.test.stops()
     robot.motion.stopMove()  # as the robot's own safety stop would
