@@ -8,6 +8,7 @@ shows none of the rest."""
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -20,7 +21,7 @@ from robot.simulated import SimulatedRobot, wait_for
 from web.conftest import TOKEN
 from web.robot_station import (
     arrived_at_instruction,
-    enrol_active_first,
+    enrol_in_a_new_study,
     robot_server,
     session_when,
 )
@@ -32,6 +33,24 @@ def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
     """A server with the simulated robot attached."""
     with robot_server(tmp_path) as running:
         yield running
+
+
+@contextmanager
+def _session_page(browser: Browser, server: Server) -> Iterator[tuple[Page, ApiClient, int]]:
+    """A signed-in page (axe can be injected) on the session of a participant of a new
+    study, the briefing of its active first block acknowledged: the page, the API, the
+    participant."""
+    context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
+    try:
+        with connect(server.url, TOKEN, timeout_s=30.0) as api:
+            pid = enrol_in_a_new_study(api)
+            page = context.new_page()
+            page.goto(f"{server.url}/#/participants/{pid}")
+            expect(page.locator("#step-announcement")).to_be_visible()  # the block's briefing
+            acknowledge_step(page)
+            yield page, api, pid
+    finally:
+        context.close()
 
 
 def _teach(simulated: SimulatedRobot) -> None:
@@ -47,14 +66,7 @@ def test_the_entry_waits_for_the_robot_or_for_moved_by_hand_and_records_a_demons
     browser: Browser, lab: tuple[Server, SimulatedRobot]
 ) -> None:
     server, simulated = lab
-    context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
-    page = context.new_page()
-    with connect(server.url, TOKEN, timeout_s=30.0) as api:
-        study = api.raw.create_study("paper-ballthrow").json()["id"]
-        pid = enrol_active_first(api, study)
-        page.goto(f"{server.url}/#/participants/{pid}")
-        expect(page.locator("#step-announcement")).to_be_visible()  # the block's briefing
-        acknowledge_step(page)
+    with _session_page(browser, server) as (page, api, pid):
         # The stepped clock has not moved: the robot cannot have arrived, and the entry waits.
         wait = page.locator("#entry-wait")
         expect(wait).to_contain_text("Waiting for the robot to arrive")
@@ -74,7 +86,6 @@ def test_the_entry_waits_for_the_robot_or_for_moved_by_hand_and_records_a_demons
         page.keyboard.press("Enter")
         expect(page.locator("#feedback")).to_contain_text("Recorded 1.200")
         assert api.demonstrations(pid)[-1]["robot_moved_by"] == "manual"
-    context.close()
 
 
 def _record_and_throw(page: Page, api: ApiClient, pid: int, simulated: SimulatedRobot) -> None:
@@ -126,14 +137,7 @@ def test_the_experimenter_attaches_and_detaches_the_robot_from_the_session_page(
     browser: Browser, tmp_path: Path
 ) -> None:
     with robot_server(tmp_path, attached=False) as (server, simulated):
-        context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
-        page = context.new_page()
-        with connect(server.url, TOKEN, timeout_s=30.0) as api:
-            study = api.raw.create_study("paper-ballthrow").json()["id"]
-            pid = enrol_active_first(api, study)
-            page.goto(f"{server.url}/#/participants/{pid}")
-            expect(page.locator("#step-announcement")).to_be_visible()  # the block's briefing
-            acknowledge_step(page)
+        with _session_page(browser, server) as (page, api, pid):
             expect(page.locator("#robot-attached")).to_contain_text("No robot is attached")
             field = page.get_by_label("Robot address")
             field.focus()
@@ -156,5 +160,4 @@ def test_the_experimenter_attaches_and_detaches_the_robot_from_the_session_page(
             expect(page.locator("#robot-attached")).to_contain_text("No robot is attached")
             expect(page.locator("#robot-state")).to_have_count(0)
             assert api.station_robot()["url"] is None
-        context.close()
         assert "s3cret" not in (server.root / "server.log").read_text()

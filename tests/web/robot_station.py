@@ -49,6 +49,29 @@ def enrol_active_first(api: ApiClient, study_id: int) -> int:
     return pid
 
 
+def enrol_in_a_new_study(api: ApiClient) -> int:
+    """A participant of a new study of the paper's protocol, in its active first block."""
+    return enrol_active_first(api, int(api.create_study("paper-ballthrow")["id"]))
+
+
+def at_instruction(api: ApiClient, robot: SimulatedRobot) -> tuple[int, Body]:
+    """A participant of a new study in its active first block once the robot stands at the
+    block's first instruction: the participant and the session that shows it there."""
+    pid = enrol_in_a_new_study(api)
+    return pid, session_when(lambda: api.session(pid), arrived_at_instruction, robot)
+
+
+def submit_throw(api: ApiClient, pid: int, key: str, **extra: Any) -> Body:
+    """The answer to a throw landing at 1 m (with ``extra`` fields) under ``key``; 201 or
+    AssertionError."""
+    response = api.raw.submit_demonstration(
+        pid, {"landing_distance_m": 1.0, **extra}, idempotency_key=key
+    )
+    assert response.status_code == 201, response.text
+    body: Body = response.json()
+    return body
+
+
 def session_when(
     read: Callable[[], Body],
     holds: Callable[[Body], bool],

@@ -11,16 +11,14 @@ import math
 from demoshape.client import ApiClient
 from robot.simulated import SimulatedRobot
 from web.conftest import START_POSE
-from web.robot_station import Body, arrived_at_instruction, enrol_active_first, session_when
-
-
-def _throw(api: ApiClient, pid: int, key: str, **extra: object) -> Body:
-    response = api.raw.submit_demonstration(
-        pid, {"landing_distance_m": 1.0, **extra}, idempotency_key=key
-    )
-    assert response.status_code == 201, response.text
-    body: Body = response.json()
-    return body
+from web.robot_station import (
+    Body,
+    arrived_at_instruction,
+    at_instruction,
+    enrol_active_first,
+    session_when,
+    submit_throw,
+)
 
 
 def test_without_a_robot_the_session_shows_none_and_throws_are_unconfirmed(
@@ -28,10 +26,10 @@ def test_without_a_robot_the_session_shows_none_and_throws_are_unconfirmed(
 ) -> None:
     pid = enrol_active_first(api, study_id)
     assert api.session(pid)["robot"] is None
-    plain = _throw(api, pid, "a")
+    plain = submit_throw(api, pid, "a")
     assert plain["robot"] is None
     assert plain["demonstration"]["robot_moved_by"] == "unconfirmed"
-    by_hand = _throw(api, pid, "b", robot_moved_by="manual")
+    by_hand = submit_throw(api, pid, "b", robot_moved_by="manual")
     assert by_hand["demonstration"]["robot_moved_by"] == "manual"
     refused = api.raw.submit_demonstration(
         pid, {"landing_distance_m": 1.0, "robot_moved_by": "robot"}, idempotency_key="c"
@@ -46,12 +44,6 @@ def test_without_a_robot_the_session_shows_none_and_throws_are_unconfirmed(
     assert [d["robot_moved_by"] for d in stored] == ["unconfirmed", "manual"]
 
 
-def _study(api: ApiClient) -> int:
-    response = api.raw.create_study("paper-ballthrow")
-    assert response.status_code == 201, response.text
-    return int(response.json()["id"])
-
-
 def _moved_by(answer: Body) -> str:
     return str(answer["demonstration"]["robot_moved_by"])
 
@@ -64,21 +56,20 @@ def test_each_instruction_moves_the_robot_and_the_throw_says_how_it_got_there(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
     api = station
-    pid = enrol_active_first(api, _study(api))
-    shown = session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
-    answer = _throw(api, pid, "t0")
+    pid, shown = at_instruction(api, simulated)
+    answer = submit_throw(api, pid, "t0")
     assert _moved_by(answer) == "robot"
     throws = 1
     while _near(answer["next"]["base_position_m"], shown["next"]["base_position_m"]):
         assert answer["robot"]["state"] == "arrived"  # the same position: nothing to do
-        shown, answer = answer, _throw(api, pid, f"t{throws}")
+        shown, answer = answer, submit_throw(api, pid, f"t{throws}")
         throws += 1
     assert answer["robot"]["state"] == "moving"  # from the answer that gives a new position
     # The stepped clock has not moved: the robot cannot have arrived, and the throw is
     # stored at once all the same.
-    hurried = _throw(api, pid, "hurried")
+    hurried = submit_throw(api, pid, "hurried")
     assert _moved_by(hurried) == "unconfirmed"
-    by_hand = _throw(api, pid, "by-hand", robot_moved_by="manual")
+    by_hand = submit_throw(api, pid, "by-hand", robot_moved_by="manual")
     assert _moved_by(by_hand) == "manual"
     moving = api.raw.session(pid)
     assert moving.json()["robot"]["state"] in ("moving", "arrived")
@@ -94,23 +85,23 @@ def test_each_instruction_moves_the_robot_and_the_throw_says_how_it_got_there(
     goal = arrived["next"]["base_position_m"]
     assert _near(x, start_x + goal * math.cos(START_POSE[2]))
     assert _near(y, start_y + goal * math.sin(START_POSE[2]))
-    assert _moved_by(_throw(api, pid, "after")) == "robot"
+    assert _moved_by(submit_throw(api, pid, "after")) == "robot"
 
 
 def test_the_robot_serves_the_session_that_last_received_an_instruction(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
     api = station
-    study = _study(api)
+    study = int(api.create_study("paper-ballthrow")["id"])
     first, second = enrol_active_first(api, study), enrol_active_first(api, study)
     session_when(lambda: api.session(first), arrived_at_instruction, simulated)
     taken = session_when(lambda: api.session(second), arrived_at_instruction, simulated)
     assert _near(taken["next"]["base_position_m"], api.session(second)["next"]["base_position_m"])
     assert api.raw.participant(first).status_code == 200  # no instruction: the robot stays
-    assert _moved_by(_throw(api, second, "b0")) == "robot"
+    assert _moved_by(submit_throw(api, second, "b0")) == "robot"
     # The robot served the second session when the first one's throw came: unconfirmed,
     # wherever it stood; the answer gives the first session the robot again.
-    answer = _throw(api, first, "a0")
+    answer = submit_throw(api, first, "a0")
     assert _moved_by(answer) == "unconfirmed"
     assert answer["robot"]["state"] in ("moving", "arrived")
     session_when(lambda: api.session(first), arrived_at_instruction, simulated)

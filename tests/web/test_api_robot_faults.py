@@ -15,17 +15,17 @@ from typing import Any
 import httpx
 import pytest
 
-from demoshape.client import ApiClient
+from demoshape.client import ApiClient, connect
 from robot.simulated import SimulatedRobot
-from web.conftest import AUTH
+from web.conftest import TOKEN
 from web.robot_station import (
     arrived_at_instruction,
-    enrol_active_first,
+    at_instruction,
     robot_server,
     robot_state,
     session_when,
 )
-from web.server import Server, free_port
+from web.server import free_port
 
 INVALID_M = 5.0
 """A plausible landing outside the valid area: the block never completes, the aim stays."""
@@ -61,97 +61,93 @@ class Submitter:
 
 
 @pytest.fixture
-def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
-    """A server with the simulated robot (on a port of its own, to restart it) attached."""
-    with robot_server(tmp_path, listen=f"tcp://127.0.0.1:{free_port()}") as running:
-        yield running
+def lab(tmp_path: Path) -> Iterator[tuple[ApiClient, SimulatedRobot]]:
+    """The API of a server with the simulated robot (on a port of its own, to restart it)
+    attached, and the robot."""
+    with (
+        robot_server(tmp_path, listen=f"tcp://127.0.0.1:{free_port()}") as (server, simulated),
+        connect(server.url, TOKEN, timeout_s=30) as api,
+    ):
+        yield api, simulated
 
 
 def test_a_robot_killed_mid_block_and_restarted_loses_nothing(
-    lab: tuple[Server, SimulatedRobot],
+    lab: tuple[ApiClient, SimulatedRobot],
 ) -> None:
-    server, simulated = lab
-    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
-        api = ApiClient(http)
-        study = api.raw.create_study("paper-ballthrow").json()["id"]
-        pid = enrol_active_first(api, study)
-        shown = session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
-        goal = shown["next"]["base_position_m"]
-        assert abs(goal) > 0.01  # a restarted robot stands at 0 m: it must move back
-        submitter = Submitter(api, pid)
-        thread = threading.Thread(target=submitter.run)
-        thread.start()
-        try:
-            submitter.wait_for_more(3)
-            killing = time.monotonic()  # a throw answered after this may see the robot gone
-            simulated.kill()
-            killed = time.monotonic()
-            lost = session_when(
-                lambda: api.session(pid), lambda b: b["robot"]["state"] == "unavailable"
-            )
-            noticed = time.monotonic()
-            assert lost["robot"]["base_position_m"] is None
-            submitter.wait_for_more(3)  # the robot is gone: throws go on
-            by_hand = api.raw.submit_demonstration(
-                pid, {"landing_distance_m": INVALID_M, "robot_moved_by": "manual"}
-            )
-            assert by_hand.status_code == 201, by_hand.text
-            outage_end = time.monotonic()
-            simulated = SimulatedRobot(listen=simulated.url)
-            back = session_when(lambda: api.session(pid), arrived_at_instruction, simulated, 60)
-            arrived = time.monotonic()
-            submitter.wait_for_more(3)
-        finally:
-            submitter.stop.set()
-            thread.join()
-            simulated.close()
-        assert noticed - killed <= 2.0, f"unavailable only after {noticed - killed:.2f} s"
-        assert back["next"]["base_position_m"] == goal
-        assert [r.status_code for _, _, r in submitter.answers] == [201] * len(submitter.answers)
-        assert max(done - sent for sent, done, _ in submitter.answers) < 2.0
-        stored = api.demonstrations(pid)
-        assert len(stored) == len(submitter.answers) + 1  # nothing lost
-        manual_id = by_hand.json()["demonstration"]["id"]
-        assert [d["robot_moved_by"] for d in stored if d["id"] == manual_id] == ["manual"]
-        during = submitter.stored_between(noticed, outage_end)
-        assert during and {d["robot_moved_by"] for d in during} == {"unconfirmed"}
-        before = submitter.stored_between(0.0, killing)
-        assert before and {d["robot_moved_by"] for d in before} == {"robot"}
-        after = submitter.stored_between(arrived, float("inf"))
-        assert after and {d["robot_moved_by"] for d in after} == {"robot"}
+    api, simulated = lab
+    pid, shown = at_instruction(api, simulated)
+    goal = shown["next"]["base_position_m"]
+    assert abs(goal) > 0.01  # a restarted robot stands at 0 m: it must move back
+    submitter = Submitter(api, pid)
+    thread = threading.Thread(target=submitter.run)
+    thread.start()
+    try:
+        submitter.wait_for_more(3)
+        killing = time.monotonic()  # a throw answered after this may see the robot gone
+        simulated.kill()
+        killed = time.monotonic()
+        lost = session_when(
+            lambda: api.session(pid), lambda b: b["robot"]["state"] == "unavailable"
+        )
+        noticed = time.monotonic()
+        assert lost["robot"]["base_position_m"] is None
+        submitter.wait_for_more(3)  # the robot is gone: throws go on
+        by_hand = api.raw.submit_demonstration(
+            pid, {"landing_distance_m": INVALID_M, "robot_moved_by": "manual"}
+        )
+        assert by_hand.status_code == 201, by_hand.text
+        outage_end = time.monotonic()
+        simulated = SimulatedRobot(listen=simulated.url)
+        back = session_when(lambda: api.session(pid), arrived_at_instruction, simulated, 60)
+        arrived = time.monotonic()
+        submitter.wait_for_more(3)
+    finally:
+        submitter.stop.set()
+        thread.join()
+        simulated.close()
+    assert noticed - killed <= 2.0, f"unavailable only after {noticed - killed:.2f} s"
+    assert back["next"]["base_position_m"] == goal
+    assert [r.status_code for _, _, r in submitter.answers] == [201] * len(submitter.answers)
+    assert max(done - sent for sent, done, _ in submitter.answers) < 2.0
+    stored = api.demonstrations(pid)
+    assert len(stored) == len(submitter.answers) + 1  # nothing lost
+    manual_id = by_hand.json()["demonstration"]["id"]
+    assert [d["robot_moved_by"] for d in stored if d["id"] == manual_id] == ["manual"]
+    during = submitter.stored_between(noticed, outage_end)
+    assert during and {d["robot_moved_by"] for d in during} == {"unconfirmed"}
+    before = submitter.stored_between(0.0, killing)
+    assert before and {d["robot_moved_by"] for d in before} == {"robot"}
+    after = submitter.stored_between(arrived, float("inf"))
+    assert after and {d["robot_moved_by"] for d in after} == {"robot"}
 
 
 def test_a_robot_killed_during_a_recording_leaves_the_throw_stored_and_saying_why(
-    lab: tuple[Server, SimulatedRobot],
+    lab: tuple[ApiClient, SimulatedRobot],
 ) -> None:
-    server, simulated = lab
-    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
-        api = ApiClient(http)
-        study = api.raw.create_study("paper-ballthrow").json()["id"]
-        pid = enrol_active_first(api, study)
-        session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+    api, simulated = lab
+    pid, _ = at_instruction(api, simulated)
+    assert api.recording(pid, True)["recording"] == "recording"
+
+    simulated.kill()
+
+    lost = session_when(lambda: api.session(pid), robot_state("unavailable"))
+    assert lost["robot"]["recording"] == "lost"
+    sent = time.monotonic()
+    answer = api.raw.submit_demonstration(pid, {"landing_distance_m": 1.0})
+    assert answer.status_code == 201, answer.text
+    assert time.monotonic() - sent < 2.0  # the broken recording does not hold the throw
+    assert answer.json()["demonstration"]["has_trajectory"] is False
+    assert answer.json()["robot"]["recording"] == "lost"  # the trace of why
+    # The robot comes back with the arm as the recording left it, compliant (as after a
+    # network loss; a rebooted Pepper comes back stiff): the server restores it.
+    back = SimulatedRobot(listen=simulated.url, arm_stiffness=0.0)
+    try:
+        again = session_when(lambda: api.session(pid), arrived_at_instruction, back, 60)
+        assert list(back.motion.getStiffnesses("RArm")) == [1.0] * 6
+        assert again["robot"]["recording"] == "lost"  # until the next recording starts
         assert api.recording(pid, True)["recording"] == "recording"
-
-        simulated.kill()
-
-        lost = session_when(lambda: api.session(pid), robot_state("unavailable"))
-        assert lost["robot"]["recording"] == "lost"
-        sent = time.monotonic()
-        answer = api.raw.submit_demonstration(pid, {"landing_distance_m": 1.0})
-        assert answer.status_code == 201, answer.text
-        assert time.monotonic() - sent < 2.0  # the broken recording does not hold the throw
-        assert answer.json()["demonstration"]["has_trajectory"] is False
-        assert answer.json()["robot"]["recording"] == "lost"  # the trace of why
-        # The robot comes back with the arm as the recording left it, compliant (as after a
-        # network loss; a rebooted Pepper comes back stiff): the server restores it.
-        back = SimulatedRobot(listen=simulated.url, arm_stiffness=0.0)
-        try:
-            again = session_when(lambda: api.session(pid), arrived_at_instruction, back, 60)
-            assert list(back.motion.getStiffnesses("RArm")) == [1.0] * 6
-            assert again["robot"]["recording"] == "lost"  # until the next recording starts
-            assert api.recording(pid, True)["recording"] == "recording"
-            assert api.recording(pid, False)["recording"] == "recorded"
-        finally:
-            back.close()
-        (stored,) = api.demonstrations(pid)
-        assert stored["has_trajectory"] is False
+        assert api.recording(pid, False)["recording"] == "recorded"
+    finally:
+        back.close()
+    (stored,) = api.demonstrations(pid)
+    assert stored["has_trajectory"] is False

@@ -18,11 +18,12 @@ from demoshape.web.app import create_app
 from robot.simulated import SimulatedRobot, wait_for
 from web.conftest import AUTH, settings_for
 from web.robot_station import (
-    Body,
     arrived_at_instruction,
+    at_instruction,
     enrol_active_first,
     robot_state,
     session_when,
+    submit_throw,
 )
 
 TEACH_S = 1.0
@@ -39,14 +40,6 @@ def teacher() -> list[list[float]]:
     return rows
 
 
-def _ready(api: ApiClient, simulated: SimulatedRobot) -> int:
-    """A participant in an active block, the robot standing at its instruction."""
-    study = api.raw.create_study("paper-ballthrow").json()["id"]
-    pid = enrol_active_first(api, study)
-    session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
-    return pid
-
-
 def _teach(simulated: SimulatedRobot) -> None:
     """The teacher moves the compliant arm through :func:`teacher`, and the recording has
     sampled the arm after it ended."""
@@ -60,15 +53,6 @@ def _stiffness(simulated: SimulatedRobot) -> list[float]:
     return list(simulated.motion.getStiffnesses("RArm"))
 
 
-def _throw(api: ApiClient, pid: int, key: str, **extra: Any) -> Body:
-    response = api.raw.submit_demonstration(
-        pid, {"landing_distance_m": 1.0, **extra}, idempotency_key=key
-    )
-    assert response.status_code == 201, response.text
-    body: Body = response.json()
-    return body
-
-
 def _exported_joints(api: ApiClient, study_id: int) -> list[Any]:
     demos = api.export(study_id)["participants"][0]["demonstrations"]
     return [d["joints"] for d in demos]
@@ -78,7 +62,7 @@ def test_a_recorded_demonstration_is_stored_with_the_next_throw_and_exported(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
     api = station
-    pid = _ready(api, simulated)
+    pid, _ = at_instruction(api, simulated)
     assert api.session(pid)["robot"]["recording"] == "none"
     started = api.recording(pid, True)
     assert started["recording"] == "recording"
@@ -90,12 +74,12 @@ def test_a_recorded_demonstration_is_stored_with_the_next_throw_and_exported(
     assert api.session(pid)["robot"]["recording"] == "recorded"
     version = api.session(pid)["version"]
 
-    stored = _throw(api, pid, "recorded")
+    stored = submit_throw(api, pid, "recorded")
 
     assert stored["demonstration"]["has_trajectory"] is True
     assert stored["robot"]["recording"] == "none"  # used: the next throw has none
     assert stored["version"] == version + 1  # record and stop wrote nothing
-    plain = _throw(api, pid, "plain")
+    plain = submit_throw(api, pid, "plain")
     assert plain["demonstration"]["has_trajectory"] is False
     study_id = api.participant(pid)["study_id"]
     joints, nothing = _exported_joints(api, study_id)
@@ -111,11 +95,11 @@ def test_a_throw_ends_a_recording_under_way_and_a_retry_of_it_is_a_replay(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
     api = station
-    pid = _ready(api, simulated)
+    pid, _ = at_instruction(api, simulated)
     api.recording(pid, True)
     _teach(simulated)
 
-    stored = _throw(api, pid, "during")
+    stored = submit_throw(api, pid, "during")
 
     assert stored["demonstration"]["has_trajectory"] is True
     assert _stiffness(simulated) == [1.0] * 6
@@ -132,7 +116,7 @@ def test_pausing_ends_a_recording_restoring_stiffness_and_refuses_a_new_one(
     station: ApiClient, simulated: SimulatedRobot
 ) -> None:
     api = station
-    pid = _ready(api, simulated)
+    pid, _ = at_instruction(api, simulated)
     api.recording(pid, True)
     assert _stiffness(simulated) == [0.0] * 6
     assert api.raw.pause(pid).status_code == 200
@@ -144,19 +128,18 @@ def test_pausing_ends_a_recording_restoring_stiffness_and_refuses_a_new_one(
     assert "paused" in refused.json()["detail"]
     assert api.raw.resume(pid).status_code == 200
     assert api.raw.recording(pid, False).status_code == 409  # nothing under way
-    _throw(api, pid, "after")
+    submit_throw(api, pid, "after")
     assert api.demonstrations(pid)[-1]["has_trajectory"] is False
 
 
 def _moving(api: ApiClient, simulated: SimulatedRobot) -> tuple[int, float]:
     """A participant whose throws moved the robot to a new position, the base under way
     there and far from it; the participant and the goal."""
-    pid = _ready(api, simulated)
-    shown = api.session(pid)
+    pid, shown = at_instruction(api, simulated)
     throws = 0
     answer = shown
     while abs(answer["next"]["base_position_m"] - shown["next"]["base_position_m"]) <= 0.01:
-        answer = _throw(api, pid, f"t{throws}")
+        answer = submit_throw(api, pid, f"t{throws}")
         throws += 1
     wait_for(lambda: simulated.motion.moveIsActive())
     simulated.test.advance(0.1)
@@ -222,7 +205,7 @@ def test_stopping_the_server_during_a_recording_restores_stiffness(
     )
     with TestClient(create_app(settings), headers=AUTH) as client:
         api = ApiClient(client)
-        pid = _ready(api, simulated)
+        pid, _ = at_instruction(api, simulated)
         api.recording(pid, True)
         assert _stiffness(simulated) == [0.0] * 6
     assert _stiffness(simulated) == [1.0] * 6
