@@ -22,6 +22,7 @@ from web.pinned import on, pinned
 from web.robot_station import (
     arrived_at_instruction,
     enrol_active_first,
+    enrol_in_a_new_study,
     robot_state,
     session_when,
     teach,
@@ -150,8 +151,7 @@ def test_one_worker_detaches_the_robot_and_the_other_attaches_it_again(
         assert detached.status_code == 200, detached.text
         assert on(at_second, second.raw.station_robot()).json() == {"url": None, "state": None}
         _wait_until(lambda: connections_to(_parent(server), port) == 0, "still connected")
-        study = on(at_second, second.raw.create_study("paper-ballthrow")).json()["id"]
-        pid = enrol_active_first(second, study)
+        pid = enrol_in_a_new_study(second)
         assert on(at_second, second.raw.session(pid)).json()["robot"] is None
         refused = on(at_first, first.raw.recording(pid, True))
         assert refused.status_code == 409, refused.text
