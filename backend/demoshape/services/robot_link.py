@@ -12,13 +12,18 @@ enter. Only authenticated peers are unpickled, and only the desk's methods are c
 
 The standard library's managers do the same with proxies, but their calls wait without a
 bound, and a worker's session read must not hang on its parent: here a reply not received in
-time closes that connection and answers 503 (:class:`StationUnreachableError`). The price of
-the round trip is a fraction of a millisecond on every session read and throw of a worker,
-robot or not, since only the parent knows whether one is attached.
+time closes that connection and answers 503 (:class:`StationUnreachableError`). While no
+robot is attached a worker asks nothing: the parent keeps a flag in shared memory saying
+whether one may be (set before an attach begins, cleared once a detach ends), and a worker
+answers for no robot when it is clear. The price, with a robot attached, is a round trip of
+a fraction of a millisecond on every session read and throw of every worker
+(``benchmarks/robot_link.py``).
 """
 
 from __future__ import annotations
 
+import ctypes
+import multiprocessing
 import os
 import secrets
 import shutil
@@ -76,10 +81,13 @@ class ReplyBounds:
 
 @dataclass(frozen=True)
 class LinkAddress:
-    """Where a worker reaches its parent's desk: the socket's path and the shared key."""
+    """Where a worker reaches its parent's desk: the socket's path, the shared key, and a
+    flag in shared memory that is false only while no robot is attached (handed to a worker
+    when it is spawned)."""
 
     path: str
     authkey: bytes
+    robot_attached: ctypes.c_bool
 
 
 class DeskHost:
@@ -89,7 +97,10 @@ class DeskHost:
     def __init__(self, desk: RobotDesk) -> None:
         self._desk = desk
         self._folder = Path(tempfile.mkdtemp(prefix="demoshape-robot-"))  # mode 0700
-        self.address = LinkAddress(str(self._folder / "desk"), secrets.token_bytes(32))
+        attached = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, False)
+        self.address = LinkAddress(str(self._folder / "desk"), secrets.token_bytes(32), attached)
+        self._flagging = threading.Lock()
+        self._flag()
         self._listener = Listener(self.address.path, "AF_UNIX", authkey=self.address.authkey)
         self._stopping = threading.Event()
         self._lock = threading.Lock()
@@ -104,8 +115,10 @@ class DeskHost:
         """Accept no more connections, end the ones served (their calls under way finish
         first) and remove the socket."""
         self._stopping.set()
-        with suppress(OSError), Client(self.address.path, "AF_UNIX", self.address.authkey):
-            pass  # wakes the accepting thread, which then sees the stop
+        # A bare connection wakes the accepting thread, which then sees the stop; it takes
+        # no part in the key's handshake, which that thread may have stopped before giving.
+        with suppress(OSError), socket.socket(socket.AF_UNIX) as wake:
+            wake.connect(self.address.path)
         self._accepting.join(timeout=5)
         self._listener.close()
         with self._lock:
@@ -146,12 +159,25 @@ class DeskHost:
     def _answer(self, name: str, args: tuple[Any, ...]) -> tuple[str, Any]:
         if name not in _CALLS:
             return "failed", f"the robot's desk has no call {name!r}"
+        if name == "attach":
+            self._flag(True)  # from now on the workers ask, while it attaches
         try:
             return "ok", getattr(self._desk, name)(*args)
         except StateConflictError as exc:
             return "conflict", str(exc)
         except Exception as exc:  # reported to the worker, whose request answers 500
             return "failed", f"{type(exc).__name__}: {exc}"
+        finally:
+            if name in ("attach", "detach"):
+                self._flag()
+
+    def _flag(self, attaching: bool = False) -> None:
+        """Set the workers' flag: whether a robot is attached (or being attached). Read and
+        written under one lock, so that an attach and a detach ending together leave it as
+        the desk is."""
+        with self._flagging:
+            held = attaching or self._desk.attached().url is not None
+            self.address.robot_attached.value = held
 
 
 class RemoteDesk:
@@ -166,11 +192,13 @@ class RemoteDesk:
 
     @property
     def might_record(self) -> bool:
-        """Always: only the parent knows whether a recording is under way."""
-        return True
+        """Whether the parent may hold a robot (only then can a recording be under way)."""
+        return bool(self._address.robot_attached.value)
 
     def attached(self) -> AttachedRobot:
         """The robot the parent holds now."""
+        if not self.might_record:
+            return AttachedRobot(None, None)
         answer: AttachedRobot = self._call("attached")
         return answer
 
@@ -185,25 +213,34 @@ class RemoteDesk:
         return answer
 
     def attend(self, session: Attendance) -> RobotStatus | None:
-        """The parent's robot follows ``session``; its status for it."""
+        """The parent's robot follows ``session``; its status for it (None: no robot)."""
+        if not self.might_record:
+            return None
         answer: RobotStatus | None = self._call("attend", session)
         return answer
 
     def arrived_at(self, participant_id: int, spot: Spot) -> bool:
         """Whether the parent's robot, serving ``participant_id``, arrived at ``spot``."""
+        if not self.might_record:
+            return False
         answer: bool = self._call("arrived_at", participant_id, spot)
         return answer
 
     def order(self, kind: RecordingOrder, participant_id: int, version: int) -> None:
         """Have the parent's robot start or stop a recording (its bounded wait)."""
+        if not self.might_record:
+            raise StateConflictError("no robot is attached to this station")
         self._call("order", kind, participant_id, version)
 
     def finish_recording(self, participant_id: int) -> None:
         """End ``participant_id``'s recording under way on the parent's robot, if any."""
-        self._call("finish_recording", participant_id)
+        if self.might_record:
+            self._call("finish_recording", participant_id)
 
     def held(self, participant_id: int, version: int) -> Trajectory | None:
         """The trajectory the parent's robot recorded for the session at ``version``."""
+        if not self.might_record:
+            return None
         answer: Trajectory | None = self._call("held", participant_id, version)
         return answer
 

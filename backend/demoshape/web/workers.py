@@ -164,11 +164,11 @@ def serve_workers(
         context.dispose()
     sock = listening_socket(host, port)
     desk = LocalDesk(robot_attachment.connector(settings))
-    host_of_desk = DeskHost(desk)
+    robot_attachment.attach_from_settings(desk, settings)
+    host_of_desk = DeskHost(desk)  # after the attach: it tells the workers whether there is one
     viz = None
     processes: list[BaseProcess] = []
     try:
-        robot_attachment.attach_from_settings(desk, settings)
         host_of_desk.start()
         if settings.viz_port:
             viz = start_viz_process(settings.database_url, settings.data_dir)
