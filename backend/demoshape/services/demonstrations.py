@@ -61,7 +61,8 @@ def record(
     closed with the throw, or the throw is refused (404, 409) and nothing is stored.
     The throw stores how the robot got there (:func:`robot_follow.moved_by`; ``manual``: the
     experimenter moved it by hand) and, carrying no trajectory of its own, the one the
-    station's robot recorded for it (:func:`robot_recording.with_recording`).
+    station's robot recorded for it, or why a recording for it broke
+    (:func:`robot_recording.with_recording`).
     """
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
@@ -78,12 +79,12 @@ def record(
         if resolves is not None:
             refused_entries.check_resolvable(session, participant.id, resolves)
         snapshot = current(context, records)
-        recorded = with_recording(context, participant.id, participant.lock_version, throw)
+        recorded, lost = with_recording(context, participant.id, participant.lock_version, throw)
         entry = throw_entry(snapshot, recorded)
         placed = (entry.robot_base_position_m, entry.robot_base_position_y_m)
         geometry = snapshot.view.protocol.geometry
         how = moved_by(context, participant.id, placed, geometry, manual)
-        entry = replace(entry, robot_moved_by=how)
+        entry = replace(entry, robot_moved_by=how, recording_lost=lost)
         demo = demonstration_row(
             participant.id, entry, context.clock(), key, request_sha256=throw.fingerprint()
         )

@@ -15,7 +15,8 @@ from demoshape.store.models import (
 
 def demonstration_json(demo: Demonstration) -> dict[str, Any]:
     """A demonstration with the planner's decision it was made under, and its trajectory
-    (over two features: the lateral offset, the robot's y and the cell asked for)."""
+    (over two features: the lateral offset, the robot's y and the cell asked for;
+    ``recording_lost``: why a recording under way for it broke, null when nothing was lost)."""
     return {
         "id": demo.id,
         "phase": demo.phase,
@@ -28,6 +29,7 @@ def demonstration_json(demo: Demonstration) -> dict[str, Any]:
         "interval": demo.interval,
         "robot_base_position_m": demo.robot_base_position_m,
         "robot_moved_by": demo.robot_moved_by,
+        "recording_lost": demo.recording_lost,
         "lateral_offset_m": demo.lateral_offset_m,
         "robot_base_position_y_m": demo.robot_base_position_y_m,
         "decision": {

@@ -75,10 +75,12 @@ CSV_COLUMNS = (
     "lateral_offset_m",
     "robot_base_position_y_m",
     "target_cell",
+    "recording_lost",
 )
-"""The columns; the last three are filled for a protocol over two features (``target_cell``:
-the distance and lateral intervals asked for; ``interval`` and ``target_interval`` are then
-cells, row-major)."""
+"""The columns; the three before the last are filled for a protocol over two features
+(``target_cell``: the distance and lateral intervals asked for; ``interval`` and
+``target_interval`` are then cells, row-major); ``recording_lost`` says why a throw has no
+trajectory although a recording for it was under way (empty: nothing was lost)."""
 
 
 @dataclass(frozen=True)
@@ -308,6 +310,7 @@ def to_csv(records: StudyRecords) -> str:
                     _number(d.lateral_offset_m),
                     _number(d.robot_base_position_y_m),
                     "" if d.target_cell is None else " ".join(map(str, d.target_cell)),
+                    d.recording_lost or "",
                 ]
             )
     return out.getvalue()

@@ -13,6 +13,11 @@ stations never drive one robot. Attaching and detaching are serialised by the de
 while the session calls read the attached station without it: a release that waits on a
 robot's threads delays no session read, the price being that a read racing a release may
 still see the station being released (and then shows it unavailable).
+
+What a released station kept for throws not yet stored (a trajectory recorded, the trace of a
+recording that broke: ``detached`` for one under way when it was released) the desk carries
+and answers in its place, until that participant records again; the price is one small value
+per such participant, kept as long as the process.
 """
 
 from __future__ import annotations
@@ -22,8 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
-from demoshape.robot.adapter import Trajectory
-from demoshape.services.robot_orders import Goal, RobotStatus, Spot, StationRobot
+from demoshape.services.robot_orders import Goal, Held, RobotStatus, Spot, StationRobot
 from demoshape.services.robot_station import RobotStation
 from demoshape.study.errors import StateConflictError
 
@@ -91,8 +95,9 @@ class RobotDesk(Protocol):
         """End ``participant_id``'s recording under way, if any, keeping it for the throw."""
         ...
 
-    def held(self, participant_id: int, version: int) -> Trajectory | None:
-        """The trajectory recorded for the session at ``version`` (None: none)."""
+    def held(self, participant_id: int, version: int) -> Held | None:
+        """The trajectory recorded for the session at ``version``, or why a recording under
+        way for it broke (None: neither)."""
         ...
 
     def close(self) -> None:
@@ -108,6 +113,7 @@ class LocalDesk:
         self._connect = connect
         self._station: RobotStation | None = None
         self._attaching = threading.Lock()
+        self._carried: dict[int, Held] = {}  # what released stations kept, per participant
 
     @property
     def might_record(self) -> bool:
@@ -145,7 +151,8 @@ class LocalDesk:
     def _release(self) -> None:
         station, self._station = self._station, None
         if station is not None:
-            station.stop()
+            for kept in station.stop():
+                self._carried[kept.participant_id] = kept
 
     def attend(self, session: Attendance) -> RobotStatus | None:
         """Have the robot follow ``session`` and return its status for it (never waits for
@@ -169,6 +176,8 @@ class LocalDesk:
         station = self._station
         if station is None:
             raise StateConflictError("no robot is attached to this station")
+        if kind == "start":  # what a released station kept for them is superseded
+            self._carried.pop(participant_id, None)
         station.order(kind, participant_id, version)
 
     def finish_recording(self, participant_id: int) -> None:
@@ -177,10 +186,15 @@ class LocalDesk:
         if station is not None:
             station.finish_recording(participant_id)
 
-    def held(self, participant_id: int, version: int) -> Trajectory | None:
-        """The trajectory recorded for the session at ``version``, if any."""
+    def held(self, participant_id: int, version: int) -> Held | None:
+        """The trajectory recorded for the session at ``version``, or why a recording under
+        way for it broke, by the attached station or else a released one (None: neither)."""
         station = self._station
-        return None if station is None else station.held(participant_id, version)
+        held = None if station is None else station.held(participant_id, version)
+        carried = self._carried.get(participant_id)
+        if held is None and carried is not None and carried.version == version:
+            return carried
+        return held
 
     def close(self) -> None:
         """Release the attached robot: the process that holds it is stopping."""

@@ -32,14 +32,13 @@ from multiprocessing.connection import Client, Connection, Listener
 from pathlib import Path
 from typing import Any
 
-from demoshape.robot.adapter import Trajectory
 from demoshape.services.robot_desk import (
     AttachedRobot,
     Attendance,
     RecordingOrder,
     RobotDesk,
 )
-from demoshape.services.robot_orders import RobotStatus, Spot
+from demoshape.services.robot_orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
 _CALLS = (
@@ -202,9 +201,10 @@ class RemoteDesk:
         """End ``participant_id``'s recording under way on the parent's robot, if any."""
         self._call("finish_recording", participant_id)
 
-    def held(self, participant_id: int, version: int) -> Trajectory | None:
-        """The trajectory the parent's robot recorded for the session at ``version``."""
-        answer: Trajectory | None = self._call("held", participant_id, version)
+    def held(self, participant_id: int, version: int) -> Held | None:
+        """The trajectory the parent's robot recorded for the session at ``version``, or why
+        a recording for it broke."""
+        answer: Held | None = self._call("held", participant_id, version)
         return answer
 
     def close(self) -> None:

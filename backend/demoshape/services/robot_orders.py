@@ -1,5 +1,6 @@
 """The vocabulary of the station's robot: what it needs of a robot, where it goes, what a
-session shows of it, and the recording orders its owner thread carries out.
+session shows of it, the recording orders its owner thread carries out, and the trace of a
+recording that broke.
 
 Orders are mutable (the owner sets ``done`` and ``error``), the price of handing a result
 back across threads without a queue of replies; everything a session shows is frozen.
@@ -12,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 from demoshape.robot.adapter import ARRIVAL_TOLERANCE_M, Backoff, Robot, Trajectory, TravelLimits
+from demoshape.study.records import RecordingLost
 
 
 class StationRobot(Robot, Protocol):
@@ -78,11 +80,13 @@ class Order:
 
 @dataclass(frozen=True)
 class Held:
-    """A recorded trajectory kept for the throw after it (the session at ``version``)."""
+    """What is kept for the throw of the session at ``version``: the trajectory recorded for
+    it, or (``trajectory`` None) ``lost``, why a recording under way for it broke."""
 
     participant_id: int
     version: int
-    trajectory: Trajectory
+    trajectory: Trajectory | None
+    lost: RecordingLost | None = None
 
 
 @dataclass(frozen=True)

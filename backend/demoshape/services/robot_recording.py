@@ -10,7 +10,9 @@ throw; the price is that such a recording must be made again. A throw ends a rec
 under way (bounded too: a recording not ended in time is not stored, the throw is). The arm's
 stiffness is restored whenever a recording ends: stopped, taken by a throw, the session
 paused, withdrawn or taken over, the connection lost (restored on reconnection) or the
-station stopped.
+station stopped. A throw stored without a trajectory while a recording for it was under way
+and broke stores why instead (the connection, the robot detached or replaced, the robot taken
+over by another session), as the desk answers it with what it holds for the throw.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.robot_follow import attend
 from demoshape.services.robot_orders import RobotStatus
 from demoshape.study.errors import StateConflictError
-from demoshape.study.records import Throw
+from demoshape.study.records import RecordingLost, Throw
 from demoshape.study.session import State
 from demoshape.study.snapshot import SessionSnapshot
 
@@ -54,16 +56,17 @@ def finish(context: ServiceContext, participant_id: int) -> None:
 
 def with_recording(
     context: ServiceContext, participant_id: int, version: int, throw: Throw
-) -> Throw:
+) -> tuple[Throw, RecordingLost | None]:
     """``throw`` with the trajectory recorded for the session at ``version``, in the paper's
-    layout (30 x 6 joints and hand poses), unless it carries one of its own."""
+    layout (30 x 6 joints and hand poses), unless it carries one of its own; else why a
+    recording for it was lost (None: nothing was)."""
     if throw.joints is not None:
-        return throw
+        return throw, None
     held = context.robot.held(participant_id, version)
-    if held is None:
-        return throw
+    if held is None or held.trajectory is None:
+        return throw, None if held is None else held.lost
     return replace(
         throw,
-        joints=tuple(tuple(float(v) for v in row) for row in held.joints),
-        hand_poses=tuple(tuple(float(v) for v in row) for row in held.hand),
-    )
+        joints=tuple(tuple(float(v) for v in row) for row in held.trajectory.joints),
+        hand_poses=tuple(tuple(float(v) for v in row) for row in held.trajectory.hand),
+    ), None

@@ -21,9 +21,16 @@ again.
 Positions are (x, y) in the adapter's frame (:class:`~demoshape.services.robot_orders.Spot`),
 which starts where the robot stood when it first connected: the protocol's natural position
 (:mod:`demoshape.services.robot_follow` turns a session's instruction into a goal there).
-A recording that the connection's loss broke shows as ``lost`` for its session until the next
-recording starts (the throw stored after it has no trajectory, and the session says why); the
-price of keeping that trace in memory only is that a restarted server forgets it.
+A recording that broke keeps a trace of why, which :meth:`RobotStation.held` answers in
+place of a trajectory for its session's throw to store: the connection's loss (seen by the
+owner, or by ``held`` finding the robot unavailable), another session taking the robot over,
+or the station stopped, which is what detaching or replacing the robot does. The session
+shows such a recording as ``lost`` until its next recording starts; one its own session ended
+(stop, pause, withdraw) leaves no trace, since nothing was lost. :meth:`~RobotStation.stop`
+hands what it kept (a trajectory not yet thrown, the traces) to the desk, which answers for it
+once the station is gone (:mod:`demoshape.services.robot_desk`). The price of keeping traces
+in memory until a throw stores them is that a server restarted between the break and the
+throw forgets them: that throw says nothing was lost.
 """
 
 from __future__ import annotations
@@ -50,6 +57,7 @@ from demoshape.services.robot_orders import (
     StationRobot,
 )
 from demoshape.study.errors import StateConflictError
+from demoshape.study.records import RecordingLost
 
 _LOST = (RobotState.DISCONNECTED, RobotState.CONNECTING, RobotState.UNAVAILABLE)
 
@@ -80,7 +88,7 @@ class RobotStation:
         self._halt = False
         self._orders: list[Order] = []
         self._recording: tuple[int, int] | None = None  # participant, version
-        self._lost: int | None = None  # whose recording the connection's loss broke
+        self._broken: dict[int, Held] = {}  # each participant's broken recording, if any
         self._held: Held | None = None
         self._threads = [
             threading.Thread(target=self._drive, name="robot-owner", daemon=True),
@@ -92,16 +100,22 @@ class RobotStation:
         for thread in self._threads:
             thread.start()
 
-    def stop(self) -> None:
+    def stop(self) -> tuple[Held, ...]:
         """Stop the threads and disconnect the robot (stopping any motion, ending a recording
-        with the arm's stiffness restored)."""
+        with the arm's stiffness restored); what it kept for throws not yet stored, for the
+        desk to carry: a trajectory recorded, and each recording that broke (one under way
+        now: ``detached``)."""
         self._stop.set()
         with self._changed:
+            self._note(RecordingLost.DETACHED)
             self._changed.notify_all()
         self.robot.disconnect()  # stops a move under way, so the owner returns at once
         for thread in self._threads:
             thread.join(timeout=30)
         self.robot.disconnect()  # the owner may have reconnected before it saw the stop
+        with self._changed:
+            held = () if self._held is None else (self._held,)
+            return held + tuple(self._broken.values())
 
     def follow(self, participant_id: int, goal: Goal | None, active: bool = True) -> None:
         """Serve ``participant_id`` from now on and move to ``goal`` (None: stay). A session
@@ -140,9 +154,9 @@ class RobotStation:
         under_way = self._recording
         if under_way is not None and under_way[0] == participant_id:
             return "lost" if self.robot.state in _LOST else "recording"
-        if self._lost == participant_id:
+        if participant_id in self._broken:
             return "lost"
-        if self.held(participant_id, version) is not None:
+        if self._trajectory(participant_id, version) is not None:
             return "recorded"
         return "none"
 
@@ -189,12 +203,34 @@ class RobotStation:
             with suppress(StateConflictError):
                 self.order("stop", participant_id, under_way[1])
 
-    def held(self, participant_id: int, version: int) -> Trajectory | None:
-        """The trajectory recorded for ``participant_id``'s session at ``version`` (None)."""
+    def held(self, participant_id: int, version: int) -> Held | None:
+        """What is kept for the throw of ``participant_id``'s session at ``version``: the
+        trajectory recorded for it or, none, why a recording under way for it broke (None:
+        neither), also once the station is stopped."""
+        if self._trajectory(participant_id, version) is not None:
+            return self._held
+        with self._changed:
+            if self.robot.state in _LOST:  # the owner notes it too, once it sees the loss
+                self._note(RecordingLost.CONNECTION)
+            broken = self._broken.get(participant_id)
+        return broken if broken is not None and broken.version == version else None
+
+    def _trajectory(self, participant_id: int, version: int) -> Trajectory | None:
         held = self._held
         if held is None or (held.participant_id, held.version) != (participant_id, version):
             return None
         return held.trajectory
+
+    def _note(self, why: RecordingLost) -> None:
+        """Keep the trace of the recording under way, broken by ``why`` (the first cause
+        stays: a connection lost, then the robot detached, says connection). Call it holding
+        the lock."""
+        if self._recording is None:
+            return
+        participant_id, version = self._recording
+        broken = self._broken.get(participant_id)
+        if broken is None or broken.version != version:
+            self._broken[participant_id] = Held(participant_id, version, None, why)
 
     def _drive(self) -> None:
         """The owner: keep connected, carry out orders, end abandoned recordings, and move
@@ -211,7 +247,7 @@ class RobotStation:
             if isinstance(work, Order):
                 self._carry_out(work)
             elif work == "abandoned":
-                self._end_recording()
+                self._abandon()
             elif work is not None:
                 self._move(work)
 
@@ -266,12 +302,12 @@ class RobotStation:
         self.robot.start_recording()
         with self._changed:
             self._recording, self._held = (order.participant_id, order.version), None
-            self._lost = None
+            self._broken.pop(order.participant_id, None)
 
     def _stop_recording(self, order: Order) -> None:
         under_way = self._recording
         if under_way is None or under_way[0] != order.participant_id:
-            if self.held(order.participant_id, order.version) is None:
+            if self._trajectory(order.participant_id, order.version) is None:
                 raise RobotError("no recording is under way")
             return
         try:
@@ -281,6 +317,14 @@ class RobotStation:
                 self._recording = None
         with self._changed:
             self._held = Held(under_way[0], under_way[1], trajectory)
+
+    def _abandon(self) -> None:
+        """End a recording whose session stopped taking it; one that another session took
+        over leaves a trace (its own session's version is unchanged: its throw is next)."""
+        with self._changed:
+            if self._recording is not None and self._recording[0] != self._participant:
+                self._note(RecordingLost.TAKEN_OVER)
+        self._end_recording()
 
     def _end_recording(self) -> None:
         """End a recording nobody will store, restoring the arm's stiffness."""
@@ -319,8 +363,7 @@ class RobotStation:
         recording under way is broken (it is ended, stiffness restored, on reconnection)."""
         with self._changed:
             self._arrived = self._failed = self._position = None
-            if self._recording is not None:
-                self._lost = self._recording[0]
+            self._note(RecordingLost.CONNECTION)
 
     def _watch(self) -> None:
         """Read the base's position every ``poll_s``; stop the base when told to halt."""

@@ -174,6 +174,9 @@ class Demonstration(Base):
     lateral_offset_m: Mapped[float | None] = mapped_column(Float)
     robot_base_position_y_m: Mapped[float | None] = mapped_column(Float)
     target_cell: Mapped[list[Any] | None] = mapped_column(JSON)
+    # Why a throw has no trajectory although a recording for it was under way (migration
+    # 0013: connection, detached, taken_over); null when nothing was lost.
+    recording_lost: Mapped[str | None] = mapped_column(String(20))
 
 
 class SessionEvent(Base):

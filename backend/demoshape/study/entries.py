@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from demoshape.study.instructions import Instruction
-from demoshape.study.records import MovedBy, Throw, check_throw, classify
+from demoshape.study.records import MovedBy, RecordingLost, Throw, check_throw, classify
 from demoshape.study.session import SessionView, check_accepts_throw
 from demoshape.study.shapes import DemonstrationRecord
 from demoshape.study.snapshot import SessionSnapshot
@@ -70,7 +70,8 @@ def _pair(cell: Sequence[Any]) -> tuple[int, int]:
 @dataclass(frozen=True)
 class Entry:
     """A demonstration to store: its step, attempt, throw, classification and decision
-    (``robot_base_position_y_m``: where the robot stood sideways, over two features)."""
+    (``robot_base_position_y_m``: where the robot stood sideways, over two features;
+    ``recording_lost``: why a recording under way for it broke, if one did)."""
 
     step: Step
     attempt: int
@@ -81,6 +82,7 @@ class Entry:
     decision: Decision
     robot_moved_by: MovedBy = MovedBy.UNCONFIRMED
     robot_base_position_y_m: float | None = None
+    recording_lost: RecordingLost | None = None
 
 
 def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
@@ -113,6 +115,7 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
     valid, interval = classify(view.protocol, throw.landing_distance_m, throw.lateral_offset_m)
     status = view.steps[original.step_index]
     placed, placed_y = throw.robot_base_position_m, throw.robot_base_position_y_m
+    lost = original.recording_lost  # a re-entry of the same throw keeps its trace
     return Entry(
         step=status.step,
         attempt=sum(1 for d in view.demonstrations if d.step_index == original.step_index) + 1,
@@ -123,4 +126,5 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
         decision=Decision.of_record(original),
         robot_moved_by=MovedBy(original.robot_moved_by),
         robot_base_position_y_m=original.robot_base_position_y_m if placed_y is None else placed_y,
+        recording_lost=None if lost is None else RecordingLost(lost),
     )

@@ -27,6 +27,18 @@ class MovedBy(StrEnum):
     """Neither: no robot attached, or it had not reported arriving there."""
 
 
+class RecordingLost(StrEnum):
+    """Why a throw stored without a trajectory has none although a kinesthetic recording for
+    it was under way: what broke that recording (a throw with nothing lost says null)."""
+
+    CONNECTION = "connection"
+    """The robot's connection was lost while it recorded."""
+    DETACHED = "detached"
+    """The experimenter detached or replaced the station's robot while it recorded."""
+    TAKEN_OVER = "taken_over"
+    """Another participant's session took the station's robot over while it recorded."""
+
+
 @dataclass(frozen=True)
 class Throw:
     """One measured throw.

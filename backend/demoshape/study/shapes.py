@@ -43,6 +43,7 @@ class DemonstrationRecord(Protocol):
     interval: int | None
     robot_base_position_m: float
     robot_moved_by: str
+    recording_lost: str | None
     counts_before: list[Any] | None
     target_interval: int | None
     lateral_offset_m: float | None

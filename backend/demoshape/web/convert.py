@@ -17,11 +17,11 @@ from typing import Any, Literal
 from demoshape.services.robot_orders import RobotStatus
 from demoshape.services.studies import StudyInfo
 from demoshape.study.instructions import Instruction
-from demoshape.study.records import MovedBy
+from demoshape.study.records import MovedBy, RecordingLost
 from demoshape.study.session import StepStatus
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord
 from demoshape.study.snapshot import SessionSnapshot
-from demoshape.web.robot_schemas import RobotOut
+from demoshape.web.robot_schemas import RecordingLostOut, RobotOut
 from demoshape.web.schemas import (
     DecisionOut,
     DemonstrationOut,
@@ -75,6 +75,10 @@ def participant_out(snapshot: SessionSnapshot, public_url: str) -> ParticipantOu
     )
 
 
+def _lost(recording_lost: str | None) -> RecordingLostOut | None:
+    return None if recording_lost is None else RecordingLost(recording_lost).value
+
+
 def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
     """A stored demonstration with its decision."""
     return DemonstrationOut(
@@ -90,6 +94,7 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         interval=demo.interval,
         robot_base_position_m=demo.robot_base_position_m,
         robot_moved_by=MovedBy(demo.robot_moved_by).value,
+        recording_lost=_lost(demo.recording_lost),
         lateral_offset_m=demo.lateral_offset_m,
         robot_base_position_y_m=demo.robot_base_position_y_m,
         decision=DecisionOut(

@@ -1,5 +1,5 @@
-"""The station's robot as a session shows it, how a throw's robot got to its position, and
-the robot attached to the station."""
+"""The station's robot as a session shows it, how a throw's robot got to its position, why
+its recording was lost, and the robot attached to the station."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from typing import Literal
 from pydantic import BaseModel, Field
 
 MovedByOut = Literal["robot", "manual", "unconfirmed"]
+RecordingLostOut = Literal["connection", "detached", "taken_over"]
 
 
 class RobotOut(BaseModel):
@@ -35,9 +36,10 @@ class RobotOut(BaseModel):
         default="none",
         description="The kinesthetic recording: ``recording`` under way (the arm is "
         "compliant); ``recorded``, kept for this session's next throw, which stores it; "
-        "``lost`` with the robot's connection (the throw after it is stored without a "
-        "trajectory; the stiffness is restored when the server reconnects; shown until the "
-        "next recording starts); ``none``.",
+        "``lost`` with the robot's connection or to another session taking the robot over "
+        "(the throw after it is stored without a trajectory, saying why in its "
+        "``recording_lost``; after a lost connection the stiffness is restored when the "
+        "server reconnects; shown until the next recording starts); ``none``.",
     )
 
 

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from demoshape.study.protocol import PRESETS, Protocol
 from demoshape.study.protocol_parts import MAX_ITEMS
 from demoshape.study.text import NoNul
-from demoshape.web.robot_schemas import MovedByOut, RobotOut
+from demoshape.web.robot_schemas import MovedByOut, RecordingLostOut, RobotOut
 from demoshape.web.study_schemas import ParticipantCountsOut, StudyName
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
@@ -215,6 +215,13 @@ class DemonstrationOut(BaseModel):
     interval: int | None
     robot_base_position_m: float
     robot_moved_by: MovedByOut
+    recording_lost: RecordingLostOut | None = Field(
+        default=None,
+        description="Why the throw has no trajectory although a kinesthetic recording for it "
+        "was under way: ``connection`` (the robot's connection was lost), ``detached`` (the "
+        "robot was detached or replaced), ``taken_over`` (another session took the robot "
+        "over); null when nothing was lost.",
+    )
     lateral_offset_m: float | None = Field(
         default=None, description="Over two features: the landing's offset (+ robot's left)."
     )

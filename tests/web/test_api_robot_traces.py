@@ -1,0 +1,119 @@
+"""Nothing lost in silence: a throw stored without a trajectory while a recording for it was
+under way and broke says why (``recording_lost``), over real qi with the simulated Pepper (a
+separate ``demoshape robot simulate`` process) under a real uvicorn server. The robot detached
+during a recording, and killed during one, each leave their trace; a recorded throw (its
+recording kept across a detach before the throw) and a throw with no recording say null; the
+traces are stored, so a restarted server reads them back and the JSON and CSV exports carry
+them. A recording another session takes over leaves its
+trace too (an app in the test's process suffices there)."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+
+from demoshape.client import ApiClient
+from robot.simulated import SimulatedRobot, wait_for
+from web.conftest import AUTH
+from web.robot_station import (
+    Body,
+    arrived_at_instruction,
+    at_instruction,
+    enrol_in_a_new_study,
+    robot_server,
+    robot_state,
+    session_when,
+    submit_throw,
+    teach,
+)
+from web.server import Server, free_port
+
+SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
+INVALID_M = 5.0
+"""A plausible landing outside the valid area: the aim stays, so the robot stays where it is."""
+
+
+@pytest.fixture
+def lab(tmp_path: Path) -> Iterator[tuple[Server, SimulatedRobot]]:
+    """A server with the simulated robot (on a port of its own, to restart it) attached."""
+    with robot_server(tmp_path, listen=f"tcp://127.0.0.1:{free_port()}") as running:
+        yield running
+
+
+def _throw(api: ApiClient, pid: int, key: str) -> Body:
+    """The demonstration a throw outside the valid area stores (the robot stays put)."""
+    demonstration: Body = submit_throw(api, pid, key, landing_distance_m=INVALID_M)["demonstration"]
+    return demonstration
+
+
+def _reattached(api: ApiClient, simulated: SimulatedRobot, pid: int) -> None:
+    """Attach ``simulated`` again and wait until it stands at ``pid``'s instruction."""
+    api.attach_robot(simulated.url)
+    session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+
+
+def _traces(demonstrations: list[Any]) -> list[tuple[bool, str | None]]:
+    return [(d["has_trajectory"], d["recording_lost"]) for d in demonstrations]
+
+
+def test_a_detached_or_lost_robot_leaves_its_trace_on_the_throw_and_a_restart_reads_it(
+    lab: tuple[Server, SimulatedRobot],
+) -> None:
+    server, simulated = lab
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
+        api = ApiClient(http)
+        pid, _ = at_instruction(api, simulated)
+        assert _throw(api, pid, "no-recording")["recording_lost"] is None
+        api.recording(pid, True)
+        teach(simulated)
+        api.recording(pid, False)
+        api.detach_robot()  # between the stop and the throw: the desk keeps the recording
+        assert _traces([_throw(api, pid, "recorded")]) == [(True, None)]
+
+        _reattached(api, simulated, pid)
+        api.recording(pid, True)
+        assert api.detach_robot()["url"] is None
+        assert _traces([_throw(api, pid, "detached")]) == [(False, "detached")]
+
+        _reattached(api, simulated, pid)
+        api.recording(pid, True)
+        simulated.kill()
+        session_when(lambda: api.session(pid), robot_state("unavailable"))
+        assert _traces([_throw(api, pid, "lost")]) == [(False, "connection")]
+        assert _throw(api, pid, "after")["recording_lost"] is None  # the trace is that throw's
+        study = api.participant(pid)["study_id"]
+
+    server.stop()
+    server.start()
+
+    expected = [(False, None), (True, None), (False, "detached"), (False, "connection")]
+    expected.append((False, None))
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
+        api = ApiClient(http)
+        assert _traces(api.demonstrations(pid)) == expected
+        exported = api.export(study)["participants"][0]["demonstrations"]
+        assert [d["recording_lost"] for d in exported] == [lost for _, lost in expected]
+        rows = list(csv.DictReader(io.StringIO(api.export(study, "csv"))))
+        assert [r["recording_lost"] for r in rows] == [lost or "" for _, lost in expected]
+
+
+@SQLITE_ONLY
+def test_a_recording_another_session_takes_over_leaves_its_trace(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    first, _ = at_instruction(api, simulated)
+    second = enrol_in_a_new_study(api)
+    api.recording(first, True)
+
+    api.session(second)  # another dashboard: the robot serves the second participant now
+    wait_for(lambda: list(simulated.motion.getStiffnesses("RArm")) == [1.0] * 6)
+
+    assert api.session(first)["robot"]["recording"] == "lost"
+    assert _traces([_throw(api, first, "taken-over")]) == [(False, "taken_over")]
