@@ -3,7 +3,8 @@ drives the simulated Pepper (a separate ``demoshape robot simulate`` process, st
 the entry waits, visibly, for the robot to arrive or for "moved by hand" (sent with the next
 throw), and R / S bracket a kinesthetic recording that the next throw stores. The Robot card
 attaches a robot by its address and detaches it, from the keyboard. Without a robot the page
-shows none of the rest."""
+shows none of the rest. A throw whose recording the robot's detachment broke says so in the
+entries."""
 
 from __future__ import annotations
 
@@ -21,9 +22,11 @@ from robot.simulated import SimulatedRobot
 from web.conftest import TOKEN
 from web.robot_station import (
     arrived_at_instruction,
+    at_instruction,
     enrol_in_a_new_study,
     robot_server,
     session_when,
+    submit_throw,
     teach,
 )
 from web.server import Server
@@ -153,3 +156,24 @@ def test_the_experimenter_attaches_and_detaches_the_robot_from_the_session_page(
             expect(page.locator("#robot-state")).to_have_count(0)
             assert api.station_robot()["url"] is None
         assert "s3cret" not in (server.root / "server.log").read_text()
+
+
+def test_a_throw_whose_recording_was_lost_says_why_in_the_entries(
+    browser: Browser, lab: tuple[Server, SimulatedRobot]
+) -> None:
+    server, simulated = lab
+    context = new_context(browser, signed_in=True, bypass_csp=True)  # to inject axe
+    try:
+        with connect(server.url, TOKEN, timeout_s=30.0) as api:
+            pid, _ = at_instruction(api, simulated)
+            api.recording(pid, True)
+            api.detach_robot()  # during the recording
+            submit_throw(api, pid, "lost")
+            page = context.new_page()
+            page.goto(f"{server.url}/#/participants/{pid}")  # a block under way: no briefing
+            row = page.locator("#entries-table tbody tr").first
+            expect(row.locator(".recording-lost")).to_contain_text("no trajectory: the robot was")
+            expect(row).to_contain_text("valid · no trajectory: the robot was detached")
+            assert_accessible(page, "an entry whose recording was lost")
+    finally:
+        context.close()

@@ -216,6 +216,18 @@ function unchanged(section: HTMLElement, key: string): boolean {
   return false;
 }
 
+/** Why a throw's kinesthetic recording was lost, as its status shows it (nothing: none was). */
+const RECORDING_LOST = {
+  connection: "the robot's connection was lost",
+  detached: "the robot was detached",
+  taken_over: "another session took the robot",
+} as const;
+
+function recordingLost(lost: keyof typeof RECORDING_LOST | null | undefined): HTMLElement | null {
+  if (lost === null || lost === undefined) return null;
+  return h("span", { class: "recording-lost" }, ` · no trajectory: ${RECORDING_LOST[lost]}`);
+}
+
 export function renderEntries(page: Page, s: State): void {
   const last = [...s.demonstrations].reverse().slice(0, 8);
   if (unchanged(page.el.entries, last.map((d) => `${d.id}${d.voided_at ? "v" : ""}`).join(","))) return;
@@ -239,7 +251,7 @@ export function renderEntries(page: Page, s: State): void {
                 h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
                 h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
                 h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
-                h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid"),
+                h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid", recordingLost(d.recording_lost)),
                 h("td", {}, d.voided_at ? "" : h("button", { type: "button", class: "small", onclick: () => openVoid(page, d), "aria-label": `Void / re-enter entry ${d.id}` }, "Void / re-enter")),
               ),
             ),
