@@ -5,7 +5,7 @@ during a recording, and killed during one, each leave their trace; a recorded th
 recording kept across a detach before the throw) and a throw with no recording say null; the
 traces are stored, so a restarted server reads them back and the JSON and CSV exports carry
 them. A recording another session takes over leaves its
-trace too (an app in the test's process suffices there)."""
+trace too (an app in the test's process suffices there), and its re-entry keeps it."""
 
 from __future__ import annotations
 
@@ -116,4 +116,8 @@ def test_a_recording_another_session_takes_over_leaves_its_trace(
     wait_for(lambda: list(simulated.motion.getStiffnesses("RArm")) == [1.0] * 6)
 
     assert api.session(first)["robot"]["recording"] == "lost"
-    assert _traces([_throw(api, first, "taken-over")]) == [(False, "taken_over")]
+    stored = _throw(api, first, "taken-over")
+    assert _traces([stored]) == [(False, "taken_over")]
+    again = {"landing_distance_m": INVALID_M - 1.0}
+    re_entry = api.correct_demonstration(first, stored["id"], "mistyped", again)
+    assert _traces([re_entry["demonstration"]]) == [(False, "taken_over")]  # the same throw
