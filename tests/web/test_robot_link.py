@@ -21,7 +21,7 @@ from demoshape.robot.adapter import Trajectory
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.services.robot_desk import AttachedRobot, Attendance, LocalDesk, RecordingOrder
 from demoshape.services.robot_link import DeskHost, RemoteDesk, ReplyBounds
-from demoshape.services.robot_orders import RobotStatus, Spot
+from demoshape.services.robot_orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
 SESSION = Attendance(7, 3, None, True, Spot(1.5), False)
@@ -36,6 +36,10 @@ class StandInDesk(LocalDesk):
     def __init__(self) -> None:
         super().__init__(None)
 
+    @property
+    def in_use(self) -> bool:
+        return True
+
     def attached(self) -> AttachedRobot:
         return AttachedRobot("tcp://stand-in:9559", "connected")
 
@@ -49,8 +53,9 @@ class StandInDesk(LocalDesk):
         if kind == "stop":
             raise StateConflictError(f"no recording of {participant_id} at {version}")
 
-    def held(self, participant_id: int, version: int) -> Trajectory | None:
-        return Trajectory(np.full((30, 6), participant_id), np.full((30, 6), version))
+    def held(self, participant_id: int, version: int) -> Held | None:
+        trajectory = Trajectory(np.full((30, 6), participant_id), np.full((30, 6), version))
+        return Held(participant_id, version, trajectory)
 
 
 class WaitingDesk(StandInDesk):
@@ -90,7 +95,8 @@ def test_a_worker_gets_its_parents_answers(host: DeskHost) -> None:
     assert desk.arrived_at(7, Spot(0.2)) is True
     assert desk.arrived_at(7, Spot(-0.2)) is False
     held = desk.held(7, 3)
-    assert held is not None and held.joints[0, 0] == 7 and held.hand[29, 5] == 3
+    assert held is not None and held.trajectory is not None
+    assert held.trajectory.joints[0, 0] == 7 and held.trajectory.hand[29, 5] == 3
     desk.order("start", 7, 3)
     with pytest.raises(StateConflictError, match="no recording of 7 at 3"):
         desk.order("stop", 7, 3)

@@ -147,10 +147,22 @@ def test_one_worker_detaches_the_robot_and_the_other_attaches_it_again(
     server, simulated = station
     port = _robot_port(simulated)
     with pinned(server, 0) as (first, at_first), pinned(server, 1) as (second, at_second):
+        recorder = enrol_in_a_new_study(first)
+        session_when(
+            lambda: on(at_first, first.raw.session(recorder)).json(),
+            arrived_at_instruction,
+            simulated,
+        )
+        assert on(at_first, first.raw.recording(recorder, True)).status_code == 200
         detached = on(at_first, first.raw.detach_robot())
         assert detached.status_code == 200, detached.text
         assert on(at_second, second.raw.station_robot()).json() == {"url": None, "state": None}
         _wait_until(lambda: connections_to(_parent(server), port) == 0, "still connected")
+        # The recording the detach broke is the next throw's trace, whichever worker takes it.
+        body = {"landing_distance_m": 1.0, "robot_moved_by": "manual"}
+        thrown = on(at_second, second.raw.submit_demonstration(recorder, body))
+        assert thrown.status_code == 201, thrown.text
+        assert thrown.json()["demonstration"]["recording_lost"] == "detached"
         pid = enrol_in_a_new_study(second)
         assert on(at_second, second.raw.session(pid)).json()["robot"] is None
         refused = on(at_first, first.raw.recording(pid, True))

@@ -12,10 +12,11 @@ enter. Only authenticated peers are unpickled, and only the desk's methods are c
 
 The standard library's managers do the same with proxies, but their calls wait without a
 bound, and a worker's session read must not hang on its parent: here a reply not received in
-time closes that connection and answers 503 (:class:`StationUnreachableError`). While no
-robot is attached a worker asks nothing: the parent keeps a flag in shared memory saying
-whether one may be (set before an attach begins, cleared once a detach ends), and a worker
-answers for no robot when it is clear. The price, with a robot attached, is a round trip of
+time closes that connection and answers 503 (:class:`StationUnreachableError`). While the
+desk is not in use (no robot attached, nothing a released one kept for a throw) a worker asks
+nothing: the parent keeps a flag in shared memory saying whether it may be (set before an
+attach begins, updated once an attach or a detach ends), and a worker answers for no robot
+when it is clear. The price, with a robot attached, is a round trip of
 a fraction of a millisecond on every session read and throw of every worker
 (``benchmarks/robot_link.py``).
 """
@@ -37,14 +38,13 @@ from multiprocessing.connection import Client, Connection, Listener
 from pathlib import Path
 from typing import Any
 
-from demoshape.robot.adapter import Trajectory
 from demoshape.services.robot_desk import (
     AttachedRobot,
     Attendance,
+    LocalDesk,
     RecordingOrder,
-    RobotDesk,
 )
-from demoshape.services.robot_orders import RobotStatus, Spot
+from demoshape.services.robot_orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
 _CALLS = (
@@ -82,23 +82,23 @@ class ReplyBounds:
 @dataclass(frozen=True)
 class LinkAddress:
     """Where a worker reaches its parent's desk: the socket's path, the shared key, and a
-    flag in shared memory that is false only while no robot is attached (handed to a worker
-    when it is spawned)."""
+    flag in shared memory that is false only while the desk is not in use (no robot, nothing
+    a released one kept; handed to a worker when it is spawned)."""
 
     path: str
     authkey: bytes
-    robot_attached: ctypes.c_bool
+    robot_in_use: ctypes.c_bool
 
 
 class DeskHost:
     """The parent's side: serves ``desk``'s methods on a Unix socket, one thread a worker's
     connection, until :meth:`stop`."""
 
-    def __init__(self, desk: RobotDesk) -> None:
+    def __init__(self, desk: LocalDesk) -> None:
         self._desk = desk
         self._folder = Path(tempfile.mkdtemp(prefix="demoshape-robot-"))  # mode 0700
-        attached = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, False)
-        self.address = LinkAddress(str(self._folder / "desk"), secrets.token_bytes(32), attached)
+        in_use = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, False)
+        self.address = LinkAddress(str(self._folder / "desk"), secrets.token_bytes(32), in_use)
         self._flagging = threading.Lock()
         self._flag()
         self._listener = Listener(self.address.path, "AF_UNIX", authkey=self.address.authkey)
@@ -172,12 +172,11 @@ class DeskHost:
                 self._flag()
 
     def _flag(self, attaching: bool = False) -> None:
-        """Set the workers' flag: whether a robot is attached (or being attached). Read and
-        written under one lock, so that an attach and a detach ending together leave it as
-        the desk is."""
+        """Set the workers' flag: whether the desk is in use (or a robot being attached).
+        Read and written under one lock, so that an attach and a detach ending together leave
+        it as the desk is."""
         with self._flagging:
-            held = attaching or self._desk.attached().url is not None
-            self.address.robot_attached.value = held
+            self.address.robot_in_use.value = attaching or self._desk.in_use
 
 
 class RemoteDesk:
@@ -192,8 +191,9 @@ class RemoteDesk:
 
     @property
     def might_record(self) -> bool:
-        """Whether the parent may hold a robot (only then can a recording be under way)."""
-        return bool(self._address.robot_attached.value)
+        """Whether the parent's desk is in use: a robot attached, or what a released one kept
+        (otherwise no call could find anything, and none is made)."""
+        return bool(self._address.robot_in_use.value)
 
     def attached(self) -> AttachedRobot:
         """The robot the parent holds now."""
@@ -237,11 +237,12 @@ class RemoteDesk:
         if self.might_record:
             self._call("finish_recording", participant_id)
 
-    def held(self, participant_id: int, version: int) -> Trajectory | None:
-        """The trajectory the parent's robot recorded for the session at ``version``."""
+    def held(self, participant_id: int, version: int) -> Held | None:
+        """The trajectory the parent's robot recorded for the session at ``version``, or why
+        a recording for it broke."""
         if not self.might_record:
             return None
-        answer: Trajectory | None = self._call("held", participant_id, version)
+        answer: Held | None = self._call("held", participant_id, version)
         return answer
 
     def close(self) -> None:
