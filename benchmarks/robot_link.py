@@ -6,9 +6,9 @@ and its host run in a spawned child process (the parent's role), and ``--callers
 of this process (a worker's thread pool and event loop) each call ``attend`` back to back,
 ``--calls`` times, through one :class:`RemoteDesk`. The same calls on the desk in this
 process (what one server process does) are timed beside them. Two desks: none attached (what
-every worker pays), and the simulated Pepper attached over qi (``--robot``, a separate
-``demoshape robot simulate`` process), whose ``attend`` follows the session and reads the
-station's state without calling the robot.
+every worker pays: its flag says so, and it asks nothing), and the simulated Pepper attached
+over qi (``--robot``, a separate ``demoshape robot simulate`` process), whose ``attend``
+follows the session and reads the station's state without calling the robot.
 
     .venv/bin/python benchmarks/robot_link.py [--callers 1,8] [--calls 2000] [--robot] [--json]
 """
@@ -16,6 +16,7 @@ station's state without calling the robot.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import json
 import multiprocessing
 import statistics
@@ -42,7 +43,9 @@ def _host(url: str | None, pipe: Connection) -> None:
     desk = _desk(url)
     host = DeskHost(desk)
     host.start()
-    pipe.send(host.address)
+    # The flag in shared memory cannot go through a pipe: the caller makes its own copy.
+    address = host.address
+    pipe.send((address.path, address.authkey, bool(address.robot_in_use.value)))
     pipe.recv()
     host.stop()
     desk.close()
@@ -67,7 +70,8 @@ def _remote(url: str | None) -> Iterator[LinkAddress]:
     process = spawn.Process(target=_host, args=(url, theirs))
     process.start()
     try:
-        yield ours.recv()
+        path, authkey, in_use = ours.recv()
+        yield LinkAddress(path, authkey, multiprocessing.RawValue(ctypes.c_bool, in_use))
     finally:
         ours.send("stop")
         process.join(60)
