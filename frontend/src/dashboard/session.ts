@@ -231,6 +231,15 @@ function validate(page: Page): { distance: Check; lateral: Check | null } {
   return { distance, lateral };
 }
 
+/**
+ * The session's version a throw's answer gave: what a step or a correction clicked right after
+ * "Recorded" acts on, before the page's reload lands (else it would be refused as stale).
+ */
+function actOnVersion(page: Page, answered: number): void {
+  const session = page.state?.session;
+  if (session !== undefined && answered > session.version) session.version = answered;
+}
+
 /** Queue a throw, send the queue, and tell what became of it. */
 async function send(page: Page, state: State, distance: number | null, lateral: number | null = null): Promise<void> {
   const { input, feedback, lateralInput } = page.el;
@@ -244,6 +253,7 @@ async function send(page: Page, state: State, distance: number | null, lateral: 
   const parts: string[] = [];
   const last = result.sent[result.sent.length - 1];
   if (last) {
+    actOnVersion(page, last.version);
     const d = last.demonstration;
     const side = d.lateral_offset_m === null || d.lateral_offset_m === undefined ? "" : `, ${metres(d.lateral_offset_m, 3)} lateral`;
     parts.push(`Recorded ${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)}${side}${d.valid ? "" : " (invalid)"}.`);
