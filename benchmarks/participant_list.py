@@ -1,10 +1,19 @@
-"""CPU time of a study's participant list (``services.sessions.participants``), in-process.
+"""The studies list and a study's participant list, in-process, from a cold and a warm cache.
 
-The 3D page lists the followed study's participants every second and the dashboard's study
-page on every refresh. A paper-ballthrow study on a fresh SQLite file; each participant has
-ended familiarisation and entered the first block's throws.
+The 3D page lists the followed study's participants every second, the dashboard's study
+page on every refresh, and the dashboard's front page lists every study with its
+participants' counts. ``--studies`` paper-ballthrow studies of ``--participants`` each, on a
+fresh SQLite file or a fresh database of a throwaway PostgreSQL cluster (``--databases``);
+each participant has ended familiarisation and made ``--throws`` throws of the first block.
+
+Timed (median of ``--repeats`` calls; CPU time of this process and wall time):
+``sessions.participants`` of the first study and ``studies.studies``, each *warm* (the
+records cache holds every session, as in a server that has served them) and *cold* (a new
+context over the same database, as in a worker just started or one whose entries another
+worker made stale). The statements each listing runs are counted too.
 
     .venv/bin/python benchmarks/participant_list.py [--participants 8] [--throws 10]
+    .venv/bin/python benchmarks/participant_list.py --studies 20 --databases sqlite,postgres
 """
 
 from __future__ import annotations
@@ -14,7 +23,12 @@ import random
 import statistics
 import tempfile
 import time
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
+from typing import Any
+
+from sqlalchemy import event
 
 from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
 from demoshape.services.context import ServiceContext
@@ -22,23 +36,14 @@ from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import PRESETS
 from demoshape.study.records import Throw
+from pg_cluster import fresh_database, postgres_cluster
 
 
-def main() -> None:
-    """Print the median CPU time of one listing over 20 calls."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--participants", type=int, default=8)
-    parser.add_argument("--throws", type=int, default=10)
-    args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as folder:
-        root = Path(folder)
-        url = f"sqlite:///{root / 'demoshape.db'}"
-        upgrade(url)
-        database = Database(url)
-        context = ServiceContext(database, root / "data")
+def _populate(context: ServiceContext, args: argparse.Namespace) -> list[int]:
+    rng = random.Random(0)
+    ids = []
+    for _ in range(args.studies):
         study = studies.create_study(context, PRESETS["paper-ballthrow"]()).id
-        studies.ensure_planners(context)
-        rng = random.Random(0)
         for _ in range(args.participants):
             pid = enrolment.enrol(context, study).id
             session_events.end_familiarisation(context, pid, None)
@@ -46,15 +51,93 @@ def main() -> None:
                 demonstrations.record(
                     context, pid, Throw(landing_distance_m=rng.uniform(0.35, 1.45))
                 )
-        sessions.participants(context, study)
-        times = []
-        for _ in range(20):
-            started = time.process_time()
-            sessions.participants(context, study)
-            times.append(time.process_time() - started)
-        database.dispose()
-    median = statistics.median(times) * 1e3
-    print(f"participants={args.participants} throws={args.throws} cpu={median:.2f}ms per listing")
+        ids.append(study)
+    studies.ensure_planners(context)
+    return ids
+
+
+def _timed(
+    make: Callable[[], ServiceContext], listing: Callable[[ServiceContext], object], repeats: int
+) -> dict[str, float]:
+    """Median CPU and wall milliseconds of ``listing``, warm (one context) and cold (a new
+    context each call), and the statements one call runs."""
+    warm = make()
+    listing(warm)
+    figures: dict[str, float] = {}
+    for kind in ("warm", "cold"):
+        cpu, wall = [], []
+        for _ in range(repeats):
+            context = warm if kind == "warm" else make()
+            with _counted(context) as statements:
+                started_cpu, started = time.process_time(), time.perf_counter()
+                listing(context)
+                cpu.append(time.process_time() - started_cpu)
+                wall.append(time.perf_counter() - started)
+            figures[f"{kind}_statements"] = len(statements)
+        figures[f"{kind}_cpu_ms"] = statistics.median(cpu) * 1e3
+        figures[f"{kind}_wall_ms"] = statistics.median(wall) * 1e3
+    return figures
+
+
+@contextmanager
+def _counted(context: ServiceContext) -> Iterator[list[Any]]:
+    statements: list[Any] = []
+
+    def on_execute(*args: Any) -> None:
+        statements.append(args[2])
+
+    engine = context.database.read_engine
+    event.listen(engine, "before_cursor_execute", on_execute)
+    try:
+        yield statements
+    finally:
+        event.remove(engine, "before_cursor_execute", on_execute)
+
+
+def _measure(url: str, root: Path, args: argparse.Namespace) -> dict[str, dict[str, float]]:
+    upgrade(url)
+    databases: list[Database] = []
+
+    def make() -> ServiceContext:
+        databases.append(Database(url))
+        return ServiceContext(databases[-1], root / "data")
+
+    try:
+        first = _populate(make(), args)[0]
+        return {
+            "participants": _timed(make, lambda c: sessions.participants(c, first), args.repeats),
+            "studies": _timed(make, studies.studies, args.repeats),
+        }
+    finally:
+        for database in databases:
+            database.dispose()
+
+
+def main() -> None:
+    """Print one line per database and listing."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--studies", type=int, default=1)
+    parser.add_argument("--participants", type=int, default=8)
+    parser.add_argument("--throws", type=int, default=10)
+    parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--databases", default="sqlite", help="sqlite, postgres or both")
+    args = parser.parse_args()
+    for backend in args.databases.split(","):
+        with tempfile.TemporaryDirectory() as folder, ExitStack() as stack:
+            root = Path(folder)
+            url = f"sqlite:///{root / 'demoshape.db'}"
+            if backend == "postgres":
+                url = stack.enter_context(fresh_database(stack.enter_context(postgres_cluster())))
+            for listing, f in _measure(url, root, args).items():
+                print(
+                    f"{backend} studies={args.studies} participants={args.participants} "
+                    f"throws={args.throws} {listing}: "
+                    + " ".join(
+                        f"{kind} cpu={f[kind + '_cpu_ms']:.2f}ms wall={f[kind + '_wall_ms']:.2f}ms "
+                        f"statements={f[kind + '_statements']:.0f};"
+                        for kind in ("warm", "cold")
+                    )
+                )
 
 
 if __name__ == "__main__":

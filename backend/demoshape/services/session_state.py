@@ -10,13 +10,16 @@ cached (:func:`committed`): a failed commit leaves the cache as it was.
 
 from __future__ import annotations
 
+from collections import defaultdict
+from collections.abc import Sequence
+
 from sqlalchemy.orm import Session
 
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
 from demoshape.services.records_cache import SessionRecords
 from demoshape.store import repositories as repo
-from demoshape.store.models import Participant
+from demoshape.store.models import Demonstration, Participant, SessionEvent
 from demoshape.study.errors import NotFoundError, StaleVersionError, StateConflictError
 from demoshape.study.instructions import next_instruction
 from demoshape.study.session import derive
@@ -25,12 +28,40 @@ from demoshape.study.snapshot import SessionSnapshot
 
 def read_records(session: Session, participant: Participant) -> SessionRecords:
     """The participant's records as the database holds them."""
-    return SessionRecords(
-        participant,
-        list(repo.demonstrations(session, participant.id)),
-        list(repo.events(session, participant.id)),
-        repo.questionnaire_response(session, participant.id) is not None,
-    )
+    return read_many(session, [participant])[0]
+
+
+def read_many(session: Session, participants: Sequence[Participant]) -> list[SessionRecords]:
+    """Each participant's records as the database holds them, in one query per table."""
+    ids = [p.id for p in participants]
+    demonstrations: dict[int, list[Demonstration]] = defaultdict(list)
+    for demonstration in repo.demonstrations_of(session, ids):
+        demonstrations[demonstration.participant_id].append(demonstration)
+    events: dict[int, list[SessionEvent]] = defaultdict(list)
+    for event in repo.events_of(session, ids):
+        events[event.participant_id].append(event)
+    answered = repo.answered_among(session, ids)
+    return [
+        SessionRecords(p, demonstrations[p.id], events[p.id], p.id in answered)
+        for p in participants
+    ]
+
+
+def cached_records(
+    context: ServiceContext, session: Session, participants: Sequence[Participant]
+) -> list[SessionRecords]:
+    """Each participant's records: from the cache where it holds the row's lock version, the
+    others read together (:func:`read_many`) and cached."""
+    found = [context.records.get(p.id, p.lock_version) for p in participants]
+    missing = [p for p, records in zip(participants, found, strict=True) if records is None]
+    read = iter(read_many(session, missing) if missing else [])
+    every: list[SessionRecords] = []
+    for records in found:
+        if records is None:
+            records = next(read)
+            context.records.put(records.participant.id, records.participant.lock_version, records)
+        every.append(records)
+    return every
 
 
 def derive_snapshot(
@@ -57,15 +88,26 @@ def cached_snapshot(
 ) -> SessionSnapshot:
     """The session from the cache (records and, when timeless, the derived snapshot), or
     from the database; what was read or derived is cached."""
-    records = context.records.get(participant.id, participant.lock_version)
-    if records is None:
-        records = read_records(session, participant)
-    elif records.snapshot is not None:
-        return records.snapshot
-    snapshot = derive_snapshot(context, records.participant, records)
-    records.snapshot = snapshot if snapshot.timeless else None
-    context.records.put(participant.id, participant.lock_version, records)
-    return snapshot
+    return cached_snapshots(context, session, [participant])[0]
+
+
+def cached_snapshots(
+    context: ServiceContext, session: Session, participants: Sequence[Participant]
+) -> list[SessionSnapshot]:
+    """Each participant's session as :func:`cached_snapshot` gives it, the records missing
+    from the cache read together."""
+    snapshots: list[SessionSnapshot] = []
+    for records in cached_records(context, session, participants):
+        snapshot = records.snapshot
+        if snapshot is None:
+            snapshot = derive_snapshot(context, records.participant, records)
+            if snapshot.timeless:
+                records.snapshot = snapshot
+                context.records.put(
+                    records.participant.id, records.participant.lock_version, records
+                )
+        snapshots.append(snapshot)
+    return snapshots
 
 
 def current(context: ServiceContext, records: SessionRecords) -> SessionSnapshot:

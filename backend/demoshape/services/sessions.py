@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant, find_study
-from demoshape.services.session_state import cached_snapshot
+from demoshape.services.session_state import cached_snapshot, cached_snapshots
 from demoshape.store import repositories as repo
 from demoshape.study.snapshot import SessionSnapshot
 
@@ -19,7 +19,7 @@ def participants(context: ServiceContext, study_id: int) -> list[SessionSnapshot
     """The study's participants with their sessions, in enrolment order."""
     with context.database.reading() as db:
         find_study(db, study_id)
-        return [cached_snapshot(context, db, p) for p in repo.participants(db, study_id)]
+        return cached_snapshots(context, db, repo.participants(db, study_id))
 
 
 def joints(context: ServiceContext, demonstration_id: int) -> tuple[tuple[float, ...], ...] | None:

@@ -8,6 +8,8 @@ price is that study creations and renames take turns, which is rare enough not t
 
 from __future__ import annotations
 
+from collections import defaultdict
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from datetime import datetime
 from typing import Any
@@ -17,9 +19,10 @@ from sqlalchemy.orm import Session
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_study, latest_protocol
-from demoshape.services.session_state import read_records
+from demoshape.services.records_cache import SessionRecords
+from demoshape.services.session_state import cached_records
 from demoshape.store import repositories as repo
-from demoshape.store.models import Participant, ProtocolVersion, Study
+from demoshape.store.models import ProtocolVersion, Study
 from demoshape.study.errors import NotFoundError, StateConflictError, StudyError
 from demoshape.study.names import checked_name, default_name, is_id
 from demoshape.study.protocol import Protocol
@@ -104,7 +107,7 @@ def update_study(
         if archived is not None and archived != (study.archived_at is not None):
             study.archived_at = context.clock() if archived else None
         session.flush()
-        return _read_info(context, session, study)
+        return _one_info(context, session, study)
 
 
 def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol) -> StudyInfo:
@@ -146,17 +149,15 @@ def ensure_planners(context: ServiceContext) -> list[str]:
 def study(context: ServiceContext, study_id: int) -> StudyInfo:
     """A study, its current protocol version and its number of participants."""
     with context.database.reading() as session:
-        return _read_info(context, session, find_study(session, study_id))
+        return _one_info(context, session, find_study(session, study_id))
 
 
 def studies(context: ServiceContext, include_archived: bool = False) -> list[StudyInfo]:
     """Every study (the archived ones only with ``include_archived``), oldest first."""
     with context.database.reading() as session:
-        return [
-            _read_info(context, session, s)
-            for s in repo.studies(session)
-            if include_archived or s.archived_at is None
-        ]
+        rows = [s for s in repo.studies(session) if include_archived or s.archived_at is None]
+        versions = {v.study_id: v for v in repo.all_latest_protocols(session)}
+        return _infos(context, session, rows, versions)
 
 
 def study_by_reference(context: ServiceContext, reference: str) -> StudyInfo:
@@ -182,24 +183,39 @@ def study_by_reference(context: ServiceContext, reference: str) -> StudyInfo:
     return study(context, ids[0])
 
 
-def _read_info(context: ServiceContext, session: Session, row: Study) -> StudyInfo:
-    version = latest_protocol(session, row.id)
-    states = [_state(context, session, p) for p in repo.participants(session, row.id)]
-    counts = ParticipantCounts(
-        enrolled=len(states),
-        done=states.count(State.DONE),
-        withdrawn=states.count(State.WITHDRAWN),
-    )
-    return _info(context, row, version, counts)
+def _one_info(context: ServiceContext, session: Session, row: Study) -> StudyInfo:
+    return _infos(context, session, [row], {row.id: latest_protocol(session, row.id)})[0]
 
 
-def _state(context: ServiceContext, session: Session, participant: Participant) -> State:
+def _infos(
+    context: ServiceContext,
+    session: Session,
+    rows: Sequence[Study],
+    versions: Mapping[int, ProtocolVersion],
+) -> list[StudyInfo]:
+    """The studies ``rows`` with their newest protocol versions ``versions`` and their
+    participants' counts: a fixed number of queries, however many studies and participants."""
+    participants = repo.participants_of(session, [row.id for row in rows])
+    states: dict[int, list[State]] = defaultdict(list)
+    for records in cached_records(context, session, participants):
+        states[records.participant.study_id].append(_state(context, records))
+    infos = []
+    for row in rows:
+        version = versions.get(row.id)
+        if version is None:
+            raise NotFoundError(f"study {row.id} has no protocol")
+        counts = ParticipantCounts(
+            enrolled=len(states[row.id]),
+            done=states[row.id].count(State.DONE),
+            withdrawn=states[row.id].count(State.WITHDRAWN),
+        )
+        infos.append(_info(context, row, version, counts))
+    return infos
+
+
+def _state(context: ServiceContext, records: SessionRecords) -> State:
     """The session's state only: no instruction, so no planner (a missing planner file
     must not take the studies list down)."""
-    records = context.records.get(participant.id, participant.lock_version)
-    if records is None:
-        records = read_records(session, participant)
-        context.records.put(participant.id, participant.lock_version, records)
     if records.snapshot is not None:
         return records.snapshot.view.state
     protocol = context.protocol_of_participant(records.participant)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import cache
+from typing import TypeVar
 
 from sqlalchemy import (
     ColumnElement,
@@ -33,6 +34,10 @@ from demoshape.store.models import (
     Study,
     User,
 )
+
+RowT = TypeVar("RowT", bound=Demonstration | SessionEvent)
+_IN_CHUNK = 500
+"""Ids per ``IN (...)``: far below SQLite's and PostgreSQL's limits on bound parameters."""
 
 
 def study(session: Session, study_id: int) -> Study | None:
@@ -138,6 +143,16 @@ def participants(session: Session, study_id: int) -> Sequence[Participant]:
     """The study's participants in enrolment order."""
     query = select(Participant).where(Participant.study_id == study_id)
     return session.scalars(query.order_by(Participant.ordinal)).all()
+
+
+def participants_of(session: Session, study_ids: Sequence[int]) -> list[Participant]:
+    """The participants of the studies ``study_ids``, by study and in enrolment order."""
+    rows = [
+        row
+        for chunk in _chunks(study_ids)
+        for row in session.scalars(select(Participant).where(Participant.study_id.in_(chunk)))
+    ]
+    return sorted(rows, key=lambda row: (row.study_id, row.ordinal))
 
 
 def participant_count(session: Session, study_id: int) -> int:
@@ -252,6 +267,41 @@ def demonstrations(session: Session, participant_id: int) -> Sequence[Demonstrat
     """The participant's demonstrations (voided ones included) in the order they were made."""
     query = select(Demonstration).where(Demonstration.participant_id == participant_id)
     return session.scalars(query.order_by(Demonstration.id)).all()
+
+
+def demonstrations_of(session: Session, participant_ids: Sequence[int]) -> list[Demonstration]:
+    """The demonstrations of the participants ``participant_ids`` (voided ones included), in
+    the order they were made."""
+    return _rows_of(session, Demonstration, participant_ids)
+
+
+def events_of(session: Session, participant_ids: Sequence[int]) -> list[SessionEvent]:
+    """The session events of the participants ``participant_ids``, in order."""
+    return _rows_of(session, SessionEvent, participant_ids)
+
+
+def answered_among(session: Session, participant_ids: Sequence[int]) -> set[int]:
+    """Which of the participants ``participant_ids`` submitted the questionnaire."""
+    key = QuestionnaireResponse.participant_id
+    return {
+        int(pid)
+        for chunk in _chunks(participant_ids)
+        for pid in session.scalars(select(key).where(key.in_(chunk)))
+    }
+
+
+def _rows_of(session: Session, model: type[RowT], participant_ids: Sequence[int]) -> list[RowT]:
+    rows = [
+        row
+        for chunk in _chunks(participant_ids)
+        for row in session.scalars(select(model).where(model.participant_id.in_(chunk)))
+    ]
+    return sorted(rows, key=lambda row: row.id)
+
+
+def _chunks(ids: Sequence[int]) -> list[Sequence[int]]:
+    """``ids`` in slices short enough for one ``IN (...)`` on every backend."""
+    return [ids[start : start + _IN_CHUNK] for start in range(0, len(ids), _IN_CHUNK)]
 
 
 def demonstration_joints(session: Session, demonstration_id: int) -> list[list[float]] | None:
