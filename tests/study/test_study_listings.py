@@ -12,9 +12,18 @@ import pytest
 from sqlalchemy import event
 
 from clocks import Clock
-from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
+from demoshape.services import (
+    demonstrations,
+    enrolment,
+    planners,
+    session_events,
+    sessions,
+    studies,
+)
 from demoshape.services.context import ServiceContext
+from demoshape.services.enrolment import OrderOverride
 from demoshape.store.database import Database
+from demoshape.study.errors import PlannerUnavailableError
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
 
@@ -115,3 +124,19 @@ def test_listings_from_a_cold_cache_give_what_the_writer_sees(
         cold = [(s.participant.id, s.view.state) for s in sessions.participants(fresh(), study_id)]
         assert cold == seen
         assert [studies.study(fresh(), study_id).counts] == [expected[study_id]]
+
+
+def test_the_studies_list_counts_sessions_whose_planner_file_is_missing(
+    context: ServiceContext, fresh: Callable[[], ServiceContext]
+) -> None:
+    study = studies.create_study(context, paper_ballthrow())
+    override = OrderOverride(("active", "natural"), ("forward", "backward"), "listing test")
+    pid = enrolment.enrol(context, study.id, override).id
+    session_events.end_familiarisation(context, pid, "straight to the active block")
+    path = planners.planner_file(context.data_dir, study.protocol)
+    assert path is not None
+    path.unlink()
+    reader = fresh()
+    with pytest.raises(PlannerUnavailableError):
+        sessions.participants(reader, study.id)
+    assert studies.study(reader, study.id).counts.enrolled == 1

@@ -96,18 +96,19 @@ def cached_snapshots(
 ) -> list[SessionSnapshot]:
     """Each participant's session as :func:`cached_snapshot` gives it, the records missing
     from the cache read together."""
-    snapshots: list[SessionSnapshot] = []
-    for records in cached_records(context, session, participants):
-        snapshot = records.snapshot
-        if snapshot is None:
-            snapshot = derive_snapshot(context, records.participant, records)
-            if snapshot.timeless:
-                records.snapshot = snapshot
-                context.records.put(
-                    records.participant.id, records.participant.lock_version, records
-                )
-        snapshots.append(snapshot)
-    return snapshots
+    return [snapshot_of(context, r) for r in cached_records(context, session, participants)]
+
+
+def snapshot_of(context: ServiceContext, records: SessionRecords) -> SessionSnapshot:
+    """The session derived from cached ``records``: the snapshot they carry, else derived now
+    and, when timeless, cached with them."""
+    if records.snapshot is not None:
+        return records.snapshot
+    snapshot = derive_snapshot(context, records.participant, records)
+    if snapshot.timeless:
+        records.snapshot = snapshot
+        context.records.put(records.participant.id, records.participant.lock_version, records)
+    return snapshot
 
 
 def current(context: ServiceContext, records: SessionRecords) -> SessionSnapshot:

@@ -20,10 +20,15 @@ from demoshape.services import planners
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_study, latest_protocol
 from demoshape.services.records_cache import SessionRecords
-from demoshape.services.session_state import cached_records
+from demoshape.services.session_state import cached_records, snapshot_of
 from demoshape.store import repositories as repo
 from demoshape.store.models import ProtocolVersion, Study
-from demoshape.study.errors import NotFoundError, StateConflictError, StudyError
+from demoshape.study.errors import (
+    NotFoundError,
+    PlannerUnavailableError,
+    StateConflictError,
+    StudyError,
+)
 from demoshape.study.names import checked_name, default_name, is_id
 from demoshape.study.protocol import Protocol
 from demoshape.study.session import State, derive
@@ -214,20 +219,22 @@ def _infos(
 
 
 def _state(context: ServiceContext, records: SessionRecords) -> State:
-    """The session's state only: no instruction, so no planner (a missing planner file
-    must not take the studies list down)."""
-    if records.snapshot is not None:
-        return records.snapshot.view.state
-    protocol = context.protocol_of_participant(records.participant)
-    view = derive(
-        protocol,
-        records.participant,
-        records.demonstrations,
-        records.events,
-        records.answered,
-        context.clock(),
-    )
-    return view.state
+    """The session's state: from the cached session, else derived with its instruction (and
+    cached when timeless), else, when the active planner is unavailable, without one (a
+    missing planner file must not take the studies list down)."""
+    try:
+        return snapshot_of(context, records).view.state
+    except PlannerUnavailableError:
+        protocol = context.protocol_of_participant(records.participant)
+        view = derive(
+            protocol,
+            records.participant,
+            records.demonstrations,
+            records.events,
+            records.answered,
+            context.clock(),
+        )
+        return view.state
 
 
 def _info(
