@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -24,3 +24,19 @@ def context(tmp_path: Path, database_url: str, clock: Clock) -> Iterator[Service
     database = Database(database_url)
     yield ServiceContext(database, tmp_path / "data", clock)
     database.dispose()
+
+
+@pytest.fixture
+def fresh(
+    tmp_path: Path, database_url: str, clock: Clock
+) -> Iterator[Callable[[], ServiceContext]]:
+    """A new context on the same database each call: an empty cache, as in another process."""
+    databases: list[Database] = []
+
+    def make() -> ServiceContext:
+        databases.append(Database(database_url))
+        return ServiceContext(databases[-1], tmp_path / "data", clock)
+
+    yield make
+    for database in databases:
+        database.dispose()

@@ -7,16 +7,11 @@ must derive exactly the same session from the rows.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from pathlib import Path
+from collections.abc import Callable
 
-import pytest
-
-from clocks import Clock
 from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
-from demoshape.store.database import Database
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
@@ -38,22 +33,6 @@ def _summary(snapshot: SessionSnapshot) -> tuple[object, ...]:
         tuple((d.id, d.interval, d.voided_at is None) for d in view.demonstrations),
         snapshot.instruction,
     )
-
-
-@pytest.fixture
-def fresh(
-    tmp_path: Path, database_url: str, clock: Clock
-) -> Iterator[Callable[[], ServiceContext]]:
-    """A new context on the same database each call: an empty cache, as in another process."""
-    databases: list[Database] = []
-
-    def make() -> ServiceContext:
-        databases.append(Database(database_url))
-        return ServiceContext(databases[-1], tmp_path / "data", clock)
-
-    yield make
-    for database in databases:
-        database.dispose()
 
 
 def test_every_kind_of_write_leaves_the_session_the_database_gives(

@@ -5,13 +5,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import pytest
 from sqlalchemy import event
 
-from clocks import Clock
 from demoshape.services import (
     demonstrations,
     enrolment,
@@ -22,26 +20,9 @@ from demoshape.services import (
 )
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
-from demoshape.store.database import Database
 from demoshape.study.errors import PlannerUnavailableError
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
-
-
-@pytest.fixture
-def fresh(
-    tmp_path: Path, database_url: str, clock: Clock
-) -> Iterator[Callable[[], ServiceContext]]:
-    """A new context on the same database each call: an empty cache, as in another process."""
-    databases: list[Database] = []
-
-    def make() -> ServiceContext:
-        databases.append(Database(database_url))
-        return ServiceContext(databases[-1], tmp_path / "data", clock)
-
-    yield make
-    for database in databases:
-        database.dispose()
 
 
 @contextmanager
