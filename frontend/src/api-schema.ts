@@ -827,9 +827,9 @@ export interface components {
             phase: string;
             /**
              * Recording Lost
-             * @description Why the throw has no trajectory although a kinesthetic recording for it was under way: ``connection`` (the robot's connection was lost), ``detached`` (the robot was detached or replaced), ``taken_over`` (another session took the robot over); null when nothing was lost.
+             * @description Why the throw has no trajectory although a kinesthetic recording for it was under way: ``connection`` (the robot's connection was lost), ``detached`` (the robot was detached or replaced), ``taken_over`` (another session took the robot over), ``restarted`` (the server was restarted before the throw was stored); null when nothing was lost.
              */
-            recording_lost?: ("connection" | "detached" | "taken_over") | null;
+            recording_lost?: ("connection" | "detached" | "taken_over" | "restarted") | null;
             /** Replaces Id */
             replaces_id: number | null;
             /** Robot Base Position M */
@@ -1595,7 +1595,7 @@ export interface components {
             problem?: string | null;
             /**
              * Recording
-             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``lost`` with the robot's connection or to another session taking the robot over (the throw after it is stored without a trajectory, saying why in its ``recording_lost``; after a lost connection the stiffness is restored when the server reconnects; shown until the next recording starts); ``none``.
+             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``lost`` with the robot's connection or to another session taking the robot over or recording over it (the throw after it is stored without a trajectory, saying why in its ``recording_lost``; after a lost connection the stiffness is restored when the server reconnects; shown until the next recording starts or the session's version moves on); ``none``. A server restarted forgets what it held: the throw then says ``restarted``.
              * @default none
              * @enum {string}
              */

@@ -4,7 +4,9 @@ separate ``demoshape robot simulate`` process) under a real uvicorn server. The 
 during a recording, and killed during one, each leave their trace; a recorded throw (its
 recording kept across a detach before the throw) and a throw with no recording say null; the
 traces are stored, so a restarted server reads them back and the JSON and CSV exports carry
-them. A recording another session takes over leaves its
+them. A server restarted while a recording was under way, or after it was recorded and
+before its throw, makes that throw say ``restarted``. A recording another session takes over,
+or a trajectory recorded and not yet thrown that another session records over, leaves its
 trace too (an app in the test's process suffices there), and its re-entry keeps it."""
 
 from __future__ import annotations
@@ -101,6 +103,52 @@ def test_a_detached_or_lost_robot_leaves_its_trace_on_the_throw_and_a_restart_re
         assert [d["recording_lost"] for d in exported] == [lost for _, lost in expected]
         rows = list(csv.DictReader(io.StringIO(api.export(study, "csv"))))
         assert [r["recording_lost"] for r in rows] == [lost or "" for _, lost in expected]
+
+
+def test_a_restart_before_the_throw_leaves_its_trace(lab: tuple[Server, SimulatedRobot]) -> None:
+    server, simulated = lab
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
+        api = ApiClient(http)
+        pid, _ = at_instruction(api, simulated)
+        api.recording(pid, True)
+        teach(simulated)
+        assert api.recording(pid, False)["recording"] == "recorded"
+
+    server.stop()
+    server.start()  # attaches the simulated robot again, from its settings
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
+        api = ApiClient(http)
+        assert _traces([_throw(api, pid, "recorded")]) == [(False, "restarted")]
+        session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
+        assert api.recording(pid, True)["recording"] == "recording"
+
+    server.stop()
+    server.start()
+    with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
+        api = ApiClient(http)
+        assert _traces([_throw(api, pid, "under-way")]) == [(False, "restarted")]
+        assert _throw(api, pid, "after")["recording_lost"] is None  # the trace is that throw's
+        expected = [(False, "restarted"), (False, "restarted"), (False, None)]
+        assert _traces(api.demonstrations(pid)) == expected
+
+
+@SQLITE_ONLY
+def test_a_trajectory_another_session_records_over_before_its_throw_leaves_its_trace(
+    station: ApiClient, simulated: SimulatedRobot
+) -> None:
+    api = station
+    first, _ = at_instruction(api, simulated)
+    api.recording(first, True)
+    teach(simulated)
+    assert api.recording(first, False)["recording"] == "recorded"
+
+    second = enrol_in_a_new_study(api)  # another dashboard: the robot serves it from now on
+    session_when(lambda: api.session(second), arrived_at_instruction, simulated)
+    api.recording(second, True)
+
+    assert api.session(first)["robot"]["recording"] == "lost"
+    assert _traces([_throw(api, first, "recorded-over")]) == [(False, "taken_over")]
+    assert api.session(first)["robot"]["recording"] == "none"  # the throw stored the trace
 
 
 @SQLITE_ONLY

@@ -104,9 +104,11 @@ def test_a_worker_gets_its_parents_answers(host: DeskHost) -> None:
 
 
 def test_without_a_robot_a_worker_asks_its_parent_nothing() -> None:
-    with hosting(LocalDesk(None)) as host:
+    parent = LocalDesk(None)
+    with hosting(parent) as host:
         desk = RemoteDesk(host.address)
         assert not desk.might_record
+        assert desk.run == parent.run != LocalDesk(None).run  # one run, the parent's
         with pytest.raises(StateConflictError, match="attaches no robot"):
             desk.attach(NOBODY)  # attaching always asks
     # The parent is gone, and the answers of no robot still come, from the worker itself.

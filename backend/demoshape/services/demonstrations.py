@@ -79,7 +79,8 @@ def record(
         if resolves is not None:
             refused_entries.check_resolvable(session, participant.id, resolves)
         snapshot = current(context, records)
-        recorded, lost = with_recording(context, participant.id, participant.lock_version, throw)
+        version = participant.lock_version
+        recorded, lost = with_recording(context, session, participant.id, version, throw)
         entry = throw_entry(snapshot, recorded)
         placed = (entry.robot_base_position_m, entry.robot_base_position_y_m)
         geometry = snapshot.view.protocol.geometry

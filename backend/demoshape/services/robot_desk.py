@@ -17,11 +17,15 @@ still see the station being released (and then shows it unavailable).
 What a released station kept for throws not yet stored (a trajectory recorded, the trace of a
 recording that broke: ``detached`` for one under way when it was released) the desk carries
 and answers in its place, until that participant records again; the price is one small value
-per such participant, kept as long as the process.
+per such participant, kept as long as the process. Each desk has a name of its own, drawn when
+it is made (its ``run``): the database keeps it with each recording started
+(:mod:`demoshape.store.recordings`), so a throw stored under another run knows that the
+memory holding its recording is gone.
 """
 
 from __future__ import annotations
 
+import secrets
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -60,6 +64,11 @@ class Attendance:
 
 class RobotDesk(Protocol):
     """What the use cases ask of the station's robot; each answers for no robot attached."""
+
+    @property
+    def run(self) -> str:
+        """The name of the desk that holds recordings for this server run (32 hex digits)."""
+        ...
 
     @property
     def might_record(self) -> bool:
@@ -114,6 +123,12 @@ class LocalDesk:
         self._station: RobotStation | None = None
         self._attaching = threading.Lock()
         self._carried: dict[int, Held] = {}  # what released stations kept, per participant
+        self._run = secrets.token_hex(16)
+
+    @property
+    def run(self) -> str:
+        """This desk's name, drawn when it was made."""
+        return self._run
 
     @property
     def might_record(self) -> bool:

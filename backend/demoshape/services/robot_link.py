@@ -81,13 +81,14 @@ class ReplyBounds:
 
 @dataclass(frozen=True)
 class LinkAddress:
-    """Where a worker reaches its parent's desk: the socket's path, the shared key, and a
-    flag in shared memory that is false only while the desk is not in use (no robot, nothing
-    a released one kept; handed to a worker when it is spawned)."""
+    """Where a worker reaches its parent's desk: the socket's path, the shared key, a flag
+    in shared memory that is false only while the desk is not in use (no robot, nothing a
+    released one kept; handed to a worker when it is spawned), and the desk's run."""
 
     path: str
     authkey: bytes
     robot_in_use: ctypes.c_bool
+    run: str
 
 
 class DeskHost:
@@ -98,7 +99,8 @@ class DeskHost:
         self._desk = desk
         self._folder = Path(tempfile.mkdtemp(prefix="demoshape-robot-"))  # mode 0700
         in_use = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, False)
-        self.address = LinkAddress(str(self._folder / "desk"), secrets.token_bytes(32), in_use)
+        path, key = str(self._folder / "desk"), secrets.token_bytes(32)
+        self.address = LinkAddress(path, key, in_use, desk.run)
         self._flagging = threading.Lock()
         self._flag()
         self._listener = Listener(self.address.path, "AF_UNIX", authkey=self.address.authkey)
@@ -188,6 +190,11 @@ class RemoteDesk:
         self._bounds = bounds or ReplyBounds()
         self._idle: list[Connection] = []
         self._lock = threading.Lock()
+
+    @property
+    def run(self) -> str:
+        """The parent's desk's run (no call: it was handed over with the address)."""
+        return self._address.run
 
     @property
     def might_record(self) -> bool:

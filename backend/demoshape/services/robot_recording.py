@@ -13,6 +13,14 @@ paused, withdrawn or taken over, the connection lost (restored on reconnection) 
 station stopped. A throw stored without a trajectory while a recording for it was under way
 and broke stores why instead (the connection, the robot detached or replaced, the robot taken
 over by another session), as the desk answers it with what it holds for the throw.
+
+The desk holds recordings in memory; the database keeps only that one was started, for which
+version and by which run of the desk (:mod:`demoshape.store.recordings`, written once the
+robot has started), so a throw at that version under another run (the server restarted
+between the start and the throw) stores ``restarted`` where the memory that held it is gone.
+The price: a start written one statement after the robot took it, so a server that dies in
+between leaves that recording without a trace, and one statement more on a throw that
+carries no trajectory and finds nothing held for it.
 """
 
 from __future__ import annotations
@@ -20,9 +28,12 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Literal
 
+from sqlalchemy.orm import Session
+
 from demoshape.services.context import ServiceContext
 from demoshape.services.robot_follow import attend
 from demoshape.services.robot_orders import RobotStatus
+from demoshape.store.recordings import RecordingStart, last_started, mark_started
 from demoshape.study.errors import StateConflictError
 from demoshape.study.records import RecordingLost, Throw
 from demoshape.study.session import State
@@ -41,7 +52,11 @@ def order(
         )
     if attend(context, snapshot) is None:  # else the robot serves this session from now on
         raise StateConflictError("no robot is attached to this station")
-    context.robot.order(kind, snapshot.participant.id, snapshot.participant.lock_version)
+    participant_id, version = snapshot.participant.id, snapshot.participant.lock_version
+    context.robot.order(kind, participant_id, version)
+    if kind == "start":
+        with context.database.writing() as session:
+            mark_started(session, participant_id, RecordingStart(version, context.robot.run))
     status = attend(context, snapshot)
     if status is None:
         raise StateConflictError("the robot was detached meanwhile")
@@ -55,18 +70,32 @@ def finish(context: ServiceContext, participant_id: int) -> None:
 
 
 def with_recording(
-    context: ServiceContext, participant_id: int, version: int, throw: Throw
+    context: ServiceContext, session: Session, participant_id: int, version: int, throw: Throw
 ) -> tuple[Throw, RecordingLost | None]:
     """``throw`` with the trajectory recorded for the session at ``version``, in the paper's
     layout (30 x 6 joints and hand poses), unless it carries one of its own; else why a
-    recording for it was lost (None: nothing was)."""
+    recording for it was lost (None: nothing was), read in ``session`` when the desk holds
+    nothing for it."""
     if throw.joints is not None:
         return throw, None
     held = context.robot.held(participant_id, version)
-    if held is None or held.trajectory is None:
-        return throw, None if held is None else held.lost
+    if held is None:
+        return throw, _restarted(context, session, participant_id, version)
+    if held.trajectory is None:
+        return throw, held.lost
     return replace(
         throw,
         joints=tuple(tuple(float(v) for v in row) for row in held.trajectory.joints),
         hand_poses=tuple(tuple(float(v) for v in row) for row in held.trajectory.hand),
     ), None
+
+
+def _restarted(
+    context: ServiceContext, session: Session, participant_id: int, version: int
+) -> RecordingLost | None:
+    """``restarted`` when a recording for the session at ``version`` was started under
+    another run of the desk than this one (None: none was, or this run's desk knows of it)."""
+    start = last_started(session, participant_id)
+    if start is None or start.version != version or start.run == context.robot.run:
+        return None
+    return RecordingLost.RESTARTED

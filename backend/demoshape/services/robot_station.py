@@ -21,22 +21,25 @@ again.
 Positions are (x, y) in the adapter's frame (:class:`~demoshape.services.robot_orders.Spot`),
 which starts where the robot stood when it first connected: the protocol's natural position
 (:mod:`demoshape.services.robot_follow` turns a session's instruction into a goal there).
-A recording that broke keeps a trace of why, which :meth:`RobotStation.held` answers in
-place of a trajectory for its session's throw to store: the connection's loss (seen by the
-owner, or by ``held`` finding the robot unavailable), another session taking the robot over,
-or the station stopped, which is what detaching or replacing the robot does. The session
-shows such a recording as ``lost`` until its next recording starts; one its own session ended
-(stop, pause, withdraw) leaves no trace, since nothing was lost. :meth:`~RobotStation.stop`
-hands what it kept (a trajectory not yet thrown, the traces) to the desk, which answers for it
-once the station is gone (:mod:`demoshape.services.robot_desk`). The price of keeping traces
-in memory until a throw stores them is that a server restarted between the break and the
-throw forgets them: that throw says nothing was lost.
+A recording that broke keeps a trace of why, which :meth:`RobotStation.held` answers in place
+of a trajectory for its session's throw to store: the connection's loss (seen by the owner, or
+by ``held`` finding the robot unavailable), another session taking the robot over, or the
+station stopped, which is what detaching or replacing the robot does; a trajectory recorded
+and not yet thrown that another session's recording replaces is taken over too. The session
+shows such a recording as ``lost`` until its next recording starts or the session moves on;
+one its own session ended (stop, pause, withdraw) leaves no trace, since nothing was lost.
+:meth:`~RobotStation.stop` hands what it kept (a trajectory not yet thrown, the traces) to the
+desk, which answers for it once the station is gone (:mod:`demoshape.services.robot_desk`).
+The price of keeping traces in memory until a throw stores them is that a server restarted
+between the break and the throw forgets them: that throw says only that the server restarted
+(:mod:`demoshape.services.robot_recording`).
 """
 
 from __future__ import annotations
 
 import threading
 from contextlib import suppress
+from dataclasses import replace
 from typing import Literal
 
 from demoshape.robot.adapter import (
@@ -154,7 +157,8 @@ class RobotStation:
         under_way = self._recording
         if under_way is not None and under_way[0] == participant_id:
             return "lost" if self.robot.state in _LOST else "recording"
-        if participant_id in self._broken:
+        broken = self._broken.get(participant_id)
+        if broken is not None and broken.version == version:
             return "lost"
         if self._trajectory(participant_id, version) is not None:
             return "recorded"
@@ -301,6 +305,11 @@ class RobotStation:
             return
         self.robot.start_recording()
         with self._changed:
+            superseded = self._held
+            if superseded is not None and superseded.participant_id != order.participant_id:
+                self._broken[superseded.participant_id] = replace(
+                    superseded, trajectory=None, lost=RecordingLost.TAKEN_OVER
+                )
             self._recording, self._held = (order.participant_id, order.version), None
             self._broken.pop(order.participant_id, None)
 

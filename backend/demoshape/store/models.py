@@ -119,6 +119,10 @@ class Participant(Base):
     override_reason: Mapped[str | None] = mapped_column(Text)
     enrolled_at: Mapped[datetime]
     lock_version: Mapped[int] = mapped_column(Integer)
+    # The kinesthetic recording last started for the session (migration 0014): the version it
+    # belongs to and the server run that holds it; read and written only by store.recordings.
+    recording_version: Mapped[int | None] = mapped_column(Integer, deferred=True)
+    recording_run: Mapped[str | None] = mapped_column(String(32), deferred=True)
     protocol: Mapped[ProtocolVersion] = relationship()
 
 
@@ -175,7 +179,7 @@ class Demonstration(Base):
     robot_base_position_y_m: Mapped[float | None] = mapped_column(Float)
     target_cell: Mapped[list[Any] | None] = mapped_column(JSON)
     # Why a throw has no trajectory although a recording for it was under way (migration
-    # 0013: connection, detached, taken_over); null when nothing was lost.
+    # 0013: connection, detached, taken_over; restarted since 0014); null when nothing was lost.
     recording_lost: Mapped[str | None] = mapped_column(String(20))
 
 

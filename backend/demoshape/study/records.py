@@ -36,7 +36,10 @@ class RecordingLost(StrEnum):
     DETACHED = "detached"
     """The experimenter detached or replaced the station's robot while it recorded."""
     TAKEN_OVER = "taken_over"
-    """Another participant's session took the station's robot over while it recorded."""
+    """Another participant's session took the station's robot over while it recorded, or
+    recorded for itself before this one's recording was thrown."""
+    RESTARTED = "restarted"
+    """The server was restarted while the recording was under way or kept for its throw."""
 
 
 @dataclass(frozen=True)

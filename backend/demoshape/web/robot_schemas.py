@@ -8,7 +8,7 @@ from typing import Literal
 from pydantic import BaseModel, Field
 
 MovedByOut = Literal["robot", "manual", "unconfirmed"]
-RecordingLostOut = Literal["connection", "detached", "taken_over"]
+RecordingLostOut = Literal["connection", "detached", "taken_over", "restarted"]
 
 
 class RobotOut(BaseModel):
@@ -37,9 +37,11 @@ class RobotOut(BaseModel):
         description="The kinesthetic recording: ``recording`` under way (the arm is "
         "compliant); ``recorded``, kept for this session's next throw, which stores it; "
         "``lost`` with the robot's connection or to another session taking the robot over "
-        "(the throw after it is stored without a trajectory, saying why in its "
-        "``recording_lost``; after a lost connection the stiffness is restored when the "
-        "server reconnects; shown until the next recording starts); ``none``.",
+        "or recording over it (the throw after it is stored without a trajectory, saying why "
+        "in its ``recording_lost``; after a lost connection the stiffness is restored when "
+        "the server reconnects; shown until the next recording starts or the session's "
+        "version moves on); ``none``. A server restarted forgets what it held: the throw "
+        "then says ``restarted``.",
     )
 
 

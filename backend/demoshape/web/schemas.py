@@ -220,7 +220,8 @@ class DemonstrationOut(BaseModel):
         description="Why the throw has no trajectory although a kinesthetic recording for it "
         "was under way: ``connection`` (the robot's connection was lost), ``detached`` (the "
         "robot was detached or replaced), ``taken_over`` (another session took the robot "
-        "over); null when nothing was lost.",
+        "over), ``restarted`` (the server was restarted before the throw was stored); null "
+        "when nothing was lost.",
     )
     lateral_offset_m: float | None = Field(
         default=None, description="Over two features: the landing's offset (+ robot's left)."

@@ -221,6 +221,7 @@ const RECORDING_LOST = {
   connection: "the robot's connection was lost",
   detached: "the robot was detached",
   taken_over: "another session took the robot",
+  restarted: "the server was restarted",
 } as const;
 
 function recordingLost(lost: keyof typeof RECORDING_LOST | null | undefined): HTMLElement | null {
