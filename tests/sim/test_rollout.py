@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.kinematics import hand_positions, within_limits
 from demoshape.sim.parametric import BACKWARD_STYLE, swing_trajectory
 from demoshape.sim.release import ReleaseRule
 from demoshape.sim.rollout import (
@@ -39,6 +39,19 @@ def test_landing_is_measured_from_the_robot(simulator: BallisticSimulator) -> No
 def test_five_arm_columns_throw_like_six(simulator: BallisticSimulator) -> None:
     q = swing_trajectory(0.5)
     assert simulator.landing_distance(q[:, :5]) == simulator.landing_distance(q)
+
+
+def test_a_trajectory_beyond_the_joint_limits_is_thrown_as_the_robot_plays_it(
+    simulator: BallisticSimulator,
+) -> None:
+    q = swing_trajectory(0.9)
+    q[:, 3] -= 3.0  # the elbow asked far past its limit, as a stray BC rollout asks
+    played = within_limits(q)
+    assert np.all(played[:, 3] > q[:, 3])
+    assert simulator.landing_within_limits(q) == simulator.landing_distance(played)
+    assert simulator.landing_within_limits(q) != simulator.landing_distance(q)
+    inside = swing_trajectory(0.9)
+    assert simulator.landing_within_limits(inside) == simulator.landing_distance(inside)
 
 
 def test_deterministic(simulator: BallisticSimulator) -> None:

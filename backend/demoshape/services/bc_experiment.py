@@ -8,7 +8,7 @@ an SQLite file of their own, migrated as the server's; familiarisation is ended 
 experimenter's event (a practice throw would teach nothing here). BC is then trained per
 condition on the complete blocks (pooled as :func:`bc_runs.train_study` pools them) and both
 policies are rolled out and thrown in the same simulator on the paper's test sets, the arm
-clamped to its joint limits (:func:`~demoshape.sim.guided.within_limits`). Seeds run one
+clamped to its joint limits (:func:`~demoshape.sim.kinematics.within_limits`). Seeds run one
 after the other; with ``workers`` = 2 the two conditions' policies train in two processes at
 once, which halves the training (most of a seed's time) on two free cores (17.3 s -> 8.6 s for
 two 60-epoch models, measured) but gains little when other jobs hold the cores, at the price
@@ -39,8 +39,8 @@ from demoshape.services.analysis_records import training_pools
 from demoshape.services.context import ServiceContext, context_at
 from demoshape.services.exports import StudyRecords, read_study
 from demoshape.services.studies import create_study
-from demoshape.sim.guided import PopulationTeacher, task_throw, within_limits
-from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.guided import PopulationTeacher, task_throw
+from demoshape.sim.kinematics import hand_positions, within_limits
 from demoshape.sim.population import (
     BIAS_SD,
     SIGMA_RANGE,
@@ -226,11 +226,7 @@ def run_seed(
         return np.asarray(hand_positions(within_limits(np.atleast_2d(q)), config.posture)[0])
 
     with BallisticSimulator(config) as simulator:
-
-        def land(trajectory: NDArray[np.float64]) -> float:
-            return simulator.landing_distance(within_limits(trajectory))
-
-        results = evaluate(per_condition, fk, land, settings.test_sets)
+        results = evaluate(per_condition, fk, simulator.landing_within_limits, settings.test_sets)
     return {
         "seed": seed,
         **collection_summary(records, protocol),

@@ -202,7 +202,9 @@ def replay_fidelity(task: str) -> dict[str, Any]:
 
 def evaluate_models(directory: Path, study_id: int, study_name: str) -> dict[str, Any]:
     """Roll every task's policies out on the paper's test sets in that task's calibrated
-    simulator; writes ``evaluation.json``, with each simulator's replay fidelity.
+    simulator, each trajectory thrown as the robot plays it (clamped to the arm's joint
+    limits, as ``evaluate-on-robot`` clips it); writes ``evaluation.json``, with each
+    simulator's replay fidelity.
 
     A task the simulator is not calibrated for raises
     :class:`~demoshape.sim.tasks.UncalibratedTaskError` before anything is evaluated.
@@ -215,7 +217,7 @@ def evaluate_models(directory: Path, study_id: int, study_name: str) -> dict[str
     for task in names:
         per = {c: p for (t, c), p in policies.items() if t == task}
         with BallisticSimulator(configs[task]) as simulator:
-            land: LandingFunction = simulator.landing_distance
+            land: LandingFunction = simulator.landing_within_limits
             tasks[task] = [r.as_dict() for r in evaluate(per, hand_position, land)]
     evaluation = {
         "schema_version": EVALUATION_SCHEMA,

@@ -15,16 +15,13 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
 from demoshape.core.binning import Binning
-from demoshape.sim.kinematics import ARM_JOINTS
 from demoshape.sim.parametric import ThrowStyle, task_style
 from demoshape.sim.population import TeacherTraits
 from demoshape.sim.resource import PybulletResource
 from demoshape.sim.tasks import CALIBRATIONS, ThrowConfig, task_config
 from demoshape.sim.teacher import SimulatedTeacher, TeacherProfile, Throw
-from demoshape.sim.urdf import joint_specs
 
 TASKS = tuple(CALIBRATIONS)
 """The tasks whose throw the simulator is calibrated for."""
@@ -34,19 +31,6 @@ def task_throw(task: str) -> tuple[ThrowConfig, ThrowStyle]:
     """The calibrated throw and the parametric style of ``task`` (``ValueError`` for a task
     the simulator is not calibrated for)."""
     return task_config(task), task_style(task)
-
-
-def within_limits(arm: ArrayLike) -> NDArray[np.float64]:
-    """Arm joint values (..., 5) clamped to the URDF's limits, as the robot clamps commands.
-
-    A BC policy rolled out closed loop can ask for any value (tens of radians once it has
-    left the demonstrations' states); the arm stops at its limits.
-    """
-    specs = joint_specs()
-    q = np.asarray(arm, dtype=np.float64)[..., : len(ARM_JOINTS)]
-    low = np.array([specs[n].lower for n in ARM_JOINTS])
-    high = np.array([specs[n].upper for n in ARM_JOINTS])
-    return np.asarray(np.clip(q, low, high), dtype=np.float64)
 
 
 def jittered_style(base: ThrowStyle, rng: np.random.Generator) -> ThrowStyle:

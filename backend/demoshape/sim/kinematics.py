@@ -19,7 +19,7 @@ from functools import cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from demoshape.sim.urdf import JointSpec, chain_to
+from demoshape.sim.urdf import JointSpec, chain_to, joint_specs
 
 ARM_JOINTS = ("RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw")
 """The five right-arm joints of the BC action (paper §IV-B.1), in the paper's column order."""
@@ -124,3 +124,16 @@ def hand_positions(
 ) -> NDArray[np.float64]:
     """Right-hand positions (n, 3) for n arm poses; see :func:`hand_poses`."""
     return hand_poses(arm, posture, base_x)[0]
+
+
+def within_limits(arm: ArrayLike) -> NDArray[np.float64]:
+    """Arm joint values (..., 5) clamped to the URDF's limits, as the robot clamps commands.
+
+    A BC policy rolled out closed loop can ask for any value (tens of radians once it has
+    left the demonstrations' states); the arm stops at its limits.
+    """
+    specs = joint_specs()
+    q = np.asarray(arm, dtype=np.float64)[..., : len(ARM_JOINTS)]
+    low = np.array([specs[n].lower for n in ARM_JOINTS])
+    high = np.array([specs[n].upper for n in ARM_JOINTS])
+    return np.asarray(np.clip(q, low, high), dtype=np.float64)

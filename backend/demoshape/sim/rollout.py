@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from demoshape.sim.ballistics import TIME_STEP_S, BallFlightSimulator, Flight, projectile_landing
-from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.kinematics import hand_positions, within_limits
 from demoshape.sim.release import Release, release_from_hand_path
 from demoshape.sim.resource import PybulletResource
 from demoshape.sim.tasks import ThrowConfig, task_config
@@ -92,6 +92,11 @@ class BallisticSimulator(PybulletResource):
     def landing_distance(self, joint_trajectory: ArrayLike) -> float:
         """Landing distance (m) from the robot of a simulated throw of ``joint_trajectory``."""
         return self.throw(joint_trajectory).landing_distance_m
+
+    def landing_within_limits(self, joint_trajectory: ArrayLike) -> float:
+        """Landing distance (m) of ``joint_trajectory`` as the robot plays it: clamped to the
+        arm's joint limits first (:func:`~demoshape.sim.kinematics.within_limits`)."""
+        return self.landing_distance(within_limits(joint_trajectory))
 
     def close(self) -> None:
         """Release the pybullet client."""
