@@ -60,6 +60,13 @@ def _reattached(api: ApiClient, simulated: SimulatedRobot, pid: int) -> None:
     session_when(lambda: api.session(pid), arrived_at_instruction, simulated)
 
 
+def _recorded(api: ApiClient, simulated: SimulatedRobot, pid: int) -> None:
+    """Record a taught throw for ``pid``'s session and stop: kept for its next throw."""
+    api.recording(pid, True)
+    teach(simulated)
+    assert api.recording(pid, False)["recording"] == "recorded"
+
+
 def _traces(demonstrations: list[Any]) -> list[tuple[bool, str | None]]:
     return [(d["has_trajectory"], d["recording_lost"]) for d in demonstrations]
 
@@ -72,9 +79,7 @@ def test_a_detached_or_lost_robot_leaves_its_trace_on_the_throw_and_a_restart_re
         api = ApiClient(http)
         pid, _ = at_instruction(api, simulated)
         assert _throw(api, pid, "no-recording")["recording_lost"] is None
-        api.recording(pid, True)
-        teach(simulated)
-        api.recording(pid, False)
+        _recorded(api, simulated, pid)
         api.detach_robot()  # between the stop and the throw: the desk keeps the recording
         assert _traces([_throw(api, pid, "recorded")]) == [(True, None)]
 
@@ -110,9 +115,7 @@ def test_a_restart_before_the_throw_leaves_its_trace(lab: tuple[Server, Simulate
     with httpx.Client(base_url=server.url, headers=AUTH, timeout=30) as http:
         api = ApiClient(http)
         pid, _ = at_instruction(api, simulated)
-        api.recording(pid, True)
-        teach(simulated)
-        assert api.recording(pid, False)["recording"] == "recorded"
+        _recorded(api, simulated, pid)
 
     server.stop()
     server.start()  # attaches the simulated robot again, from its settings
@@ -138,9 +141,7 @@ def test_a_trajectory_another_session_records_over_before_its_throw_leaves_its_t
 ) -> None:
     api = station
     first, _ = at_instruction(api, simulated)
-    api.recording(first, True)
-    teach(simulated)
-    assert api.recording(first, False)["recording"] == "recorded"
+    _recorded(api, simulated, first)
 
     second = enrol_in_a_new_study(api)  # another dashboard: the robot serves it from now on
     session_when(lambda: api.session(second), arrived_at_instruction, simulated)
