@@ -1595,7 +1595,7 @@ export interface components {
             problem?: string | null;
             /**
              * Recording
-             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``lost`` with the robot's connection or to another session taking the robot over or recording over it (the throw after it is stored without a trajectory, saying why in its ``recording_lost``; after a lost connection the stiffness is restored when the server reconnects; shown until the next recording starts or the session's version moves on); ``none``. A server restarted forgets what it held: the throw then says ``restarted``.
+             * @description The kinesthetic recording: ``recording`` under way (the arm is compliant); ``recorded``, kept for this session's next throw, which stores it; ``lost`` with the robot's connection or to another session taking the robot over or recording over it (the throw after it is stored without a trajectory, saying why in its ``recording_lost``; after a lost connection the stiffness is restored when the server reconnects; shown until the next recording starts, one recorded over only until the session's next write); ``none``. A server restarted forgets what it held: the throw then says ``restarted``.
              * @default none
              * @enum {string}
              */

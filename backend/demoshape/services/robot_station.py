@@ -25,13 +25,14 @@ A recording that broke keeps a trace of why, which :meth:`RobotStation.held` ans
 of a trajectory for its session's throw to store: the connection's loss (seen by the owner, or
 by ``held`` finding the robot unavailable), another session taking the robot over, or the
 station stopped, which is what detaching or replacing the robot does; a trajectory recorded
-and not yet thrown that another session's recording replaces is taken over too. The session
-shows such a recording as ``lost`` until its next recording starts or the session moves on;
-one its own session ended (stop, pause, withdraw) leaves no trace, since nothing was lost.
-:meth:`~RobotStation.stop` hands what it kept (a trajectory not yet thrown, the traces) to the
-desk, which answers for it once the station is gone (:mod:`demoshape.services.robot_desk`).
-The price of keeping traces in memory until a throw stores them is that a server restarted
-between the break and the throw forgets them: that throw says only that the server restarted
+that another session's recording replaces is taken over too, at its session's version (one
+already thrown has moved on, so nothing shows). The session shows such a recording as ``lost``
+until its next recording starts (one replaced, only at its version); one its own session ended
+(stop, pause, withdraw) leaves no trace, since nothing was lost. :meth:`~RobotStation.stop`
+hands what it kept (a trajectory not yet thrown, the traces) to the desk, which answers for it
+once the station is gone (:mod:`demoshape.services.robot_desk`). The price of keeping traces
+in memory until a throw stores them is that a server restarted between the break and the throw
+forgets them: that throw says only that the server restarted
 (:mod:`demoshape.services.robot_recording`).
 """
 
@@ -92,6 +93,7 @@ class RobotStation:
         self._orders: list[Order] = []
         self._recording: tuple[int, int] | None = None  # participant, version
         self._broken: dict[int, Held] = {}  # each participant's broken recording, if any
+        self._superseded: dict[int, Held] = {}  # a trajectory another session recorded over
         self._held: Held | None = None
         self._threads = [
             threading.Thread(target=self._drive, name="robot-owner", daemon=True),
@@ -118,7 +120,7 @@ class RobotStation:
         self.robot.disconnect()  # the owner may have reconnected before it saw the stop
         with self._changed:
             held = () if self._held is None else (self._held,)
-            return held + tuple(self._broken.values())
+            return held + tuple(self._broken.values()) + tuple(self._superseded.values())
 
     def follow(self, participant_id: int, goal: Goal | None, active: bool = True) -> None:
         """Serve ``participant_id`` from now on and move to ``goal`` (None: stay). A session
@@ -157,9 +159,9 @@ class RobotStation:
         under_way = self._recording
         if under_way is not None and under_way[0] == participant_id:
             return "lost" if self.robot.state in _LOST else "recording"
-        broken = self._broken.get(participant_id)
-        if broken is not None and broken.version == version:
-            return "lost"
+        superseded = self._superseded.get(participant_id)
+        if participant_id in self._broken or (superseded and superseded.version == version):
+            return "lost"  # a superseded trajectory may have been thrown: only at its version
         if self._trajectory(participant_id, version) is not None:
             return "recorded"
         return "none"
@@ -216,8 +218,8 @@ class RobotStation:
         with self._changed:
             if self.robot.state in _LOST:  # the owner notes it too, once it sees the loss
                 self._note(RecordingLost.CONNECTION)
-            broken = self._broken.get(participant_id)
-        return broken if broken is not None and broken.version == version else None
+            kept = self._broken.get(participant_id) or self._superseded.get(participant_id)
+        return kept if kept is not None and kept.version == version else None
 
     def _trajectory(self, participant_id: int, version: int) -> Trajectory | None:
         held = self._held
@@ -307,11 +309,12 @@ class RobotStation:
         with self._changed:
             superseded = self._held
             if superseded is not None and superseded.participant_id != order.participant_id:
-                self._broken[superseded.participant_id] = replace(
+                self._superseded[superseded.participant_id] = replace(
                     superseded, trajectory=None, lost=RecordingLost.TAKEN_OVER
                 )
             self._recording, self._held = (order.participant_id, order.version), None
             self._broken.pop(order.participant_id, None)
+            self._superseded.pop(order.participant_id, None)
 
     def _stop_recording(self, order: Order) -> None:
         under_way = self._recording
