@@ -160,7 +160,8 @@ class RobotStation:
         if under_way is not None and under_way[0] == participant_id:
             return "lost" if self.robot.state in _LOST else "recording"
         superseded = self._superseded.get(participant_id)
-        if participant_id in self._broken or (superseded and superseded.version == version):
+        replaced = superseded is not None and superseded.version == version
+        if participant_id in self._broken or replaced:
             return "lost"  # a superseded trajectory may have been thrown: only at its version
         if self._trajectory(participant_id, version) is not None:
             return "recorded"
