@@ -8,7 +8,7 @@ FRONTEND_BUILD := frontend/dist/index.html
 FRONTEND_SOURCES := $(shell find frontend/src -type f 2>/dev/null) frontend/index.html \
 	frontend/questionnaire.html frontend/vite.config.ts frontend/tsconfig.json frontend/package.json
 
-.PHONY: run test lint types pytest setup frontend api-types api-types-check browser postgres clean
+.PHONY: run test lint types pytest setup frontend api-types api-types-check browser postgres sqlite-shell clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -60,6 +60,10 @@ postgres:
 	@ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || \
 		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql)
 
+# The test of SQLite beside the server also opens the file with Debian's sqlite3 shell.
+sqlite-shell:
+	@command -v sqlite3 >/dev/null || (apt-get update -qq && apt-get install -y -qq sqlite3)
+
 run: setup frontend
 	@echo "demoshape: demo without a robot, in a second terminal:"
 	@echo "  DEMOSHAPE_API_TOKEN=\$$($(BIN)/demoshape token create demo) $(BIN)/demoshape simulate-study --server http://127.0.0.1:8000 --participants 17 --seed 0"
@@ -78,7 +82,7 @@ types: setup
 
 # The tests that measure latency (marker solo) run after the others, so that the other test
 # worker's load is not in their figures.
-pytest: setup frontend browser postgres
+pytest: setup frontend browser postgres sqlite-shell
 	$(BIN)/pytest -n 2 -m "not solo"
 	$(BIN)/pytest -m solo
 

@@ -9,8 +9,12 @@ process (SIGKILL included) but not a power cut; ``FULL`` also fsyncs every commi
 on a laptop SSD).
 
 The database file, its ``-wal`` and ``-shm`` files and the data folder are the owner's only
-(0600, 0700) whatever the umask: the file is created (or tightened) before each new pooled
-connection opens it, and SQLite gives the ``-wal`` and ``-shm`` files the database file's mode.
+(0600, 0700) whatever the umask: the file is created 0600 when it is missing, before the first
+connection opens it, and tightened by ``chmod`` otherwise; SQLite gives the ``-wal`` and ``-shm``
+files the database file's mode. Nothing here ever opens (and so closes) a descriptor of a
+database file that exists: closing any descriptor of a file drops every POSIX lock the process
+holds on it, after which another process closing its own connection believes it is the
+database's last user and deletes the ``-wal`` and ``-shm`` this process still writes into.
 
 PostgreSQL (``postgresql+psycopg://user:password@host/dbname``) uses the same models and
 migrations; only the engine options differ: a pool checked before use, sized for the server's
@@ -23,7 +27,7 @@ from __future__ import annotations
 import os
 import threading
 from collections.abc import Iterator
-from contextlib import AbstractContextManager, contextmanager, nullcontext
+from contextlib import AbstractContextManager, contextmanager, nullcontext, suppress
 from pathlib import Path
 from typing import Any
 
@@ -59,9 +63,16 @@ def private_dir(path: Path) -> None:
     _tighten(path, 0o700)
 
 
+_CREATING = threading.Lock()
+
+
 def private_file(path: Path) -> None:
-    """Create ``path`` empty if missing; it becomes 0600 whatever the umask."""
-    os.close(os.open(path, os.O_WRONLY | os.O_CREAT, 0o600))
+    """Create ``path`` empty (0600) if missing, else make it 0600 by ``chmod``, whatever the
+    umask; a file that exists is never opened (module docstring: POSIX locks)."""
+    # The lock is held until the new file's descriptor is closed: a connection of this process
+    # that found the file only just created opens it after that close, not before.
+    with _CREATING, suppress(FileExistsError):
+        os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
     _tighten(path, 0o600)
 
 
