@@ -42,12 +42,23 @@ class Settings(BaseSettings):
     robot_url: str = ""
     robot_user: str = ""
     robot_password: SecretStr = SecretStr("")
+    # The server's own backups into DATA_DIR/backups (demoshape.store.backup_schedule): every
+    # this many seconds (0: off; unset: 3600 on SQLite, off on PostgreSQL), keeping the newest.
+    backup_interval_s: Annotated[int | None, Field(ge=0)] = None
+    backup_keep: Annotated[int, Field(ge=1)] = 24
 
-    @field_validator("frontend_dir", mode="before")
+    @field_validator("frontend_dir", "backup_interval_s", mode="before")
     @classmethod
     def _empty_is_unset(cls, value: object) -> object:
         # DEMOSHAPE_FRONTEND_DIR= (empty) means the default, not the current directory.
         return None if value == "" else value
+
+    @property
+    def backup_every_s(self) -> int:
+        """Seconds between scheduled backups (0: none): 3600 on SQLite unless set, else off."""
+        if self.backup_interval_s is not None:
+            return self.backup_interval_s
+        return 3600 if self.database_url.startswith("sqlite") else 0
 
     @property
     def cache_dir(self) -> Path:

@@ -32,7 +32,9 @@ def test_a_healthy_server_says_ok(client: TestClient, study_id: int, database_ba
     assert body["status"] == "ok"
     assert body["database"] == database_backend
     assert body["failed"] == []
-    assert set(body["checks"]) == {"database", "migrations", "planners"}
+    checkpoints = {"checkpoint"} if database_backend == "sqlite" else set()
+    checks = {"database", "migrations", "planners", "disk", "backups", *checkpoints}
+    assert set(body["checks"]) == checks
     assert all(check["ok"] for check in body["checks"].values())
 
 

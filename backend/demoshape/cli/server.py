@@ -72,6 +72,7 @@ def serve(
                 raise UsageError(f"{option}: {file} is not a file")
         _check_workers(workers)
         _check_robot_url()
+        _check_schema()
     run_server(host, port, ssl_certfile, ssl_keyfile, workers)
 
 
@@ -87,6 +88,14 @@ def _check_robot_url() -> None:
             checked_url(url)
         except InvalidInputError as exc:
             raise UsageError(f"DEMOSHAPE_ROBOT_URL: {exc.message}") from None
+
+
+def _check_schema() -> None:
+    """Refuse, writing nothing, a database that a newer release has migrated."""
+    from demoshape.services.backups import refuse_newer_schema
+    from demoshape.settings import Settings
+
+    refuse_newer_schema(Settings())  # a SchemaTooNewError is a ValueError: one line, exit 2
 
 
 def _check_workers(workers: int) -> None:
@@ -154,6 +163,11 @@ def restore(
         as_json,
         lambda r: (
             f"restored {_studies(r['studies'])} ({r['database']}) from {r['file']}"
-            + (f", replacing {r['replaced_studies']}" if r["replaced_studies"] else "")
+            + (f", replacing {r['replaced_studies']}" if r.get("replaced_studies") else "")
+            + (
+                f"; the unreadable database is kept at {r['moved_aside']}"
+                if "moved_aside" in r
+                else ""
+            )
         ),
     )

@@ -14,6 +14,7 @@ from datetime import datetime
 from pathlib import Path
 
 from demoshape.planning.base import Planner
+from demoshape.services.backups import migrate
 from demoshape.services.login_limits import DatabaseLoginLimiter, Limiter, LoginLimiter
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
@@ -21,7 +22,6 @@ from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.settings import Settings
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, private_dir, sqlite_file
-from demoshape.store.migrate import upgrade
 from demoshape.store.models import Participant, ProtocolVersion
 from demoshape.store.passwords import Cost, PasswordHashing
 from demoshape.store.types import utc_now
@@ -115,10 +115,10 @@ def context_for(settings: Settings) -> ServiceContext:
 
 @contextmanager
 def open_context(settings: Settings | None = None) -> Iterator[ServiceContext]:
-    """A context on ``DATABASE_URL`` and the data folder, migrating the database first; for
-    commands run next to the server."""
+    """A context on ``DATABASE_URL`` and the data folder, migrating the database first (after
+    a backup, as the server does); for commands run next to the server."""
     settings = settings or Settings()
-    upgrade(settings.database_url)
+    migrate(settings)
     context = context_for(settings)
     try:
         yield context

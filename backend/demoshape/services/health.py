@@ -1,11 +1,15 @@
-"""Health, polled by Docker every few seconds: the database, its migrations, planner files.
+"""Health, polled by Docker every few seconds: the database, its migrations, planner files,
+and what keeps the data (disk, WAL checkpoints, backups: :mod:`.storage_health`).
 
-``ok`` when every check passes. ``unavailable`` when the database does not answer or its
-schema is not at the newest migration: no request can be trusted. ``degraded`` when a study's
-planner file is missing: that study's active blocks answer 503 until it is back.
+``ok`` when every check passes. ``unavailable`` when the database does not answer, cannot be
+written, is malformed or its schema is not at the newest migration: no request can be trusted.
+``degraded`` when a study's planner file is missing: that study's active blocks answer 503 until
+it is back. ``warning`` when everything is still stored but needs a look (low disk, failing
+checkpoints or backups); it answers 200, so a container is not restarted for it.
 
-A poll costs two small queries and a ``stat`` per study: nothing is solved, hashed or loaded,
-and the file each protocol needs is worked out once per protocol checksum.
+A poll costs two small queries, a ``stat`` per study and a few more (disk, WAL, backups):
+nothing is solved, hashed or loaded, and the file each protocol needs is worked out once per
+protocol checksum.
 """
 
 from __future__ import annotations
@@ -18,42 +22,54 @@ from sqlalchemy import text
 from sqlalchemy.exc import DBAPIError, SQLAlchemyError
 from sqlalchemy.orm import Session
 
-from demoshape.services import planners
+from demoshape.services import planners, storage_health
 from demoshape.services.context import ServiceContext
+from demoshape.services.storage_health import Check, StorageWatch
 from demoshape.store import repositories as repo
+from demoshape.store.backup_files import BackupFile
 from demoshape.store.migrate import head_revisions
 from demoshape.store.models import ProtocolVersion
 
-Status = Literal["ok", "degraded", "unavailable"]
-
-
-@dataclass(frozen=True)
-class Check:
-    """One check: whether it passed, and what was found."""
-
-    ok: bool
-    detail: str
+Status = Literal["ok", "warning", "degraded", "unavailable"]
+SERVING: frozenset[Status] = frozenset({"ok", "warning"})
+"""The statuses under which the server stores everything it is sent (HTTP 200)."""
 
 
 @dataclass(frozen=True)
 class Health:
-    """The server's health; ``failed`` names the checks that did not pass."""
+    """The server's health; ``failed`` names the checks that did not pass, ``backups`` lists
+    the server's own backups."""
 
     status: Status
     database: str
     checks: dict[str, Check]
     failed: list[str]
+    backups: list[BackupFile]
+
+
+def status_of(checks: dict[str, Check]) -> Status:
+    """The worst failed check's status: critical ones make the server unavailable."""
+    severities = {check.severity for check in checks.values() if not check.ok}
+    if "critical" in severities:
+        return "unavailable"
+    if "degraded" in severities:
+        return "degraded"
+    return "warning" if severities else "ok"
 
 
 class HealthChecks:
-    """The checks over a context, with each protocol's planner file remembered."""
+    """The checks over a context and what keeps its data, with each protocol's planner file
+    remembered."""
 
-    def __init__(self, context: ServiceContext) -> None:
+    def __init__(self, context: ServiceContext, storage: StorageWatch) -> None:
         self.context = context
+        self.storage = storage
         self._files: dict[str, Path | None] = {}
+        self._corruption_logged = False
 
     def run(self) -> Health:
-        """Check the database, then (when it is at head) the studies' planner files."""
+        """Check the database, then (when it is at head) the studies' planner files, then the
+        disk, the checkpoints and the backups."""
         dialect = self.context.dialect
         checks: dict[str, Check] = {}
         try:
@@ -65,12 +81,32 @@ class HealthChecks:
                     checks["planners"] = self._planners(session)
         except SQLAlchemyError as exc:
             checks["database"] = Check(ok=False, detail=_first_line(exc))
+        found = storage_health.backups_listed(self.storage)
+        checks.update(self._storage(checks["database"], found))
+        self._log_corruption(checks["database"], found)
         failed = [name for name, check in checks.items() if not check.ok]
-        if "database" in failed or "migrations" in failed:
-            status: Status = "unavailable"
-        else:
-            status = "degraded" if failed else "ok"
-        return Health(status=status, database=dialect, checks=checks, failed=failed)
+        return Health(status_of(checks), dialect, checks, failed, found)
+
+    def _storage(self, database: Check, found: list[BackupFile]) -> dict[str, Check]:
+        watch = self.storage
+        checks = {"disk": storage_health.disk_check(watch)}
+        state = None if watch.checkpoint is None else watch.checkpoint()
+        if state is not None and watch.database_file is not None:
+            wal = storage_health.wal_bytes(watch.database_file)
+            checks["checkpoint"] = storage_health.checkpoint_check(state, wal)
+        schedule = None if watch.schedule is None else watch.schedule()
+        malformed = self.context.database.malformed
+        corrupt = storage_health.corruption_check(malformed, state, schedule)
+        if corrupt is not None and database.ok:
+            checks["database"] = corrupt
+        checks["backups"] = storage_health.backups_check(watch, found, self.context.clock())
+        return checks
+
+    def _log_corruption(self, database: Check, found: list[BackupFile]) -> None:
+        malformed = not database.ok and "malformed" in database.detail
+        if malformed and not self._corruption_logged:
+            storage_health.log_corruption(database.detail, found)
+        self._corruption_logged = malformed
 
     def _planners(self, session: Session) -> Check:
         missing = []
@@ -80,7 +116,7 @@ class HealthChecks:
             if path is not None and not path.is_file():
                 missing.append(f"study {study_id}: {path} is missing")
         if missing:
-            return Check(ok=False, detail="; ".join(missing))
+            return Check(ok=False, detail="; ".join(missing), severity="degraded")
         return Check(ok=True, detail="every study's planner is on disk")
 
     def _file(self, session: Session, version_id: int, checksum: str) -> Path | None:

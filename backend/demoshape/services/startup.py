@@ -1,16 +1,16 @@
-"""Start-up: migrate the database, create the admin on first run, make the planners ready, and
-say whether several server processes may serve the settings' database."""
+"""Start-up: migrate the database (after backing it up), create the admin on first run, make
+the planners ready, and say whether several server processes may serve the settings' database."""
 
 from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
 
-from demoshape.services import accounts, studies
+from demoshape.services import accounts, backups, studies
+from demoshape.services.backups import MigrationReport
 from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
 from demoshape.store.database import is_sqlite
-from demoshape.store.migrate import upgrade
 
 
 @dataclass(frozen=True)
@@ -22,16 +22,18 @@ class StartupReport:
     admin_password: str | None
     admin_created: bool
     planner_problems: list[str]
+    migration: MigrationReport
     admin_password_ignored: bool = False
 
 
 def prepare(settings: Settings, context: ServiceContext) -> StartupReport:
-    """Apply the migrations, ensure the admin exists and every study's planner is on disk.
+    """Apply the migrations (a backup first), ensure the admin exists and every study's
+    planner is on disk.
 
     An ``DEMOSHAPE_ADMIN_PASSWORD`` set on a later run is checked against the admin's stored
     hash (one hash at start-up): it is used only on the first run, so a change is reported.
     """
-    upgrade(settings.database_url)
+    migration = backups.migrate(settings, context.clock)
     name, password = settings.admin_username, settings.admin_password
     admin = accounts.ensure_admin(context, name, password)
     ignored = (
@@ -40,7 +42,9 @@ def prepare(settings: Settings, context: ServiceContext) -> StartupReport:
         and not accounts.password_is(context, name, password)
     )
     problems = studies.ensure_planners(context)
-    return StartupReport(name, admin.generated_password, admin.created, problems, ignored)
+    return StartupReport(
+        name, admin.generated_password, admin.created, problems, migration, ignored
+    )
 
 
 def workers_refusal(settings: Settings, workers: int, platform: str = sys.platform) -> str | None:

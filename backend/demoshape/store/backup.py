@@ -21,6 +21,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import closing, contextmanager
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -55,6 +56,7 @@ class BackupResult:
     database: str
     studies: int
     replaced_studies: int | None = None
+    moved_aside: Path | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The result as JSON-ready values."""
@@ -65,6 +67,8 @@ class BackupResult:
         }
         if self.replaced_studies is not None:
             result["replaced_studies"] = self.replaced_studies
+        if self.moved_aside is not None:
+            result["moved_aside"] = str(self.moved_aside)
         return result
 
 
@@ -112,12 +116,7 @@ def restore(url: str, source: Path, *, force: bool) -> BackupResult:
         if database.exists() and database.samefile(source):
             raise BackupError("the backup file is the database itself")
         _check_sqlite_backup(source, str(source))
-    replaced = study_count(url)
-    if replaced and not force:
-        raise BackupError(
-            f"the database already holds {replaced} "
-            f"{'study' if replaced == 1 else 'studies'}; pass --force to replace it"
-        )
+    replaced, aside = _studies_to_replace(url, database, force=force)
     if database is None:
         _pg_tool(
             "pg_restore",
@@ -133,7 +132,41 @@ def restore(url: str, source: Path, *, force: bool) -> BackupResult:
     else:
         _sqlite_restore(source, database)
     upgrade(url)
-    return BackupResult(source, dialect, study_count(url), replaced)
+    return BackupResult(source, dialect, study_count(url), replaced, aside)
+
+
+def _studies_to_replace(
+    url: str, database: Path | None, *, force: bool
+) -> tuple[int | None, Path | None]:
+    """How many studies a restore replaces (refused without ``force`` when there are any),
+    and where an unreadable database was moved.
+
+    With ``force``, a SQLite file that cannot be read (malformed) is moved aside with its
+    ``-wal`` and ``-shm`` as ``<name>.damaged-<time>`` (kept, not deleted): the restore then
+    writes a new file.
+    """
+    try:
+        replaced = study_count(url)
+    except BackupError as exc:
+        if database is None or not force:
+            raise BackupError(f"{exc}; pass --force to replace it") from None
+        return None, _move_aside(database)
+    if replaced and not force:
+        raise BackupError(
+            f"the database already holds {replaced} "
+            f"{'study' if replaced == 1 else 'studies'}; pass --force to replace it"
+        )
+    return replaced, None
+
+
+def _move_aside(database: Path) -> Path:
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    aside = database.with_name(f"{database.name}.damaged-{stamp}")
+    for suffix in ("", "-wal", "-shm"):
+        path = database.with_name(database.name + suffix)
+        if path.exists():
+            path.rename(aside.with_name(aside.name + suffix))
+    return aside
 
 
 def study_count(url: str) -> int:

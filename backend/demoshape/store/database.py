@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from sqlalchemy import Engine, create_engine, event
-from sqlalchemy.engine import make_url
+from sqlalchemy.engine import ExceptionContext, make_url
 from sqlalchemy.orm import Session, sessionmaker
 
 BUSY_TIMEOUT_MS = 10_000
@@ -85,6 +85,15 @@ def private_database(database: Path) -> None:
         beside = database.with_name(database.name + suffix)
         if beside.exists():
             _tighten(beside, 0o600)
+
+
+_MALFORMED = ("SQLITE_CORRUPT", "SQLITE_NOTADB")
+
+
+def is_malformed(error: BaseException) -> bool:
+    """Whether a driver's error is SQLite reporting the database file malformed (corrupt)."""
+    name = str(getattr(error, "sqlite_errorname", ""))
+    return name.startswith(_MALFORMED) or "malformed" in str(error)
 
 
 def _sqlite_engine(url: str, begin: str, synchronous: str) -> Engine:
@@ -162,6 +171,16 @@ class Database:
         )
         self._reads = sessionmaker(self.read_engine, expire_on_commit=False)
         self._writes = sessionmaker(self.write_engine, expire_on_commit=False)
+        self.malformed: str | None = None
+        """What SQLite said the first time a statement found the file malformed (``None``:
+        never); kept until the process ends, as only a restore mends the file."""
+        for engine in (self.read_engine, self.write_engine):
+            event.listen(engine, "handle_error", self._note_corruption)
+
+    def _note_corruption(self, context: ExceptionContext) -> None:
+        error = context.original_exception
+        if self.malformed is None and is_malformed(error):
+            self.malformed = str(error).strip().splitlines()[0]
 
     @contextmanager
     def reading(self) -> Iterator[Session]:

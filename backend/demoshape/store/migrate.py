@@ -2,6 +2,8 @@
 
 The scripts live once, at the top of the repository where alembic.ini points; a wheel carries a
 copy inside this package (setup.py puts it there), an editable install reads the original.
+A database at a migration this version does not know (written by a newer release) is refused
+before anything is written: :func:`upgrade` raises :class:`SchemaTooNewError`.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
 from alembic.script import ScriptDirectory
 
-from demoshape.store.database import make_engine
+from demoshape.store.database import make_engine, sqlite_file
 
 _PACKAGED = Path(__file__).resolve().parent / "migrations"
 # backend/demoshape/store/migrate.py -> the repository root is three levels above ``store``.
@@ -39,9 +41,26 @@ def alembic_config(url: str) -> Config:
     return config
 
 
+class SchemaTooNewError(ValueError):
+    """The database is at a migration this version does not know: a newer release wrote it."""
+
+
 def upgrade(url: str) -> None:
-    """Bring the database at ``url`` to the newest migration."""
+    """Bring the database at ``url`` to the newest migration; raises
+    :class:`SchemaTooNewError`, writing nothing, when a newer release has migrated it."""
+    refuse_newer(current_revisions(url))
     command.upgrade(alembic_config(url), "head")
+
+
+def refuse_newer(current: frozenset[str]) -> None:
+    """Raise :class:`SchemaTooNewError` when ``current`` holds a revision this version lacks."""
+    unknown = sorted(revision for revision in current if not is_known(revision))
+    if unknown:
+        raise SchemaTooNewError(
+            f"the database is at migration {', '.join(unknown)}, which this version of "
+            "demoshape does not know (a newer release migrated it): run that release, or "
+            "restore a backup taken before the upgrade with 'demoshape restore'"
+        )
 
 
 @cache
@@ -60,12 +79,19 @@ def is_known(revision: str) -> bool:
     return revision in {script.revision for script in _scripts().walk_revisions()}
 
 
-def is_at_head(url: str) -> bool:
-    """Whether the database at ``url`` has every migration applied."""
+def current_revisions(url: str) -> frozenset[str]:
+    """The migrations the database at ``url`` is at (none for a new or empty database)."""
+    database = sqlite_file(url)
+    if database is not None and not database.is_file():
+        return frozenset()  # reading would create the file
     engine = make_engine(url, for_writes=False)
     try:
         with engine.connect() as connection:
-            current = frozenset(MigrationContext.configure(connection).get_current_heads())
+            return frozenset(MigrationContext.configure(connection).get_current_heads())
     finally:
         engine.dispose()
-    return current == head_revisions()
+
+
+def is_at_head(url: str) -> bool:
+    """Whether the database at ``url`` has every migration applied."""
+    return current_revisions(url) == head_revisions()

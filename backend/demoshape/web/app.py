@@ -3,19 +3,21 @@
 from __future__ import annotations
 
 import gc
-from collections.abc import AsyncIterator
-from contextlib import asynccontextmanager
+from collections.abc import AsyncIterator, Callable
+from contextlib import AbstractAsyncContextManager, asynccontextmanager
 from dataclasses import dataclass
 
 from fastapi import FastAPI
 from starlette.concurrency import run_in_threadpool
 
-from demoshape.services import robot_attachment
+from demoshape.services import backups, robot_attachment
+from demoshape.services.backups import MigrationReport
 from demoshape.services.context import ServiceContext, context_for
 from demoshape.services.health import HealthChecks
 from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.services.robot_link import LinkAddress, RemoteDesk
 from demoshape.services.startup import StartupReport, prepare
+from demoshape.services.storage_health import storage_watch
 from demoshape.settings import Settings
 from demoshape.viz import VizAddress, VizProcess, start_viz_process
 from demoshape.web import api_docs, favicon, pages, problems, request_log, viz_proxy
@@ -50,8 +52,29 @@ _ROUTERS = (
 )
 
 
+def _announce_migration(report: MigrationReport) -> None:
+    if not report.migrated or not report.before:  # nothing applied, or a new database
+        return
+    steps = f"from {', '.join(sorted(report.before))} to {', '.join(sorted(report.after))}"
+    if report.backup is not None:
+        print(
+            f"demoshape: migrated the database {steps}; the backup taken before is "
+            f"{report.backup.path} (to go back: stop the server, install the earlier release "
+            f"and run 'demoshape restore --force {report.backup.path}')",
+            flush=True,
+        )
+    else:
+        print(
+            f"demoshape: warning: migrated the database {steps} without a backup: "
+            f"{report.no_backup_reason}",
+            flush=True,
+        )
+
+
 def announce(report: StartupReport) -> None:
-    """Print the admin's credentials the one time they are generated, and planner problems."""
+    """Print the migrations applied and the backup taken before them, the admin's credentials
+    the one time they are generated, and planner problems."""
+    _announce_migration(report.migration)
     for problem in report.planner_problems:
         print(f"demoshape: planner unavailable for {problem}", flush=True)
     if report.admin_password is not None:
@@ -104,12 +127,28 @@ def _desk(settings: Settings, worker: WorkerOf | None) -> RobotDesk:
     return RemoteDesk(worker.robot)
 
 
+def _api_app(lifespan: Callable[[FastAPI], AbstractAsyncContextManager[None]]) -> FastAPI:
+    return ApiApp(
+        title="demoshape study server",
+        description="Per-participant sessions with counterbalanced conditions, planner-guided "
+        "demonstrations, questionnaires and exports (Hou et al., §IV-B).",
+        version="1",
+        lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,
+        swagger_ui_oauth2_redirect_url=None,
+    )
+
+
 def create_app(settings: Settings | None = None, worker: WorkerOf | None = None) -> FastAPI:
     """The app on ``settings`` (default: from the environment); start-up migrates the DB,
     unless the app is a ``worker`` of a server whose parent process did."""
     settings = settings or Settings()
     context = context_for(settings)
     context.robot = _desk(settings, worker)
+    # The one process (or a server's parent) runs these threads; a worker runs none.
+    checkpointer = context.wal_checkpointer() if worker is None else None
+    schedule = backups.scheduler(settings) if worker is None else None
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -122,9 +161,9 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
         # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
         gc.collect()
         gc.freeze()
-        checkpointer = context.wal_checkpointer() if worker is None else None
-        if checkpointer is not None:
-            checkpointer.start()
+        for thread in (checkpointer, schedule):
+            if thread is not None:
+                thread.start()
         if worker is None:
             robot_attachment.attach_from_settings(context.robot, settings)
         yield
@@ -132,24 +171,16 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
         await viz_proxy.stop(app)
         if viz is not None:
             viz.stop()
-        if checkpointer is not None:
-            checkpointer.stop()
+        for thread in (schedule, checkpointer):
+            if thread is not None:
+                thread.stop()
         context.dispose()
 
-    app = ApiApp(
-        title="demoshape study server",
-        description="Per-participant sessions with counterbalanced conditions, planner-guided "
-        "demonstrations, questionnaires and exports (Hou et al., §IV-B).",
-        version="1",
-        lifespan=lifespan,
-        docs_url=None,
-        redoc_url=None,
-        swagger_ui_oauth2_redirect_url=None,
-    )
+    app = _api_app(lifespan)
     app.state.settings = settings
     app.state.context = context
     app.state.worker = worker
-    app.state.health = HealthChecks(context)
+    app.state.health = HealthChecks(context, storage_watch(settings, checkpointer, schedule))
     problems.install(app)
     for module in _ROUTERS:
         app.include_router(module.router)

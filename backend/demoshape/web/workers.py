@@ -37,7 +37,7 @@ from types import FrameType
 
 import uvicorn
 
-from demoshape.services import robot_attachment
+from demoshape.services import backups, robot_attachment
 from demoshape.services.context import context_for
 from demoshape.services.robot_desk import LocalDesk
 from demoshape.services.robot_link import DeskHost, LinkAddress
@@ -163,6 +163,9 @@ def serve_workers(
     finally:
         context.dispose()
     sock = listening_socket(host, port)
+    schedule = backups.scheduler(settings)
+    if schedule is not None:
+        schedule.start()
     desk = LocalDesk(robot_attachment.connector(settings))
     robot_attachment.attach_from_settings(desk, settings)
     host_of_desk = DeskHost(desk)  # after the attach: it tells the workers whether there is one
@@ -194,3 +197,5 @@ def serve_workers(
         desk.close()
         if viz is not None:
             viz.stop()
+        if schedule is not None:
+            schedule.stop()
