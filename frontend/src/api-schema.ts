@@ -60,7 +60,8 @@ export interface paths {
         };
         /**
          * Health
-         * @description ``ok`` (200), or ``degraded``/``unavailable`` (503) naming the failed checks.
+         * @description ``ok`` or ``warning`` (200), or ``degraded``/``unavailable`` (503), naming the failed
+         *     checks.
          */
         get: operations["health_api_health_get"];
         put?: never;
@@ -682,6 +683,28 @@ export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
         /**
+         * BackupOut
+         * @description One of the server's own backups (``DATA_DIR/backups``).
+         */
+        BackupOut: {
+            /** Before Revision */
+            before_revision: string | null;
+            /**
+             * Kind
+             * @enum {string}
+             */
+            kind: "scheduled" | "before-migration";
+            /** Path */
+            path: string;
+            /** Size Bytes */
+            size_bytes: number;
+            /**
+             * Taken At
+             * Format: date-time
+             */
+            taken_at: string;
+        };
+        /**
          * BriefingIn
          * @description The step whose briefing the experimenter was shown and acknowledged.
          */
@@ -715,6 +738,12 @@ export interface components {
             detail: string;
             /** Ok */
             ok: boolean;
+            /**
+             * Severity
+             * @description What a failure means: critical (503 unavailable), degraded (503) or warning (200: everything is still stored)
+             * @enum {string}
+             */
+            severity: "critical" | "degraded" | "warning";
         };
         /**
          * CorrectionIn
@@ -1038,9 +1067,11 @@ export interface components {
         };
         /**
          * HealthDetailsOut
-         * @description The server's health with what each check found.
+         * @description The server's health with what each check found and the server's backups.
          */
         HealthDetailsOut: {
+            /** Backups */
+            backups: components["schemas"]["BackupOut"][];
             /** Checks */
             checks: {
                 [key: string]: components["schemas"]["CheckOut"];
@@ -1053,7 +1084,7 @@ export interface components {
              * Status
              * @enum {string}
              */
-            status: "ok" | "degraded" | "unavailable";
+            status: "ok" | "warning" | "degraded" | "unavailable";
         };
         /**
          * HealthOut
@@ -1066,7 +1097,7 @@ export interface components {
              * Status
              * @enum {string}
              */
-            status: "ok" | "degraded" | "unavailable";
+            status: "ok" | "warning" | "degraded" | "unavailable";
         };
         /**
          * InstructionOut

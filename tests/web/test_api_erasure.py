@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import struct
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -218,7 +219,11 @@ def test_an_issued_tokens_erasure_names_the_token(
 
 
 def _holds(path: Path, needles: list[bytes]) -> list[bytes]:
-    data = path.read_bytes() if path.exists() else b""
+    # Read by another process: this one has the file open through SQLite, and closing a
+    # descriptor of its own would drop SQLite's locks on it.
+    if not path.exists():
+        return []
+    data = subprocess.run(["cat", str(path)], capture_output=True, check=True).stdout
     return [needle for needle in needles if needle in data]
 
 

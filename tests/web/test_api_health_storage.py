@@ -124,8 +124,8 @@ def test_a_malformed_database_is_503_and_the_log_says_to_restore(
     submit(api, pid, 1.0, "before-the-damage")
     context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
     database = Path(context.database.url.removeprefix("sqlite:///"))
-    with closing(sqlite3.connect(database)) as folder:
-        folder.execute("PRAGMA wal_checkpoint(TRUNCATE)")  # every page in the file itself
+    with closing(sqlite3.connect(database)) as connection:
+        connection.execute("PRAGMA wal_checkpoint(TRUNCATE)")  # every page in the file itself
     _corrupt_table(database, "protocol_versions")
     context.dispose()  # new connections read the damaged pages from the file
     with caplog.at_level(logging.ERROR, logger="demoshape.health"):
