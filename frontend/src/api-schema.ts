@@ -170,15 +170,19 @@ export interface paths {
          *
          *     A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
          *     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
-         *     changed since that version is refused with 412. Naming a refused entry
-         *     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-         *     transaction (409 when it was dealt with already). The robot never refuses a throw (and
-         *     delays one only while a recording ends, below): the throw stores how the robot got to
-         *     its position (``robot`` when it reported arriving there before the throw, ``manual``
-         *     when the body says so, else ``unconfirmed``), and the robot is then sent to the next
-         *     instruction's position. A throw without a trajectory of its own stores the one the
-         *     robot recorded for it (a recording still under way is ended first, waiting at most 2 s
-         *     for the robot).
+         *     changed since that version is refused with 412. A throw sent from a station's queue
+         *     names the throw queued before it (``Queue-Predecessor``: its ``Idempotency-Key``, or
+         *     ``none``) and carries its own key and ``If-Match``; unless that predecessor was stored
+         *     it is refused with 409 (its problem type says so): once an entry of a queue is refused
+         *     every later one is too, and none is stored after a write it did not see. Naming a
+         *     refused entry (``resolves_refused_entry_id``) re-enters it: it is closed with the throw,
+         *     in the same transaction (409 when it was dealt with already). The robot never refuses a
+         *     throw (and delays one only while a recording ends, below): the throw stores how the
+         *     robot got to its position (``robot`` when it reported arriving there before the throw,
+         *     ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
+         *     the next instruction's position. A throw without a trajectory of its own stores the one
+         *     the robot recorded for it (a recording still under way is ended first, waiting at most
+         *     2 s for the robot).
          */
         post: operations["submit_demonstration_api_participants__participant_id__demonstrations_post"];
         delete?: never;
@@ -1339,7 +1343,7 @@ export interface components {
             title: string;
             /**
              * Type
-             * @description Always about:blank: the status says what happened.
+             * @description about:blank (the status says what happened), or a problem type of its own: tag:demoshape,2026:problem/queue-predecessor-not-stored (409: an earlier entry of the station's queue was refused, so this one is refused too).
              */
             type: string;
         };
@@ -2509,6 +2513,8 @@ export interface operations {
                 "Idempotency-Key"?: string | null;
                 /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
                 "If-Match"?: string | null;
+                /** @description Sent by a station's queue: the Idempotency-Key of the throw queued before this one for the same participant, or none when none was. The throw is stored only when that one was (else 409, type tag:demoshape,2026:problem/queue-predecessor-not-stored); a queued throw also carries its own Idempotency-Key and If-Match (else 422). An empty value names nothing: 422. */
+                "Queue-Predecessor"?: string | null;
             };
             path: {
                 /** @description A participant id. */
@@ -2560,7 +2566,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description Not allowed in the current state */
+            /** @description Not allowed in the session's state, a refused entry dealt with already, or (type tag:demoshape,2026:problem/queue-predecessor-not-stored) a throw from a station's queue whose predecessor (Queue-Predecessor) was not stored: an earlier entry was refused */
             409: {
                 headers: {
                     [name: string]: unknown;

@@ -24,9 +24,11 @@ from demoshape.services.session_state import (
     records_for_write,
 )
 from demoshape.store import repositories as repo
+from demoshape.store.models import Demonstration
 from demoshape.store.rows import demonstration_row
 from demoshape.study.entries import replacement_entry, throw_entry
 from demoshape.study.errors import InvalidInputError, NotFoundError
+from demoshape.study.queue import QueuedAfter, check_queued
 from demoshape.study.records import Throw
 from demoshape.study.session import check_correctable
 from demoshape.study.shapes import DemonstrationRecord
@@ -50,15 +52,19 @@ def record(
     expected_version: int | None = None,
     resolves: int | None = None,
     manual: bool = False,
+    queued: QueuedAfter | None = None,
 ) -> Recorded:
     """Store a throw in the current familiarisation step or block.
 
     With an idempotency ``key`` already used for this participant, nothing is stored and
     the original demonstration is returned (``replayed``) if the content is the same.
-    Given ``expected_version``, a session that has moved on since is refused
-    (:class:`StaleVersionError`), after the replay check: a retry is not a stale write.
-    ``resolves`` names the participant's open refused entry this throw re-enters: it is
-    closed with the throw, or the throw is refused (404, 409) and nothing is stored.
+    A throw sent from a station's queue (``queued``) is refused unless the throw queued
+    before it was stored (:func:`~demoshape.study.queue.check_queued`), after the replay
+    check and before the version's. Given ``expected_version``, a session that has moved on
+    since is refused (:class:`StaleVersionError`), after the replay check: a retry is not a
+    stale write. ``resolves`` names the participant's open refused entry this throw
+    re-enters: it is closed with the throw, or the throw is refused (404, 409) and nothing
+    is stored.
     The throw stores how the robot got there (:func:`robot_follow.moved_by`; ``manual``: the
     experimenter moved it by hand) and, carrying no trajectory of its own, the one the
     station's robot recorded for it, or why a recording for it broke
@@ -67,14 +73,11 @@ def record(
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
         participant = records.participant
-        if key is not None:
-            earlier = next((d for d in records.demonstrations if d.idempotency_key == key), None)
-            if earlier is not None:
-                if earlier.request_sha256 != throw.fingerprint():
-                    raise InvalidInputError(
-                        "Idempotency-Key", "this key was used for a different submission"
-                    )
-                return Recorded(earlier, current(context, records), True)
+        earlier = _replayed(records.demonstrations, key, throw)
+        if earlier is not None:
+            return Recorded(earlier, current(context, records), True)
+        if queued is not None:
+            check_queued(queued, key, expected_version, records.demonstrations)
         check_version(participant, expected_version)
         if resolves is not None:
             refused_entries.check_resolvable(session, participant.id, resolves)
@@ -95,6 +98,16 @@ def record(
         advance(session, participant)
     records.demonstrations.append(demo)
     return Recorded(demo, committed(context, records, participant))
+
+
+def _replayed(stored: list[Demonstration], key: str | None, throw: Throw) -> Demonstration | None:
+    """The demonstration stored earlier under ``key``, when this is a retry of it."""
+    if key is None:
+        return None
+    earlier = next((d for d in stored if d.idempotency_key == key), None)
+    if earlier is not None and earlier.request_sha256 != throw.fingerprint():
+        raise InvalidInputError("Idempotency-Key", "this key was used for a different submission")
+    return earlier
 
 
 def correct(

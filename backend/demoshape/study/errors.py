@@ -51,3 +51,15 @@ class PlannerSolvingError(PlannerUnavailableError):
 class StationUnreachableError(StudyError):
     """The process holding the station's robot did not answer (a worker of a server of
     several processes asks its parent)."""
+
+
+class PredecessorNotStoredError(StateConflictError):
+    """A throw from a station's queue whose predecessor in that queue is not stored: an
+    earlier entry was refused, and this one was typed after a write it never saw."""
+
+    def __init__(self, predecessor: str) -> None:
+        super().__init__(
+            "an earlier entry was refused: the entry queued before this one "
+            f"(Idempotency-Key {predecessor}) is not stored, so this one is not stored either"
+        )
+        self.predecessor = predecessor

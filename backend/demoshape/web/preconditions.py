@@ -4,6 +4,11 @@ Every write to a participant advances the session's version. A station that send
 ``ETag`` of the session it shows as ``If-Match`` gets 412 when another station or tab acted
 on the participant meanwhile, so two experimenters acting on what they saw can never both
 succeed. Without ``If-Match`` (or with ``*``) the write is not conditional.
+
+A throw sent from a station's queue also names the throw queued before it
+(``Queue-Predecessor``: its ``Idempotency-Key``, or ``none``), and is refused (409) unless
+that one was stored (:mod:`demoshape.study.queue`). Without the header a throw is not
+placed in any queue, as a script sends it.
 """
 
 from __future__ import annotations
@@ -12,7 +17,11 @@ from typing import Annotated
 
 from fastapi import Depends, Header, Response
 
+from demoshape.study.queue import QueuedAfter
+from demoshape.web.problems import PREDECESSOR_NOT_STORED
+
 IF_MATCH_PATTERN = r'^(\*|"\d{1,9}")$'
+NO_PREDECESSOR = "none"
 
 IfMatchHeader = Annotated[
     str | None,
@@ -41,6 +50,32 @@ async def expected_version(if_match: IfMatchHeader = None) -> int | None:
 
 
 ExpectedVersion = Annotated[int | None, Depends(expected_version)]
+
+QueuePredecessorHeader = Annotated[
+    str | None,
+    Header(
+        alias="Queue-Predecessor",
+        min_length=1,
+        max_length=200,
+        pattern=r"^[\x21-\x7e]+$",
+        description="Sent by a station's queue: the Idempotency-Key of the throw queued before "
+        "this one for the same participant, or none when none was. The throw is stored only "
+        f"when that one was (else 409, type {PREDECESSOR_NOT_STORED}); a queued throw also "
+        "carries its own Idempotency-Key and If-Match (else 422). An empty value names "
+        "nothing: 422.",
+    ),
+]
+
+
+async def queued_after(queue_predecessor: QueuePredecessorHeader = None) -> QueuedAfter | None:
+    """Where ``Queue-Predecessor`` places the throw in its station's queue; ``None`` when the
+    throw was not sent from a queue (``async`` for the reason :func:`expected_version` is)."""
+    if queue_predecessor is None:
+        return None
+    return QueuedAfter(None if queue_predecessor == NO_PREDECESSOR else queue_predecessor)
+
+
+QueuePlace = Annotated[QueuedAfter | None, Depends(queued_after)]
 
 
 def tag(response: Response, version: int) -> None:

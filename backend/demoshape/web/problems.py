@@ -2,7 +2,9 @@
 
 The handlers below answer what the routes raise. What happens outside a route (a body over
 the cap, an unexpected exception) is answered by the ASGI middlewares with
-:func:`send_problem`, so that every refusal has the same shape.
+:func:`send_problem`, so that every refusal has the same shape. A problem's ``type`` is
+``about:blank`` (the status says what happened) unless a refusal needs telling apart from the
+others of its status: then it has a type URI of its own, below, for a client to act on.
 """
 
 from __future__ import annotations
@@ -23,12 +25,17 @@ from demoshape.study.errors import (
     NotFoundError,
     PlannerSolvingError,
     PlannerUnavailableError,
+    PredecessorNotStoredError,
     StaleVersionError,
     StateConflictError,
     StationUnreachableError,
 )
 
 MEDIA_TYPE = "application/problem+json"
+BLANK = "about:blank"
+PREDECESSOR_NOT_STORED = "tag:demoshape,2026:problem/queue-predecessor-not-stored"
+"""409: a throw from a station's queue whose predecessor in it (``Queue-Predecessor``) was not
+stored: an earlier entry was refused, so this one is refused too."""
 
 _TITLES = {
     400: "Bad request",
@@ -58,7 +65,11 @@ class FieldError(BaseModel):
 class Problem(BaseModel):
     """An RFC 9457 problem; ``errors`` lists the offending fields of a 412 or 422."""
 
-    type: str = Field(description="Always about:blank: the status says what happened.")
+    type: str = Field(
+        description="about:blank (the status says what happened), or a problem type of its "
+        f"own: {PREDECESSOR_NOT_STORED} (409: an earlier entry of the station's queue was "
+        "refused, so this one is refused too)."
+    )
     title: str
     status: int
     detail: str
@@ -66,9 +77,9 @@ class Problem(BaseModel):
     errors: list[FieldError] | None = None
 
 
-def _body(status: int, detail: str, instance: str) -> dict[str, Any]:
+def _body(status: int, detail: str, instance: str, type_: str = BLANK) -> dict[str, Any]:
     return {
-        "type": "about:blank",
+        "type": type_,
         "title": _TITLES.get(status, "Error"),
         "status": status,
         "detail": detail,
@@ -90,9 +101,11 @@ def problem(
     request: Request,
     errors: list[dict[str, Any]] | None = None,
     headers: Mapping[str, str] | None = None,
+    type_: str = BLANK,
 ) -> JSONResponse:
-    """A problem response with ``status``, a title, ``detail`` and optional field errors."""
-    body = _body(status, detail, request.url.path)
+    """A problem response with ``status``, a title, ``detail``, optional field errors and
+    its problem type (``about:blank`` unless given)."""
+    body = _body(status, detail, request.url.path, type_)
     if errors is not None:
         body["errors"] = errors
     return JSONResponse(
@@ -130,6 +143,10 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(StateConflictError)
     async def _conflict(request: Request, exc: StateConflictError) -> JSONResponse:
         return problem(409, str(exc), request)
+
+    @app.exception_handler(PredecessorNotStoredError)
+    async def _predecessor(request: Request, exc: PredecessorNotStoredError) -> JSONResponse:
+        return problem(409, str(exc), request, type_=PREDECESSOR_NOT_STORED)
 
     @app.exception_handler(StaleVersionError)
     async def _stale(request: Request, exc: StaleVersionError) -> JSONResponse:

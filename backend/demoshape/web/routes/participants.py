@@ -34,7 +34,8 @@ from demoshape.web.deps import (
     SettingsDep,
 )
 from demoshape.web.openapi_problems import link
-from demoshape.web.preconditions import ExpectedVersion, etag, tag
+from demoshape.web.preconditions import ExpectedVersion, QueuePlace, etag, tag
+from demoshape.web.problems import PREDECESSOR_NOT_STORED
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
 from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import (
@@ -153,7 +154,12 @@ async def get_session(
                     demonstration_id="$response.body#/demonstration/id",
                 )
             },
-        }
+        },
+        409: {
+            "description": "Not allowed in the session's state, a refused entry dealt with "
+            f"already, or (type {PREDECESSOR_NOT_STORED}) a throw from a station's queue "
+            "whose predecessor (Queue-Predecessor) was not stored: an earlier entry was refused"
+        },
     },
 )
 async def submit_demonstration(
@@ -161,21 +167,26 @@ async def submit_demonstration(
     body: SubmissionIn,
     context: ContextDep,
     expected: ExpectedVersion,
+    queued: QueuePlace,
     idempotency_key: IdempotencyKey = None,
 ) -> Response:
     """Record a throw (committed before the response) and return the next instruction.
 
     A retry with the same ``Idempotency-Key`` stores nothing and answers with the original
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
-    changed since that version is refused with 412. Naming a refused entry
-    (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-    transaction (409 when it was dealt with already). The robot never refuses a throw (and
-    delays one only while a recording ends, below): the throw stores how the robot got to
-    its position (``robot`` when it reported arriving there before the throw, ``manual``
-    when the body says so, else ``unconfirmed``), and the robot is then sent to the next
-    instruction's position. A throw without a trajectory of its own stores the one the
-    robot recorded for it (a recording still under way is ended first, waiting at most 2 s
-    for the robot).
+    changed since that version is refused with 412. A throw sent from a station's queue
+    names the throw queued before it (``Queue-Predecessor``: its ``Idempotency-Key``, or
+    ``none``) and carries its own key and ``If-Match``; unless that predecessor was stored
+    it is refused with 409 (its problem type says so): once an entry of a queue is refused
+    every later one is too, and none is stored after a write it did not see. Naming a
+    refused entry (``resolves_refused_entry_id``) re-enters it: it is closed with the throw,
+    in the same transaction (409 when it was dealt with already). The robot never refuses a
+    throw (and delays one only while a recording ends, below): the throw stores how the
+    robot got to its position (``robot`` when it reported arriving there before the throw,
+    ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
+    the next instruction's position. A throw without a trajectory of its own stores the one
+    the robot recorded for it (a recording still under way is ended first, waiting at most
+    2 s for the robot).
     """
     if context.robot.might_record:
         await run_in_threadpool(robot_recording.finish, context, participant_id)
@@ -188,6 +199,7 @@ async def submit_demonstration(
         expected,
         body.resolves_refused_entry_id,
         body.robot_moved_by == "manual",
+        queued,
     )
     out = _submission(context, recorded)
     headers = {"ETag": etag(out.version)}
