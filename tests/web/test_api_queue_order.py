@@ -1,9 +1,11 @@
 """A station's queue over the API: each queued throw names the one before it, and once one is
 refused every later one is refused too (409, its own problem type), so none is stored after a
-write it did not see."""
+write it did not see; a throw re-entered in another step than it was typed under says so."""
 
 from __future__ import annotations
 
+import csv
+import io
 from typing import Any
 
 import httpx
@@ -14,6 +16,7 @@ from demoshape.client import ApiClient, paths
 from demoshape.web.app import create_app
 from demoshape.web.problems import MEDIA_TYPE, PREDECESSOR_NOT_STORED
 from web.conftest import settings_for
+from web.test_api_refused_entries import refusal
 
 
 def queued(
@@ -131,6 +134,31 @@ def test_a_queued_throw_names_its_predecessor_and_carries_its_key_and_version(
     assert stored(api, pid) == [0.9]
 
 
+def test_a_refused_entry_re_entered_in_another_step_says_so_in_the_answer_and_exports(
+    api: ApiClient, study_id: int
+) -> None:
+    pid, _ = participant(api, study_id)
+    practice = api.session(pid)["current_step"]["index"]
+    typed = {"state": "familiarisation", "step_index": practice, "task": "forward"}
+    in_practice = api.raw.record_refused_entry(pid, refusal("r1", instruction=typed)).json()
+    also_in_practice = api.raw.record_refused_entry(pid, refusal("r2", instruction=typed)).json()
+    same = {"landing_distance_m": 0.9, "resolves_refused_entry_id": also_in_practice["id"]}
+    here = api.submit_demonstration(pid, same)["demonstration"]
+    assert here["re_entered_from_step_index"] is None
+    api.end_familiarisation(pid)
+    block = api.session(pid)["current_step"]["index"]
+    assert block != practice
+    body = {"landing_distance_m": 0.7, "resolves_refused_entry_id": in_practice["id"]}
+    answer = api.submit_demonstration(pid, body)["demonstration"]
+    assert (answer["step_index"], answer["re_entered_from_step_index"]) == (block, practice)
+    listed = {d["id"]: d["re_entered_from_step_index"] for d in api.demonstrations(pid)}
+    assert listed == {here["id"]: None, answer["id"]: practice}
+    (exported,) = api.export(study_id)["participants"]
+    assert [d["re_entered_from_step_index"] for d in exported["demonstrations"]] == [None, practice]
+    rows = list(csv.DictReader(io.StringIO(api.export(study_id, "csv"))))
+    assert [r["re_entered_from_step_index"] for r in rows] == ["", str(practice)]
+
+
 @pytest.fixture(scope="module")
 def document(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     app: FastAPI = create_app(settings_for(tmp_path_factory.mktemp("queue-openapi")))
@@ -145,3 +173,5 @@ def test_the_document_tells_how_a_queue_names_its_predecessor(document: dict[str
     assert PREDECESSOR_NOT_STORED in operation["responses"]["409"]["description"]
     problem_type = document["components"]["schemas"]["Problem"]["properties"]["type"]
     assert PREDECESSOR_NOT_STORED in problem_type["description"]
+    demonstration = document["components"]["schemas"]["DemonstrationOut"]["properties"]
+    assert "re_entered_from_step_index" in demonstration

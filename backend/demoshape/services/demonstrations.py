@@ -64,7 +64,7 @@ def record(
     since is refused (:class:`StaleVersionError`), after the replay check: a retry is not a
     stale write. ``resolves`` names the participant's open refused entry this throw
     re-enters: it is closed with the throw, or the throw is refused (404, 409) and nothing
-    is stored.
+    is stored; re-entered in another step than it was typed under, the throw says which.
     The throw stores how the robot got there (:func:`robot_follow.moved_by`; ``manual``: the
     experimenter moved it by hand) and, carrying no trajectory of its own, the one the
     station's robot recorded for it, or why a recording for it broke
@@ -79,8 +79,9 @@ def record(
         if queued is not None:
             check_queued(queued, key, expected_version, records.demonstrations)
         check_version(participant, expected_version)
+        refusal = None
         if resolves is not None:
-            refused_entries.check_resolvable(session, participant.id, resolves)
+            refusal = refused_entries.check_resolvable(session, participant.id, resolves)
         snapshot = current(context, records)
         version = participant.lock_version
         recorded, lost = with_recording(context, session, participant.id, version, throw)
@@ -88,7 +89,10 @@ def record(
         placed = (entry.robot_base_position_m, entry.robot_base_position_y_m)
         geometry = snapshot.view.protocol.geometry
         how = moved_by(context, participant.id, placed, geometry, manual)
-        entry = replace(entry, robot_moved_by=how, recording_lost=lost)
+        typed_in = None if refusal is None else refused_entries.other_step(refusal, entry.step)
+        entry = replace(
+            entry, robot_moved_by=how, recording_lost=lost, re_entered_from_step_index=typed_in
+        )
         demo = demonstration_row(
             participant.id, entry, context.clock(), key, request_sha256=throw.fingerprint()
         )

@@ -16,7 +16,9 @@ from demoshape.store.models import (
 def demonstration_json(demo: Demonstration) -> dict[str, Any]:
     """A demonstration with the planner's decision it was made under, and its trajectory
     (over two features: the lateral offset, the robot's y and the cell asked for;
-    ``recording_lost``: why a recording under way for it broke, null when nothing was lost)."""
+    ``recording_lost``: why a recording under way for it broke, null when nothing was lost;
+    ``re_entered_from_step_index``: the step the refused entry it re-entered was typed under,
+    when it was stored in another, else null)."""
     return {
         "id": demo.id,
         "phase": demo.phase,
@@ -30,6 +32,7 @@ def demonstration_json(demo: Demonstration) -> dict[str, Any]:
         "robot_base_position_m": demo.robot_base_position_m,
         "robot_moved_by": demo.robot_moved_by,
         "recording_lost": demo.recording_lost,
+        "re_entered_from_step_index": demo.re_entered_from_step_index,
         "lateral_offset_m": demo.lateral_offset_m,
         "robot_base_position_y_m": demo.robot_base_position_y_m,
         "decision": {

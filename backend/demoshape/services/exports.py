@@ -76,11 +76,14 @@ CSV_COLUMNS = (
     "robot_base_position_y_m",
     "target_cell",
     "recording_lost",
+    "re_entered_from_step_index",
 )
-"""The columns; the three before the last are filled for a protocol over two features
-(``target_cell``: the distance and lateral intervals asked for; ``interval`` and
-``target_interval`` are then cells, row-major); ``recording_lost`` says why a throw has no
-trajectory although a recording for it was under way (empty: nothing was lost)."""
+"""The columns; ``lateral_offset_m``, ``robot_base_position_y_m`` and ``target_cell`` are filled
+for a protocol over two features (``target_cell``: the distance and lateral intervals asked
+for; ``interval`` and ``target_interval`` are then cells, row-major); ``recording_lost`` says
+why a throw has no trajectory although a recording for it was under way (empty: nothing was
+lost); ``re_entered_from_step_index`` is the step a refused entry was typed under when the
+throw re-entering it was stored in another step (empty otherwise)."""
 
 
 @dataclass(frozen=True)
@@ -311,6 +314,7 @@ def to_csv(records: StudyRecords) -> str:
                     _number(d.robot_base_position_y_m),
                     "" if d.target_cell is None else " ".join(map(str, d.target_cell)),
                     d.recording_lost or "",
+                    "" if d.re_entered_from_step_index is None else d.re_entered_from_step_index,
                 ]
             )
     return out.getvalue()

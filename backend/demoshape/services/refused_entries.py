@@ -26,6 +26,7 @@ from demoshape.services.lookups import find_participant
 from demoshape.store import refused as store
 from demoshape.store.models import RefusedEntry
 from demoshape.study.errors import InvalidInputError, NotFoundError, StateConflictError
+from demoshape.study.steps import Step
 
 # Answers after which a queued entry stays queued and is sent again, so never a refusal.
 RETRIED_STATUSES = frozenset({401, 429})
@@ -129,9 +130,17 @@ def dismiss(
         return entry
 
 
-def check_resolvable(session: Session, participant_id: int, refusal_id: int) -> None:
-    """Refuse a re-entry naming a refused entry that is not the participant's open one."""
-    _open_entry(session, participant_id, refusal_id)
+def check_resolvable(session: Session, participant_id: int, refusal_id: int) -> RefusedEntry:
+    """The participant's open refused entry ``refusal_id`` a throw re-enters; a re-entry
+    naming any other is refused."""
+    return _open_entry(session, participant_id, refusal_id)
+
+
+def other_step(entry: RefusedEntry, step: Step) -> int | None:
+    """The index of the step ``entry`` was typed under, when it is not ``step`` (the one its
+    re-entry is stored in); ``None`` when it is, or when the station did not say."""
+    typed = entry.instruction.get("step_index")
+    return typed if isinstance(typed, int) and typed != step.index else None
 
 
 def resolve(session: Session, refusal_id: int, demonstration_id: int, closed_at: datetime) -> None:

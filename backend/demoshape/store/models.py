@@ -181,6 +181,9 @@ class Demonstration(Base):
     # Why a throw has no trajectory although a recording for it was under way (migration
     # 0013: connection, detached, taken_over; restarted since 0014); null when nothing was lost.
     recording_lost: Mapped[str | None] = mapped_column(String(20))
+    # The step a refused entry was typed under, when the throw re-entering it was stored in
+    # another step (migration 0015); null otherwise.
+    re_entered_from_step_index: Mapped[int | None] = mapped_column(Integer)
 
 
 class SessionEvent(Base):

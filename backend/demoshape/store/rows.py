@@ -59,4 +59,5 @@ def demonstration_row(
         robot_base_position_y_m=entry.robot_base_position_y_m,
         target_cell=None if decision.target_cell is None else list(decision.target_cell),
         recording_lost=None if entry.recording_lost is None else entry.recording_lost.value,
+        re_entered_from_step_index=entry.re_entered_from_step_index,
     )

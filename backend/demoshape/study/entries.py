@@ -71,7 +71,9 @@ def _pair(cell: Sequence[Any]) -> tuple[int, int]:
 class Entry:
     """A demonstration to store: its step, attempt, throw, classification and decision
     (``robot_base_position_y_m``: where the robot stood sideways, over two features;
-    ``recording_lost``: why a recording under way for it broke, if one did)."""
+    ``recording_lost``: why a recording under way for it broke, if one did;
+    ``re_entered_from_step_index``: the step a refused entry it re-enters was typed under,
+    when that is another step)."""
 
     step: Step
     attempt: int
@@ -83,6 +85,7 @@ class Entry:
     robot_moved_by: MovedBy = MovedBy.UNCONFIRMED
     robot_base_position_y_m: float | None = None
     recording_lost: RecordingLost | None = None
+    re_entered_from_step_index: int | None = None
 
 
 def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
@@ -115,7 +118,8 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
     valid, interval = classify(view.protocol, throw.landing_distance_m, throw.lateral_offset_m)
     status = view.steps[original.step_index]
     placed, placed_y = throw.robot_base_position_m, throw.robot_base_position_y_m
-    lost = original.recording_lost  # a re-entry of the same throw keeps its trace
+    # A re-entry of the same throw keeps its traces.
+    lost, typed_in = original.recording_lost, original.re_entered_from_step_index
     return Entry(
         step=status.step,
         attempt=sum(1 for d in view.demonstrations if d.step_index == original.step_index) + 1,
@@ -127,4 +131,5 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
         robot_moved_by=MovedBy(original.robot_moved_by),
         robot_base_position_y_m=original.robot_base_position_y_m if placed_y is None else placed_y,
         recording_lost=None if lost is None else RecordingLost(lost),
+        re_entered_from_step_index=typed_in,
     )

@@ -44,6 +44,7 @@ class DemonstrationRecord(Protocol):
     robot_base_position_m: float
     robot_moved_by: str
     recording_lost: str | None
+    re_entered_from_step_index: int | None
     counts_before: list[Any] | None
     target_interval: int | None
     lateral_offset_m: float | None

@@ -95,6 +95,7 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         robot_base_position_m=demo.robot_base_position_m,
         robot_moved_by=MovedBy(demo.robot_moved_by).value,
         recording_lost=_lost(demo.recording_lost),
+        re_entered_from_step_index=demo.re_entered_from_step_index,
         lateral_offset_m=demo.lateral_offset_m,
         robot_base_position_y_m=demo.robot_base_position_y_m,
         decision=DecisionOut(

@@ -223,6 +223,11 @@ class DemonstrationOut(BaseModel):
         "over), ``restarted`` (the server was restarted before the throw was stored); null "
         "when nothing was lost.",
     )
+    re_entered_from_step_index: int | None = Field(
+        default=None,
+        description="The step (its index) the refused entry this throw re-entered was typed "
+        "under, when the throw was stored in another step (``step_index``); null otherwise.",
+    )
     lateral_offset_m: float | None = Field(
         default=None, description="Over two features: the landing's offset (+ robot's left)."
     )

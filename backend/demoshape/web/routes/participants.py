@@ -180,13 +180,14 @@ async def submit_demonstration(
     it is refused with 409 (its problem type says so): once an entry of a queue is refused
     every later one is too, and none is stored after a write it did not see. Naming a
     refused entry (``resolves_refused_entry_id``) re-enters it: it is closed with the throw,
-    in the same transaction (409 when it was dealt with already). The robot never refuses a
-    throw (and delays one only while a recording ends, below): the throw stores how the
-    robot got to its position (``robot`` when it reported arriving there before the throw,
-    ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
-    the next instruction's position. A throw without a trajectory of its own stores the one
-    the robot recorded for it (a recording still under way is ended first, waiting at most
-    2 s for the robot).
+    in the same transaction (409 when it was dealt with already); stored in another step
+    than it was typed under, the throw says which (``re_entered_from_step_index``). The
+    robot never refuses a throw (and delays one only while a recording ends, below): the
+    throw stores how the robot got to its position (``robot`` when it reported arriving
+    there before the throw, ``manual`` when the body says so, else ``unconfirmed``), and the
+    robot is then sent to the next instruction's position. A throw without a trajectory of
+    its own stores the one the robot recorded for it (a recording still under way is ended
+    first, waiting at most 2 s for the robot).
     """
     if context.robot.might_record:
         await run_in_threadpool(robot_recording.finish, context, participant_id)
