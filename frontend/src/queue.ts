@@ -2,14 +2,19 @@
 // Idempotency-Key: a retry of an entry the server did store is answered with the original.
 // Each carries the session version it was typed against (If-Match): if another station or
 // tab acted on the participant meanwhile, the server refuses it (412) rather than storing a
-// throw made under an instruction that no longer holds.
+// throw made under an instruction that no longer holds. Each also names the participant's
+// entry queued before it (Queue-Predecessor: its key, or none), and the server stores it only
+// if that one was stored: once an entry is refused, every later one is refused too (409, "an
+// earlier entry was refused"), so none is stored after a write it did not see, and they are
+// all kept, in the order typed, under Not stored.
 //
 // An entry leaves the queue only once the server has stored it or holds its refusal. A refusal
 // (a 4xx other than 401 and 429) is recorded on the server with the value (over two features
 // the lateral offset too), the instruction and the robot position it was typed under, where
 // every station lists it as "Not stored" until the experimenter re-enters or dismisses it;
 // until that record is accepted the entry stays here, marked refused. 401 keeps the entry
-// (and asks for sign-in); 429, 5xx and no answer keep it and retry.
+// (and asks for sign-in); 429, 5xx and no answer keep it and retry. The station refuses an
+// entry itself when it cannot be sent as typed (see ``refuseHere``): it is kept the same way.
 
 import { ApiError, api, ifMatch, raw, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
 
@@ -28,6 +33,9 @@ export interface Pending {
   lateral_offset_m?: number | null;
   /** The session version this entry expects to find (absent in entries of older pages). */
   expectedVersion?: number;
+  /** The key of this participant's entry queued before it, null when none was (absent in
+   * entries of older pages, which are then refused: their place in the queue is unknown). */
+  predecessor?: string | null;
   /** What the station showed when it was typed, and where the robot stood then. */
   typedUnder?: ShownInstruction;
   robotPosition?: number | null;
@@ -49,6 +57,8 @@ export interface Rejected {
 }
 
 const QUEUE_KEY = "demoshape.pending";
+/** Why an entry of an older page, which named no entry before it, is not sent. */
+const UNPLACED = "queued by an older version of this page, which did not name the entry before it: it may follow a refused one";
 const STATION_KEY = "demoshape.station";
 
 export function newKey(): string {
@@ -143,11 +153,30 @@ function reasonOf(failure: ApiError): string {
   return (fields ? `${failure.message}: ${fields}` : failure.message) || `answered ${failure.status}`;
 }
 
+/** Mark ``key`` refused (kept, until the server holds the refusal: the pass's next step). */
+function markRefused(key: string, refusal: Refusal): void {
+  update(key, (e) => ({ ...e, refusal, lastError: null }));
+}
+
+/** The headers that place an entry: its key, the version it expects, the entry before it. */
+function placing(entry: Pending & { predecessor: string | null }): Record<string, string> {
+  return {
+    "Idempotency-Key": entry.key,
+    "Queue-Predecessor": entry.predecessor ?? "none",
+    ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)),
+  };
+}
+
 async function submit(entry: Pending, result: FlushResult): Promise<"next" | "stop"> {
+  const predecessor = entry.predecessor;
+  if (predecessor === undefined) {
+    markRefused(entry.key, { status: 409, reason: UNPLACED });
+    return "next";
+  }
   try {
     const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
       method: "POST",
-      headers: { "Idempotency-Key": entry.key, ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)) },
+      headers: placing({ ...entry, predecessor }),
       body: {
         landing_distance_m: entry.landing_distance_m,
         ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }),
@@ -166,19 +195,8 @@ async function submit(entry: Pending, result: FlushResult): Promise<"next" | "st
       update(entry.key, (e) => ({ ...e, lastError: failure.message }));
       return "stop";
     }
-    // Refused: kept, marked, until the server holds the refusal (the next step of the pass).
-    // A refusal other than 412 left the session's version as it was, so the participant's
-    // later entries expect one version less.
-    const refusal: Refusal = { status: failure.status, reason: reasonOf(failure) };
-    let later = false;
-    rewrite((e) => {
-      if (e.key === entry.key) {
-        later = true;
-        return { ...e, refusal, lastError: null };
-      }
-      const shift = later && failure.status !== 412 && e.participantId === entry.participantId && e.expectedVersion !== undefined;
-      return shift ? { ...e, expectedVersion: (e.expectedVersion ?? 1) - 1 } : e;
-    });
+    // Refused: every later entry of this participant names it, and is refused in turn.
+    markRefused(entry.key, { status: failure.status, reason: reasonOf(failure) });
     result.rejected.push({ entry, error: failure });
     return "next";
   }
@@ -267,20 +285,16 @@ export interface Typed {
   movedByHand?: boolean;
 }
 
-/**
- * Queue a throw (persisted before anything is sent), then try to send the queue.
- * It expects the newest version known, advanced by one for each entry of this participant
- * still waiting ahead of it (every stored throw advances the version by one).
- */
-export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed, lateral?: number | null): Pending {
+function entryOf(participantId: number, distance: number | null, version: number, typed: Typed, lateral: number | null | undefined): Pending {
   knowVersion(participantId, version);
-  const ahead = unsent().filter((p) => p.participantId === participantId).length;
-  const entry: Pending = {
+  const waiting = unsent().filter((p) => p.participantId === participantId);
+  return {
     key: newKey(),
     participantId,
     landing_distance_m: distance,
     ...(lateral === undefined ? {} : { lateral_offset_m: lateral }),
-    expectedVersion: (known.get(participantId) ?? version) + ahead,
+    expectedVersion: (known.get(participantId) ?? version) + waiting.length,
+    predecessor: waiting[waiting.length - 1]?.key ?? null,
     typedUnder: typed.instruction,
     robotPosition: typed.robotPosition,
     ...(typed.robotPositionY === undefined ? {} : { robotPositionY: typed.robotPositionY }),
@@ -289,6 +303,28 @@ export function enqueue(participantId: number, distance: number | null, version:
     createdAt: new Date().toISOString(),
     lastError: null,
   };
+}
+
+/**
+ * Queue a throw (persisted before anything is sent), then try to send the queue.
+ * It expects the newest version known, advanced by one for each entry of this participant
+ * still waiting ahead of it (every stored throw advances the version by one), and names the
+ * last of those (or none): the server stores it only after that one.
+ */
+export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed, lateral?: number | null): Pending {
+  const entry = entryOf(participantId, distance, version, typed, lateral);
+  save([...pending(), entry]);
+  changed();
+  return entry;
+}
+
+/**
+ * Keep a throw this station refuses to send as typed (``reason``), in its place in the queue:
+ * it is listed under Not stored at once, survives a reload, and its refusal is recorded on the
+ * server once the entries ahead of it are sent, so every station lists it.
+ */
+export function refuseHere(participantId: number, distance: number | null, version: number, typed: Typed, reason: string, lateral?: number | null): Pending {
+  const entry = { ...entryOf(participantId, distance, version, typed, lateral), refusal: { status: 409, reason } };
   save([...pending(), entry]);
   changed();
   return entry;

@@ -112,6 +112,16 @@ def page(context: BrowserContext) -> Page:
     return context.new_page()
 
 
+@pytest.fixture
+def stations(browser: Browser) -> Iterator[tuple[BrowserContext, BrowserContext]]:
+    """Stations A and B: two signed-in contexts (each its own localStorage, its own queue)."""
+    a = new_context(browser, signed_in=True)
+    b = new_context(browser, signed_in=True)
+    yield a, b
+    a.close()
+    b.close()
+
+
 @pytest.fixture(scope="session")
 def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Where screenshots go."""

@@ -10,25 +10,12 @@ mode; each station is its own browser context (its own localStorage, its own que
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
 from typing import Any
 
-import pytest
-from playwright.sync_api import Browser, BrowserContext, Page, Route, expect
+from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import new_context
 from web.server import Server
-
-
-@pytest.fixture
-def stations(browser: Browser) -> Iterator[tuple[BrowserContext, BrowserContext]]:
-    """Stations A and B: two signed-in contexts."""
-    a = new_context(browser, signed_in=True)
-    b = new_context(browser, signed_in=True)
-    yield a, b
-    a.close()
-    b.close()
 
 
 def enrolled(api: ApiClient, condition: str) -> int:
@@ -79,11 +66,10 @@ def test_a_refused_entry_is_listed_on_every_station_and_re_entered_where_it_was_
     station_a.set_offline(True)
     throw(a, "0.7")
     expect(a.locator("#pending-notice")).to_contain_text("1 entry not yet sent")
-    # Active: the robot's next position is the server's answer, so no second throw is taken.
+    # Active: the robot's next position is the server's answer, so no second throw is sent
+    # (one typed now is kept under Not stored: tests/e2e/test_queue_order.py).
     wait = a.locator("#entry-wait")
-    expect(wait).to_have_text("waiting for the server: the robot's next position is unknown")
-    a.locator("#distance").fill("0.8")
-    expect(a.locator("#record")).to_be_disabled()
+    expect(wait).to_contain_text("waiting for the server: the robot's next position is unknown")
     expect(a.locator("#invalid-throw")).to_be_disabled()
 
     throw(b, "0.9")

@@ -117,18 +117,33 @@ function familiarisationEnds(page: Page, queued: Pending[]): boolean {
   return run >= f.needed;
 }
 
+/** Why a throw typed in an active block before the server answered the one before it is not
+ * sent: the robot's next position, the server's answer, was not known yet. */
+export const POSITION_UNKNOWN = "typed before the server answered the throw before it, while the robot's next position was unknown";
+
 /**
- * Why the form stops taking throws while this participant's entries wait for the server, or
- * null. In an active block the robot's next position is the server's answer to the previous
- * throw, so one throw may wait; elsewhere the robot stays, and throws may wait up to the end
- * of the current step (counted here from the protocol's valid range).
+ * Whether a throw typed now goes under Not stored instead of being sent: in an active block
+ * the robot's next position is the server's answer to the previous throw, so a throw typed
+ * while that one waits is one the planner did not place (it is kept, never dropped).
+ */
+export function positionUnknown(page: Page): boolean {
+  const session = page.state?.session;
+  if (session === undefined || unsentCount(page) === 0) return false;
+  return session.state === "block" && session.current_step?.condition === "active";
+}
+
+/**
+ * Why the form stops sending throws while this participant's entries wait for the server, or
+ * null. In an active block one throw may wait (:func:`positionUnknown`); elsewhere the robot
+ * stays, and throws may wait up to the end of the current step (counted here from the
+ * protocol's valid range).
  */
 export function waitReason(page: Page): string | null {
   const queued = unsentOf(page);
   const session = page.state?.session;
   if (queued.length === 0 || session === undefined) return null;
-  if (session.state === "block" && session.current_step?.condition === "active") {
-    return "waiting for the server: the robot's next position is unknown";
+  if (positionUnknown(page)) {
+    return "waiting for the server: the robot's next position is unknown. A throw recorded now is kept under Not stored, not sent.";
   }
   const ends = session.state === "block"
     ? (session.current_step?.valid ?? 0) + queued.filter((e) => e.valid === true).length >= page.study.protocol.demonstrations_per_block

@@ -3,13 +3,13 @@
 
 import { api, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
-import { enqueue, flush, onQueueChange, type Typed } from "../queue";
+import { enqueue, flush, onQueueChange, refuseHere, type Typed } from "../queue";
 import { appliedRange, checkDistance, type Check, type Limits } from "../validate";
 import { checkLateral, lateralField, lateralHelp, lateralLimits } from "./lateral";
 import { renderNotStored } from "./not-stored";
 import { renderRobot, robotCard, robotWait, takeMovedByHand, wireRobot } from "./robot";
 import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
-import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
+import { accepting, errorText, POSITION_UNKNOWN, positionUnknown, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
 import {
   renderBelief,
   renderChart,
@@ -188,6 +188,12 @@ function open(page: Page): boolean {
   return accepting(page) && waitReason(page) === null && robotWait(page) === null;
 }
 
+/** Whether a throw recorded now is kept under Not stored (typed while the robot's next
+ * position is unknown) instead of being sent. */
+function refusing(page: Page): boolean {
+  return accepting(page) && positionUnknown(page);
+}
+
 /** What a throw is typed under: the instruction on screen and where the robot stands. */
 function typedUnder(page: Page, state: State, distance: number | null): Typed {
   const next = state.session.next;
@@ -227,7 +233,7 @@ function validate(page: Page): { distance: Check; lateral: Check | null } {
     lateral = checkLateral(lateralInput.value, page.lateral.limits);
     show(lateralInput, sideHelp, lateral, lateralHelp(page.lateral.limits));
   }
-  record.disabled = distance.kind !== "ok" || (lateral !== null && lateral.kind !== "ok") || !open(page);
+  record.disabled = distance.kind !== "ok" || (lateral !== null && lateral.kind !== "ok") || !(open(page) || refusing(page));
   return { distance, lateral };
 }
 
@@ -265,6 +271,17 @@ async function send(page: Page, state: State, distance: number | null, lateral: 
   focusEntry(page);
 }
 
+/** Keep a throw typed while the robot's next position is unknown under Not stored. */
+function keep(page: Page, state: State, distance: number, lateral: number | null): void {
+  const { input, feedback, lateralInput } = page.el;
+  const typed = typedUnder(page, state, distance);
+  refuseHere(page.participantId, distance, state.session.version, typed, POSITION_UNKNOWN, page.lateral === null ? undefined : lateral);
+  input.value = "";
+  if (lateralInput !== null) lateralInput.value = "";
+  validate(page);
+  feedback.textContent = `Not stored: ${metres(distance, 3)} — ${POSITION_UNKNOWN} (kept under "Not stored").`;
+}
+
 function wireEntry(page: Page): void {
   const { form, input, help, invalid } = page.el;
   const side = page.el.lateralInput;
@@ -272,8 +289,10 @@ function wireEntry(page: Page): void {
     event.preventDefault();
     const { distance, lateral } = validate(page);
     if (distance.kind === "empty") help.textContent = "Type the landing distance first";
-    else if (distance.kind === "ok" && lateral?.kind !== "error" && page.state !== null && open(page)) {
-      if (lateral === null || lateral.kind === "ok") void send(page, page.state, distance.value, lateral?.kind === "ok" ? lateral.value : null);
+    else if (distance.kind === "ok" && (lateral === null || lateral.kind === "ok") && page.state !== null) {
+      const side = lateral?.kind === "ok" ? lateral.value : null;
+      if (open(page)) void send(page, page.state, distance.value, side);
+      else if (refusing(page)) keep(page, page.state, distance.value, side);
     }
   });
   input.addEventListener("input", () => validate(page));
