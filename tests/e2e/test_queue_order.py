@@ -4,9 +4,10 @@ Station A types throws offline while station B acts on the same participant; whe
 back, no entry of A's is stored after a write it did not see: the first is refused (412) and
 every later one with it ("an earlier entry was refused"), all listed under Not stored, in the
 order typed, on both stations. In an active block a second throw typed before the server
-answered the first goes under Not stored at once and survives a reload. Every throw is typed
-on the keyboard into the focused field. "Offline" is Playwright's offline mode while typing;
-for a reload the page must load, so only the writes are cut (aborted POSTs).
+answered the first goes under Not stored at once and survives a reload; a refused entry
+re-entered in another step than it was typed under asks first, with Cancel the default. Every
+throw is typed on the keyboard into the focused field. "Offline" is Playwright's offline mode
+while typing; for a reload the page must load, so only the writes are cut (aborted POSTs).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from typing import Any
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient
+from e2e.conftest import acknowledge_step
 from e2e.test_refused_entries import enrolled, open_refusals, open_session, stored
 from web.server import Server
 
@@ -191,3 +193,51 @@ def test_a_second_active_throw_typed_before_the_answer_is_kept_and_survives_a_re
     b.reload()
     expect_not_stored(b, local)
     expect(b.locator("#not-stored")).to_contain_text(refusal["station"])
+
+
+def test_re_entering_in_another_step_asks_first_and_enter_cancels(
+    stations: tuple[BrowserContext, BrowserContext], server: Server, api: ApiClient
+) -> None:
+    pid = enrolled(api, "natural")
+    station_a, station_b = stations
+    a, b = station_a.new_page(), station_b.new_page()
+    open_session(a, server, pid, "familiarisation")
+    open_session(b, server, pid, "familiarisation")
+    station_a.set_offline(True)
+    type_throw(a, "0.95")
+    for value in ("1.0", "1.1", "1.2"):  # B's three valid throws end the familiarisation
+        type_throw(b, value)
+    expect(b.locator("#session-state")).to_have_text("block")
+    station_a.set_offline(False)
+    expect_not_stored(a, [("0.950 m", 412, "another station or tab")])
+    expect(a.locator("#session-state")).to_have_text("block")
+    acknowledge_step(a)
+
+    def ask() -> None:
+        press(a, "#not-stored button:has-text('Re-enter')")
+        expect(a.locator("#reenter-distance")).to_be_focused()
+        a.keyboard.press("Enter")  # "Store this throw": the steps differ, so it asks
+        text = a.locator("#reenter-step-text")
+        expect(text).to_contain_text("typed under step 1, practice · forward")
+        expect(text).to_contain_text("now in step 2, natural · forward")
+        expect(a.locator("#reenter-step-cancel")).to_be_focused()
+
+    ask()
+    a.keyboard.press("Enter")  # Cancel is the default: nothing is stored
+    expect(a.locator("#void-dialog")).to_be_hidden()
+    expect(a.locator("#feedback")).to_contain_text("Not re-entered")
+    assert [d["landing_distance_m"] for d in stored(api, pid)] == [1.0, 1.1, 1.2]
+    assert len(open_refusals(api, pid)) == 1
+
+    ask()
+    a.keyboard.press("Shift+Tab")
+    expect(a.locator("#reenter-step-confirm")).to_be_focused()
+    a.keyboard.press("Enter")
+    expect(a.locator("#not-stored")).to_be_hidden()
+    expect(a.locator("#entries-table")).to_contain_text("re-entered from step 1, practice")
+    demo = stored(api, pid)[-1]
+    assert (demo["landing_distance_m"], demo["phase"]) == (0.95, "block")
+    assert demo["re_entered_from_step_index"] == 0
+    (exported,) = api.export(api.participant(pid)["study_id"])["participants"]
+    assert exported["demonstrations"][-1]["re_entered_from_step_index"] == 0
+    assert open_refusals(api, pid) == []

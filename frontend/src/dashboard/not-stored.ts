@@ -2,14 +2,15 @@
 // server's reason, the value typed (over two features with its lateral offset) and the
 // instruction and robot position it was typed under, until the experimenter re-enters it (from
 // the position it was actually thrown from) or dismisses it with a reason. Entries refused here
-// whose refusal the server does not hold yet are listed too, from this device's queue.
+// whose refusal the server does not hold yet are listed too, from this device's queue. A
+// re-entry into another step than the one it was typed under asks first, Cancel the default.
 
 import { api, type RefusedEntry, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
 import { forget, newKey, refusedHere, type Pending } from "../queue";
 import { checkDistance } from "../validate";
 import { checkLateral } from "./lateral";
-import { accepting, errorText, intervalRange, version, type Page, type State } from "./session-page";
+import { accepting, errorText, intervalRange, stepName, version, type Page, type State } from "./session-page";
 
 function value(distance: number | null): string {
   return distance === null ? "invalid throw" : metres(distance, 3);
@@ -133,7 +134,42 @@ function secondFeature(page: Page, fields: Fields): { lateral_offset_m?: number;
   return { lateral_offset_m: check.value, robot_base_position_y_m: y };
 }
 
-function reEnter(page: Page, entry: RefusedEntry, fields: Fields): void {
+/** The step ``entry`` was typed under and the step it would be stored in now, when the two
+ * differ (null when they do not, or when the station did not say). */
+function otherStep(page: Page, entry: RefusedEntry): { typed: string; now: string } | null {
+  const s = page.state;
+  const typed = entry.instruction.step_index;
+  const now = s?.session.current_step?.index;
+  if (s === null || typed === null || typed === undefined || now === undefined || typed === now) return null;
+  return { typed: stepName(s, typed), now: stepName(s, now) };
+}
+
+/**
+ * Ask, in the re-entry's dialog, whether to store the throw in the step the session is in now
+ * rather than the one it was typed under; Cancel has the focus, so Enter stores nothing.
+ */
+function confirmOtherStep(page: Page, entry: RefusedEntry, steps: { typed: string; now: string }): Promise<boolean> {
+  const dialog = page.el.dialog;
+  return new Promise((resolve) => {
+    let answer = false;
+    const no = h("button", { type: "button", id: "reenter-step-cancel", onclick: () => dialog.close() }, "Cancel");
+    const yes = h("button", { type: "button", class: "warn", id: "reenter-step-confirm", onclick: () => { answer = true; dialog.close(); } }, `Store it in ${steps.now}`);
+    replace(
+      dialog,
+      h(
+        "form",
+        { method: "dialog", novalidate: true },
+        h("h2", { id: "dialog-title" }, `Re-enter ${typedValue(entry)} in another step?`),
+        h("p", { id: "reenter-step-text" }, `It was typed under ${steps.typed}; the session is now in ${steps.now}. Stored now, it counts in ${steps.now}, and the data say it was re-entered from ${steps.typed}.`),
+        h("div", { class: "row" }, yes, no),
+      ),
+    );
+    dialog.addEventListener("close", () => resolve(answer), { once: true });
+    no.focus();
+  });
+}
+
+async function reEnter(page: Page, entry: RefusedEntry, fields: Fields): Promise<void> {
   const check = checkDistance(fields.distance.value, page.limits);
   const position = number(fields.position);
   if (check.kind !== "ok") {
@@ -153,7 +189,12 @@ function reEnter(page: Page, entry: RefusedEntry, fields: Fields): void {
     return;
   }
   const body = { landing_distance_m: check.value, robot_base_position_m: position, ...second, resolves_refused_entry_id: entry.id };
-  api
+  const steps = otherStep(page, entry);
+  if (steps !== null && !(await confirmOtherStep(page, entry, steps))) {
+    page.el.feedback.textContent = `Not re-entered: ${typedValue(entry)} stays under "Not stored".`;
+    return;
+  }
+  await api
     .reEnter(page.participantId, version(page), newKey(), body)
     .then(() => {
       page.el.dialog.close();
@@ -161,7 +202,9 @@ function reEnter(page: Page, entry: RefusedEntry, fields: Fields): void {
       return page.load();
     })
     .catch((e: unknown) => {
-      fields.error.textContent = errorText(e);
+      // After a confirmation the dialog is closed: the page's feedback says it instead.
+      if (page.el.dialog.open) fields.error.textContent = errorText(e);
+      else page.el.feedback.textContent = `Not re-entered: ${errorText(e)}`;
       void page.load();
     });
 }
@@ -210,7 +253,7 @@ function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
   );
   form.addEventListener("submit", (event) => {
     event.preventDefault();
-    reEnter(page, entry, fields);
+    void reEnter(page, entry, fields);
   });
   replace(dialog, form);
   dialog.showModal();

@@ -2,6 +2,7 @@
 // load from the server, and the small questions every section asks of it.
 
 import { ApiError, type Demonstration, type Participant, type RefusedEntry, type Session, type Study } from "../api";
+import type { components } from "../api-schema";
 import { unsent, type Pending } from "../queue";
 import type { Limits } from "../validate";
 
@@ -62,6 +63,21 @@ export interface Page {
   qrFor: string | null;
   /** Fetch the session again and re-render (concurrent calls share one fetch). */
   readonly load: () => Promise<void>;
+}
+
+/** A step of the session as the progress list names it. */
+export type Step = components["schemas"]["StepOut"];
+
+/** A step's name: "practice · forward", "active · backward", "questionnaire". */
+export function stepLabel(step: Step): string {
+  if (step.kind === "block") return `${step.condition ?? ""} · ${step.task ?? ""}`;
+  return step.kind === "familiarisation" ? `practice · ${step.task ?? ""}` : step.kind;
+}
+
+/** The session's step ``index`` by its number and name ("step 2, natural · forward"). */
+export function stepName(s: State, index: number): string {
+  const step = s.session.steps.find((st) => st.index === index);
+  return `step ${index + 1}${step === undefined ? "" : `, ${stepLabel(step)}`}`;
 }
 
 /** An interval named by its range in metres (the API and exports number them from 0). */

@@ -7,7 +7,7 @@ import { api, type Instruction, type Study } from "../api";
 import { h, metres, replace } from "../dom";
 import { histogram } from "../histogram";
 import { cellsChart, sidewaysLine } from "./lateral";
-import { failed, intervalRange, unsentCount, version, type Page, type State } from "./session-page";
+import { failed, intervalRange, stepLabel, stepName, unsentCount, version, type Page, type State } from "./session-page";
 import { confirmAction } from "./confirm-dialog";
 import { openVoid } from "./void-dialog";
 import { vizLink } from "./viz-link";
@@ -84,7 +84,7 @@ export function renderProgress(page: Page, s: State): void {
       { class: "steps", "aria-label": "Steps" },
       s.session.steps.map((st) => {
         const current = step?.index === st.index;
-        const label = st.kind === "block" ? `${st.condition} · ${st.task}` : st.kind === "familiarisation" ? `practice · ${st.task}` : "questionnaire";
+        const label = stepLabel(st);
         const count = st.kind === "block" ? ` ${st.valid}/${page.study.protocol.demonstrations_per_block}` : "";
         return h("li", { class: `step ${st.complete ? "done" : ""} ${current ? "current" : ""}`, "aria-current": current ? "step" : null }, label + count);
       }),
@@ -229,6 +229,12 @@ function recordingLost(lost: keyof typeof RECORDING_LOST | null | undefined): HT
   return h("span", { class: "recording-lost" }, ` · no trajectory: ${RECORDING_LOST[lost]}`);
 }
 
+/** A throw re-entered in another step than it was typed under says which (nothing: it was not). */
+function reEnteredFrom(s: State, stepIndex: number | null | undefined): HTMLElement | null {
+  if (stepIndex === null || stepIndex === undefined) return null;
+  return h("span", { class: "re-entered-from" }, ` · re-entered from ${stepName(s, stepIndex)}`);
+}
+
 export function renderEntries(page: Page, s: State): void {
   const last = [...s.demonstrations].reverse().slice(0, 8);
   if (unchanged(page.el.entries, last.map((d) => `${d.id}${d.voided_at ? "v" : ""}`).join(","))) return;
@@ -252,7 +258,7 @@ export function renderEntries(page: Page, s: State): void {
                 h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
                 h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
                 h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
-                h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid", recordingLost(d.recording_lost)),
+                h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid", recordingLost(d.recording_lost), reEnteredFrom(s, d.re_entered_from_step_index)),
                 h("td", {}, d.voided_at ? "" : h("button", { type: "button", class: "small", onclick: () => openVoid(page, d), "aria-label": `Void / re-enter entry ${d.id}` }, "Void / re-enter")),
               ),
             ),
