@@ -241,3 +241,31 @@ def test_re_entering_in_another_step_asks_first_and_enter_cancels(
     (exported,) = api.export(api.participant(pid)["study_id"])["participants"]
     assert exported["demonstrations"][-1]["re_entered_from_step_index"] == 0
     assert open_refusals(api, pid) == []
+
+
+def test_an_entry_queued_by_an_older_page_names_nothing_and_is_kept_unstored(
+    context: BrowserContext, page: Page, server: Server, api: ApiClient
+) -> None:
+    """An entry of the page before entries named their predecessor: its place is unknown."""
+    pid = enrolled(api, "natural")
+    version = api.session(pid)["version"]
+    older = {
+        "key": "queued-by-an-older-page",
+        "participantId": pid,
+        "landing_distance_m": 0.9,
+        "expectedVersion": version,
+        "typedUnder": {"state": "familiarisation", "step_index": 0, "task": "forward"},
+        "robotPosition": 0.0,
+        "valid": True,
+        "createdAt": "2026-12-20T10:00:00.000Z",
+        "lastError": "no answer from the server",
+    }
+    context.add_init_script(
+        f"if (!localStorage.getItem('demoshape.pending')) "
+        f"localStorage.setItem('demoshape.pending', {json.dumps(json.dumps([older]))});"
+    )
+    open_session(page, server, pid, "familiarisation")
+    expect_not_stored(page, [("0.900 m", 409, "queued by an older version of this page")])
+    assert stored(api, pid) == []
+    (refusal,) = open_refusals(api, pid)
+    assert (refusal["key"], refusal["status"]) == ("queued-by-an-older-page", 409)

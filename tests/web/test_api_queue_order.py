@@ -157,6 +157,9 @@ def test_a_refused_entry_re_entered_in_another_step_says_so_in_the_answer_and_ex
     assert [d["re_entered_from_step_index"] for d in exported["demonstrations"]] == [None, practice]
     rows = list(csv.DictReader(io.StringIO(api.export(study_id, "csv"))))
     assert [r["re_entered_from_step_index"] for r in rows] == ["", str(practice)]
+    # Voided and typed again, the same throw keeps where it was re-entered from.
+    corrected = api.correct_demonstration(pid, answer["id"], "typo", {"landing_distance_m": 0.75})
+    assert corrected["demonstration"]["re_entered_from_step_index"] == practice
 
 
 @pytest.fixture(scope="module")
