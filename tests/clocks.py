@@ -15,7 +15,7 @@ class Clock:
         return self.now
 
     def advance(self, seconds: float) -> None:
-        """Move the clock forward by ``seconds``."""
+        """Move the clock by ``seconds`` (negative: a step back, as a wall clock may take)."""
         self.now += timedelta(seconds=seconds)
 
 

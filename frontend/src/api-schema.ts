@@ -944,7 +944,10 @@ export interface components {
         FamiliarisationOut: {
             /** Consecutive Valid */
             consecutive_valid: number;
-            /** Elapsed S */
+            /**
+             * Elapsed S
+             * @description Seconds since the first practice throw on the server's wall clock; never less than its throws show, so never negative when the clock is stepped back.
+             */
             elapsed_s: number;
             /** Ended */
             ended: string | null;

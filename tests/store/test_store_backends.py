@@ -101,11 +101,11 @@ def test_a_stale_lock_version_is_a_conflict(database_url: str) -> None:
         stale = repo.participant(session, pid)
     assert stale is not None
     with database.writing() as session:
-        fresh = repo.participant(session, pid)
-        assert fresh is not None and repo.bump_lock(session, fresh)
-        assert fresh.lock_version == 1
+        assert repo.locked_lock_version(session, pid) == 0
+        assert repo.advance_lock_version(session, pid, 0)
+        assert repo.locked_lock_version(session, pid) == 1
     with database.writing() as session:
-        assert not repo.bump_lock(session, session.merge(stale, load=False))
+        assert not repo.advance_lock_version(session, pid, stale.lock_version)
     with database.reading() as session:
         assert session.scalar(select(Participant.lock_version)) == 1
     database.dispose()
@@ -128,11 +128,11 @@ def test_overlapping_bumps_never_lose_one(database_url: str, database_backend: s
             started.set()
             record = session.get(Participant, pid)
             assert record is not None
-            outcome.append(repo.bump_lock(session, record))
+            outcome.append(repo.advance_lock_version(session, pid, record.lock_version))
 
     with Session(database.write_engine) as session, session.begin():
         record = session.get(Participant, pid)
-        assert record is not None and repo.bump_lock(session, record)
+        assert record is not None and repo.advance_lock_version(session, pid, record.lock_version)
         thread = threading.Thread(target=second)
         thread.start()
         started.wait(timeout=10)

@@ -16,8 +16,7 @@ from demoshape.services.robot_follow import moved_by
 from demoshape.services.robot_recording import with_recording
 from demoshape.services.session_state import (
     advance,
-    bump,
-    check_version,
+    checked,
     committed,
     current,
     read_records,
@@ -66,7 +65,6 @@ def record(
     """
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
-        participant = records.participant
         if key is not None:
             earlier = next((d for d in records.demonstrations if d.idempotency_key == key), None)
             if earlier is not None:
@@ -75,11 +73,12 @@ def record(
                         "Idempotency-Key", "this key was used for a different submission"
                     )
                 return Recorded(earlier, current(context, records), True)
-        check_version(participant, expected_version)
+        # The robot recorded for the session at its lock version as it was attended.
+        version = records.participant.lock_version
+        snapshot = checked(context, session, records, expected_version)
+        participant = records.participant
         if resolves is not None:
             refused_entries.check_resolvable(session, participant.id, resolves)
-        snapshot = current(context, records)
-        version = participant.lock_version
         recorded, lost = with_recording(context, session, participant.id, version, throw)
         entry = throw_entry(snapshot, recorded)
         placed = (entry.robot_base_position_m, entry.robot_base_position_y_m)
@@ -112,10 +111,9 @@ def correct(
     if not reason.strip():
         raise InvalidInputError("reason", "a correction needs a reason")
     with context.database.writing() as session:
-        participant = find_participant(session, participant_id, lock=True)
-        check_version(participant, expected_version)
-        records = read_records(session, participant)
-        view = current(context, records).view
+        records = read_records(session, find_participant(session, participant_id, lock=True))
+        view = checked(context, session, records, expected_version).view
+        participant = records.participant
         original = check_correctable(view, demonstration_id, records.answered)
         if original is None:
             raise NotFoundError(
@@ -129,6 +127,7 @@ def correct(
         if entry is not None:
             stored = demonstration_row(participant.id, entry, now, replaces_id=original.id)
             repo.insert_new(session, stored)
-        bump(session, participant)
+        advance(session, participant)
         session.flush()
-        return Recorded(stored, current(context, read_records(session, participant)))
+        after = repo.with_lock_version(participant, participant.lock_version + 1)
+        return Recorded(stored, current(context, read_records(session, after)))

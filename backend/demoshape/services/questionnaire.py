@@ -9,8 +9,8 @@ from demoshape.services.lookups import participant_by_token
 from demoshape.services.session_state import (
     advance,
     cached_snapshot,
+    checked,
     committed,
-    current,
     read_records,
 )
 from demoshape.store import repositories as repo
@@ -41,7 +41,8 @@ def submit_questionnaire(
         records = context.records.get(participant.id, participant.lock_version)
         if records is None:
             records = read_records(session, participant)
-        view = current(context, records).view
+        view = checked(context, session, records, None).view
+        participant = records.participant
         items = check_questionnaire_open(view, records.answered)
         response = QuestionnaireResponse(
             participant_id=participant.id,

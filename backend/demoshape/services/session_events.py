@@ -8,9 +8,8 @@ from __future__ import annotations
 from demoshape.services.context import ServiceContext
 from demoshape.services.session_state import (
     advance,
-    check_version,
+    checked,
     committed,
-    current,
     records_for_write,
 )
 from demoshape.store import repositories as repo
@@ -70,9 +69,8 @@ def _append_event(
 ) -> SessionSnapshot:
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
+        index = check_event(checked(context, session, records, expected_version).view, kind)
         participant = records.participant
-        check_version(participant, expected_version)
-        index = check_event(current(context, records).view, kind)
         event = SessionEvent(
             participant_id=participant_id,
             kind=kind.value,

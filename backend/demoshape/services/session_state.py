@@ -2,16 +2,18 @@
 
 Every write to a session reads the participant's lock version inside a write transaction
 (holding the row), derives the state from their records (the cached ones when the row says
-they are current, else the database's), lets the domain's guards check the step, appends its
-rows and advances the lock version, so two writers acting on the same participant at once
-cannot both succeed. Only once committed are the records and the session after the write
-cached (:func:`committed`): a failed commit leaves the cache as it was.
+they are current, else the database's), checks the version the writer saw and records the
+step ends only the time derived (:func:`checked`), lets the domain's guards check the step,
+appends its rows and advances the lock version, so two writers acting on the same participant
+at once cannot both succeed. Only once committed are the records and the session after the
+write cached (:func:`committed`): a failed commit leaves the cache as it was.
 """
 
 from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Sequence
+from datetime import timedelta
 
 from sqlalchemy.orm import Session
 
@@ -22,7 +24,7 @@ from demoshape.store import repositories as repo
 from demoshape.store.models import Demonstration, Participant, SessionEvent
 from demoshape.study.errors import NotFoundError, StaleVersionError, StateConflictError
 from demoshape.study.instructions import next_instruction
-from demoshape.study.session import derive
+from demoshape.study.session import EventKind, derive
 from demoshape.study.snapshot import SessionSnapshot
 
 
@@ -136,21 +138,49 @@ def records_for_write(
     return records
 
 
-def check_version(participant: Participant, expected: int | None) -> None:
-    """Refuse a write made from another version of the session than the stored one."""
-    if expected is not None and participant.lock_version != expected:
-        raise StaleVersionError(expected, participant.lock_version)
+def checked(
+    context: ServiceContext, session: Session, records: SessionRecords, expected: int | None
+) -> SessionSnapshot:
+    """The session ``records`` (read for a write) give now, ready for the write.
+
+    Given ``expected``, a session at another version than that is refused
+    (:class:`StaleVersionError`). The step ends only the time derived are then recorded, one
+    event each at the time its limit passed, and the lock version advanced past them:
+    ``records`` hold those events and the participant at its new lock version, and the
+    session no longer depends on the time for them.
+    """
+    snapshot = current(context, records)
+    if expected is not None and snapshot.version != expected:
+        raise StaleVersionError(expected, snapshot.version)
+    pending = snapshot.view.unrecorded_time_limits
+    if not pending:
+        return snapshot
+    participant = records.participant
+    for offset, index in enumerate(pending):
+        status = snapshot.view.steps[index].familiarisation
+        assert status is not None and status.started_at is not None  # ended by its time limit
+        event = SessionEvent(
+            participant_id=participant.id,
+            kind=EventKind.FAMILIARISATION_TIMED_OUT.value,
+            step_index=index,
+            reason=None,
+            created_at=status.started_at + timedelta(seconds=status.time_limit_s),
+        )
+        repo.insert_new(session, event)
+        records.events.append(event)
+        seen = participant.lock_version + offset
+        if not repo.advance_lock_version(session, participant.id, seen):
+            raise StateConflictError("the session changed at the same time; reload it")
+    records.participant = repo.with_lock_version(
+        participant, participant.lock_version + len(pending)
+    )
+    records.snapshot = None
+    return derive_snapshot(context, records.participant, records)
 
 
 def advance(session: Session, participant: Participant) -> None:
     """Advance the row's lock version past ``participant``'s, leaving the object as it is."""
     if not repo.advance_lock_version(session, participant.id, participant.lock_version):
-        raise StateConflictError("the session changed at the same time; reload it")
-
-
-def bump(session: Session, participant: Participant) -> None:
-    """Advance the lock version of ``participant``, loaded in ``session``, with its row."""
-    if not repo.bump_lock(session, participant):
         raise StateConflictError("the session changed at the same time; reload it")
 
 

@@ -210,19 +210,6 @@ def advance_lock_version(session: Session, participant_id: int, seen: int) -> bo
     return bool(result.rowcount == 1)
 
 
-def bump_lock(session: Session, record: Participant) -> bool:
-    """Advance the participant's lock version if nobody else did; ``False`` on a conflict.
-
-    ``record`` (loaded in ``session``) is kept in step with the row, without being marked for
-    another UPDATE.
-    """
-    seen = record.lock_version
-    if not advance_lock_version(session, record.id, seen):
-        return False
-    set_committed_value(record, "lock_version", seen + 1)
-    return True
-
-
 def with_lock_version(record: Participant, version: int) -> Participant:
     """A detached copy of ``record`` at lock ``version`` (``record`` itself is not touched)."""
     copy = Participant()

@@ -21,7 +21,8 @@ class StaleVersionError(StudyError):
     def __init__(self, expected: int, current: int) -> None:
         super().__init__(
             f"the session changed since version {expected} (now {current}): "
-            "another station or tab acted on it; reload and try again"
+            "another station or tab acted on it, or a time limit ended its step; "
+            "reload and try again"
         )
         self.expected = expected
         self.current = current

@@ -5,6 +5,13 @@ the time limit since the first practice throw) or the experimenter ended it; a b
 the protocol's number of valid, non-voided demonstrations; the questionnaire, it was submitted.
 The current step is the first incomplete one. Pause and withdraw are appended events.
 
+A time limit ends its step with nobody writing, on the wall clock: the step the records show
+then depends on the time, until the next write records that end as an event
+(``unrecorded_time_limits`` names such steps; the session's version counts them, see
+:mod:`snapshot`). Recorded, the end holds whatever the clock does later. Elapsed time is never
+less than the step's throws show, so a clock stepped back shows no negative time (and does not
+restart a step), at the price of standing still until the clock passes its last throw again.
+
 The guards at the end say which steps a derived session allows (a throw, an event, a
 correction, the questionnaire); the use cases call them before they write anything.
 """
@@ -42,6 +49,7 @@ class EventKind(StrEnum):
     RESUME = "resume"
     WITHDRAW = "withdraw"
     FAMILIARISATION_ENDED = "familiarisation_ended"
+    FAMILIARISATION_TIMED_OUT = "familiarisation_timed_out"
 
 
 class FamiliarisationEnd(StrEnum):
@@ -84,7 +92,9 @@ class SessionView:
     """Everything the session's state is derived from, and the state itself.
 
     ``live`` holds each step's non-voided demonstrations in order, by step index;
-    ``robot_base_position_y_m`` is set for a protocol over two features.
+    ``robot_base_position_y_m`` is set for a protocol over two features;
+    ``unrecorded_time_limits`` the familiarisation steps only the time has ended so far (their
+    time limit passed and no write recorded it yet).
     """
 
     protocol: Protocol
@@ -95,6 +105,7 @@ class SessionView:
     demonstrations: tuple[DemonstrationRecord, ...]
     live: Mapping[int, tuple[DemonstrationRecord, ...]]
     robot_base_position_y_m: float | None = None
+    unrecorded_time_limits: tuple[int, ...] = ()
 
     def counts(self, step: Step) -> tuple[int, ...]:
         """Valid, non-voided demonstrations per interval (or cell) in ``step``."""
@@ -109,10 +120,27 @@ class SessionView:
         return any(demo.step_index > step_index for demo in self.demonstrations)
 
 
+@dataclass(frozen=True)
+class _RecordedEnds:
+    """The recorded ends of a familiarisation step: by the experimenter, by its time limit."""
+
+    by_experimenter: bool
+    timed_out: bool
+
+
+def _elapsed_s(throws: Sequence[DemonstrationRecord], now: datetime) -> float:
+    """Seconds since the first throw: at least as long as the throws show (never negative)."""
+    if not throws:
+        return 0.0
+    started = throws[0].created_at
+    latest = max(max(demo.created_at for demo in throws), now)
+    return max(0.0, (latest - started).total_seconds())
+
+
 def _familiarisation(
     protocol: Protocol,
     throws: Sequence[DemonstrationRecord],
-    ended_by_experimenter: bool,
+    ends: _RecordedEnds,
     now: datetime,
 ) -> FamiliarisationStatus:
     rule = protocol.familiarisation
@@ -121,13 +149,13 @@ def _familiarisation(
         run = run + 1 if demo.valid else 0
         best = max(best, run)
     started = throws[0].created_at if throws else None
-    elapsed = (now - started).total_seconds() if started else 0.0
+    elapsed = _elapsed_s(throws, now)
     ended: FamiliarisationEnd | None = None
     if best >= rule.consecutive_valid:
         ended = FamiliarisationEnd.RULE
-    elif ended_by_experimenter:
+    elif ends.by_experimenter:
         ended = FamiliarisationEnd.EXPERIMENTER
-    elif started is not None and elapsed >= rule.time_limit_s:
+    elif ends.timed_out or (started is not None and elapsed >= rule.time_limit_s):
         ended = FamiliarisationEnd.TIME_LIMIT
     return FamiliarisationStatus(
         throws=len(throws),
@@ -156,9 +184,15 @@ def derive(
         if demo.voided_at is None:
             live_by_step.setdefault(demo.step_index, []).append(demo)
     ended = {e.step_index for e in events if e.kind == EventKind.FAMILIARISATION_ENDED}
+    timed_out = {e.step_index for e in events if e.kind == EventKind.FAMILIARISATION_TIMED_OUT}
     statuses = tuple(
         _status(
-            protocol, step, live_by_step.get(step.index, []), ended, questionnaire_submitted, now
+            protocol,
+            step,
+            live_by_step.get(step.index, []),
+            _RecordedEnds(step.index in ended, step.index in timed_out),
+            questionnaire_submitted,
+            now,
         )
         for step in steps
     )
@@ -177,6 +211,13 @@ def derive(
         demonstrations=tuple(demonstrations),
         live={index: tuple(live) for index, live in live_by_step.items()},
         robot_base_position_y_m=_base_y(protocol, demonstrations),
+        unrecorded_time_limits=tuple(
+            s.step.index
+            for s in statuses
+            if s.familiarisation is not None
+            and s.familiarisation.ended is FamiliarisationEnd.TIME_LIMIT
+            and s.step.index not in timed_out
+        ),
     )
 
 
@@ -192,14 +233,14 @@ def _status(
     protocol: Protocol,
     step: Step,
     live: Sequence[DemonstrationRecord],
-    familiarisation_ended: set[int],
+    ends: _RecordedEnds,
     questionnaire_submitted: bool,
     now: datetime,
 ) -> StepStatus:
     """One step's progress from its live demonstrations (see the module docstring)."""
     valid = sum(1 for d in live if d.valid)
     if step.kind is StepKind.FAMILIARISATION:
-        fam = _familiarisation(protocol, live, step.index in familiarisation_ended, now)
+        fam = _familiarisation(protocol, live, ends, now)
         return StepStatus(step, fam.ended is not None, valid, len(live), fam)
     if step.kind is StepKind.BLOCK:
         counts = block_counts(protocol, live)

@@ -197,6 +197,6 @@ def session_out(snapshot: SessionSnapshot, robot: RobotStatus | None = None) -> 
         robot_base_position_m=view.robot_base_position_m,
         robot_base_position_y_m=view.robot_base_position_y_m,
         next=instruction_out(snapshot.instruction),
-        version=snapshot.participant.lock_version,
+        version=snapshot.version,
         robot=robot_out(robot),
     )

@@ -1,9 +1,11 @@
 """Optimistic concurrency over HTTP: a session's version as its ``ETag``, checked by ``If-Match``.
 
-Every write to a participant advances the session's version. A station that sends the
+Every write to a participant advances the session's version, and so does a step that a time
+limit ends with nobody writing (see :mod:`demoshape.study.snapshot`). A station that sends the
 ``ETag`` of the session it shows as ``If-Match`` gets 412 when another station or tab acted
-on the participant meanwhile, so two experimenters acting on what they saw can never both
-succeed. Without ``If-Match`` (or with ``*``) the write is not conditional.
+on the participant meanwhile, or the time moved it to another step, so two experimenters
+acting on what they saw can never both succeed, nor a throw typed during familiarisation land
+in the block. Without ``If-Match`` (or with ``*``) the write is not conditional.
 """
 
 from __future__ import annotations

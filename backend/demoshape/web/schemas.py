@@ -244,7 +244,11 @@ class FamiliarisationOut(BaseModel):
     consecutive_valid: int
     needed: int
     started_at: datetime | None
-    elapsed_s: float
+    elapsed_s: float = Field(
+        ge=0,
+        description="Seconds since the first practice throw on the server's wall clock; never "
+        "less than its throws show, so never negative when the clock is stepped back.",
+    )
     time_limit_s: float
     ended: str | None
 

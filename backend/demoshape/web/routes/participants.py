@@ -71,7 +71,7 @@ def _submission(context: ServiceContext, recorded: Recorded) -> SubmissionOut:
         demonstration=demonstration_out(recorded.demonstration),
         next=instruction_out(recorded.snapshot.instruction),
         state=recorded.snapshot.view.state.value,
-        version=recorded.snapshot.participant.lock_version,
+        version=recorded.snapshot.version,
         robot=robot_out(robot_follow.attend(context, recorded.snapshot)),
     )
 
