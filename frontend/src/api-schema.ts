@@ -100,7 +100,8 @@ export interface paths {
         };
         /**
          * Get Participant
-         * @description The participant with orders and questionnaire link.
+         * @description The participant with orders, questionnaire link and the demographics typed at
+         *     enrolment.
          */
         get: operations["get_participant_api_participants__participant_id__get"];
         put?: never;
@@ -603,7 +604,7 @@ export interface paths {
         /**
          * Enrol
          * @description Enrol a participant: counterbalanced orders unless overridden with a reason (409 when
-         *     the study is archived).
+         *     the study is archived); the answer holds the demographics as stored.
          */
         post: operations["enrol_api_studies__study_id__participants_post"];
         delete?: never;
@@ -771,6 +772,20 @@ export interface components {
             coding_experience?: string | null;
             /** Gender */
             gender?: string | null;
+        };
+        /**
+         * DemographicsOut
+         * @description The demographics typed at enrolment, as stored (null: not given).
+         */
+        DemographicsOut: {
+            /** Age Bracket */
+            age_bracket: string | null;
+            /** Ball Throwing Experience */
+            ball_throwing_experience: string | null;
+            /** Coding Experience */
+            coding_experience: string | null;
+            /** Gender */
+            gender: string | null;
         };
         /**
          * DemonstrationIn
@@ -1235,6 +1250,44 @@ export interface components {
             enrolled: number;
             /** Withdrawn */
             withdrawn: number;
+        };
+        /**
+         * ParticipantDetailOut
+         * @description A participant as :class:`ParticipantOut`, with the demographics typed at enrolment.
+         */
+        ParticipantDetailOut: {
+            /** Code */
+            code: string;
+            /** Condition Order */
+            condition_order: string[];
+            /** @description Kept apart from the session data, in the JSON export too (not in the CSV exports, the paper's layout or the participant list); erasure deletes them. Null: none were given at enrolment. */
+            demographics: components["schemas"]["DemographicsOut"] | null;
+            /**
+             * Enrolled At
+             * Format: date-time
+             */
+            enrolled_at: string;
+            /** Id */
+            id: number;
+            /** Ordinal */
+            ordinal: number;
+            /** Override Reason */
+            override_reason: string | null;
+            /** Questionnaire Order */
+            questionnaire_order: string[];
+            /**
+             * Questionnaire Token
+             * @description The token of questionnaire_url, for /api/questionnaire/{token}.
+             */
+            questionnaire_token: string;
+            /** Questionnaire Url */
+            questionnaire_url: string;
+            /** State */
+            state: string;
+            /** Study Id */
+            study_id: number;
+            /** Task Order */
+            task_order: string[];
         };
         /**
          * ParticipantIn
@@ -2140,7 +2193,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["ParticipantOut"];
+                    "application/json": components["schemas"]["ParticipantDetailOut"];
                 };
             };
             /** @description No token, or an unknown, expired or revoked one */
@@ -4695,7 +4748,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["ParticipantOut"];
+                    "application/json": components["schemas"]["ParticipantDetailOut"];
                 };
             };
             /** @description The request could not be read */

@@ -36,6 +36,8 @@ export type StudyIn = Schemas["StudyIn"];
 /** A rename and/or archiving (``archived: false`` unarchives). */
 export type StudyPatch = Schemas["StudyPatchIn"];
 export type Participant = Schemas["ParticipantOut"];
+/** A participant with the demographics typed at enrolment (the list leaves them out). */
+export type ParticipantDetail = Schemas["ParticipantDetailOut"];
 export type ParticipantIn = Schemas["ParticipantIn"];
 export type DemographicsIn = Schemas["DemographicsIn"];
 
@@ -215,10 +217,10 @@ export const api = {
   createStudy: (body: StudyIn) => call<Study>("/api/studies", { method: "POST", body }),
   participants: (studyId: number) => call<Participant[]>(`/api/studies/${studyId}/participants`),
   enrol: (studyId: number, body: ParticipantIn) =>
-    call<Participant>(`/api/studies/${studyId}/participants`, { method: "POST", body }),
+    call<ParticipantDetail>(`/api/studies/${studyId}/participants`, { method: "POST", body }),
   exportJson: (studyId: number) => call<ExportJson>(`/api/studies/${studyId}/export?format=json`),
   analysis: (studyId: number) => call<StudyAnalysis>(`/api/studies/${studyId}/analysis`),
-  participant: (id: number) => call<Participant>(`/api/participants/${id}`),
+  participant: (id: number) => call<ParticipantDetail>(`/api/participants/${id}`),
   session: (id: number) => call<Session>(`/api/participants/${id}/session`),
   demonstrations: (id: number) => call<Demonstration[]>(`/api/participants/${id}/demonstrations`),
   correct: (id: number, version: number, demonstrationId: number, reason: string, reEnter: ReEntry | undefined) =>

@@ -66,6 +66,7 @@ def _records(protocol: Protocol, demonstrations: list[Demonstration]) -> StudyRe
         refused={1: []},
         briefings={1: []},
         exclusions={1: []},
+        demographics={},
     )
 
 

@@ -124,6 +124,10 @@ def test_an_erasure_deletes_every_row_and_changes_nobody_else(
     assert all(n > 0 for n in counts_before[erased["id"]].values()), counts_before
     json_before, csv_before = api.export(study_id), api.export(study_id, "csv")
     assert erased["code"] in csv_before
+    typed = DEMOGRAPHICS | {"ball_throwing_experience": None}
+    assert api.participant(erased["id"])["demographics"] == typed
+    exported = {p["code"]: p["demographics"] for p in json_before["participants"]}
+    assert exported[erased["code"]] == typed
     analysis_before = api.analysis(study_id)
 
     assert api.raw.erase(erased["id"], "the participant asked").status_code == 204
@@ -132,6 +136,7 @@ def test_an_erasure_deletes_every_row_and_changes_nobody_else(
     assert {pid: _rows(client, pid) for pid in others} == {p: counts_before[p] for p in others}
     json_after, csv_after = api.export(study_id), api.export(study_id, "csv")
     assert _others(json_after, erased["code"]) == _others(json_before, erased["code"])
+    assert DEMOGRAPHICS["gender"] not in json.dumps(json_after)
     assert [p["code"] for p in json_after["participants"]] == [
         before_one["code"],
         after_one["code"],

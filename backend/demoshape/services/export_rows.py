@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import fields
 from typing import Any
 
+from demoshape.services.enrolment import DemographicsInput
 from demoshape.store.models import (
     BriefingShown,
+    Demographics,
     Demonstration,
     QuestionnaireExclusion,
     RefusedEntry,
@@ -72,6 +75,14 @@ def refused_json(entry: RefusedEntry) -> dict[str, Any]:
         "dismiss_reason": entry.dismiss_reason,
         "demonstration_id": entry.demonstration_id,
     }
+
+
+def demographics_json(given: Demographics | None) -> dict[str, str | None] | None:
+    """The demographics typed at enrolment, field by field as enrolment takes them (``None``:
+    none were given)."""
+    if given is None:
+        return None
+    return {field.name: getattr(given, field.name) for field in fields(DemographicsInput)}
 
 
 def questionnaire_json(

@@ -1,6 +1,7 @@
 """Exports of a study: long-format CSV, JSON with everything, and the paper's zip layout.
 
-Demographics are kept apart from the pseudonymous data and are in none of the exports. The
+Demographics are kept apart from the pseudonymous data: the JSON export holds them per
+participant (null: none given), the CSV exports and the paper's layout do not. The
 JSON export also holds every refused entry (open, re-entered or dismissed), so nothing a
 station typed disappears without a trace, the briefings shown (step, when), and each
 questionnaire answer with every decision to exclude it from the analysis or include it again
@@ -26,6 +27,7 @@ from demoshape.services import studies
 from demoshape.services.context import ServiceContext
 from demoshape.services.export_rows import (
     briefing_json,
+    demographics_json,
     demonstration_json,
     questionnaire_json,
     refused_json,
@@ -34,6 +36,7 @@ from demoshape.store import refused, session_notes
 from demoshape.store import repositories as repo
 from demoshape.store.models import (
     BriefingShown,
+    Demographics,
     Demonstration,
     Participant,
     QuestionnaireExclusion,
@@ -101,6 +104,7 @@ class StudyRecords:
     refused: dict[int, list[RefusedEntry]]
     briefings: dict[int, list[BriefingShown]]
     exclusions: dict[int, list[QuestionnaireExclusion]]
+    demographics: dict[int, Demographics]
 
 
 def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
@@ -123,6 +127,7 @@ def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
         exclusions: dict[int, list[QuestionnaireExclusion]] = {p.id: [] for p in participants}
         for row in session_notes.study_exclusions(session, study_id):
             exclusions[row.participant_id].append(row)
+        demographics = {d.participant_id: d for d in repo.study_demographics(session, study_id)}
         answers: dict[int, tuple[dict[str, Any], str]] = {}
         for p in participants:
             response = repo.questionnaire_response(session, p.id)
@@ -154,6 +159,7 @@ def read_study(context: ServiceContext, study_id: int) -> StudyRecords:
         refused=refusals,
         briefings=briefings,
         exclusions=exclusions,
+        demographics=demographics,
     )
 
 
@@ -226,6 +232,7 @@ def to_json(records: StudyRecords) -> dict[str, Any]:
                 "enrolled_at": p.enrolled_at.isoformat(),
                 "state": records.states[p.id].value,
                 "e_dev": _deviations(records, p),
+                "demographics": demographics_json(records.demographics.get(p.id)),
                 "questionnaire": questionnaire_json(answers, records.exclusions[p.id]),
                 "briefings_shown": [briefing_json(b) for b in records.briefings[p.id]],
                 "events": [

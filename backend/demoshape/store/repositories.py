@@ -337,6 +337,16 @@ def demographics(session: Session, participant_id: int) -> Demographics | None:
     return session.get(Demographics, participant_id)
 
 
+def study_demographics(session: Session, study_id: int) -> Sequence[Demographics]:
+    """The demographics recorded for the study's participants."""
+    query = (
+        select(Demographics)
+        .join(Participant, Participant.id == Demographics.participant_id)
+        .where(Participant.study_id == study_id)
+    )
+    return session.scalars(query).all()
+
+
 def user_by_name(session: Session, username: str) -> User | None:
     """The account called ``username``."""
     return session.scalars(select(User).where(User.username == username)).first()

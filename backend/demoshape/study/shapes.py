@@ -28,6 +28,15 @@ class ParticipantRecord(Protocol):
     lock_version: int
 
 
+class DemographicsRecord(Protocol):
+    """The optional demographics typed at a participant's enrolment (each may be missing)."""
+
+    age_bracket: str | None
+    gender: str | None
+    coding_experience: str | None
+    ball_throwing_experience: str | None
+
+
 class DemonstrationRecord(Protocol):
     """One stored throw with the planner's decision it was made under."""
 

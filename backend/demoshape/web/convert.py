@@ -15,12 +15,14 @@ from dataclasses import asdict
 from typing import Any, Literal
 
 from demoshape.services.robot_orders import RobotStatus
+from demoshape.services.sessions import ParticipantDetail
 from demoshape.services.studies import StudyInfo
 from demoshape.study.instructions import Instruction
 from demoshape.study.records import MovedBy, RecordingLost
 from demoshape.study.session import StepStatus
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord
 from demoshape.study.snapshot import SessionSnapshot
+from demoshape.web.participant_schemas import DemographicsOut, ParticipantDetailOut
 from demoshape.web.robot_schemas import RecordingLostOut, RobotOut
 from demoshape.web.schemas import (
     DecisionOut,
@@ -72,6 +74,17 @@ def participant_out(snapshot: SessionSnapshot, public_url: str) -> ParticipantOu
         questionnaire_token=p.questionnaire_token,
         enrolled_at=p.enrolled_at,
         state=snapshot.view.state.value,
+    )
+
+
+def participant_detail_out(detail: ParticipantDetail, public_url: str) -> ParticipantDetailOut:
+    """A participant with their orders, questionnaire link and demographics."""
+    given = detail.demographics
+    return ParticipantDetailOut(
+        **participant_out(detail.snapshot, public_url).model_dump(),
+        demographics=None
+        if given is None
+        else DemographicsOut.model_validate(given, from_attributes=True),
     )
 
 

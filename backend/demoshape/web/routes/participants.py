@@ -21,7 +21,7 @@ from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import (
     demonstration_out,
     instruction_out,
-    participant_out,
+    participant_detail_out,
     robot_out,
     session_out,
 )
@@ -34,6 +34,7 @@ from demoshape.web.deps import (
     SettingsDep,
 )
 from demoshape.web.openapi_problems import link
+from demoshape.web.participant_schemas import ParticipantDetailOut
 from demoshape.web.preconditions import ExpectedVersion, etag, tag
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
 from demoshape.web.routing import ApiRoute
@@ -42,7 +43,6 @@ from demoshape.web.schemas import (
     DemonstrationIn,
     DemonstrationOut,
     ErasureIn,
-    ParticipantOut,
     ReasonIn,
     SessionOut,
     SubmissionIn,
@@ -94,10 +94,11 @@ def _reason(body: ReasonIn | None) -> str | None:
 @router.get("/{participant_id}")
 async def get_participant(
     participant_id: ParticipantId, context: ContextDep, settings: SettingsDep
-) -> ParticipantOut:
-    """The participant with orders and questionnaire link."""
-    snapshot = await run_transaction(context, sessions.session, participant_id)
-    return participant_out(snapshot, settings.public_url)
+) -> ParticipantDetailOut:
+    """The participant with orders, questionnaire link and the demographics typed at
+    enrolment."""
+    detail = await run_transaction(context, sessions.participant, participant_id)
+    return participant_detail_out(detail, settings.public_url)
 
 
 @router.delete(

@@ -9,9 +9,10 @@ from fastapi import APIRouter, Query, Response
 
 from demoshape.services import enrolment, exports, questionnaire_export, sessions, studies
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
-from demoshape.web.convert import participant_out, study_out
+from demoshape.web.convert import participant_detail_out, participant_out, study_out
 from demoshape.web.deps import Admin, ContextDep, Experimenter, SettingsDep
 from demoshape.web.openapi_problems import links
+from demoshape.web.participant_schemas import ParticipantDetailOut
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import ParticipantIn, ParticipantOut, ProtocolIn, StudyIn, StudyOut
@@ -119,9 +120,9 @@ def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -
 )
 def enrol(
     study_id: StudyId, context: ContextDep, settings: SettingsDep, body: ParticipantIn | None = None
-) -> ParticipantOut:
+) -> ParticipantDetailOut:
     """Enrol a participant: counterbalanced orders unless overridden with a reason (409 when
-    the study is archived)."""
+    the study is archived); the answer holds the demographics as stored."""
     body = body or ParticipantIn()
     override = None
     if body.condition_order is not None and body.task_order is not None:
@@ -131,8 +132,8 @@ def enrol(
     demographics = None
     if body.demographics is not None:
         demographics = DemographicsInput(**body.demographics.model_dump())
-    participant = enrolment.enrol(context, study_id, override, demographics)
-    return participant_out(sessions.session(context, participant.id), settings.public_url)
+    enrolled = enrolment.enrol(context, study_id, override, demographics)
+    return participant_detail_out(sessions.participant(context, enrolled.id), settings.public_url)
 
 
 @router.get("/{study_id}/participants")
