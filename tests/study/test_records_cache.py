@@ -9,9 +9,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import pytest
+from sqlalchemy import inspect
+
+from clocks import Seconds
 from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
+from demoshape.services.records_cache import RecordsCache
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
@@ -84,3 +89,76 @@ def test_cached_sessions_are_never_changed_by_later_writes(context: ServiceConte
     assert before.participant.lock_version == version
     assert len(before.view.demonstrations) == throws
     assert sessions.session(context, pid).participant.lock_version == version + 2
+
+
+def _trajectory(offset: float) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(offset + row + column / 10 for column in range(6)) for row in range(30))
+
+
+def test_a_cached_throw_keeps_no_trajectory_and_the_database_keeps_it(
+    context: ServiceContext,
+) -> None:
+    pid = _participant(context)
+    joints, hands = _trajectory(0.0), _trajectory(100.0)
+    recorded = demonstrations.record(context, pid, Throw(1.0, joints=joints, hand_poses=hands))
+    version = recorded.snapshot.participant.lock_version
+    cached = context.records.get(pid, version)
+    assert cached is not None
+    assert {"joints", "hand_poses"} <= inspect(cached.demonstrations[-1]).unloaded
+    assert sessions.joints(context, recorded.demonstration.id) == joints
+
+
+def test_participants_nobody_touched_for_a_while_leave_the_cache(
+    context: ServiceContext, fresh: Callable[[], ServiceContext]
+) -> None:
+    seconds = Seconds()
+    context.records = RecordsCache(idle_s=120, clock=seconds)
+    first, second = _participant(context), _participant(context)
+    demonstrations.record(context, first, Throw(1.0))
+    seconds.now += 100
+    demonstrations.record(context, second, Throw(1.0))
+    assert len(context.records) == 2
+    seconds.now += 20  # the first idle for 120 s: gone at the next use of the cache
+    assert sessions.session(context, second).view.demonstrations
+    assert len(context.records) == 1
+    assert _summary(sessions.session(context, first)) == _summary(sessions.session(fresh(), first))
+    assert len(context.records) == 2
+
+
+def test_the_cache_holds_at_most_its_rows_the_least_recently_used_going_first(
+    context: ServiceContext, fresh: Callable[[], ServiceContext]
+) -> None:
+    context.records = RecordsCache(max_rows=12)
+    pids = [_participant(context) for _ in range(4)]
+    for pid in pids:
+        for distance in (0.5, 0.9):
+            demonstrations.record(context, pid, Throw(distance))
+            assert context.records.rows <= 12
+    # 3 rows each (the participant and two throws): the 4 fit; one more throw drops the oldest.
+    assert len(context.records) == 4
+    sessions.session(context, pids[0])  # used again: the second is the least recently used now
+    demonstrations.record(context, pids[3], Throw(1.0))
+    assert context.records.rows <= 12
+    reader = fresh()
+    versions = {pid: sessions.session(reader, pid).participant.lock_version for pid in pids}
+    kept = {p for p, version in versions.items() if context.records.get(p, version) is not None}
+    assert kept == {pids[0], pids[2], pids[3]}
+
+
+@pytest.mark.parametrize("max_rows", [1, 5])
+def test_sessions_are_the_same_whatever_the_cache_drops(
+    context: ServiceContext, fresh: Callable[[], ServiceContext], max_rows: int
+) -> None:
+    context.records = RecordsCache(max_rows=max_rows)
+    pid = _participant(context)
+    for step in (
+        lambda: demonstrations.record(context, pid, Throw(1.0)),
+        lambda: session_events.pause(context, pid, "a break"),
+        lambda: session_events.resume(context, pid, None),
+        lambda: session_events.end_familiarisation(context, pid, None),
+        lambda: demonstrations.record(context, pid, Throw(0.7)),
+        lambda: demonstrations.record(context, pid, Throw(1.2)),
+    ):
+        step()
+        assert context.records.rows <= max_rows
+        assert _summary(sessions.session(context, pid)) == _summary(sessions.session(fresh(), pid))

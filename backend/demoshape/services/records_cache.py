@@ -1,4 +1,4 @@
-"""A per-process cache of participants' session records, validated by their lock version.
+"""A per-process cache of participants' session records, validated by their lock version, bounded.
 
 Every write to a session advances the participant's lock version in the same transaction, so
 records cached at version v are exactly what the database holds while the row still says v,
@@ -13,15 +13,29 @@ same way, so a write in one is seen by the next read in any other; nothing is br
 price: every request reads the participant's row, and a process whose entry another process
 made stale reads the whole session again on its next request there (a station's requests land
 on whichever worker accepted its connection).
+
+The cache is bounded, for a server that runs many stations for days: a participant nobody
+read or wrote for ``idle_s`` (2 minutes; a station's page reads its session every few
+seconds) is dropped, and so are the least recently used ones while the entries hold more than
+``max_rows`` demonstrations and events (20,000: the sessions of 64 stations and the lists of
+a few hundred participants; a stored row costs about 3.7 KiB here, its trajectory not being
+kept). An entry a newer version replaced goes at once. Nothing depends on an entry being
+there: a miss reads the session from the database, a few milliseconds.
 """
 
 from __future__ import annotations
 
 import threading
+import time
+from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from demoshape.store.models import Demonstration, Participant, SessionEvent
 from demoshape.study.snapshot import SessionSnapshot
+
+MAX_ROWS = 20_000
+IDLE_S = 120.0
 
 
 @dataclass
@@ -47,30 +61,86 @@ class SessionRecords:
             self.snapshot,
         )
 
+    @property
+    def rows(self) -> int:
+        """The rows these records hold: the participant's, their demonstrations and events."""
+        return 1 + len(self.demonstrations) + len(self.events)
+
+
+@dataclass
+class _Entry:
+    version: int
+    records: SessionRecords
+    touched: float
+
 
 class RecordsCache:
-    """Records by participant id, each tagged with the lock version they were read at."""
+    """Records by participant id, each tagged with the lock version they were read at; the
+    least recently used first. ``clock`` gives seconds that never go back (monotonic)."""
 
-    def __init__(self) -> None:
-        self._entries: dict[int, tuple[int, SessionRecords]] = {}
+    def __init__(
+        self,
+        max_rows: int = MAX_ROWS,
+        idle_s: float = IDLE_S,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.max_rows = max_rows
+        self.idle_s = idle_s
+        self._clock = clock
+        self._entries: OrderedDict[int, _Entry] = OrderedDict()
+        self._rows = 0
         self._lock = threading.Lock()
 
     def get(self, participant_id: int, lock_version: int) -> SessionRecords | None:
         """A copy of the cached records, if they are of ``lock_version``."""
         with self._lock:
+            now = self._clock()
+            self._drop_idle(now)
             entry = self._entries.get(participant_id)
-        if entry is None or entry[0] != lock_version:
-            return None
-        return entry[1].copy()
+            if entry is None or entry.version != lock_version:
+                if entry is not None and entry.version < lock_version:
+                    self._drop(participant_id)  # stale for good: versions only advance
+                return None
+            entry.touched = now
+            self._entries.move_to_end(participant_id)
+            return entry.records.copy()
 
     def put(self, participant_id: int, lock_version: int, records: SessionRecords) -> None:
         """Remember ``records`` as of ``lock_version`` (a newer version wins over an older)."""
         with self._lock:
+            now = self._clock()
             entry = self._entries.get(participant_id)
-            if entry is None or entry[0] <= lock_version:
-                self._entries[participant_id] = (lock_version, records.copy())
+            if entry is not None and entry.version > lock_version:
+                return
+            self._drop(participant_id)
+            kept = records.copy()
+            self._entries[participant_id] = _Entry(lock_version, kept, now)
+            self._rows += kept.rows
+            self._drop_idle(now)
+            while self._rows > self.max_rows and self._entries:
+                self._drop(next(iter(self._entries)))
 
     def forget(self, participant_id: int) -> None:
         """Drop the participant's records (an erased participant's)."""
         with self._lock:
-            self._entries.pop(participant_id, None)
+            self._drop(participant_id)
+
+    @property
+    def rows(self) -> int:
+        """The rows the cached records hold now (at most ``max_rows``)."""
+        return self._rows
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def _drop_idle(self, now: float) -> None:
+        while self._entries:
+            oldest, entry = next(iter(self._entries.items()))
+            if now - entry.touched < self.idle_s:
+                return
+            self._drop(oldest)
+
+    def _drop(self, participant_id: int) -> None:
+        entry = self._entries.pop(participant_id, None)
+        if entry is not None:
+            self._rows -= entry.records.rows

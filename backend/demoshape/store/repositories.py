@@ -230,11 +230,19 @@ def _insert_statement(table_name: str) -> tuple[Insert, tuple[str, ...]]:
     return insert(table), tuple(c.key for c in table.columns if c.key != "id")
 
 
+@cache
+def _deferred(model: type[Base]) -> tuple[str, ...]:
+    """The columns of ``model`` that queries leave out unless asked (the trajectories)."""
+    return tuple(attribute.key for attribute in inspect(model).column_attrs if attribute.deferred)
+
+
 def insert_new(session: Session, record: Demonstration | SessionEvent) -> None:
     """INSERT a new ``record`` as one Core statement and give it its id.
 
-    ``record`` stays out of ``session`` and ends detached with every column loaded, as the
-    records cache keeps its objects; the ORM's flush of one object costs twice the statement.
+    ``record`` stays out of ``session`` and ends detached as a query loads it, as the records
+    cache keeps its objects: every column loaded but the deferred ones (a throw's trajectory,
+    about 15 KiB of Python floats, which no session read needs). The ORM's flush of one object
+    costs twice the statement.
     """
     statement, keys = _insert_statement(record.__tablename__)
     values = {key: getattr(record, key) for key in keys}
@@ -243,6 +251,8 @@ def insert_new(session: Session, record: Demonstration | SessionEvent) -> None:
     for key, value in values.items():
         if key not in loaded:
             set_committed_value(record, key, value)
+    for key in _deferred(type(record)):
+        del loaded[key]  # unloaded, as in a query's row: make_transient_to_detached expires it
     primary_key = result.inserted_primary_key
     if primary_key is None:
         raise RuntimeError(f"the database returned no id for the new {record.__tablename__} row")
