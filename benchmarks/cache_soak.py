@@ -14,8 +14,8 @@ The server's resident memory (``VmRSS`` of its process) is sampled every ``--sam
 verdict compares every sample from minute 2 to the end with the sample at minute 2: flat when
 none is more than 10 % above or below it. At the end every acknowledged throw must be in the
 database (else the run fails). ``--backend DIR`` runs the server from another tree's
-``backend`` folder (for example ``git archive <commit> backend | tar -x -C DIR``) to measure
-older code beside the current one.
+``backend`` folder, to measure older code beside the current one (for example ``git archive
+<commit> backend migrations | tar -x -C DIR``, then ``--backend DIR/backend``).
 
     .venv/bin/python benchmarks/cache_soak.py                    # 16 stations, 10 minutes
     .venv/bin/python benchmarks/cache_soak.py --minutes 2 --stations 4 --json
