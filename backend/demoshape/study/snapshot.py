@@ -39,7 +39,7 @@ class SessionSnapshot:
         undo it until a write records the end); a block, questionnaire or end of session
         derived from recorded ends does not.
         """
-        current = self.view.current
         if self.view.unrecorded_time_limits:
             return False
+        current = self.view.current
         return current is None or current.step.kind is not StepKind.FAMILIARISATION
