@@ -21,6 +21,13 @@ def small_grid_body(**changes: Any) -> dict[str, Any]:
     return body | changes
 
 
+def solved_in_background_body(**changes: Any) -> dict[str, Any]:
+    """:func:`small_grid_body` with 63 demonstrations a block: just more work than a request
+    may solve (``planners.MAX_EXACT_WORK``), so a server solves it off the request path
+    (about 0.3 s alone)."""
+    return small_grid_body(demonstrations_per_block=63, target={"kind": "uniform"}) | changes
+
+
 def small_grid_protocol(**changes: Any) -> Protocol:
     """:func:`small_grid_body` as a protocol."""
     return Protocol.model_validate(small_grid_body(**changes))

@@ -172,11 +172,14 @@ export interface paths {
          *     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
          *     changed since that version is refused with 412. Naming a refused entry
          *     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-         *     transaction (409 when it was dealt with already). The robot never refuses a throw (and
-         *     delays one only while a recording ends, below): the throw stores how the robot got to
-         *     its position (``robot`` when it reported arriving there before the throw, ``manual``
-         *     when the body says so, else ``unconfirmed``), and the robot is then sent to the next
-         *     instruction's position. A throw without a trajectory of its own stores the one the
+         *     transaction (409 when it was dealt with already). An active block whose exact policy is
+         *     still being solved off the request path answers 409 with the problem type
+         *     ``urn:demoshape:problem:planner-solving`` and ``Retry-After`` (``...:planner-failed``
+         *     when its solve failed); its session's instruction says so too. The robot never refuses
+         *     a throw (and delays one only while a recording ends, below): the throw stores how the
+         *     robot got to its position (``robot`` when it reported arriving there before the throw,
+         *     ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
+         *     the next instruction's position. A throw without a trajectory of its own stores the one the
          *     robot recorded for it (a recording still under way is ended first, waiting at most 2 s
          *     for the robot).
          */
@@ -506,8 +509,10 @@ export interface paths {
          *     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
          *     study has) and not all digits (422); without a name the study takes the protocol's,
          *     numbered when it is taken ("... (2)"). A protocol over two features whose exact policy
-         *     is too large for a request is solved in the background: 503 with Retry-After until it is
-         *     ready, then the same request creates the study.
+         *     is too large for a request is created at once and its policy solved off the request
+         *     path: ``planner.state`` is ``solving`` until it is ``ready`` (or ``failed``, with the
+         *     reason); meanwhile the study enrols, its familiarisation and natural blocks run, and its
+         *     active blocks wait (a throw there answers 409 with Retry-After).
          */
         post: operations["create_study_api_studies_post"];
         delete?: never;
@@ -622,7 +627,8 @@ export interface paths {
         get?: never;
         /**
          * Replace Protocol
-         * @description A new protocol version (an admin's token); 409 once a participant is enrolled.
+         * @description A new protocol version (an admin's token); 409 once a participant is enrolled. Its
+         *     planner is prepared as the study's creation prepares it (``planner.state``).
          */
         put: operations["replace_protocol_api_studies__study_id__protocol_put"];
         post?: never;
@@ -1100,6 +1106,8 @@ export interface components {
              * @description The robot's move along its x axis (`forward`: +x); see `toward_target_area`.
              */
             move: ("forward" | "backward" | "stay") | null;
+            /** @description An active block whose planner is not ready: its state (the block takes no throw and the robot stays until it is ready); null otherwise. */
+            planner?: components["schemas"]["PlannerStatusOut"] | null;
             /**
              * Planner Belief
              * @description The adaptive planner's current belief about the teacher (interval units).
@@ -1317,6 +1325,29 @@ export interface components {
             objective?: "deviation" | "paper";
         };
         /**
+         * PlannerStatusOut
+         * @description The state of a study's planner: ``ready``, ``solving`` (its exact policy is solved off
+         *     the request path; the study's active blocks wait for it, its familiarisation and natural
+         *     blocks do not) or ``failed`` (``detail`` says why; a restart of the server tries again).
+         */
+        PlannerStatusOut: {
+            /**
+             * Detail
+             * @description Why the solve failed, or what is being solved.
+             */
+            detail: string | null;
+            /**
+             * Retry After S
+             * @description While solving: seconds to wait before asking again (else null).
+             */
+            retry_after_s: number | null;
+            /**
+             * State
+             * @enum {string}
+             */
+            state: "solving" | "ready" | "failed";
+        };
+        /**
          * Problem
          * @description An RFC 9457 problem; ``errors`` lists the offending fields of a 412 or 422.
          */
@@ -1339,7 +1370,7 @@ export interface components {
             title: string;
             /**
              * Type
-             * @description Always about:blank: the status says what happened.
+             * @description about:blank (the status says what happened) unless one of these names the refusal: `urn:demoshape:problem:planner-solving`: 409: the active block waits for its exact policy, being solved off the request path; ask again after Retry-After seconds.; `urn:demoshape:problem:planner-failed`: 409: the active block's exact policy could not be solved (detail says why; a restart of the server tries again).
              */
             type: string;
         };
@@ -1756,6 +1787,7 @@ export interface components {
             /** Name */
             name: string;
             participants: components["schemas"]["ParticipantCountsOut"];
+            planner: components["schemas"]["PlannerStatusOut"];
             /** Protocol */
             protocol: {
                 [key: string]: unknown;
@@ -2560,9 +2592,11 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description Not allowed in the current state */
+            /** @description Not allowed in the session's state; in an active block whose planner is not ready the problem's type says why (`urn:demoshape:problem:planner-solving`: ask again after Retry-After seconds; `urn:demoshape:problem:planner-failed`). */
             409: {
                 headers: {
+                    /** @description While the planner is being solved: seconds to wait. */
+                    "Retry-After"?: number;
                     [name: string]: unknown;
                 };
                 content: {
@@ -4311,11 +4345,9 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description The exact policy over a grid is being solved in the background: ask again after Retry-After seconds. */
+            /** @description The study's planner or the database is unavailable */
             503: {
                 headers: {
-                    /** @description Seconds to wait. */
-                    "Retry-After"?: unknown;
                     [name: string]: unknown;
                 };
                 content: {

@@ -60,8 +60,8 @@ def test_two_participants_end_to_end(server: Server) -> None:
 
 
 def test_two_features_end_to_end(server: Server) -> None:
-    """The 2-D preset: its 3 x 3 exact policy is solved in the background (the creation is
-    asked again after each Retry-After), then every block covers the cells."""
+    """The 2-D preset: its 3 x 3 exact policy is solved in the background (an active block
+    waiting for it asks again after each retry_after_s), then every block covers the cells."""
     result = CliRunner().invoke(
         app,
         [

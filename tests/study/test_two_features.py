@@ -1,5 +1,6 @@
 """A protocol over two features: its preset, validation, classification, instructions and the
-background solve of an exact policy too large for a request."""
+refusal of an exact policy too large for the exact planner (its background solve:
+test_planner_solves.py)."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from demoshape.services import (
 )
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
-from demoshape.study.errors import InvalidInputError, PlannerSolvingError
+from demoshape.study.errors import InvalidInputError
 from demoshape.study.protocol import paper_ballthrow, paper_ballthrow_2d
 from demoshape.study.records import Throw, classify
 from demoshape.viz.state import state_of
@@ -144,17 +145,9 @@ def test_natural_collection_keeps_the_robot_on_the_throw_line(context: ServiceCo
     assert sessions.session(context, pid).instruction.base_offset_y_m == -0.05
 
 
-def test_a_large_grid_policy_is_solved_off_the_request_path(
+def test_a_policy_too_large_for_the_exact_planner_is_refused(
     context: ServiceContext, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(planners, "MAX_EXACT_WORK", 10)
-    protocol = small_grid_protocol()
-    with pytest.raises(PlannerSolvingError) as caught:
-        studies.create_study(context, protocol)
-    assert caught.value.retry_after_s > 0 and "being solved" in str(caught.value)
-    context.planners.background.wait()
-    study = studies.create_study(context, protocol)
-    assert study.protocol.planner.checksum is not None
     too_large = small_grid_body(demonstrations_per_block=100, target={"kind": "uniform"})
     monkeypatch.setattr(planners, "MAX_GRID_WORK", 1000)
     with pytest.raises(InvalidInputError, match="use a PPO model"):

@@ -61,6 +61,7 @@ class Server:
             ssl.create_default_context(cafile=str(tls[0])) if tls else True
         )
         self.process: subprocess.Popen[bytes] | None = None
+        self._started_at = 0
 
     def start(self, timeout: float | None = None) -> None:
         """Start the server and wait until its health check answers 200.
@@ -89,6 +90,7 @@ class Server:
             f"serve('127.0.0.1', {self.port}{files}, workers={self.workers})"
         )
         log = (self.root / "server.log").open("ab")
+        self._started_at = log.tell()
         self.process = subprocess.Popen(
             [sys.executable, "-c", code], env=env, stdout=log, stderr=log
         )
@@ -114,9 +116,12 @@ class Server:
         return int(found.group(1))
 
     def worker_pids(self) -> list[int]:
-        """The worker processes' ids, as the server's log names them (none with 1 worker)."""
-        log = (self.root / "server.log").read_text()
-        return [int(pid) for pid in re.findall(r"worker \d+ of \d+ \(pid (\d+)\)", log)]
+        """The worker processes' ids, as the server's log names them since its last start
+        (none with 1 worker)."""
+        with (self.root / "server.log").open("rb") as log:
+            log.seek(self._started_at)
+            text = log.read().decode(errors="replace")
+        return [int(pid) for pid in re.findall(r"worker \d+ of \d+ \(pid (\d+)\)", text)]
 
     def kill(self) -> None:
         """SIGKILL the server (no clean shutdown) and reap it."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import io
 import zipfile
+from unittest.mock import ANY
 
 import pytest
 from fastapi.testclient import TestClient
@@ -13,7 +14,8 @@ from fastapi.testclient import TestClient
 from demoshape.client import ApiClient
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
-from two_features import in_active_block, small_grid_body
+from demoshape.services.planner_solves import policy_lock
+from two_features import in_active_block, small_grid_body, small_grid_protocol
 
 
 def test_a_block_over_the_cells_end_to_end(api: ApiClient) -> None:
@@ -105,15 +107,80 @@ def test_a_one_feature_study_answers_as_before(api: ApiClient, study_id: int) ->
     assert refused.json()["errors"][0]["field"] == "lateral_offset_m"
 
 
-def test_a_grid_policy_too_large_for_a_request_answers_503_until_solved(
+def test_a_grid_policy_too_large_for_a_request_is_solved_after_the_study_is_created(
     client: TestClient, api: ApiClient, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setattr(planners, "MAX_EXACT_WORK", 10)
-    first = api.raw.create_study(protocol=small_grid_body())
-    assert first.status_code == 503, first.text
-    assert first.headers["Retry-After"] == "5"
-    assert first.headers["content-type"] == "application/problem+json"
-    assert "off the request path" in first.json()["detail"]
     context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
-    context.planners.background.wait()
-    assert api.raw.create_study(protocol=small_grid_body()).status_code == 201
+    path = planners.policy_path(context.data_dir, small_grid_protocol())
+    with policy_lock(path):  # as a command solving the same policy holds it
+        created = api.raw.create_study(protocol=small_grid_body())
+        assert created.status_code == 201, created.text
+        solving = {"state": "solving", "detail": ANY, "retry_after_s": 5}
+        assert created.json()["planner"] == solving
+        study_id = int(created.json()["id"])
+        assert api.study(study_id)["planner"] == solving
+        assert [s["planner"] for s in api.studies()] == [solving]
+        pid = _past_familiarisation(api, study_id)
+        waiting = api.session(pid)["next"]
+        assert waiting["planner"] == solving and waiting["condition"] == "active"
+        assert waiting["base_position_m"] is None and waiting["target_cell"] is None
+        refused = api.raw.submit_demonstration(pid, _throw(0.9, 0.0))
+        assert refused.status_code == 409, refused.text
+        assert refused.headers["content-type"] == "application/problem+json"
+        assert refused.headers["Retry-After"] == "5"
+        assert refused.json()["type"] == "urn:demoshape:problem:planner-solving"
+        details = api.raw.health_details()
+        assert details.status_code == 200 and details.json()["status"] == "ok"
+        planner_check = details.json()["checks"]["planners"]
+        assert planner_check["detail"] == f"exact policy being solved for studies {study_id}"
+    assert context.solver.wait(60)
+    assert api.study(study_id)["planner"] == {
+        "state": "ready",
+        "detail": None,
+        "retry_after_s": None,
+    }
+    instruction = api.session(pid)["next"]
+    assert instruction["planner"] is None and instruction["target_cell"] is not None
+    body = _throw(instruction["robot_to_target_m"], instruction["robot_to_target_y_m"])
+    assert api.raw.submit_demonstration(pid, body).status_code == 201
+
+
+def test_a_failed_solve_is_named_in_the_study_the_block_and_health(
+    client: TestClient, api: ApiClient, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(planners, "MAX_EXACT_WORK", 10)
+    context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
+    planners.policy_path(context.data_dir, small_grid_protocol()).mkdir(parents=True)
+    study_id = int(api.create_study(protocol=small_grid_body())["id"])
+    assert context.solver.wait(60)
+    planner = api.study(study_id)["planner"]
+    assert planner["state"] == "failed" and planner["retry_after_s"] is None
+    assert "IsADirectoryError" in planner["detail"]
+    pid = _past_familiarisation(api, study_id)
+    assert api.session(pid)["next"]["planner"] == planner
+    refused = api.raw.submit_demonstration(pid, _throw(0.9, 0.0))
+    assert refused.status_code == 409, refused.text
+    assert refused.json()["type"] == "urn:demoshape:problem:planner-failed"
+    assert "IsADirectoryError" in refused.json()["detail"]
+    assert "Retry-After" not in refused.headers
+    details = api.raw.health_details().json()
+    assert details["failed"] == ["planners"]
+    assert planner["detail"] in details["checks"]["planners"]["detail"]
+
+
+def _throw(distance: float, lateral: float | None) -> dict[str, float | None]:
+    return {"landing_distance_m": distance, "lateral_offset_m": lateral}
+
+
+def _past_familiarisation(api: ApiClient, study_id: int) -> int:
+    """A participant starting with the active condition, past familiarisation."""
+    enrolled = api.enrol(
+        study_id,
+        condition_order=["active", "natural"],
+        task_order=["forward", "backward"],
+        override_reason="test order",
+    )
+    pid = int(enrolled["id"])
+    api.end_familiarisation(pid)
+    return pid

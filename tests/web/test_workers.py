@@ -17,6 +17,10 @@ import pytest
 
 from cli_runner import run
 from databases import fresh_database
+from demoshape.services import planners
+from demoshape.services.planner_solves import policy_lock
+from demoshape.study.protocol import Protocol
+from two_features import solved_in_background_body
 from web.pinned import on, pinned
 from web.server import Server, race
 
@@ -109,6 +113,46 @@ def test_a_token_revoked_or_expired_in_one_worker_is_refused_by_the_other(
             lambda: on(at_expiring, expiring.raw.tokens()).status_code == 401,
             "the expired token is still accepted",
         )
+
+
+def test_both_workers_agree_on_a_planner_solved_in_one_of_them(server: Server) -> None:
+    body = solved_in_background_body(name="Solved in a worker")
+    policy = planners.policy_path(server.root / "data", Protocol.model_validate(body))
+    with pinned(server, 0) as (first, at_first), pinned(server, 1) as (second, at_second):
+        with policy_lock(policy):  # the solve cannot end while both workers are asked
+            created = on(at_first, first.raw.create_study(protocol=body))
+            assert created.status_code == 201, created.text
+            study_id = created.json()["id"]
+            assert on(at_second, second.raw.study(study_id)).json()["planner"]["state"] == (
+                "solving"
+            )
+            pid = on(at_second, second.raw.enrol(study_id, **_ACTIVE_FIRST)).json()["id"]
+            assert on(at_second, second.raw.end_familiarisation(pid)).status_code == 200
+            throw = {"landing_distance_m": 0.9, "lateral_offset_m": 0.0}
+            refused = on(at_second, second.raw.submit_demonstration(pid, throw))
+            assert refused.status_code == 409, refused.text
+            assert refused.json()["type"] == "urn:demoshape:problem:planner-solving"
+            assert refused.headers["Retry-After"] == "5"
+        for api, port in ((first, at_first), (second, at_second)):
+            _wait_until(
+                lambda api=api, port=port: (
+                    on(port, api.raw.study(study_id)).json()["planner"]["state"] == "ready"
+                ),
+                "a worker never saw the policy solved",
+            )
+        instruction = on(at_second, second.raw.session(pid)).json()["next"]
+        aimed = {
+            "landing_distance_m": instruction["robot_to_target_m"],
+            "lateral_offset_m": instruction["robot_to_target_y_m"],
+        }
+        assert on(at_second, second.raw.submit_demonstration(pid, aimed)).status_code == 201
+
+
+_ACTIVE_FIRST = {
+    "condition_order": ["active", "natural"],
+    "task_order": ["forward", "backward"],
+    "override_reason": "the active block waits for its planner",
+}
 
 
 def test_every_worker_reaches_the_one_3d_page(server: Server) -> None:

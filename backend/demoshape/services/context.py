@@ -15,23 +15,30 @@ from pathlib import Path
 
 from demoshape.planning.base import Planner
 from demoshape.services.login_limits import DatabaseLoginLimiter, Limiter, LoginLimiter
+from demoshape.services.planner_solves import PlannerSolver, status_of
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
 from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.settings import Settings
+from demoshape.store import planner_solves
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, private_dir, sqlite_file
 from demoshape.store.migrate import upgrade
 from demoshape.store.models import Participant, ProtocolVersion
 from demoshape.store.passwords import Cost, PasswordHashing
 from demoshape.store.types import utc_now
+from demoshape.study.planner_state import PlannerStatus
 from demoshape.study.protocol import Protocol
 
 
 class ServiceContext:
     """A database, a data folder, a clock and the password hashing, with the parsed
     protocols, the loaded planners, the participants' cached records, the failed logins'
-    rate limit and the desk of the station's robot."""
+    rate limit and the desk of the station's robot.
+
+    ``background_solves`` (the server's app sets it) leaves an exact policy too large for a
+    request to :attr:`solver`; without it (commands) a study's creation solves it at once.
+    """
 
     def __init__(
         self,
@@ -45,7 +52,9 @@ class ServiceContext:
         private_dir(self.data_dir)  # its planners, models and SQLite file: the owner's only
         self.clock = clock
         self.passwords = PasswordHashing(password_cost)
-        self.planners = PlannerCache(self.data_dir)
+        self.solver = PlannerSolver(database, self.data_dir / "cache", clock)
+        self.planners = PlannerCache(self.data_dir, self.policy_status)
+        self.background_solves = False
         self.records = RecordsCache()
         # One process serves SQLite; several may serve PostgreSQL and must count the same.
         self.login_limiter: Limiter = (
@@ -81,6 +90,12 @@ class ServiceContext:
             protocol = self.protocol_of(participant.protocol)
             self._protocol_by_id[participant.protocol_version_id] = protocol
         return protocol
+
+    def policy_status(self, policy: str) -> PlannerStatus | None:
+        """What the row of the exact policy ``policy`` says (None: it has no row)."""
+        with self.database.reading() as session:
+            row = planner_solves.row_of(session, policy)
+        return None if row is None else status_of(row)
 
     def active_planner(self, protocol: Protocol) -> Planner | None:
         """The protocol's loaded planner, when it has an active condition to plan for."""

@@ -2,10 +2,12 @@
 
 ``ok`` when every check passes. ``unavailable`` when the database does not answer or its
 schema is not at the newest migration: no request can be trusted. ``degraded`` when a study's
-planner file is missing: that study's active blocks answer 503 until it is back.
+planner file is missing (that study's active blocks answer 503 until it is back) or its
+solve off the request path failed (they answer 409 with the reason). A policy being solved
+is no failure: the check names its studies.
 
-A poll costs two small queries and a ``stat`` per study: nothing is solved, hashed or loaded,
-and the file each protocol needs is worked out once per protocol checksum.
+A poll costs three small queries and a ``stat`` per study: nothing is solved, hashed or
+loaded, and the file each protocol needs is worked out once per protocol checksum.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from sqlalchemy.orm import Session
 
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
+from demoshape.store import planner_solves
 from demoshape.store import repositories as repo
 from demoshape.store.migrate import head_revisions
 from demoshape.store.models import ProtocolVersion
@@ -73,14 +76,23 @@ class HealthChecks:
         return Health(status=status, database=dialect, checks=checks, failed=failed)
 
     def _planners(self, session: Session) -> Check:
-        missing = []
-        studies = repo.latest_protocol_keys(session)
-        for study_id, version_id, checksum in studies:
+        missing, solving = [], []
+        policies = planner_solves.every_row(session)
+        for study_id, version_id, checksum in repo.latest_protocol_keys(session):
             path = self._file(session, version_id, checksum)
-            if path is not None and not path.is_file():
+            row = None if path is None else policies.get(path.stem)
+            if row is not None and row.state == planner_solves.SOLVING:
+                solving.append(str(study_id))
+            elif row is not None and row.state == planner_solves.FAILED:
+                missing.append(f"study {study_id}: its exact policy's solve failed: {row.detail}")
+            elif path is not None and not path.is_file():
                 missing.append(f"study {study_id}: {path} is missing")
         if missing:
             return Check(ok=False, detail="; ".join(missing))
+        if solving:
+            return Check(
+                ok=True, detail=f"exact policy being solved for studies {', '.join(solving)}"
+            )
         return Check(ok=True, detail="every study's planner is on disk")
 
     def _file(self, session: Session, version_id: int, checksum: str) -> Path | None:

@@ -3,8 +3,10 @@
 Exact policies live in ``<data_dir>/cache/exact-<problem key>-<objective>.npz``, PPO models
 in ``<data_dir>/models`` (a protocol naming a file anywhere else is refused). A request
 never solves anything: :meth:`PlannerCache.get` only loads a file and checks its checksum.
-A study over two features whose policy is more than a request may solve is solved in the
-background (:mod:`demoshape.services.planner_solves`), its creation refused until it is done.
+A study over two features whose policy is more than a request may solve is stored before its
+policy is solved (:func:`background_solve`, :mod:`demoshape.services.planner_solves`): its
+protocol then carries no planner checksum, its policy's row in ``planner_solves`` does once
+solved, and :meth:`PlannerCache.get` says the planner is not ready until the file is there.
 """
 
 from __future__ import annotations
@@ -13,14 +15,22 @@ import hashlib
 import importlib
 import math
 import threading
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from demoshape.planning import cache
 from demoshape.planning.adaptive import AdaptivePlanner, aim_grid
 from demoshape.planning.base import Planner
-from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
-from demoshape.services.planner_solves import RETRY_AFTER_S, BackgroundSolves
-from demoshape.study.errors import InvalidInputError, PlannerSolvingError, PlannerUnavailableError
+from demoshape.planning.exact import ExactPlanner, Objective, solve
+from demoshape.services.planner_solves import valid_policy
+from demoshape.study.errors import (
+    InvalidInputError,
+    PlannerNotReadyError,
+    PlannerUnavailableError,
+)
+from demoshape.study.planner_state import READY, PlannerStatus
 from demoshape.study.protocol import PlannerSpec, Protocol
 
 # The exact solver visits every count vector, C(T + N, N) of them, each with its N successors.
@@ -36,6 +46,44 @@ MAX_GRID_WORK = 50_000_000
 def policy_path(data_dir: Path, protocol: Protocol) -> Path:
     """Where the exact policy of ``protocol`` is cached (shared with the command line's cache)."""
     return cache.policy_path(data_dir / "cache", protocol.problem(), protocol.planner.objective)
+
+
+@dataclass(frozen=True)
+class BackgroundSolve:
+    """An exact policy to solve off the request path: its name (its file's, without the
+    suffix), its problem as :meth:`CollectionProblem.describe` gives it, and its objective."""
+
+    policy: str
+    problem: dict[str, Any]
+    objective: str
+
+
+def background_solve(protocol: Protocol, data_dir: Path) -> BackgroundSolve | None:
+    """The solve a study of ``protocol`` waits for, or None when its planner can be made
+    ready in a request (:func:`prepare`): an exact policy over a grid, more work than a
+    request may do and not on disk yet. Raises :class:`InvalidInputError` for a problem too
+    large for the exact planner."""
+    if protocol.planner.kind != "exact":
+        return None
+    problem = protocol.problem()
+    if _exact_work(protocol) <= MAX_EXACT_WORK:
+        return None
+    path = policy_path(data_dir, protocol)
+    if valid_policy(path, problem, protocol.planner.objective) is not None:
+        return None
+    return BackgroundSolve(path.stem, problem.describe(), protocol.planner.objective)
+
+
+def _exact_work(protocol: Protocol) -> int:
+    """The exact solver's work (count vectors times intervals), refused beyond its limit."""
+    problem = protocol.problem()
+    work = math.comb(problem.horizon + problem.n_bins, problem.n_bins) * problem.n_bins
+    if work > (MAX_EXACT_WORK if problem.grid is None else MAX_GRID_WORK):
+        raise InvalidInputError(
+            "protocol.demonstrations_per_block",
+            "too many intervals and demonstrations for the exact planner; use a PPO model",
+        )
+    return work
 
 
 def planner_file(data_dir: Path, protocol: Protocol) -> Path | None:
@@ -73,14 +121,11 @@ def file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def prepare(
-    protocol: Protocol, data_dir: Path, background: BackgroundSolves | None = None
-) -> Protocol:
+def prepare(protocol: Protocol, data_dir: Path) -> Protocol:
     """Make the protocol's planner available on disk; return the protocol with its checksum.
 
-    Exact: solve the policy unless a valid cached file exists; over a grid, one beyond the
-    request's budget is left to ``background`` when given (:class:`PlannerSolvingError` until
-    it is on disk), solved here otherwise (start-up, commands). PPO: the model file must be in
+    Exact: solve the policy unless a valid cached file exists (the server leaves one beyond a
+    request's budget to :func:`background_solve` instead). PPO: the model file must be in
     ``<data_dir>/models``, load and be trained for the protocol's problem; its sha256 is
     recorded. Adaptive: nothing to
     prepare; its checksum names its problem and aim grid. Raises
@@ -91,7 +136,7 @@ def prepare(
     if spec.kind == "adaptive":
         checksum = adaptive_planner(protocol).checksum
     elif spec.kind == "exact":
-        checksum = _exact_checksum(protocol, data_dir, background)
+        checksum = _exact_checksum(protocol, data_dir)
     else:
         model = model_file(data_dir, protocol)
         field = "protocol.planner.model_path"
@@ -115,28 +160,14 @@ def prepare(
     return protocol.model_copy(update={"planner": spec.model_copy(update={"checksum": checksum})})
 
 
-def _exact_checksum(protocol: Protocol, data_dir: Path, background: BackgroundSolves | None) -> str:
+def _exact_checksum(protocol: Protocol, data_dir: Path) -> str:
     """The checksum of the protocol's exact policy, cached or solved (see :func:`prepare`)."""
-    problem = protocol.problem()
-    work = math.comb(problem.horizon + problem.n_bins, problem.n_bins) * problem.n_bins
-    if work > (MAX_EXACT_WORK if problem.grid is None else MAX_GRID_WORK):
-        raise InvalidInputError(
-            "protocol.demonstrations_per_block",
-            "too many intervals and demonstrations for the exact planner; use a PPO model",
-        )
+    _exact_work(protocol)
     path = policy_path(data_dir, protocol)
-    cached = _cached_policy_checksum(path, protocol)
+    cached = valid_policy(path, protocol.problem(), protocol.planner.objective)
     if cached is not None:
-        return cached
-    objective = Objective(protocol.planner.objective)
-    if work > MAX_EXACT_WORK and background is not None:
-        state = background.start(problem, objective, path)
-        raise PlannerSolvingError(
-            f"the exact policy over the {problem.n_bins} cells is {state} off the request "
-            f"path; try again in {RETRY_AFTER_S} s",
-            RETRY_AFTER_S,
-        )
-    return solve(problem, objective).save(path)
+        return cached.checksum()
+    return solve(protocol.problem(), Objective(protocol.planner.objective)).save(path)
 
 
 def adaptive_planner(protocol: Protocol) -> AdaptivePlanner:
@@ -185,57 +216,76 @@ def _check_ppo_problem(planner: Planner, protocol: Protocol) -> None:
         )
 
 
-def _cached_policy_checksum(path: Path, protocol: Protocol) -> str | None:
-    if not path.is_file():
-        return None
-    try:
-        policy = SolvedPolicy.load(path)
-    except ValueError:
-        return None
-    if policy.problem != protocol.problem() or policy.objective.value != protocol.planner.objective:
-        return None
-    return policy.checksum()
-
-
 class PlannerCache:
-    """Planners loaded from disk, one per planner checksum, shared across requests."""
+    """Planners loaded from disk, one per planner checksum (an exact policy solved off the
+    request path: one per policy file), shared across requests; ``status`` reads the row of
+    a policy being solved (None: it has none; by default no policy has one)."""
 
-    def __init__(self, data_dir: Path) -> None:
+    def __init__(
+        self, data_dir: Path, status: Callable[[str], PlannerStatus | None] = lambda _: None
+    ) -> None:
         self.data_dir = data_dir
-        self.background = BackgroundSolves()
+        self._status = status
         self._planners: dict[str, Planner] = {}
+        self._policies: dict[str, str] = {}
         self._lock = threading.Lock()
 
     def get(self, protocol: Protocol) -> Planner:
-        """The active condition's planner of ``protocol`` (loaded on first use)."""
+        """The active condition's planner of ``protocol`` (loaded on first use);
+        :class:`PlannerNotReadyError` while its policy is solved off the request path or when
+        that solve failed, :class:`PlannerUnavailableError` when its file is missing."""
         spec: PlannerSpec = protocol.planner
-        if spec.checksum is None:
+        if spec.checksum is None and spec.kind != "exact":
             raise PlannerUnavailableError("the protocol's planner was never prepared")
+        key = spec.checksum or f"policy:{self.policy_name(protocol)}"
         with self._lock:
-            planner = self._planners.get(spec.checksum)
+            planner = self._planners.get(key)
             if planner is None:
                 planner = self._load(protocol, spec.checksum)
-                self._planners[spec.checksum] = planner
+                self._planners[key] = planner
             return planner
 
-    def _load(self, protocol: Protocol, checksum: str) -> Planner:
+    def policy_name(self, protocol: Protocol) -> str:
+        """The name of the exact policy file of ``protocol`` (worked out once per protocol)."""
+        checksum = protocol.checksum()
+        name = self._policies.get(checksum)
+        if name is None:
+            name = self._policies[checksum] = policy_path(self.data_dir, protocol).stem
+        return name
+
+    def status(self, protocol: Protocol, rows: Mapping[str, PlannerStatus]) -> PlannerStatus:
+        """The state of the protocol's planner, given the policies' rows by name: an exact
+        policy with a row says what the row says, any other planner is ready."""
+        if protocol.planner.kind != "exact":
+            return READY
+        return rows.get(self.policy_name(protocol), READY)
+
+    def _load(self, protocol: Protocol, checksum: str | None) -> Planner:
         if protocol.planner.kind == "adaptive":
             adaptive = adaptive_planner(protocol)
             if adaptive.checksum != checksum:
                 raise PlannerUnavailableError("the adaptive planner differs from the protocol's")
             return adaptive
         if protocol.planner.kind == "exact":
-            path = policy_path(self.data_dir, protocol)
-            try:
-                exact = ExactPlanner.from_file(path)
-            except (OSError, ValueError) as exc:
-                raise PlannerUnavailableError(f"the exact policy {path} is unusable") from exc
-            if exact.checksum != checksum:
-                raise PlannerUnavailableError(f"{path} is not the protocol's policy")
-            return exact
+            return self._load_exact(protocol, checksum)
         model = model_file(self.data_dir, protocol)
         if not _contained(self.data_dir, model):
             raise PlannerUnavailableError("the PPO model is outside DEMOSHAPE_DATA_DIR/models")
         if not model.is_file() or file_sha256(model) != checksum:
             raise PlannerUnavailableError(f"the PPO model file {model} is missing or changed")
         return load_ppo(model)
+
+    def _load_exact(self, protocol: Protocol, checksum: str | None) -> Planner:
+        """The exact policy's file, checked against the protocol's checksum (none: the
+        policy was solved off the request path, its file checks itself and its problem)."""
+        path = policy_path(self.data_dir, protocol)
+        policy = valid_policy(path, protocol.problem(), protocol.planner.objective)
+        if policy is None:
+            status = self._status(path.stem)
+            if status is not None and status.state != "ready":
+                raise PlannerNotReadyError(status)
+            raise PlannerUnavailableError(f"the exact policy {path} is missing or unusable")
+        exact = ExactPlanner(policy)
+        if checksum is not None and exact.checksum != checksum:
+            raise PlannerUnavailableError(f"{path} is not the protocol's policy")
+        return exact

@@ -20,8 +20,13 @@ from demoshape.services.lookups import find_participant
 from demoshape.services.records_cache import SessionRecords
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demonstration, Participant, SessionEvent
-from demoshape.study.errors import NotFoundError, StaleVersionError, StateConflictError
-from demoshape.study.instructions import next_instruction
+from demoshape.study.errors import (
+    NotFoundError,
+    PlannerNotReadyError,
+    StaleVersionError,
+    StateConflictError,
+)
+from demoshape.study.instructions import next_instruction, waiting_instruction
 from demoshape.study.session import derive
 from demoshape.study.snapshot import SessionSnapshot
 
@@ -67,7 +72,8 @@ def cached_records(
 def derive_snapshot(
     context: ServiceContext, participant: Participant, records: SessionRecords
 ) -> SessionSnapshot:
-    """The session derived from ``records`` now, with the instruction in effect."""
+    """The session derived from ``records`` now, with the instruction in effect (in an
+    active block whose planner is not ready: one that says so, never cached)."""
     protocol = context.protocol_of_participant(participant)
     view = derive(
         protocol,
@@ -79,7 +85,10 @@ def derive_snapshot(
     )
     planner = None
     if view.current is not None and view.current.step.condition == "active":
-        planner = context.active_planner(protocol)
+        try:
+            planner = context.active_planner(protocol)
+        except PlannerNotReadyError as exc:
+            return SessionSnapshot(participant, view, waiting_instruction(view, exc.status))
     return SessionSnapshot(participant, view, next_instruction(view, planner))
 
 

@@ -19,8 +19,10 @@ from sqlalchemy.orm import Session
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_study, latest_protocol
+from demoshape.services.planner_solves import status_of
 from demoshape.services.records_cache import SessionRecords
 from demoshape.services.session_state import cached_records, snapshot_of
+from demoshape.store import planner_solves as solves
 from demoshape.store import repositories as repo
 from demoshape.store.models import ProtocolVersion, Study
 from demoshape.study.errors import (
@@ -30,6 +32,7 @@ from demoshape.study.errors import (
     StudyError,
 )
 from demoshape.study.names import checked_name, default_name, is_id
+from demoshape.study.planner_state import READY, PlannerStatus
 from demoshape.study.protocol import Protocol
 from demoshape.study.session import State, derive
 
@@ -46,7 +49,8 @@ class ParticipantCounts:
 
 @dataclass(frozen=True)
 class StudyInfo:
-    """A study with its current protocol version and its participants' counts."""
+    """A study with its current protocol version, its participants' counts and the state of
+    its planner."""
 
     id: int
     name: str
@@ -57,6 +61,7 @@ class StudyInfo:
     protocol_body: dict[str, Any]
     protocol: Protocol
     counts: ParticipantCounts
+    planner: PlannerStatus = READY
 
     @property
     def participants(self) -> int:
@@ -66,10 +71,10 @@ class StudyInfo:
 
 def create_study(context: ServiceContext, protocol: Protocol, name: str | None = None) -> StudyInfo:
     """A new study with ``protocol`` as version 1; its planner is prepared and loaded first
-    (so that no submission loads it), a large one over a grid in the background
-    (:class:`PlannerSolvingError` meanwhile)."""
-    prepared = planners.prepare(protocol, context.data_dir, context.planners.background)
-    context.active_planner(prepared)
+    (so that no submission loads it), or, for an exact policy too large for a request when
+    the context solves in the background, solved off the request path: the study is stored
+    at once, its planner ``solving``."""
+    prepared, solve = _prepared(context, protocol)
     with context.database.writing() as session:
         now = context.clock()
         study = Study(name=claim_name(session, name, prepared.name), created_at=now)
@@ -78,7 +83,35 @@ def create_study(context: ServiceContext, protocol: Protocol, name: str | None =
         version = _protocol_row(study.id, 1, prepared, now)
         session.add(version)
         session.flush()
-        return _info(context, study, version, ParticipantCounts())
+        status = _requested(context, session, solve)
+        info = _info(context, study, version, ParticipantCounts(), status)
+    if solve is not None:
+        context.solver.wake()
+    return info
+
+
+def _prepared(
+    context: ServiceContext, protocol: Protocol
+) -> tuple[Protocol, planners.BackgroundSolve | None]:
+    """The protocol with its planner prepared and loaded, or as it is with the solve it
+    waits for (see :func:`create_study`)."""
+    solve = planners.background_solve(protocol, context.data_dir)
+    if solve is not None and context.background_solves:
+        return protocol, solve
+    prepared = planners.prepare(protocol, context.data_dir)
+    context.active_planner(prepared)
+    return prepared, None
+
+
+def _requested(
+    context: ServiceContext, session: Session, solve: planners.BackgroundSolve | None
+) -> PlannerStatus:
+    """Ask for ``solve`` in the transaction that stores its study; the planner's state."""
+    if solve is None:
+        return READY
+    solves.request(session, solve.policy, solve.problem, solve.objective, context.clock())
+    row = solves.row_of(session, solve.policy)
+    return READY if row is None else status_of(row)
 
 
 def claim_name(session: Session, name: str | None, default: str) -> str:
@@ -116,9 +149,9 @@ def update_study(
 
 
 def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol) -> StudyInfo:
-    """A new protocol version; refused once a participant is enrolled (frozen)."""
-    prepared = planners.prepare(protocol, context.data_dir, context.planners.background)
-    context.active_planner(prepared)
+    """A new protocol version; refused once a participant is enrolled (frozen). Its planner
+    is prepared as :func:`create_study` prepares it."""
+    prepared, solve = _prepared(context, protocol)
     with context.database.writing() as session:
         study = find_study(session, study_id)
         if repo.participant_count(session, study_id) > 0:
@@ -128,26 +161,41 @@ def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol)
         row = _protocol_row(study_id, number, prepared, context.clock())
         session.add(row)
         session.flush()
-        return _info(context, study, row, ParticipantCounts())
+        status = _requested(context, session, solve)
+        info = _info(context, study, row, ParticipantCounts(), status)
+    if solve is not None:
+        context.solver.wake()
+    return info
 
 
 def ensure_planners(context: ServiceContext) -> list[str]:
     """Prepare (solve if missing) and load every study's planner; returns the problems.
 
-    A study whose planner cannot be made ready is reported, not fatal: its active blocks
-    answer 503 until the file is back.
+    An exact policy too large for a request is left to the solvers (solving): the solves of
+    the previous run are freed, and so resumed, and the failed ones are tried again. A study
+    whose planner cannot be made ready is reported, not fatal: its active blocks answer 503
+    until the file is back.
     """
     with context.database.reading() as session:
         versions = [
             (v.study_id, context.protocol_of(v)) for v in repo.all_latest_protocols(session)
         ]
     problems: list[str] = []
+    waiting: dict[str, planners.BackgroundSolve] = {}
     for study_id, protocol in versions:
         try:
+            solve = planners.background_solve(protocol, context.data_dir)
+            if solve is not None:
+                waiting[solve.policy] = solve
+                continue
             planners.prepare(protocol, context.data_dir)
             context.planners.get(protocol)
         except StudyError as exc:
             problems.append(f"study {study_id}: {exc}")
+    with context.database.writing() as session:
+        solves.free_all(session)
+        for solve in waiting.values():
+            solves.request(session, solve.policy, solve.problem, solve.objective, context.clock())
     return problems
 
 
@@ -201,6 +249,7 @@ def _infos(
     """The studies ``rows`` with their newest protocol versions ``versions`` and their
     participants' counts: a fixed number of queries, however many studies and participants."""
     participants = repo.participants_of(session, [row.id for row in rows])
+    policies = {name: status_of(r) for name, r in solves.every_row(session).items()}
     states: dict[int, list[State]] = defaultdict(list)
     for records in cached_records(context, session, participants):
         states[records.participant.study_id].append(_state(context, records))
@@ -214,7 +263,8 @@ def _infos(
             done=states[row.id].count(State.DONE),
             withdrawn=states[row.id].count(State.WITHDRAWN),
         )
-        infos.append(_info(context, row, version, counts))
+        status = context.planners.status(context.protocol_of(version), policies)
+        infos.append(_info(context, row, version, counts, status))
     return infos
 
 
@@ -238,7 +288,11 @@ def _state(context: ServiceContext, records: SessionRecords) -> State:
 
 
 def _info(
-    context: ServiceContext, row: Study, version: ProtocolVersion, counts: ParticipantCounts
+    context: ServiceContext,
+    row: Study,
+    version: ProtocolVersion,
+    counts: ParticipantCounts,
+    planner: PlannerStatus = READY,
 ) -> StudyInfo:
     return StudyInfo(
         id=row.id,
@@ -250,6 +304,7 @@ def _info(
         protocol_body=version.body,
         protocol=context.protocol_of(version),
         counts=counts,
+        planner=planner,
     )
 
 

@@ -21,7 +21,8 @@ A protocol over two features (``paper-ballthrow-2d``) also asks for a lateral of
 teacher aims at the instruction's ``robot_to_target_y_m`` in an active block and lands around
 the throw line otherwise, by the stated model of :mod:`demoshape.sim.lateral` (the pybullet
 throw is planar); the analysis is then e_dev over the cells. Its exact policy may be solved in
-the background on the server: the study's creation is asked again after each ``Retry-After``.
+the background on the server: an active block whose instruction says its planner is being
+solved asks for the session again after each ``retry_after_s``.
 """
 
 from __future__ import annotations
@@ -51,8 +52,8 @@ _RETRIES = 2
 _ITEM_MEANS = {"landing_distance_diversity": 4.2}
 _DEFAULT_ITEM_MEAN = 3.2
 _MOVED_BY = ("robot", "manual", "unconfirmed")
-CREATION_WAIT_S = 600.0
-"""How long a study's creation waits for the server to solve its planner in the background."""
+PLANNER_WAIT_S = 600.0
+"""How long an active block waits for the server to solve its planner in the background."""
 
 
 class StudyRunError(RuntimeError):
@@ -146,26 +147,61 @@ def _throw_body(
     return body
 
 
+class PlannerWait:
+    """How long a session has waited for its planner, up to :data:`PLANNER_WAIT_S`."""
+
+    def __init__(
+        self,
+        sleep: Callable[[float], None] = time.sleep,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.sleep = sleep
+        self.clock = clock
+        self.deadline: float | None = None
+
+    def waited(self, instruction: Mapping[str, Any]) -> bool:
+        """Whether ``instruction`` waits for its planner, after sleeping its ``retry_after_s``
+        (an active block waits for a planner being solved; a failed one raises)."""
+        planner = instruction.get("planner")
+        if planner is None:
+            self.deadline = None
+            return False
+        if planner["state"] == "failed":
+            raise StudyRunError(f"the study's planner failed: {planner['detail']}")
+        if self.deadline is None:
+            self.deadline = self.clock() + PLANNER_WAIT_S
+        if self.clock() >= self.deadline:
+            raise StudyRunError(f"the study's planner was not ready within {PLANNER_WAIT_S} s")
+        self.sleep(min(float(planner["retry_after_s"] or 1), self.deadline - self.clock()))
+        return True
+
+
 def run_session(
     api: ApiClient,
     participant_id: int,
     teachers: TaskTeachers,
     seed: int,
     hands: RobotHands | None = None,
+    planner: PlannerWait | None = None,
 ) -> int:
     """Walk one participant's session to its end; returns the number of throws submitted.
 
-    With ``hands`` each throw waits for the station's robot and is recorded on it. A refused
-    request raises :class:`~demoshape.client.ApiError`.
+    With ``hands`` each throw waits for the station's robot and is recorded on it; an active
+    block waits for its planner (``planner``). A refused request raises
+    :class:`~demoshape.client.ApiError`.
     """
     rng = np.random.default_rng(seed)
     sideways = LateralTeachers(seed)
+    waiting = planner or PlannerWait()
     throws = 0
     practice = 0
     session = api.session(participant_id)
     while session["state"] != "done":
         state = session["state"]
         instruction = session["next"]
+        if waiting.waited(instruction):  # an active block whose planner is being solved
+            session = api.session(participant_id)
+            continue
         if state == "questionnaire":
             _answer_questionnaire(api, participant_id, rng)
         elif state == "familiarisation" and practice >= PRACTICE_LIMIT:
@@ -191,30 +227,11 @@ def run_session(
     return throws
 
 
-def create_study(
-    api: ApiClient,
-    preset: str,
-    sleep: Callable[[float], None] = time.sleep,
-    clock: Callable[[], float] = time.monotonic,
-) -> int:
-    """A new study of ``preset``; while the server solves its planner in the background
-    (503 with Retry-After) the creation is asked again, for up to :data:`CREATION_WAIT_S`."""
-    deadline = clock() + CREATION_WAIT_S
-    while True:
-        try:
-            return int(api.create_study(preset)["id"])
-        except ApiError as exc:
-            retry = exc.response.headers.get("Retry-After")
-            if exc.status != 503 or retry is None or clock() >= deadline:
-                raise
-            sleep(min(float(retry), max(deadline - clock(), 0.0)))
-
-
 def _study_id(api: ApiClient, study: str | None, preset: str) -> int:
     """A new study's id (of ``preset``), or the id of the study ``study`` names (all
     digits: an id, else a name, which must be one study's)."""
     if study is None:
-        return create_study(api, preset)
+        return int(api.create_study(preset)["id"])
     value = study.strip()
     if value.isascii() and value.isdigit():
         return int(api.study(int(value))["id"])

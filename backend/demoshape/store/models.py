@@ -101,6 +101,24 @@ class ProtocolVersion(Base):
     study: Mapped[Study] = relationship(back_populates="protocols")
 
 
+class PlannerSolve(Base):
+    """An exact policy solved off the request path, one row per policy file: ``solving``
+    (``solver``: the process that took it, null until one does), ``ready`` (``checksum``: the
+    policy's) or ``failed`` (``detail``: why); ``problem`` and ``objective`` say what to solve."""
+
+    __tablename__ = "planner_solves"
+
+    policy: Mapped[str] = mapped_column(String(200), primary_key=True)
+    state: Mapped[str] = mapped_column(String(16))
+    detail: Mapped[str | None] = mapped_column(Text)
+    checksum: Mapped[str | None] = mapped_column(String(64))
+    problem: Mapped[dict[str, Any]]
+    objective: Mapped[str] = mapped_column(String(16))
+    solver: Mapped[str | None] = mapped_column(String(100))
+    requested_at: Mapped[datetime]
+    finished_at: Mapped[datetime | None]
+
+
 class Participant(Base):
     """A pseudonymous participant with their counterbalanced orders."""
 

@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from demoshape.study.errors import PlannerNotReadyError
 from demoshape.study.instructions import Instruction
 from demoshape.study.records import MovedBy, RecordingLost, Throw, check_throw, classify
 from demoshape.study.session import SessionView, check_accepts_throw
@@ -88,11 +89,14 @@ class Entry:
 def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
     """A throw in the session's current familiarisation step or block, where the robot stood
     (the instructed position unless the throw says otherwise); refused when the session does
-    not accept one or the protocol finds it implausible."""
+    not accept one, the protocol finds it implausible or an active block waits for its
+    planner (:class:`PlannerNotReadyError`)."""
     view = snapshot.view
     check_throw(view.protocol, throw)
     current = check_accepts_throw(view)
     instruction = snapshot.instruction
+    if instruction.planner_wait is not None:
+        raise PlannerNotReadyError(instruction.planner_wait)
     base = instruction.base_position_m
     placed = base if throw.robot_base_position_m is None else throw.robot_base_position_m
     placed_y = throw.robot_base_position_y_m

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from demoshape.study.planner_state import PlannerStatus
+
 
 class StudyError(Exception):
     """Base of the study domain's errors."""
@@ -40,12 +42,17 @@ class PlannerUnavailableError(StudyError):
     """The protocol's planner file is missing or does not match the protocol's checksum."""
 
 
-class PlannerSolvingError(PlannerUnavailableError):
-    """The protocol's exact policy is being solved off the request path; ask again later."""
+class PlannerNotReadyError(StateConflictError):
+    """The protocol's exact policy is being solved off the request path, or its solve failed:
+    an active block waits for it (``status`` says which, and why)."""
 
-    def __init__(self, message: str, retry_after_s: int) -> None:
+    def __init__(self, status: PlannerStatus) -> None:
+        if status.state == "solving":
+            message = "the active block waits for its planner: the exact policy is being solved"
+        else:
+            message = f"the active block's planner failed: {status.detail}"
         super().__init__(message)
-        self.retry_after_s = retry_after_s
+        self.status = status
 
 
 class StationUnreachableError(StudyError):

@@ -7,6 +7,11 @@ that distance from it (interval i's centre for the paper's planners), clamped to
 travel limits (see :class:`~demoshape.study.protocol.Geometry`). The offset is from where the
 robot is now.
 
+An active block whose planner is not ready (its exact policy is being solved off the request
+path, or its solve failed) has an instruction without a placement that says so,
+``planner_wait``: the robot stays where it is and the block takes no throw until the planner
+is ready.
+
 Over two features the planner asks for a cell; the robot stands in x for its distance interval
 and in y for its lateral one (both centres), and the instruction says both: ``target_cell``,
 ``base_position_y_m`` and the target area's lateral offset from the robot; the station's robot
@@ -22,6 +27,7 @@ import numpy as np
 
 from demoshape.planning.base import Decision, Observation, Planner, decide
 from demoshape.planning.baselines import NaturalPlanner
+from demoshape.study.planner_state import PlannerStatus
 from demoshape.study.session import FamiliarisationStatus, SessionView, StepStatus
 from demoshape.study.steps import StepKind
 
@@ -57,6 +63,7 @@ class Instruction:
     base_position_y_m: float | None = None
     base_offset_y_m: float | None = None
     robot_to_target_y_m: float | None = None
+    planner_wait: PlannerStatus | None = None
 
 
 @dataclass(frozen=True)
@@ -155,6 +162,25 @@ def next_instruction(view: SessionView, active_planner: Planner | None) -> Instr
         planner_checksum=planner.checksum,
         planner_belief=None if decision is None else decision.belief,
         **_sideways_fields(sideways),
+    )
+
+
+def waiting_instruction(view: SessionView, status: PlannerStatus) -> Instruction:
+    """The instruction of an active block whose planner is not ready: its progress, no
+    placement, and the planner's ``status``."""
+    current = view.current
+    if current is None or current.step.condition != "active":
+        raise ValueError("only an active block waits for its planner")
+    step = current.step
+    return Instruction(
+        state=view.state.value,
+        step_index=step.index,
+        task=str(step.task),
+        condition=step.condition,
+        demonstration_number=current.valid + 1,
+        demonstrations_needed=view.protocol.demonstrations_per_block,
+        counts=view.counts(step),
+        planner_wait=status,
     )
 
 

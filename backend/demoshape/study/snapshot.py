@@ -23,7 +23,10 @@ class SessionSnapshot:
         """Whether deriving the same records later gives the same snapshot.
 
         Only a familiarisation step in progress depends on the time (its time limit and the
-        elapsed time it shows); a derived block, questionnaire or end of session does not.
+        elapsed time it shows), and an active block waiting for its planner on the planner's
+        solve; a derived block, questionnaire or end of session does not.
         """
+        if self.instruction.planner_wait is not None:
+            return False
         current = self.view.current
         return current is None or current.step.kind is not StepKind.FAMILIARISATION

@@ -110,6 +110,7 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
     settings = settings or Settings()
     context = context_for(settings)
     context.robot = _desk(settings, worker)
+    context.background_solves = True
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -118,6 +119,8 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
             viz = await _start_up(app, settings, context)
         else:
             viz_proxy.start(app, worker.viz)
+        # The solves start-up left (a restart's, or the ones a worker's parent freed).
+        context.solver.wake()
         # Everything loaded so far (numpy, scipy, the planners, the ORM) lives as long as the
         # server: keeping it out of the collector's sweeps removes tens of ms from the p99.
         gc.collect()

@@ -17,6 +17,7 @@ from typing import Any, Literal
 from demoshape.services.robot_orders import RobotStatus
 from demoshape.services.studies import StudyInfo
 from demoshape.study.instructions import Instruction
+from demoshape.study.planner_state import PlannerStatus
 from demoshape.study.records import MovedBy, RecordingLost
 from demoshape.study.session import StepStatus
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord
@@ -32,7 +33,7 @@ from demoshape.web.schemas import (
     StepOut,
     StudyOut,
 )
-from demoshape.web.study_schemas import ParticipantCountsOut
+from demoshape.web.study_schemas import ParticipantCountsOut, PlannerStatusOut
 
 
 def study_out(info: StudyInfo) -> StudyOut:
@@ -48,6 +49,14 @@ def study_out(info: StudyInfo) -> StudyOut:
         archived=info.archived_at is not None,
         archived_at=info.archived_at,
         participants=ParticipantCountsOut(**asdict(info.counts)),
+        planner=planner_out(info.planner),
+    )
+
+
+def planner_out(status: PlannerStatus) -> PlannerStatusOut:
+    """A planner's state."""
+    return PlannerStatusOut(
+        state=status.state, detail=status.detail, retry_after_s=status.retry_after_s
     )
 
 
@@ -161,6 +170,7 @@ def instruction_out(instruction: Instruction) -> InstructionOut:
         base_position_y_m=instruction.base_position_y_m,
         base_offset_y_m=instruction.base_offset_y_m,
         robot_to_target_y_m=instruction.robot_to_target_y_m,
+        planner=None if instruction.planner_wait is None else planner_out(instruction.planner_wait),
     )
 
 

@@ -21,7 +21,7 @@ from starlette.types import Scope, Send
 from demoshape.study.errors import (
     InvalidInputError,
     NotFoundError,
-    PlannerSolvingError,
+    PlannerNotReadyError,
     PlannerUnavailableError,
     StaleVersionError,
     StateConflictError,
@@ -55,10 +55,23 @@ class FieldError(BaseModel):
     type: str | None
 
 
+PLANNER_SOLVING = "urn:demoshape:problem:planner-solving"
+PLANNER_FAILED = "urn:demoshape:problem:planner-failed"
+PROBLEM_TYPES = {
+    PLANNER_SOLVING: "409: the active block waits for its exact policy, being solved off the "
+    "request path; ask again after Retry-After seconds.",
+    PLANNER_FAILED: "409: the active block's exact policy could not be solved (detail says "
+    "why; a restart of the server tries again).",
+}
+
+
 class Problem(BaseModel):
     """An RFC 9457 problem; ``errors`` lists the offending fields of a 412 or 422."""
 
-    type: str = Field(description="Always about:blank: the status says what happened.")
+    type: str = Field(
+        description="about:blank (the status says what happened) unless one of these names "
+        "the refusal: " + "; ".join(f"`{t}`: {d}" for t, d in PROBLEM_TYPES.items())
+    )
     title: str
     status: int
     detail: str
@@ -66,9 +79,9 @@ class Problem(BaseModel):
     errors: list[FieldError] | None = None
 
 
-def _body(status: int, detail: str, instance: str) -> dict[str, Any]:
+def _body(status: int, detail: str, instance: str, kind: str = "about:blank") -> dict[str, Any]:
     return {
-        "type": "about:blank",
+        "type": kind,
         "title": _TITLES.get(status, "Error"),
         "status": status,
         "detail": detail,
@@ -90,9 +103,11 @@ def problem(
     request: Request,
     errors: list[dict[str, Any]] | None = None,
     headers: Mapping[str, str] | None = None,
+    kind: str = "about:blank",
 ) -> JSONResponse:
-    """A problem response with ``status``, a title, ``detail`` and optional field errors."""
-    body = _body(status, detail, request.url.path)
+    """A problem response with ``status``, a title, ``detail``, optional field errors and
+    a problem type (``kind``) when the status alone does not say what happened."""
+    body = _body(status, detail, request.url.path, kind)
     if errors is not None:
         body["errors"] = errors
     return JSONResponse(
@@ -137,12 +152,16 @@ def install(app: FastAPI) -> None:
         headers = {"ETag": f'"{exc.current}"'}
         return problem(412, str(exc), request, errors, headers)
 
+    @app.exception_handler(PlannerNotReadyError)
+    async def _waiting(request: Request, exc: PlannerNotReadyError) -> JSONResponse:
+        retry = exc.status.retry_after_s
+        headers = None if retry is None else {"Retry-After": str(retry)}
+        kind = PLANNER_SOLVING if exc.status.state == "solving" else PLANNER_FAILED
+        return problem(409, str(exc), request, headers=headers, kind=kind)
+
     @app.exception_handler(PlannerUnavailableError)
     async def _planner(request: Request, exc: PlannerUnavailableError) -> JSONResponse:
-        headers = None
-        if isinstance(exc, PlannerSolvingError):
-            headers = {"Retry-After": str(exc.retry_after_s)}
-        return problem(503, str(exc), request, headers=headers)
+        return problem(503, str(exc), request)
 
     @app.exception_handler(StationUnreachableError)
     async def _station(request: Request, exc: StationUnreachableError) -> JSONResponse:

@@ -11,7 +11,7 @@ from demoshape.study.protocol import PRESETS, Protocol
 from demoshape.study.protocol_parts import MAX_ITEMS
 from demoshape.study.text import NoNul
 from demoshape.web.robot_schemas import MovedByOut, RecordingLostOut, RobotOut
-from demoshape.web.study_schemas import ParticipantCountsOut, StudyName
+from demoshape.web.study_schemas import ParticipantCountsOut, PlannerStatusOut, StudyName
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
 Distance = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=1000.0)]
@@ -70,6 +70,7 @@ class StudyOut(BaseModel):
     archived: bool
     archived_at: datetime | None = Field(description="When it was archived; null: it is not.")
     participants: ParticipantCountsOut
+    planner: PlannerStatusOut
 
 
 class DemographicsIn(_In):
@@ -297,6 +298,11 @@ class InstructionOut(BaseModel):
     robot_to_target_y_m: float | None = Field(
         default=None,
         description="Over two features: the target area's lateral offset from the robot.",
+    )
+    planner: PlannerStatusOut | None = Field(
+        default=None,
+        description="An active block whose planner is not ready: its state (the block takes "
+        "no throw and the robot stays until it is ready); null otherwise.",
     )
 
 

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
@@ -54,3 +54,15 @@ class ParticipantCountsOut(BaseModel):
     enrolled: int
     done: int
     withdrawn: int
+
+
+class PlannerStatusOut(BaseModel):
+    """The state of a study's planner: ``ready``, ``solving`` (its exact policy is solved off
+    the request path; the study's active blocks wait for it, its familiarisation and natural
+    blocks do not) or ``failed`` (``detail`` says why; a restart of the server tries again)."""
+
+    state: Literal["solving", "ready", "failed"]
+    detail: str | None = Field(description="Why the solve failed, or what is being solved.")
+    retry_after_s: int | None = Field(
+        description="While solving: seconds to wait before asking again (else null)."
+    )

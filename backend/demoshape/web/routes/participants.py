@@ -153,7 +153,19 @@ async def get_session(
                     demonstration_id="$response.body#/demonstration/id",
                 )
             },
-        }
+        },
+        409: {
+            "description": "Not allowed in the session's state; in an active block whose "
+            "planner is not ready the problem's type says why "
+            "(`urn:demoshape:problem:planner-solving`: ask again after Retry-After seconds; "
+            "`urn:demoshape:problem:planner-failed`).",
+            "headers": {
+                "Retry-After": {
+                    "description": "While the planner is being solved: seconds to wait.",
+                    "schema": {"type": "integer"},
+                }
+            },
+        },
     },
 )
 async def submit_demonstration(
@@ -169,11 +181,14 @@ async def submit_demonstration(
     demonstration (header ``Idempotent-Replayed: true``). With ``If-Match``, a session that
     changed since that version is refused with 412. Naming a refused entry
     (``resolves_refused_entry_id``) re-enters it: it is closed with the throw, in the same
-    transaction (409 when it was dealt with already). The robot never refuses a throw (and
-    delays one only while a recording ends, below): the throw stores how the robot got to
-    its position (``robot`` when it reported arriving there before the throw, ``manual``
-    when the body says so, else ``unconfirmed``), and the robot is then sent to the next
-    instruction's position. A throw without a trajectory of its own stores the one the
+    transaction (409 when it was dealt with already). An active block whose exact policy is
+    still being solved off the request path answers 409 with the problem type
+    ``urn:demoshape:problem:planner-solving`` and ``Retry-After`` (``...:planner-failed``
+    when its solve failed); its session's instruction says so too. The robot never refuses
+    a throw (and delays one only while a recording ends, below): the throw stores how the
+    robot got to its position (``robot`` when it reported arriving there before the throw,
+    ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
+    the next instruction's position. A throw without a trajectory of its own stores the one the
     robot recorded for it (a recording still under way is ended first, waiting at most 2 s
     for the robot).
     """

@@ -56,11 +56,6 @@ _QUESTIONNAIRE = {
     responses={
         201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)},
         409: {"description": "Another study has that name"},
-        503: {
-            "description": "The exact policy over a grid is being solved in the background: "
-            "ask again after Retry-After seconds.",
-            "headers": {"Retry-After": {"description": "Seconds to wait."}},
-        },
     },
 )
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
@@ -69,8 +64,10 @@ def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
     study has) and not all digits (422); without a name the study takes the protocol's,
     numbered when it is taken ("... (2)"). A protocol over two features whose exact policy
-    is too large for a request is solved in the background: 503 with Retry-After until it is
-    ready, then the same request creates the study."""
+    is too large for a request is created at once and its policy solved off the request
+    path: ``planner.state`` is ``solving`` until it is ``ready`` (or ``failed``, with the
+    reason); meanwhile the study enrols, its familiarisation and natural blocks run, and its
+    active blocks wait (a throw there answers 409 with Retry-After)."""
     return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
 
 
@@ -103,7 +100,8 @@ def update_study(study_id: StudyId, body: StudyPatchIn, context: ContextDep) -> 
 
 @router.put("/{study_id}/protocol", dependencies=[Admin])
 def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -> StudyOut:
-    """A new protocol version (an admin's token); 409 once a participant is enrolled."""
+    """A new protocol version (an admin's token); 409 once a participant is enrolled. Its
+    planner is prepared as the study's creation prepares it (``planner.state``)."""
     return study_out(studies.replace_protocol(context, study_id, body.protocol))
 
 
