@@ -1,16 +1,21 @@
 """The exact solver against an independent brute force: plain recursion over the tree."""
 
+import contextlib
 import functools
 import itertools
 import json
+import threading
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from demoshape.core.reward import deviation, reward
+from demoshape.planning import cache
 from demoshape.planning.cache import load_or_solve, policy_path
 from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
+from demoshape.planning.files import file_lock
 from demoshape.planning.problem import CollectionProblem
 
 
@@ -168,6 +173,35 @@ def test_a_file_of_the_first_format_is_refused_and_the_cache_rebuilds_it(tmp_pat
     rebuilt = load_or_solve(problem, Objective.DEVIATION, tmp_path)
     assert rebuilt.checksum() == policy.checksum()
     assert SolvedPolicy.load(path).checksum() == policy.checksum()
+
+
+def test_a_solve_of_the_same_file_elsewhere_is_waited_for_not_repeated(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    problem = CollectionProblem((2,) * 3, 0.5)
+    path = policy_path(tmp_path, problem, Objective.DEVIATION)
+    waiting = threading.Event()
+    real_lock = cache.file_lock
+
+    @contextlib.contextmanager
+    def signalled(locked: Path) -> Iterator[None]:
+        waiting.set()  # found no file, about to wait for the lock
+        with real_lock(locked):
+            yield
+
+    monkeypatch.setattr(cache, "file_lock", signalled)
+    loaded: list[SolvedPolicy] = []
+    with file_lock(path):  # another process solving the same file
+        waiter = threading.Thread(
+            target=lambda: loaded.append(load_or_solve(problem, Objective.DEVIATION, tmp_path))
+        )
+        waiter.start()
+        assert waiting.wait(30)
+        written = solve(problem, Objective.DEVIATION)
+        written.save(path)
+        monkeypatch.setattr(cache, "solve", lambda *_: pytest.fail("solved a second time"))
+    waiter.join(30)
+    assert [p.checksum() for p in loaded] == [written.checksum()]
 
 
 def test_checksums_are_those_protocols_recorded_before_the_second_format() -> None:

@@ -13,6 +13,7 @@ from collections.abc import Callable
 import pytest
 
 from demoshape.planning.exact import SolvedPolicy
+from demoshape.planning.files import file_lock
 from demoshape.services import (
     demonstrations,
     enrolment,
@@ -24,7 +25,6 @@ from demoshape.services import (
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
 from demoshape.services.health import HealthChecks
-from demoshape.services.planner_solves import policy_lock
 from demoshape.study.errors import PlannerNotReadyError
 from demoshape.study.protocol import Protocol
 from demoshape.study.records import Throw
@@ -64,7 +64,7 @@ def test_the_study_is_stored_at_once_and_only_its_active_blocks_wait(
     solving: ServiceContext,
 ) -> None:
     protocol = small_grid_protocol()
-    with policy_lock(planners.policy_path(solving.data_dir, protocol)):
+    with file_lock(planners.policy_path(solving.data_dir, protocol)):
         study = studies.create_study(solving, protocol)
         assert study.planner.state == "solving" and study.planner.retry_after_s == 5
         assert studies.study(solving, study.id).planner.state == "solving"
@@ -93,7 +93,7 @@ def test_another_process_agrees_on_the_state(
     solving: ServiceContext, fresh: Callable[[], ServiceContext]
 ) -> None:
     protocol = small_grid_protocol()
-    with policy_lock(planners.policy_path(solving.data_dir, protocol)):
+    with file_lock(planners.policy_path(solving.data_dir, protocol)):
         study = studies.create_study(solving, protocol)
         pid = _enrolled(solving, study.id)
         other = fresh()
@@ -134,7 +134,7 @@ def test_a_restart_resumes_a_solve_its_previous_run_held(
     solving: ServiceContext, fresh: Callable[[], ServiceContext]
 ) -> None:
     protocol = small_grid_protocol()
-    with policy_lock(planners.policy_path(solving.data_dir, protocol)):
+    with file_lock(planners.policy_path(solving.data_dir, protocol)):
         study = studies.create_study(solving, protocol)
         restarted = fresh()
         restarted.background_solves = True
@@ -165,7 +165,7 @@ def _restarted(fresh: Callable[[], ServiceContext], protocol: Protocol) -> Servi
 def test_a_new_protocol_is_solved_off_the_request_path_too(solving: ServiceContext) -> None:
     first = studies.create_study(solving, small_grid_protocol(name="One first"))
     protocol = small_grid_protocol(demonstrations_per_block=8, target={"kind": "uniform"})
-    with policy_lock(planners.policy_path(solving.data_dir, protocol)):
+    with file_lock(planners.policy_path(solving.data_dir, protocol)):
         replaced = studies.replace_protocol(solving, first.id, protocol)
         assert replaced.protocol_version == 2 and replaced.planner.state == "solving"
     assert solving.solver.wait(SOLVE_S)

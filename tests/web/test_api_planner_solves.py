@@ -16,8 +16,8 @@ import pytest
 
 from databases import fresh_database
 from demoshape.client import ApiClient, connect
+from demoshape.planning.files import file_lock
 from demoshape.services import planners
-from demoshape.services.planner_solves import policy_lock
 from demoshape.study.protocol import Protocol
 from two_features import solved_in_background_body
 from web.conftest import TOKEN
@@ -77,7 +77,7 @@ def test_a_server_killed_while_solving_resumes_the_solve_at_start_up(
         server = Server(tmp_path, url, workers=int(count or 1))
         server.start()
         try:
-            with policy_lock(policy):
+            with file_lock(policy):
                 with connect(server.url, TOKEN) as api:
                     created = api.raw.create_study(protocol=body)
                     assert created.status_code == 201, created.text

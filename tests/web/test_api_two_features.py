@@ -12,9 +12,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
+from demoshape.planning.files import file_lock
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
-from demoshape.services.planner_solves import policy_lock
 from two_features import in_active_block, small_grid_body, small_grid_protocol
 
 
@@ -113,7 +113,7 @@ def test_a_grid_policy_too_large_for_a_request_is_solved_after_the_study_is_crea
     monkeypatch.setattr(planners, "MAX_EXACT_WORK", 10)
     context: ServiceContext = client.app.state.context  # type: ignore[attr-defined]
     path = planners.policy_path(context.data_dir, small_grid_protocol())
-    with policy_lock(path):  # as a command solving the same policy holds it
+    with file_lock(path):  # as a command solving the same policy holds it
         created = api.raw.create_study(protocol=small_grid_body())
         assert created.status_code == 201, created.text
         solving = {"state": "solving", "detail": ANY, "retry_after_s": 5}

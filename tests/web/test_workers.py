@@ -17,8 +17,8 @@ import pytest
 
 from cli_runner import run
 from databases import fresh_database
+from demoshape.planning.files import file_lock
 from demoshape.services import planners
-from demoshape.services.planner_solves import policy_lock
 from demoshape.study.protocol import Protocol
 from two_features import solved_in_background_body
 from web.pinned import on, pinned
@@ -119,7 +119,7 @@ def test_both_workers_agree_on_a_planner_solved_in_one_of_them(server: Server) -
     body = solved_in_background_body(name="Solved in a worker")
     policy = planners.policy_path(server.root / "data", Protocol.model_validate(body))
     with pinned(server, 0) as (first, at_first), pinned(server, 1) as (second, at_second):
-        with policy_lock(policy):  # the solve cannot end while both workers are asked
+        with file_lock(policy):  # the solve cannot end while both workers are asked
             created = on(at_first, first.raw.create_study(protocol=body))
             assert created.status_code == 201, created.text
             study_id = created.json()["id"]

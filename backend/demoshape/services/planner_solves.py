@@ -8,8 +8,9 @@ takes the rows nobody is solving one at a time, so a burst of creations costs on
 per process; the thread ends when no row is left, and the next request starts it again. A
 server's start-up frees the rows of its previous run (a restart while solving resumes) and
 each process starts its solver once it serves. Before solving, the solver takes the policy
-file's lock (``<file>.lock``): a command solving the same file beside the server finishes it
-first, and the solver then finds it on disk instead of solving it again. The price: the
+file's lock (:func:`~demoshape.planning.files.file_lock`): a command solving the same file
+beside the server finishes it first, and the solver then finds it on disk instead of solving
+it again. The price: the
 server's process carries a solve's memory meanwhile (under 300 MiB for the 3 x 3 grid with
 T = 18, docs/benchmarks.md).
 """
@@ -17,16 +18,17 @@ T = 18, docs/benchmarks.md).
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import os
 import socket
 import sys
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from datetime import datetime
 from pathlib import Path
 
-from demoshape.planning.exact import SolvedPolicy, solve
+from demoshape.planning.cache import valid_policy
+from demoshape.planning.exact import solve
+from demoshape.planning.files import file_lock
 from demoshape.planning.problem import CollectionProblem
 from demoshape.store import planner_solves as rows
 from demoshape.store.database import Database
@@ -41,32 +43,6 @@ def status_of(row: SolveRow) -> PlannerStatus:
     if row.state == rows.FAILED:
         return PlannerStatus("failed", row.detail or "the solve failed")
     return PlannerStatus("ready")
-
-
-@contextlib.contextmanager
-def policy_lock(path: Path) -> Iterator[None]:
-    """Hold the lock of the policy file ``path`` (blocking until whoever holds it is done)."""
-    lock = path.with_name(path.name + ".lock")
-    lock.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-    descriptor = os.open(lock, os.O_RDWR | os.O_CREAT, 0o600)
-    try:
-        fcntl.flock(descriptor, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(descriptor)  # releases the lock
-
-
-def valid_policy(path: Path, problem: CollectionProblem, objective: str) -> SolvedPolicy | None:
-    """The policy file at ``path`` when it is a valid one of ``problem`` and ``objective``."""
-    if not path.is_file():
-        return None
-    try:
-        policy = SolvedPolicy.load(path)
-    except ValueError:
-        return None
-    if policy.problem != problem or policy.objective.value != objective:
-        return None
-    return policy
 
 
 class PlannerSolver:
@@ -126,7 +102,7 @@ class PlannerSolver:
         try:
             problem = CollectionProblem.from_description(row.problem)
             path = self.cache_dir / f"{row.policy}.npz"
-            with policy_lock(path):
+            with file_lock(path):
                 found = valid_policy(path, problem, row.objective)
                 checksum = (
                     found.checksum()

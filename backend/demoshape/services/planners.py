@@ -23,8 +23,8 @@ from typing import Any
 from demoshape.planning import cache
 from demoshape.planning.adaptive import AdaptivePlanner, aim_grid
 from demoshape.planning.base import Planner
+from demoshape.planning.cache import valid_policy
 from demoshape.planning.exact import ExactPlanner, Objective, solve
-from demoshape.services.planner_solves import valid_policy
 from demoshape.study.errors import (
     InvalidInputError,
     PlannerNotReadyError,
