@@ -32,6 +32,8 @@ export type Target = Schemas["Target"];
 export type PlannerSpec = Schemas["PlannerSpec"];
 /** The server types a study's stored protocol as a plain object; it is a validated protocol. */
 export type Study = Omit<Schemas["StudyOut"], "protocol"> & { protocol: Protocol };
+/** A study's planner: ready, being solved off the request path, or failed (with the reason). */
+export type PlannerStatus = Schemas["PlannerStatusOut"];
 export type StudyIn = Schemas["StudyIn"];
 /** A rename and/or archiving (``archived: false`` unarchives). */
 export type StudyPatch = Schemas["StudyPatchIn"];

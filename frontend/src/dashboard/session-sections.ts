@@ -9,6 +9,7 @@ import { histogram } from "../histogram";
 import { cellsChart, sidewaysLine } from "./lateral";
 import { failed, intervalRange, unsentCount, version, type Page, type State } from "./session-page";
 import { confirmAction } from "./confirm-dialog";
+import { waitingInstruction } from "./planner-state";
 import { openVoid } from "./void-dialog";
 import { vizLink } from "./viz-link";
 
@@ -106,6 +107,10 @@ export function renderInstruction(page: Page, s: State): void {
   const st = s.session.state;
   if (st !== "familiarisation" && st !== "block") {
     replace(page.el.instruction, restingInstruction(page, st));
+    return;
+  }
+  if (next.planner !== null && next.planner !== undefined) {
+    replace(page.el.instruction, ...waitingInstruction(next, next.planner));
     return;
   }
   const where = next.base_position_m !== null

@@ -7,6 +7,7 @@ import { enqueue, flush, onQueueChange, type Typed } from "../queue";
 import { appliedRange, checkDistance, type Check, type Limits } from "../validate";
 import { checkLateral, lateralField, lateralHelp, lateralLimits } from "./lateral";
 import { renderNotStored } from "./not-stored";
+import { plannerWait, retryWhileSolving, stopRetrying } from "./planner-state";
 import { renderRobot, robotCard, robotWait, takeMovedByHand, wireRobot } from "./robot";
 import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
 import { accepting, errorText, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
@@ -100,6 +101,9 @@ function load(page: Page): Promise<void> {
       if (change !== null || page.el.feedback.textContent?.startsWith(REFRESH_FAILED)) page.el.feedback.textContent = "";
       render(page);
       if (change !== null) announceChange(page, change);
+      retryWhileSolving(page, session.next, page.load);
+      // The planner is ready: the block takes throws from now on.
+      if (plannerWait(before?.next) !== null && plannerWait(session.next) === null) focusEntry(page);
     })
     .catch((e: unknown) => {
       if (page.state === null) throw e;
@@ -172,20 +176,25 @@ function focusEntry(page: Page): void {
   if (open(page) && !page.el.dialog.open && !page.el.announce.open) page.el.input.focus();
 }
 
-/** Stop taking throws while the queued ones leave the next one unknown, or while the robot
- * has not reached the instruction's position, and say why. */
+/** Stop taking throws while the queued ones leave the next one unknown, while the active
+ * block waits for its planner, or while the robot has not reached the instruction's position,
+ * and say why. */
 function renderWait(page: Page): void {
-  const reason = accepting(page) ? (waitReason(page) ?? robotWait(page)) : null;
+  const planner = plannerWait(page.state?.session.next);
+  const reason = accepting(page) ? (waitReason(page) ?? planner ?? robotWait(page)) : null;
   page.el.wait.hidden = reason === null;
   page.el.wait.textContent = reason ?? "";
   page.el.invalid.disabled = !accepting(page) || reason !== null;
+  // Nothing is typed before the block has an instruction to type it under.
+  page.el.input.disabled = planner !== null;
+  if (page.el.lateralInput !== null) page.el.lateralInput.disabled = planner !== null;
   validate(page);
 }
 
 /** Whether the form takes a throw now: the session accepts one, none waits in its way and
  * the robot (if one is attached) stands at the instruction or was moved there by hand. */
 function open(page: Page): boolean {
-  return accepting(page) && waitReason(page) === null && robotWait(page) === null;
+  return accepting(page) && waitReason(page) === null && plannerWait(page.state?.session.next) === null && robotWait(page) === null;
 }
 
 /** What a throw is typed under: the instruction on screen and where the robot stands. */
@@ -310,6 +319,7 @@ function watch(page: Page): () => void {
   return () => {
     window.clearInterval(poll);
     window.clearInterval(page.timer);
+    stopRetrying(page);
     window.removeEventListener("focus", onFocus);
     unsubscribe();
   };

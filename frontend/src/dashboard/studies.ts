@@ -7,6 +7,7 @@ import { h, replace } from "../dom";
 import { analysisSection, fmt, meanSd } from "./analysis";
 import { exclusionsSection } from "./exclusions";
 import { enrolForm, errorText, orderText, protocolForm } from "./forms";
+import { plannerCell, plannerNotice } from "./planner-state";
 import { archiveStudy, countsText, renameStudy } from "./study-admin";
 
 type Action = "rename" | "archive" | "unarchive";
@@ -31,7 +32,7 @@ function studiesTable(studies: Study[], act: Act): HTMLElement {
           { "data-study": s.id },
           h("td", {}, s.id),
           h("td", {}, h("a", { href: `#/studies/${s.id}` }, s.name)),
-          h("td", {}, s.protocol.planner.kind),
+          h("td", { class: "planner" }, plannerCell(s)),
           h("td", {}, new Date(s.created_at).toLocaleString()),
           h("td", { class: "counts" }, countsText(s)),
           h("td", { class: "actions sticky-action" }, h("div", { class: "row" }, actionButton(s, "rename", act), actionButton(s, "archive", act))),
@@ -235,8 +236,14 @@ function studyCard(study: Study, refresh: () => void): HTMLElement {
   );
 }
 
+/** The notice of the planner on the study page shown last (its asking stops with the page). */
+let stopPlannerNotice = (): void => undefined;
+
 export async function renderStudy(view: HTMLElement, studyId: number): Promise<() => void> {
   const [study, participants, exported, analysis] = await Promise.all([api.study(studyId), api.participants(studyId), api.exportJson(studyId), api.analysis(studyId)]);
+  stopPlannerNotice();
+  const planner = plannerNotice(study);
+  stopPlannerNotice = planner.stop;
   const enrolled = h("div", { id: "enrolled", role: "status", "aria-live": "polite" });
   const refresh = (): void => {
     void renderStudy(view, studyId);
@@ -265,6 +272,7 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
     h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", `Study ${study.id}`),
     h("h1", {}, study.name),
     study.archived ? h("p", { class: "notice notice-warn", id: "archived-notice" }, "This study is archived: it takes no enrolment. Unarchive it in the list of studies to enrol again.") : null,
+    planner.notice,
     studyCard(study, refresh),
     h("section", { class: "card", "aria-labelledby": "enrol-title" }, h("h2", { id: "enrol-title" }, "Enrol"), enrolForm(study, showEnrolled), enrolled),
     h(
@@ -276,5 +284,5 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
     analysisSection(study, analysis),
     exclusionsSection(exported.participants, analysis, decided),
   );
-  return () => undefined;
+  return () => stopPlannerNotice();
 }
