@@ -97,6 +97,16 @@ def test_a_missing_or_implausible_second_measurement_is_named(
     assert [e["field"] for e in response.json()["errors"]] == [field]
 
 
+def test_a_y_travel_limit_of_zero_is_stored_and_read_back(api: ApiClient) -> None:
+    body = small_grid_body()
+    body["geometry"] |= {"travel_min_y": 0.0, "travel_max_y": 0.5, "natural_base_y": 0.0}
+    created = api.raw.create_study(protocol=body)
+    assert created.status_code == 201, created.text
+    geometry = api.study(int(created.json()["id"]))["protocol"]["geometry"]
+    assert (geometry["travel_min_y"], geometry["travel_max_y"]) == (0.0, 0.5)
+    assert created.json()["protocol_checksum"] == api.studies()[0]["protocol_checksum"]
+
+
 def test_a_one_feature_study_answers_as_before(api: ApiClient, study_id: int) -> None:
     pid = int(api.enrol(study_id)["id"])
     answer = api.submit_demonstration(pid, {"landing_distance_m": 0.9})

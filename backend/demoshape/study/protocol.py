@@ -177,7 +177,9 @@ class Geometry(Frozen):
 
     @model_serializer(mode="wrap")
     def _without_unset_y(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
-        return drop_unset(handler(self), ("natural_base_y", "travel_min_y", "travel_max_y"))
+        # A y travel limit of 0 is a limit (it stays); a natural y of 0 is the default one.
+        dumped = drop_unset(handler(self), ("travel_min_y", "travel_max_y"))
+        return drop_unset(dumped, ("natural_base_y",), unset=(None, 0.0))
 
     @property
     def base_y(self) -> float:

@@ -24,12 +24,15 @@ class Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
-def drop_unset(dumped: dict[str, Any], names: tuple[str, ...]) -> dict[str, Any]:
-    """``dumped`` without the optional ``names`` that are unset, so that a protocol stored
-    before they existed keeps its canonical JSON and its checksum."""
+def drop_unset(
+    dumped: dict[str, Any], names: tuple[str, ...], unset: tuple[Any, ...] = (None, {})
+) -> dict[str, Any]:
+    """``dumped`` without the optional ``names`` that are unset (one of ``unset``: null, or an
+    empty mapping), so that a protocol stored before they existed keeps its canonical JSON
+    and its checksum."""
     for name in names:
-        if not dumped.get(name):
-            dumped.pop(name, None)
+        if name in dumped and any(dumped[name] == value for value in unset):
+            dumped.pop(name)
     return dumped
 
 
