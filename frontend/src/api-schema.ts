@@ -627,8 +627,9 @@ export interface paths {
         get?: never;
         /**
          * Replace Protocol
-         * @description A new protocol version (an admin's token); 409 once a participant is enrolled. Its
-         *     planner is prepared as the study's creation prepares it (``planner.state``).
+         * @description A new protocol version (an admin's token), from a preset or given whole; 404 for no
+         *     such study and 409 once a participant is enrolled, whatever the body. Its planner is
+         *     prepared as the study's creation prepares it (``planner.state``).
          */
         put: operations["replace_protocol_api_studies__study_id__protocol_put"];
         post?: never;
@@ -1041,7 +1042,14 @@ export interface components {
             travel_min: number;
             /** Travel Min Y */
             travel_min_y?: number | null;
-        };
+        } & ({
+            travel_max_y: unknown;
+            travel_min_y: unknown;
+        } | {
+            natural_base_y?: null;
+            travel_max_y?: null;
+            travel_min_y?: null;
+        });
         /**
          * HealthDetailsOut
          * @description The server's health with what each check found.
@@ -1243,17 +1251,26 @@ export interface components {
         };
         /**
          * ParticipantIn
-         * @description Enrolment; orders given by hand override counterbalancing and need a reason.
+         * @description Enrolment; orders given by hand override counterbalancing and need a reason: the
+         *     condition and task orders are each the protocol's conditions and task ids, each once.
          */
         ParticipantIn: {
             /** Condition Order */
-            condition_order?: string[] | null;
+            condition_order?: ("natural" | "active")[] | null;
             demographics?: components["schemas"]["DemographicsIn"] | null;
             /** Override Reason */
             override_reason?: string | null;
             /** Task Order */
             task_order?: string[] | null;
-        };
+        } & ({
+            condition_order: unknown;
+            override_reason: unknown;
+            task_order: unknown;
+        } | {
+            condition_order?: null;
+            override_reason?: null;
+            task_order?: null;
+        });
         /**
          * ParticipantOut
          * @description A participant (pseudonymous) with their orders and questionnaire link.
@@ -1323,7 +1340,15 @@ export interface components {
              * @enum {string}
              */
             objective?: "deviation" | "paper";
-        };
+        } & ({
+            /** @constant */
+            kind?: "ppo";
+            model_path: unknown;
+        } | {
+            /** @enum {unknown} */
+            kind?: "exact" | "adaptive";
+            model_path?: null;
+        });
         /**
          * PlannerStatusOut
          * @description The state of a study's planner: ``ready``, ``solving`` (its exact policy is solved off
@@ -1377,6 +1402,78 @@ export interface components {
         /**
          * Protocol
          * @description Everything a study fixes before its first participant (paper §IV-B).
+         * @example {
+         *       "briefings": {
+         *         "active": "In this block the robot's base may move after each of your throws. Throw from where the robot stands each time, aiming at the target landing area as before."
+         *       },
+         *       "conditions": [
+         *         "natural",
+         *         "active"
+         *       ],
+         *       "demonstrations_per_block": 12,
+         *       "familiarisation": {
+         *         "consecutive_valid": 3,
+         *         "time_limit_s": 300
+         *       },
+         *       "feature": {
+         *         "high": 1.5,
+         *         "interval": 0.2,
+         *         "low": 0.3,
+         *         "name": "landing_distance",
+         *         "plausible_max": 10,
+         *         "tolerance": 0.025,
+         *         "unit": "m"
+         *       },
+         *       "geometry": {
+         *         "natural_base_x": 0,
+         *         "target_area_distance": 0.9,
+         *         "travel_max": 0.5,
+         *         "travel_min": -0.5
+         *       },
+         *       "name": "Shaping imbalance into balance: forward and backward ball-throwing",
+         *       "planner": {
+         *         "kind": "exact",
+         *         "objective": "deviation"
+         *       },
+         *       "questionnaire": {
+         *         "after_condition": 1,
+         *         "high_label": "extremely important",
+         *         "items": [
+         *           {
+         *             "id": "landing_distance_diversity",
+         *             "text": "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?"
+         *           },
+         *           {
+         *             "id": "arm_average_velocity",
+         *             "text": "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?"
+         *           },
+         *           {
+         *             "id": "hand_final_position",
+         *             "text": "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?"
+         *           }
+         *         ],
+         *         "low_label": "not important at all",
+         *         "scale_max": 5,
+         *         "scale_min": 1
+         *       },
+         *       "schema_version": "demoshape-protocol/1",
+         *       "sigma_d": 0.5,
+         *       "target": {
+         *         "kind": "uniform"
+         *       },
+         *       "tasks": [
+         *         {
+         *           "direction": 1,
+         *           "id": "forward",
+         *           "label": "Forward ball-throwing"
+         *         },
+         *         {
+         *           "direction": -1,
+         *           "id": "backward",
+         *           "label": "Backward ball-throwing"
+         *         }
+         *       ]
+         *     }
          */
         Protocol: {
             /** Briefings */
@@ -1406,14 +1503,98 @@ export interface components {
             target: components["schemas"]["Target"];
             /** Tasks */
             tasks: components["schemas"]["Task"][];
-        };
+        } & unknown;
         /**
          * ProtocolIn
-         * @description A replacement protocol (allowed until the first participant is enrolled).
+         * @description A replacement protocol, from a preset or given whole (allowed until the first
+         *     participant is enrolled).
+         * @example {
+         *       "preset": "paper-ballthrow-adaptive"
+         *     }
+         * @example {
+         *       "protocol": {
+         *         "briefings": {
+         *           "active": "In this block the robot's base may move after each of your throws. Throw from where the robot stands each time, aiming at the target landing area as before."
+         *         },
+         *         "conditions": [
+         *           "natural",
+         *           "active"
+         *         ],
+         *         "demonstrations_per_block": 12,
+         *         "familiarisation": {
+         *           "consecutive_valid": 3,
+         *           "time_limit_s": 300
+         *         },
+         *         "feature": {
+         *           "high": 1.5,
+         *           "interval": 0.2,
+         *           "low": 0.3,
+         *           "name": "landing_distance",
+         *           "plausible_max": 10,
+         *           "tolerance": 0.025,
+         *           "unit": "m"
+         *         },
+         *         "geometry": {
+         *           "natural_base_x": 0,
+         *           "target_area_distance": 0.9,
+         *           "travel_max": 0.5,
+         *           "travel_min": -0.5
+         *         },
+         *         "name": "Shaping imbalance into balance: forward and backward ball-throwing",
+         *         "planner": {
+         *           "kind": "exact",
+         *           "objective": "deviation"
+         *         },
+         *         "questionnaire": {
+         *           "after_condition": 1,
+         *           "high_label": "extremely important",
+         *           "items": [
+         *             {
+         *               "id": "landing_distance_diversity",
+         *               "text": "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "arm_average_velocity",
+         *               "text": "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "hand_final_position",
+         *               "text": "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?"
+         *             }
+         *           ],
+         *           "low_label": "not important at all",
+         *           "scale_max": 5,
+         *           "scale_min": 1
+         *         },
+         *         "schema_version": "demoshape-protocol/1",
+         *         "sigma_d": 0.5,
+         *         "target": {
+         *           "kind": "uniform"
+         *         },
+         *         "tasks": [
+         *           {
+         *             "direction": 1,
+         *             "id": "forward",
+         *             "label": "Forward ball-throwing"
+         *           },
+         *           {
+         *             "direction": -1,
+         *             "id": "backward",
+         *             "label": "Backward ball-throwing"
+         *           }
+         *         ]
+         *       }
+         *     }
          */
         ProtocolIn: {
-            protocol: components["schemas"]["Protocol"];
-        };
+            /** Preset */
+            preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive" | "paper-ballthrow-2d") | null;
+            protocol?: components["schemas"]["Protocol"] | null;
+        } & ({
+            preset: unknown;
+        } | {
+            protocol: unknown;
+        });
         /**
          * Questionnaire
          * @description Likert items given after the ``after_condition``-th condition, in a random order.
@@ -1453,7 +1634,10 @@ export interface components {
          * @description Every item's score.
          */
         QuestionnaireIn: {
-            /** Answers */
+            /**
+             * Answers
+             * @description Each of the questionnaire's item ids (its `items`), with its score from `scale_min` to `scale_max`.
+             */
             answers: {
                 [key: string]: number;
             };
@@ -1752,6 +1936,83 @@ export interface components {
         /**
          * StudyIn
          * @description A study from a preset or from a full protocol.
+         * @example {
+         *       "preset": "paper-ballthrow"
+         *     }
+         * @example {
+         *       "protocol": {
+         *         "briefings": {
+         *           "active": "In this block the robot's base may move after each of your throws. Throw from where the robot stands each time, aiming at the target landing area as before."
+         *         },
+         *         "conditions": [
+         *           "natural",
+         *           "active"
+         *         ],
+         *         "demonstrations_per_block": 12,
+         *         "familiarisation": {
+         *           "consecutive_valid": 3,
+         *           "time_limit_s": 300
+         *         },
+         *         "feature": {
+         *           "high": 1.5,
+         *           "interval": 0.2,
+         *           "low": 0.3,
+         *           "name": "landing_distance",
+         *           "plausible_max": 10,
+         *           "tolerance": 0.025,
+         *           "unit": "m"
+         *         },
+         *         "geometry": {
+         *           "natural_base_x": 0,
+         *           "target_area_distance": 0.9,
+         *           "travel_max": 0.5,
+         *           "travel_min": -0.5
+         *         },
+         *         "name": "Shaping imbalance into balance: forward and backward ball-throwing",
+         *         "planner": {
+         *           "kind": "exact",
+         *           "objective": "deviation"
+         *         },
+         *         "questionnaire": {
+         *           "after_condition": 1,
+         *           "high_label": "extremely important",
+         *           "items": [
+         *             {
+         *               "id": "landing_distance_diversity",
+         *               "text": "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "arm_average_velocity",
+         *               "text": "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "hand_final_position",
+         *               "text": "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?"
+         *             }
+         *           ],
+         *           "low_label": "not important at all",
+         *           "scale_max": 5,
+         *           "scale_min": 1
+         *         },
+         *         "schema_version": "demoshape-protocol/1",
+         *         "sigma_d": 0.5,
+         *         "target": {
+         *           "kind": "uniform"
+         *         },
+         *         "tasks": [
+         *           {
+         *             "direction": 1,
+         *             "id": "forward",
+         *             "label": "Forward ball-throwing"
+         *           },
+         *           {
+         *             "direction": -1,
+         *             "id": "backward",
+         *             "label": "Backward ball-throwing"
+         *           }
+         *         ]
+         *       }
+         *     }
          */
         StudyIn: {
             /**
@@ -1762,7 +2023,11 @@ export interface components {
             /** Preset */
             preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive" | "paper-ballthrow-2d") | null;
             protocol?: components["schemas"]["Protocol"] | null;
-        };
+        } & ({
+            preset: unknown;
+        } | {
+            protocol: unknown;
+        });
         /**
          * StudyOut
          * @description A study and its current protocol.
@@ -1809,7 +2074,11 @@ export interface components {
             archived?: boolean | null;
             /** Name */
             name?: string | null;
-        };
+        } & ({
+            name: unknown;
+        } | {
+            archived: unknown;
+        });
         /**
          * SubmissionIn
          * @description A throw to store; naming a refused entry re-enters it (it is closed with the throw).
@@ -1871,7 +2140,15 @@ export interface components {
              * @enum {string}
              */
             kind: "uniform" | "normal" | "bimodal" | "counts";
-        };
+        } & ({
+            counts: unknown;
+            /** @constant */
+            kind?: "counts";
+        } | {
+            counts?: null;
+            /** @enum {unknown} */
+            kind?: "uniform" | "normal" | "bimodal";
+        });
         /**
          * Task
          * @description A task; ``direction`` is +1 when the ball flies along the robot's x axis, -1 against.
@@ -2538,9 +2815,9 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description A client-chosen key; a retry with the same key is not stored twice. */
-                "Idempotency-Key"?: string | null;
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                "Idempotency-Key"?: string;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2654,8 +2931,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2767,8 +3044,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2785,6 +3062,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2878,8 +3157,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2896,6 +3175,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3505,8 +3786,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -3523,6 +3804,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3763,6 +4046,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3811,8 +4096,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -3829,6 +4114,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {

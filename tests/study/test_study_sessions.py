@@ -23,7 +23,8 @@ from demoshape.study.errors import (
     PlannerUnavailableError,
     StateConflictError,
 )
-from demoshape.study.protocol import Geometry, PlannerSpec, Protocol, paper_ballthrow
+from demoshape.study.protocol import Protocol, paper_ballthrow
+from demoshape.study.protocol_parts import Geometry, PlannerSpec
 from demoshape.study.records import Throw
 from demoshape.study.steps import StepKind, plan_steps
 

@@ -59,10 +59,14 @@ def test_only_a_block_with_a_briefing_can_be_recorded(api: ApiClient, study_id: 
     pid = int(api.enrol(study_id)["id"])
     natural = _steps(api, pid, "block", "natural")[0]
     practice = _steps(api, pid, "familiarisation")[0]
+    # A well-formed step that is no briefed block of this session conflicts with the session.
     for step in (natural, practice, 99):
         response = api.raw.record_briefing(pid, step)
-        assert response.status_code == 422, response.text
-        assert response.json()["errors"][0]["field"].endswith("step_index")
+        assert response.status_code == 409, response.text
+        assert (
+            f"step {step}" in response.json()["detail"]
+            or "no briefing" in (response.json()["detail"])
+        )
     for bad in (-1, "1", None, 1.5):
         response = api.raw.request(
             "POST", f"/api/participants/{pid}/briefings", json={"step_index": bad}

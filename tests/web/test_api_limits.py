@@ -9,7 +9,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient, paths
-from demoshape.study.protocol import MAX_INTERVALS, paper_ballthrow
+from demoshape.study.protocol import paper_ballthrow
+from demoshape.study.protocol_parts import MAX_INTERVALS
 from demoshape.web.app import create_app
 from demoshape.web.body_limit import MAX_BODY_BYTES
 from demoshape.web.problems import MEDIA_TYPE

@@ -57,12 +57,17 @@ def _demonstrations(api: ApiClient, pid: int) -> list[dict[str, Any]]:
     return list(response.json())
 
 
-def _one_won(responses: list[httpx.Response], success: int) -> None:
-    statuses = sorted(r.status_code for r in responses)
-    assert statuses == sorted([success, 412]), [r.text for r in responses]
-    loser = next(r for r in responses if r.status_code == 412)
+def _one_won(responses: list[httpx.Response], success: int, state_refuses: bool = False) -> None:
+    """One of ``responses`` succeeded; the other was refused as stale (412), or, when the
+    winner left a state that refuses the loser's step anyway (``state_refuses``), possibly
+    for that state (409: a precondition is ignored when the request would fail without it)."""
+    refused = {412, 409} if state_refuses else {412}
+    won = [r for r in responses if r.status_code == success]
+    lost = [r for r in responses if r.status_code in refused]
+    assert (len(won), len(lost)) == (1, 1), [r.text for r in responses]
+    loser = lost[0]
     assert loser.headers["content-type"].startswith("application/problem+json")
-    assert "If-Match" in loser.text
+    assert "If-Match" in loser.text or loser.status_code == 409
 
 
 def test_two_stations_submitting_the_same_throw_never_both_succeed(server: Server) -> None:
@@ -103,13 +108,16 @@ def test_a_stale_station_cannot_void_or_pause(server: Server) -> None:
         misread = partial(
             second.raw.correct_demonstration, pid, demo, "misread", wrong, if_match=seen
         )
-        _one_won(race([again, misread]), 201)
+        # The loser finds the demonstration voided by the winner.
+        _one_won(race([again, misread]), 201, state_refuses=True)
         assert sum(d["voided_at"] is None for d in _demonstrations(api, pid)) == 1
 
         seen = _etag(api, pid)
         pause = partial(first.raw.pause, pid, if_match=seen)
         withdraw = partial(second.raw.withdraw, pid, "asked to stop", if_match=seen)
-        _one_won(race([pause, withdraw]), 200)
+        # A pause after the withdrawal is refused by the state (withdrawn), a withdrawal after
+        # the pause by its precondition.
+        _one_won(race([pause, withdraw]), 200, state_refuses=True)
         assert api.session(pid)["state"] in ("paused", "withdrawn")
 
 

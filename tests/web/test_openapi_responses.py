@@ -143,7 +143,9 @@ def test_every_link_names_an_operation_of_the_document(document: dict[str, Any])
             for link in response.get("links", {}).values():
                 path, method = link["operationRef"].removeprefix("#/paths/").rsplit("/", 1)
                 target = document["paths"][path.replace("~1", "/").replace("~0", "~")][method]
+                # A parameter is named alone (a path parameter) or with its place: header.If-Match.
                 parameters = {p["name"] for p in target.get("parameters", []) if p["in"] == "path"}
+                parameters |= {f"{p['in']}.{p['name']}" for p in target.get("parameters", [])}
                 assert set(link["parameters"]) <= parameters
                 seen += 1
     assert seen >= 15

@@ -22,7 +22,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
 from demoshape.store import session_notes as store
 from demoshape.store.models import BriefingShown, Participant
-from demoshape.study.errors import InvalidInputError
+from demoshape.study.errors import StateConflictError
 from demoshape.study.steps import StepKind, plan_steps
 
 
@@ -41,7 +41,8 @@ def record(context: ServiceContext, participant_id: int, step_index: int) -> Sho
     """Record that the briefing of the block at ``step_index`` was shown (once per step).
 
     The step must be one of the participant's blocks whose condition has a briefing (else
-    :class:`InvalidInputError` on ``step_index``); recording it again stores nothing.
+    :class:`StateConflictError`: the session has no such block); recording it again stores
+    nothing.
     """
     text = ""
     try:
@@ -85,12 +86,10 @@ def _briefing_at(
     steps = plan_steps(protocol, participant.condition_order, participant.task_order)
     step = steps[step_index] if 0 <= step_index < len(steps) else None
     if step is None or step.kind is not StepKind.BLOCK or step.condition is None:
-        raise InvalidInputError("step_index", f"step {step_index} is not one of the blocks")
+        raise StateConflictError(f"step {step_index} is not one of the session's blocks")
     text = protocol.briefing(step.condition)
     if text is None:
-        raise InvalidInputError(
-            "step_index", f"the protocol has no briefing for the {step.condition} condition"
-        )
+        raise StateConflictError(f"the protocol has no briefing for the {step.condition} condition")
     return text, step.condition
 
 

@@ -113,7 +113,6 @@ def correct(
         raise InvalidInputError("reason", "a correction needs a reason")
     with context.database.writing() as session:
         participant = find_participant(session, participant_id, lock=True)
-        check_version(participant, expected_version)
         records = read_records(session, participant)
         view = current(context, records).view
         original = check_correctable(view, demonstration_id, records.answered)
@@ -121,6 +120,9 @@ def correct(
             raise NotFoundError(
                 f"participant {participant_id} has no demonstration {demonstration_id}"
             )
+        # After the state's refusals: a precondition is ignored when the request would fail
+        # without it (RFC 9110, 13.2.1).
+        check_version(participant, expected_version)
         entry = None if throw is None else replacement_entry(view, original, throw)
         now = context.clock()
         original.voided_at = now

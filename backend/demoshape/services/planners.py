@@ -31,7 +31,8 @@ from demoshape.study.errors import (
     PlannerUnavailableError,
 )
 from demoshape.study.planner_state import READY, PlannerStatus
-from demoshape.study.protocol import PlannerSpec, Protocol
+from demoshape.study.protocol import Protocol
+from demoshape.study.protocol_parts import PlannerSpec
 
 # The exact solver visits every count vector, C(T + N, N) of them, each with its N successors.
 # Creating a study solves it in the request: up to this much work (vectors times intervals) it

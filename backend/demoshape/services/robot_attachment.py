@@ -21,7 +21,25 @@ from demoshape.services.robot_orders import StationRobot
 from demoshape.settings import Settings
 from demoshape.study.errors import InvalidInputError
 
-_HOST = re.compile(r"[A-Za-z0-9](?:[A-Za-z0-9.-]{0,251}[A-Za-z0-9])?|\[[0-9A-Fa-f:.]+\]")
+_HEX = "[0-9A-Fa-f]{1,4}"
+# An IPv6 address in hexadecimal groups, "::" standing for one run of zero groups (RFC 4291
+# 2.2, without the dotted IPv4 tail): exactly what urlsplit takes in brackets, in that form.
+_IPV6 = "|".join(
+    (
+        f"(?:{_HEX}:){{7}}{_HEX}",
+        *(f"(?:{_HEX}:){{1,{k}}}(?::{_HEX}){{1,{7 - k}}}" for k in range(1, 7)),
+        f"(?:{_HEX}:){{1,7}}:",
+        f":(?::{_HEX}){{1,7}}",
+        "::",
+    )
+)
+_HOST_PATTERN = rf"[A-Za-z0-9](?:[A-Za-z0-9.-]{{0,251}}[A-Za-z0-9])?|\[(?:{_IPV6})\]"
+_HOST = re.compile(_HOST_PATTERN)
+_PORT_PATTERN = (
+    r"0*(?:[1-9][0-9]{0,3}|[1-5][0-9]{4}|6[0-4][0-9]{3}|65[0-4][0-9]{2}|655[0-2][0-9]|6553[0-5])"
+)
+ADDRESS_PATTERN = rf"^\s*[Tt][Cc][Pp][Ss]?://(?:{_HOST_PATTERN}):{_PORT_PATTERN}/?\??#?\s*$"
+"""What :func:`checked_url` takes, as the API's document says it."""
 _SCHEMES = (
     "a robot's address is tcp://HOST:PORT (NAOqi 2.5, port 9559) "
     "or tcps://HOST:PORT (NAOqi 2.9, port 9503)"

@@ -15,7 +15,7 @@ from demoshape.robot.adapter import TravelLimits
 from demoshape.services.context import ServiceContext
 from demoshape.services.robot_desk import Attendance
 from demoshape.services.robot_orders import Goal, RobotStatus, Spot
-from demoshape.study.protocol import Geometry
+from demoshape.study.protocol_parts import Geometry
 from demoshape.study.records import MovedBy
 from demoshape.study.session import State
 from demoshape.study.snapshot import SessionSnapshot

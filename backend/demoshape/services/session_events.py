@@ -71,8 +71,10 @@ def _append_event(
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
         participant = records.participant
-        check_version(participant, expected_version)
+        # The state's refusal first: a precondition is ignored when the request would fail
+        # without it (RFC 9110, 13.2.1).
         index = check_event(current(context, records).view, kind)
+        check_version(participant, expected_version)
         event = SessionEvent(
             participant_id=participant_id,
             kind=kind.value,

@@ -36,6 +36,8 @@ from demoshape.study.planner_state import READY, PlannerStatus
 from demoshape.study.protocol import Protocol
 from demoshape.study.session import State, derive
 
+FROZEN = "the protocol is frozen: participants are enrolled"
+
 
 @dataclass(frozen=True)
 class ParticipantCounts:
@@ -148,6 +150,15 @@ def update_study(
         return _one_info(context, session, study)
 
 
+def check_replaceable(context: ServiceContext, study_id: int) -> None:
+    """Refuse at once the replacement of a study's protocol that :func:`replace_protocol`
+    would refuse whatever the protocol: no such study (404), participants enrolled (409)."""
+    with context.database.reading() as session:
+        find_study(session, study_id)
+        if repo.participant_count(session, study_id) > 0:
+            raise StateConflictError(FROZEN)
+
+
 def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol) -> StudyInfo:
     """A new protocol version; refused once a participant is enrolled (frozen). Its planner
     is prepared as :func:`create_study` prepares it."""
@@ -155,7 +166,7 @@ def replace_protocol(context: ServiceContext, study_id: int, protocol: Protocol)
     with context.database.writing() as session:
         study = find_study(session, study_id)
         if repo.participant_count(session, study_id) > 0:
-            raise StateConflictError("the protocol is frozen: participants are enrolled")
+            raise StateConflictError(FROZEN)
         latest = repo.latest_protocol(session, study_id)
         number = 1 if latest is None else latest.version + 1
         row = _protocol_row(study_id, number, prepared, context.clock())

@@ -9,6 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from demoshape.services.tokens import MAX_EXPIRY_S
 from demoshape.study.text import NoNul
+from demoshape.web.json_types import Whole
 
 
 class LoginIn(BaseModel):
@@ -26,7 +27,7 @@ class TokenIn(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
-    expires_in_s: Annotated[int | None, Field(strict=True, ge=1, le=MAX_EXPIRY_S)] = None
+    expires_in_s: Annotated[int, Field(strict=True, ge=1, le=MAX_EXPIRY_S), Whole] | None = None
 
 
 class TokenOut(BaseModel):

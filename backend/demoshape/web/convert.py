@@ -31,9 +31,8 @@ from demoshape.web.schemas import (
     ParticipantOut,
     SessionOut,
     StepOut,
-    StudyOut,
 )
-from demoshape.web.study_schemas import ParticipantCountsOut, PlannerStatusOut
+from demoshape.web.study_schemas import ParticipantCountsOut, PlannerStatusOut, StudyOut
 
 
 def study_out(info: StudyInfo) -> StudyOut:

@@ -7,9 +7,10 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from demoshape.web.json_types import Whole
 from demoshape.web.schemas import Reason
 
-StepIndex = Annotated[int, Field(strict=True, ge=0, le=1000)]
+StepIndex = Annotated[int, Field(strict=True, ge=0, le=1000), Whole]
 
 
 class _In(BaseModel):

@@ -2,6 +2,10 @@
 operations (what a response's id opens), so that a client or a stateful fuzzer can follow
 them: create a study, enrol a participant in it, submit that participant's throws.
 
+An optional header or query parameter is either absent or a value: FastAPI writes its schema
+as "the value's or null", which a client would read as the text ``null``, so the null is left
+out of the document.
+
 :class:`~demoshape.web.routing.ApiRoute` puts each route's refusals in the document as
 references to ``Problem``; this module adds ``Problem`` and ``FieldError`` to its components.
 """
@@ -43,5 +47,18 @@ class ApiApp(FastAPI):
             schemas = document.setdefault("components", {}).setdefault("schemas", {})
             schemas.update(schema.pop("$defs", {}))
             schemas["Problem"] = schema
+            _without_null_parameters(document)
             self.openapi_schema = document
         return self.openapi_schema
+
+
+def _without_null_parameters(document: dict[str, Any]) -> None:
+    """Each parameter's schema "X or null" becomes X (a parameter is never null, only absent)."""
+    for path in document.get("paths", {}).values():
+        for operation in path.values():
+            for parameter in operation.get("parameters", []):
+                schema = parameter.get("schema", {})
+                options = [o for o in schema.get("anyOf", []) if o != {"type": "null"}]
+                if "anyOf" in schema and len(options) == 1 < len(schema["anyOf"]):
+                    rest = {key: value for key, value in schema.items() if key != "anyOf"}
+                    parameter["schema"] = rest | options[0]

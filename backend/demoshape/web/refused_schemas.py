@@ -8,10 +8,13 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AwareDatetime, BaseModel, Field
 
+from demoshape.services.refused_entries import RETRIED_STATUSES
 from demoshape.study.text import NoNul
+from demoshape.web.json_types import Whole
 from demoshape.web.schemas import Distance, Position, Reason, ShortText, _In
 
-Count = Annotated[int, Field(strict=True, ge=0, le=10_000)]
+Count = Annotated[int, Field(strict=True, ge=0, le=10_000), Whole]
+_NOT_RETRIED: dict[str, Any] = {"not": {"enum": sorted(RETRIED_STATUSES)}}
 TWO_FEATURE_FIELDS = ("target_cell", "base_position_y_m")
 EntryKey = Annotated[
     str, Field(strict=True, min_length=1, max_length=200, pattern=r"^[\x21-\x7e]+$")
@@ -63,8 +66,9 @@ class RefusedEntryIn(_In):
     )
     instruction: ShownInstruction
     station: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
-    status: Annotated[int, Field(strict=True, ge=400, le=499)] = Field(
-        description="The status of the refusal (a 4xx other than 401 and 429)."
+    status: Annotated[int, Field(strict=True, ge=400, le=499), Whole] = Field(
+        description="The status of the refusal (a 4xx other than 401 and 429).",
+        json_schema_extra=_NOT_RETRIED,
     )
     reason: Reason = Field(description="The server's reason, as its problem said.")
     typed_at: AwareDatetime

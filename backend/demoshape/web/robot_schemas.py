@@ -7,6 +7,8 @@ from typing import Literal
 
 from pydantic import BaseModel, Field
 
+from demoshape.services.robot_attachment import ADDRESS_PATTERN
+
 MovedByOut = Literal["robot", "manual", "unconfirmed"]
 RecordingLostOut = Literal["connection", "detached", "taken_over", "restarted"]
 
@@ -55,6 +57,7 @@ class RobotAddressIn(BaseModel):
         description="``tcp://HOST:PORT`` (NAOqi 2.5, port 9559) or ``tcps://HOST:PORT`` "
         "(NAOqi 2.9, port 9503), without a user or password.",
         examples=["tcp://192.0.2.10:9559"],
+        json_schema_extra={"pattern": ADDRESS_PATTERN},
     )
 
 

@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema, model_validator
 
-from demoshape.study.protocol import PRESETS, Protocol
-from demoshape.study.protocol_parts import MAX_ITEMS
-from demoshape.study.text import NoNul
+from demoshape.study.protocol import Condition
+from demoshape.study.protocol_parts import IDENTIFIER_PATTERN, MAX_ITEMS, Identifier
+from demoshape.study.schema_rules import together_or_none
+from demoshape.study.text import NOT_BLANK, NoNul
+from demoshape.web.json_types import Whole
 from demoshape.web.robot_schemas import MovedByOut, RecordingLostOut, RobotOut
-from demoshape.web.study_schemas import ParticipantCountsOut, PlannerStatusOut, StudyName
+from demoshape.web.study_schemas import PlannerStatusOut
 
 # Wide sanity bounds; the protocol's plausible range is checked by the study domain.
 Distance = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=1000.0)]
@@ -19,58 +21,21 @@ Position = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1000.0, 
 TrajectoryValue = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1e6, le=1e6)]
 TrajectoryRow = Annotated[list[TrajectoryValue], Field(min_length=6, max_length=6)]
 Trajectory30 = Annotated[list[TrajectoryRow], Field(min_length=30, max_length=30)]
-Reason = Annotated[str, Field(strict=True, min_length=1, max_length=1000), NoNul]
+Note = Annotated[str, Field(strict=True, min_length=1, max_length=1000), NoNul]
+# The services refuse a reason that is all spaces (each with a message of its own).
+Reason = Annotated[
+    str,
+    Field(strict=True, min_length=1, max_length=1000, json_schema_extra={"pattern": NOT_BLANK}),
+    NoNul,
+]
 ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40), NoNul]
+
+
+_UNIQUE = {"uniqueItems": True}
 
 
 class _In(BaseModel):
     model_config = ConfigDict(extra="forbid")
-
-
-class StudyIn(_In):
-    """A study from a preset or from a full protocol."""
-
-    preset: Literal["paper-ballthrow", "paper-ballthrow-adaptive", "paper-ballthrow-2d"] | None = (
-        None
-    )
-    protocol: Protocol | None = None
-    name: StudyName | None = Field(
-        default=None, description="Unique, not all digits; default: the protocol's, numbered."
-    )
-
-    @model_validator(mode="after")
-    def _one_source(self) -> StudyIn:
-        if (self.preset is None) == (self.protocol is None):
-            raise ValueError("give exactly one of 'preset' and 'protocol'")
-        return self
-
-    def resolved_protocol(self) -> Protocol:
-        """The protocol given, or the preset's."""
-        if self.protocol is not None:
-            return self.protocol
-        return PRESETS[str(self.preset)]()
-
-
-class ProtocolIn(_In):
-    """A replacement protocol (allowed until the first participant is enrolled)."""
-
-    protocol: Protocol
-
-
-class StudyOut(BaseModel):
-    """A study and its current protocol."""
-
-    id: int
-    name: str
-    created_at: datetime
-    protocol_version: int
-    protocol_checksum: str
-    protocol: dict[str, Any]
-    frozen: bool
-    archived: bool
-    archived_at: datetime | None = Field(description="When it was archived; null: it is not.")
-    participants: ParticipantCountsOut
-    planner: PlannerStatusOut
 
 
 class DemographicsIn(_In):
@@ -83,10 +48,22 @@ class DemographicsIn(_In):
 
 
 class ParticipantIn(_In):
-    """Enrolment; orders given by hand override counterbalancing and need a reason."""
+    """Enrolment; orders given by hand override counterbalancing and need a reason: the
+    condition and task orders are each the protocol's conditions and task ids, each once."""
 
-    condition_order: Annotated[list[ShortText], Field(max_length=10)] | None = None
-    task_order: Annotated[list[ShortText], Field(max_length=10)] | None = None
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra=together_or_none(("condition_order", "task_order", "override_reason")),
+    )
+
+    condition_order: (
+        Annotated[list[Condition], Field(min_length=1, max_length=2, json_schema_extra=_UNIQUE)]
+        | None
+    ) = None
+    task_order: (
+        Annotated[list[Identifier], Field(min_length=1, max_length=10, json_schema_extra=_UNIQUE)]
+        | None
+    ) = None
     override_reason: Reason | None = None
     demographics: DemographicsIn | None = None
 
@@ -149,11 +126,11 @@ class DemonstrationIn(_In):
 class SubmissionIn(DemonstrationIn):
     """A throw to store; naming a refused entry re-enters it (it is closed with the throw)."""
 
-    resolves_refused_entry_id: Annotated[int, Field(strict=True, ge=1, le=2**31 - 1)] | None = (
-        Field(
-            default=None,
-            description="The participant's open refused entry this throw re-enters.",
-        )
+    resolves_refused_entry_id: (
+        Annotated[int, Field(strict=True, ge=1, le=2**31 - 1), Whole] | None
+    ) = Field(
+        default=None,
+        description="The participant's open refused entry this throw re-enters.",
     )
     robot_moved_by: Literal["manual"] | None = Field(
         default=None,
@@ -171,7 +148,7 @@ class CorrectionIn(_In):
 class ReasonIn(_In):
     """An optional reason for a session step."""
 
-    reason: Reason | None = None
+    reason: Note | None = None
 
 
 class ErasureIn(_In):
@@ -379,9 +356,16 @@ class QuestionnaireIn(_In):
     """Every item's score."""
 
     answers: Annotated[
-        dict[
-            Annotated[str, Field(max_length=40), NoNul],
-            Annotated[int, Field(strict=True, ge=1, le=10)],
-        ],
+        dict[Identifier, Annotated[int, Field(strict=True, ge=1, le=10), Whole]],
         Field(max_length=MAX_ITEMS),
+        WithJsonSchema(
+            {
+                "type": "object",
+                "description": "Each of the questionnaire's item ids (its `items`), with its "
+                "score from `scale_min` to `scale_max`.",
+                "maxProperties": MAX_ITEMS,
+                "propertyNames": {"pattern": IDENTIFIER_PATTERN},
+                "additionalProperties": {"type": "integer", "minimum": 1, "maximum": 10},
+            }
+        ),
     ]

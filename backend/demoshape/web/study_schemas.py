@@ -1,13 +1,17 @@
-"""The bodies of a study's name, archive and participant counts (``PATCH /api/studies/{id}``,
-``StudyOut.participants``)."""
+"""The bodies of a study: its creation (a preset or a protocol), its protocol's replacement, its
+name and archive (``PATCH /api/studies/{id}``), and the study as answered, with its
+participants' counts and its planner's state."""
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from datetime import datetime
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 from demoshape.study.names import MAX_LENGTH, is_id
+from demoshape.study.protocol import PRESETS, Protocol, paper_ballthrow
+from demoshape.study.schema_rules import at_least_one, exactly_one
 from demoshape.study.text import NoNul
 
 
@@ -19,9 +23,21 @@ def _not_digits(value: str) -> str:
     return value
 
 
+# What _not_digits and NoNul let through, as one pattern: no U+0000, and once stripped of spaces
+# not empty and not all ASCII digits (a character that is neither, or a space between two).
+NAME_PATTERN = (
+    r"^(?:[^\x00]*[^\s0-9\x00][^\x00]*"
+    r"|[^\x00]*[^\s\x00][^\x00]*\s[^\x00]*[^\s\x00][^\x00]*)$"
+)
+
 StudyName = Annotated[
     str,
-    Field(strict=True, min_length=1, max_length=MAX_LENGTH),
+    Field(
+        strict=True,
+        min_length=1,
+        max_length=MAX_LENGTH,
+        json_schema_extra={"pattern": NAME_PATTERN},
+    ),
     NoNul,
     AfterValidator(_not_digits),
 ]
@@ -30,7 +46,7 @@ StudyName = Annotated[
 class StudyPatchIn(BaseModel):
     """A new name and/or the archive flag; what is left out stays as it is."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", json_schema_extra=at_least_one("name", "archived"))
 
     name: StudyName | None = None
     archived: bool | None = Field(
@@ -66,3 +82,85 @@ class PlannerStatusOut(BaseModel):
     retry_after_s: int | None = Field(
         description="While solving: seconds to wait before asking again (else null)."
     )
+
+
+PresetName = Literal["paper-ballthrow", "paper-ballthrow-adaptive", "paper-ballthrow-2d"]
+PAPER_PROTOCOL = paper_ballthrow().model_dump(mode="json")
+"""The paper's protocol as a request gives it: the documented example of a protocol."""
+
+
+class _StudyBody(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class StudyIn(_StudyBody):
+    """A study from a preset or from a full protocol."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra=exactly_one("preset", "protocol")
+        | {"examples": [{"preset": "paper-ballthrow"}, {"protocol": PAPER_PROTOCOL}]},
+    )
+
+    preset: PresetName | None = None
+    protocol: Protocol | None = None
+    name: StudyName | None = Field(
+        default=None, description="Unique, not all digits; default: the protocol's, numbered."
+    )
+
+    @model_validator(mode="after")
+    def _one_source(self) -> StudyIn:
+        _check_one_source(self.preset, self.protocol)
+        return self
+
+    def resolved_protocol(self) -> Protocol:
+        """The protocol given, or the preset's."""
+        return _resolved(self.preset, self.protocol)
+
+
+def _check_one_source(preset: str | None, protocol: Protocol | None) -> None:
+    if (preset is None) == (protocol is None):
+        raise ValueError("give exactly one of 'preset' and 'protocol'")
+
+
+def _resolved(preset: str | None, protocol: Protocol | None) -> Protocol:
+    return protocol if protocol is not None else PRESETS[str(preset)]()
+
+
+class ProtocolIn(_StudyBody):
+    """A replacement protocol, from a preset or given whole (allowed until the first
+    participant is enrolled)."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra=exactly_one("preset", "protocol")
+        | {"examples": [{"preset": "paper-ballthrow-adaptive"}, {"protocol": PAPER_PROTOCOL}]},
+    )
+
+    preset: PresetName | None = None
+    protocol: Protocol | None = None
+
+    @model_validator(mode="after")
+    def _one_source(self) -> ProtocolIn:
+        _check_one_source(self.preset, self.protocol)
+        return self
+
+    def resolved_protocol(self) -> Protocol:
+        """The protocol given, or the preset's."""
+        return _resolved(self.preset, self.protocol)
+
+
+class StudyOut(BaseModel):
+    """A study and its current protocol."""
+
+    id: int
+    name: str
+    created_at: datetime
+    protocol_version: int
+    protocol_checksum: str
+    protocol: dict[str, Any]
+    frozen: bool
+    archived: bool
+    archived_at: datetime | None = Field(description="When it was archived; null: it is not.")
+    participants: ParticipantCountsOut
+    planner: PlannerStatusOut

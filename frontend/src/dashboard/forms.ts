@@ -114,20 +114,21 @@ export function orderText(items: string[]): string {
   return items.join(" → ");
 }
 
-interface OrderPicker {
+interface OrderPicker<T extends string> {
   element: HTMLElement;
   /** The chosen order, or null when nothing is chosen (counterbalanced). */
-  order: () => string[] | null;
+  order: () => T[] | null;
   /** Why the choice is not a complete order (every item once), or null when it is one. */
   problem: () => string | null;
 }
 
 /** One select per position, each offering the items: an order is every item exactly once. */
-function orderPicker(id: string, label: string, items: string[]): OrderPicker {
+function orderPicker<T extends string>(id: string, label: string, items: T[]): OrderPicker<T> {
   const selects = items.map((_, i) =>
     h("select", { id: `${id}-${i + 1}`, "aria-label": `${label}, position ${i + 1}` }, h("option", { value: "" }, "(counterbalanced)"), items.map((item) => h("option", { value: item }, item))),
   );
-  const chosen = (): string[] => selects.map((s) => s.value);
+  // Each select offers the items only (or nothing): its value is one of them or "".
+  const chosen = (): T[] => selects.map((s) => s.value as T);
   return {
     element: h("fieldset", { class: "field", id }, h("legend", {}, label), ...selects.map((s, i) => h("label", {}, `${i + 1}. `, s))),
     order: () => (chosen().every((v) => v === "") ? null : chosen()),
@@ -191,20 +192,18 @@ export function enrolForm(study: Study, onEnrolled: (p: Participant) => void): H
   );
   form.addEventListener("submit", (event) => {
     event.preventDefault();
-    const body: ParticipantIn = {};
     const demographics = givenDemographics();
-    if (Object.keys(demographics).length > 0) body.demographics = demographics;
+    const given = Object.keys(demographics).length > 0 ? { demographics } : {};
+    let body: ParticipantIn = given;
     const conditionOrder = conditions.order();
     const taskOrder = tasks.order();
     if (conditionOrder !== null || taskOrder !== null) {
       const problem = [conditions.problem(), tasks.problem()].find((p) => p !== null) ?? (reason.value.trim() ? null : "Give the reason for the override");
-      if (problem !== null) {
+      if (problem !== null || conditionOrder === null || taskOrder === null) {
         error.textContent = problem;
         return;
       }
-      body.condition_order = conditionOrder;
-      body.task_order = taskOrder;
-      body.override_reason = reason.value.trim();
+      body = { ...given, condition_order: conditionOrder, task_order: taskOrder, override_reason: reason.value.trim() };
     }
     error.textContent = "";
     api

@@ -124,7 +124,29 @@ async def erase_participant(
     return Response(status_code=204)
 
 
-@router.get("/{participant_id}/session")
+_WRITES = {
+    "SubmitDemonstration": "demonstrations",
+    "EndFamiliarisation": "familiarisation/end",
+    "Pause": "pause",
+    "Resume": "resume",
+    "Withdraw": "withdraw",
+}
+# A session's ETag is what its next write sends as If-Match.
+_WITH_ITS_VERSION = {
+    "headers": {"ETag": {"description": "The session's version.", "schema": {"type": "string"}}},
+    "links": {
+        name: link(
+            "post",
+            f"/api/participants/{{participant_id}}/{path}",
+            participant_id="$request.path.participant_id",
+            **{"header.If-Match": "$response.header.ETag"},
+        )
+        for name, path in _WRITES.items()
+    },
+}
+
+
+@router.get("/{participant_id}/session", responses={200: _WITH_ITS_VERSION})
 async def get_session(
     participant_id: ParticipantId, context: ContextDep, response: Response
 ) -> SessionOut:
@@ -246,7 +268,7 @@ async def correct_demonstration(
     return out
 
 
-@router.post("/{participant_id}/familiarisation/end")
+@router.post("/{participant_id}/familiarisation/end", responses={200: _WITH_ITS_VERSION})
 async def end_familiarisation(
     participant_id: ParticipantId,
     context: ContextDep,
@@ -261,7 +283,7 @@ async def end_familiarisation(
     return _stepped(context, snapshot, response)
 
 
-@router.post("/{participant_id}/pause")
+@router.post("/{participant_id}/pause", responses={200: _WITH_ITS_VERSION})
 async def pause(
     participant_id: ParticipantId,
     context: ContextDep,
@@ -276,7 +298,7 @@ async def pause(
     return _stepped(context, snapshot, response)
 
 
-@router.post("/{participant_id}/resume")
+@router.post("/{participant_id}/resume", responses={200: _WITH_ITS_VERSION})
 async def resume(
     participant_id: ParticipantId,
     context: ContextDep,
@@ -291,7 +313,7 @@ async def resume(
     return _stepped(context, snapshot, response)
 
 
-@router.post("/{participant_id}/withdraw")
+@router.post("/{participant_id}/withdraw", responses={200: _WITH_ITS_VERSION})
 async def withdraw(
     participant_id: ParticipantId,
     context: ContextDep,

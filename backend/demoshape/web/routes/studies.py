@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from typing import Annotated, Literal
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Depends, Query, Response
 
 from demoshape.services import enrolment, exports, questionnaire_export, sessions, studies
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
@@ -14,8 +14,8 @@ from demoshape.web.deps import Admin, ContextDep, Experimenter, SettingsDep
 from demoshape.web.openapi_problems import links
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.routing import ApiRoute
-from demoshape.web.schemas import ParticipantIn, ParticipantOut, ProtocolIn, StudyIn, StudyOut
-from demoshape.web.study_schemas import StudyPatchIn
+from demoshape.web.schemas import ParticipantIn, ParticipantOut
+from demoshape.web.study_schemas import ProtocolIn, StudyIn, StudyOut, StudyPatchIn
 
 router = APIRouter(
     prefix="/api/studies", tags=["studies"], dependencies=[Experimenter], route_class=ApiRoute
@@ -98,11 +98,21 @@ def update_study(study_id: StudyId, body: StudyPatchIn, context: ContextDep) -> 
     return study_out(studies.update_study(context, study_id, body.name, body.archived))
 
 
+def replaceable_study(study_id: StudyId, context: ContextDep) -> int:
+    """The study whose protocol a request replaces; 404 when there is none and 409 once a
+    participant is enrolled, answered before the body is read, whatever it holds."""
+    studies.check_replaceable(context, study_id)
+    return study_id
+
+
 @router.put("/{study_id}/protocol", dependencies=[Admin])
-def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -> StudyOut:
-    """A new protocol version (an admin's token); 409 once a participant is enrolled. Its
-    planner is prepared as the study's creation prepares it (``planner.state``)."""
-    return study_out(studies.replace_protocol(context, study_id, body.protocol))
+def replace_protocol(
+    study_id: Annotated[int, Depends(replaceable_study)], body: ProtocolIn, context: ContextDep
+) -> StudyOut:
+    """A new protocol version (an admin's token), from a preset or given whole; 404 for no
+    such study and 409 once a participant is enrolled, whatever the body. Its planner is
+    prepared as the study's creation prepares it (``planner.state``)."""
+    return study_out(studies.replace_protocol(context, study_id, body.resolved_protocol()))
 
 
 @router.post(
