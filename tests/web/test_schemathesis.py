@@ -1,13 +1,19 @@
 """Schemathesis fuzzes a real server from its OpenAPI document: the document tells the truth.
 
 Every phase runs (examples, coverage, fuzzing, and the stateful phase, which follows the
-document's links: create a study, enrol a participant, submit their throws), with the checks
-that the server never fails, and sends only the statuses, media types and bodies documented.
-A 503 with Retry-After is the server's documented answer while a policy over two features is
-solved off the request path (the status check still holds it to the operations that document
-it), so the server-error check counts every other 5xx (``schemathesis.toml`` below). The seed
-is fixed and the run bounded: ``DEMOSHAPE_FUZZ_SECONDS`` (default 90) is its budget, each
-request may take at most 2 s, and ``DEMOSHAPE_FUZZ_SEED`` picks another seed.
+document's links: create a study, enrol a participant, submit their throws, each write sent
+with the version the session's ETag gave), with the checks that the server never fails (no
+5xx at all: a policy solved off the request path answers nothing but 201 and 409), and sends
+only the statuses, media types and bodies documented. The run also fails when schemathesis
+warns of a "schema validation mismatch": an operation whose generated valid requests were all
+refused as invalid, so the document left out a constraint the server enforces.
+
+The run is bounded by its number of cases per operation (``DEMOSHAPE_FUZZ_EXAMPLES``, default
+40), not by a time budget: under a budget schemathesis slices each operation's time and
+repeats the phases until it is spent, leaving scenarios of a case or two, where one refusal
+that only the server's state explains (a stale ``If-Match``, a throw implausible for that
+study's protocol) reads as a mismatch. The seed is fixed (``DEMOSHAPE_FUZZ_SEED`` picks
+another) and each request may take at most 2 s.
 """
 
 from __future__ import annotations
@@ -27,6 +33,8 @@ CHECKS = (
     "not_a_server_error,status_code_conformance,content_type_conformance,"
     "response_schema_conformance"
 )
+CONFIG = '[warnings]\nfail-on = ["validation_mismatch"]\n'
+MISMATCH = "Schema validation mismatch"
 
 
 @pytest.fixture
@@ -41,24 +49,23 @@ def server(tmp_path: Path) -> Iterator[Server]:
 
 
 def test_fuzzing_the_document_finds_nothing(server: Server, tmp_path: Path) -> None:
-    seconds = int(os.environ.get("DEMOSHAPE_FUZZ_SECONDS", "90"))
+    examples = int(os.environ.get("DEMOSHAPE_FUZZ_EXAMPLES", "40"))
     config = tmp_path / "schemathesis.toml"
-    config.write_text(
-        '[checks.not_a_server_error]\nexpected-statuses = ["2xx", "3xx", "4xx", "503"]\n'
-    )
+    config.write_text(CONFIG)
     command = [
         *(sys.executable, "-m", "schemathesis.cli", "--config-file", str(config)),
         *("run", f"{server.url}/openapi.json"),
         *("--checks", CHECKS, "--max-response-time", "2"),
         *("--phases", "examples,coverage,fuzzing,stateful"),
-        *("--seed", os.environ.get("DEMOSHAPE_FUZZ_SEED", "0"), "--max-time", str(seconds)),
+        *("--seed", os.environ.get("DEMOSHAPE_FUZZ_SEED", "0"), "--max-examples", str(examples)),
         *("--workers", "1", "--generation-database", "none", "--request-timeout", "10"),
         *("--header", f"Authorization: Bearer {TOKEN}", "--no-color"),
     ]
     run = subprocess.run(
-        command, cwd=tmp_path, capture_output=True, text=True, timeout=seconds + 300
+        command, cwd=tmp_path, capture_output=True, text=True, timeout=600 + 10 * examples
     )
     report = run.stdout[-20_000:] + run.stderr[-5_000:]
+    assert MISMATCH not in run.stdout, report
     assert run.returncode == 0, report
     for phase in ("Coverage", "Fuzzing", "Stateful"):
         assert f"✅ {phase}" in run.stdout, report
