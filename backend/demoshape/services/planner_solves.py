@@ -10,9 +10,9 @@ server's start-up frees the rows of its previous run (a restart while solving re
 each process starts its solver once it serves. Before solving, the solver takes the policy
 file's lock (:func:`~demoshape.planning.files.file_lock`): a command solving the same file
 beside the server finishes it first, and the solver then finds it on disk instead of solving
-it again. The price: the
-server's process carries a solve's memory meanwhile (under 300 MiB for the 3 x 3 grid with
-T = 18, docs/benchmarks.md).
+it again. The price: the server's process carries a solve's memory meanwhile (under 300 MiB
+for the 3 x 3 grid with T = 18, docs/benchmarks.md), and a row whose end cannot be recorded
+(the database gone meanwhile) stays ``solving`` until the next start-up.
 """
 
 from __future__ import annotations
