@@ -179,13 +179,16 @@ export interface paths {
          *     every later one is too, and none is stored after a write it did not see. Naming a
          *     refused entry (``resolves_refused_entry_id``) re-enters it: it is closed with the throw,
          *     in the same transaction (409 when it was dealt with already); stored in another step
-         *     than it was typed under, the throw says which (``re_entered_from_step_index``). The
-         *     robot never refuses a throw (and delays one only while a recording ends, below): the
-         *     throw stores how the robot got to its position (``robot`` when it reported arriving
-         *     there before the throw, ``manual`` when the body says so, else ``unconfirmed``), and the
-         *     robot is then sent to the next instruction's position. A throw without a trajectory of
-         *     its own stores the one the robot recorded for it (a recording still under way is ended
-         *     first, waiting at most 2 s for the robot).
+         *     than it was typed under, the throw says which (``re_entered_from_step_index``). An active
+         *     block whose exact policy is still being solved off the request path answers 409 with
+         *     the problem type ``.../planner-solving`` and ``Retry-After`` (``.../planner-failed`` when
+         *     its solve failed); its session's instruction says so too. The robot never refuses a
+         *     throw (and delays one only while a recording ends, below): the throw stores how the
+         *     robot got to its position (``robot`` when it reported arriving there before the throw,
+         *     ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
+         *     the next instruction's position. A throw without a trajectory of its own stores the one
+         *     the robot recorded for it (a recording still under way is ended first, waiting at most
+         *     2 s for the robot).
          */
         post: operations["submit_demonstration_api_participants__participant_id__demonstrations_post"];
         delete?: never;
@@ -513,8 +516,10 @@ export interface paths {
          *     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
          *     study has) and not all digits (422); without a name the study takes the protocol's,
          *     numbered when it is taken ("... (2)"). A protocol over two features whose exact policy
-         *     is too large for a request is solved in the background: 503 with Retry-After until it is
-         *     ready, then the same request creates the study.
+         *     is too large for a request is created at once and its policy solved off the request
+         *     path: ``planner.state`` is ``solving`` until it is ``ready`` (or ``failed``, with the
+         *     reason); meanwhile the study enrols, its familiarisation and natural blocks run, and its
+         *     active blocks wait (a throw there answers 409 with Retry-After).
          */
         post: operations["create_study_api_studies_post"];
         delete?: never;
@@ -629,7 +634,9 @@ export interface paths {
         get?: never;
         /**
          * Replace Protocol
-         * @description A new protocol version (an admin's token); 409 once a participant is enrolled.
+         * @description A new protocol version (an admin's token), from a preset or given whole; 404 for no
+         *     such study and 409 once a participant is enrolled, whatever the body. Its planner is
+         *     prepared as the study's creation prepares it (``planner.state``).
          */
         put: operations["replace_protocol_api_studies__study_id__protocol_put"];
         post?: never;
@@ -1092,7 +1099,14 @@ export interface components {
             travel_min: number;
             /** Travel Min Y */
             travel_min_y?: number | null;
-        };
+        } & ({
+            travel_max_y: unknown;
+            travel_min_y: unknown;
+        } | {
+            natural_base_y?: null;
+            travel_max_y?: null;
+            travel_min_y?: null;
+        });
         /**
          * HealthDetailsOut
          * @description The server's health with what each check found and the server's backups.
@@ -1159,6 +1173,8 @@ export interface components {
              * @description The robot's move along its x axis (`forward`: +x); see `toward_target_area`.
              */
             move: ("forward" | "backward" | "stay") | null;
+            /** @description An active block whose planner is not ready: its state (the block takes no throw and the robot stays until it is ready); null otherwise. */
+            planner?: components["schemas"]["PlannerStatusOut"] | null;
             /**
              * Planner Belief
              * @description The adaptive planner's current belief about the teacher (interval units).
@@ -1332,17 +1348,26 @@ export interface components {
         };
         /**
          * ParticipantIn
-         * @description Enrolment; orders given by hand override counterbalancing and need a reason.
+         * @description Enrolment; orders given by hand override counterbalancing and need a reason: the
+         *     condition and task orders are each the protocol's conditions and task ids, each once.
          */
         ParticipantIn: {
             /** Condition Order */
-            condition_order?: string[] | null;
+            condition_order?: ("natural" | "active")[] | null;
             demographics?: components["schemas"]["DemographicsIn"] | null;
             /** Override Reason */
             override_reason?: string | null;
             /** Task Order */
             task_order?: string[] | null;
-        };
+        } & ({
+            condition_order: unknown;
+            override_reason: unknown;
+            task_order: unknown;
+        } | {
+            condition_order?: null;
+            override_reason?: null;
+            task_order?: null;
+        });
         /**
          * ParticipantOut
          * @description A participant (pseudonymous) with their orders and questionnaire link.
@@ -1412,6 +1437,37 @@ export interface components {
              * @enum {string}
              */
             objective?: "deviation" | "paper";
+        } & ({
+            /** @constant */
+            kind?: "ppo";
+            model_path: unknown;
+        } | {
+            /** @enum {unknown} */
+            kind?: "exact" | "adaptive";
+            model_path?: null;
+        });
+        /**
+         * PlannerStatusOut
+         * @description The state of a study's planner: ``ready``, ``solving`` (its exact policy is solved off
+         *     the request path; the study's active blocks wait for it, its familiarisation and natural
+         *     blocks do not) or ``failed`` (``detail`` says why; a restart of the server tries again).
+         */
+        PlannerStatusOut: {
+            /**
+             * Detail
+             * @description Why the solve failed, or what is being solved.
+             */
+            detail: string | null;
+            /**
+             * Retry After S
+             * @description While solving: seconds to wait before asking again (else null).
+             */
+            retry_after_s: number | null;
+            /**
+             * State
+             * @enum {string}
+             */
+            state: "solving" | "ready" | "failed";
         };
         /**
          * Problem
@@ -1436,13 +1492,85 @@ export interface components {
             title: string;
             /**
              * Type
-             * @description about:blank (the status says what happened), or a problem type of its own: tag:demoshape,2026:problem/queue-predecessor-not-stored (409: an earlier entry of the station's queue was refused, so this one is refused too).
+             * @description about:blank (the status says what happened) unless one of these names the refusal: `tag:demoshape,2026:problem/queue-predecessor-not-stored`: 409: a throw from a station's queue whose predecessor in it (Queue-Predecessor) was not stored: an earlier entry was refused, so this one is refused too.; `tag:demoshape,2026:problem/planner-solving`: 409: the active block waits for its exact policy, being solved off the request path; ask again after Retry-After seconds.; `tag:demoshape,2026:problem/planner-failed`: 409: the active block's exact policy could not be solved (detail says why; a restart of the server tries again).
              */
             type: string;
         };
         /**
          * Protocol
          * @description Everything a study fixes before its first participant (paper §IV-B).
+         * @example {
+         *       "briefings": {
+         *         "active": "In this block the robot's base may move after each of your throws. Throw from where the robot stands each time, aiming at the target landing area as before."
+         *       },
+         *       "conditions": [
+         *         "natural",
+         *         "active"
+         *       ],
+         *       "demonstrations_per_block": 12,
+         *       "familiarisation": {
+         *         "consecutive_valid": 3,
+         *         "time_limit_s": 300
+         *       },
+         *       "feature": {
+         *         "high": 1.5,
+         *         "interval": 0.2,
+         *         "low": 0.3,
+         *         "name": "landing_distance",
+         *         "plausible_max": 10,
+         *         "tolerance": 0.025,
+         *         "unit": "m"
+         *       },
+         *       "geometry": {
+         *         "natural_base_x": 0,
+         *         "target_area_distance": 0.9,
+         *         "travel_max": 0.5,
+         *         "travel_min": -0.5
+         *       },
+         *       "name": "Shaping imbalance into balance: forward and backward ball-throwing",
+         *       "planner": {
+         *         "kind": "exact",
+         *         "objective": "deviation"
+         *       },
+         *       "questionnaire": {
+         *         "after_condition": 1,
+         *         "high_label": "extremely important",
+         *         "items": [
+         *           {
+         *             "id": "landing_distance_diversity",
+         *             "text": "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?"
+         *           },
+         *           {
+         *             "id": "arm_average_velocity",
+         *             "text": "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?"
+         *           },
+         *           {
+         *             "id": "hand_final_position",
+         *             "text": "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?"
+         *           }
+         *         ],
+         *         "low_label": "not important at all",
+         *         "scale_max": 5,
+         *         "scale_min": 1
+         *       },
+         *       "schema_version": "demoshape-protocol/1",
+         *       "sigma_d": 0.5,
+         *       "target": {
+         *         "kind": "uniform"
+         *       },
+         *       "tasks": [
+         *         {
+         *           "direction": 1,
+         *           "id": "forward",
+         *           "label": "Forward ball-throwing"
+         *         },
+         *         {
+         *           "direction": -1,
+         *           "id": "backward",
+         *           "label": "Backward ball-throwing"
+         *         }
+         *       ]
+         *     }
          */
         Protocol: {
             /** Briefings */
@@ -1472,14 +1600,98 @@ export interface components {
             target: components["schemas"]["Target"];
             /** Tasks */
             tasks: components["schemas"]["Task"][];
-        };
+        } & unknown;
         /**
          * ProtocolIn
-         * @description A replacement protocol (allowed until the first participant is enrolled).
+         * @description A replacement protocol, from a preset or given whole (allowed until the first
+         *     participant is enrolled).
+         * @example {
+         *       "preset": "paper-ballthrow-adaptive"
+         *     }
+         * @example {
+         *       "protocol": {
+         *         "briefings": {
+         *           "active": "In this block the robot's base may move after each of your throws. Throw from where the robot stands each time, aiming at the target landing area as before."
+         *         },
+         *         "conditions": [
+         *           "natural",
+         *           "active"
+         *         ],
+         *         "demonstrations_per_block": 12,
+         *         "familiarisation": {
+         *           "consecutive_valid": 3,
+         *           "time_limit_s": 300
+         *         },
+         *         "feature": {
+         *           "high": 1.5,
+         *           "interval": 0.2,
+         *           "low": 0.3,
+         *           "name": "landing_distance",
+         *           "plausible_max": 10,
+         *           "tolerance": 0.025,
+         *           "unit": "m"
+         *         },
+         *         "geometry": {
+         *           "natural_base_x": 0,
+         *           "target_area_distance": 0.9,
+         *           "travel_max": 0.5,
+         *           "travel_min": -0.5
+         *         },
+         *         "name": "Shaping imbalance into balance: forward and backward ball-throwing",
+         *         "planner": {
+         *           "kind": "exact",
+         *           "objective": "deviation"
+         *         },
+         *         "questionnaire": {
+         *           "after_condition": 1,
+         *           "high_label": "extremely important",
+         *           "items": [
+         *             {
+         *               "id": "landing_distance_diversity",
+         *               "text": "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "arm_average_velocity",
+         *               "text": "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "hand_final_position",
+         *               "text": "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?"
+         *             }
+         *           ],
+         *           "low_label": "not important at all",
+         *           "scale_max": 5,
+         *           "scale_min": 1
+         *         },
+         *         "schema_version": "demoshape-protocol/1",
+         *         "sigma_d": 0.5,
+         *         "target": {
+         *           "kind": "uniform"
+         *         },
+         *         "tasks": [
+         *           {
+         *             "direction": 1,
+         *             "id": "forward",
+         *             "label": "Forward ball-throwing"
+         *           },
+         *           {
+         *             "direction": -1,
+         *             "id": "backward",
+         *             "label": "Backward ball-throwing"
+         *           }
+         *         ]
+         *       }
+         *     }
          */
         ProtocolIn: {
-            protocol: components["schemas"]["Protocol"];
-        };
+            /** Preset */
+            preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive" | "paper-ballthrow-2d") | null;
+            protocol?: components["schemas"]["Protocol"] | null;
+        } & ({
+            preset: unknown;
+        } | {
+            protocol: unknown;
+        });
         /**
          * Questionnaire
          * @description Likert items given after the ``after_condition``-th condition, in a random order.
@@ -1519,7 +1731,10 @@ export interface components {
          * @description Every item's score.
          */
         QuestionnaireIn: {
-            /** Answers */
+            /**
+             * Answers
+             * @description Each of the questionnaire's item ids (its `items`), with its score from `scale_min` to `scale_max`.
+             */
             answers: {
                 [key: string]: number;
             };
@@ -1818,6 +2033,83 @@ export interface components {
         /**
          * StudyIn
          * @description A study from a preset or from a full protocol.
+         * @example {
+         *       "preset": "paper-ballthrow"
+         *     }
+         * @example {
+         *       "protocol": {
+         *         "briefings": {
+         *           "active": "In this block the robot's base may move after each of your throws. Throw from where the robot stands each time, aiming at the target landing area as before."
+         *         },
+         *         "conditions": [
+         *           "natural",
+         *           "active"
+         *         ],
+         *         "demonstrations_per_block": 12,
+         *         "familiarisation": {
+         *           "consecutive_valid": 3,
+         *           "time_limit_s": 300
+         *         },
+         *         "feature": {
+         *           "high": 1.5,
+         *           "interval": 0.2,
+         *           "low": 0.3,
+         *           "name": "landing_distance",
+         *           "plausible_max": 10,
+         *           "tolerance": 0.025,
+         *           "unit": "m"
+         *         },
+         *         "geometry": {
+         *           "natural_base_x": 0,
+         *           "target_area_distance": 0.9,
+         *           "travel_max": 0.5,
+         *           "travel_min": -0.5
+         *         },
+         *         "name": "Shaping imbalance into balance: forward and backward ball-throwing",
+         *         "planner": {
+         *           "kind": "exact",
+         *           "objective": "deviation"
+         *         },
+         *         "questionnaire": {
+         *           "after_condition": 1,
+         *           "high_label": "extremely important",
+         *           "items": [
+         *             {
+         *               "id": "landing_distance_diversity",
+         *               "text": "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "arm_average_velocity",
+         *               "text": "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?"
+         *             },
+         *             {
+         *               "id": "hand_final_position",
+         *               "text": "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?"
+         *             }
+         *           ],
+         *           "low_label": "not important at all",
+         *           "scale_max": 5,
+         *           "scale_min": 1
+         *         },
+         *         "schema_version": "demoshape-protocol/1",
+         *         "sigma_d": 0.5,
+         *         "target": {
+         *           "kind": "uniform"
+         *         },
+         *         "tasks": [
+         *           {
+         *             "direction": 1,
+         *             "id": "forward",
+         *             "label": "Forward ball-throwing"
+         *           },
+         *           {
+         *             "direction": -1,
+         *             "id": "backward",
+         *             "label": "Backward ball-throwing"
+         *           }
+         *         ]
+         *       }
+         *     }
          */
         StudyIn: {
             /**
@@ -1828,7 +2120,11 @@ export interface components {
             /** Preset */
             preset?: ("paper-ballthrow" | "paper-ballthrow-adaptive" | "paper-ballthrow-2d") | null;
             protocol?: components["schemas"]["Protocol"] | null;
-        };
+        } & ({
+            preset: unknown;
+        } | {
+            protocol: unknown;
+        });
         /**
          * StudyOut
          * @description A study and its current protocol.
@@ -1853,6 +2149,7 @@ export interface components {
             /** Name */
             name: string;
             participants: components["schemas"]["ParticipantCountsOut"];
+            planner: components["schemas"]["PlannerStatusOut"];
             /** Protocol */
             protocol: {
                 [key: string]: unknown;
@@ -1874,7 +2171,11 @@ export interface components {
             archived?: boolean | null;
             /** Name */
             name?: string | null;
-        };
+        } & ({
+            name: unknown;
+        } | {
+            archived: unknown;
+        });
         /**
          * SubmissionIn
          * @description A throw to store; naming a refused entry re-enters it (it is closed with the throw).
@@ -1936,7 +2237,15 @@ export interface components {
              * @enum {string}
              */
             kind: "uniform" | "normal" | "bimodal" | "counts";
-        };
+        } & ({
+            counts: unknown;
+            /** @constant */
+            kind?: "counts";
+        } | {
+            counts?: null;
+            /** @enum {unknown} */
+            kind?: "uniform" | "normal" | "bimodal";
+        });
         /**
          * Task
          * @description A task; ``direction`` is +1 when the ball flies along the robot's x axis, -1 against.
@@ -2603,11 +2912,11 @@ export interface operations {
             query?: never;
             header?: {
                 /** @description A client-chosen key; a retry with the same key is not stored twice. */
-                "Idempotency-Key"?: string | null;
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
-                /** @description Sent by a station's queue: the Idempotency-Key of the throw queued before this one for the same participant, or none when none was. The throw is stored only when that one was (else 409, type tag:demoshape,2026:problem/queue-predecessor-not-stored); a queued throw also carries its own Idempotency-Key and If-Match (else 422). An empty value names nothing: 422. */
-                "Queue-Predecessor"?: string | null;
+                "Idempotency-Key"?: string;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
+                /** @description Sent by a station's queue: the Idempotency-Key of the throw queued before this one for the same participant, or none when none was. The throw is stored only when that one was (else 409, type tag:demoshape,2026:problem/queue-predecessor-not-stored). Independent of Idempotency-Key and If-Match, which a station sends with every queued throw (so that none is stored twice or after a write it did not see). An empty value names nothing: 422. */
+                "Queue-Predecessor"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2659,9 +2968,11 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description Not allowed in the session's state, a refused entry dealt with already, or (type tag:demoshape,2026:problem/queue-predecessor-not-stored) a throw from a station's queue whose predecessor (Queue-Predecessor) was not stored: an earlier entry was refused */
+            /** @description Not allowed in the session's state, a refused entry dealt with already, (type tag:demoshape,2026:problem/queue-predecessor-not-stored) a throw from a station's queue whose predecessor (Queue-Predecessor) was not stored: an earlier entry was refused, or an active block whose planner is not ready (type tag:demoshape,2026:problem/planner-solving: ask again after Retry-After seconds; tag:demoshape,2026:problem/planner-failed). */
             409: {
                 headers: {
+                    /** @description While the planner is being solved: seconds to wait. */
+                    "Retry-After"?: number;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2719,8 +3030,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2832,8 +3143,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2850,6 +3161,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -2943,8 +3256,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -2961,6 +3274,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3570,8 +3885,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -3588,6 +3903,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3828,6 +4145,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3876,8 +4195,8 @@ export interface operations {
         parameters: {
             query?: never;
             header?: {
-                /** @description The session's ETag as shown (e.g. "12"), or * for any version. */
-                "If-Match"?: string | null;
+                /** @description The session's ETag as shown (e.g. "12", or 12 without its quotes), or * for any version. */
+                "If-Match"?: string;
             };
             path: {
                 /** @description A participant id. */
@@ -3894,6 +4213,8 @@ export interface operations {
             /** @description Successful Response */
             200: {
                 headers: {
+                    /** @description The session's version. */
+                    ETag?: string;
                     [name: string]: unknown;
                 };
                 content: {
@@ -4410,11 +4731,9 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description The exact policy over a grid is being solved in the background: ask again after Retry-After seconds. */
+            /** @description The study's planner or the database is unavailable */
             503: {
                 headers: {
-                    /** @description Seconds to wait. */
-                    "Retry-After"?: unknown;
                     [name: string]: unknown;
                 };
                 content: {

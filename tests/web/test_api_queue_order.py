@@ -107,30 +107,33 @@ def test_a_queue_is_stored_in_order_and_retried_but_never_after_a_throw_not_stor
     assert stored(api, pid) == [0.9, 1.0, 1.1]
 
 
-@pytest.mark.parametrize(
-    ("headers", "field"),
-    [
-        (
-            {"Idempotency-Key": "k", "If-Match": '"{v}"', "Queue-Predecessor": ""},
-            "header.Queue-Predecessor",
-        ),
-        ({"If-Match": '"{v}"', "Queue-Predecessor": "none"}, "Idempotency-Key"),
-        ({"Idempotency-Key": "k", "Queue-Predecessor": "none"}, "If-Match"),
-        ({"Idempotency-Key": "k", "If-Match": "*", "Queue-Predecessor": "none"}, "If-Match"),
-    ],
-)
-def test_a_queued_throw_names_its_predecessor_and_carries_its_key_and_version(
-    api: ApiClient, study_id: int, headers: dict[str, str], field: str
-) -> None:
+def test_an_empty_predecessor_names_nothing(api: ApiClient, study_id: int) -> None:
     pid, version = participant(api, study_id)
-    sent = {name: value.replace("{v}", str(version)) for name, value in headers.items()}
+    headers = {"Idempotency-Key": "k", "If-Match": f'"{version}"', "Queue-Predecessor": ""}
     body = {"landing_distance_m": 0.9}
-    refused = api.raw.request("POST", paths.demonstrations(pid), json=body, headers=sent)
+    refused = api.raw.request("POST", paths.demonstrations(pid), json=body, headers=headers)
     assert refused.status_code == 422, refused.text
-    assert [e["field"] for e in refused.json()["errors"]] == [field]
+    assert [e["field"] for e in refused.json()["errors"]] == ["header.Queue-Predecessor"]
     assert stored(api, pid) == []
     # A script sends no Queue-Predecessor: its throw is stored as before.
     assert api.raw.submit_demonstration(pid, body).status_code == 201
+    assert stored(api, pid) == [0.9]
+
+
+def test_the_order_is_checked_whatever_the_other_headers_say(api: ApiClient, study_id: int) -> None:
+    pid, version = participant(api, study_id)
+    first = {"Queue-Predecessor": "none"}  # neither a key nor a version: stored, in order
+    body = {"landing_distance_m": 0.9}
+    sent = api.raw.request("POST", paths.demonstrations(pid), json=body, headers=first)
+    assert sent.status_code == 201, sent.text
+    # Nothing can name a throw sent without its key: the next one is refused.
+    after = {"Queue-Predecessor": "missing", "If-Match": f'"{version + 1}"'}
+    refused = api.raw.request("POST", paths.demonstrations(pid), json=body, headers=after)
+    assert_predecessor_refused(refused, "missing")
+    # A stale If-Match is refused as for any write, its predecessor stored or not.
+    stale = {"Queue-Predecessor": "none", "If-Match": f'"{version}"', "Idempotency-Key": "s"}
+    late = api.raw.request("POST", paths.demonstrations(pid), json=body, headers=stale)
+    assert late.status_code == 412, late.text
     assert stored(api, pid) == [0.9]
 
 

@@ -84,7 +84,8 @@ def test_the_time_limit_changes_the_etag_and_refuses_writes_against_the_old_one(
     assert _seen(other, pid)[0] == ended
     late = api.raw.submit_demonstration(pid, {"landing_distance_m": 1.0}, if_match=practising)
     assert late.status_code == 412, late.text
-    assert api.raw.end_familiarisation(pid, if_match=practising).status_code == 412
+    # The time ended the step already: the state's refusal, whatever If-Match says.
+    assert api.raw.end_familiarisation(pid, if_match=practising).status_code == 409
     assert api.raw.pause(pid, if_match=practising).status_code == 412
     assert [d["phase"] for d in api.demonstrations(pid)] == ["familiarisation"]
     assert _seen(api, pid)[0] == ended  # refusing changed nothing

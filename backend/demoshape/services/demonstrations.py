@@ -75,7 +75,7 @@ def record(
         if earlier is not None:
             return Recorded(earlier, current(context, records), True)
         if queued is not None:
-            check_queued(queued, key, expected_version, records.demonstrations)
+            check_queued(queued, records.demonstrations)
         # The robot recorded for the session at its lock version as it was attended.
         version = records.participant.lock_version
         snapshot = checked(context, session, records, expected_version)
@@ -129,13 +129,17 @@ def correct(
         raise InvalidInputError("reason", "a correction needs a reason")
     with context.database.writing() as session:
         records = read_records(session, find_participant(session, participant_id, lock=True))
-        view = checked(context, session, records, expected_version).view
-        participant = records.participant
-        original = check_correctable(view, demonstration_id, records.answered)
+        original = check_correctable(
+            current(context, records).view, demonstration_id, records.answered
+        )
         if original is None:
             raise NotFoundError(
                 f"participant {participant_id} has no demonstration {demonstration_id}"
             )
+        # After the state's refusals: a precondition is ignored when the request would fail
+        # without it (RFC 9110, 13.2.1).
+        view = checked(context, session, records, expected_version).view
+        participant = records.participant
         entry = None if throw is None else replacement_entry(view, original, throw)
         now = context.clock()
         original.voided_at = now

@@ -10,6 +10,7 @@ from demoshape.services.session_state import (
     advance,
     checked,
     committed,
+    current,
     records_for_write,
 )
 from demoshape.store import repositories as repo
@@ -69,6 +70,9 @@ def _append_event(
 ) -> SessionSnapshot:
     with context.database.writing() as session:
         records = records_for_write(context, session, participant_id)
+        # The state's refusal first: a precondition is ignored when the request would fail
+        # without it (RFC 9110, 13.2.1).
+        check_event(current(context, records).view, kind)
         index = check_event(checked(context, session, records, expected_version).view, kind)
         participant = records.participant
         event = SessionEvent(

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from demoshape.study.errors import InvalidInputError, PredecessorNotStoredError
+from demoshape.study.errors import PredecessorNotStoredError
 from demoshape.study.shapes import DemonstrationRecord
 
 
@@ -27,25 +27,14 @@ class QueuedAfter:
     predecessor: str | None
 
 
-def check_queued(
-    queued: QueuedAfter,
-    key: str | None,
-    expected_version: int | None,
-    stored: Iterable[DemonstrationRecord],
-) -> None:
-    """Refuse a queued throw that cannot be placed, or whose predecessor is not ``stored``.
+def check_queued(queued: QueuedAfter, stored: Iterable[DemonstrationRecord]) -> None:
+    """Refuse a queued throw whose predecessor is not among the participant's ``stored`` ones.
 
-    A queued throw carries its own ``key`` (which the throw after it names) and the session's
-    version it expects (``If-Match``), so that none is stored after a write it did not see.
+    Only the order is checked here: the station also sends each queued throw with its own
+    Idempotency-Key (which the throw after it names) and the version it was typed against
+    (If-Match, checked as for any write), so that none is stored twice or after a write it did
+    not see. A throw sent without a key cannot be named by the next one, which is refused.
     """
-    if key is None:
-        raise InvalidInputError(
-            "Idempotency-Key", "a queued throw carries its own key, which the next one names"
-        )
-    if expected_version is None:
-        raise InvalidInputError(
-            "If-Match", "a queued throw carries the session's version it was typed against"
-        )
     predecessor = queued.predecessor
     if predecessor is not None and all(d.idempotency_key != predecessor for d in stored):
         raise PredecessorNotStoredError(predecessor)

@@ -36,10 +36,11 @@ class SessionSnapshot:
 
         A familiarisation step in progress depends on the time (its time limit and the elapsed
         time it shows), and so does a step only the time has ended (a clock stepped back would
-        undo it until a write records the end); a block, questionnaire or end of session
-        derived from recorded ends does not.
+        undo it until a write records the end), and an active block waiting for its planner on
+        the planner's solve; a block, questionnaire or end of session derived from recorded
+        ends does not.
         """
-        if self.view.unrecorded_time_limits:
+        if self.view.unrecorded_time_limits or self.instruction.planner_wait is not None:
             return False
         current = self.view.current
         return current is None or current.step.kind is not StepKind.FAMILIARISATION

@@ -5,7 +5,11 @@ limit ends with nobody writing (see :mod:`demoshape.study.snapshot`). A station 
 ``ETag`` of the session it shows as ``If-Match`` gets 412 when another station or tab acted
 on the participant meanwhile, or the time moved it to another step, so two experimenters
 acting on what they saw can never both succeed, nor a throw typed during familiarisation land
-in the block. Without ``If-Match`` (or with ``*``) the write is not conditional.
+in the block. Without ``If-Match`` (or with ``*``) the write is not conditional. A step or a
+correction the session's state refuses anyway (404, 409) is answered so, whatever ``If-Match``
+says: a precondition is ignored when the request would fail without it (RFC 9110, 13.2.1).
+The quotes of the tag may be left out (``If-Match: 12``), as a hand-typed request often does:
+the version is the same.
 
 A throw sent from a station's queue also names the throw queued before it
 (``Queue-Predecessor``: its ``Idempotency-Key``, or ``none``), and is refused (409) unless
@@ -22,7 +26,7 @@ from fastapi import Depends, Header, Response
 from demoshape.study.queue import QueuedAfter
 from demoshape.web.problems import PREDECESSOR_NOT_STORED
 
-IF_MATCH_PATTERN = r'^(\*|"\d{1,9}")$'
+IF_MATCH_PATTERN = r'^(\*|"\d{1,9}"|\d{1,9})$'
 NO_PREDECESSOR = "none"
 
 IfMatchHeader = Annotated[
@@ -30,7 +34,8 @@ IfMatchHeader = Annotated[
     Header(
         alias="If-Match",
         pattern=IF_MATCH_PATTERN,
-        description='The session\'s ETag as shown (e.g. "12"), or * for any version.',
+        description='The session\'s ETag as shown (e.g. "12", or 12 without its quotes), or '
+        "* for any version.",
     ),
 ]
 
@@ -62,8 +67,9 @@ QueuePredecessorHeader = Annotated[
         pattern=r"^[\x21-\x7e]+$",
         description="Sent by a station's queue: the Idempotency-Key of the throw queued before "
         "this one for the same participant, or none when none was. The throw is stored only "
-        f"when that one was (else 409, type {PREDECESSOR_NOT_STORED}); a queued throw also "
-        "carries its own Idempotency-Key and If-Match (else 422). An empty value names "
+        f"when that one was (else 409, type {PREDECESSOR_NOT_STORED}). Independent of "
+        "Idempotency-Key and If-Match, which a station sends with every queued throw (so that "
+        "none is stored twice or after a write it did not see). An empty value names "
         "nothing: 422.",
     ),
 ]

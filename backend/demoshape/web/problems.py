@@ -23,7 +23,7 @@ from starlette.types import Scope, Send
 from demoshape.study.errors import (
     InvalidInputError,
     NotFoundError,
-    PlannerSolvingError,
+    PlannerNotReadyError,
     PlannerUnavailableError,
     PredecessorNotStoredError,
     StaleVersionError,
@@ -33,9 +33,19 @@ from demoshape.study.errors import (
 
 MEDIA_TYPE = "application/problem+json"
 BLANK = "about:blank"
-PREDECESSOR_NOT_STORED = "tag:demoshape,2026:problem/queue-predecessor-not-stored"
-"""409: a throw from a station's queue whose predecessor in it (``Queue-Predecessor``) was not
-stored: an earlier entry was refused, so this one is refused too."""
+PROBLEM_TYPE_PREFIX = "tag:demoshape,2026:problem/"
+PREDECESSOR_NOT_STORED = PROBLEM_TYPE_PREFIX + "queue-predecessor-not-stored"
+PLANNER_SOLVING = PROBLEM_TYPE_PREFIX + "planner-solving"
+PLANNER_FAILED = PROBLEM_TYPE_PREFIX + "planner-failed"
+PROBLEM_TYPES = {
+    PREDECESSOR_NOT_STORED: "409: a throw from a station's queue whose predecessor in it "
+    "(Queue-Predecessor) was not stored: an earlier entry was refused, so this one is refused "
+    "too.",
+    PLANNER_SOLVING: "409: the active block waits for its exact policy, being solved off the "
+    "request path; ask again after Retry-After seconds.",
+    PLANNER_FAILED: "409: the active block's exact policy could not be solved (detail says "
+    "why; a restart of the server tries again).",
+}
 
 _TITLES = {
     400: "Bad request",
@@ -66,9 +76,8 @@ class Problem(BaseModel):
     """An RFC 9457 problem; ``errors`` lists the offending fields of a 412 or 422."""
 
     type: str = Field(
-        description="about:blank (the status says what happened), or a problem type of its "
-        f"own: {PREDECESSOR_NOT_STORED} (409: an earlier entry of the station's queue was "
-        "refused, so this one is refused too)."
+        description="about:blank (the status says what happened) unless one of these names "
+        "the refusal: " + "; ".join(f"`{t}`: {d}" for t, d in PROBLEM_TYPES.items())
     )
     title: str
     status: int
@@ -154,12 +163,16 @@ def install(app: FastAPI) -> None:
         headers = {"ETag": f'"{exc.current}"'}
         return problem(412, str(exc), request, errors, headers)
 
+    @app.exception_handler(PlannerNotReadyError)
+    async def _waiting(request: Request, exc: PlannerNotReadyError) -> JSONResponse:
+        retry = exc.status.retry_after_s
+        headers = None if retry is None else {"Retry-After": str(retry)}
+        kind = PLANNER_SOLVING if exc.status.state == "solving" else PLANNER_FAILED
+        return problem(409, str(exc), request, headers=headers, type_=kind)
+
     @app.exception_handler(PlannerUnavailableError)
     async def _planner(request: Request, exc: PlannerUnavailableError) -> JSONResponse:
-        headers = None
-        if isinstance(exc, PlannerSolvingError):
-            headers = {"Retry-After": str(exc.retry_after_s)}
-        return problem(503, str(exc), request, headers=headers)
+        return problem(503, str(exc), request)
 
     @app.exception_handler(StationUnreachableError)
     async def _station(request: Request, exc: StationUnreachableError) -> JSONResponse:

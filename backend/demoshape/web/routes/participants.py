@@ -36,7 +36,7 @@ from demoshape.web.deps import (
 from demoshape.web.openapi_problems import link
 from demoshape.web.participant_schemas import ParticipantDetailOut
 from demoshape.web.preconditions import ExpectedVersion, QueuePlace, etag, tag
-from demoshape.web.problems import PREDECESSOR_NOT_STORED
+from demoshape.web.problems import PLANNER_FAILED, PLANNER_SOLVING, PREDECESSOR_NOT_STORED
 from demoshape.web.routes.ids import DemonstrationId, ParticipantId
 from demoshape.web.routing import ApiRoute
 from demoshape.web.schemas import (
@@ -126,7 +126,37 @@ async def erase_participant(
     return Response(status_code=204)
 
 
-@router.get("/{participant_id}/session")
+_WRITES = {
+    "SubmitDemonstration": "demonstrations",
+    "EndFamiliarisation": "familiarisation/end",
+    "Pause": "pause",
+    "Resume": "resume",
+    "Withdraw": "withdraw",
+}
+# A session's ETag is what its next write sends as If-Match.
+_WITH_ITS_VERSION = {
+    "headers": {"ETag": {"description": "The session's version.", "schema": {"type": "string"}}},
+    "links": {
+        name: link(
+            "post",
+            f"/api/participants/{{participant_id}}/{path}",
+            participant_id="$request.path.participant_id",
+            **{"header.If-Match": "$response.header.ETag"},
+        )
+        for name, path in _WRITES.items()
+    }
+    | {
+        "SubmitFirstOfQueue": link(
+            "post",
+            "/api/participants/{participant_id}/demonstrations",
+            participant_id="$request.path.participant_id",
+            **{"header.If-Match": "$response.header.ETag", "header.Queue-Predecessor": "none"},
+        )
+    },
+}
+
+
+@router.get("/{participant_id}/session", responses={200: _WITH_ITS_VERSION})
 async def get_session(
     participant_id: ParticipantId, context: ContextDep, response: Response
 ) -> SessionOut:
@@ -153,13 +183,31 @@ async def get_session(
                     "/correction",
                     participant_id="$request.path.participant_id",
                     demonstration_id="$response.body#/demonstration/id",
-                )
+                ),
+                # The throw a station queued after this one names it and expects this ETag.
+                "SubmitNextOfQueue": link(
+                    "post",
+                    "/api/participants/{participant_id}/demonstrations",
+                    participant_id="$request.path.participant_id",
+                    **{
+                        "header.If-Match": "$response.header.ETag",
+                        "header.Queue-Predecessor": "$request.header.Idempotency-Key",
+                    },
+                ),
             },
         },
         409: {
             "description": "Not allowed in the session's state, a refused entry dealt with "
-            f"already, or (type {PREDECESSOR_NOT_STORED}) a throw from a station's queue "
-            "whose predecessor (Queue-Predecessor) was not stored: an earlier entry was refused"
+            f"already, (type {PREDECESSOR_NOT_STORED}) a throw from a station's queue whose "
+            "predecessor (Queue-Predecessor) was not stored: an earlier entry was refused, or "
+            f"an active block whose planner is not ready (type {PLANNER_SOLVING}: ask again "
+            f"after Retry-After seconds; {PLANNER_FAILED}).",
+            "headers": {
+                "Retry-After": {
+                    "description": "While the planner is being solved: seconds to wait.",
+                    "schema": {"type": "integer"},
+                }
+            },
         },
     },
 )
@@ -182,13 +230,16 @@ async def submit_demonstration(
     every later one is too, and none is stored after a write it did not see. Naming a
     refused entry (``resolves_refused_entry_id``) re-enters it: it is closed with the throw,
     in the same transaction (409 when it was dealt with already); stored in another step
-    than it was typed under, the throw says which (``re_entered_from_step_index``). The
-    robot never refuses a throw (and delays one only while a recording ends, below): the
-    throw stores how the robot got to its position (``robot`` when it reported arriving
-    there before the throw, ``manual`` when the body says so, else ``unconfirmed``), and the
-    robot is then sent to the next instruction's position. A throw without a trajectory of
-    its own stores the one the robot recorded for it (a recording still under way is ended
-    first, waiting at most 2 s for the robot).
+    than it was typed under, the throw says which (``re_entered_from_step_index``). An active
+    block whose exact policy is still being solved off the request path answers 409 with
+    the problem type ``.../planner-solving`` and ``Retry-After`` (``.../planner-failed`` when
+    its solve failed); its session's instruction says so too. The robot never refuses a
+    throw (and delays one only while a recording ends, below): the throw stores how the
+    robot got to its position (``robot`` when it reported arriving there before the throw,
+    ``manual`` when the body says so, else ``unconfirmed``), and the robot is then sent to
+    the next instruction's position. A throw without a trajectory of its own stores the one
+    the robot recorded for it (a recording still under way is ended first, waiting at most
+    2 s for the robot).
     """
     if context.robot.might_record:
         await run_in_threadpool(robot_recording.finish, context, participant_id)
@@ -245,7 +296,7 @@ async def correct_demonstration(
     return out
 
 
-@router.post("/{participant_id}/familiarisation/end")
+@router.post("/{participant_id}/familiarisation/end", responses={200: _WITH_ITS_VERSION})
 async def end_familiarisation(
     participant_id: ParticipantId,
     context: ContextDep,
@@ -260,7 +311,7 @@ async def end_familiarisation(
     return _stepped(context, snapshot, response)
 
 
-@router.post("/{participant_id}/pause")
+@router.post("/{participant_id}/pause", responses={200: _WITH_ITS_VERSION})
 async def pause(
     participant_id: ParticipantId,
     context: ContextDep,
@@ -275,7 +326,7 @@ async def pause(
     return _stepped(context, snapshot, response)
 
 
-@router.post("/{participant_id}/resume")
+@router.post("/{participant_id}/resume", responses={200: _WITH_ITS_VERSION})
 async def resume(
     participant_id: ParticipantId,
     context: ContextDep,
@@ -290,7 +341,7 @@ async def resume(
     return _stepped(context, snapshot, response)
 
 
-@router.post("/{participant_id}/withdraw")
+@router.post("/{participant_id}/withdraw", responses={200: _WITH_ITS_VERSION})
 async def withdraw(
     participant_id: ParticipantId,
     context: ContextDep,

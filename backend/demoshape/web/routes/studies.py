@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from typing import Annotated, Literal
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Depends, Query, Response
 
 from demoshape.services import enrolment, exports, questionnaire_export, sessions, studies
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
@@ -15,8 +15,8 @@ from demoshape.web.openapi_problems import links
 from demoshape.web.participant_schemas import ParticipantDetailOut
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.routing import ApiRoute
-from demoshape.web.schemas import ParticipantIn, ParticipantOut, ProtocolIn, StudyIn, StudyOut
-from demoshape.web.study_schemas import StudyPatchIn
+from demoshape.web.schemas import ParticipantIn, ParticipantOut
+from demoshape.web.study_schemas import ProtocolIn, StudyIn, StudyOut, StudyPatchIn
 
 router = APIRouter(
     prefix="/api/studies", tags=["studies"], dependencies=[Experimenter], route_class=ApiRoute
@@ -57,11 +57,6 @@ _QUESTIONNAIRE = {
     responses={
         201: {"links": links("$response.body#/id", "study_id", _OF_STUDY)},
         409: {"description": "Another study has that name"},
-        503: {
-            "description": "The exact policy over a grid is being solved in the background: "
-            "ask again after Retry-After seconds.",
-            "headers": {"Retry-After": {"description": "Seconds to wait."}},
-        },
     },
 )
 def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
@@ -70,8 +65,10 @@ def create_study(body: StudyIn, context: ContextDep) -> StudyOut:
     An admin's token: the protocol is the admin's to set. Names are unique (409 for one a
     study has) and not all digits (422); without a name the study takes the protocol's,
     numbered when it is taken ("... (2)"). A protocol over two features whose exact policy
-    is too large for a request is solved in the background: 503 with Retry-After until it is
-    ready, then the same request creates the study."""
+    is too large for a request is created at once and its policy solved off the request
+    path: ``planner.state`` is ``solving`` until it is ``ready`` (or ``failed``, with the
+    reason); meanwhile the study enrols, its familiarisation and natural blocks run, and its
+    active blocks wait (a throw there answers 409 with Retry-After)."""
     return study_out(studies.create_study(context, body.resolved_protocol(), body.name))
 
 
@@ -102,10 +99,21 @@ def update_study(study_id: StudyId, body: StudyPatchIn, context: ContextDep) -> 
     return study_out(studies.update_study(context, study_id, body.name, body.archived))
 
 
+def replaceable_study(study_id: StudyId, context: ContextDep) -> int:
+    """The study whose protocol a request replaces; 404 when there is none and 409 once a
+    participant is enrolled, answered before the body is read, whatever it holds."""
+    studies.check_replaceable(context, study_id)
+    return study_id
+
+
 @router.put("/{study_id}/protocol", dependencies=[Admin])
-def replace_protocol(study_id: StudyId, body: ProtocolIn, context: ContextDep) -> StudyOut:
-    """A new protocol version (an admin's token); 409 once a participant is enrolled."""
-    return study_out(studies.replace_protocol(context, study_id, body.protocol))
+def replace_protocol(
+    study_id: Annotated[int, Depends(replaceable_study)], body: ProtocolIn, context: ContextDep
+) -> StudyOut:
+    """A new protocol version (an admin's token), from a preset or given whole; 404 for no
+    such study and 409 once a participant is enrolled, whatever the body. Its planner is
+    prepared as the study's creation prepares it (``planner.state``)."""
+    return study_out(studies.replace_protocol(context, study_id, body.resolved_protocol()))
 
 
 @router.post(
