@@ -39,13 +39,32 @@ class Settings(BaseSettings):
     frontend_dir: Path | None = None
     # The robot (demoshape.robot.naoqi): tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (2.9,
     # which also needs the robot's user and password; SecretStr keeps it out of logs and reprs).
+    # The account goes only to ROBOT_URL and the ROBOT_ALLOWED addresses (comma-separated),
+    # and only over tcps (demoshape.robot.access); with ROBOT_ALLOWED set, no other address is
+    # attached. ROBOT_CERT_SHA256: the robots' certificates' fingerprints, checked before the
+    # password is sent (demoshape.robot.certificate_pin).
     robot_url: str = ""
     robot_user: str = ""
     robot_password: SecretStr = SecretStr("")
+    robot_allowed: str = ""
+    robot_cert_sha256: str = ""
     # The server's own backups into DATA_DIR/backups (demoshape.store.backup_schedule): every
     # this many seconds (0: off; unset: 3600 on SQLite, off on PostgreSQL), keeping the newest.
     backup_interval_s: Annotated[int | None, Field(ge=0)] = None
     backup_keep: Annotated[int, Field(ge=1)] = 24
+
+    @field_validator("robot_cert_sha256")
+    @classmethod
+    def _fingerprints(cls, value: str) -> str:
+        for entry in _entries(value):
+            digits = entry.replace(":", "")
+            if len(digits) != 64 or any(c not in "0123456789abcdefABCDEF" for c in digits):
+                raise ValueError(
+                    "DEMOSHAPE_ROBOT_CERT_SHA256 is a comma-separated list of SHA-256 "
+                    "fingerprints, 64 hexadecimal digits each (colons allowed): "
+                    "openssl x509 -noout -fingerprint -sha256"
+                )
+        return value
 
     @field_validator("frontend_dir", "backup_interval_s", mode="before")
     @classmethod
@@ -61,6 +80,22 @@ class Settings(BaseSettings):
         return 3600 if self.database_url.startswith("sqlite") else 0
 
     @property
+    def robot_allowed_urls(self) -> tuple[str, ...]:
+        """The addresses of ``DEMOSHAPE_ROBOT_ALLOWED``, as written (empty: the list is unset)."""
+        return _entries(self.robot_allowed)
+
+    @property
+    def robot_cert_pins(self) -> frozenset[bytes]:
+        """The SHA-256 digests of ``DEMOSHAPE_ROBOT_CERT_SHA256`` (empty: no pinning)."""
+        entries = _entries(self.robot_cert_sha256)
+        return frozenset(bytes.fromhex(entry.replace(":", "")) for entry in entries)
+
+    @property
     def cache_dir(self) -> Path:
         """Solved policies and other files that can be rebuilt from the protocol."""
         return self.data_dir / "cache"
+
+
+def _entries(value: str) -> tuple[str, ...]:
+    """The non-empty items of a comma-separated setting, stripped."""
+    return tuple(item.strip() for item in value.split(",") if item.strip())

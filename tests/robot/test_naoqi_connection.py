@@ -9,8 +9,9 @@ import threading
 
 import pytest
 
+from demoshape.robot.access import robot_from_settings
 from demoshape.robot.adapter import Backoff, RobotState, RobotUnavailableError
-from demoshape.robot.naoqi import NaoqiRobot, robot_from_settings
+from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.qi_runtime import Credentials
 from demoshape.settings import Settings
 from robot.simulated import SimulatedRobot, move_under_way, wait_for
@@ -110,9 +111,10 @@ def test_credentials_are_never_shown() -> None:
     for text in (repr(settings), str(settings), repr(adapter), repr(Credentials("nao", "pw-2"))):
         assert "s3cret-pw" not in text and "pw-2" not in text
     assert robot_from_settings(Settings(robot_url="")) is None
+    assert adapter._credentials == Credentials("nao", "s3cret-pw")  # the settings' account
     chosen = robot_from_settings(settings, "tcps://other.local:9503")
     assert chosen is not None and chosen.url == "tcps://other.local:9503"
-    assert chosen._credentials == Credentials("nao", "s3cret-pw")  # the settings' account
+    assert chosen._credentials is None  # bound to DEMOSHAPE_ROBOT_URL, not to any address
 
 
 def test_qi_prints_nothing_on_stdout() -> None:

@@ -234,7 +234,7 @@ def evaluate_on_robot(
 ) -> None:
     """Open (or resume) the evaluation of the study's models on ``targets`` and walk the
     experimenter through its pending trials on the robot at ``robot_url``."""
-    from demoshape.robot.naoqi import robot_from_settings
+    from demoshape.robot.access import access_from_settings, robot_from_settings
     from demoshape.services import robot_evaluations as runs
     from demoshape.services.bc_runs import default_models_dir
     from demoshape.services.context import open_context
@@ -245,7 +245,14 @@ def evaluate_on_robot(
         target_set = read_targets(targets)
         chosen_seed = draw_seed(seed)
         settings = Settings()
-        robot = robot_from_settings(settings.model_copy(update={"robot_url": robot_url}))
+        access = access_from_settings(settings)
+        tcps = robot_url.strip().lower().startswith("tcps:")
+        if tcps and access.credentials and access.credentials_for(robot_url) is None:
+            raise UsageError(
+                "--robot: the robot's password goes only to DEMOSHAPE_ROBOT_URL and the "
+                "addresses of DEMOSHAPE_ROBOT_ALLOWED"
+            )
+        robot = robot_from_settings(settings, robot_url)
         if robot is None:
             raise UsageError("--robot is tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (2.9)")
         with open_context(settings) as context:

@@ -77,17 +77,16 @@ def serve(
 
 
 def _check_robot_url() -> None:
-    """Refuse a ``DEMOSHAPE_ROBOT_URL`` that is no robot's address before anything starts."""
-    from demoshape.services.robot_attachment import checked_url
+    """Refuse a ``DEMOSHAPE_ROBOT_URL`` or a ``DEMOSHAPE_ROBOT_ALLOWED`` address that is no
+    robot's address before anything starts."""
+    from demoshape.services.robot_attachment import checked_settings
     from demoshape.settings import Settings
     from demoshape.study.errors import InvalidInputError
 
-    url = Settings().robot_url
-    if url:
-        try:
-            checked_url(url)
-        except InvalidInputError as exc:
-            raise UsageError(f"DEMOSHAPE_ROBOT_URL: {exc.message}") from None
+    try:
+        checked_settings(Settings())
+    except InvalidInputError as exc:
+        raise UsageError(exc.message) from None
 
 
 def _check_schema() -> None:

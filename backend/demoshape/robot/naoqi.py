@@ -1,11 +1,12 @@
 """The robot adapter over qi messaging, with NAOqi's own services and signatures.
 
 Two kinds of robot: NAOqi 2.5 (``tcp://HOST:9559``, no authentication) and NAOqi 2.9
-(``tcps://HOST:9503``, the robot's user and password through qi's client authenticator).
-libqi does not verify the robot's certificate on ``tcps`` (only on mutual TLS, ``tcpsm``): the
-connection is encrypted, but a machine impersonating the robot on the lab's network would get
-the password. The adapter keeps the frame it fixed at its first connection across
-reconnections, since the robot's odometry outlives a network loss (not a reboot).
+(``tcps://HOST:9503``, the robot's user and password through qi's client authenticator; never
+over ``tcp``, where qi sends them in clear). libqi does not verify the robot's certificate on
+``tcps``: a machine impersonating the robot would get the password, unless pinned digests are
+given (:mod:`demoshape.robot.certificate_pin`, checked before each connection). The adapter
+keeps the frame it fixed at its first connection across reconnections, since the robot's
+odometry outlives a network loss (not a reboot).
 
 Every call may come from any thread: one lock guards the state, motions exclude one another
 (:class:`~demoshape.robot.adapter.RobotBusyError`), and qi's calls wait with timeouts, so a lost
@@ -40,9 +41,9 @@ from demoshape.robot.adapter import (
     TravelLimits,
     resample,
 )
+from demoshape.robot.certificate_pin import check_pinned
 from demoshape.robot.qi_runtime import Credentials, new_session
 from demoshape.robot.recording import Pacer, RealPacer, Recorder
-from demoshape.settings import Settings
 
 ARM = "RArm"
 FRAME_ROBOT = 2
@@ -74,14 +75,20 @@ class NaoqiRobot:
         move_timeout_s: float = 30.0,
         call_timeout_s: float = 10.0,
         pacer: Pacer | None = None,
+        pins: frozenset[bytes] = frozenset(),
     ) -> None:
+        """A robot at ``url`` with the account ``credentials`` (``tcps`` only), sent only to a
+        certificate with one of the SHA-256 digests ``pins`` (empty: any)."""
         if not url.startswith(("tcp://", "tcps://")):
             raise ValueError(
                 "a robot's URL is tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (2.9)"
             )
+        if credentials is not None and not url.startswith("tcps://"):
+            raise ValueError("a robot's user and password go only over tcps://, never tcp://")
         self.url = url
         self.limits = limits
         self._credentials = credentials
+        self._pins = pins
         self._move_timeout_s = move_timeout_s
         self._call_timeout_s = call_timeout_s
         self._pacer = pacer or RealPacer()
@@ -110,6 +117,7 @@ class NaoqiRobot:
             self._state = RobotState.CONNECTING
         session = new_session(self._credentials)
         try:
+            self._check_certificate()
             self._wait_connected(session.connect(self.url, _async=True))
             services = {
                 name: session.service(name)
@@ -123,7 +131,7 @@ class NaoqiRobot:
                 if self._origin is None:
                     self._origin = (float(pose[0]), float(pose[1]), float(pose[2]))
                 self._state = RobotState.CONNECTED
-        except RuntimeError as exc:
+        except (RuntimeError, OSError) as exc:
             session.close()
             with self._lock:
                 if self._state == RobotState.CONNECTING:
@@ -134,6 +142,13 @@ class NaoqiRobot:
         session.disconnected.connect(lambda _reason: self._lost(session))
         if not session.isConnected():  # lost before the signal was connected
             self._lost(session)
+
+    def _check_certificate(self) -> None:
+        """With the account and pins given, refuse (RuntimeError) a robot whose certificate
+        has none of the pinned digests, before qi connects and sends the account."""
+        if self._credentials is not None and self._pins:
+            ended = lambda: self._state != RobotState.CONNECTING  # noqa: E731
+            check_pinned(self.url, self._pins, self._call_timeout_s, ended)
 
     def _wait_connected(self, future: Any) -> None:
         """Wait for qi's connection in short slices, so that :meth:`disconnect` ends an
@@ -382,18 +397,3 @@ class NaoqiRobot:
                 is False
             ):
                 raise RobotError(f"the robot could not reach the posture {name!r}")
-
-
-def robot_from_settings(
-    settings: Settings, url: str | None = None, **options: Any
-) -> NaoqiRobot | None:
-    """The robot at ``url`` (default: ``DEMOSHAPE_ROBOT_URL``; None when neither is set), with
-    ``DEMOSHAPE_ROBOT_USER`` and ``DEMOSHAPE_ROBOT_PASSWORD`` when a user is set (the only
-    source of a robot's credentials)."""
-    url = url or settings.robot_url
-    if not url:
-        return None
-    credentials = None
-    if settings.robot_user:
-        credentials = Credentials(settings.robot_user, settings.robot_password.get_secret_value())
-    return NaoqiRobot(url, credentials, **options)

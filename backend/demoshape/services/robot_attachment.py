@@ -6,7 +6,9 @@ The desk of the process that holds the robot does the attaching
 address, checked. Only the address comes through the API: a ``tcps`` robot's user and
 password are the settings' (``DEMOSHAPE_ROBOT_USER``, ``DEMOSHAPE_ROBOT_PASSWORD``) of the
 process that holds the robot, so an address carrying either is refused, and the refusal does
-not repeat it.
+not repeat it. Those settings go only to the addresses the lab configured
+(:mod:`demoshape.robot.access`): with ``DEMOSHAPE_ROBOT_ALLOWED`` set, an address outside it
+is refused here; without it, one other than ``DEMOSHAPE_ROBOT_URL`` is attached without them.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from __future__ import annotations
 import re
 from urllib.parse import urlsplit
 
-from demoshape.robot.naoqi import robot_from_settings
+from demoshape.robot.access import access_from_settings, robot_from_settings
 from demoshape.services.context import ServiceContext
 from demoshape.services.robot_desk import AttachedRobot, Connector, RobotDesk
 from demoshape.services.robot_orders import StationRobot
@@ -73,6 +75,21 @@ def checked_url(url: str) -> str:
     return f"{parts.scheme}://{host}:{port}"
 
 
+def checked_settings(settings: Settings) -> None:
+    """Refuse (:class:`InvalidInputError` naming the variable) a ``DEMOSHAPE_ROBOT_URL`` or a
+    ``DEMOSHAPE_ROBOT_ALLOWED`` entry that is no robot's address."""
+    named = [("DEMOSHAPE_ROBOT_URL", settings.robot_url)] if settings.robot_url else []
+    named += [
+        (f"DEMOSHAPE_ROBOT_ALLOWED (its address {index})", url)
+        for index, url in enumerate(settings.robot_allowed_urls, start=1)
+    ]
+    for variable, url in named:
+        try:
+            checked_url(url)
+        except InvalidInputError as exc:  # the address is not repeated: it may hold a password
+            raise InvalidInputError(variable, f"{variable}: {exc.message}") from None
+
+
 def connector(settings: Settings) -> Connector:
     """How the process holding the robot makes one from an address: with ``settings``'
     credentials."""
@@ -97,11 +114,19 @@ def attach_from_settings(desk: RobotDesk, settings: Settings) -> None:
         desk.attach(checked_url(settings.robot_url))
 
 
-def attach(context: ServiceContext, url: str) -> AttachedRobot:
+def attach(context: ServiceContext, settings: Settings, url: str) -> AttachedRobot:
     """Release the attached robot, if any, and attach the one at ``url`` (checked by
-    :func:`checked_url`); the robot connects on its own time, so one that does not answer
+    :func:`checked_url`, and one of ``DEMOSHAPE_ROBOT_URL`` and ``DEMOSHAPE_ROBOT_ALLOWED``
+    when that list is set); the robot connects on its own time, so one that does not answer
     shows as unavailable and the call returns at once."""
-    return context.robot.attach(checked_url(url))
+    address = checked_url(url)
+    if not access_from_settings(settings).allows(address):
+        raise InvalidInputError(
+            "url",
+            f"{address} is none of the server's robots: only DEMOSHAPE_ROBOT_URL and the "
+            "addresses of DEMOSHAPE_ROBOT_ALLOWED may be attached",
+        )
+    return context.robot.attach(address)
 
 
 def detach(context: ServiceContext) -> AttachedRobot:

@@ -8,7 +8,12 @@ socket (:class:`DeskHost`); a worker's context has a :class:`RemoteDesk` with th
 methods, each a round trip of a few small frozen values. ``multiprocessing.connection`` frames
 and pickles them, and it authenticates both ends with a key the parent draws and hands to its
 workers through their spawn pipe; the socket lives in a folder only the server's user can
-enter. Only authenticated peers are unpickled, and only the desk's methods are called.
+enter. Only authenticated peers are unpickled, and only the desk's methods are called. The
+key's handshake of each new connection runs on that connection's own thread and is cut off
+after :data:`HANDSHAKE_S` at either end (a thread's timer shuts the socket down), so a process
+of the server's user that connects and never answers the challenge holds up no worker and no
+other connection: it is dropped, and a worker whose parent does not complete the handshake
+answers 503.
 
 The standard library's managers do the same with proxies, but their calls wait without a
 bound, and a worker's session read must not hang on its parent: here a reply not received in
@@ -34,7 +39,7 @@ import threading
 from contextlib import suppress
 from dataclasses import dataclass
 from multiprocessing import AuthenticationError
-from multiprocessing.connection import Client, Connection, Listener
+from multiprocessing.connection import Connection, answer_challenge, deliver_challenge
 from pathlib import Path
 from typing import Any
 
@@ -47,6 +52,8 @@ from demoshape.services.robot_desk import (
 from demoshape.services.robot_orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
+HANDSHAKE_S = 2.0
+"""The longest either end of a new connection waits for the key's handshake."""
 _CALLS = (
     "attached",
     "attach",
@@ -69,6 +76,7 @@ class ReplyBounds:
     call_s: float = 5.0
     order_s: float = 15.0
     release_s: float = 90.0
+    handshake_s: float = HANDSHAKE_S
 
     def of(self, call: str) -> float:
         """The bound of the desk's method ``call``."""
@@ -91,19 +99,58 @@ class LinkAddress:
     run: str
 
 
+def _shut(connection: Connection) -> None:
+    """Shut ``connection`` down (not close it): a thread waiting on it wakes to its end."""
+    with suppress(OSError), socket.socket(fileno=os.dup(connection.fileno())) as end:
+        end.shutdown(socket.SHUT_RDWR)
+
+
+def handshake(connection: Connection, authkey: bytes, accepting: bool, bound_s: float) -> None:
+    """Both ends' proofs of ``authkey`` on a new ``connection`` (multiprocessing's challenge
+    and answer, in the order its ``Listener`` (``accepting``) and ``Client`` take them), within
+    ``bound_s``: past it the connection is shut down, and OSError, EOFError or
+    AuthenticationError raised."""
+    lock = threading.Lock()
+    finished = cut = False
+
+    def cut_off() -> None:
+        nonlocal cut
+        with lock:
+            if not finished:
+                cut = True
+                _shut(connection)
+
+    timer = threading.Timer(bound_s, cut_off)
+    timer.daemon = True
+    timer.start()
+    try:
+        steps = (deliver_challenge, answer_challenge)
+        for step in steps if accepting else steps[::-1]:
+            step(connection, authkey)
+    finally:
+        timer.cancel()
+        with lock:
+            finished = True
+    if cut:  # it completed just as the timer fired, which shut it down
+        raise OSError(f"no handshake within {bound_s:g} s")
+
+
 class DeskHost:
     """The parent's side: serves ``desk``'s methods on a Unix socket, one thread a worker's
-    connection, until :meth:`stop`."""
+    connection (its handshake within ``handshake_s``), until :meth:`stop`."""
 
-    def __init__(self, desk: LocalDesk) -> None:
+    def __init__(self, desk: LocalDesk, handshake_s: float = HANDSHAKE_S) -> None:
         self._desk = desk
+        self._handshake_s = handshake_s
         self._folder = Path(tempfile.mkdtemp(prefix="demoshape-robot-"))  # mode 0700
         in_use = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, False)
         path, key = str(self._folder / "desk"), secrets.token_bytes(32)
         self.address = LinkAddress(path, key, in_use, desk.run)
         self._flagging = threading.Lock()
         self._flag()
-        self._listener = Listener(self.address.path, "AF_UNIX", authkey=self.address.authkey)
+        self._listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self._listener.bind(self.address.path)
+        self._listener.listen(64)
         self._stopping = threading.Event()
         self._lock = threading.Lock()
         self._served: set[Connection] = set()
@@ -117,8 +164,7 @@ class DeskHost:
         """Accept no more connections, end the ones served (their calls under way finish
         first) and remove the socket."""
         self._stopping.set()
-        # A bare connection wakes the accepting thread, which then sees the stop; it takes
-        # no part in the key's handshake, which that thread may have stopped before giving.
+        # A bare connection wakes the accepting thread, which then sees the stop.
         with suppress(OSError), socket.socket(socket.AF_UNIX) as wake:
             wake.connect(self.address.path)
         self._accepting.join(timeout=5)
@@ -126,33 +172,33 @@ class DeskHost:
         with self._lock:
             served = list(self._served)
         for connection in served:
-            # Shut down, not closed: that wakes the thread waiting on it, which closes it.
-            with suppress(OSError), socket.socket(fileno=os.dup(connection.fileno())) as end:
-                end.shutdown(socket.SHUT_RDWR)
+            _shut(connection)  # the thread waiting on it (or on its handshake) closes it
         shutil.rmtree(self._folder, ignore_errors=True)
 
     def _accept(self) -> None:
         while not self._stopping.is_set():
             try:
-                connection = self._listener.accept()
-            except (OSError, EOFError, AuthenticationError):
-                continue  # a peer without the key, or one that left during the handshake
+                peer, _ = self._listener.accept()
+            except OSError:
+                continue
             if self._stopping.is_set():
-                connection.close()
+                peer.close()
                 return
             threading.Thread(
-                target=self._serve, args=(connection,), name="robot-desk-call", daemon=True
+                target=self._serve, args=(peer,), name="robot-desk-call", daemon=True
             ).start()
 
-    def _serve(self, connection: Connection) -> None:
+    def _serve(self, peer: socket.socket) -> None:
+        connection = Connection(peer.detach())
         with self._lock:
             self._served.add(connection)
         try:
+            handshake(connection, self.address.authkey, True, self._handshake_s)
             while True:
                 name, args = connection.recv()
                 connection.send(self._answer(name, args))
-        except (OSError, EOFError):
-            pass  # the worker stopped, or this host did
+        except (OSError, EOFError, AuthenticationError):
+            pass  # a peer without the key or silent, the worker stopped, or this host did
         finally:
             with self._lock:
                 self._served.discard(connection)
@@ -287,9 +333,23 @@ class RemoteDesk:
         with self._lock:
             if self._idle:
                 return self._idle.pop()
+        bound_s = self._bounds.handshake_s
         try:
-            return Client(self._address.path, "AF_UNIX", self._address.authkey)
-        except (OSError, EOFError, AuthenticationError) as exc:
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as peer:
+                peer.settimeout(bound_s)
+                peer.connect(self._address.path)
+                peer.setblocking(True)
+                connection = Connection(peer.detach())
+        except OSError as exc:
             raise StationUnreachableError(
                 f"the server's robot process cannot be reached: {exc}"
             ) from None
+        try:
+            handshake(connection, self._address.authkey, False, bound_s)
+        except (OSError, EOFError, AuthenticationError) as exc:
+            connection.close()
+            raise StationUnreachableError(
+                "the server's robot process cannot be reached: the link's handshake failed "
+                f"or took over {bound_s:g} s ({type(exc).__name__})"
+            ) from None
+        return connection

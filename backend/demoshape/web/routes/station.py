@@ -15,7 +15,7 @@ from starlette.concurrency import run_in_threadpool
 
 from demoshape.services import robot_attachment
 from demoshape.services.robot_desk import AttachedRobot
-from demoshape.web.deps import ContextDep, Experimenter
+from demoshape.web.deps import ContextDep, Experimenter, SettingsDep
 from demoshape.web.robot_schemas import RobotAddressIn, StationRobotOut
 from demoshape.web.routing import ApiRoute
 
@@ -35,14 +35,20 @@ async def station_robot(context: ContextDep) -> StationRobotOut:
 
 
 @router.put("/robot")
-async def attach_robot(body: RobotAddressIn, context: ContextDep) -> StationRobotOut:
+async def attach_robot(
+    body: RobotAddressIn, context: ContextDep, settings: SettingsDep
+) -> StationRobotOut:
     """Attach the robot at ``url``, replacing (and first releasing) the one attached before;
     the server connects on its own time and the sessions show the robot's state. The robot's
     frame starts where it stands then: attach it at the protocol's natural position.
 
     A ``tcps`` robot's user and password are the server's ``DEMOSHAPE_ROBOT_USER`` and
-    ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422)."""
-    attached = await run_in_threadpool(robot_attachment.attach, context, body.url)
+    ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422). They go only to
+    ``DEMOSHAPE_ROBOT_URL`` and the addresses of ``DEMOSHAPE_ROBOT_ALLOWED``, over ``tcps``;
+    with that list set, another address is refused (422), and without it one is attached
+    without them. Under ``serve --workers K`` a process holding the robot that does not
+    answer in time makes it 503."""
+    attached = await run_in_threadpool(robot_attachment.attach, context, settings, body.url)
     return _out(attached)
 
 
