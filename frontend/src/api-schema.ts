@@ -480,7 +480,11 @@ export interface paths {
          *     frame starts where it stands then: attach it at the protocol's natural position.
          *
          *     A ``tcps`` robot's user and password are the server's ``DEMOSHAPE_ROBOT_USER`` and
-         *     ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422).
+         *     ``DEMOSHAPE_ROBOT_PASSWORD``: an address carrying either is refused (422). They go only to
+         *     ``DEMOSHAPE_ROBOT_URL`` and the addresses of ``DEMOSHAPE_ROBOT_ALLOWED``, over ``tcps``;
+         *     with that list set, another address is refused (422), and without it one is attached
+         *     without them. Under ``serve --workers K`` a process holding the robot that does not
+         *     answer in time makes it 503.
          */
         put: operations["attach_robot_api_station_robot_put"];
         post?: never;

@@ -1,6 +1,7 @@
 """NAOqi 2.9's kind of connection: tcps with the robot's user and password.
 
-The simulated robot serves tcp only (libqi's Python binding has no server certificate), so a
+With pins given, the certificate the relay shows is checked before qi connects. The simulated
+robot serves tcp only (libqi's Python binding has no server certificate), so a
 TLS relay with a self-signed certificate stands in for the robot's port 9503. libqi's Python
 binding has no server-side authenticator either: the simulated robot accepts any password,
 so what the test checks is that the adapter speaks TLS and sends the credentials through it.
@@ -8,6 +9,8 @@ so what the test checks is that the adapter speaks TLS and sends the credentials
 
 from __future__ import annotations
 
+import socket
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,8 +19,11 @@ import pytest
 from demoshape.robot.adapter import RobotState, RobotUnavailableError
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.qi_runtime import Credentials
-from robot.simulated import SimulatedRobot
+from robot.capture import certificate_sha256
+from robot.simulated import SimulatedRobot, wait_for
 from robot.tls_relay import TlsRelay, self_signed
+
+ACCOUNT = Credentials("nao", "s3cret-pw")
 
 
 @pytest.fixture
@@ -50,3 +56,49 @@ def test_plain_tcp_to_a_tls_port_is_not_a_connection(relay: TlsRelay) -> None:
     with pytest.raises(RobotUnavailableError):
         adapter.connect()
     assert relay.handshake_failures >= 1
+
+
+def test_a_pinned_certificate_lets_the_account_through(
+    robot: SimulatedRobot, relay: TlsRelay, tmp_path: Path
+) -> None:
+    pin = certificate_sha256(tmp_path / "cert.pem")
+    adapter = NaoqiRobot(f"tcps://127.0.0.1:{relay.port}", ACCOUNT, pins=frozenset({pin}))
+    adapter.connect()
+    try:
+        assert adapter.state == RobotState.CONNECTED
+    finally:
+        adapter.disconnect()
+    assert b"s3cret-pw" in relay.received
+
+
+def test_another_certificate_than_the_pinned_is_refused_before_the_account_is_sent(
+    relay: TlsRelay,
+) -> None:
+    pins = frozenset({bytes(32), bytes(range(32))})
+    adapter = NaoqiRobot(f"tcps://127.0.0.1:{relay.port}", ACCOUNT, pins=pins)
+    with pytest.raises(RobotUnavailableError, match=r"SHA-256 .* password was not sent"):
+        adapter.connect()
+    assert adapter.state == RobotState.UNAVAILABLE
+    assert relay.received == b""  # the check's handshake carried nothing; qi never connected
+
+
+def test_disconnecting_ends_a_certificate_check_on_a_peer_that_never_answers() -> None:
+    with socket.socket() as silent:  # accepts the connection, never speaks TLS
+        silent.bind(("127.0.0.1", 0))
+        silent.listen()
+        url = f"tcps://127.0.0.1:{silent.getsockname()[1]}"
+        adapter = NaoqiRobot(url, ACCOUNT, call_timeout_s=60, pins=frozenset({bytes(32)}))
+        failure: list[BaseException] = []
+
+        def connect() -> None:
+            try:
+                adapter.connect()
+            except RobotUnavailableError as exc:
+                failure.append(exc)
+
+        attempt = threading.Thread(target=connect, daemon=True)
+        attempt.start()
+        wait_for(lambda: adapter.state == RobotState.CONNECTING)
+        adapter.disconnect()
+        attempt.join(2.0)  # a slice of the check, not its 60 s
+        assert not attempt.is_alive() and failure

@@ -202,3 +202,19 @@ def test_a_bad_targets_file_is_one_line_and_exit_code_2(tmp_path: Path, study: s
     assert err.strip() == (
         "error: --targets and --seed go with --robot (the simulator runs both sets)"
     )
+
+
+def test_the_robots_password_goes_to_no_address_the_lab_did_not_configure(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    for name, value in environment(tmp_path).items():
+        monkeypatch.setenv(name, value)
+    monkeypatch.setenv("DEMOSHAPE_ROBOT_USER", "nao")
+    monkeypatch.setenv("DEMOSHAPE_ROBOT_PASSWORD", "s3cret-pw")
+    monkeypatch.setenv("DEMOSHAPE_ROBOT_URL", "tcps://pepper-1:9503")
+    code, out, err = run("evaluate-bc", "--study", "any", "--robot", "tcps://127.0.0.1:1")
+    assert (code, out) == (2, "")
+    assert err.strip() == (
+        "error: --robot: the robot's password goes only to DEMOSHAPE_ROBOT_URL and the "
+        "addresses of DEMOSHAPE_ROBOT_ALLOWED"
+    )

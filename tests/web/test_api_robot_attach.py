@@ -5,13 +5,20 @@ stiffness restored); a bad address is a 422 naming ``url``, and never a credenti
 
 from __future__ import annotations
 
+import ctypes
+import multiprocessing
+import socket
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
+from demoshape.services.robot_link import LinkAddress
+from demoshape.web.app import WorkerOf, create_app
 from robot.simulated import SimulatedRobot
+from web.conftest import AUTH, settings_for
 from web.robot_station import arrived_at_instruction, enrol_active_first, session_when
 
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
@@ -112,3 +119,24 @@ def test_choosing_the_robot_needs_a_token(client: TestClient) -> None:
     assert anonymous.raw.station_robot().status_code == 401
     assert anonymous.raw.attach_robot("tcp://127.0.0.1:9559").status_code == 401
     assert anonymous.raw.detach_robot().status_code == 401
+
+
+@SQLITE_ONLY
+def test_a_worker_whose_robot_process_never_completes_the_handshake_answers_503(
+    client: TestClient, tmp_path: Path, empty_database_url: str
+) -> None:
+    """``client``'s app did the start-up on the database a worker of the server shares; the
+    worker's parent accepts the link's connection and never speaks."""
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as parent:
+        parent.bind(str(tmp_path / "desk"))
+        parent.listen()
+        flag = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, False)
+        address = LinkAddress(str(tmp_path / "desk"), b"k" * 32, flag, "0" * 32)
+        worker = create_app(settings_for(tmp_path, empty_database_url), WorkerOf(None, address))
+        with TestClient(worker, headers=AUTH) as worker_client:
+            api = ApiClient(worker_client)
+            assert api.station_robot() == {"url": None, "state": None}  # asks nothing
+            answer = api.raw.attach_robot("tcp://127.0.0.1:1")
+    assert answer.status_code == 503, answer.text
+    assert answer.headers["content-type"] == "application/problem+json"
+    assert "handshake" in answer.json()["detail"]

@@ -7,7 +7,11 @@ or one that waits until released, to see a worker give up on a parent that does 
 
 from __future__ import annotations
 
+import ctypes
+import multiprocessing
+import socket
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import replace
@@ -20,7 +24,13 @@ import pytest
 from demoshape.robot.adapter import Trajectory
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.services.robot_desk import AttachedRobot, Attendance, LocalDesk, RecordingOrder
-from demoshape.services.robot_link import DeskHost, RemoteDesk, ReplyBounds
+from demoshape.services.robot_link import (
+    HANDSHAKE_S,
+    DeskHost,
+    LinkAddress,
+    RemoteDesk,
+    ReplyBounds,
+)
 from demoshape.services.robot_orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
@@ -214,3 +224,50 @@ def test_a_host_stops_at_once_wherever_its_accepting_thread_stands() -> None:
     worker.start()
     worker.join(timeout=60)
     assert not worker.is_alive(), "a host's stop hung"
+
+
+def _silent_peer(path: str) -> socket.socket:
+    """A process of the server's user that connects to the desk's socket and never answers."""
+    peer = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    peer.connect(path)
+    return peer
+
+
+def test_a_peer_that_connects_and_never_answers_holds_up_no_attach_and_is_dropped() -> None:
+    parent = LocalDesk(lambda url: NaoqiRobot(url))
+    with hosting(parent) as host, _silent_peer(host.address.path) as silent:
+        connected = time.monotonic()
+        answers: list[AttachedRobot] = []
+        attaching = threading.Thread(
+            target=lambda: answers.append(RemoteDesk(host.address).attach(NOBODY)), daemon=True
+        )
+        attaching.start()
+        attaching.join(timeout=10)
+        assert answers and answers[0].url == NOBODY, "the attach waited on the silent peer"
+        silent.settimeout(10)
+        while silent.recv(4096):  # the challenge, never answered, then the end
+            pass
+        assert time.monotonic() - connected < HANDSHAKE_S + 3  # dropped at the bound
+        assert RemoteDesk(host.address).detach() == AttachedRobot(None, None)
+    parent.close()
+
+
+def test_a_parent_that_never_completes_the_handshake_is_503_material(tmp_path: Path) -> None:
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as parent:  # accepts, never speaks
+        parent.bind(str(tmp_path / "desk"))
+        parent.listen()
+        flag = multiprocessing.get_context("spawn").RawValue(ctypes.c_bool, True)
+        address = LinkAddress(str(tmp_path / "desk"), b"k" * 32, flag, "0" * 32)
+        desk = RemoteDesk(address, ReplyBounds(handshake_s=0.5))
+        failures: list[StationUnreachableError] = []
+
+        def attach() -> None:
+            try:
+                desk.attach(NOBODY)
+            except StationUnreachableError as exc:
+                failures.append(exc)
+
+        attaching = threading.Thread(target=attach, daemon=True)
+        attaching.start()
+        attaching.join(timeout=10)
+        assert failures and "handshake" in str(failures[0])
