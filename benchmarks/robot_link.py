@@ -45,7 +45,7 @@ def _host(url: str | None, pipe: Connection) -> None:
     host.start()
     # The flag in shared memory cannot go through a pipe: the caller makes its own copy.
     address = host.address
-    pipe.send((address.path, address.authkey, bool(address.robot_in_use.value)))
+    pipe.send((address.path, address.authkey, bool(address.robot_in_use.value), address.run))
     pipe.recv()
     host.stop()
     desk.close()
@@ -70,8 +70,8 @@ def _remote(url: str | None) -> Iterator[LinkAddress]:
     process = spawn.Process(target=_host, args=(url, theirs))
     process.start()
     try:
-        path, authkey, in_use = ours.recv()
-        yield LinkAddress(path, authkey, multiprocessing.RawValue(ctypes.c_bool, in_use))
+        path, authkey, in_use, run = ours.recv()
+        yield LinkAddress(path, authkey, multiprocessing.RawValue(ctypes.c_bool, in_use), run)
     finally:
         ours.send("stop")
         process.join(60)

@@ -209,6 +209,18 @@ def test_a_robot_url_that_is_no_robots_address_is_refused_before_the_start(
     assert not (tmp_path / "demoshape.db").exists()
 
 
+def test_a_robot_allowed_address_that_is_no_robots_address_is_refused_before_the_start(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'demoshape.db'}")
+    monkeypatch.setenv("DEMOSHAPE_ROBOT_ALLOWED", "tcps://pepper-1:9503, tcps://nao:s3cret@p:1")
+    code, _, stderr = run("serve")
+    assert code == 2
+    assert len(stderr.strip().splitlines()) == 1
+    assert "DEMOSHAPE_ROBOT_ALLOWED (its address 2)" in stderr and "s3cret" not in stderr
+    assert not (tmp_path / "demoshape.db").exists()
+
+
 def test_fewer_than_one_worker_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("DATABASE_URL", "postgresql+psycopg://nobody@127.0.0.1:1/none")
     code, _, stderr = run("serve", "--workers", "0")

@@ -73,7 +73,12 @@ def peer_certificate_sha256(
     context.check_hostname = False
     context.verify_mode = ssl.CERT_NONE
     sock = _connected(host, port, deadline, ended)
-    with context.wrap_socket(sock, server_hostname=host, do_handshake_on_connect=False) as tls:
+    try:
+        tls = context.wrap_socket(sock, server_hostname=host, do_handshake_on_connect=False)
+    except BaseException:
+        sock.close()
+        raise
+    with tls:
         while True:
             try:
                 tls.do_handshake()
