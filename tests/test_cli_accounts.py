@@ -42,7 +42,8 @@ def test_users_are_added_listed_given_a_password_and_removed(settings: Settings)
         ("ella", "experimenter"),
     ]
     assert "hash" not in json.dumps(listed)
-    assert run("user", "passwd", "ella", stdin="a new long password\n")[0] == 0
+    status, out, _ = run("user", "passwd", "ella", stdin="a new long password\n")
+    assert (status, out.strip()) == (0, "changed the password of 'ella' and revoked its 0 token(s)")
     with open_context(settings) as context:
         assert accounts.password_is(context, "ella", "a new long password")
         assert not accounts.password_is(context, "ella", PASSWORD)
@@ -52,6 +53,20 @@ def test_users_are_added_listed_given_a_password_and_removed(settings: Settings)
     assert (status, out.strip()) == (0, "removed 'ella' and revoked its 1 token(s)")
     assert _grant(settings, token) is None
     assert [u["username"] for u in json.loads(run("user", "list", "--json")[1])["users"]] == ["ada"]
+
+
+def test_a_new_password_revokes_every_token_of_that_user_only(settings: Settings) -> None:
+    assert run("user", "add", "ada", "--admin", stdin=PASSWORD + "\n")[0] == 0
+    assert run("user", "add", "ella", stdin=PASSWORD + "\n")[0] == 0
+    ellas = [run("token", "create", name, "--user", "ella")[1].strip() for name in "ab"]
+    with open_context(settings) as context:
+        signed_in = accounts.login(context, "127.0.0.1", "ella", PASSWORD, 3600)
+    assert isinstance(signed_in, accounts.IssuedToken)
+    adas = run("token", "create", "ada's script", "--user", "ada")[1].strip()
+    status, out, _ = run("user", "passwd", "ella", stdin="a new long password\n")
+    assert (status, out.strip()) == (0, "changed the password of 'ella' and revoked its 3 token(s)")
+    assert [_grant(settings, token) for token in [*ellas, signed_in.token]] == [None] * 3
+    assert _grant(settings, adas) is not None
 
 
 @pytest.mark.parametrize(

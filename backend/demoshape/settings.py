@@ -29,6 +29,8 @@ class Settings(BaseSettings):
     admin_username: str = "admin"
     admin_password: str | None = None
     login_token_ttl_s: Annotated[int, Field(gt=0)] = 12 * 3600
+    # The longest an admin's token minted through the API may live (see services.tokens).
+    max_token_ttl_s: Annotated[int, Field(gt=0)] = 90 * 24 * 3600
     # "minimal": the cheapest Argon2id parameters, for test suites only (see store.passwords).
     password_hash_cost: Literal["owasp", "minimal"] = "owasp"
     public_url: str = ""

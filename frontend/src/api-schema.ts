@@ -661,8 +661,11 @@ export interface paths {
         put?: never;
         /**
          * Create Token
-         * @description A new named API token for a script (shown once), for the caller's own user, expiring
-         *     after ``expires_in_s`` seconds if given.
+         * @description A new named API token for a script (shown once), for the caller's own user.
+         *
+         *     It expires with the token this request is sent with, or after ``expires_in_s`` seconds
+         *     if given: for an experimenter never later than their own token, for an admin at most
+         *     ``DEMOSHAPE_MAX_TOKEN_TTL_S`` (default 90 days) from now. ``expires_at`` says when.
          */
         post: operations["create_token_api_tokens_post"];
         delete?: never;
@@ -2263,7 +2266,8 @@ export interface components {
         };
         /**
          * TokenIn
-         * @description A name for a new API token, and optionally its lifetime in seconds (default: none).
+         * @description A name for a new API token, and optionally its lifetime in seconds (default: that of
+         *     the token the request is sent with; capped as ``POST /api/tokens`` says).
          */
         TokenIn: {
             /** Expires In S */

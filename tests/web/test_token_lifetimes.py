@@ -1,5 +1,7 @@
-"""Tokens expire and are revoked: login tokens after DEMOSHAPE_LOGIN_TOKEN_TTL_S, script tokens
-when asked, logout at once; a dead token answers 401 on every route, with no cache in the way.
+"""Tokens expire and are revoked: login tokens after DEMOSHAPE_LOGIN_TOKEN_TTL_S, tokens minted
+through the API with the token that minted them (an admin's as asked, at most
+DEMOSHAPE_MAX_TOKEN_TTL_S), logout at once; a dead token answers 401 on every route, with no
+cache in the way.
 
 The service context's clock is moved by hand instead of waiting.
 """
@@ -75,18 +77,61 @@ def test_a_login_token_expires_after_the_ttl(
     _refused_everywhere(client, issued["token"], study_id)
 
 
-def test_a_script_token_expires_when_asked_and_otherwise_never(
+def test_a_token_minted_with_a_sign_in_expires_with_it(
     client: TestClient, clock: Clock, study_id: int
 ) -> None:
-    ella = _as(client, ApiClient(client).login("ella", PASSWORD)["token"])
-    short = ella.create_token("nightly export", expires_in_s=60)
-    forever = ella.create_token("analysis")
-    assert forever["expires_at"] is None
-    assert {t["id"]: t["expires_at"] for t in ella.tokens()}[short["id"]] is not None
+    login = ApiClient(client).login("ella", PASSWORD)
+    signed_in = datetime.fromisoformat(login["expires_at"])
+    ella = _as(client, login["token"])
+    default = ella.create_token("analysis")
+    longer = ella.create_token("nightly export", expires_in_s=30 * 24 * 3600)
+    short = ella.create_token("one export", expires_in_s=60)
+    assert datetime.fromisoformat(default["expires_at"]) == signed_in
+    assert datetime.fromisoformat(longer["expires_at"]) == signed_in  # capped
+    assert datetime.fromisoformat(short["expires_at"]) == clock.now + timedelta(seconds=60)
+    listed = {t["id"]: t["expires_at"] for t in ella.tokens()}
+    assert listed[longer["id"]] == longer["expires_at"]
     clock.advance(60)
     _refused_everywhere(client, short["token"], study_id)
-    clock.advance(10 * 365 * 24 * 3600)
-    assert _as(client, forever["token"]).raw.studies().status_code == 200
+    assert _as(client, longer["token"]).raw.studies().status_code == 200
+    clock.advance(TTL_S - 60)
+    for minted in (default, longer):
+        _refused_everywhere(client, minted["token"], study_id)
+
+
+def test_a_token_minted_with_a_token_that_never_expires_expires_all_the_same(
+    client: TestClient, clock: Clock
+) -> None:
+    # DEMOSHAPE_API_TOKEN never expires: the admin's tokens live at most 90 days by default.
+    ceiling = clock.now + timedelta(days=90)
+    default = ApiClient(client).create_token("backup")
+    asked = ApiClient(client).create_token("archive", expires_in_s=365 * 24 * 3600)
+    assert datetime.fromisoformat(default["expires_at"]) == ceiling
+    assert datetime.fromisoformat(asked["expires_at"]) == ceiling
+    clock.advance(90 * 24 * 3600)
+    assert _as(client, default["token"]).raw.studies().status_code == 401
+
+
+def test_an_admin_may_mint_a_token_that_outlives_the_sign_in(
+    client: TestClient, clock: Clock
+) -> None:
+    admin = _as(client, ApiClient(client).login("admin", "correct horse battery")["token"])
+    week = admin.create_token("weekly report", expires_in_s=7 * 24 * 3600)
+    assert datetime.fromisoformat(week["expires_at"]) == clock.now + timedelta(days=7)
+    clock.advance(TTL_S)
+    assert _as(client, week["token"]).raw.studies().status_code == 200
+
+
+def test_the_admins_ceiling_is_a_setting(tmp_path: Path, empty_database_url: str) -> None:
+    settings = settings_for(tmp_path, empty_database_url).model_copy(
+        update={"max_token_ttl_s": 3600}
+    )
+    app = create_app(settings)
+    clock = Clock(utc_now())
+    app.state.context.clock = clock
+    with TestClient(app, headers=AUTH) as test_client:
+        asked = ApiClient(test_client).create_token("archive", expires_in_s=7200)
+    assert datetime.fromisoformat(asked["expires_at"]) == clock.now + timedelta(hours=1)
 
 
 def test_logout_revokes_the_token_it_is_sent_with(client: TestClient, study_id: int) -> None:

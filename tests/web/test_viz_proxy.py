@@ -6,6 +6,7 @@ per-start secret; the server's log names that port (:meth:`Server.viz_process_po
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from http.cookies import SimpleCookie
 from typing import Any
@@ -15,9 +16,10 @@ import pytest
 import websockets
 from websockets.sync.client import connect
 
+from cli_runner import run
 from demoshape import client as rest
 from demoshape.client import paths
-from demoshape.web.viz_proxy import VIZ_POLICY
+from demoshape.web.viz_proxy import RECHECK_S, VIZ_POLICY
 from web.conftest import AUTH, TOKEN
 from web.server import Server
 
@@ -176,3 +178,80 @@ def test_the_dashboard_tells_the_page_whom_to_follow(server: Server) -> None:
     files = httpx.get(server.url + "/viz/demoshape-follow", params=participant, headers=AUTH)
     assert files.status_code == 404
     assert httpx.get(follow, params=participant, headers=AUTH).status_code == 404
+
+
+def test_the_follow_needs_this_origin_or_a_bearer_header(server: Server) -> None:
+    with rest.connect(server.url, TOKEN, timeout_s=30.0) as api:
+        study = api.raw.create_study("paper-ballthrow")
+        assert study.status_code == 201, study.text
+        enrolled = api.raw.enrol(int(study.json()["id"]))
+        assert enrolled.status_code == 201, enrolled.text
+    follow = server.url + "/viz/follow"
+    participant = {"participant": enrolled.json()["id"]}
+    cookies = {"demoshape_viz": login_cookie(server)["demoshape_viz"].value}
+    # A page on another port of this host is same-site: the browser sends it the cookie.
+    other_port = server.url.rsplit(":", 1)[0] + ":8999"
+    for headers in ({"Origin": other_port}, {}, {"Origin": "null"}):
+        refused = httpx.post(follow, params=participant, cookies=cookies, headers=headers)
+        assert (refused.status_code, refused.headers["content-type"]) == (
+            403,
+            "application/problem+json",
+        ), headers
+    foreign_bearer = AUTH | {"Origin": other_port}
+    assert httpx.post(follow, params=participant, headers=foreign_bearer).status_code == 403
+    ours = {"Origin": server.url}
+    assert httpx.post(follow, params=participant, cookies=cookies, headers=ours).status_code == 204
+
+
+def closed_within(connection: Any, seconds: float) -> int | None:
+    """The close code once ``connection`` closes (frames meanwhile are read and dropped);
+    ``TimeoutError`` when it is still open after ``seconds``."""
+    deadline = time.monotonic() + seconds
+    with pytest.raises(websockets.ConnectionClosed):
+        while True:
+            connection.recv(timeout=max(deadline - time.monotonic(), 0.0))
+    code: int | None = connection.close_code
+    return code
+
+
+def signed_in_socket(server: Server) -> tuple[dict[str, Any], Any]:
+    """A sign-in's token and id, and a 3D page's socket opened with its cookie."""
+    response = httpx.post(
+        server.url + paths.LOGIN, json={"username": "admin", "password": PASSWORD}
+    )
+    assert response.status_code == 201, response.text
+    login = response.json()
+    connection = connect(
+        socket_url(server),
+        subprotocols=[SUBPROTOCOL],
+        max_size=None,
+        open_timeout=30,
+        origin=server.url,
+        additional_headers={"Cookie": f"demoshape_viz={login['token']}"},
+    )
+    assert isinstance(connection.recv(timeout=30.0), bytes)
+    return login, connection
+
+
+def test_an_open_socket_closes_when_its_sign_in_signs_out(server: Server) -> None:
+    login, connection = signed_in_socket(server)
+    with connection:
+        bearer = {"Authorization": f"Bearer {login['token']}"}
+        assert httpx.post(server.url + paths.LOGOUT, headers=bearer).status_code == 204
+        assert closed_within(connection, 2 * RECHECK_S) == 1008
+    ours = {
+        "origin": server.url,
+        "additional_headers": {"Cookie": f"demoshape_viz={login['token']}"},
+    }
+    assert opened(socket_url(server), **ours) == 403
+
+
+def test_an_open_socket_closes_when_another_process_revokes_its_token(
+    server: Server, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    login, connection = signed_in_socket(server)
+    monkeypatch.setenv("DATABASE_URL", server.database_url)
+    monkeypatch.setenv("DEMOSHAPE_DATA_DIR", str(server.root / "data"))
+    with connection:
+        assert run("token", "revoke", str(login["id"]))[0] == 0
+        assert closed_within(connection, 2 * RECHECK_S) == 1008

@@ -82,14 +82,14 @@ def user_list(as_json: JsonOption = False) -> None:
 
 
 def user_passwd(username: UserArgument) -> None:
-    """Give an account a new password (asked for as by ``user add``)."""
+    """Give an account a new password (asked for as by ``user add``) and revoke its tokens."""
     from demoshape.services import users
 
     with usage_errors():
         password = _read_password()
     with _context() as context:
-        users.change_password(context, username, password)
-    typer.echo(f"changed the password of {username!r}")
+        revoked = users.change_password(context, username, password)
+    typer.echo(f"changed the password of {username!r} and revoked its {revoked} token(s)")
 
 
 def user_remove(username: UserArgument) -> None:

@@ -43,13 +43,15 @@ class IssuedToken:
 @dataclass(frozen=True)
 class Principal:
     """Who a request's token speaks for: a user and their role, or (``user_id`` None) the
-    first admin, for ``DEMOSHAPE_API_TOKEN`` (``token_id`` None) or a token without a user."""
+    first admin, for ``DEMOSHAPE_API_TOKEN`` (``token_id`` None) or a token without a user;
+    and when that token expires (``None``: never)."""
 
     role: str
     user_id: int | None
     username: str | None
     token_id: int | None
     token_name: str | None
+    expires_at: datetime | None
 
     @property
     def admin(self) -> bool:
@@ -57,7 +59,7 @@ class Principal:
         return self.role == ADMIN
 
 
-ENVIRONMENT = Principal(ADMIN, None, None, None, None)
+ENVIRONMENT = Principal(ADMIN, None, None, None, None, None)
 """The principal of ``DEMOSHAPE_API_TOKEN``: the admin."""
 
 
@@ -140,4 +142,11 @@ def principal_of(context: ServiceContext, token: str) -> Principal | None:
         grant = accounts.grant_of(session, token)
     if grant is None or (grant.expires_at is not None and grant.expires_at <= context.clock()):
         return None
-    return Principal(grant.role, grant.user_id, grant.username, grant.token_id, grant.token_name)
+    return Principal(
+        grant.role,
+        grant.user_id,
+        grant.username,
+        grant.token_id,
+        grant.token_name,
+        grant.expires_at,
+    )

@@ -19,6 +19,7 @@ from demoshape.services.login_limits import DatabaseLoginLimiter, Limiter, Login
 from demoshape.services.planner_solves import PlannerSolver, status_of
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
+from demoshape.services.revocations import Revocations
 from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.settings import Settings
 from demoshape.store import planner_solves
@@ -34,7 +35,7 @@ from demoshape.study.protocol import Protocol
 class ServiceContext:
     """A database, a data folder, a clock and the password hashing, with the parsed
     protocols, the loaded planners, the participants' cached records, the failed logins'
-    rate limit and the desk of the station's robot.
+    rate limit, the revocations' signal and the desk of the station's robot.
 
     ``background_solves`` (the server's app sets it) leaves an exact policy too large for a
     request to :attr:`solver`; without it (commands) a study's creation solves it at once.
@@ -56,6 +57,7 @@ class ServiceContext:
         self.planners = PlannerCache(self.data_dir, self.policy_status)
         self.background_solves = False
         self.records = RecordsCache()
+        self.revocations = Revocations()
         # One process serves SQLite; several may serve PostgreSQL and must count the same.
         self.login_limiter: Limiter = (
             LoginLimiter() if database.embedded else DatabaseLoginLimiter(database, clock)

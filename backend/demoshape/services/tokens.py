@@ -4,11 +4,17 @@ A token mints tokens only for its own user (``DEMOSHAPE_API_TOKEN`` for the firs
 command line, which has the database, may choose any user. An experimenter sees and revokes
 only their own tokens; someone else's answers 404 like a token that does not exist, so an id
 says nothing about other users' tokens. The admin sees and revokes every token.
+
+A token minted through the API always expires (:func:`expiry`): by default with the token
+that minted it, so a 12-hour sign-in never becomes a permanent credential. The price: a
+script that needs a long-lived token gets it from an admin (at most ``max_ttl_s``) or from
+``demoshape token create`` on the machine, never from an experimenter's sign-in. Every
+revocation wakes the 3D page's open sockets (:mod:`demoshape.services.revocations`).
 """
 
 from __future__ import annotations
 
-from datetime import timedelta
+from datetime import datetime, timedelta
 
 from sqlalchemy.orm import Session
 
@@ -41,13 +47,34 @@ def _admin_id(session: Session) -> int | None:
     return None if admin is None else admin.id
 
 
+def expiry(
+    now: datetime, principal: Principal, expires_in_s: int | None, max_ttl_s: int
+) -> datetime:
+    """When a token ``principal`` mints through the API expires: after ``expires_in_s`` if
+    given, else with the principal's own token; never after the principal's token for an
+    experimenter, and never more than ``max_ttl_s`` from ``now`` for anyone."""
+    ceiling = now + timedelta(seconds=max_ttl_s)
+    minter = principal.expires_at
+    bound = ceiling if minter is None else min(minter, ceiling)
+    if expires_in_s is None:
+        return bound
+    return min(now + timedelta(seconds=expires_in_s), ceiling if principal.admin else bound)
+
+
 def mint(
-    context: ServiceContext, principal: Principal, name: str, expires_in_s: int | None = None
+    context: ServiceContext,
+    principal: Principal,
+    name: str,
+    expires_in_s: int | None,
+    max_ttl_s: int,
 ) -> IssuedToken:
-    """A new named token for the principal's own user (expiring after ``expires_in_s``)."""
+    """A new named token for the principal's own user, expiring as :func:`expiry` says."""
+    now = context.clock()
+    expires_at = expiry(now, principal, expires_in_s, max_ttl_s)
     with context.database.writing() as session:
         user_id = principal.user_id if principal.user_id is not None else _admin_id(session)
-        return _issue(context, session, name, user_id, expires_in_s)
+        token_id, token = accounts.issue_token(session, name, user_id, now, expires_at)
+    return IssuedToken(token_id, token, name, expires_at)
 
 
 def mint_for(
@@ -74,6 +101,7 @@ def revoke(context: ServiceContext, token_id: int, principal: Principal | None =
     own = None if principal is None or principal.admin else principal.user_id
     with context.database.writing() as session:
         accounts.revoke_token(session, token_id, own)
+    context.revocations.notify()
 
 
 def logout(context: ServiceContext, principal: Principal) -> None:

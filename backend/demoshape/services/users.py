@@ -38,15 +38,21 @@ def listed(context: ServiceContext) -> list[UserInfo]:
         return accounts.users(session)
 
 
-def change_password(context: ServiceContext, username: str, password: str) -> None:
-    """Give ``username`` a new password (its tokens stay valid)."""
+def change_password(context: ServiceContext, username: str, password: str) -> int:
+    """Give ``username`` a new password and revoke every token of theirs (how many) in the
+    same transaction: whoever learnt the old password keeps no credential from it."""
     password_hash = _hash(context, password)
     with context.database.writing() as session:
         user = accounts.find_user(session, username)
         accounts.replace_hash(session, user.id, None, password_hash)
+        revoked = accounts.revoke_tokens_of(session, user.id)
+    context.revocations.notify()
+    return revoked
 
 
 def remove(context: ServiceContext, username: str) -> int:
     """Delete the account and revoke its tokens (how many); never the last admin."""
     with context.database.writing() as session:
-        return accounts.remove_user(session, username)
+        revoked = accounts.remove_user(session, username)
+    context.revocations.notify()
+    return revoked

@@ -113,10 +113,15 @@ def remove_user(session: Session, username: str) -> int:
         admins = session.scalar(select(func.count()).select_from(User).where(User.role == ADMIN))
         if admins == 1:
             raise StateConflictError(f"{username!r} is the last admin: add another admin first")
-    statement = delete(ApiToken).where(ApiToken.user_id == user.id)
-    revoked = session.connection().execute(statement).rowcount
+    revoked = revoke_tokens_of(session, user.id)
     session.delete(user)
-    return int(revoked)
+    return revoked
+
+
+def revoke_tokens_of(session: Session, user_id: int) -> int:
+    """Delete every token of the user; how many."""
+    statement = delete(ApiToken).where(ApiToken.user_id == user_id)
+    return int(session.connection().execute(statement).rowcount)
 
 
 @dataclass(frozen=True)

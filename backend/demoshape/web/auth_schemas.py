@@ -22,7 +22,8 @@ class LoginIn(BaseModel):
 
 
 class TokenIn(BaseModel):
-    """A name for a new API token, and optionally its lifetime in seconds (default: none)."""
+    """A name for a new API token, and optionally its lifetime in seconds (default: that of
+    the token the request is sent with; capped as ``POST /api/tokens`` says)."""
 
     model_config = ConfigDict(extra="forbid")
 

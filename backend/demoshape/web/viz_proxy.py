@@ -8,11 +8,19 @@ its tokens (:func:`demoshape.web.deps.token_accepted`). A browser WebSocket send
 cookie, and its ``Origin`` must be this server's own (the scheme and the ``Host`` it was
 reached by), so no other site's page can open it. Refused: a browser asking for HTML is
 sent to the dashboard (``/``), which signs in; anything else gets 401 (problem+json); a
-WebSocket is closed before its handshake completes (403).
+WebSocket is closed before its handshake completes (403). An open WebSocket re-checks its
+credential every :data:`RECHECK_S` seconds and at each revocation in this process
+(:mod:`demoshape.services.revocations`), and is closed (1008) once it no longer admits:
+a page left open stops when its token expires, is revoked or signs out. The price: each
+open page reads its token's row every few seconds.
 
 ``POST /viz/follow?participant=ID`` (same credentials) tells the page which participant's
 session the dashboard shows: the page follows it (:data:`demoshape.viz.live.FOLLOW_PATH`).
-The page's process answers that path to this route only: the files' route refuses it.
+The page's process answers that path to this route only: the files' route refuses it. The
+cookie alone does not move the page: SameSite keeps other sites' pages out but not a page on
+another port of the same host, so the route also needs this server's own ``Origin`` or an
+``Authorization`` header (which no other origin's page can send without a CORS preflight
+this server never grants); 403 otherwise.
 
 Both directions run on the server's event loop without blocking it: the files through an
 ``httpx.AsyncClient``, the WebSocket's frames (binary msgpack, as viser sends them) through
@@ -67,6 +75,8 @@ _MAX_FRAME = 64 * 1024 * 1024
 """viser accepts frames of up to 50 MiB (renders); the proxy passes what viser accepts."""
 _REFUSED = 1008  # policy violation: before accept(), the browser sees a 403 handshake
 _UNAVAILABLE = 1011
+RECHECK_S = 5.0
+"""The most seconds an open WebSocket goes without re-checking its credential."""
 _PASSED_ON = frozenset((1000, 1001, 1002, 1003, 1007, 1008, 1009, 1010, 1011))
 """viser's close codes the browser is told as they are; any other (1006: gone) is 1000."""
 
@@ -88,20 +98,42 @@ async def stop(app: FastAPI) -> None:
         await client.aclose()
 
 
-async def _admitted(connection: HTTPConnection) -> bool:
-    """Whether the request carries an experimenter's token (header first, then cookie)."""
+def _bearer(connection: HTTPConnection) -> str:
+    """The ``Authorization: Bearer`` token, or ``""``."""
     scheme, _, value = connection.headers.get("authorization", "").partition(" ")
-    token = value.strip() if scheme.lower() == "bearer" else ""
-    token = token or connection.cookies.get(VIZ_COOKIE, "")
+    return value.strip() if scheme.lower() == "bearer" else ""
+
+
+def _credential(connection: HTTPConnection) -> str:
+    """The request's token: the bearer header first, then the cookie (``""``: none)."""
+    return _bearer(connection) or connection.cookies.get(VIZ_COOKIE, "")
+
+
+async def _accepted(connection: HTTPConnection, token: str) -> bool:
+    """Whether ``token`` admits an experimenter now."""
     if not token or len(token) > 512:
         return False
     app = connection.app
     return await token_accepted(app.state.context, app.state.settings, token)
 
 
-def _own_origin(websocket: WebSocket) -> str:
-    scheme = "https" if websocket.url.scheme == "wss" else "http"
-    return f"{scheme}://{websocket.headers.get('host', '')}"
+async def _admitted(connection: HTTPConnection) -> bool:
+    """Whether the request carries an experimenter's token (header first, then cookie)."""
+    return await _accepted(connection, _credential(connection))
+
+
+def _own_origin(connection: HTTPConnection) -> str:
+    scheme = "https" if connection.url.scheme in ("https", "wss") else "http"
+    return f"{scheme}://{connection.headers.get('host', '')}"
+
+
+def _from_this_origin(request: Request) -> bool:
+    """Whether a write comes from this server's pages or a script: this ``Origin``, or none
+    and an ``Authorization`` header (a cookie alone could be any same-site page's)."""
+    origin = request.headers.get("origin")
+    if origin is not None:
+        return origin == _own_origin(request)
+    return bool(_bearer(request))
 
 
 @router.get("/viz")
@@ -129,12 +161,15 @@ async def _upstream(request: Request, viz: VizAddress, path: str, params: Any) -
 
 @router.post("/viz/follow", status_code=204)
 async def viz_follow(request: Request, participant: int) -> Response:
-    """Make the 3D page follow ``participant`` (404: unknown; 503: the page is off)."""
+    """Make the 3D page follow ``participant`` (404: unknown; 503: the page is off; 403:
+    neither this server's ``Origin`` nor an ``Authorization`` header)."""
     viz: VizAddress | None = request.app.state.viz
     if viz is None:
         raise HTTPException(503, "the 3D view is off")
     if not await _admitted(request):
         raise _refused()
+    if not _from_this_origin(request):
+        raise HTTPException(403, "the 3D page follows only this server's own pages")
     upstream = await _upstream(request, viz, FOLLOW_PATH, {FOLLOW_PARAM: participant})
     if upstream.status_code == 404:
         raise HTTPException(404, f"no participant {participant}")
@@ -170,7 +205,8 @@ async def viz_socket(websocket: WebSocket, path: str = "") -> None:
     if viz is None or (origin is not None and origin != _own_origin(websocket)):
         await websocket.close(_REFUSED)
         return
-    if not await _admitted(websocket):
+    token = _credential(websocket)
+    if not await _accepted(websocket, token):
         await websocket.close(_REFUSED)
         return
     try:
@@ -187,26 +223,41 @@ async def viz_socket(websocket: WebSocket, path: str = "") -> None:
         return
     async with upstream:
         await websocket.accept(subprotocol=upstream.subprotocol)
-        await _relay(websocket, upstream)
+        await _relay(websocket, upstream, token)
 
 
-async def _relay(websocket: WebSocket, upstream: ClientConnection) -> None:
-    """Pass frames both ways until either side closes, then close the other."""
+async def _relay(websocket: WebSocket, upstream: ClientConnection, token: str) -> None:
+    """Pass frames both ways until either side closes or ``token`` stops admitting, then
+    close the other side (1008 to the browser when the token ended)."""
+    watch = asyncio.create_task(_until_refused(websocket, token))
     tasks = [
         asyncio.create_task(_browser_to_viser(websocket, upstream)),
         asyncio.create_task(_viser_to_browser(websocket, upstream)),
+        watch,
     ]
     try:
         await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
     finally:
+        ended = watch.done() and not watch.cancelled() and watch.exception() is None
         for task in tasks:
             task.cancel()
         await asyncio.gather(*tasks, return_exceptions=True)
         open_ = (websocket.application_state, websocket.client_state)
         if open_ == (WebSocketState.CONNECTED, WebSocketState.CONNECTED):
             with contextlib.suppress(RuntimeError, OSError, WebSocketDisconnect):
-                code = upstream.close_code
+                code = _REFUSED if ended else upstream.close_code
                 await websocket.close(code if code in _PASSED_ON else 1000)
+
+
+async def _until_refused(websocket: WebSocket, token: str) -> None:
+    """Return once ``token`` no longer admits: re-checked every :data:`RECHECK_S` seconds
+    and at each revocation in this process."""
+    revocations = websocket.app.state.context.revocations
+    with revocations.subscription() as revoked:
+        while await _accepted(websocket, token):
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(revoked.wait(), RECHECK_S)
+            revoked.clear()
 
 
 async def _browser_to_viser(websocket: WebSocket, upstream: ClientConnection) -> None:

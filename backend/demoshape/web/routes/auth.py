@@ -77,10 +77,17 @@ async def logout(principal: CurrentPrincipal, context: ContextDep) -> Response:
 
 
 @router.post("/tokens", status_code=201)
-def create_token(body: TokenIn, principal: CurrentPrincipal, context: ContextDep) -> TokenOut:
-    """A new named API token for a script (shown once), for the caller's own user, expiring
-    after ``expires_in_s`` seconds if given."""
-    issued = tokens.mint(context, principal, body.name, body.expires_in_s)
+def create_token(
+    body: TokenIn, principal: CurrentPrincipal, context: ContextDep, settings: SettingsDep
+) -> TokenOut:
+    """A new named API token for a script (shown once), for the caller's own user.
+
+    It expires with the token this request is sent with, or after ``expires_in_s`` seconds
+    if given: for an experimenter never later than their own token, for an admin at most
+    ``DEMOSHAPE_MAX_TOKEN_TTL_S`` (default 90 days) from now. ``expires_at`` says when.
+    """
+    ttl = settings.max_token_ttl_s
+    issued = tokens.mint(context, principal, body.name, body.expires_in_s, ttl)
     return TokenOut.model_validate(issued, from_attributes=True)
 
 
