@@ -7,7 +7,8 @@ it cannot be used for the API's writes), Secure over https. The path is ``/viz``
 ``/viz/``: viser's client opens its WebSocket at ``/viz`` (it drops the page's trailing
 slash), and a cookie of ``Path=/viz/`` would not go there; ``/viz`` matches ``/viz`` and
 ``/viz/...`` only, never ``/vizzz``. It holds the token itself, so
-the token's revocation or expiry also closes the 3D page. It lives as long as the browser's
+the token's revocation or expiry also closes the 3D page (an open page's WebSocket too,
+within :data:`demoshape.web.viz_proxy.RECHECK_S`). It lives as long as the browser's
 session; sign-out clears it with :func:`clear_viz_cookie`.
 """
 
