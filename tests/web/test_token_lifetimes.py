@@ -112,12 +112,33 @@ def test_a_token_minted_with_a_token_that_never_expires_expires_all_the_same(
     assert _as(client, default["token"]).raw.studies().status_code == 401
 
 
+def test_signing_out_revokes_what_the_sign_in_minted(client: TestClient, study_id: int) -> None:
+    ella = _as(client, ApiClient(client).login("ella", PASSWORD)["token"])
+    minted = ella.create_token("export")
+    grandchild = _as(client, minted["token"]).create_token("its own", expires_in_s=60)
+    other = _as(client, ApiClient(client).login("ella", PASSWORD)["token"]).create_token("x")
+    assert ella.raw.logout().status_code == 204
+    for token in (minted["token"], grandchild["token"]):
+        _refused_everywhere(client, token, study_id)
+    assert _as(client, other["token"]).raw.studies().status_code == 200  # another sign-in's
+    # Revoking a minted token by its id revokes what it minted, and only that.
+    signed_in = _as(client, ApiClient(client).login("ella", PASSWORD)["token"])
+    parent = signed_in.create_token("parent")
+    child = _as(client, parent["token"]).create_token("child")
+    assert signed_in.raw.revoke_token(parent["id"]).status_code == 204
+    _refused_everywhere(client, child["token"], study_id)
+    assert signed_in.raw.studies().status_code == 200
+
+
 def test_an_admin_may_mint_a_token_that_outlives_the_sign_in(
     client: TestClient, clock: Clock
 ) -> None:
     admin = _as(client, ApiClient(client).login("admin", "correct horse battery")["token"])
     week = admin.create_token("weekly report", expires_in_s=7 * 24 * 3600)
+    bound = admin.create_token("this afternoon")
     assert datetime.fromisoformat(week["expires_at"]) == clock.now + timedelta(days=7)
+    assert admin.raw.logout().status_code == 204
+    assert _as(client, bound["token"]).raw.studies().status_code == 401
     clock.advance(TTL_S)
     assert _as(client, week["token"]).raw.studies().status_code == 200
 

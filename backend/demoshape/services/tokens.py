@@ -6,7 +6,8 @@ only their own tokens; someone else's answers 404 like a token that does not exi
 says nothing about other users' tokens. The admin sees and revokes every token.
 
 A token minted through the API always expires (:func:`expiry`): by default with the token
-that minted it, so a 12-hour sign-in never becomes a permanent credential. The price: a
+that minted it, so a 12-hour sign-in never becomes a permanent credential; one that does not
+outlive that token is also revoked with it (a sign-out ends what the sign-in minted). The price: a
 script that needs a long-lived token gets it from an admin (at most ``max_ttl_s``) or from
 ``demoshape token create`` on the machine, never from an experimenter's sign-in. Every
 revocation wakes the 3D page's open sockets (:mod:`demoshape.services.revocations`).
@@ -68,12 +69,16 @@ def mint(
     expires_in_s: int | None,
     max_ttl_s: int,
 ) -> IssuedToken:
-    """A new named token for the principal's own user, expiring as :func:`expiry` says."""
+    """A new named token for the principal's own user, expiring as :func:`expiry` says and,
+    unless it outlives the principal's token (an admin's), revoked with that token."""
     now = context.clock()
     expires_at = expiry(now, principal, expires_in_s, max_ttl_s)
+    minter = principal.expires_at
+    bound = minter is None or expires_at <= minter
+    minted_by = principal.token_id if bound else None
     with context.database.writing() as session:
         user_id = principal.user_id if principal.user_id is not None else _admin_id(session)
-        token_id, token = accounts.issue_token(session, name, user_id, now, expires_at)
+        token_id, token = accounts.issue_token(session, name, user_id, now, expires_at, minted_by)
     return IssuedToken(token_id, token, name, expires_at)
 
 

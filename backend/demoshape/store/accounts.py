@@ -1,7 +1,8 @@
 """Accounts and API tokens in the database: users with a role, tokens stored as sha256.
 
 The password hashes themselves are made and checked by :mod:`demoshape.store.passwords`,
-outside these transactions. A revoked token's row is deleted (the erasure audit keeps the
+outside these transactions. A revoked token's row is deleted, with the rows of the tokens
+minted with it (the erasure audit keeps the
 token's and user's names as text, so nothing refers to it); an expired one stays until it is
 revoked, so ``token list`` shows it with its expiry. A token without a user speaks for the
 first admin.
@@ -153,9 +154,15 @@ def grant_of(session: Session, token: str) -> Grant | None:
 
 
 def issue_token(
-    session: Session, name: str, user_id: int | None, now: datetime, expires_at: datetime | None
+    session: Session,
+    name: str,
+    user_id: int | None,
+    now: datetime,
+    expires_at: datetime | None,
+    minted_by: int | None = None,
 ) -> tuple[int, str]:
-    """A new API token's id and value (the only time the value is known)."""
+    """A new API token's id and value (the only time the value is known); revoked with the
+    token ``minted_by`` when given."""
     token = secrets.token_urlsafe(32)
     row = ApiToken(
         token_sha256=token_digest(token),
@@ -163,6 +170,7 @@ def issue_token(
         user_id=user_id,
         created_at=now,
         expires_at=expires_at,
+        minted_by=minted_by,
     )
     session.add(row)
     session.flush()
@@ -190,9 +198,20 @@ def tokens(session: Session, user_id: int | None = None) -> list[TokenInfo]:
 
 
 def revoke_token(session: Session, token_id: int, user_id: int | None = None) -> None:
-    """Delete the token (only if it is ``user_id``'s, when given); 404 if there is none."""
+    """Delete the token (only if it is ``user_id``'s, when given) and the tokens minted with
+    it, theirs too; 404 if there is none."""
     statement = delete(ApiToken).where(ApiToken.id == token_id)
     if user_id is not None:
         statement = statement.where(ApiToken.user_id == user_id)
     if not session.connection().execute(statement).rowcount:
         raise NotFoundError(f"there is no token {token_id}")
+    _revoke_minted_by(session, [token_id])
+
+
+def _revoke_minted_by(session: Session, token_ids: list[int]) -> None:
+    """Delete the tokens minted with ``token_ids``, and so on down (each row once)."""
+    while token_ids:
+        minted = select(ApiToken.id).where(ApiToken.minted_by.in_(token_ids))
+        token_ids = list(session.scalars(minted))
+        if token_ids:
+            session.connection().execute(delete(ApiToken).where(ApiToken.id.in_(token_ids)))

@@ -48,7 +48,8 @@ class User(Base):
 
 class ApiToken(Base):
     """A Bearer token; only its sha256 is stored, and revoking it deletes the row. A token
-    without a user (issued before there was one) speaks for the first admin."""
+    without a user (issued before there was one) speaks for the first admin. ``minted_by``:
+    the token whose revocation revokes this one too (see ``store.accounts.revoke_token``)."""
 
     __tablename__ = "api_tokens"
 
@@ -58,6 +59,7 @@ class ApiToken(Base):
     user_id: Mapped[int | None] = mapped_column(ForeignKey("users.id"))
     created_at: Mapped[datetime]
     expires_at: Mapped[datetime | None]
+    minted_by: Mapped[int | None] = mapped_column(index=True)
 
 
 class LoginAttempt(Base):
