@@ -17,8 +17,9 @@ from fastapi.testclient import TestClient
 
 from clocks import Clock
 from demoshape.client import ApiClient, bearer, paths
-from demoshape.services import users
+from demoshape.services import accounts, tokens, users
 from demoshape.store.types import utc_now
+from demoshape.study.errors import StateConflictError
 from demoshape.web.app import create_app
 from web.conftest import AUTH, settings_for
 
@@ -179,3 +180,15 @@ def test_the_openapi_document_describes_logout_and_the_tokens(client: TestClient
     assert {"204", "401", "409"} <= set(document[paths.LOGOUT]["post"]["responses"])
     assert {"204", "401", "404"} <= set(document[paths.TOKEN]["delete"]["responses"])
     assert "200" in document[paths.TOKENS]["get"]["responses"]
+
+
+def test_a_token_minted_as_its_sign_in_signs_out_is_refused(client: TestClient) -> None:
+    # The request authenticated, then its token was revoked before the minting's write.
+    context = client.app.state.context  # type: ignore[attr-defined]
+    token = ApiClient(client).login("ella", PASSWORD)["token"]
+    principal = accounts.principal_of(context, token)
+    assert principal is not None
+    assert _as(client, token).raw.logout().status_code == 204
+    with pytest.raises(StateConflictError):
+        tokens.mint(context, principal, "late", None, 3600)
+    assert all(t["name"] != "late" for t in ApiClient(client).tokens())

@@ -6,8 +6,9 @@ only their own tokens; someone else's answers 404 like a token that does not exi
 says nothing about other users' tokens. The admin sees and revokes every token.
 
 A token minted through the API always expires (:func:`expiry`): by default with the token
-that minted it, so a 12-hour sign-in never becomes a permanent credential; one that does not
-outlive that token is also revoked with it (a sign-out ends what the sign-in minted). The price: a
+that minted it, so a 12-hour sign-in never becomes a permanent credential; one that does
+not outlive that token is also revoked with it (a sign-out ends what the sign-in minted), and
+a minting that races its token's revocation answers 409 rather than outlive it. The price: a
 script that needs a long-lived token gets it from an admin (at most ``max_ttl_s``) or from
 ``demoshape token create`` on the machine, never from an experimenter's sign-in. Every
 revocation wakes the 3D page's open sockets (:mod:`demoshape.services.revocations`).
@@ -77,6 +78,8 @@ def mint(
     bound = minter is None or expires_at <= minter
     minted_by = principal.token_id if bound else None
     with context.database.writing() as session:
+        if minted_by is not None and not accounts.token_held(session, minted_by):
+            raise StateConflictError("the token this request was sent with was just revoked")
         user_id = principal.user_id if principal.user_id is not None else _admin_id(session)
         token_id, token = accounts.issue_token(session, name, user_id, now, expires_at, minted_by)
     return IssuedToken(token_id, token, name, expires_at)

@@ -153,6 +153,13 @@ def grant_of(session: Session, token: str) -> Grant | None:
     return Grant(issued.id, issued.name, user.id, user.username, user.role, issued.expires_at)
 
 
+def token_held(session: Session, token_id: int) -> bool:
+    """Whether the token still exists, locking its row until the transaction ends (so it
+    cannot be revoked before a token minted with it is stored)."""
+    held = select(ApiToken.id).where(ApiToken.id == token_id).with_for_update()
+    return session.scalar(held) is not None
+
+
 def issue_token(
     session: Session,
     name: str,

@@ -76,7 +76,11 @@ async def logout(principal: CurrentPrincipal, context: ContextDep) -> Response:
     return response
 
 
-@router.post("/tokens", status_code=201)
+@router.post(
+    "/tokens",
+    status_code=201,
+    responses={409: {"description": "The token the request is sent with was revoked meanwhile."}},
+)
 def create_token(
     body: TokenIn, principal: CurrentPrincipal, context: ContextDep, settings: SettingsDep
 ) -> TokenOut:
