@@ -665,8 +665,11 @@ export interface paths {
         put?: never;
         /**
          * Create Token
-         * @description A new named API token for a script (shown once), for the caller's own user, expiring
-         *     after ``expires_in_s`` seconds if given.
+         * @description A new named API token for a script (shown once), for the caller's own user.
+         *
+         *     It expires with the token this request is sent with, or after ``expires_in_s`` seconds
+         *     if given: for an experimenter never later than their own token, for an admin at most
+         *     ``DEMOSHAPE_MAX_TOKEN_TTL_S`` (default 90 days) from now. ``expires_at`` says when.
          */
         post: operations["create_token_api_tokens_post"];
         delete?: never;
@@ -2267,7 +2270,8 @@ export interface components {
         };
         /**
          * TokenIn
-         * @description A name for a new API token, and optionally its lifetime in seconds (default: none).
+         * @description A name for a new API token, and optionally its lifetime in seconds (default: that of
+         *     the token the request is sent with; capped as ``POST /api/tokens`` says).
          */
         TokenIn: {
             /** Expires In S */
@@ -5370,6 +5374,15 @@ export interface operations {
             };
             /** @description No token, or an unknown, expired or revoked one */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The token the request is sent with was revoked meanwhile. */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };
