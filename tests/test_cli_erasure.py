@@ -37,7 +37,7 @@ def test_erase_deletes_the_participant_and_records_who(settings: Settings) -> No
     result = json.loads(out)
     assert result["study_id"] == study_id
     assert result["erased_by"].startswith("command line, system user")
-    assert result["log_truncated"] is True
+    assert (result["scrubbed"], result["remains"]) == (True, [])
     with open_context(settings) as context:
         assert sessions.participants(context, study_id) == []
         with context.database.reading() as session:

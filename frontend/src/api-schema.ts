@@ -51,6 +51,29 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/erasures/scrub": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Scrub Erasures
+         * @description Scrub what erasures left in the database's files (an admin's token): on SQLite,
+         *     truncate the write-ahead log (once the readers an erasure waited for have ended); on
+         *     PostgreSQL, rewrite the erased tables with VACUUM (FULL), locking each while it is
+         *     rewritten, and CHECKPOINT. PostgreSQL's pg_wal is out of reach: see remains.
+         */
+        post: operations["scrub_erasures_api_erasures_scrub_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/health": {
         parameters: {
             query?: never;
@@ -116,7 +139,9 @@ export interface paths {
          *     demographics, refused entries and the questionnaire link go; the erasure itself is
          *     recorded (when, by which token, the reason: nothing personal). The participant then
          *     answers 404 everywhere, frees their counterbalancing cell, and leaves the exports, the
-         *     analysis and the lists. Older backups still hold their data. Withdrawal keeps the data.
+         *     analysis and the lists. The answer says whether the database's files still hold the
+         *     erased data (``scrubbed``, ``remains``). Older backups still hold them. Withdrawal keeps
+         *     the data.
          */
         delete: operations["erase_participant_api_participants__participant_id__delete"];
         options?: never;
@@ -943,6 +968,45 @@ export interface components {
         ErasureIn: {
             /** Reason */
             reason: string;
+            /**
+             * Vacuum
+             * @description On PostgreSQL, rewrite the erased tables (VACUUM (FULL), then CHECKPOINT) so their files no longer hold the deleted rows; each table is locked while it is rewritten. Nothing to do on SQLite, which scrubs every time.
+             * @default false
+             */
+            vacuum?: boolean;
+        };
+        /**
+         * ErasureOut
+         * @description The erasure's audit (nothing personal) and what the scrub after it left.
+         */
+        ErasureOut: {
+            /**
+             * Erased At
+             * Format: date-time
+             */
+            erased_at: string;
+            /**
+             * Erased By
+             * @description Who erased: the token or system user.
+             */
+            erased_by: string;
+            /**
+             * Erasure Id
+             * @description The audit row's id.
+             */
+            erasure_id: number;
+            /**
+             * Remains
+             * @description Where the erased data may still be, in words.
+             */
+            remains: string[];
+            /**
+             * Scrubbed
+             * @description True when no file of the database holds the erased data any more (never on PostgreSQL, whose pg_wal the app cannot scrub). False: see remains, and scrub again (POST /api/erasures/scrub) once the cause is gone.
+             */
+            scrubbed: boolean;
+            /** Study Id */
+            study_id: number;
         };
         /**
          * ExclusionDecisionOut
@@ -1920,6 +1984,22 @@ export interface components {
             state: "moving" | "arrived" | "connected" | "unavailable";
         };
         /**
+         * ScrubOut
+         * @description What an erasure's traces left in the database's files.
+         */
+        ScrubOut: {
+            /**
+             * Remains
+             * @description Where the erased data may still be, in words.
+             */
+            remains: string[];
+            /**
+             * Scrubbed
+             * @description True when no file of the database holds the erased data any more (never on PostgreSQL, whose pg_wal the app cannot scrub). False: see remains, and scrub again (POST /api/erasures/scrub) once the cause is gone.
+             */
+            scrubbed: boolean;
+        };
+        /**
          * SessionOut
          * @description The session: state, progress and the next instruction.
          */
@@ -2458,6 +2538,53 @@ export interface operations {
             };
         };
     };
+    scrub_erasures_api_erasures_scrub_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ScrubOut"];
+                };
+            };
+            /** @description No token, or an unknown, expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The token is an experimenter's; this needs an admin's */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description The study's planner or the database is unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
     health_api_health_get: {
         parameters: {
             query?: never;
@@ -2601,11 +2728,13 @@ export interface operations {
         };
         responses: {
             /** @description Successful Response */
-            204: {
+            200: {
                 headers: {
                     [name: string]: unknown;
                 };
-                content?: never;
+                content: {
+                    "application/json": components["schemas"]["ErasureOut"];
+                };
             };
             /** @description The request could not be read */
             400: {

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import struct
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +28,14 @@ from demoshape.store.models import (
 )
 from demoshape.web.app import create_app
 from web.conftest import AUTH, settings_for
-from web.walk import walk
+from web.erased import (
+    DEMOGRAPHICS,
+    DISTANCE,
+    EXCLUSION_REASON,
+    PAUSE_REASON,
+    full_participant,
+    holds,
+)
 
 PER_PARTICIPANT = (
     Demonstration,
@@ -40,11 +46,6 @@ PER_PARTICIPANT = (
     BriefingShown,
     QuestionnaireExclusion,
 )
-# Distinctive values: nothing else in the database holds these bytes.
-DISTANCE = 1.2345678901234567
-PAUSE_REASON = "fire alarm zq7731xv"
-EXCLUSION_REASON = "answered for a friend kw9912pd"
-DEMOGRAPHICS = {"age_bracket": "25-34", "gender": "quokka-unusual", "coding_experience": "none"}
 
 
 def _context(client: TestClient) -> ServiceContext:
@@ -67,43 +68,6 @@ def _rows(client: TestClient, participant_id: int) -> dict[str, int]:
     return counts
 
 
-def _refusal(key: str, distinctive: bool) -> dict[str, Any]:
-    return {
-        "key": key,
-        "landing_distance_m": DISTANCE if distinctive else 0.7,
-        "robot_base_position_m": 0.4,
-        "instruction": {"state": "familiarisation", "step_index": 0, "task": "forward"},
-        "station": "station-1",
-        "status": 412,
-        "reason": "the session changed",
-        "typed_at": "2026-01-01T10:00:00Z",
-    }
-
-
-def _full_participant(
-    api: ApiClient, study_id: int, seed: int, distinctive: bool = True
-) -> dict[str, Any]:
-    """A participant with every kind of record: demographics, a pause, throws, a refused
-    entry, a briefing shown and the questionnaire, excluded from the analysis (with the
-    distinctive values, or ordinary ones)."""
-    demographics = DEMOGRAPHICS if distinctive else {"gender": "unstated"}
-    participant: dict[str, Any] = api.enrol(study_id, demographics=demographics)
-    pid = participant["id"]
-    api.pause(pid, PAUSE_REASON if distinctive else "a break")
-    api.resume(pid)
-    first = api.submit_demonstration(pid, {"landing_distance_m": DISTANCE if distinctive else 0.5})
-    api.correct_demonstration(
-        pid, first["demonstration"]["id"], "typed wrong", {"landing_distance_m": 0.8}
-    )
-    recorded = api.raw.record_refused_entry(pid, _refusal(f"queued-{seed}", distinctive))
-    assert recorded.status_code == 201, recorded.text
-    walk(api, pid, seed)
-    active = next(s for s in api.session(pid)["steps"] if s["condition"] == "active")
-    api.record_briefing(pid, active["index"])
-    api.exclude_answer(pid, EXCLUSION_REASON if distinctive else "an ordinary reason")
-    return participant
-
-
 def _others(export: dict[str, Any], code: str) -> str:
     kept = {key: value for key, value in export.items() if key != "participants"}
     kept["participants"] = [p for p in export["participants"] if p["code"] != code]
@@ -117,9 +81,9 @@ def _csv_rows_without(csv: str, code: str) -> list[str]:
 def test_an_erasure_deletes_every_row_and_changes_nobody_else(
     api: ApiClient, client: TestClient, study_id: int
 ) -> None:
-    before_one = _full_participant(api, study_id, 1, distinctive=False)
-    erased = _full_participant(api, study_id, 2)
-    after_one = _full_participant(api, study_id, 3, distinctive=False)
+    before_one = full_participant(api, study_id, 1, distinctive=False)
+    erased = full_participant(api, study_id, 2)
+    after_one = full_participant(api, study_id, 3, distinctive=False)
     others = (before_one["id"], after_one["id"])
     counts_before = {pid: _rows(client, pid) for pid in (*others, erased["id"])}
     assert all(n > 0 for n in counts_before[erased["id"]].values()), counts_before
@@ -131,7 +95,7 @@ def test_an_erasure_deletes_every_row_and_changes_nobody_else(
     assert exported[erased["code"]] == typed
     analysis_before = api.analysis(study_id)
 
-    assert api.raw.erase(erased["id"], "the participant asked").status_code == 204
+    assert api.raw.erase(erased["id"], "the participant asked").status_code == 200
 
     assert set(_rows(client, erased["id"]).values()) == {0}
     assert {pid: _rows(client, pid) for pid in others} == {p: counts_before[p] for p in others}
@@ -216,20 +180,11 @@ def test_an_issued_tokens_erasure_names_the_token(
         json={"reason": "asked by e-mail"},
         headers={"Authorization": f"Bearer {token}"},
     )
-    assert answer.status_code == 204, answer.text
+    assert answer.status_code == 200, answer.text
     with _context(client).database.reading() as session:
         audit = session.scalars(select(Erasure)).one()
     # Minted with DEMOSHAPE_API_TOKEN, which speaks for the admin: the token is the admin's.
     assert audit.erased_by == "token 'erasure script' of user 'admin'"
-
-
-def _holds(path: Path, needles: list[bytes]) -> list[bytes]:
-    # Read by another process: this one has the file open through SQLite, and closing a
-    # descriptor of its own would drop SQLite's locks on it.
-    if not path.exists():
-        return []
-    data = subprocess.run(["cat", str(path)], capture_output=True, check=True).stdout
-    return [needle for needle in needles if needle in data]
 
 
 def test_no_byte_of_an_erased_participant_is_left_in_the_sqlite_files(tmp_path: Path) -> None:
@@ -243,8 +198,8 @@ def _search_the_files_after_an_erasure(client: TestClient) -> None:
     study_id = int(api.create_study("paper-ballthrow")["id"])
     database = sqlite_file(_context(client).database.url)
     assert database is not None
-    erased = _full_participant(api, study_id, 4)
-    _full_participant(api, study_id, 5, distinctive=False)
+    erased = full_participant(api, study_id, 4)
+    full_participant(api, study_id, 5, distinctive=False)
     needles = [
         erased["code"].encode(),
         erased["questionnaire_token"].encode(),
@@ -255,8 +210,8 @@ def _search_the_files_after_an_erasure(client: TestClient) -> None:
     ]
     checkpoint_once(database)
     wal = database.with_name(database.name + "-wal")
-    assert _holds(database, needles) == needles
+    assert holds(database, needles) == needles
     api.erase(erased["id"], "the participant asked")
     checkpoint_once(database)
-    assert _holds(database, needles) == []
-    assert _holds(wal, needles) == []
+    assert holds(database, needles) == []
+    assert holds(wal, needles) == []

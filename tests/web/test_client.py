@@ -35,6 +35,7 @@ CALLS: dict[str, tuple[Any, ...]] = {
     "analysis": (1,),
     "participant": (2,),
     "erase": (2, "the participant asked"),
+    "scrub_erasures": (),
     "session": (2,),
     "submit_demonstration": (2, {"landing_distance_m": 1.0}),
     "demonstrations": (2,),

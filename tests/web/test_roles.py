@@ -43,6 +43,7 @@ def test_the_admin_only_routes_are_the_protocol_and_erasure_ones(client: TestCli
         ("POST", paths.STUDIES),
         ("PUT", paths.PROTOCOL),
         ("DELETE", paths.PARTICIPANT),
+        ("POST", paths.ERASURE_SCRUB),
     }
 
 

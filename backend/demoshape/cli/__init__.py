@@ -27,13 +27,14 @@ from demoshape.cli.accounts import (
     user_passwd,
     user_remove,
 )
+from demoshape.cli.erasure import participant_erase, participant_scrub
 from demoshape.cli.experiment import experiment_bc
 from demoshape.cli.learning import evaluate_bc, replay_paper_data, train_bc
 from demoshape.cli.method import simulate, solve, train_ppo
 from demoshape.cli.robot import robot_simulate
 from demoshape.cli.server import backup, restore, serve
 from demoshape.cli.shared import plain_help
-from demoshape.cli.study import analyze, import_paper_data, participant_erase, simulate_study
+from demoshape.cli.study import analyze, import_paper_data, simulate_study
 
 app = typer.Typer(
     name="demoshape",
@@ -71,6 +72,7 @@ robot_app = typer.Typer(help="The robot: a simulated Pepper served over qi.")
 _register(robot_app, robot_simulate, "simulate")
 participant_app = typer.Typer(help="A participant's data: erasure on their request.")
 _register(participant_app, participant_erase, "erase")
+_register(participant_app, participant_scrub, "scrub")
 experiment_app = typer.Typer(help="Experiments in simulation, where the truth is known.")
 _register(experiment_app, experiment_bc, "bc")
 

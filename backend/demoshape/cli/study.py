@@ -1,5 +1,4 @@
-"""Studies and their data: ``simulate-study``, ``import-paper-data``, ``analyze`` (§IV-B, §V-B)
-and ``participant erase``.
+"""Studies and their data: ``simulate-study``, ``import-paper-data``, ``analyze`` (§IV-B, §V-B).
 
 ``simulate-study`` drives a running server over HTTP; the others work on ``DATABASE_URL``
 directly, and report the study domain's errors as usage errors (exit code 2).
@@ -225,30 +224,3 @@ def analyze(
         if report is not None:
             result["report"] = [str(p) for p in write_study_reports(report, analysis)]
     emit(result, as_json, _render_analysis)
-
-
-def participant_erase(
-    code: Annotated[str, typer.Argument(help="The participant's code, e.g. P-ABCD2345.")],
-    reason: Annotated[
-        str | None, typer.Option("--reason", help="Why (kept in the audit; nothing personal).")
-    ] = None,
-    as_json: JsonOption = False,
-) -> None:
-    """Erase a participant's data for good (older backups still hold them)."""
-    from demoshape.services import erasure
-    from demoshape.services.context import open_context
-
-    with usage_errors(), study_errors():
-        if reason is None:
-            raise UsageError("--reason is required: why the participant's data are erased")
-        with open_context() as context:
-            erased = erasure.erase_by_code(context, code, reason, erasure.command_line_actor())
-    audit = erased.audit
-    result = {
-        "erasure_id": audit.id,
-        "study_id": audit.study_id,
-        "erased_at": audit.erased_at.isoformat(),
-        "erased_by": audit.erased_by,
-        "log_truncated": erased.log_truncated,
-    }
-    emit(result, as_json, lambda r: f"erased {code} from study {r['study_id']}")

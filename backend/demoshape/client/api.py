@@ -212,10 +212,15 @@ class Endpoints(ABC, Generic[R]):
         """The participant with orders and questionnaire link."""
         return self._send(Call("GET", paths.participant(participant_id), 200))
 
-    def erase(self, participant_id: Id, reason: str) -> R:
-        """Erase the participant and all their data for good (204; then 404)."""
-        body = {"reason": reason}
-        return self._send(Call("DELETE", paths.participant(participant_id), 204, body))
+    def erase(self, participant_id: Id, reason: str, vacuum: bool = False) -> R:
+        """Erase the participant and all their data for good (then 404); what is left in the
+        database's files (``scrubbed``, ``remains``)."""
+        body = {"reason": reason, "vacuum": vacuum}
+        return self._send(Call("DELETE", paths.participant(participant_id), 200, body))
+
+    def scrub_erasures(self) -> R:
+        """Scrub what erasures left in the database's files."""
+        return self._send(Call("POST", paths.ERASURE_SCRUB, 200))
 
     def session(self, participant_id: Id) -> R:
         """The session's state, progress and next instruction (its ``version`` is the ETag)."""

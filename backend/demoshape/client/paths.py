@@ -28,6 +28,7 @@ EXPORT = "/api/studies/{study_id}/export"
 ANALYSIS = "/api/studies/{study_id}/analysis"
 PARTICIPANT = "/api/participants/{participant_id}"
 SESSION = "/api/participants/{participant_id}/session"
+ERASURE_SCRUB = "/api/erasures/scrub"
 DEMONSTRATIONS = "/api/participants/{participant_id}/demonstrations"
 CORRECTION = "/api/participants/{participant_id}/demonstrations/{demonstration_id}/correction"
 FAMILIARISATION_END = "/api/participants/{participant_id}/familiarisation/end"
@@ -55,6 +56,7 @@ TEMPLATES = (
     PARTICIPANTS,
     EXPORT,
     ANALYSIS,
+    ERASURE_SCRUB,
     PARTICIPANT,
     SESSION,
     DEMONSTRATIONS,

@@ -14,9 +14,14 @@ it: :func:`next_participant_id`), and a station still open on the erased partici
 act on a new one. The price: the audit cannot say which participant was erased, only that one of
 the study's was, when, by whom and why. An erased participant's id answers 404 like one that
 never existed, not 410 Gone: a 410 would tell whoever holds an old id that it was erased, and
-would need the id kept. On SQLite the WAL truncation after an erasure runs in the request,
-waiting for the log's readers (milliseconds) up to the busy timeout. Withdrawal stays as it was
-(the data are kept). Older backups still hold the erased data.
+would need the id kept. Withdrawal stays as it was (the data are kept). Older backups still
+hold the erased data.
+
+Deleted rows leave bytes in the database's files; each erasure then scrubs what it can
+(:mod:`demoshape.store.scrub`) and says what remains (:class:`Scrub`), rather than answer as
+if nothing did. On SQLite the scrub waits up to ``SCRUB_WAIT_S`` for readers of the log, in
+the caller's thread (the API runs an erasure in a worker thread for this). On PostgreSQL the
+tables are rewritten only when asked (``vacuum``): the rewrite locks them while it runs.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from sqlalchemy.orm import Session
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant, find_study
 from demoshape.store import erasure as store
+from demoshape.store import scrub as files
 from demoshape.store.accounts import token_digest
 from demoshape.store.database import sqlite_file
 from demoshape.store.models import Erasure
@@ -38,21 +44,54 @@ MAX_REASON = 1000
 ENVIRONMENT_TOKEN = "the server's DEMOSHAPE_API_TOKEN"
 
 
+SQLITE_READER = (
+    "the SQLite write-ahead log and the database file's old pages, while a connection that "
+    "began reading before the erasure (a backup, an export, a sqlite3 shell) stays open: end "
+    "it, then scrub again"
+)
+POSTGRES_TABLES = (
+    "the PostgreSQL table and index files (deleted rows stay on their pages until reused): "
+    "scrub with vacuum to rewrite them"
+)
+POSTGRES_OLD_FILES = (
+    "the PostgreSQL tables' old files until the server's next checkpoint (this user may not "
+    "run CHECKPOINT)"
+)
+POSTGRES_WAL = (
+    "PostgreSQL's pg_wal segments, until the server recycles them and new WAL overwrites "
+    "them, and any WAL archive, replica or base backup: out of the app's reach"
+)
+
+
+@dataclass(frozen=True)
+class Scrub:
+    """What an erasure's traces left in the database's files: ``scrubbed`` when none of the
+    files holds them any more; ``remains`` says, in words, where they still may be."""
+
+    scrubbed: bool
+    remains: tuple[str, ...]
+
+
 @dataclass(frozen=True)
 class Erased:
-    """The erasure's audit row; ``log_truncated`` is false when SQLite's WAL could not be
-    truncated at once (a reader held it), and always true on PostgreSQL."""
+    """The erasure's audit row and what the scrub after it left."""
 
     audit: Erasure
-    log_truncated: bool
+    scrub: Scrub
 
 
-def erase(context: ServiceContext, participant_id: int, reason: str, erased_by: str) -> Erased:
-    """Delete the participant and all their data, and record the erasure (nothing personal).
+def erase(
+    context: ServiceContext,
+    participant_id: int,
+    reason: str,
+    erased_by: str,
+    vacuum: bool = False,
+) -> Erased:
+    """Delete the participant and all their data, record the erasure (nothing personal), then
+    :func:`scrub` the files (rewriting PostgreSQL's tables when ``vacuum``).
 
     The participant's row is held first, so a throw racing the erasure either commits before
-    it (and is deleted with the rest) or finds no participant (404). On SQLite the WAL is then
-    checkpointed and truncated, so the deleted content is gone from the log as well.
+    it (and is deleted with the rest) or finds no participant (404).
     """
     reason = reason.strip()
     if not reason:
@@ -77,9 +116,25 @@ def erase(context: ServiceContext, participant_id: int, reason: str, erased_by: 
         session.add(audit)
         session.flush()
     context.records.forget(participant_id)
+    return Erased(audit, scrub(context, vacuum))
+
+
+def scrub(context: ServiceContext, vacuum: bool = True) -> Scrub:
+    """Remove what deleted rows left in the database's files, as far as the app can.
+
+    SQLite: the WAL is checkpointed and truncated (waiting up to ``SCRUB_WAIT_S`` for its
+    readers). PostgreSQL: with ``vacuum``, ``VACUUM (FULL)`` of the erased tables and a
+    ``CHECKPOINT``; ``pg_wal`` is never scrubbed, so ``scrubbed`` is false there.
+    """
     database_file = sqlite_file(context.database.url)
-    truncated = database_file is None or store.truncate_wal(database_file)
-    return Erased(audit, truncated)
+    if context.embedded:
+        if database_file is None or files.truncate_wal(database_file):
+            return Scrub(True, ())
+        return Scrub(False, (SQLITE_READER,))
+    if not vacuum:
+        return Scrub(False, (POSTGRES_TABLES, POSTGRES_WAL))
+    checkpointed = files.vacuum_full(context.database.write_engine, store.ERASED_TABLES)
+    return Scrub(False, (POSTGRES_WAL,) if checkpointed else (POSTGRES_OLD_FILES, POSTGRES_WAL))
 
 
 def next_participant_id(context: ServiceContext, session: Session) -> int | None:
@@ -88,13 +143,15 @@ def next_participant_id(context: ServiceContext, session: Session) -> int | None
     return store.highest_participant_id(session) + 1 if context.embedded else None
 
 
-def erase_by_code(context: ServiceContext, code: str, reason: str, erased_by: str) -> Erased:
+def erase_by_code(
+    context: ServiceContext, code: str, reason: str, erased_by: str, vacuum: bool = False
+) -> Erased:
     """:func:`erase` the participant with pseudonymous ``code`` (as the dashboard shows it)."""
     with context.database.reading() as session:
         participant_id = store.participant_id_by_code(session, code.strip())
     if participant_id is None:
         raise NotFoundError(f"there is no participant {code.strip()!r}")
-    return erase(context, participant_id, reason, erased_by)
+    return erase(context, participant_id, reason, erased_by, vacuum)
 
 
 def token_actor(context: ServiceContext, token: str) -> str:

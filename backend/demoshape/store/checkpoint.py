@@ -34,11 +34,13 @@ ErrorKind = Literal["disk", "corrupt", "other"]
 _DISK_ERRORS = ("SQLITE_FULL", "SQLITE_IOERR", "SQLITE_READONLY", "SQLITE_CANTOPEN")
 
 
-def checkpoint_once(database: Path, mode: str = "PASSIVE") -> tuple[int, int, int]:
+def checkpoint_once(
+    database: Path, mode: str = "PASSIVE", busy_timeout_s: float = BUSY_TIMEOUT_MS / 1000
+) -> tuple[int, int, int]:
     """One checkpoint (``PASSIVE`` or ``TRUNCATE``): (busy, WAL frames, frames checkpointed),
-    as SQLite reports."""
+    as SQLite reports; ``busy_timeout_s`` is how long it waits for other connections' locks."""
     with CHECKPOINTS:
-        connection = sqlite3.connect(database, timeout=BUSY_TIMEOUT_MS / 1000)
+        connection = sqlite3.connect(database, timeout=busy_timeout_s)
         try:
             row = connection.execute(f"PRAGMA wal_checkpoint({mode})").fetchone()
         finally:

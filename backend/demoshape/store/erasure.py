@@ -1,23 +1,15 @@
-"""Deleting a participant's rows for an erasure, and flushing SQLite's WAL afterwards.
+"""Deleting a participant's rows for an erasure.
 
 The rows go in the order their foreign keys need (refused entries point at demonstrations,
-everything at the participant). SQLite runs with ``secure_delete`` (see
-:mod:`demoshape.store.database`), so the deleted content is overwritten in the pages that held
-it; the write-ahead log still holds the pages as they were until a checkpoint truncates it,
-which :func:`truncate_wal` asks for. A truncation waits for readers of the log (up to the busy
-timeout) and gives up when one outlasts it: the frames are then overwritten only when the log
-next wraps, which the caller reports rather than hides.
+everything at the participant). What the deleted rows leave in the database's files is
+:mod:`demoshape.store.scrub`'s business.
 """
 
 from __future__ import annotations
 
-import sqlite3
-from pathlib import Path
-
 from sqlalchemy import delete, func, select
 from sqlalchemy.orm import Session
 
-from demoshape.store.checkpoint import checkpoint_once
 from demoshape.store.models import (
     ApiToken,
     BriefingShown,
@@ -42,6 +34,10 @@ _PARTICIPANT_TABLES = (
     QuestionnaireResponse,
     Demographics,
 )
+
+
+ERASED_TABLES = tuple(m.__tablename__ for m in (*_PARTICIPANT_TABLES, Participant))
+"""The tables an erasure deletes rows from, which a scrub rewrites."""
 
 
 def delete_participant_rows(session: Session, participant_id: int) -> dict[str, int]:
@@ -82,14 +78,3 @@ def token_owner(session: Session, digest: str) -> tuple[str, str | None] | None:
         return None
     user = None if token.user_id is None else session.get(User, token.user_id)
     return token.name, None if user is None else user.username
-
-
-def truncate_wal(database: Path) -> bool:
-    """Checkpoint the whole WAL into ``database`` and truncate it; ``False`` if a reader of
-    the log outlasted the busy timeout or SQLite refused the checkpoint (the log was then left
-    as it was: the erasure stands, and the log's old frames are overwritten as it is reused)."""
-    try:
-        busy, _frames, _done = checkpoint_once(database, "TRUNCATE")
-    except sqlite3.OperationalError:
-        return False
-    return busy == 0

@@ -26,6 +26,7 @@ from demoshape.web.openapi_problems import ApiApp
 from demoshape.web.routes import (
     analysis,
     auth,
+    erasures,
     health,
     participants,
     questionnaire,
@@ -40,6 +41,7 @@ from demoshape.web.security_headers import SecurityHeaders
 # Routes are matched router by router: the stations' routes come first.
 _ROUTERS = (
     participants,
+    erasures,
     refused_entries,
     session_notes,
     robot,

@@ -151,12 +151,6 @@ class ReasonIn(_In):
     reason: Note | None = None
 
 
-class ErasureIn(_In):
-    """Why a participant's data are erased (kept in the erasure's audit: nothing personal)."""
-
-    reason: Reason
-
-
 class DecisionOut(BaseModel):
     """The planner's decision in effect for a demonstration."""
 

@@ -7,7 +7,6 @@ from starlette.concurrency import run_in_threadpool
 
 from demoshape.services import (
     demonstrations,
-    erasure,
     robot_follow,
     robot_recording,
     session_events,
@@ -26,8 +25,6 @@ from demoshape.web.convert import (
     session_out,
 )
 from demoshape.web.deps import (
-    Actor,
-    Admin,
     ContextDep,
     Experimenter,
     IdempotencyKey,
@@ -43,7 +40,6 @@ from demoshape.web.schemas import (
     CorrectionIn,
     DemonstrationIn,
     DemonstrationOut,
-    ErasureIn,
     ReasonIn,
     SessionOut,
     SubmissionIn,
@@ -100,30 +96,6 @@ async def get_participant(
     enrolment."""
     detail = await run_transaction(context, sessions.participant, participant_id)
     return participant_detail_out(detail, settings.public_url)
-
-
-@router.delete(
-    "/{participant_id}",
-    status_code=204,
-    dependencies=[Admin],
-    responses={
-        404: {"description": "No such participant; an erased one answers 404 from then on."}
-    },
-)
-async def erase_participant(
-    participant_id: ParticipantId, body: ErasureIn, context: ContextDep, actor: Actor
-) -> Response:
-    """Erase the participant (an admin's token): their row and every record of them are
-    deleted, for good.
-
-    Demonstrations with their planner decisions, session events, questionnaire answers,
-    demographics, refused entries and the questionnaire link go; the erasure itself is
-    recorded (when, by which token, the reason: nothing personal). The participant then
-    answers 404 everywhere, frees their counterbalancing cell, and leaves the exports, the
-    analysis and the lists. Older backups still hold their data. Withdrawal keeps the data.
-    """
-    await run_transaction(context, erasure.erase, participant_id, body.reason, actor)
-    return Response(status_code=204)
 
 
 _WRITES = {
