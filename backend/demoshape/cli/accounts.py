@@ -55,10 +55,17 @@ def user_add(
 ) -> None:
     """Add an account (an experimenter unless ``--admin``), asking for its password."""
     from demoshape.services import users
+    from demoshape.study.text import hidden_character
 
     with usage_errors():
         if not username.strip() or len(username.strip()) > 80:
             raise UsageError("a username has 1 to 80 characters")
+        hidden = hidden_character(username)
+        if hidden is not None:
+            raise UsageError(
+                f"a username must not contain U+{ord(hidden):04X} "
+                "(a bidirectional control or zero-width character)"
+            )
         password = _read_password()
     with _context() as context:
         info = users.add(context, username.strip(), password, "admin" if admin else "experimenter")

@@ -29,6 +29,7 @@ from demoshape.store.passwords import Cost, PasswordHashing
 from demoshape.store.types import utc_now
 from demoshape.study.planner_state import PlannerStatus
 from demoshape.study.protocol import Protocol
+from demoshape.study.text import STORED
 
 
 class ServiceContext:
@@ -79,7 +80,7 @@ class ServiceContext:
         """The parsed protocol of a stored version (parsed once per checksum)."""
         protocol = self._protocols.get(version.checksum)
         if protocol is None:
-            protocol = Protocol.model_validate(version.body)
+            protocol = Protocol.model_validate(version.body, context=STORED)
             self._protocols[version.checksum] = protocol
         return protocol
 

@@ -46,6 +46,7 @@ from demoshape.store.models import (
 from demoshape.study.protocol import Protocol
 from demoshape.study.session import State, derive
 from demoshape.study.steps import StepKind
+from demoshape.study.text import neutralised, neutralised_json
 
 JSON_SCHEMA = "demoshape-export/1"
 PAPER_SCHEMA = "demoshape-paper-export/1"
@@ -219,7 +220,13 @@ def _deviations(records: StudyRecords, participant: Participant) -> dict[str, di
 
 def to_json(records: StudyRecords) -> dict[str, Any]:
     """Everything: study, protocol, participants, events, answers, demonstrations, decisions
-    and refused entries."""
+    and refused entries; text stored before bidirectional controls and zero-width characters
+    were refused shows them as ``<U+XXXX>``."""
+    everything: dict[str, Any] = neutralised_json(_everything(records))
+    return everything
+
+
+def _everything(records: StudyRecords) -> dict[str, Any]:
     participants = []
     for p in records.participants:
         answers = records.answers.get(p.id)
@@ -267,11 +274,14 @@ _FORMULA_STARTS = ("=", "+", "-", "@")
 
 
 def spreadsheet_text(value: str) -> str:
-    """A free-text cell a spreadsheet will not evaluate: ``'`` before a formula's start.
+    """A free-text cell a spreadsheet will not evaluate: ``'`` before a formula's start, and
+    bidirectional controls and zero-width characters (in text stored before they were
+    refused) written as ``<U+XXXX>``.
 
     Only text cells (codes, names, reasons) go through this, never a number: a negative
     position stays a number for the analysis that reads the file back.
     """
+    value = neutralised(value)
     if value.startswith(("\t", "\r")) or value.lstrip().startswith(_FORMULA_STARTS):
         return "'" + value
     return value

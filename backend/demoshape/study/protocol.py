@@ -48,14 +48,14 @@ from demoshape.study.protocol_parts import (
     Task,
     drop_unset,
 )
-from demoshape.study.text import NoNul
+from demoshape.study.text import PlainText
 
 SCHEMA_VERSION: Literal["demoshape-protocol/1"] = "demoshape-protocol/1"
 
 Condition = Literal["natural", "active"]
 MAX_BRIEFING = 2000
 """The most characters of a condition's briefing."""
-Briefing = Annotated[str, Field(min_length=1, max_length=MAX_BRIEFING), NoNul]
+Briefing = Annotated[str, Field(min_length=1, max_length=MAX_BRIEFING), PlainText]
 
 
 class Feature(Frozen):
@@ -133,7 +133,7 @@ class Protocol(Frozen):
     """Everything a study fixes before its first participant (paper §IV-B)."""
 
     schema_version: Literal["demoshape-protocol/1"] = SCHEMA_VERSION
-    name: Annotated[str, Field(min_length=1, max_length=200), NoNul]
+    name: Annotated[str, Field(min_length=1, max_length=200), PlainText]
     model_config = ConfigDict(
         frozen=True,
         extra="forbid",

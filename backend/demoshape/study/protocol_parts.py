@@ -19,7 +19,7 @@ from pydantic import (
 )
 
 from demoshape.study.schema_rules import exactly_when, together_or_none
-from demoshape.study.text import NoNul
+from demoshape.study.text import PlainText
 
 MAX_ITEMS = 50
 """The most items a questionnaire may have."""
@@ -27,7 +27,7 @@ MAX_INTERVALS = 100
 """The most intervals a feature may have (a block holds at most 100 demonstrations)."""
 Metres = Annotated[float, Field(allow_inf_nan=False, ge=-100.0, le=100.0)]
 PositiveMetres = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=100.0)]
-Label = Annotated[str, Field(max_length=200), NoNul]
+Label = Annotated[str, Field(max_length=200), PlainText]
 IDENTIFIER_PATTERN = r"^[a-z][a-z0-9_-]{0,39}$"
 Identifier = Annotated[str, Field(pattern=IDENTIFIER_PATTERN)]
 
@@ -61,7 +61,7 @@ class LikertItem(Frozen):
     """One questionnaire item."""
 
     id: Identifier
-    text: Annotated[str, Field(min_length=1, max_length=500), NoNul]
+    text: Annotated[str, Field(min_length=1, max_length=500), PlainText]
 
 
 class Questionnaire(Frozen):
@@ -86,7 +86,7 @@ class Task(Frozen):
     """A task; ``direction`` is +1 when the ball flies along the robot's x axis, -1 against."""
 
     id: Identifier
-    label: Annotated[str, Field(min_length=1, max_length=200), NoNul]
+    label: Annotated[str, Field(min_length=1, max_length=200), PlainText]
     direction: Literal[1, -1]
 
 
@@ -133,7 +133,7 @@ class PlannerSpec(Frozen):
 
     kind: Literal["exact", "ppo", "adaptive"]
     objective: Literal["deviation", "paper"] = "deviation"
-    model_path: Annotated[str, Field(min_length=1, max_length=4096), NoNul] | None = None
+    model_path: Annotated[str, Field(min_length=1, max_length=4096), PlainText] | None = None
     checksum: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")] | None = None
 
     @model_validator(mode="after")

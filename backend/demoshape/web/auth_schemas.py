@@ -8,7 +8,7 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field
 
 from demoshape.services.tokens import MAX_EXPIRY_S
-from demoshape.study.text import NoNul
+from demoshape.study.text import NoNul, PlainText
 from demoshape.web.json_types import Whole
 
 
@@ -17,6 +17,7 @@ class LoginIn(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
+    # Looked up, never stored or shown: a name refused at creation simply finds no account.
     username: Annotated[str, Field(strict=True, min_length=1, max_length=80), NoNul]
     password: Annotated[str, Field(strict=True, min_length=1, max_length=200), NoNul]
 
@@ -26,7 +27,7 @@ class TokenIn(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    name: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
+    name: Annotated[str, Field(strict=True, min_length=1, max_length=120), PlainText]
     expires_in_s: Annotated[int, Field(strict=True, ge=1, le=MAX_EXPIRY_S), Whole] | None = None
 
 

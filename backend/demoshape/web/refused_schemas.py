@@ -9,7 +9,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AwareDatetime, BaseModel, Field
 
 from demoshape.services.refused_entries import RETRIED_STATUSES
-from demoshape.study.text import NoNul
+from demoshape.study.text import PlainText
 from demoshape.web.json_types import Whole
 from demoshape.web.schemas import Distance, Position, Reason, ShortText, _In
 
@@ -65,7 +65,7 @@ class RefusedEntryIn(_In):
         description="Over two features: where the robot stood sideways when the entry was typed.",
     )
     instruction: ShownInstruction
-    station: Annotated[str, Field(strict=True, min_length=1, max_length=120), NoNul]
+    station: Annotated[str, Field(strict=True, min_length=1, max_length=120), PlainText]
     status: Annotated[int, Field(strict=True, ge=400, le=499), Whole] = Field(
         description="The status of the refusal (a 4xx other than 401 and 429).",
         json_schema_extra=_NOT_RETRIED,

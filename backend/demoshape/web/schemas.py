@@ -10,7 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema, model_validat
 from demoshape.study.protocol import Condition
 from demoshape.study.protocol_parts import IDENTIFIER_PATTERN, MAX_ITEMS, Identifier
 from demoshape.study.schema_rules import together_or_none
-from demoshape.study.text import NOT_BLANK, NoNul
+from demoshape.study.text import NOT_BLANK, PlainText
 from demoshape.web.json_types import Whole
 from demoshape.web.robot_schemas import MovedByOut, RecordingLostOut, RobotOut
 from demoshape.web.study_schemas import PlannerStatusOut
@@ -21,14 +21,14 @@ Position = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1000.0, 
 TrajectoryValue = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1e6, le=1e6)]
 TrajectoryRow = Annotated[list[TrajectoryValue], Field(min_length=6, max_length=6)]
 Trajectory30 = Annotated[list[TrajectoryRow], Field(min_length=30, max_length=30)]
-Note = Annotated[str, Field(strict=True, min_length=1, max_length=1000), NoNul]
+Note = Annotated[str, Field(strict=True, min_length=1, max_length=1000), PlainText]
 # The services refuse a reason that is all spaces (each with a message of its own).
 Reason = Annotated[
     str,
     Field(strict=True, min_length=1, max_length=1000, json_schema_extra={"pattern": NOT_BLANK}),
-    NoNul,
+    PlainText,
 ]
-ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40), NoNul]
+ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40), PlainText]
 
 
 _UNIQUE = {"uniqueItems": True}

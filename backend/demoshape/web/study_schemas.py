@@ -12,7 +12,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validat
 from demoshape.study.names import MAX_LENGTH, is_id
 from demoshape.study.protocol import PRESETS, Protocol, paper_ballthrow
 from demoshape.study.schema_rules import at_least_one, exactly_one
-from demoshape.study.text import NoNul
+from demoshape.study.text import REFUSED, PlainText
 
 
 def _not_digits(value: str) -> str:
@@ -23,11 +23,13 @@ def _not_digits(value: str) -> str:
     return value
 
 
-# What _not_digits and NoNul let through, as one pattern: no U+0000, and once stripped of spaces
-# not empty and not all ASCII digits (a character that is neither, or a space between two).
+# What _not_digits and PlainText let through, as one pattern: none of the characters PlainText
+# refuses, and once stripped of spaces not empty and not all ASCII digits (a character that is
+# neither, or a space between two).
+_OK = f"[^{REFUSED}]*"
 NAME_PATTERN = (
-    r"^(?:[^\x00]*[^\s0-9\x00][^\x00]*"
-    r"|[^\x00]*[^\s\x00][^\x00]*\s[^\x00]*[^\s\x00][^\x00]*)$"
+    rf"^(?:{_OK}[^\s0-9{REFUSED}]{_OK}"
+    rf"|{_OK}[^\s{REFUSED}]{_OK}\s{_OK}[^\s{REFUSED}]{_OK})$"
 )
 
 StudyName = Annotated[
@@ -38,7 +40,7 @@ StudyName = Annotated[
         max_length=MAX_LENGTH,
         json_schema_extra={"pattern": NAME_PATTERN},
     ),
-    NoNul,
+    PlainText,
     AfterValidator(_not_digits),
 ]
 
