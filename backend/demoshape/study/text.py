@@ -6,10 +6,11 @@ display in another order than it reads, and a zero-width character (U+200B-U+200
 U+FEFF) makes two different texts look the same: a reason that reads "approved" but is not,
 two study names no one can tell apart. :data:`PlainText` refuses both at the API's boundary,
 with one pattern the OpenAPI document states; the price is that text in a right-to-left
-script cannot force its direction with these marks (the pages lay out each field's direction
-themselves). Rows stored before the rule may hold such characters; :func:`neutralised` shows
-them as visible ``<U+202E>`` wherever text leaves the app (exports), so they still load and
-nothing silently disappears. Passwords are not shown, so they only refuse U+0000 (:data:`NoNul`).
+script cannot force its direction with these marks (it is accepted, and shown in the
+browser's own bidirectional order). Rows stored before the rule may hold such characters:
+a stored protocol is read with :data:`STORED`, and :func:`neutralised` shows them as visible
+``<U+202E>`` in the exports, so they still load and nothing silently disappears. Passwords
+are never shown, so they only refuse U+0000 (:data:`NoNul`).
 """
 
 from __future__ import annotations
