@@ -70,3 +70,12 @@ def test_a_second_erasure_is_refused(settings: Settings) -> None:
     status, _, err = run("participant", "erase", code, "--reason", "asked again")
     assert status == 2
     assert err == f"error: there is no participant '{code}'\n"
+
+
+def test_scrub_says_the_file_holds_nothing_erased(settings: Settings) -> None:
+    _, code = _enrolled(settings)
+    assert run("participant", "erase", code, "--reason", "asked")[0] == 0
+    status, out, _ = run("participant", "scrub", "--json")
+    assert status == 0, out
+    assert json.loads(out) == {"scrubbed": True, "remains": []}
+    assert run("participant", "scrub") == (0, "scrubbed\n", "")

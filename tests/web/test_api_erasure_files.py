@@ -150,3 +150,21 @@ def test_a_vacuum_scrubs_the_postgres_tables_but_pg_wal_keeps_the_data(
         assert api.scrub_erasures() == {"scrubbed": False, "remains": [POSTGRES_WAL]}
         assert _strings(tables, NEEDLES) == []
         assert _strings(wal, NEEDLES) == NEEDLES
+
+
+def test_an_erasure_with_vacuum_scrubs_the_postgres_tables_at_once(
+    tmp_path: Path, postgres_server: PostgresServer
+) -> None:
+    with (
+        postgres_server.database() as url,
+        TestClient(create_app(settings_for(tmp_path, url)), headers=AUTH) as client,
+    ):
+        api = ApiClient(client)
+        study_id = int(api.create_study("paper-ballthrow")["id"])
+        erased = full_participant(api, study_id, 6)
+        tables, _wal = _cluster_folders(client)
+        _checkpoint(client)
+        assert _strings(tables, NEEDLES) == NEEDLES
+        answer = api.erase(erased["id"], "the participant asked", vacuum=True)
+        assert (answer["scrubbed"], answer["remains"]) == (False, [POSTGRES_WAL])
+        assert _strings(tables, NEEDLES) == []

@@ -15,7 +15,7 @@ without overwriting it, so the bytes stay in the table and index files until the
 reused. :func:`vacuum_full` rewrites each table (and its indexes and TOAST) into new files
 without them and then asks for a ``CHECKPOINT``, after which the old files are gone. It takes
 each table's ``ACCESS EXCLUSIVE`` lock while it rewrites it: requests on that table wait
-meanwhile (milliseconds for a study's tables, longer for large ones). It cannot touch
+meanwhile, for as long as the rewrite takes (which grows with the table). It cannot touch
 ``pg_wal``: the server keeps and recycles its segments by its own rules.
 """
 
