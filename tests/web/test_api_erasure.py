@@ -188,7 +188,7 @@ def test_an_issued_tokens_erasure_names_the_token(
 
 
 def test_no_byte_of_an_erased_participant_is_left_in_the_sqlite_files(tmp_path: Path) -> None:
-    # SQLite only: a PostgreSQL server's files are its own, out of the app's reach.
+    # PostgreSQL's files, where the scrub is asked for: test_api_erasure_files.py.
     with TestClient(create_app(settings_for(tmp_path)), headers=AUTH) as client:
         _search_the_files_after_an_erasure(client)
 
