@@ -37,7 +37,7 @@ def test_erase_deletes_the_participant_and_records_who(settings: Settings) -> No
     result = json.loads(out)
     assert result["study_id"] == study_id
     assert result["erased_by"].startswith("command line, system user")
-    assert result["log_truncated"] is True
+    assert (result["scrubbed"], result["remains"]) == (True, [])
     with open_context(settings) as context:
         assert sessions.participants(context, study_id) == []
         with context.database.reading() as session:
@@ -70,3 +70,12 @@ def test_a_second_erasure_is_refused(settings: Settings) -> None:
     status, _, err = run("participant", "erase", code, "--reason", "asked again")
     assert status == 2
     assert err == f"error: there is no participant '{code}'\n"
+
+
+def test_scrub_says_the_file_holds_nothing_erased(settings: Settings) -> None:
+    _, code = _enrolled(settings)
+    assert run("participant", "erase", code, "--reason", "asked")[0] == 0
+    status, out, _ = run("participant", "scrub", "--json")
+    assert status == 0, out
+    assert json.loads(out) == {"scrubbed": True, "remains": []}
+    assert run("participant", "scrub") == (0, "scrubbed\n", "")
