@@ -114,7 +114,9 @@ def test_the_3d_view_opens_on_the_session_pages_participant_and_follows_the_dash
             # scene's labels are drawn on the canvas: the screenshot shows them).
             expect(viewer.get_by_text(re.compile(r"asked: \d\.\d\d–\d\.\d\d m"))).to_be_visible()
             expect(viewer.get_by_text(re.compile(r"interval \d"))).to_have_count(0)
-            viewer.wait_for_function("() => document.querySelector('canvas') !== null")
+            viewer.wait_for_function(
+                "() => document.querySelector('canvas') !== null", timeout=VIEWER_MS
+            )
             screenshot(viewer, shots, "viz")
         finally:
             context.close()
