@@ -20,9 +20,10 @@ export interface paths {
          * @description Exchange experimenter credentials for a new Bearer token, valid for
          *     ``DEMOSHAPE_LOGIN_TOKEN_TTL_S`` (default 12 h).
          *
-         *     Wrong credentials are rate-limited per client address and username (see README). The
-         *     answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict, `Path=/viz`) holding
-         *     the same token.
+         *     Wrong credentials are rate-limited per client address and username, per username and per
+         *     address (see README); the password is checked on a queue of its own, which answers 503
+         *     when full. The answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict,
+         *     `Path=/viz`) holding the same token.
          */
         post: operations["login_api_auth_login_post"];
         delete?: never;
@@ -2355,7 +2356,7 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description Wrong username or password; counts towards the rate limit. */
+            /** @description Wrong username or password; counts towards the rate limits. */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -2391,10 +2392,10 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description 5 wrong logins for this username from this address in the last 30 s: try again after `Retry-After` seconds. */
+            /** @description Too many wrong logins in the last window of a rate limit (5 for one address and username in 30 s; 20 for one username in 60 s; 30 for one address in 60 s): try again after `Retry-After` seconds. */
             429: {
                 headers: {
-                    /** @description Whole seconds to wait (1 to 30). */
+                    /** @description Whole seconds to wait (1 to 60). */
                     "Retry-After": number;
                     [name: string]: unknown;
                 };
@@ -2402,9 +2403,11 @@ export interface operations {
                     "application/problem+json": components["schemas"]["Problem"];
                 };
             };
-            /** @description The study's planner or the database is unavailable */
+            /** @description The password checks are busy (8 already waiting, or this one could not start soon enough): try again after `Retry-After` seconds; the attempt does not count. Or the database is unavailable (no `Retry-After`). */
             503: {
                 headers: {
+                    /** @description Whole seconds to wait (1 to 2). */
+                    "Retry-After"?: number;
                     [name: string]: unknown;
                 };
                 content: {

@@ -7,6 +7,7 @@ them.
 
 from __future__ import annotations
 
+import asyncio
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -63,6 +64,7 @@ class HashChecks:
     def __init__(self) -> None:
         self.calls: list[argon2.Parameters] = []
         self.locked: list[bool] = []
+        self.threads: list[str] = []
         self.active = self.peak = 0
         self._lock = threading.Lock()
         self._real = argon2.PasswordHasher.verify
@@ -72,6 +74,7 @@ class HashChecks:
         with self._lock:
             self.calls.append(argon2.extract_parameters(stored))
             self.locked.append(accounts.PASSWORD_HASHING.locked())
+            self.threads.append(threading.current_thread().name)
             self.active += 1
             self.peak = max(self.peak, self.active)
         try:
@@ -151,31 +154,32 @@ def test_an_unknown_user_costs_the_same_hash_as_a_wrong_password(
     assert checks.locked == [True, True]
 
 
-def test_password_hashes_take_turns(app: FastAPI, checks: HashChecks) -> None:
+def test_password_hashes_take_turns_on_their_own_thread(app: FastAPI, checks: HashChecks) -> None:
     context = app.state.context
-    threads = 4
-    barrier = threading.Barrier(threads)
-    results: list[object] = []
+    logins = 4
 
-    def attempt(index: int) -> None:
-        barrier.wait()
-        results.append(accounts.login(context, "10.0.0.9", f"user-{index}", "wrong", 60))
+    async def attempts() -> list[object]:
+        return list(
+            await asyncio.gather(
+                *(
+                    accounts.login(context, "10.0.0.9", f"user-{i}", "wrong", 60)
+                    for i in range(logins)
+                )
+            )
+        )
 
-    workers = [threading.Thread(target=attempt, args=(i,)) for i in range(threads)]
-    for worker in workers:
-        worker.start()
-    for worker in workers:
-        worker.join()
-    assert results == [None] * threads
-    assert len(checks.calls) == threads
+    assert asyncio.run(attempts()) == [None] * logins
+    assert len(checks.calls) == logins
     assert checks.peak == 1
     assert all(checks.locked)
+    assert set(checks.threads) == {"password-check_0"}
 
 
 def test_the_openapi_document_describes_401_and_429(app: FastAPI) -> None:
     responses = (
         TestClient(app).get("/openapi.json").json()["paths"][paths.LOGIN]["post"]["responses"]
     )
-    assert {"201", "401", "422", "429"} <= set(responses)
-    assert "Retry-After" in responses["429"]["headers"]
-    assert "application/problem+json" in responses["429"]["content"]
+    assert {"201", "401", "422", "429", "503"} <= set(responses)
+    for refused in ("429", "503"):
+        assert "Retry-After" in responses[refused]["headers"]
+        assert "application/problem+json" in responses[refused]["content"]

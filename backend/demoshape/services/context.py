@@ -16,6 +16,7 @@ from pathlib import Path
 from demoshape.planning.base import Planner
 from demoshape.services.backups import migrate
 from demoshape.services.login_limits import DatabaseLoginLimiter, Limiter, LoginLimiter
+from demoshape.services.password_checks import PasswordChecks
 from demoshape.services.planner_solves import PlannerSolver, status_of
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
@@ -34,7 +35,7 @@ from demoshape.study.protocol import Protocol
 class ServiceContext:
     """A database, a data folder, a clock and the password hashing, with the parsed
     protocols, the loaded planners, the participants' cached records, the failed logins'
-    rate limit and the desk of the station's robot.
+    rate limit, the logins' password checks and the desk of the station's robot.
 
     ``background_solves`` (the server's app sets it) leaves an exact policy too large for a
     request to :attr:`solver`; without it (commands) a study's creation solves it at once.
@@ -60,6 +61,7 @@ class ServiceContext:
         self.login_limiter: Limiter = (
             LoginLimiter() if database.embedded else DatabaseLoginLimiter(database, clock)
         )
+        self.password_checks = PasswordChecks()
         # The server's app gives it a desk that attaches robots (or reaches its parent's).
         self.robot: RobotDesk = LocalDesk(None)
         self._protocols: dict[str, Protocol] = {}

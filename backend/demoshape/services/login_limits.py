@@ -1,25 +1,30 @@
-"""How many failed logins a client may make: a sliding window per (client address, username).
+"""How many failed logins a client may make: sliding windows per pair, username and address.
 
-The rule: at most ``MAX_FAILURES`` (5) counted attempts per key in any ``WINDOW_S`` (30 s).
-The next attempt is refused, without looking at its password, until the oldest counted one
-leaves the window; ``retry_after_s`` says when, in whole seconds rounded up (1 to 30). An
-attempt counts when it starts, so concurrent attempts cannot all slip in while the first ones
-are being hashed. A success forgets the key's failures, and an attempt that ended in an error
-(the database down, say) is given back: only wrong credentials count. Input refused before
-the check (422) never reaches the limiter.
+Three rules, each at most so many counted attempts in any window of its own (``RULES``):
+5 per (client address, username) in 30 s, 20 per username from any address in 60 s, and 30
+per address for any username in 60 s. An attempt is refused, without looking at its password,
+while any rule is full; ``retry_after_s`` says when every full rule has a free slot again, in
+whole seconds rounded up (1 to 60). An attempt counts when it starts, so concurrent attempts
+cannot all slip in while the first ones are being hashed. A success forgets its pair's
+failures (in every rule), and an attempt that ended in an error (the database down, the
+password checks too busy to take it) is given back: only wrong credentials count. Input
+refused before the check (422) never reaches the limiter.
+
+The per-username rule caps the guesses at one account from many addresses, the per-address
+rule the names one address may try; their price is that a flood on a name refuses that name to
+everyone for up to 60 s, and a flood from an address refuses every name from it, the
+legitimate user's right password included, until the flood stops.
 
 Two implementations keep the same three methods. On SQLite, whose server is one process,
 :class:`LoginLimiter` keeps the attempts in memory: a restart forgets them, and at most
-``MAX_KEYS`` keys are held (past that the least recently tried are forgotten, so a spray of
-over 10,000 names can reset a key's count; each of those attempts still costs a hash, one at a
-time: see :mod:`demoshape.services.accounts`). On PostgreSQL, where several server processes
-may serve, :class:`DatabaseLoginLimiter` keeps them in the database
-(:mod:`demoshape.store.login_attempts`), so every process counts the same 5 and a restart
-forgets nothing; its price is a write transaction per counted attempt (about a millisecond,
-beside a hash of 60 ms) and a clock that is the wall clock, so a clock set back by hand
-lengthens the window by as much. The address is the one the server sees: behind a reverse
-proxy every client shares the proxy's, and a flood on a username then refuses that name to
-everyone for up to 30 s, rather than trusting a forwarded header a client can forge.
+``MAX_KEYS`` keys a rule are held (past that the least recently tried are forgotten). On
+PostgreSQL, where several server processes may serve, :class:`DatabaseLoginLimiter` keeps them
+in the database (:mod:`demoshape.store.login_attempts`), so every process counts the same and a
+restart forgets nothing; its price is a write transaction per counted attempt (about a
+millisecond, beside a hash of 60 ms) and a clock that is the wall clock, so a clock set back by
+hand lengthens the window by as much. The address is the one the server sees: behind a reverse
+proxy every client shares the proxy's, so the per-address rule counts the whole lab's wrong
+logins together, rather than trusting a forwarded header a client can forge.
 """
 
 from __future__ import annotations
@@ -35,18 +40,43 @@ from typing import Protocol
 
 from demoshape.store import login_attempts
 from demoshape.store.database import Database
+from demoshape.store.login_attempts import Scope
 
-MAX_FAILURES = 5
-WINDOW_S = 30.0
 MAX_KEYS = 10_000
 
 Key = tuple[str, str]
 
 
 @dataclass(frozen=True)
+class Rule:
+    """At most ``max_attempts`` counted attempts of one key of ``scope`` in ``window_s``."""
+
+    scope: Scope
+    max_attempts: int
+    window_s: float
+
+    def key(self, address: str, username: str) -> Key:
+        """The key an attempt of ``username`` from ``address`` counts under in this rule."""
+        return (
+            "" if self.scope == "username" else address,
+            "" if self.scope == "address" else username,
+        )
+
+
+RULES = (
+    Rule("address and username", 5, 30.0),
+    Rule("username", 20, 60.0),
+    Rule("address", 30, 60.0),
+)
+"""The rules every login is counted under (README: Security and participants' data)."""
+
+LONGEST_WAIT_S = max(math.ceil(rule.window_s) for rule in RULES)
+
+
+@dataclass(frozen=True)
 class Attempt:
-    """A counted attempt: its key and when it started (the limiter's clock), and its row when
-    the database holds it."""
+    """A counted attempt: its (address, username) and when it started (the limiter's clock),
+    and its row when the database holds it."""
 
     key: Key
     started: float
@@ -55,14 +85,23 @@ class Attempt:
 
 @dataclass(frozen=True)
 class TooManyAttempts:
-    """A refused attempt: how many whole seconds until the key may try again."""
+    """A refused attempt: how many whole seconds until it may be tried again, and the rule's
+    scope that refused it (the one to wait longest for)."""
 
     retry_after_s: int
+    scope: Scope = "address and username"
 
 
-def _retry_after(oldest: float, window_s: float, now: float) -> TooManyAttempts:
-    wait = math.ceil(oldest + window_s - now)
-    return TooManyAttempts(min(max(wait, 1), math.ceil(window_s)))
+def _refusal(rule: Rule, started: list[float] | deque[float], now: float) -> TooManyAttempts:
+    """When the full ``rule`` frees a slot: the oldest attempt it must forget leaves."""
+    freeing = started[len(started) - rule.max_attempts]
+    wait = math.ceil(freeing + rule.window_s - now)
+    return TooManyAttempts(min(max(wait, 1), math.ceil(rule.window_s)), rule.scope)
+
+
+def _longest(refusals: list[TooManyAttempts]) -> TooManyAttempts:
+    """The refusal to wait longest for (of at least one)."""
+    return max(refusals, key=lambda refusal: refusal.retry_after_s)
 
 
 class Limiter(Protocol):
@@ -72,14 +111,14 @@ class Limiter(Protocol):
         """Count an attempt of ``username`` from ``address``, or refuse it."""
 
     def succeeded(self, attempt: Attempt) -> None:
-        """The credentials were right: forget the key's failures."""
+        """The credentials were right: forget the pair's failures."""
 
     def give_back(self, attempt: Attempt) -> None:
         """The attempt ended in an error, not in wrong credentials: it does not count."""
 
 
 class LoginLimiter:
-    """Counted login attempts per (client address, username) in a sliding window.
+    """Counted login attempts under ``rules``, in memory.
 
     ``clock`` gives seconds on a clock that never goes back (``time.monotonic``; tests move
     one by hand).
@@ -87,77 +126,104 @@ class LoginLimiter:
 
     def __init__(
         self,
-        max_failures: int = MAX_FAILURES,
-        window_s: float = WINDOW_S,
+        rules: tuple[Rule, ...] = RULES,
         clock: Callable[[], float] = time.monotonic,
         max_keys: int = MAX_KEYS,
     ) -> None:
-        self.max_failures = max_failures
-        self.window_s = window_s
+        self.rules = rules
         self.max_keys = max_keys
         self._clock = clock
         self._lock = threading.Lock()
-        self._attempts: OrderedDict[Key, deque[float]] = OrderedDict()
+        self._attempts: dict[Rule, OrderedDict[Key, deque[float]]] = {
+            rule: OrderedDict() for rule in rules
+        }
+
+    def _window(self, rule: Rule, key: Key, now: float) -> deque[float]:
+        keys = self._attempts[rule]
+        started = keys.setdefault(key, deque())
+        while started and started[0] <= now - rule.window_s:
+            started.popleft()
+        keys.move_to_end(key)
+        return started
 
     def begin(self, address: str, username: str) -> Attempt | TooManyAttempts:
         """Count an attempt of ``username`` from ``address``, or refuse it."""
-        key = (address, username)
         with self._lock:
             now = self._clock()
-            started = self._attempts.setdefault(key, deque())
-            while started and started[0] <= now - self.window_s:
-                started.popleft()
-            self._attempts.move_to_end(key)
-            if len(started) >= self.max_failures:
-                return _retry_after(started[0], self.window_s, now)
-            started.append(now)
-            while len(self._attempts) > self.max_keys:
-                self._attempts.popitem(last=False)
-            return Attempt(key, now)
+            windows = [
+                (rule, self._window(rule, rule.key(address, username), now)) for rule in self.rules
+            ]
+            refusals = [
+                _refusal(rule, started, now)
+                for rule, started in windows
+                if len(started) >= rule.max_attempts
+            ]
+            if refusals:
+                return _longest(refusals)
+            for rule, started in windows:
+                started.append(now)
+                keys = self._attempts[rule]
+                while len(keys) > self.max_keys:
+                    keys.popitem(last=False)
+            return Attempt((address, username), now)
+
+    def _forget(self, key: Key, started: list[float]) -> None:
+        for rule in self.rules:
+            window = self._attempts[rule].get(rule.key(*key))
+            for moment in started:
+                if window is not None and moment in window:
+                    window.remove(moment)
 
     def succeeded(self, attempt: Attempt) -> None:
-        """The credentials were right: forget the key's failures."""
+        """The credentials were right: forget the pair's failures."""
         with self._lock:
-            self._attempts.pop(attempt.key, None)
+            for rule in self.rules:
+                if rule.scope == "address and username":
+                    self._forget(attempt.key, list(self._attempts[rule].get(attempt.key, ())))
 
     def give_back(self, attempt: Attempt) -> None:
         """The attempt ended in an error, not in wrong credentials: it does not count."""
         with self._lock:
-            started = self._attempts.get(attempt.key)
-            if started is not None and attempt.started in started:
-                started.remove(attempt.started)
+            self._forget(attempt.key, [attempt.started])
 
 
 class DatabaseLoginLimiter:
-    """:class:`LoginLimiter`'s rule with the attempts in the database, shared by every
+    """:class:`LoginLimiter`'s rules with the attempts in the database, shared by every
     process on it; ``clock`` is the service context's (aware UTC datetimes)."""
 
     def __init__(
         self,
         database: Database,
         clock: Callable[[], datetime],
-        max_failures: int = MAX_FAILURES,
-        window_s: float = WINDOW_S,
+        rules: tuple[Rule, ...] = RULES,
     ) -> None:
-        self.max_failures = max_failures
-        self.window_s = window_s
+        self.rules = rules
         self._database = database
         self._clock = clock
 
     def begin(self, address: str, username: str) -> Attempt | TooManyAttempts:
         """Count an attempt of ``username`` from ``address``, or refuse it."""
         now = self._clock()
-        since = now - timedelta(seconds=self.window_s)
-        with self._database.writing() as session:
-            counted = login_attempts.count_attempt(
-                session, address, username, now, since, self.max_failures
+        windows = [
+            login_attempts.Window(
+                rule.scope, now - timedelta(seconds=rule.window_s), rule.max_attempts
             )
+            for rule in self.rules
+        ]
+        with self._database.writing() as session:
+            counted = login_attempts.count_attempt(session, address, username, now, windows)
         if isinstance(counted, login_attempts.Refused):
-            return _retry_after(counted.oldest.timestamp(), self.window_s, now.timestamp())
+            rules = {rule.scope: rule for rule in self.rules}
+            return _longest(
+                [
+                    _refusal(rules[scope], [at.timestamp() for at in started], now.timestamp())
+                    for scope, started in counted.full
+                ]
+            )
         return Attempt((address, username), now.timestamp(), counted.row)
 
     def succeeded(self, attempt: Attempt) -> None:
-        """The credentials were right: forget the key's failures."""
+        """The credentials were right: forget the pair's failures."""
         with self._database.writing() as session:
             login_attempts.forget_attempts(session, *attempt.key)
 

@@ -7,7 +7,8 @@ from typing import Any
 from fastapi import APIRouter, HTTPException, Request, Response
 
 from demoshape.services import accounts, tokens
-from demoshape.services.login_limits import MAX_FAILURES, WINDOW_S, TooManyAttempts
+from demoshape.services.login_limits import LONGEST_WAIT_S, RULES, TooManyAttempts
+from demoshape.services.password_checks import BUSY_RETRY_AFTER_S, MAX_WAITING, ChecksBusy
 from demoshape.services.transactions import run_transaction
 from demoshape.web.auth_schemas import LoginIn, TokenIn, TokenInfoOut, TokenOut
 from demoshape.web.deps import ContextDep, CurrentPrincipal, SettingsDep
@@ -17,43 +18,72 @@ from demoshape.web.viz_cookie import clear_viz_cookie, set_viz_cookie
 
 router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 
+_RULES = "; ".join(
+    f"{rule.max_attempts} for one {rule.scope} in {rule.window_s:.0f} s" for rule in RULES
+)
+
+
+def _retry_after(longest: int, required: bool = True) -> dict[str, Any]:
+    return {
+        "Retry-After": {
+            "description": f"Whole seconds to wait (1 to {longest}).",
+            "required": required,
+            "schema": {"type": "integer"},
+        }
+    }
+
+
 # Their bodies are problem+json: the route class refers them to the Problem schema.
 _LOGIN_RESPONSES: dict[int | str, dict[str, Any]] = {
     401: {
-        "description": "Wrong username or password; counts towards the rate limit.",
+        "description": "Wrong username or password; counts towards the rate limits.",
     },
     429: {
-        "description": f"{MAX_FAILURES} wrong logins for this username from this address in "
-        f"the last {WINDOW_S:.0f} s: try again after `Retry-After` seconds.",
-        "headers": {
-            "Retry-After": {
-                "description": f"Whole seconds to wait (1 to {WINDOW_S:.0f}).",
-                "required": True,
-                "schema": {"type": "integer"},
-            }
-        },
+        "description": f"Too many wrong logins in the last window of a rate limit ({_RULES}): "
+        "try again after `Retry-After` seconds.",
+        "headers": _retry_after(LONGEST_WAIT_S),
     },
+    503: {
+        "description": f"The password checks are busy ({MAX_WAITING} already waiting, or this "
+        "one could not start soon enough): try again after `Retry-After` seconds; the attempt "
+        "does not count. Or the database is unavailable (no `Retry-After`).",
+        "headers": _retry_after(BUSY_RETRY_AFTER_S, required=False),
+    },
+}
+
+_REFUSED = {
+    "address and username": "for this username from this address",
+    "username": "for this username",
+    "address": "from this address",
 }
 
 
 @router.post("/auth/login", status_code=201, responses=_LOGIN_RESPONSES)
-def login(
+async def login(
     body: LoginIn, request: Request, response: Response, context: ContextDep, settings: SettingsDep
 ) -> TokenOut:
     """Exchange experimenter credentials for a new Bearer token, valid for
     ``DEMOSHAPE_LOGIN_TOKEN_TTL_S`` (default 12 h).
 
-    Wrong credentials are rate-limited per client address and username (see README). The
-    answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict, `Path=/viz`) holding
-    the same token.
+    Wrong credentials are rate-limited per client address and username, per username and per
+    address (see README); the password is checked on a queue of its own, which answers 503
+    when full. The answer also sets the 3D page's cookie (HttpOnly, SameSite=Strict,
+    `Path=/viz`) holding the same token.
     """
     address = request.client.host if request.client is not None else ""
     ttl = settings.login_token_ttl_s
-    issued = accounts.login(context, address, body.username, body.password, ttl)
+    issued = await accounts.login(context, address, body.username, body.password, ttl)
     if isinstance(issued, TooManyAttempts):
         raise HTTPException(
             429,
-            f"too many wrong logins for this username: try again in {issued.retry_after_s} s",
+            f"too many wrong logins {_REFUSED[issued.scope]}: "
+            f"try again in {issued.retry_after_s} s",
+            {"Retry-After": str(issued.retry_after_s)},
+        )
+    if isinstance(issued, ChecksBusy):
+        raise HTTPException(
+            503,
+            f"too many logins at once: try again in {issued.retry_after_s} s",
             {"Retry-After": str(issued.retry_after_s)},
         )
     if issued is None:
