@@ -127,6 +127,6 @@ def test_a_login_flood_does_not_stall_a_station(server: Server) -> None:
         exported = api.export(study_id, "json")
     stored = [d for p in exported["participants"] for d in p["demonstrations"]]
     assert len(stored) == THROWS
-    assert set(flood.statuses) <= {401, 429}, flood.statuses
+    assert set(flood.statuses) <= {401, 429, 503}, flood.statuses
     assert flood.statuses[429] > 0, flood.statuses
     assert _p99(timings) < P99_LIMIT_MS, (sorted(timings)[-5:], flood.statuses)

@@ -96,6 +96,25 @@ def test_the_login_limit_counts_the_attempts_of_every_worker(server: Server) -> 
             assert 1 <= int(refused.headers["Retry-After"]) <= 30
 
 
+def test_the_per_address_limit_counts_the_names_tried_at_every_worker(server: Server) -> None:
+    # 30 names an address in 60 s: counted by each worker alone, 31 attempts alternating
+    # between two workers (with the 5 of the test above) would never reach it.
+    statuses = []
+    with pinned(server, 0, None) as (first, at_first), pinned(server, 1, None) as (second, at_2):
+        for attempt in range(31):
+            api, port = (first, at_first) if attempt % 2 else (second, at_2)
+            answer = on(port, api.raw.login(f"nobody-{attempt}", "wrong password"))
+            statuses.append(answer.status_code)
+            if answer.status_code == 429:
+                break
+        assert statuses[-1] == 429 and set(statuses[:-1]) == {401}, statuses
+        for api, port in ((first, at_first), (second, at_2)):
+            refused = on(port, api.raw.login("yet another name", PASSWORD))
+            assert refused.status_code == 429, refused.text
+            assert "from this address" in refused.json()["detail"]
+            assert 1 <= int(refused.headers["Retry-After"]) <= 60
+
+
 def test_a_token_revoked_or_expired_in_one_worker_is_refused_by_the_other(
     server: Server,
 ) -> None:

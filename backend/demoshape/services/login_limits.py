@@ -13,7 +13,7 @@ refused before the check (422) never reaches the limiter.
 The per-username rule caps the guesses at one account from many addresses, the per-address
 rule the names one address may try; their price is that a flood on a name refuses that name to
 everyone for up to 60 s, and a flood from an address refuses every name from it, the
-legitimate user's right password included, until the flood stops.
+legitimate user's right password included, until up to 60 s after the flood stops.
 
 Two implementations keep the same three methods. On SQLite, whose server is one process,
 :class:`LoginLimiter` keeps the attempts in memory: a restart forgets them, and at most
@@ -22,9 +22,11 @@ PostgreSQL, where several server processes may serve, :class:`DatabaseLoginLimit
 in the database (:mod:`demoshape.store.login_attempts`), so every process counts the same and a
 restart forgets nothing; its price is a write transaction per counted attempt (about a
 millisecond, beside a hash of 60 ms) and a clock that is the wall clock, so a clock set back by
-hand lengthens the window by as much. The address is the one the server sees: behind a reverse
-proxy every client shares the proxy's, so the per-address rule counts the whole lab's wrong
-logins together, rather than trusting a forwarded header a client can forge.
+hand lengthens the window by as much. The address is the one uvicorn gives the app (the peer's,
+or for a connection from this host its ``X-Forwarded-For``, uvicorn's default): behind a
+reverse proxy on another host every client shares the proxy's, so the per-address rule counts
+the whole lab's wrong logins together, rather than trusting a forwarded header a client can
+forge.
 """
 
 from __future__ import annotations
