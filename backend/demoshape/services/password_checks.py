@@ -96,6 +96,11 @@ class PasswordChecks:
         """How many places are reserved (running, waiting or about to be submitted)."""
         return self._held
 
+    @property
+    def full(self) -> bool:
+        """Whether a login now would find no place (a hint: :meth:`reserve` decides)."""
+        return self._held >= self.capacity
+
     def reserve(self) -> Slot | None:
         """A place in the queue, or ``None`` when it is full."""
         with self._lock:

@@ -22,6 +22,7 @@ from demoshape.settings import Settings
 from demoshape.viz import VizAddress, VizProcess, start_viz_process
 from demoshape.web import api_docs, favicon, pages, problems, request_log, viz_proxy
 from demoshape.web.body_limit import BodyLimit
+from demoshape.web.login_gate import LoginGate
 from demoshape.web.openapi_problems import ApiApp
 from demoshape.web.routes import (
     analysis,
@@ -192,6 +193,7 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
     pages.install(app)
     app.include_router(favicon.router)
     app.add_middleware(BodyLimit)
+    app.add_middleware(LoginGate, context=context)
     request_log.install(app)
     app.add_middleware(SecurityHeaders)  # outermost: the log's 500 and the 413 get it too
     return app

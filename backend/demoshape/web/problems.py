@@ -96,10 +96,14 @@ def _body(status: int, detail: str, instance: str, type_: str = BLANK) -> dict[s
     }
 
 
-async def send_problem(scope: Scope, send: Send, status: int, detail: str) -> None:
-    """Answer the ASGI request ``scope`` with a problem (for middlewares, outside a route)."""
+async def send_problem(
+    scope: Scope, send: Send, status: int, detail: str, extra: Mapping[str, str] | None = None
+) -> None:
+    """Answer the ASGI request ``scope`` with a problem (for middlewares, outside a route),
+    with the ``extra`` headers if any."""
     content = json.dumps(_body(status, detail, scope["path"])).encode()
     headers = [(b"content-type", MEDIA_TYPE.encode()), (b"content-length", b"%d" % len(content))]
+    headers += [(name.lower().encode(), value.encode()) for name, value in (extra or {}).items()]
     await send({"type": "http.response.start", "status": status, "headers": headers})
     await send({"type": "http.response.body", "body": content})
 

@@ -17,6 +17,7 @@ from demoshape.web.routing import ApiRoute
 from demoshape.web.viz_cookie import clear_viz_cookie, set_viz_cookie
 
 router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
+LOGIN_PATH = "/api/auth/login"
 
 _RULES = "; ".join(
     f"{rule.max_attempts} for one {rule.scope} in {rule.window_s:.0f} s" for rule in RULES
@@ -58,7 +59,17 @@ _REFUSED = {
 }
 
 
-@router.post("/auth/login", status_code=201, responses=_LOGIN_RESPONSES)
+def busy_detail(busy: ChecksBusy) -> str:
+    """The 503's detail when the password checks cannot take a login."""
+    return f"too many logins at once: try again in {busy.retry_after_s} s"
+
+
+def busy_headers(busy: ChecksBusy) -> dict[str, str]:
+    """The 503's headers when the password checks cannot take a login."""
+    return {"Retry-After": str(busy.retry_after_s)}
+
+
+@router.post(LOGIN_PATH.removeprefix("/api"), status_code=201, responses=_LOGIN_RESPONSES)
 async def login(
     body: LoginIn, request: Request, response: Response, context: ContextDep, settings: SettingsDep
 ) -> TokenOut:
@@ -81,11 +92,7 @@ async def login(
             {"Retry-After": str(issued.retry_after_s)},
         )
     if isinstance(issued, ChecksBusy):
-        raise HTTPException(
-            503,
-            f"too many logins at once: try again in {issued.retry_after_s} s",
-            {"Retry-After": str(issued.retry_after_s)},
-        )
+        raise HTTPException(503, busy_detail(issued), busy_headers(issued))
     if issued is None:
         raise HTTPException(401, "wrong username or password", {"WWW-Authenticate": "Bearer"})
     token = TokenOut.model_validate(issued, from_attributes=True)
