@@ -119,15 +119,17 @@ def _begin(context: ServiceContext, address: str, username: str) -> _Begun | Too
     return _Begun(attempt, credentials)
 
 
-def _checked(passwords: PasswordHashing, credentials: Credentials | None, password: str) -> str:
-    """The hash now to be stored for the account, or :class:`_WrongCredentialsError`."""
+def _checked(
+    passwords: PasswordHashing, credentials: Credentials | None, password: str
+) -> tuple[Credentials, str]:
+    """The account and the hash now to be stored for it, or :class:`_WrongCredentialsError`."""
     stored = None if credentials is None else credentials.password_hash
     with PASSWORD_HASHING:
         matches = passwords.matches(password, stored)
         if credentials is None or not matches:
             raise _WrongCredentialsError()
         upgrade = passwords.needs_rehash(credentials.password_hash)
-        return passwords.hash(password) if upgrade else credentials.password_hash
+        return credentials, passwords.hash(password) if upgrade else credentials.password_hash
 
 
 def _give_back(context: ServiceContext, attempt: Attempt) -> None:
@@ -165,7 +167,7 @@ async def login(
         if isinstance(begun, TooManyAttempts):
             return begun
         try:
-            new_hash = await slot.run(
+            credentials, new_hash = await slot.run(
                 partial(_checked, context.passwords, begun.credentials, password)
             )
         except _WrongCredentialsError:
@@ -178,8 +180,7 @@ async def login(
             raise
     finally:
         slot.release()
-    assert begun.credentials is not None  # a check of no account raises
-    return await run_transaction(context, _issue, begun.credentials, begun.attempt, new_hash, ttl_s)
+    return await run_transaction(context, _issue, credentials, begun.attempt, new_hash, ttl_s)
 
 
 def principal_of(context: ServiceContext, token: str) -> Principal | None:
