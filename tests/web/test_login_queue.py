@@ -149,6 +149,8 @@ def test_a_flood_of_held_checks_leaves_the_routes_their_threads(app: FastAPI, he
     assert {r.status_code for r in refused} == {503}
     assert all(_retry_after(r) for r in refused)
     assert refused[0].headers["content-type"] == "application/problem+json"
+    assert refused[0].headers["X-Request-ID"]  # refused before routing, inside the request log
+    assert refused[0].json()["status"] == 503
     assert [r.status_code for r in checked] == [401] * capacity
     assert set(held.threads) == {"password-check_0"}
 
