@@ -15,6 +15,7 @@ from cli_runner import run
 from demoshape.services import accounts
 from demoshape.services.context import open_context
 from demoshape.settings import Settings
+from event_loops import run_apart
 
 PASSWORD = "a long enough password"
 
@@ -60,7 +61,7 @@ def test_a_new_password_revokes_every_token_of_that_user_only(settings: Settings
     assert run("user", "add", "ella", stdin=PASSWORD + "\n")[0] == 0
     ellas = [run("token", "create", name, "--user", "ella")[1].strip() for name in "ab"]
     with open_context(settings) as context:
-        signed_in = accounts.login(context, "127.0.0.1", "ella", PASSWORD, 3600)
+        signed_in = run_apart(accounts.login(context, "127.0.0.1", "ella", PASSWORD, 3600))
     assert isinstance(signed_in, accounts.IssuedToken)
     adas = run("token", "create", "ada's script", "--user", "ada")[1].strip()
     status, out, _ = run("user", "passwd", "ella", stdin="a new long password\n")

@@ -6,6 +6,7 @@ import asyncio
 import threading
 
 from demoshape.services.revocations import Revocations
+from event_loops import run_apart
 
 
 def test_a_revocation_in_another_thread_wakes_every_subscriber() -> None:
@@ -17,4 +18,4 @@ def test_a_revocation_in_another_thread_wakes_every_subscriber() -> None:
             await asyncio.wait_for(asyncio.gather(first.wait(), second.wait()), 10.0)
         revocations.notify()  # after the subscriptions: it reaches nobody, breaks nothing
 
-    asyncio.run(scenario())
+    run_apart(scenario())

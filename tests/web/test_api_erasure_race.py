@@ -60,7 +60,7 @@ def test_a_throw_raced_against_an_erasure_is_never_left_behind(server: Server) -
                     partial(station.raw.submit_demonstration, pid, throw, if_match=None),
                 ]
             )
-            assert erased.status_code == 204, erased.text
+            assert erased.status_code == 200, erased.text
             assert thrown.status_code in (201, 404), thrown.text
             assert _stored(server, pid) == (0, 0)
             assert api.raw.session(pid).status_code == 404

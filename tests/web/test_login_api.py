@@ -24,6 +24,7 @@ from demoshape.client import paths
 from demoshape.services import accounts
 from demoshape.services.login_limits import LoginLimiter
 from demoshape.web.app import create_app
+from event_loops import run_apart
 from web.conftest import settings_for
 
 PASSWORD = "correct horse battery"
@@ -168,7 +169,7 @@ def test_password_hashes_take_turns_on_their_own_thread(app: FastAPI, checks: Ha
             )
         )
 
-    assert asyncio.run(attempts()) == [None] * logins
+    assert run_apart(attempts()) == [None] * logins
     assert len(checks.calls) == logins
     assert checks.peak == 1
     assert all(checks.locked)

@@ -26,6 +26,7 @@ from demoshape.client import paths
 from demoshape.services.login_limits import LoginLimiter
 from demoshape.services.password_checks import PasswordChecks
 from demoshape.web.app import create_app
+from event_loops import run_apart
 from web.conftest import TOKEN, settings_for
 
 PASSWORD = "correct horse battery"
@@ -144,7 +145,7 @@ def test_a_flood_of_held_checks_leaves_the_routes_their_threads(app: FastAPI, he
         checked = await asyncio.wait_for(asyncio.gather(*tasks), BOUND_S)
         return refused, [r for r in checked if r.status_code != 503], listed
 
-    refused, checked, listed = asyncio.run(flood())
+    refused, checked, listed = run_apart(flood())
     assert listed.status_code == 200, listed.text
     assert {r.status_code for r in refused} == {503}
     assert all(_retry_after(r) for r in refused)
@@ -169,26 +170,26 @@ def test_a_check_that_cannot_start_in_time_answers_503_and_does_not_count(
             held.let_go()
         return await asyncio.wait_for(asyncio.gather(running, waiting), BOUND_S)
 
-    wrong, busy = asyncio.run(late())
+    wrong, busy = run_apart(late())
     assert wrong.status_code == 401
     assert busy.status_code == 503, busy.text
     assert _retry_after(busy) <= 2
     for _ in range(5):  # the 503 did not count: 5 more attempts for the pair
-        assert asyncio.run(_login(app, "10.3.0.2", "admin", "wrong")).status_code == 401
-    assert asyncio.run(_login(app, "10.3.0.2", "admin", PASSWORD)).status_code == 429
+        assert run_apart(_login(app, "10.3.0.2", "admin", "wrong")).status_code == 401
+    assert run_apart(_login(app, "10.3.0.2", "admin", PASSWORD)).status_code == 429
 
 
 def test_a_username_tried_from_many_addresses_is_refused_then_the_password_works(
     app: FastAPI, clocks: tuple[Seconds, Seconds]
 ) -> None:
     for index in range(20):
-        wrong = asyncio.run(_login(app, f"10.4.0.{index}", "admin", "wrong"))
+        wrong = run_apart(_login(app, f"10.4.0.{index}", "admin", "wrong"))
         assert wrong.status_code == 401, wrong.text
-    refused = asyncio.run(_login(app, "10.4.1.1", "admin", PASSWORD))
+    refused = run_apart(_login(app, "10.4.1.1", "admin", PASSWORD))
     assert refused.status_code == 429, refused.text
     assert refused.json()["detail"].startswith("too many wrong logins for this username:")
     clocks[0].now += _retry_after(refused)
-    signed_in = asyncio.run(_login(app, "10.4.1.1", "admin", PASSWORD))
+    signed_in = run_apart(_login(app, "10.4.1.1", "admin", PASSWORD))
     assert signed_in.status_code == 201, signed_in.text
 
 
@@ -196,12 +197,12 @@ def test_an_address_trying_many_usernames_is_refused_then_the_password_works(
     app: FastAPI, clocks: tuple[Seconds, Seconds]
 ) -> None:
     for index in range(30):
-        wrong = asyncio.run(_login(app, "10.5.0.1", f"name-{index}", "wrong"))
+        wrong = run_apart(_login(app, "10.5.0.1", f"name-{index}", "wrong"))
         assert wrong.status_code == 401, wrong.text
-    refused = asyncio.run(_login(app, "10.5.0.1", "admin", PASSWORD))
+    refused = run_apart(_login(app, "10.5.0.1", "admin", PASSWORD))
     assert refused.status_code == 429, refused.text
     assert refused.json()["detail"].startswith("too many wrong logins from this address:")
-    assert asyncio.run(_login(app, "10.5.0.2", "admin", PASSWORD)).status_code == 201
+    assert run_apart(_login(app, "10.5.0.2", "admin", PASSWORD)).status_code == 201
     clocks[0].now += _retry_after(refused)
-    signed_in = asyncio.run(_login(app, "10.5.0.1", "admin", PASSWORD))
+    signed_in = run_apart(_login(app, "10.5.0.1", "admin", PASSWORD))
     assert signed_in.status_code == 201, signed_in.text
