@@ -46,6 +46,9 @@ def _reduced_study(server: Server) -> int:
         return int(api.create_study(protocol=protocol, name="reduced")["id"])
 
 
+# The server samples the arm as the simulator moves it, in real time: beside another test
+# worker's load a sample period can stretch past the swing.
+@pytest.mark.solo
 def test_simulated_participants_throw_at_a_station_that_drives_the_robot(
     lab: tuple[Server, SimulatedRobot],
 ) -> None:
