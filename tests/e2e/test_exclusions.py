@@ -54,10 +54,12 @@ def test_an_excluded_answer_leaves_the_analysis_shown_and_comes_back(
     assert api.exclusion(first["id"])["excluded"] is True
     # Escape cancels and changes nothing; Enter with a reason counts it again.
     page.keyboard.press("Enter")
+    expect(page.locator("#exclusion-dialog")).to_be_visible()
     page.keyboard.press("Escape")
     expect(page.locator("#exclusion-dialog")).to_be_hidden()
     assert api.exclusion(first["id"])["excluded"] is True
     page.keyboard.press("Enter")
+    expect(page.locator("#confirm-reason")).to_be_focused()  # typed only once it takes it
     page.keyboard.type("the check was wrong")
     page.keyboard.press("Enter")
     expect(counted).to_have_text("2 answers analysed, 0 excluded by hand.")
