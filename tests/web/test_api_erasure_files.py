@@ -108,8 +108,11 @@ def _strings(folder: Path, needles: list[bytes]) -> list[bytes]:
     """The ``needles`` that ``strings`` finds in the files under ``folder`` (read as root, or
     as the server's user: the cluster's files are its own)."""
     files = sorted(str(path) for path in folder.rglob("*") if path.is_file())
-    found = subprocess.run(["strings", "-a", *files], capture_output=True, check=True).stdout
-    return [needle for needle in needles if needle in found]
+    run = subprocess.run(["strings", "-a", *files], capture_output=True, check=False)
+    # A file the server unlinked after the listing (an old relation file) holds nothing now.
+    errors = [line for line in run.stderr.decode().splitlines() if "No such file" not in line]
+    assert run.returncode == 0 or not errors, run.stderr.decode()
+    return [needle for needle in needles if needle in run.stdout]
 
 
 def _cluster_folders(client: TestClient) -> tuple[Path, Path]:
