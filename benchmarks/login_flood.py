@@ -218,7 +218,7 @@ def _render(line: dict[str, Any]) -> str:
     return (
         f"| {line['phase']} | {cell('throw')} | {cell('session')} | "
         f"{line['health']['max_ms'] if 'health' in line else '-'} ms | {len(line['errors'])} | "
-        f"{answers} | {line['flood_s']} s |"
+        f"{line['stored']} | {answers} | {line['flood_s']} s |"
     )
 
 
@@ -253,10 +253,10 @@ def main() -> None:
         print(json.dumps(lines, indent=2))
         return
     print(
-        "| phase | throw p50 / p99 / max (n) | session read | health max | errors | flood |"
+        "| phase | throw p50 / p99 / max (n) | session read | health max | errors | stored | flood |"
         " flood took |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|")
     for line in lines:
         print(_render(line))
     for line in lines:
