@@ -1,6 +1,6 @@
 """The in-silico Q2 experiment (``demoshape experiment bc``) at full size: wall time and table.
 
-Runs :func:`demoshape.services.bc_experiment.run_experiment` for one task with the paper's
+Runs :func:`demoshape.experiments.bc_experiment.run_experiment` for one task with the paper's
 sizes (17 teachers x 12 demonstrations per condition, BC 300 epochs) over ``--seeds`` seeds,
 one after the other in this process. Prints one JSON object (machine, load averages before and
 after, wall time, per-seed timings, the over-seed spread) and the Markdown table on stderr;
@@ -23,9 +23,9 @@ from pathlib import Path
 
 import torch
 
-from demoshape.analysis.bc_experiment import render_report, table_lines
 from demoshape.analysis.bc_experiment_figure import bc_experiment_figure
-from demoshape.services.bc_experiment import ExperimentSettings, run_experiment
+from demoshape.analysis.bc_experiment_stats import render_report, table_lines
+from demoshape.experiments.bc_experiment import ExperimentSettings, run_experiment
 from demoshape.sim.population import PAPER_POPULATIONS
 
 

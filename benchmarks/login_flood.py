@@ -253,8 +253,8 @@ def main() -> None:
         print(json.dumps(lines, indent=2))
         return
     print(
-        "| phase | throw p50 / p99 / max (n) | session read | health max | errors | stored | flood |"
-        " flood took |"
+        "| phase | throw p50 / p99 / max (n) | session read | health max | errors | stored |"
+        " flood | flood took |"
     )
     print("|---|---|---|---|---|---|---|---|")
     for line in lines:

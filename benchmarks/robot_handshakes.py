@@ -4,7 +4,7 @@ desk, and the certificate check before the robot's password is sent.
 A worker opens a link connection only when its pool has none idle (a burst of concurrent
 requests), and the station checks the robot's certificate once per connection to the robot
 (each reconnection), so neither is on a session read's path once connected. Timed here: a
-:class:`~demoshape.services.robot_link.RemoteDesk`'s new connection (socket, and the key's
+:class:`~demoshape.station.link.RemoteDesk`'s new connection (socket, and the key's
 handshake bounded by a timer thread) beside the standard library's ``Client`` to the same
 host (the same handshake, unbounded); and :func:`peer_certificate_sha256` against a loopback
 TLS server with a self-signed P-256 certificate (``openssl``), a TLS handshake of its own.
@@ -29,8 +29,8 @@ from multiprocessing.connection import Client
 from pathlib import Path
 
 from demoshape.robot.certificate_pin import peer_certificate_sha256
-from demoshape.services.robot_desk import LocalDesk
-from demoshape.services.robot_link import DeskHost, RemoteDesk
+from demoshape.station.desk import LocalDesk
+from demoshape.station.link import DeskHost, RemoteDesk
 
 
 def _times_ms(make: Callable[[], object], count: int) -> list[float]:

@@ -1,6 +1,6 @@
 """The price of reaching the station's robot from a worker of ``serve --workers K``.
 
-A worker asks its parent's desk over a Unix socket (:mod:`demoshape.services.robot_link`) on
+A worker asks its parent's desk over a Unix socket (:mod:`demoshape.station.link`) on
 every session read and throw. This times that round trip the way a worker makes it: the desk
 and its host run in a spawned child process (the parent's role), and ``--callers`` threads
 of this process (a worker's thread pool and event loop) each call ``attend`` back to back,
@@ -29,11 +29,11 @@ from contextlib import contextmanager
 from multiprocessing.connection import Connection
 from typing import Any
 
-from demoshape.services import robot_attachment
-from demoshape.services.robot_desk import Attendance, LocalDesk, RobotDesk
-from demoshape.services.robot_link import DeskHost, LinkAddress, RemoteDesk
-from demoshape.services.robot_orders import Spot
 from demoshape.settings import Settings
+from demoshape.station import attachment
+from demoshape.station.desk import Attendance, LocalDesk, RobotDesk
+from demoshape.station.link import DeskHost, LinkAddress, RemoteDesk
+from demoshape.station.orders import Spot
 
 SESSION = Attendance(1, 1, None, True, Spot(1.5), False)
 
@@ -53,7 +53,7 @@ def _host(url: str | None, pipe: Connection) -> None:
 
 def _desk(url: str | None) -> LocalDesk:
     """A desk, with the robot at ``url`` attached and connected (if any)."""
-    desk = LocalDesk(robot_attachment.connector(Settings()))
+    desk = LocalDesk(attachment.connector(Settings()))
     if url is not None:
         desk.attach(url)
         deadline = time.monotonic() + 60

@@ -16,8 +16,8 @@ from collections.abc import Callable
 import numpy as np
 
 from demoshape.sim.parametric import swing_trajectory
-from demoshape.sim.rollout import BallisticSimulator, closed_form_landing_distance
 from demoshape.sim.teacher import SimulatedTeacher
+from demoshape.sim.throw_simulator import BallisticSimulator, closed_form_landing_distance
 
 
 def rate(run: Callable[[int], object], n: int) -> float:

@@ -25,8 +25,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from demoshape.sim.study_report import render_table
-from demoshape.sim.study_runner import run_simulated_study
+from demoshape.experiments.simulated_study import run_simulated_study
+from demoshape.experiments.simulated_study_report import render_table
 from serving import TOKEN, running_server
 
 

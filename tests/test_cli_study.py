@@ -16,7 +16,7 @@ from demoshape.analysis.paper_data import (
     ParticipantData,
     write_paper_data,
 )
-from demoshape.sim import hand_positions
+from demoshape.sim.kinematics import hand_positions
 from shared_data import PAPER_DATA, needs_shared
 
 START = np.array([1.2, -0.1, 1.5, 1.0, 0.0])

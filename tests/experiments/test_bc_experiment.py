@@ -87,8 +87,8 @@ def test_the_teachers_can_be_fitted_to_the_papers_data_given() -> None:
 
 
 def test_two_workers_train_the_same_policies_as_one(tmp_path: Path) -> None:
+    from demoshape.experiments.bc_experiment import collect, experiment_protocol, train_conditions
     from demoshape.learning.bc import BCConfig
-    from demoshape.services.bc_experiment import collect, experiment_protocol, train_conditions
     from demoshape.services.context import context_at
     from demoshape.sim.population import PAPER_POPULATIONS
     from demoshape.store.migrate import upgrade

@@ -10,7 +10,7 @@ from demoshape.analysis.paper_data import Condition, Demonstration, read_paper_d
 from demoshape.learning.bc import BCConfig, train_bc
 from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import evaluate
-from demoshape.learning.rollout import rollout
+from demoshape.learning.policy_rollout import rollout
 from shared_data import FORWARD, needs_shared
 
 pytestmark = needs_shared

@@ -7,6 +7,7 @@ import pytest
 
 from demoshape.analysis.stats import paired
 from demoshape.learning.bc import BCPolicy
+from demoshape.learning.policy_rollout import rollout
 from demoshape.learning.robot_trials import (
     PlannedTrial,
     TrialOutcome,
@@ -18,7 +19,6 @@ from demoshape.learning.robot_trials import (
     played_throw,
     trial_order,
 )
-from demoshape.learning.rollout import rollout
 
 
 def test_the_order_holds_every_pair_once_per_task_and_is_drawn_from_the_seed() -> None:

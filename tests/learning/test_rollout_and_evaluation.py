@@ -6,7 +6,7 @@ from numpy.typing import NDArray
 
 from demoshape.learning.bc import BCPolicy
 from demoshape.learning.evaluation import TEST_SETS, evaluate
-from demoshape.learning.rollout import rollout
+from demoshape.learning.policy_rollout import rollout
 
 from .conftest import START, demo, fk, land
 

@@ -4,10 +4,10 @@ import pytest
 from demoshape.core.teacher import response_probabilities, transition_matrix
 from demoshape.planning.adaptive import AdaptivePlanner, OraclePlanner, aim_grid
 from demoshape.planning.base import Decision, Observation, decide
+from demoshape.planning.collection_episodes import SimulatedTeacher, collect_active
 from demoshape.planning.exact import ExactPlanner, solve
 from demoshape.planning.induction import backward_induction
 from demoshape.planning.problem import CollectionProblem
-from demoshape.planning.rollout import SimulatedTeacher, collect_active
 from demoshape.planning.teacher_estimation import TeacherPosterior
 
 PAPER = CollectionProblem((2,) * 6, 0.5)

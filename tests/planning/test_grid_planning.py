@@ -9,12 +9,12 @@ from demoshape.core.grid import grid_transition_matrix, target_counts
 from demoshape.planning.adaptive import AdaptivePlanner, OraclePlanner
 from demoshape.planning.baselines import GreedyPlanner
 from demoshape.planning.cache import load_or_solve, policy_path
+from demoshape.planning.collection_episodes import collect_active
 from demoshape.planning.env import ActiveCollectionEnv
 from demoshape.planning.evaluation import evaluate_planner
 from demoshape.planning.exact import ExactPlanner, Objective, SolvedPolicy, solve
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.registry import make_planner
-from demoshape.planning.rollout import collect_active
 from planning.test_exact import brute_force
 
 

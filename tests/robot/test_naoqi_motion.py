@@ -16,7 +16,7 @@ from demoshape.robot.adapter import (
     TravelLimits,
 )
 from demoshape.robot.naoqi import NaoqiRobot
-from demoshape.robot.sim_motion import BASE_SPEED_M_S
+from demoshape.sim.naoqi.motion import BASE_SPEED_M_S
 from robot.simulated import SimulatedRobot, move_under_way, wait_for
 
 

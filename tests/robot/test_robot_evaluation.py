@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from cli_runner import run
+from demoshape.experiments.bc_training import load_models
 from demoshape.learning.robot_trials import played_throw, trial_order
-from demoshape.services.bc_runs import load_models
-from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.tasks import task_config
+from demoshape.sim.throw_simulator import BallisticSimulator
 from robot.simulated import SimulatedRobot
 from robot.terminal import EvaluationProcess, environment
 from test_cli_study import synthetic

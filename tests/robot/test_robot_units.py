@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 from demoshape.cli import app
 from demoshape.robot.adapter import Backoff, MoveRefusedError, TravelLimits, resample
 from demoshape.robot.recording import Recorder
-from demoshape.robot.sim_clock import SimClock
-from demoshape.robot.sim_motion import BASE_SPEED_M_S, BASE_TURN_RAD_S, ArmMotion, BaseMove
+from demoshape.sim.naoqi.clock import SimClock
+from demoshape.sim.naoqi.motion import BASE_SPEED_M_S, BASE_TURN_RAD_S, ArmMotion, BaseMove
 from robot.simulated import StepPacer
 
 

@@ -7,7 +7,7 @@ from collections.abc import Iterator
 import pytest
 
 from demoshape.analysis.paper_data import Demonstration, read_paper_data
-from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.throw_simulator import BallisticSimulator
 from shared_data import FORWARD
 
 

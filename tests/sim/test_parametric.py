@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from demoshape.sim.kinematics import ARM_JOINTS
+from demoshape.core.trajectory import ARM_JOINTS, TRAJECTORY_SAMPLES
 from demoshape.sim.parametric import (
-    N_SAMPLES,
     WIND_UP_STEPS,
     ThrowStyle,
     effort_for_distance,
@@ -15,8 +14,12 @@ from demoshape.sim.parametric import (
     swing_trajectory,
     task_style,
 )
-from demoshape.sim.rollout import BallisticSimulator, closed_form_landing_distance, release_of
 from demoshape.sim.tasks import UncalibratedTaskError, task_config
+from demoshape.sim.throw_simulator import (
+    BallisticSimulator,
+    closed_form_landing_distance,
+    release_of,
+)
 from demoshape.sim.urdf import joint_specs
 
 
@@ -24,7 +27,7 @@ def test_shape_and_joint_limits() -> None:
     specs = joint_specs()
     for effort in (0.0, 0.5, 1.0):
         q = swing_trajectory(effort)
-        assert q.shape == (N_SAMPLES, 6)
+        assert q.shape == (TRAJECTORY_SAMPLES, 6)
         for j, name in enumerate(ARM_JOINTS):
             assert np.all(q[:, j] >= specs[name].lower)
             assert np.all(q[:, j] <= specs[name].upper)

@@ -10,13 +10,13 @@ import pytest
 from demoshape.sim.kinematics import hand_positions, within_limits
 from demoshape.sim.parametric import BACKWARD_STYLE, swing_trajectory
 from demoshape.sim.release import ReleaseRule
-from demoshape.sim.rollout import (
+from demoshape.sim.tasks import task_config
+from demoshape.sim.throw_simulator import (
     DEFAULT_CONFIG,
     BallisticSimulator,
     closed_form_landing_distance,
     release_of,
 )
-from demoshape.sim.tasks import task_config
 
 
 @pytest.mark.parametrize("effort", [0.3, 0.6, 1.0])

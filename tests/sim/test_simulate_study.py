@@ -11,14 +11,14 @@ from typer.testing import CliRunner
 
 from demoshape.cli import app
 from demoshape.client import connect
-from demoshape.sim import study_runner
-from demoshape.sim.study_report import render_table
-from demoshape.sim.study_runner import (
+from demoshape.experiments import simulated_study
+from demoshape.experiments.simulated_study import (
     aim_of,
     questionnaire_answers,
     run_simulated_study,
     teacher_seeds,
 )
+from demoshape.experiments.simulated_study_report import render_table
 from web.conftest import TOKEN
 from web.server import Server
 
@@ -110,7 +110,7 @@ def test_same_seed_same_throws(server: Server) -> None:
 def test_long_practice_is_ended_by_the_experimenter(
     server: Server, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setattr(study_runner, "PRACTICE_LIMIT", 1)
+    monkeypatch.setattr(simulated_study, "PRACTICE_LIMIT", 1)
     result = run_simulated_study(server.url, TOKEN, participants=1, seed=5)
     with connect(server.url, TOKEN) as api:
         export = api.export(result["study_id"])

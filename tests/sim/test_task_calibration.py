@@ -7,14 +7,14 @@ from functools import cache
 import numpy as np
 import pytest
 
-from demoshape.services.paper_replay import recorded_throws
+from demoshape.experiments.paper_replay import recorded_throws
 from demoshape.sim.calibration import fit_release
 from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.parametric import swing_trajectory
 from demoshape.sim.release import ReleaseModel
 from demoshape.sim.replay import RecordedThrow, cross_validated_replay, fidelity, replay
-from demoshape.sim.rollout import closed_form_landing_distance
 from demoshape.sim.tasks import ReplayFidelity, ThrowConfig, calibration
+from demoshape.sim.throw_simulator import closed_form_landing_distance
 from shared_data import PAPER_DATA, needs_shared
 
 TASKS = ("forward", "backward")

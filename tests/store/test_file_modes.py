@@ -12,7 +12,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from demoshape.services import bc_runs, exports, planners, studies
+from demoshape.experiments import bc_training
+from demoshape.services import bc_files, exports, planners, studies
 from demoshape.services.context import ServiceContext
 from demoshape.store.backup import backup, restore
 from demoshape.web.app import create_app
@@ -49,8 +50,8 @@ def test_the_database_the_data_folder_and_backups_are_the_owners_only(
         assert _mode(settings.data_dir) == 0o700
         cache = planners.policy_path(context.data_dir, studies.study(context, study_id).protocol)
         assert cache.is_file() and _mode(cache.parent) == 0o700
-        models = bc_runs.default_models_dir(context.data_dir, study_id)
-        bc_runs.save_models(models, exports.read_study(context, study_id), {})
+        models = bc_files.default_models_dir(context.data_dir, study_id)
+        bc_training.save_models(models, exports.read_study(context, study_id), {})
         assert _mode(models) == 0o700
     target = tmp_path / "backup.db"
     backup(settings.database_url, target)

@@ -9,7 +9,7 @@ import pytest
 from demoshape.services import demonstrations, sessions
 from demoshape.services.context import ServiceContext
 from demoshape.sim.kinematics import hand_positions
-from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.throw_simulator import BallisticSimulator
 from demoshape.study.records import Throw
 from demoshape.viz import VizHandle
 from demoshape.viz.motion import REST_ARM, rest_hand, throw_motion

@@ -11,12 +11,12 @@ import yourdfpy
 from fastapi.testclient import TestClient
 from pydantic import ValidationError
 
+from demoshape.core.trajectory import ARM_JOINTS
 from demoshape.services import demonstrations, sessions
 from demoshape.services.context import ServiceContext
 from demoshape.settings import Settings
-from demoshape.sim.kinematics import ARM_JOINTS
-from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.teacher import SimulatedTeacher
+from demoshape.sim.throw_simulator import BallisticSimulator
 from demoshape.sim.urdf import urdf_path
 from demoshape.study.records import Throw
 from demoshape.viz import VizHandle

@@ -18,7 +18,7 @@ from demoshape.analysis.paper_data import (
     write_paper_data,
 )
 from demoshape.client import ApiClient, paths
-from demoshape.services import bc_runs
+from demoshape.services import bc_files
 from demoshape.services.context import ServiceContext
 from demoshape.services.paper_import import import_paper_data
 from demoshape.web.app import create_app
@@ -92,21 +92,21 @@ def test_bc_results_in_the_default_models_folder_are_included(
     api: TestClient, tmp_path: Path
 ) -> None:
     study_id = imported(api, tmp_path)
-    folder = bc_runs.default_models_dir(tmp_path / "data", study_id)
+    folder = bc_files.default_models_dir(tmp_path / "data", study_id)
     folder.mkdir(parents=True)
     evaluation = {
-        "schema_version": bc_runs.EVALUATION_SCHEMA,
+        "schema_version": bc_files.EVALUATION_SCHEMA,
         "study": {"name": "api"},
         "tasks": {
             "forward": [{"name": "unseen", "errors": {"natural": [0.4, 0.6], "active": [0.1, 0.2]}}]
         },
     }
-    (folder / bc_runs.EVALUATION).write_text(json.dumps(evaluation))
+    (folder / bc_files.EVALUATION).write_text(json.dumps(evaluation))
     bc = ApiClient(api).analysis(study_id)["bc"]
     assert bc["forward"]["unseen"]["summaries"]["natural"]["mean"] == pytest.approx(0.5)
     assert bc["forward"]["unseen"]["comparison"]["df"] == 1
 
-    (folder / bc_runs.EVALUATION).write_text("{")
+    (folder / bc_files.EVALUATION).write_text("{")
     broken = ApiClient(api).raw.analysis(study_id)
     assert broken.status_code == 500
     assert broken.headers["content-type"] == "application/problem+json"

@@ -15,7 +15,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from demoshape.services.robot_link import LinkAddress
+from demoshape.station.link import LinkAddress
 from demoshape.web.app import WorkerOf, create_app
 from robot.simulated import SimulatedRobot
 from web.conftest import AUTH, settings_for

@@ -10,7 +10,7 @@ import pytest
 
 from demoshape.client import ApiClient
 from demoshape.robot.adapter import TravelLimits
-from demoshape.services.robot_follow import limits
+from demoshape.station.follow import limits
 from demoshape.study.protocol import paper_ballthrow, paper_ballthrow_2d
 from robot.simulated import SimulatedRobot
 from two_features import in_active_block

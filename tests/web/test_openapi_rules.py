@@ -23,7 +23,7 @@ from pydantic import BaseModel, ValidationError
 from referencing import Registry, Resource
 from referencing.jsonschema import DRAFT202012
 
-from demoshape.services.robot_attachment import ADDRESS_PATTERN, checked_url
+from demoshape.station.attachment import ADDRESS_PATTERN, checked_url
 from demoshape.study.errors import InvalidInputError
 from demoshape.study.protocol import Protocol, paper_ballthrow, paper_ballthrow_2d
 from demoshape.study.protocol_parts import Geometry, PlannerSpec, Target

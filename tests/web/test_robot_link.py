@@ -1,4 +1,4 @@
-"""The link between a worker and its parent's robot desk (:mod:`demoshape.services.robot_link`):
+"""The link between a worker and its parent's robot desk (:mod:`demoshape.station.link`):
 the real socket, key and pickling in one process, each side on threads of its own.
 
 A desk here is the real :class:`LocalDesk` without a robot (the answers of no robot attached),
@@ -23,15 +23,15 @@ import pytest
 
 from demoshape.robot.adapter import Trajectory
 from demoshape.robot.naoqi import NaoqiRobot
-from demoshape.services.robot_desk import AttachedRobot, Attendance, LocalDesk, RecordingOrder
-from demoshape.services.robot_link import (
+from demoshape.station.desk import AttachedRobot, Attendance, LocalDesk, RecordingOrder
+from demoshape.station.link import (
     HANDSHAKE_S,
     DeskHost,
     LinkAddress,
     RemoteDesk,
     ReplyBounds,
 )
-from demoshape.services.robot_orders import Held, RobotStatus, Spot
+from demoshape.station.orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
 SESSION = Attendance(7, 3, None, True, Spot(1.5), False)

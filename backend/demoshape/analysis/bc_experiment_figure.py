@@ -11,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from demoshape.analysis.bc_experiment import PAPER
+from demoshape.analysis.bc_experiment_stats import PAPER
 
 
 def bc_experiment_figure(result: Mapping[str, Any], path: Path) -> Path:

@@ -31,9 +31,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-STEPS = 30
-COLUMNS = 6
-JOINT_NAMES = ("RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw", "RHand")
+from demoshape.core.trajectory import TRAJECTORY_JOINTS, TRAJECTORY_SHAPE
+
+STEPS, COLUMNS = TRAJECTORY_SHAPE
+JOINT_NAMES = TRAJECTORY_JOINTS
 HAND_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
 PILOT_DIR = "pilot"
 

@@ -24,10 +24,10 @@ from demoshape.core.reward import deviation
 from demoshape.planning.adaptive import OraclePlanner
 from demoshape.planning.base import Planner
 from demoshape.planning.cache import load_or_solve
+from demoshape.planning.collection_episodes import SimulatedTeacher, collect_active
 from demoshape.planning.exact import ExactPlanner, Objective
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.registry import make_planner
-from demoshape.planning.rollout import SimulatedTeacher, collect_active
 
 POOL_SIZE = 40
 PAPER_BINS = 10

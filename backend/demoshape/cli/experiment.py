@@ -43,9 +43,9 @@ def experiment_bc(
     the study's planner guiding), BC is trained per condition and each policy is thrown in the
     simulator on the paper's two test sets: e_dist, paired t-test, d_z and d_av.
     """
-    from demoshape.analysis.bc_experiment import table_lines
     from demoshape.analysis.bc_experiment_figure import bc_experiment_figure
-    from demoshape.services.bc_experiment import ExperimentSettings, run_experiment
+    from demoshape.analysis.bc_experiment_stats import table_lines
+    from demoshape.experiments.bc_experiment import ExperimentSettings, run_experiment
 
     with usage_errors():
         if seeds < 1:
@@ -70,7 +70,7 @@ def experiment_bc(
 def _population(task: str, paper_data: Path | None) -> Population:
     """The stored fit of ``task``'s teachers, or the fit of the paper's data at ``paper_data``."""
     from demoshape.analysis.paper_data import PaperDataError
-    from demoshape.services.bc_experiment import paper_population
+    from demoshape.experiments.bc_experiment import paper_population
     from demoshape.sim.population import PAPER_POPULATIONS
 
     if paper_data is None:
@@ -83,8 +83,8 @@ def _population(task: str, paper_data: Path | None) -> Population:
 
 def _write_report(result: dict[str, Any], folder: Path) -> dict[str, str]:
     """``report.md`` and its figure ``e_dist.png`` in ``folder``; their paths."""
-    from demoshape.analysis.bc_experiment import render_report
     from demoshape.analysis.bc_experiment_figure import bc_experiment_figure
+    from demoshape.analysis.bc_experiment_stats import render_report
 
     folder.mkdir(parents=True, exist_ok=True)
     figure = bc_experiment_figure(result, folder / "e_dist.png")

@@ -31,8 +31,9 @@ def train_bc(
     as_json: JsonOption = False,
 ) -> None:
     """Train the paper's BC policy per task and condition on the study's demonstrations."""
+    from demoshape.experiments import bc_training
     from demoshape.learning.bc import BCConfig
-    from demoshape.services import bc_runs
+    from demoshape.services import bc_files
     from demoshape.services.context import open_context
     from demoshape.services.exports import read_study
     from demoshape.services.studies import study_by_reference
@@ -45,9 +46,9 @@ def train_bc(
         records = read_study(context, study_by_reference(context, study).id)
         conditions = [condition] if condition else ["natural", "active"]
         config = BCConfig(epochs=epochs, seed=seed)
-        policies = bc_runs.train_study(records, conditions, config, progress=not as_json)
-        folder = out or bc_runs.default_models_dir(context.data_dir, records.study_id)
-        manifest = bc_runs.save_models(folder, records, policies) | {"folder": str(folder)}
+        policies = bc_training.train_study(records, conditions, config, progress=not as_json)
+        folder = out or bc_files.default_models_dir(context.data_dir, records.study_id)
+        manifest = bc_training.save_models(folder, records, policies) | {"folder": str(folder)}
     emit(
         manifest,
         as_json,
@@ -112,7 +113,8 @@ def evaluate_bc(
     simulator is not calibrated for is refused. On the robot the evaluation is stored and an
     interrupted one resumes with the same command (:mod:`demoshape.cli.robot_evaluation`).
     """
-    from demoshape.services import bc_runs
+    from demoshape.experiments import bc_training
+    from demoshape.services import bc_files
     from demoshape.services.context import open_context
     from demoshape.services.studies import study_by_reference
 
@@ -126,9 +128,9 @@ def evaluate_bc(
             raise UsageError("--targets and --seed go with --robot (the simulator runs both sets)")
         with study_errors(), open_context() as context:
             info = study_by_reference(context, study)
-            folder = models or bc_runs.default_models_dir(context.data_dir, info.id)
-        evaluation = bc_runs.evaluate_models(folder, info.id, info.name)
-    written = folder / bc_runs.EVALUATION
+            folder = models or bc_files.default_models_dir(context.data_dir, info.id)
+        evaluation = bc_training.evaluate_models(folder, info.id, info.name)
+    written = folder / bc_files.EVALUATION
     emit(evaluation, as_json, lambda r: _render_evaluation(r, written))
 
 
@@ -142,7 +144,7 @@ def replay_paper_data(
     as_json: JsonOption = False,
 ) -> None:
     """Replay the paper's recorded throws in the simulator against their measured landings."""
-    from demoshape.services.paper_replay import replay_report
+    from demoshape.experiments.paper_replay import replay_report
 
     with usage_errors():
         if task not in ("forward", "backward"):

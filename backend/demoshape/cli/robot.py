@@ -56,8 +56,8 @@ def robot_simulate(
     Once it listens it prints the URL it listens on (with ``--json``: a JSON object, and
     nothing else on stdout: libqi's log is silenced).
     """
-    from demoshape.robot.sim_clock import SimClock
-    from demoshape.robot.sim_server import serve
+    from demoshape.sim.naoqi.clock import SimClock
+    from demoshape.sim.naoqi.server import serve
 
     stop = threading.Event()
     with usage_errors():

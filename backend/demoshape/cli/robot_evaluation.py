@@ -22,9 +22,9 @@ from typing import IO, TYPE_CHECKING, Any
 import typer
 
 from demoshape.cli.shared import UsageError, emit, study_errors, usage_errors
+from demoshape.experiments.robot_evaluation_runs import EvaluationRun, TargetSet
 from demoshape.learning.robot_trials import checked_targets, paper_targets
 from demoshape.services.context import ServiceContext
-from demoshape.services.robot_evaluations import EvaluationRun, TargetSet
 
 if TYPE_CHECKING:  # importing the adapter loads qi, which only a robot run needs
     from demoshape.robot.naoqi import NaoqiRobot
@@ -207,9 +207,9 @@ def _announce(run: EvaluationRun) -> None:
 
 def _play_all(context: ServiceContext, run: EvaluationRun, robot: NaoqiRobot) -> dict[str, Any]:
     """Throw the pending trials; the result, or the exit that says how far it got."""
+    from demoshape.experiments import robot_evaluation_runs as runs
+    from demoshape.experiments.robot_evaluation_procedure import run_trials
     from demoshape.robot.adapter import RobotError
-    from demoshape.services import robot_evaluations as runs
-    from demoshape.services.robot_evaluation import run_trials
 
     try:
         with stops_as_interrupts():
@@ -234,9 +234,9 @@ def evaluate_on_robot(
 ) -> None:
     """Open (or resume) the evaluation of the study's models on ``targets`` and walk the
     experimenter through its pending trials on the robot at ``robot_url``."""
+    from demoshape.experiments import robot_evaluation_runs as runs
     from demoshape.robot.access import access_from_settings, robot_from_settings
-    from demoshape.services import robot_evaluations as runs
-    from demoshape.services.bc_runs import default_models_dir
+    from demoshape.services.bc_files import default_models_dir
     from demoshape.services.context import open_context
     from demoshape.services.studies import study_by_reference
     from demoshape.settings import Settings

@@ -79,8 +79,8 @@ def serve(
 def _check_robot_url() -> None:
     """Refuse a ``DEMOSHAPE_ROBOT_URL`` or a ``DEMOSHAPE_ROBOT_ALLOWED`` address that is no
     robot's address before anything starts."""
-    from demoshape.services.robot_attachment import checked_settings
     from demoshape.settings import Settings
+    from demoshape.station.attachment import checked_settings
     from demoshape.study.errors import InvalidInputError
 
     try:

@@ -67,9 +67,9 @@ def simulate_study(
     """Run K simulated participants through a running server and print the analysis table."""
     import httpx
 
+    from demoshape.experiments.simulated_study import StudyRunError, run_simulated_study
+    from demoshape.experiments.simulated_study_report import render_table
     from demoshape.sim.robot_hands import RobotHandsError
-    from demoshape.sim.study_report import render_table
-    from demoshape.sim.study_runner import StudyRunError, run_simulated_study
     from demoshape.study.protocol import PRESETS
 
     with usage_errors():
@@ -204,7 +204,7 @@ def analyze(
     from demoshape.analysis.study_analysis import PilotMode, analyse_study
     from demoshape.analysis.study_report import write_study_reports
     from demoshape.core.binning import EdgeRule
-    from demoshape.services import bc_runs
+    from demoshape.services import bc_files
     from demoshape.services.analysis_records import read_study_data
     from demoshape.services.context import open_context
     from demoshape.services.studies import study_by_reference
@@ -215,10 +215,10 @@ def analyze(
     with usage_errors(), study_errors(), open_context() as context:
         info = study_by_reference(context, study)
         data = read_study_data(context, info.id, mode)
-        models = bc or bc_runs.default_models_dir(context.data_dir, info.id)
+        models = bc or bc_files.default_models_dir(context.data_dir, info.id)
         errors = None
-        if bc is not None or (models / bc_runs.EVALUATION).is_file():
-            errors = bc_runs.read_evaluation(models, info.id, data.name)
+        if bc is not None or (models / bc_files.EVALUATION).is_file():
+            errors = bc_files.read_evaluation(models, info.id, data.name)
         analysis = analyse_study(data, errors, rule)
         result = analysis.as_dict()
         if report is not None:

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from torch import nn
 from tqdm import tqdm  # type: ignore[import-untyped]
 
-from demoshape.learning.dataset import ARM_JOINTS, STATE_SIZE, Transitions
+from demoshape.learning.dataset import ACTION_SIZE, STATE_SIZE, Transitions
 
 # A feature whose SD is below this (e.g. a constant) is only centred, not scaled.
 _MIN_SD = 1e-8
@@ -116,7 +116,7 @@ def network(hidden: Sequence[int]) -> nn.Sequential:
     for size in hidden:
         layers += [nn.Linear(width, size), nn.ReLU()]
         width = size
-    layers.append(nn.Linear(width, ARM_JOINTS))
+    layers.append(nn.Linear(width, ACTION_SIZE))
     return nn.Sequential(*layers)
 
 

@@ -20,7 +20,9 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-ARM_JOINTS = 5
+from demoshape.core.trajectory import ARM_JOINTS
+
+ACTION_SIZE = len(ARM_JOINTS)
 STATE_SIZE = 4
 
 
@@ -54,10 +56,10 @@ class Transitions:
     def __post_init__(self) -> None:
         if self.states.ndim != 2 or self.states.shape[1] != STATE_SIZE:
             raise ValueError(f"states must be n x {STATE_SIZE}")
-        if self.actions.shape != (self.states.shape[0], ARM_JOINTS):
-            raise ValueError(f"actions must be n x {ARM_JOINTS}, one per state")
-        if self.initial_joints.shape != (ARM_JOINTS,):
-            raise ValueError(f"initial joints must have {ARM_JOINTS} values")
+        if self.actions.shape != (self.states.shape[0], ACTION_SIZE):
+            raise ValueError(f"actions must be n x {ACTION_SIZE}, one per state")
+        if self.initial_joints.shape != (ACTION_SIZE,):
+            raise ValueError(f"initial joints must have {ACTION_SIZE} values")
 
     def __len__(self) -> int:
         return int(self.states.shape[0])
@@ -79,9 +81,9 @@ def transitions(demonstrations: Iterable[DemonstrationLike]) -> Transitions:
     actions: list[NDArray[np.float64]] = []
     starts: list[NDArray[np.float64]] = []
     for demo in demonstrations:
-        joints = np.asarray(demo.joints, dtype=np.float64)[:, :ARM_JOINTS]
+        joints = np.asarray(demo.joints, dtype=np.float64)[:, :ACTION_SIZE]
         hand = np.asarray(demo.hand, dtype=np.float64)[:, :3]
-        if joints.shape[0] != hand.shape[0] or joints.shape[0] < 2 or joints.shape[1] < ARM_JOINTS:
+        if joints.shape[0] != hand.shape[0] or joints.shape[0] < 2 or joints.shape[1] < ACTION_SIZE:
             raise ValueError("a demonstration needs matching joint and hand rows, at least 2")
         target = np.full((hand.shape[0], 1), float(demo.landing_distance))
         states.append(np.hstack([hand, target]))

@@ -2,7 +2,7 @@
 
 "overall": 18 target distances spread evenly over [0.3 m, 2.0 m]; "unseen": 19 over
 [1.55 m, 2.0 m], beyond the valid landing range of the demonstrations. Each target is rolled
-out closed loop (:func:`demoshape.learning.rollout.rollout`); a ``land`` callable (the
+out closed loop (:func:`demoshape.learning.policy_rollout.rollout`); a ``land`` callable (the
 simulation) throws the trajectory and returns the landing distance x_real. The landing error
 is e_dist = |x_targ - x_real|; natural vs active is a paired t-test over the targets.
 """
@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from demoshape.analysis.stats import Comparison, Summary, paired, summarise
 from demoshape.learning.bc import BCPolicy
-from demoshape.learning.rollout import ForwardKinematics, rollout
+from demoshape.learning.policy_rollout import ForwardKinematics, rollout
 
 TEST_SETS: dict[str, NDArray[np.float64]] = {
     "overall": np.linspace(0.3, 2.0, 18),

@@ -21,10 +21,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from demoshape.core.trajectory import TRAJECTORY_JOINTS
 from demoshape.learning.bc import BCPolicy
 from demoshape.learning.evaluation import TEST_SETS, TestSetResult
-from demoshape.learning.rollout import rollout
-from demoshape.sim.kinematics import TRAJECTORY_JOINTS, hand_positions
+from demoshape.learning.policy_rollout import rollout
+from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.urdf import joint_specs
 
 TARGET_RANGE_M = (0.05, 5.0)

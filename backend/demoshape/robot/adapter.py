@@ -17,12 +17,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from demoshape.sim.kinematics import TRAJECTORY_JOINTS
+from demoshape.core.trajectory import TRAJECTORY_SAMPLES
 
-RECORDED_JOINTS = TRAJECTORY_JOINTS
-"""The six recorded joints, in the paper's column order (the RArm chain of NAOqi)."""
-TRAJECTORY_SAMPLES = 30
-"""Samples of a recorded or played throw (paper §IV-B.1)."""
 RECORDING_PERIOD_S = 0.05
 """Time between two samples of a kinesthetic recording (20 Hz), resampled to 30 samples after.
 
@@ -105,8 +101,9 @@ class Pose2D:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A throw: ``joints`` (n, 6) in :data:`RECORDED_JOINTS` order, rad (RHand 0..1), and
-    ``hand`` (n, 6), the right hand's pose in FRAME_ROBOT (x, y, z, wx, wy, wz)."""
+    """A throw: ``joints`` (n, 6) in :data:`~demoshape.core.trajectory.TRAJECTORY_JOINTS`
+    order, rad (RHand 0..1), and ``hand`` (n, 6), the right hand's pose in FRAME_ROBOT
+    (x, y, z, wx, wy, wz)."""
 
     joints: NDArray[np.float64]
     hand: NDArray[np.float64]

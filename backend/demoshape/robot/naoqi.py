@@ -26,9 +26,9 @@ import numpy as np
 import qi
 from numpy.typing import ArrayLike
 
+from demoshape.core.trajectory import TRAJECTORY_JOINTS
 from demoshape.robot.adapter import (
     ARRIVAL_TOLERANCE_M,
-    RECORDED_JOINTS,
     RECORDING_PERIOD_S,
     Backoff,
     MoveFailedError,
@@ -316,7 +316,7 @@ class NaoqiRobot:
             raise
 
     def _sample(self) -> tuple[list[float], list[float]]:
-        joints = self._call("ALMotion", "getAngles", list(RECORDED_JOINTS), True)
+        joints = self._call("ALMotion", "getAngles", list(TRAJECTORY_JOINTS), True)
         hand = self._call("ALMotion", "getPosition", ARM, FRAME_ROBOT, True)
         return list(joints), list(hand)
 
@@ -345,7 +345,7 @@ class NaoqiRobot:
         The samples are ``duration_s / (n - 1)`` apart (default: the paper's period).
         """
         joints = np.asarray(trajectory, dtype=np.float64)
-        if joints.ndim != 2 or joints.shape[1] != len(RECORDED_JOINTS) or len(joints) < 2:
+        if joints.ndim != 2 or joints.shape[1] != len(TRAJECTORY_JOINTS) or len(joints) < 2:
             raise ValueError("a trajectory is at least two rows of six joint values")
         if not np.all(np.isfinite(joints)):
             raise ValueError("a trajectory's joint values must be finite")
@@ -360,7 +360,7 @@ class NaoqiRobot:
             self._call(
                 "ALMotion",
                 "angleInterpolation",
-                list(RECORDED_JOINTS),
+                list(TRAJECTORY_JOINTS),
                 angles,
                 [times] * len(angles),
                 True,

@@ -21,8 +21,8 @@ from demoshape.services.planner_solves import PlannerSolver, status_of
 from demoshape.services.planners import PlannerCache
 from demoshape.services.records_cache import RecordsCache
 from demoshape.services.revocations import Revocations
-from demoshape.services.robot_desk import LocalDesk, RobotDesk
 from demoshape.settings import Settings
+from demoshape.station.desk import LocalDesk, RobotDesk
 from demoshape.store import planner_solves
 from demoshape.store.checkpoint import WalCheckpointer
 from demoshape.store.database import Database, private_dir, sqlite_file

@@ -12,7 +12,6 @@ from dataclasses import dataclass, replace
 from demoshape.services import refused_entries
 from demoshape.services.context import ServiceContext
 from demoshape.services.lookups import find_participant
-from demoshape.services.robot_follow import moved_by
 from demoshape.services.robot_recording import with_recording
 from demoshape.services.session_state import (
     advance,
@@ -22,6 +21,7 @@ from demoshape.services.session_state import (
     read_records,
     records_for_write,
 )
+from demoshape.station.follow import moved_by
 from demoshape.store import repositories as repo
 from demoshape.store.models import Demonstration
 from demoshape.store.rows import demonstration_row
@@ -64,9 +64,9 @@ def record(
     stale write. ``resolves`` names the participant's open refused entry this throw
     re-enters: it is closed with the throw, or the throw is refused (404, 409) and nothing
     is stored; re-entered in another step than it was typed under, the throw says which.
-    The throw stores how the robot got there (:func:`robot_follow.moved_by`; ``manual``: the
-    experimenter moved it by hand) and, carrying no trajectory of its own, the one the
-    station's robot recorded for it, or why a recording for it broke
+    The throw stores how the robot got there (:func:`~demoshape.station.follow.moved_by`;
+    ``manual``: the experimenter moved it by hand) and, carrying no trajectory of its own,
+    the one the station's robot recorded for it, or why a recording for it broke
     (:func:`robot_recording.with_recording`).
     """
     with context.database.writing() as session:
@@ -87,7 +87,7 @@ def record(
         entry = throw_entry(snapshot, recorded)
         placed = (entry.robot_base_position_m, entry.robot_base_position_y_m)
         geometry = snapshot.view.protocol.geometry
-        how = moved_by(context, participant.id, placed, geometry, manual)
+        how = moved_by(context.robot, participant.id, placed, geometry, manual)
         typed_in = None if refusal is None else refused_entries.other_step(refusal, entry.step)
         entry = replace(
             entry, robot_moved_by=how, recording_lost=lost, re_entered_from_step_index=typed_in

@@ -31,8 +31,8 @@ from typing import Literal
 from sqlalchemy.orm import Session
 
 from demoshape.services.context import ServiceContext
-from demoshape.services.robot_follow import attend
-from demoshape.services.robot_orders import RobotStatus
+from demoshape.station.follow import attend
+from demoshape.station.orders import RobotStatus
 from demoshape.store.recordings import RecordingStart, last_started, mark_started
 from demoshape.study.errors import StateConflictError
 from demoshape.study.records import RecordingLost, Throw
@@ -50,14 +50,14 @@ def order(
         raise StateConflictError(
             f"the session is {snapshot.view.state.value}: it takes no demonstration"
         )
-    if attend(context, snapshot) is None:  # else the robot serves this session from now on
+    if attend(context.robot, snapshot) is None:  # else the robot serves this session from now on
         raise StateConflictError("no robot is attached to this station")
     participant_id, version = snapshot.participant.id, snapshot.participant.lock_version
     context.robot.order(kind, participant_id, version)
     if kind == "start":
         with context.database.writing() as session:
             mark_started(session, participant_id, RecordingStart(version, context.robot.run))
-    status = attend(context, snapshot)
+    status = attend(context.robot, snapshot)
     if status is None:
         raise StateConflictError("the robot was detached meanwhile")
     return status

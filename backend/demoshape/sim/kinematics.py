@@ -19,14 +19,9 @@ from functools import cache
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from demoshape.core.trajectory import ARM_JOINTS, HAND_JOINT
 from demoshape.sim.urdf import JointSpec, chain_to, joint_specs
 
-ARM_JOINTS = ("RShoulderPitch", "RShoulderRoll", "RElbowYaw", "RElbowRoll", "RWristYaw")
-"""The five right-arm joints of the BC action (paper §IV-B.1), in the paper's column order."""
-HAND_JOINT = "RHand"
-"""Hand opening 0..1, the sixth column of the paper's joint trajectories."""
-TRAJECTORY_JOINTS = (*ARM_JOINTS, HAND_JOINT)
-"""The six columns of the paper's joint trajectories."""
 HAND_LINK = "r_gripper"
 BASE_JOINT = "base_x"
 

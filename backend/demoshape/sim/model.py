@@ -8,11 +8,11 @@ import numpy as np
 import pybullet
 from numpy.typing import ArrayLike, NDArray
 
+from demoshape.core.trajectory import TRAJECTORY_JOINTS
 from demoshape.sim.kinematics import (
     BASE_JOINT,
     HAND_LINK,
     RECORDED_POSTURE,
-    TRAJECTORY_JOINTS,
     LegPosture,
 )
 from demoshape.sim.urdf import urdf_path

@@ -24,13 +24,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from demoshape.sim.kinematics import ARM_JOINTS
-from demoshape.sim.rollout import DEFAULT_CONFIG, closed_form_landing_distance
+from demoshape.core.trajectory import ARM_JOINTS, TRAJECTORY_SAMPLES
 from demoshape.sim.tasks import ThrowConfig, UncalibratedTaskError
+from demoshape.sim.throw_simulator import DEFAULT_CONFIG, closed_form_landing_distance
 from demoshape.sim.urdf import joint_specs
 
-N_SAMPLES = 30
-"""Samples per throw, as in the paper (§IV-B.1: episode length L = 30)."""
 WIND_UP_STEPS = (0.5, 1.0, 8.5)
 FOLLOW_THROUGH_STEPS = (2.0, 0.8, 0.2)
 
@@ -62,7 +60,7 @@ def _profile(effort: float, style: ThrowStyle) -> NDArray[np.float64]:
     """Swing progress per sample, 0 at the release pose, -effort at the wind-up pose."""
     wind = np.array(WIND_UP_STEPS) / sum(WIND_UP_STEPS)
     follow = np.array(FOLLOW_THROUGH_STEPS) / sum(WIND_UP_STEPS)
-    steps = np.zeros(N_SAMPLES - 1)
+    steps = np.zeros(TRAJECTORY_SAMPLES - 1)
     start = style.swing_start
     steps[start : start + len(wind)] = wind
     steps[start + len(wind) : start + len(wind) + len(follow)] = follow
@@ -74,10 +72,11 @@ def swing_trajectory(effort: float, style: ThrowStyle = ThrowStyle()) -> NDArray
     """The 30 x 6 joint trajectory (paper column order) of a throw with ``effort`` in [0, 1]."""
     if not 0.0 <= effort <= 1.0:
         raise ValueError("effort must lie in [0, 1]")
-    if not 0 <= style.swing_start <= N_SAMPLES - 1 - len(WIND_UP_STEPS) - len(FOLLOW_THROUGH_STEPS):
+    latest_start = TRAJECTORY_SAMPLES - 1 - len(WIND_UP_STEPS) - len(FOLLOW_THROUGH_STEPS)
+    if not 0 <= style.swing_start <= latest_start:
         raise ValueError("the swing must fit in the 30 samples")
     progress = _profile(effort, style)
-    q = np.empty((N_SAMPLES, 6))
+    q = np.empty((TRAJECTORY_SAMPLES, 6))
     release_pitch = style.shoulder_pitch_rad + style.release_shift_rad * effort
     q[:, 0] = release_pitch + style.shoulder_swing_rad * progress
     q[:, 1] = style.shoulder_roll_rad

@@ -17,8 +17,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from demoshape.sim.calibration import fit_release
 from demoshape.sim.kinematics import hand_positions
-from demoshape.sim.rollout import BallisticSimulator
 from demoshape.sim.tasks import ReplayFidelity, ThrowConfig
+from demoshape.sim.throw_simulator import BallisticSimulator
 
 
 @dataclass(frozen=True, eq=False)

@@ -32,8 +32,8 @@ from demoshape.sim.parametric import (
     swing_trajectory,
 )
 from demoshape.sim.resource import PybulletResource
-from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator
 from demoshape.sim.tasks import CALIBRATIONS, ThrowConfig
+from demoshape.sim.throw_simulator import DEFAULT_CONFIG, BallisticSimulator
 
 VALID_RANGE_M = (0.3, 1.5)
 """The valid landing area of both tasks (§IV-B.1)."""

@@ -9,11 +9,9 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 
+from demoshape.core.trajectory import TRAJECTORY_SHAPE
 from demoshape.study.errors import InvalidInputError
 from demoshape.study.protocol import Protocol
-
-# The paper's trajectories: 30 samples of 6 values (joints, or hand pose).
-TRAJECTORY_SHAPE = (30, 6)
 
 
 class MovedBy(StrEnum):

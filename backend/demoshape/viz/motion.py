@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from demoshape.sim.ballistics import BALL_RADIUS_M
 from demoshape.sim.kinematics import hand_positions
-from demoshape.sim.rollout import DEFAULT_CONFIG, BallisticSimulator
+from demoshape.sim.throw_simulator import DEFAULT_CONFIG, BallisticSimulator
 from demoshape.viz.state import LatestThrow
 
 REST_ARM = np.array([1.55, -0.12, 1.2, 0.52, 0.0, 0.6])

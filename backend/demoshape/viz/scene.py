@@ -20,9 +20,10 @@ import viser.uplot
 from numpy.typing import NDArray
 from viser.extras import ViserUrdf
 
+from demoshape.core.trajectory import TRAJECTORY_JOINTS
 from demoshape.sim.ballistics import BALL_RADIUS_M
-from demoshape.sim.kinematics import RECORDED_POSTURE, TRAJECTORY_JOINTS
-from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.kinematics import RECORDED_POSTURE
+from demoshape.sim.throw_simulator import BallisticSimulator
 from demoshape.sim.urdf import urdf_path
 from demoshape.viz.cells import CellsOverlay
 from demoshape.viz.motion import REST_ARM, Motion, Pose, facing, move_motion, throw_motion

@@ -10,15 +10,16 @@ from dataclasses import dataclass
 from fastapi import FastAPI
 from starlette.concurrency import run_in_threadpool
 
-from demoshape.services import backups, robot_attachment
+from demoshape.services import backups
 from demoshape.services.backups import MigrationReport
 from demoshape.services.context import ServiceContext, context_for
 from demoshape.services.health import HealthChecks
-from demoshape.services.robot_desk import LocalDesk, RobotDesk
-from demoshape.services.robot_link import LinkAddress, RemoteDesk
 from demoshape.services.startup import StartupReport, prepare
 from demoshape.services.storage_health import storage_watch
 from demoshape.settings import Settings
+from demoshape.station import attachment
+from demoshape.station.desk import LocalDesk, RobotDesk
+from demoshape.station.link import LinkAddress, RemoteDesk
 from demoshape.viz import VizAddress, VizProcess, start_viz_process
 from demoshape.web import api_docs, favicon, pages, problems, request_log, viz_proxy
 from demoshape.web.body_limit import BodyLimit
@@ -126,7 +127,7 @@ async def _start_up(app: FastAPI, settings: Settings, context: ServiceContext) -
 def _desk(settings: Settings, worker: WorkerOf | None) -> RobotDesk:
     """The one process's robot desk, or a worker's link to its parent's."""
     if worker is None:
-        return LocalDesk(robot_attachment.connector(settings))
+        return LocalDesk(attachment.connector(settings))
     return RemoteDesk(worker.robot)
 
 
@@ -171,7 +172,7 @@ def create_app(settings: Settings | None = None, worker: WorkerOf | None = None)
             if thread is not None:
                 thread.start()
         if worker is None:
-            robot_attachment.attach_from_settings(context.robot, settings)
+            attachment.attach_from_settings(context.robot, settings)
         yield
         await run_in_threadpool(context.robot.close)
         await viz_proxy.stop(app)

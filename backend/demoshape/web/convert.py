@@ -14,9 +14,9 @@ from collections.abc import Sequence
 from dataclasses import asdict
 from typing import Any, Literal
 
-from demoshape.services.robot_orders import RobotStatus
 from demoshape.services.sessions import ParticipantDetail
 from demoshape.services.studies import StudyInfo
+from demoshape.station.orders import RobotStatus
 from demoshape.study.instructions import Instruction
 from demoshape.study.planner_state import PlannerStatus
 from demoshape.study.records import MovedBy, RecordingLost

@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, Field
 
-from demoshape.services.robot_attachment import ADDRESS_PATTERN
+from demoshape.station.attachment import ADDRESS_PATTERN
 
 MovedByOut = Literal["robot", "manual", "unconfirmed"]
 RecordingLostOut = Literal["connection", "detached", "taken_over", "restarted"]

@@ -2,7 +2,7 @@
 
 The parent does the start-up once (the migrations, the admin, every study's planner on disk, the
 3D page's process), holds the station's robot (attached from ``DEMOSHAPE_ROBOT_URL`` or later by
-any worker's request: :mod:`demoshape.services.robot_link`), binds the socket, and starts K
+any worker's request: :mod:`demoshape.station.link`), binds the socket, and starts K
 workers with multiprocessing's ``spawn``: each imports the app afresh, so no connection pool,
 thread or lock is inherited half-used from a fork. Each worker runs its own uvicorn and event
 loop on the socket, and the kernel hands each new connection to whichever worker accepts it
@@ -37,12 +37,13 @@ from types import FrameType
 
 import uvicorn
 
-from demoshape.services import backups, robot_attachment
+from demoshape.services import backups
 from demoshape.services.context import context_for
-from demoshape.services.robot_desk import LocalDesk
-from demoshape.services.robot_link import DeskHost, LinkAddress
 from demoshape.services.startup import prepare
 from demoshape.settings import Settings
+from demoshape.station import attachment
+from demoshape.station.desk import LocalDesk
+from demoshape.station.link import DeskHost, LinkAddress
 from demoshape.viz import VizAddress, start_viz_process
 from demoshape.web.app import WorkerOf, announce, create_app
 
@@ -166,8 +167,8 @@ def serve_workers(
     schedule = backups.scheduler(settings)
     if schedule is not None:
         schedule.start()
-    desk = LocalDesk(robot_attachment.connector(settings))
-    robot_attachment.attach_from_settings(desk, settings)
+    desk = LocalDesk(attachment.connector(settings))
+    attachment.attach_from_settings(desk, settings)
     host_of_desk = DeskHost(desk)  # after the attach: it tells the workers whether there is one
     viz = None
     processes: list[BaseProcess] = []

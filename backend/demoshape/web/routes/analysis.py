@@ -8,7 +8,7 @@ from fastapi import APIRouter, HTTPException, Query
 
 from demoshape.analysis.study_analysis import PilotMode, analyse_study
 from demoshape.core.binning import EdgeRule
-from demoshape.services import bc_runs
+from demoshape.services import bc_files
 from demoshape.services.analysis_records import read_study_data
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.routes.ids import StudyId
@@ -44,11 +44,11 @@ def study_analysis(
     ``demoshape evaluate-bc`` ran on the study's default models folder. The result names
     its ``edge_rule`` and its ``pilots`` (mode, how many in the study and analysed)."""
     data = read_study_data(context, study_id, pilots)
-    models = bc_runs.default_models_dir(context.data_dir, study_id)
+    models = bc_files.default_models_dir(context.data_dir, study_id)
     bc = None
-    if (models / bc_runs.EVALUATION).is_file():
+    if (models / bc_files.EVALUATION).is_file():
         try:
-            bc = bc_runs.read_evaluation(models, study_id, data.name)
-        except bc_runs.BCRunError as exc:
+            bc = bc_files.read_evaluation(models, study_id, data.name)
+        except bc_files.BCRunError as exc:
             raise HTTPException(500, f"the stored BC evaluation is unusable: {exc}") from exc
     return analyse_study(data, bc, edge_rule).as_dict()

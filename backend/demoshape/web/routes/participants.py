@@ -7,7 +7,6 @@ from starlette.concurrency import run_in_threadpool
 
 from demoshape.services import (
     demonstrations,
-    robot_follow,
     robot_recording,
     session_events,
     sessions,
@@ -15,6 +14,7 @@ from demoshape.services import (
 from demoshape.services.context import ServiceContext
 from demoshape.services.demonstrations import Recorded
 from demoshape.services.transactions import run_transaction
+from demoshape.station import follow
 from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import (
@@ -69,12 +69,12 @@ def _submission(context: ServiceContext, recorded: Recorded) -> SubmissionOut:
         next=instruction_out(recorded.snapshot.instruction),
         state=recorded.snapshot.view.state.value,
         version=recorded.snapshot.version,
-        robot=robot_out(robot_follow.attend(context, recorded.snapshot)),
+        robot=robot_out(follow.attend(context.robot, recorded.snapshot)),
     )
 
 
 def _stepped(context: ServiceContext, snapshot: SessionSnapshot, response: Response) -> SessionOut:
-    out = session_out(snapshot, robot_follow.attend(context, snapshot))
+    out = session_out(snapshot, follow.attend(context.robot, snapshot))
     tag(response, out.version)
     return out
 

@@ -5,7 +5,7 @@ so a robot that does not answer shows as ``unavailable`` and the request returns
 release of the robot attached before (its move stopped, the arm's stiffness restored, the
 connection closed) is waited for, off the event loop. Under ``serve --workers K`` the parent
 process holds the robot, whichever worker takes the request
-(:mod:`demoshape.services.robot_link`).
+(:mod:`demoshape.station.link`).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from __future__ import annotations
 from fastapi import APIRouter
 from starlette.concurrency import run_in_threadpool
 
-from demoshape.services import robot_attachment
-from demoshape.services.robot_desk import AttachedRobot
+from demoshape.station import attachment
+from demoshape.station.desk import AttachedRobot
 from demoshape.web.deps import ContextDep, Experimenter, SettingsDep
 from demoshape.web.robot_schemas import RobotAddressIn, StationRobotOut
 from demoshape.web.routing import ApiRoute
@@ -31,7 +31,7 @@ def _out(robot: AttachedRobot) -> StationRobotOut:
 @router.get("/robot")
 async def station_robot(context: ContextDep) -> StationRobotOut:
     """The robot attached to the station (``url`` null: none)."""
-    return _out(robot_attachment.attached(context))
+    return _out(attachment.attached(context.robot))
 
 
 @router.put("/robot")
@@ -48,7 +48,7 @@ async def attach_robot(
     with that list set, another address is refused (422), and without it one is attached
     without them. Under ``serve --workers K`` a process holding the robot that does not
     answer in time makes it 503."""
-    attached = await run_in_threadpool(robot_attachment.attach, context, settings, body.url)
+    attached = await run_in_threadpool(attachment.attach, context.robot, settings, body.url)
     return _out(attached)
 
 
@@ -56,4 +56,4 @@ async def attach_robot(
 async def detach_robot(context: ContextDep) -> StationRobotOut:
     """Detach the station's robot (nothing to do without one): its move is stopped, a
     recording under way ends with the arm's stiffness restored, its connection is closed."""
-    return _out(await run_in_threadpool(robot_attachment.detach, context))
+    return _out(await run_in_threadpool(attachment.detach, context.robot))

@@ -24,11 +24,11 @@ from typing import Any
 import numpy as np
 import qi
 
-from demoshape.robot.adapter import RECORDED_JOINTS
+from demoshape.core.trajectory import TRAJECTORY_JOINTS
 from demoshape.robot.qi_runtime import qi_method
-from demoshape.robot.sim_motion import ArmMotion
-from demoshape.robot.sim_pepper import POSTURE_SECONDS, POSTURES, SimPepper, joint_names
-from demoshape.robot.sim_throw import played_landing
+from demoshape.sim.naoqi.motion import ArmMotion
+from demoshape.sim.naoqi.pepper import POSTURE_SECONDS, POSTURES, SimPepper, joint_names
+from demoshape.sim.naoqi.throw import played_landing
 
 FloatList = qi.List(qi.Float)
 
@@ -87,7 +87,7 @@ class ALMotion:
         """The angles of joints or of the RArm chain."""
         self._robot.angle_reads += 1
         arm = self._robot.arm()
-        return [float(arm[RECORDED_JOINTS.index(j)]) for j in joint_names(names)]
+        return [float(arm[TRAJECTORY_JOINTS.index(j)]) for j in joint_names(names)]
 
     @qi_method("getPosition", FloatList, (qi.String, qi.Int32, qi.Bool))
     def get_position(self, name: str, frame: int, use_sensors: bool) -> list[float]:
@@ -190,12 +190,12 @@ class DemoshapeSimulation:
     def teach(self, trajectory: list[list[float]], duration_s: float) -> None:
         """Move the compliant right arm through ``trajectory`` (n x 6) from now on."""
         robot = self._robot
-        if any(robot.stiffness[j] > 0 for j in RECORDED_JOINTS):
+        if any(robot.stiffness[j] > 0 for j in TRAJECTORY_JOINTS):
             raise ValueError("the arm is stiff: a teacher cannot move it")
         values = np.asarray(trajectory, dtype=np.float64)
         if (
             values.ndim != 2
-            or values.shape[1] != len(RECORDED_JOINTS)
+            or values.shape[1] != len(TRAJECTORY_JOINTS)
             or len(values) < 2
             or not duration_s > 0
         ):

@@ -6,7 +6,8 @@ and without the questionnaire, through the same session code the server runs (en
 :func:`demonstrations.record`, the study's exact planner choosing each active instruction) on
 an SQLite file of their own, migrated as the server's; familiarisation is ended at once by the
 experimenter's event (a practice throw would teach nothing here). BC is then trained per
-condition on the complete blocks (pooled as :func:`bc_runs.train_study` pools them) and both
+condition on the complete blocks (pooled as
+:func:`~demoshape.experiments.bc_training.train_study` pools them) and both
 policies are rolled out and thrown in the same simulator on the paper's test sets, the arm
 clamped to its joint limits (:func:`~demoshape.sim.kinematics.within_limits`). Seeds run one
 after the other; with ``workers`` = 2 the two conditions' policies train in two processes at
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from demoshape.analysis.bc_experiment import over_seeds, paired_row
+from demoshape.analysis.bc_experiment_stats import over_seeds, paired_row
 from demoshape.analysis.paper_data import read_paper_data
 from demoshape.core.reward import deviation
 from demoshape.learning.bc import BCConfig, BCPolicy, train_bc
@@ -48,7 +49,7 @@ from demoshape.sim.population import (
     TeacherTraits,
     fit_population,
 )
-from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.throw_simulator import BallisticSimulator
 from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import Protocol, paper_ballthrow
 from demoshape.study.records import Throw

@@ -12,9 +12,8 @@ back onto the axis by the next instruction.
 from __future__ import annotations
 
 from demoshape.robot.adapter import TravelLimits
-from demoshape.services.context import ServiceContext
-from demoshape.services.robot_desk import Attendance
-from demoshape.services.robot_orders import Goal, RobotStatus, Spot
+from demoshape.station.desk import Attendance, RobotDesk
+from demoshape.station.orders import Goal, RobotStatus, Spot
 from demoshape.study.protocol_parts import Geometry
 from demoshape.study.records import MovedBy
 from demoshape.study.session import State
@@ -55,7 +54,7 @@ def takes_throws(snapshot: SessionSnapshot) -> bool:
     return snapshot.view.state in (State.FAMILIARISATION, State.BLOCK)
 
 
-def attend(context: ServiceContext, snapshot: SessionSnapshot) -> RobotStatus | None:
+def attend(desk: RobotDesk, snapshot: SessionSnapshot) -> RobotStatus | None:
     """Give the session's instruction to the station's robot, if one is attached, and the
     robot's status for that session (None without a robot). Never waits for the robot."""
     geometry = snapshot.view.protocol.geometry
@@ -67,11 +66,11 @@ def attend(context: ServiceContext, snapshot: SessionSnapshot) -> RobotStatus | 
         origin=origin(geometry),
         lateral=geometry.y_limits() is not None,
     )
-    return context.robot.attend(session)
+    return desk.attend(session)
 
 
 def moved_by(
-    context: ServiceContext,
+    desk: RobotDesk,
     participant_id: int,
     position: tuple[float, float | None],
     geometry: Geometry,
@@ -84,6 +83,6 @@ def moved_by(
         return MovedBy.MANUAL
     x, y = position
     spot = Spot(x, geometry.base_y if y is None else y).minus(origin(geometry))
-    if context.robot.arrived_at(participant_id, spot):
+    if desk.arrived_at(participant_id, spot):
         return MovedBy.ROBOT
     return MovedBy.UNCONFIRMED

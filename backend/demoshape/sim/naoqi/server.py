@@ -12,9 +12,9 @@ from collections.abc import Callable
 from urllib.parse import urlsplit
 
 from demoshape.robot.qi_runtime import new_session
-from demoshape.robot.sim_clock import SimClock
-from demoshape.robot.sim_pepper import SimPepper
-from demoshape.robot.sim_services import (
+from demoshape.sim.naoqi.clock import SimClock
+from demoshape.sim.naoqi.pepper import SimPepper
+from demoshape.sim.naoqi.services import (
     ALMotion,
     ALRobotPosture,
     ALTextToSpeech,

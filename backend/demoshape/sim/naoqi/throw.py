@@ -14,9 +14,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from demoshape.robot.sim_motion import ArmMotion
-from demoshape.sim.rollout import BallisticSimulator
+from demoshape.sim.naoqi.motion import ArmMotion
 from demoshape.sim.tasks import task_config
+from demoshape.sim.throw_simulator import BallisticSimulator
 
 
 def played_landing(played: ArmMotion, task: str) -> float:

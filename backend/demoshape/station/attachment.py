@@ -2,7 +2,7 @@
 from the dashboard's session page.
 
 The desk of the process that holds the robot does the attaching
-(:class:`~demoshape.services.robot_desk.LocalDesk`); here is what comes before it: the
+(:class:`~demoshape.station.desk.LocalDesk`); here is what comes before it: the
 address, checked. Only the address comes through the API: a ``tcps`` robot's user and
 password are the settings' (``DEMOSHAPE_ROBOT_USER``, ``DEMOSHAPE_ROBOT_PASSWORD``) of the
 process that holds the robot, so an address carrying either is refused, and the refusal does
@@ -17,10 +17,9 @@ import re
 from urllib.parse import urlsplit
 
 from demoshape.robot.access import access_from_settings, robot_from_settings
-from demoshape.services.context import ServiceContext
-from demoshape.services.robot_desk import AttachedRobot, Connector, RobotDesk
-from demoshape.services.robot_orders import StationRobot
 from demoshape.settings import Settings
+from demoshape.station.desk import AttachedRobot, Connector, RobotDesk
+from demoshape.station.orders import StationRobot
 from demoshape.study.errors import InvalidInputError
 
 _HEX = "[0-9A-Fa-f]{1,4}"
@@ -102,9 +101,9 @@ def connector(settings: Settings) -> Connector:
     return connect
 
 
-def attached(context: ServiceContext) -> AttachedRobot:
+def attached(desk: RobotDesk) -> AttachedRobot:
     """The robot attached to the station now, without calling it."""
-    return context.robot.attached()
+    return desk.attached()
 
 
 def attach_from_settings(desk: RobotDesk, settings: Settings) -> None:
@@ -114,7 +113,7 @@ def attach_from_settings(desk: RobotDesk, settings: Settings) -> None:
         desk.attach(checked_url(settings.robot_url))
 
 
-def attach(context: ServiceContext, settings: Settings, url: str) -> AttachedRobot:
+def attach(desk: RobotDesk, settings: Settings, url: str) -> AttachedRobot:
     """Release the attached robot, if any, and attach the one at ``url`` (checked by
     :func:`checked_url`, and one of ``DEMOSHAPE_ROBOT_URL`` and ``DEMOSHAPE_ROBOT_ALLOWED``
     when that list is set); the robot connects on its own time, so one that does not answer
@@ -126,10 +125,10 @@ def attach(context: ServiceContext, settings: Settings, url: str) -> AttachedRob
             f"{address} is none of the server's robots: only DEMOSHAPE_ROBOT_URL and the "
             "addresses of DEMOSHAPE_ROBOT_ALLOWED may be attached",
         )
-    return context.robot.attach(address)
+    return desk.attach(address)
 
 
-def detach(context: ServiceContext) -> AttachedRobot:
+def detach(desk: RobotDesk) -> AttachedRobot:
     """Release the attached robot, if any: its motion stopped, a recording ended with the
     arm's stiffness restored, its connection closed."""
-    return context.robot.detach()
+    return desk.detach()

@@ -15,11 +15,11 @@ import numpy as np
 import pybullet
 from numpy.typing import ArrayLike, NDArray
 
-from demoshape.robot.adapter import RECORDED_JOINTS
-from demoshape.robot.sim_clock import SimClock
-from demoshape.robot.sim_motion import ArmMotion, BaseMove, compose
+from demoshape.core.trajectory import TRAJECTORY_JOINTS
 from demoshape.sim.kinematics import hand_trajectory
 from demoshape.sim.model import load_pepper
+from demoshape.sim.naoqi.clock import SimClock
+from demoshape.sim.naoqi.motion import ArmMotion, BaseMove, compose
 
 ARM_CHAIN = "RArm"
 FRAME_ROBOT = 2
@@ -39,8 +39,8 @@ def joint_names(names: str | list[str]) -> list[str]:
     joints: list[str] = []
     for name in listed:
         if name == ARM_CHAIN:
-            joints.extend(RECORDED_JOINTS)
-        elif name in RECORDED_JOINTS:
+            joints.extend(TRAJECTORY_JOINTS)
+        elif name in TRAJECTORY_JOINTS:
             joints.append(name)
         else:
             raise ValueError(f"the simulated robot has no joint or chain {name!r}")
@@ -56,7 +56,7 @@ class SimPepper:
         model = load_pepper(client)
         info = [
             pybullet.getJointInfo(model.body, model.joints[n], physicsClientId=client)
-            for n in RECORDED_JOINTS
+            for n in TRAJECTORY_JOINTS
         ]
         pybullet.disconnect(client)
         self._lower = np.array([i[8] for i in info])
@@ -67,7 +67,7 @@ class SimPepper:
         self._arm = ArmMotion.hold(np.array(POSTURES["StandInit"]), 0.0)
         self._base_generation = 0
         self._arm_generation = 0
-        self.stiffness = dict.fromkeys(RECORDED_JOINTS, 1.0)
+        self.stiffness = dict.fromkeys(TRAJECTORY_JOINTS, 1.0)
         self.spoken: list[str] = []
         self.posture = "StandInit"
         self.stops = 0
@@ -148,7 +148,7 @@ class SimPepper:
         now, current = self.clock.now(), self.arm()
         values = np.tile(current, (len(grid), 1))
         for joint, joint_angles, joint_times in zip(joints, angles, times, strict=True):
-            column = RECORDED_JOINTS.index(joint)
+            column = TRAJECTORY_JOINTS.index(joint)
             keys_t = np.concatenate([[0.0], np.asarray(joint_times, dtype=np.float64)])
             keys_v = np.concatenate([[current[column]], np.asarray(joint_angles, dtype=np.float64)])
             if len(keys_t) != len(keys_v) or np.any(np.diff(keys_t) <= 0):

@@ -13,10 +13,9 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from demoshape.core.trajectory import TRAJECTORY_SAMPLES
 from demoshape.learning.bc import BCPolicy
-from demoshape.learning.dataset import ARM_JOINTS
-
-STEPS = 30
+from demoshape.learning.dataset import ACTION_SIZE
 
 ForwardKinematics = Callable[[NDArray[np.float64]], ArrayLike]
 """Maps the 5 arm joint values (rad) to the right hand's (x, y, z) in the robot base frame."""
@@ -27,7 +26,7 @@ def rollout(
     target_distance: float,
     fk: ForwardKinematics,
     initial_joints: ArrayLike | None = None,
-    steps: int = STEPS,
+    steps: int = TRAJECTORY_SAMPLES,
 ) -> NDArray[np.float64]:
     """The ``steps`` x 5 joint trajectory the policy produces for ``target_distance``.
 
@@ -38,9 +37,9 @@ def rollout(
         raise ValueError("a rollout needs at least one step")
     start = policy.initial_joints if initial_joints is None else initial_joints
     q = np.asarray(start, dtype=np.float64).copy()
-    if q.shape != (ARM_JOINTS,):
-        raise ValueError(f"the start pose needs {ARM_JOINTS} joint values")
-    trajectory = np.empty((steps, ARM_JOINTS), dtype=np.float64)
+    if q.shape != (ACTION_SIZE,):
+        raise ValueError(f"the start pose needs {ACTION_SIZE} joint values")
+    trajectory = np.empty((steps, ACTION_SIZE), dtype=np.float64)
     trajectory[0] = q
     for t in range(1, steps):
         hand = np.asarray(fk(q), dtype=np.float64)

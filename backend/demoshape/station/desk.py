@@ -4,7 +4,7 @@ The use cases never hold a :class:`RobotStation` themselves: they ask the contex
 every call answers the case of no robot attached (no status, not arrived, nothing held, an
 order refused). One process holds the robot (its connection and its threads) in a
 :class:`LocalDesk`: the server's, or under ``serve --workers K`` the parent process, whose
-workers reach it through :class:`~demoshape.services.robot_link.RemoteDesk` with the same
+workers reach it through :class:`~demoshape.station.link.RemoteDesk` with the same
 methods. That is why every argument and answer here is a small frozen value.
 
 Attaching replaces the robot attached before, which is released first (its move stopped, a
@@ -31,8 +31,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
-from demoshape.services.robot_orders import Goal, Held, RobotStatus, Spot, StationRobot
-from demoshape.services.robot_station import RobotStation
+from demoshape.station.orders import Goal, Held, RobotStatus, Spot, StationRobot
+from demoshape.station.owner import RobotStation
 from demoshape.study.errors import StateConflictError
 
 RecordingOrder = Literal["start", "stop"]

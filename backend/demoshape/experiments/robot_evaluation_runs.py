@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from demoshape.experiments import bc_training
 from demoshape.learning.bc import BCPolicy
 from demoshape.learning.robot_trials import (
     PlannedTrial,
@@ -28,11 +29,11 @@ from demoshape.learning.robot_trials import (
     policies_by_task,
     trial_order,
 )
-from demoshape.services import bc_runs
+from demoshape.services import bc_files
 from demoshape.services.context import ServiceContext
 from demoshape.services.studies import StudyInfo
 from demoshape.sim.tasks import task_config
-from demoshape.store import robot_evaluations as store
+from demoshape.store import robot_evaluation_rows as store
 from demoshape.store.models import RobotEvaluation, RobotEvaluationTrial
 from demoshape.study.errors import NotFoundError, StateConflictError
 
@@ -81,11 +82,11 @@ class EvaluationRun:
 
 def models_checksum(directory: Path) -> str:
     """sha256 of the models folder's manifest, which lists every model's checksum."""
-    path = Path(directory) / bc_runs.MANIFEST
+    path = Path(directory) / bc_files.MANIFEST
     try:
         return hashlib.sha256(path.read_bytes()).hexdigest()
     except OSError as exc:
-        raise bc_runs.BCRunError(f"{path}: cannot read: {exc.strerror}") from None
+        raise bc_files.BCRunError(f"{path}: cannot read: {exc.strerror}") from None
 
 
 def play_duration_s(task: str, samples: int) -> float:
@@ -163,7 +164,7 @@ def open_evaluation(
     """The unfinished evaluation of these models on these targets, else a new one with its
     trials drawn from ``seed`` (the seed is ignored when one is resumed)."""
     checksum = models_checksum(models_dir)
-    policies = bc_runs.load_models(models_dir, study.id, study.name)
+    policies = bc_training.load_models(models_dir, study.id, study.name)
     with context.database.reading() as session:
         for row in store.unfinished_evaluations(session, study.id, target_set.name, checksum):
             if tuple(float(x) for x in row.targets) == target_set.targets:

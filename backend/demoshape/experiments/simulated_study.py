@@ -7,7 +7,7 @@ teacher (:class:`~demoshape.sim.teacher.SimulatedTeacher`) aims at the target ar
 robot asks for an interval (the instruction's ``robot_to_target_m``) and at their comfortable
 distance otherwise; every throw is flown in pybullet and sent with its joint and hand
 trajectories. The study's export is then analysed as in §V-B.1: e_dev per task, natural vs
-active, paired t-test and Cohen's d (:mod:`demoshape.sim.study_report`).
+active, paired t-test and Cohen's d (:mod:`demoshape.experiments.simulated_study_report`).
 
 With ``robot`` (:mod:`demoshape.sim.robot_hands`) the server drives the simulated Pepper: each
 throw waits for the robot to arrive, is recorded kinesthetically on it and is sent without a
@@ -35,9 +35,9 @@ from typing import Any
 import numpy as np
 
 from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
+from demoshape.experiments.simulated_study_report import analyse_export
 from demoshape.sim.lateral import LateralTeachers
 from demoshape.sim.robot_hands import RobotHands
-from demoshape.sim.study_report import analyse_export
 from demoshape.sim.teacher import TaskTeachers, Throw
 
 SESSION_THROW_LIMIT = 1000
@@ -279,7 +279,7 @@ def run_simulated_study(
     fresh study, same throws. ``robot`` is the URL of the simulated Pepper the server drives:
     each throw is then recorded on it. Returns the study, the participants, counts (with how
     each throw's robot got there), timing and the analysis (see
-    :func:`~demoshape.sim.study_report.analyse_export`). A
+    :func:`~demoshape.experiments.simulated_study_report.analyse_export`). A
     request the server refuses raises :class:`StudyRunError`, the simulated robot failing
     :class:`~demoshape.sim.robot_hands.RobotHandsError`.
     """

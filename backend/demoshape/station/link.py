@@ -3,7 +3,7 @@ every worker reaches it over a Unix socket.
 
 One process must hold the robot's connection (two connections would drive one robot), and the
 session calls that reach it come to whichever worker accepted the request. So the parent
-keeps the one :class:`~demoshape.services.robot_desk.LocalDesk` and serves its methods on a
+keeps the one :class:`~demoshape.station.desk.LocalDesk` and serves its methods on a
 socket (:class:`DeskHost`); a worker's context has a :class:`RemoteDesk` with the same
 methods, each a round trip of a few small frozen values. ``multiprocessing.connection`` frames
 and pickles them, and it authenticates both ends with a key the parent draws and hands to its
@@ -43,13 +43,13 @@ from multiprocessing.connection import Connection, answer_challenge, deliver_cha
 from pathlib import Path
 from typing import Any
 
-from demoshape.services.robot_desk import (
+from demoshape.station.desk import (
     AttachedRobot,
     Attendance,
     LocalDesk,
     RecordingOrder,
 )
-from demoshape.services.robot_orders import Held, RobotStatus, Spot
+from demoshape.station.orders import Held, RobotStatus, Spot
 from demoshape.study.errors import StateConflictError, StationUnreachableError
 
 HANDSHAKE_S = 2.0

@@ -17,15 +17,15 @@ from __future__ import annotations
 from contextlib import suppress
 from typing import Protocol
 
-from demoshape.robot.adapter import ARRIVAL_TOLERANCE_M, Robot, RobotError
-from demoshape.services.context import ServiceContext
-from demoshape.services.robot_evaluations import (
+from demoshape.experiments.robot_evaluation_runs import (
     EvaluationRun,
     Trial,
     play_duration_s,
     record_outcome,
     record_played,
 )
+from demoshape.robot.adapter import ARRIVAL_TOLERANCE_M, Robot, RobotError
+from demoshape.services.context import ServiceContext
 
 REST_POSTURE = "StandInit"
 

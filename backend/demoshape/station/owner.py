@@ -18,9 +18,9 @@ A session that is paused or withdrawn while the base moves stops the base (ALMot
 sent by the position thread since the owner waits on the move), and a resumed session moves
 again.
 
-Positions are (x, y) in the adapter's frame (:class:`~demoshape.services.robot_orders.Spot`),
+Positions are (x, y) in the adapter's frame (:class:`~demoshape.station.orders.Spot`),
 which starts where the robot stood when it first connected: the protocol's natural position
-(:mod:`demoshape.services.robot_follow` turns a session's instruction into a goal there).
+(:mod:`demoshape.station.follow` turns a session's instruction into a goal there).
 A recording that broke keeps a trace of why, which :meth:`RobotStation.held` answers in place
 of a trajectory for its session's throw to store: the connection's loss (seen by the owner, or
 by ``held`` finding the robot unavailable), another session taking the robot over, or the
@@ -30,7 +30,7 @@ already thrown has moved on, so nothing shows). The session shows such a recordi
 until its next recording starts (one replaced, only at its version); one its own session ended
 (stop, pause, withdraw) leaves no trace, since nothing was lost. :meth:`~RobotStation.stop`
 hands what it kept (a trajectory not yet thrown, the traces) to the desk, which answers for it
-once the station is gone (:mod:`demoshape.services.robot_desk`). The price of keeping traces
+once the station is gone (:mod:`demoshape.station.desk`). The price of keeping traces
 in memory until a throw stores them is that a server restarted between the break and the throw
 forgets them: that throw says only that the server restarted
 (:mod:`demoshape.services.robot_recording`).
@@ -51,7 +51,7 @@ from demoshape.robot.adapter import (
     RobotUnavailableError,
     Trajectory,
 )
-from demoshape.services.robot_orders import (
+from demoshape.station.orders import (
     Goal,
     Held,
     Order,

@@ -1,0 +1,1 @@
+"""Research drivers: simulated studies, BC experiment and training, paper replay, robot trials."""
