@@ -7,15 +7,7 @@ lines of the six right-arm joint values) and ``robot_hand_trajs_sub_K.csv`` (sam
 right hand's pose x, y, z, and three angles in the robot base frame). ``<condition>/pilot/``
 holds pilot participants in the same layout; their numbers may repeat the main ones.
 
-A block over two features (a demoshape study, not the paper's) adds, in the same spirit and the
-same order, ``lateral_offsets_sub_K.csv`` (one lateral offset in metres per line, + to the
-robot's left), ``robot_base_y_sub_K.csv`` (the robot's y in metres when thrown) and, when the
-planner asked for a cell at every demonstration, ``target_cells_sub_K.csv`` (the distance and
-lateral intervals asked for, 0-based, two integers a line). Readers of the paper's three files
-ignore them.
-
-Reading is strict and all-or-nothing: any malformed line or missing file raises
-:class:`PaperDataError` naming the file (and the line), and nothing is returned.
+The design and its trade-offs: ``docs/design/analysis-paper_data.md``.
 """
 
 from __future__ import annotations

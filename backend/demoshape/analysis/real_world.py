@@ -6,22 +6,7 @@ Cohen's d (mean difference over the root-mean-square of the two sample SDs; see
 :mod:`demoshape.analysis.stats`). Also the questionnaire: per item, an independent-samples
 t-test between the groups by the condition they met first.
 
-Interval assignment (:data:`PAPER_BINNING`): left-closed intervals of 0.2 m over the valid
-range [0.3 m, 1.5 m], the top edge in the last interval, and a tolerance of the ball's radius
-(0.025 m): a ball that lands on the boundary line of the valid area counts in the edge
-interval. Values further out are invalid throws and count in no interval. The tolerance
-matters for the published forward data: one active throw (participant 7) landed at 0.28 m.
-Counted in the first interval, the analysis gives exactly the paper's numbers (natural
-M = 0.520, SD = 0.116; active M = 0.186, SD = 0.120; t(16) = 10.43, p < .001, d = 2.74).
-Counted in no interval it gives active M = 0.184 and t(16) = 10.23, which the paper does not
-report. A throw exactly on an interior edge follows the binning's
-:class:`~demoshape.core.binning.EdgeRule`: the default counts it in the interval the edge
-opens; ``truncate``, the paper's float64 arithmetic, changes nothing forward but gives the
-paper's printed backward table.
-
-Over two features (beyond the paper) a block's throws are (distance, lateral offset) pairs and
-e_dev is over the grid's cells (:class:`~demoshape.core.grid.GridBinning`); a throw outside
-either range counts in no cell.
+The design and its trade-offs: ``docs/design/analysis-real_world.md``.
 """
 
 from __future__ import annotations

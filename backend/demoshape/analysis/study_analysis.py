@@ -7,18 +7,7 @@ then over the cells), the protocol's intervals and target, and the
 questionnaire answers with the condition each participant met first. This module imports
 neither the web nor the store.
 
-Per task: e_dev (eq. 6) per participant and condition over the protocol's intervals
-(left-closed, top edge in the last, the protocol's tolerance at the edges), mean and
-population SD per condition, paired t-test natural vs active and Cohen's d (the mean
-difference over the RMS of the two sample SDs; :mod:`demoshape.analysis.stats`). The
-questionnaire: per item, an independent-samples t-test between the groups by the condition
-met first (§V-B.1). BC (§V-B.2): the landing error e_dist per test set and condition with a
-paired t-test natural vs active over the targets, when models were evaluated.
-
-Two choices are the caller's and are reported in the result: the :class:`EdgeRule` of the
-intervals (``truncate`` reproduces the paper's printed backward table) and the
-:class:`PilotMode`, which the records layer applies when it picks the participants (pilots
-exist only in a study imported with ``--include-pilot``).
+The design and its trade-offs: ``docs/design/analysis-study_analysis.md``.
 """
 
 from __future__ import annotations

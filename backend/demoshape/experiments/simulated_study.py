@@ -1,28 +1,6 @@
 """``simulate-study``: a whole study with simulated teachers, through the study server's API.
 
-Each simulated participant is enrolled on a running server and walks their whole session
-over the same REST endpoints the dashboard uses: practice throws until the familiarisation
-rule is met, then every block of both conditions and both tasks, and the questionnaire. The
-teacher (:class:`~demoshape.sim.teacher.SimulatedTeacher`) aims at the target area when the
-robot asks for an interval (the instruction's ``robot_to_target_m``) and at their comfortable
-distance otherwise; every throw is flown in pybullet and sent with its joint and hand
-trajectories. The study's export is then analysed as in §V-B.1: e_dev per task, natural vs
-active, paired t-test and Cohen's d (:mod:`demoshape.experiments.simulated_study_report`).
-
-With ``robot`` (:mod:`demoshape.sim.robot_hands`) the server drives the simulated Pepper: each
-throw waits for the robot to arrive, is recorded kinesthetically on it and is sent without a
-trajectory, so the stored one is the server's recording.
-
-Each task has its own simulated teacher (:class:`~demoshape.sim.teacher.TaskTeachers`),
-throwing along the task's direction in the task's calibrated simulator: a backward throw lands
-behind the robot, its distance measured from the robot along the throw.
-
-A protocol over two features (``paper-ballthrow-2d``) also asks for a lateral offset: the
-teacher aims at the instruction's ``robot_to_target_y_m`` in an active block and lands around
-the throw line otherwise, by the stated model of :mod:`demoshape.sim.lateral` (the pybullet
-throw is planar); the analysis is then e_dev over the cells. Its exact policy may be solved in
-the background on the server: an active block whose instruction says its planner is being
-solved asks for the session again after each ``retry_after_s``.
+The design and its trade-offs: ``docs/design/experiments-simulated_study.md``.
 """
 
 from __future__ import annotations

@@ -1,31 +1,6 @@
 """Backward induction over count vectors (paper §III-B.5), for the exact and adaptive planners.
 
-Two objectives:
-
-* ``deviation``: minimise the expected final e_dev (eq. 6);
-* ``paper``: maximise the expected return of eq. 5 with gamma = 1, the intermediate reward after
-  each demonstration k < T and the final one after the T-th.
-
-Both expected values are computed for the chosen policy in the same pass, exactly, from the
-value function. The actions are the rows of a response matrix P[a, k] = P(i_real = k | a): the N
-interval centres of eq. 3-4 for the paper's planner, or a grid of aim points for continuous
-aiming. Planning can start from counts already collected: the target is then what is still
-missing (an interval already over its target has a negative entry).
-
-The solver works on shortfall classes (:mod:`demoshape.planning.shortfalls`): the count vectors
-of a layer that lack the same amounts of each interval share their future, so a layer is solved
-once per class (at most 59,049 columns a layer for N = 10, T = 20, instead of up to 6.9 million)
-and every vector takes its class's action. The per-state solver it replaced is the reference
-it is held to, in ``tests/planning/reference_induction.py``. A class's column holds
-the same N successor values as each of its vectors' columns there, and a BLAS product of two or
-more columns gives a column the same floats wherever it sits, so actions and values are that
-solver's bit for bit. A one-column product takes another BLAS path: the per-state solver solves
-the first vector of every layer on its own (every vector when N <= 2), so this one does too, and
-pads a lone class column to two. With a single action numpy's product is a matrix-vector one,
-whose floats depend on a column's place; there the two solvers agree to rounding only (no planner
-plans with one action over more than one interval). The price: the shortfall codes of every
-vector's first N - 1 intervals (55 MB, about 0.15 s for N = 10, T = 20) and a pass over every
-vector of a layer to hand it its class's action, done on the pool while the next layer is solved.
+The design and its trade-offs: ``docs/design/planning-induction.md``.
 """
 
 from __future__ import annotations

@@ -1,33 +1,6 @@
 """PPO training (paper §IV-A): stable-baselines3 PPO on the active-collection MDP of §III-B.
 
-The paper states PPO with a minibatch of 64, a learning rate of 3e-4, gamma = 1 and 4000
-training episodes; its other settings are unstated. Measured on N = 10, T = 20, sigma_d = 0.5
-with a uniform target (docs/benchmarks.md, "PPO training"), SB3's PPO with only those settings
-(one env, n_steps 2048, counts / T as observation, eq. 5 reward) ends 4000 episodes at 1.86x
-the exact optimum's expected e_dev. The choices here:
-
-* observation: counts / T, the remaining deficit max(0, n_targ - n) / T of every interval and
-  the fraction of steps left: the state of eq. 1 made explicit for the network;
-* reward: -e_dev (eq. 6) at the end of the episode, the quantity the planner is judged by
-  (eq. 5, ``reward="paper"``, is an option: 1.05-1.07x with ``PAPER_SETTINGS``, seeds 0-1);
-* 1024 episodes stepped at once by a numpy-vectorised SB3 ``VecEnv`` (lockstep: every episode
-  lasts T steps), one episode per env per rollout (n_steps = T, 1024 T samples per update),
-  four epochs of minibatches of 1024 at a learning rate of 1e-3 (:class:`.ppo_update.LeanPPO`,
-  SB3's update without its logging, Adam fused); SB3's other defaults (64x64 tanh MLP, GAE
-  lambda 0.95, clip 0.2, no entropy bonus); one torch thread. A gradient step on 1024 samples
-  costs about twice one on 64 (6.7 against 2.9 ms CPU, loaded: torch's per-operation overhead
-  dominates this MLP), so few large minibatches train on many cheap simulated episodes: the
-  previous defaults (the paper's minibatch 64 and rate 3e-4, 128 envs, 10 epochs:
-  ``PAPER_SETTINGS``) took about two minutes for 20,000 episodes. The price: the paper's
-  minibatch and learning rate are no longer the defaults, and training needs three times the
-  episodes (cheap here, a simulator; not so for a real teacher).
-* the policy kept is the best of the last quarter of updates' on 5000 simulated episodes
-  (:mod:`.ppo_selection`), not the last update's.
-* DEFAULT_EPISODES = 60,000 (59 updates): see docs/benchmarks.md, "PPO training", for the
-  measured ratios to the exact optimum and the times.
-
-This module imports torch and SB3 (the ``VecEnv`` base class) when it is imported, so only the
-training command loads it; the trained actor is saved as a :class:`PPOModel` (``planning.ppo``).
+The design and its trade-offs: ``docs/design/planning-ppo_training.md``.
 """
 
 from __future__ import annotations

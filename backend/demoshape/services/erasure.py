@@ -1,27 +1,6 @@
 """Erasure: a participant's data deleted on their request, with an audit that it happened.
 
-An erased participant's row is deleted with everything recorded about them (demonstrations and
-their planner decisions, session events, briefings shown, questionnaire answers and their
-exclusions, demographics, refused entries), rather than reduced to a tombstone: nothing then has
-to skip a tombstone (the participant list, the exports, the analysis, the 3D page, the
-counterbalancing all read only what is there), and nothing personal can survive in a column
-someone forgot to blank. Other participants' ids, codes and ordinals are untouched; the one
-thing a tombstone would have kept, that the erased participant's ordinal is never given again,
-the audit row keeps as the study's highest ordinal so far
-(:class:`~demoshape.store.models.Erasure`), which does not say whose it was; the same for the
-highest participant id, since SQLite would otherwise give the highest id again (enrolment reads
-it: :func:`next_participant_id`), and a station still open on the erased participant would then
-act on a new one. The price: the audit cannot say which participant was erased, only that one of
-the study's was, when, by whom and why. An erased participant's id answers 404 like one that
-never existed, not 410 Gone: a 410 would tell whoever holds an old id that it was erased, and
-would need the id kept. Withdrawal stays as it was (the data are kept). Older backups still
-hold the erased data.
-
-Deleted rows leave bytes in the database's files; each erasure then scrubs what it can
-(:mod:`demoshape.store.scrub`) and says what remains (:class:`Scrub`), rather than answer as
-if nothing did. On SQLite the scrub waits up to ``SCRUB_WAIT_S`` for readers of the log, in
-the caller's thread (the API runs an erasure in a worker thread for this). On PostgreSQL the
-tables are rewritten only when asked (``vacuum``): the rewrite locks them while it runs.
+The design and its trade-offs: ``docs/design/services-erasure.md``.
 """
 
 from __future__ import annotations

@@ -1,32 +1,6 @@
 """How many failed logins a client may make: sliding windows per pair, username and address.
 
-Three rules, each at most so many counted attempts in any window of its own (``RULES``):
-5 per (client address, username) in 30 s, 20 per username from any address in 60 s, and 30
-per address for any username in 60 s. An attempt is refused, without looking at its password,
-while any rule is full; ``retry_after_s`` says when every full rule has a free slot again, in
-whole seconds rounded up (1 to 60). An attempt counts when it starts, so concurrent attempts
-cannot all slip in while the first ones are being hashed. A success forgets its pair's
-failures (in every rule), and an attempt that ended in an error (the database down, the
-password checks too busy to take it) is given back: only wrong credentials count. Input
-refused before the check (422) never reaches the limiter.
-
-The per-username rule caps the guesses at one account from many addresses, the per-address
-rule the names one address may try; their price is that a flood on a name refuses that name to
-everyone for up to 60 s, and a flood from an address refuses every name from it, the
-legitimate user's right password included, until up to 60 s after the flood stops.
-
-Two implementations keep the same three methods. On SQLite, whose server is one process,
-:class:`LoginLimiter` keeps the attempts in memory: a restart forgets them, and at most
-``MAX_KEYS`` keys a rule are held (past that the least recently tried are forgotten). On
-PostgreSQL, where several server processes may serve, :class:`DatabaseLoginLimiter` keeps them
-in the database (:mod:`demoshape.store.login_attempts`), so every process counts the same and a
-restart forgets nothing; its price is a write transaction per counted attempt (about a
-millisecond, beside a hash of 60 ms) and a clock that is the wall clock, so a clock set back by
-hand lengthens the window by as much. The address is the one uvicorn gives the app (the peer's,
-or for a connection from this host its ``X-Forwarded-For``, uvicorn's default): behind a
-reverse proxy on another host every client shares the proxy's, so the per-address rule counts
-the whole lab's wrong logins together, rather than trusting a forwarded header a client can
-forge.
+The design and its trade-offs: ``docs/design/services-login_limits.md``.
 """
 
 from __future__ import annotations

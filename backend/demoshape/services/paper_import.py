@@ -1,26 +1,6 @@
 """Import the paper's published demonstrations into a study (paper §IV-B, ``shared/README.md``).
 
-A task folder in the paper's layout (``<task>/natural``, ``<task>/active``) becomes one study
-whose protocol is the ``paper-ballthrow`` preset restricted to that task, without the
-questionnaire (its answers were not published). Each ``sub_K`` becomes participant K
-(enrolment number K, code ``paper-s<study>-sub-KK``) with both conditions; every
-demonstration is stored as the server stores a throw, classified by the protocol (the ball's
-radius as tolerance, so participant 7's 0.28 m counts in the first interval, as in the
-paper's analysis), with its joint and hand trajectories.
-
-A pilot (``--include-pilot``) is marked by its code, ``paper-s<study>-pilot-KK``, which no
-enrolment gives (theirs are ``P-`` and eight letters): :func:`is_pilot_code` is how the
-analysis tells pilots apart. The price of needing no column for it is that only this import
-can make a pilot.
-
-What the published data do not hold is recorded as such: the condition order is unknown, so
-it is an experimenter override with the reason :data:`IMPORT_REASON`; no practice throws were
-published, so each familiarisation step is ended by an event with that reason; the robot's
-standing position is the natural one and no planner decision is stored.
-
-The import is all-or-nothing: the files are read completely first (a malformed file raises
-:class:`~demoshape.analysis.paper_data.PaperDataError` naming file and line), then every row
-is written in one transaction.
+The design and its trade-offs: ``docs/design/services-paper_import.md``.
 """
 
 from __future__ import annotations

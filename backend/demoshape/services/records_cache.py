@@ -1,26 +1,6 @@
 """A per-process cache of participants' session records, validated by their lock version, bounded.
 
-Every write to a session advances the participant's lock version in the same transaction, so
-records cached at version v are exactly what the database holds while the row still says v,
-whichever process wrote last. A request then reads one row instead of the whole session, and
-a submission only the row's lock version. With them the cache keeps the session derived from
-them when that does not depend on the time, so a request at the same version derives nothing.
-Cached objects are never modified: a write appends to a copy of the lists and replaces the
-participant by a copy at its new lock version.
-
-With several server processes (``serve --workers``) each keeps its own cache, validated the
-same way, so a write in one is seen by the next read in any other; nothing is broadcast. The
-price: every request reads the participant's row, and a process whose entry another process
-made stale reads the whole session again on its next request there (a station's requests land
-on whichever worker accepted its connection).
-
-The cache is bounded, for a server that runs many stations for days: a participant nobody
-read or wrote for ``idle_s`` (2 minutes; a station's page reads its session every few
-seconds) is dropped, and so are the least recently used ones while the entries hold more than
-``max_rows`` demonstrations and events (20,000: the sessions of 64 stations and the lists of
-a few hundred participants; a stored row costs about 3.7 KiB here, its trajectory not being
-kept). An entry a newer version replaced goes at once. Nothing depends on an entry being
-there: a miss reads the session from the database, a few milliseconds.
+The design and its trade-offs: ``docs/design/services-records_cache.md``.
 """
 
 from __future__ import annotations

@@ -1,26 +1,7 @@
 """Kinesthetic recording through the server: the dashboard's record and stop, and the throw
 that stores what was recorded.
 
-Recording is an order the station's owner thread carries out: a request queues it and waits
-at most the station's ``order_wait_s`` for the answer, so a robot busy with a move costs the
-request that bounded wait and a 409, never a lost throw. A recording belongs to the session's
-version it started at: the throw that follows it (same version) stores it, and any write
-between them (a correction, a step) leaves it unused rather than attaching it to the wrong
-throw; the price is that such a recording must be made again. A throw ends a recording still
-under way (bounded too: a recording not ended in time is not stored, the throw is). The arm's
-stiffness is restored whenever a recording ends: stopped, taken by a throw, the session
-paused, withdrawn or taken over, the connection lost (restored on reconnection) or the
-station stopped. A throw stored without a trajectory while a recording for it was under way
-and broke stores why instead (the connection, the robot detached or replaced, the robot taken
-over by another session), as the desk answers it with what it holds for the throw.
-
-The desk holds recordings in memory; the database keeps only that one was started, for which
-version and by which run of the desk (:mod:`demoshape.store.recordings`, written once the
-robot has started), so a throw at that version under another run (the server restarted
-between the start and the throw) stores ``restarted`` where the memory that held it is gone.
-The price: a start written one statement after the robot took it, so a server that dies in
-between leaves that recording without a trace, and one statement more on a throw that
-carries no trajectory and finds nothing held for it.
+The design and its trade-offs: ``docs/design/services-robot_recording.md``.
 """
 
 from __future__ import annotations

@@ -1,23 +1,6 @@
 """When and how the ball leaves Pepper's hand, from a sampled hand path (§IV-B.1).
 
-The paper's trajectories are 30 samples per throw with no time stamps, and they often miss the
-fast part of the throw: many recorded hands barely move, yet their balls landed 0.6 m to 1.1 m
-away. A release model with three named physical numbers, fitted per task to the measured
-landings (:mod:`demoshape.sim.calibration`), turns a hand path into the ball's release:
-
-- the **time base** ``period_s``: the time between two samples;
-- the **push speed** ``push_speed_m_s``: the release speed the recording does not show (the
-  flick that happens between samples), added to the hand's own speed;
-- the **launch elevation** ``elevation_rad``: the angle above the horizontal the ball leaves at.
-
-The ball leaves along the task's direction (``direction``: +1 forward, the robot's +x; -1
-backward, behind the robot): at the end of the sampled interval where the hand moves fastest
-along that direction (the ball rests in the hand and flies on once the hand stops speeding
-along the throw), with speed ``max(step along the direction, 0) / period_s + push_speed_m_s``,
-in the vertical plane of the throw. The price of that simplicity: the hand's sideways and
-vertical motion do not steer the ball, so every simulated throw lands on the robot's x axis.
-:attr:`ReleaseRule.LAST_SAMPLE` releases at the end of the trajectory instead, for trajectories
-made to end at the release.
+The design and its trade-offs: ``docs/design/sim-release.md``.
 """
 
 from __future__ import annotations

@@ -7,20 +7,7 @@ order refused). One process holds the robot (its connection and its threads) in 
 workers reach it through :class:`~demoshape.station.link.RemoteDesk` with the same
 methods. That is why every argument and answer here is a small frozen value.
 
-Attaching replaces the robot attached before, which is released first (its move stopped, a
-recording under way ended with the arm's stiffness restored, the connection closed), so two
-stations never drive one robot. Attaching and detaching are serialised by the desk's lock,
-while the session calls read the attached station without it: a release that waits on a
-robot's threads delays no session read, the price being that a read racing a release may
-still see the station being released (and then shows it unavailable).
-
-What a released station kept for throws not yet stored (a trajectory recorded, the trace of a
-recording that broke: ``detached`` for one under way when it was released) the desk carries
-and answers in its place, until that participant records again; the price is one small value
-per such participant, kept as long as the process. Each desk has a name of its own, drawn when
-it is made (its ``run``): the database keeps it with each recording started
-(:mod:`demoshape.store.recordings`), so a throw stored under another run knows that the
-memory holding its recording is gone.
+The design and its trade-offs: ``docs/design/station-desk.md``.
 """
 
 from __future__ import annotations

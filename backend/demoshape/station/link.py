@@ -1,29 +1,7 @@
 """The station's robot across processes: the parent of ``serve --workers K`` holds it, and
 every worker reaches it over a Unix socket.
 
-One process must hold the robot's connection (two connections would drive one robot), and the
-session calls that reach it come to whichever worker accepted the request. So the parent
-keeps the one :class:`~demoshape.station.desk.LocalDesk` and serves its methods on a
-socket (:class:`DeskHost`); a worker's context has a :class:`RemoteDesk` with the same
-methods, each a round trip of a few small frozen values. ``multiprocessing.connection`` frames
-and pickles them, and it authenticates both ends with a key the parent draws and hands to its
-workers through their spawn pipe; the socket lives in a folder only the server's user can
-enter. Only authenticated peers are unpickled, and only the desk's methods are called. The
-key's handshake of each new connection runs on that connection's own thread and is cut off
-after :data:`HANDSHAKE_S` at either end (a thread's timer shuts the socket down), so a process
-of the server's user that connects and never answers the challenge holds up no worker and no
-other connection: it is dropped, and a worker whose parent does not complete the handshake
-answers 503.
-
-The standard library's managers do the same with proxies, but their calls wait without a
-bound, and a worker's session read must not hang on its parent: here a reply not received in
-time closes that connection and answers 503 (:class:`StationUnreachableError`). While the
-desk is not in use (no robot attached, nothing a released one kept for a throw) a worker asks
-nothing: the parent keeps a flag in shared memory saying whether it may be (set before an
-attach begins, updated once an attach or a detach ends), and a worker answers for no robot
-when it is clear. The price, with a robot attached, is a round trip of
-a fraction of a millisecond on every session read and throw of every worker
-(``benchmarks/robot_link.py``).
+The design and its trade-offs: ``docs/design/station-link.md``.
 """
 
 from __future__ import annotations

@@ -7,33 +7,7 @@ thread reads the base's position every ``poll_s``. A request never calls the rob
 records what to follow (:meth:`RobotStation.follow`, a lock and a notify) and reads the
 state the threads last saw, so an unreachable robot costs a request nothing.
 
-The robot serves one session at a time: the participant whose session last received an
-instruction while the robot is attached (any answer that carries an instruction: the session
-read, a throw, a correction, a step of the session). Another dashboard reading another
-participant's session therefore takes the robot over; the price of needing no explicit
-"attach to this participant" step is that one station must show one participant at a time.
-
-Recordings are orders the owner carries out (:mod:`demoshape.services.robot_recording`).
-A session that is paused or withdrawn while the base moves stops the base (ALMotion.stopMove,
-sent by the position thread since the owner waits on the move), and a resumed session moves
-again.
-
-Positions are (x, y) in the adapter's frame (:class:`~demoshape.station.orders.Spot`),
-which starts where the robot stood when it first connected: the protocol's natural position
-(:mod:`demoshape.station.follow` turns a session's instruction into a goal there).
-A recording that broke keeps a trace of why, which :meth:`RobotStation.held` answers in place
-of a trajectory for its session's throw to store: the connection's loss (seen by the owner, or
-by ``held`` finding the robot unavailable), another session taking the robot over, or the
-station stopped, which is what detaching or replacing the robot does; a trajectory recorded
-that another session's recording replaces is taken over too, at its session's version (one
-already thrown has moved on, so nothing shows). The session shows such a recording as ``lost``
-until its next recording starts (one replaced, only at its version); one its own session ended
-(stop, pause, withdraw) leaves no trace, since nothing was lost. :meth:`~RobotStation.stop`
-hands what it kept (a trajectory not yet thrown, the traces) to the desk, which answers for it
-once the station is gone (:mod:`demoshape.station.desk`). The price of keeping traces
-in memory until a throw stores them is that a server restarted between the break and the throw
-forgets them: that throw says only that the server restarted
-(:mod:`demoshape.services.robot_recording`).
+The design and its trade-offs: ``docs/design/station-owner.md``.
 """
 
 from __future__ import annotations

@@ -4,22 +4,7 @@ Writes on SQLite start with ``BEGIN IMMEDIATE`` so that a writer never fails upg
 lock, and the writers of one process queue on a lock (a hand-off in microseconds) rather than
 on SQLite's busy handler, which sleeps in steps of milliseconds.
 
-``synchronous`` is ``NORMAL`` by default: in WAL mode a commit then survives any crash of the
-process (SIGKILL included) but not a power cut; ``FULL`` also fsyncs every commit (about 4 ms
-on a laptop SSD).
-
-The database file, its ``-wal`` and ``-shm`` files and the data folder are the owner's only
-(0600, 0700) whatever the umask: the file is created 0600 when it is missing, before the first
-connection opens it, and tightened by ``chmod`` otherwise; SQLite gives the ``-wal`` and ``-shm``
-files the database file's mode. Nothing here ever opens (and so closes) a descriptor of a
-database file that exists: closing any descriptor of a file drops every POSIX lock the process
-holds on it, after which another process closing its own connection believes it is the
-database's last user and deletes the ``-wal`` and ``-shm`` this process still writes into.
-
-PostgreSQL (``postgresql+psycopg://user:password@host/dbname``) uses the same models and
-migrations; only the engine options differ: a pool checked before use, sized for the server's
-request threads, and READ COMMITTED transactions, in which a participant's lock-version bump
-that lost a race updates no row (a conflict) rather than failing as a serialization error.
+The design and its trade-offs: ``docs/design/store-database.md``.
 """
 
 from __future__ import annotations

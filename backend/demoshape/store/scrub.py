@@ -1,22 +1,6 @@
 """Scrubbing an erasure's traces out of the database's files: SQLite's WAL, PostgreSQL's tables.
 
-SQLite runs with ``secure_delete``, so a deleted row's bytes are zeroed in its pages; the
-write-ahead log still holds the pages as they were until a ``TRUNCATE`` checkpoint copies the
-zeroed pages into the file and empties the log. That checkpoint cannot finish while another
-connection reads a snapshot older than the deletion, and while it waits for such a reader it
-holds the database's write lock. :func:`truncate_wal` therefore never waits inside SQLite: it
-tries without a busy handler, and between attempts (every ``RETRY_S``, up to ``wait_s``) holds
-nothing, so other writers go on. The price: a reader that outlasts ``wait_s`` leaves the
-erased bytes in the log and in the file's old pages; the caller reports it, and a later scrub
-(:func:`truncate_wal` again, once the reader has ended) removes them.
-
-PostgreSQL's ``DELETE`` only marks the rows dead, and a plain ``VACUUM`` marks their space free
-without overwriting it, so the bytes stay in the table and index files until the pages are
-reused. :func:`vacuum_full` rewrites each table (and its indexes and TOAST) into new files
-without them and then asks for a ``CHECKPOINT``, after which the old files are gone. It takes
-each table's ``ACCESS EXCLUSIVE`` lock while it rewrites it: requests on that table wait
-meanwhile, for as long as the rewrite takes (which grows with the table). It cannot touch
-``pg_wal``: the server keeps and recycles its segments by its own rules.
+The design and its trade-offs: ``docs/design/store-scrub.md``.
 """
 
 from __future__ import annotations

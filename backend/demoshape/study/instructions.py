@@ -7,15 +7,7 @@ that distance from it (interval i's centre for the paper's planners), clamped to
 travel limits (see :class:`~demoshape.study.protocol.Geometry`). The offset is from where the
 robot is now.
 
-An active block whose planner is not ready (its exact policy is being solved off the request
-path, or its solve failed) has an instruction without a placement that says so,
-``planner_wait``: the robot stays where it is and the block takes no throw until the planner
-is ready.
-
-Over two features the planner asks for a cell; the robot stands in x for its distance interval
-and in y for its lateral one (both centres), and the instruction says both: ``target_cell``,
-``base_position_y_m`` and the target area's lateral offset from the robot; the station's robot
-moves to both.
+The design and its trade-offs: ``docs/design/study-instructions.md``.
 """
 
 from __future__ import annotations

@@ -1,26 +1,6 @@
 """The 3D page's viser answers only the study server's proxy, and never opens a tunnel.
 
-viser serves its client files and its WebSocket from one ``websockets`` server, with a
-``process_request`` hook for the HTTP requests. Any page in the lab's browser can reach a
-loopback port, so :func:`gated_viser` starts viser with that hook wrapped: every request (the
-files and the WebSocket's opening handshake alike) must carry :data:`SECRET_HEADER` with the
-secret the server made at this start, or it is refused with 403 before viser sees it. The
-proxy (``demoshape.web.viz_proxy``) adds the header; a browser cannot forge it without the
-secret, which travels to the page's process over the spawn pipe, never in its command line
-or environment.
-
-The price: viser has no option for this, so the hook is installed by replacing
-``websockets.asyncio.server.serve`` (the name viser's server thread calls) with a subclass
-while the server starts, and restoring it at once. It rests on how viser 1.1 starts its
-server; when a viser upgrade stops calling that name, the start fails (the gate reports it
-was never installed) instead of serving an open page, and the tests that connect without
-the secret fail too.
-
-A request that passes the gate goes to an optional ``intercept`` first (the page's own
-answers, such as which participant to follow: :mod:`demoshape.viz.live`), then to viser.
-
-The share button is hidden and :meth:`NoShareViser.request_share_url` refuses, so neither
-the button nor a hand-made ``ShareUrlRequest`` message can open viser's public tunnel.
+The design and its trade-offs: ``docs/design/viz-gate.md``.
 """
 
 from __future__ import annotations

@@ -6,19 +6,7 @@ an accepted demonstration shows within a second. The experimenter picks the stud
 participant in the page's dropdowns; until they do, the page follows the newest participant
 of the newest study.
 
-The dashboard asks for a participant in two ways, both through the study server's proxy:
-its "3D view" links open ``/viz/?participant=ID`` (the page's own request carries the
-query), and a dashboard tab that opened the 3D page sends :data:`FOLLOW_PATH` with the same
-query whenever it shows another participant's session page, so the page follows the
-experimenter without polling anything. :meth:`_intercept` reads both before viser does.
-
-One participant for every browser: the page follows the one last asked for, by a link, the
-dashboard or a dropdown of any open page. viser could give each client its own scene and
-GUI, but each would need its own poller and animator (the robot's kinematics at 30 fps per
-open page), in the process kept apart to spare the stations' CPU. The price: two
-experimenters with the 3D page open see the same participant, the one asked for last.
-Viser serves its bundled client: the page needs no internet. It answers only requests that
-carry the start's secret (:mod:`demoshape.viz.gate`), which the study server's proxy adds.
+The design and its trade-offs: ``docs/design/viz-live.md``.
 """
 
 from __future__ import annotations

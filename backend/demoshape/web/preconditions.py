@@ -1,20 +1,6 @@
 """Optimistic concurrency over HTTP: a session's version as its ``ETag``, checked by ``If-Match``.
 
-Every write to a participant advances the session's version, and so does a step that a time
-limit ends with nobody writing (see :mod:`demoshape.study.snapshot`). A station that sends the
-``ETag`` of the session it shows as ``If-Match`` gets 412 when another station or tab acted
-on the participant meanwhile, or the time moved it to another step, so two experimenters
-acting on what they saw can never both succeed, nor a throw typed during familiarisation land
-in the block. Without ``If-Match`` (or with ``*``) the write is not conditional. A step or a
-correction the session's state refuses anyway (404, 409) is answered so, whatever ``If-Match``
-says: a precondition is ignored when the request would fail without it (RFC 9110, 13.2.1).
-The quotes of the tag may be left out (``If-Match: 12``), as a hand-typed request often does:
-the version is the same.
-
-A throw sent from a station's queue also names the throw queued before it
-(``Queue-Predecessor``: its ``Idempotency-Key``, or ``none``), and is refused (409) unless
-that one was stored (:mod:`demoshape.study.queue`). Without the header a throw is not
-placed in any queue, as a script sends it.
+The design and its trade-offs: ``docs/design/web-preconditions.md``.
 """
 
 from __future__ import annotations

@@ -1,38 +1,6 @@
 """The 3D page under ``/viz/``: viser's files and WebSocket, proxied to the page's process.
 
-The page's process (:mod:`demoshape.viz.process`) listens on a loopback port and answers only
-requests carrying its per-start secret, which this proxy adds. The proxy admits a request
-only with the experimenter's credentials: ``Authorization: Bearer <token>`` or the cookie the
-dashboard's sign-in sets (:mod:`demoshape.web.viz_cookie`), both checked as the API checks
-its tokens (:func:`demoshape.web.deps.token_accepted`). A browser WebSocket sends only the
-cookie, and its ``Origin`` must be this server's own (the scheme and the ``Host`` it was
-reached by), so no other site's page can open it. Refused: a browser asking for HTML is
-sent to the dashboard (``/``), which signs in; anything else gets 401 (problem+json); a
-WebSocket is closed before its handshake completes (403). An open WebSocket re-checks its
-credential every :data:`RECHECK_S` seconds and at each revocation in this process
-(:mod:`demoshape.services.revocations`), and is closed (1008) once it no longer admits:
-a page left open stops when its token expires, is revoked or signs out. The price: each
-open page reads its token's row every few seconds.
-
-``POST /viz/follow?participant=ID`` (same credentials) tells the page which participant's
-session the dashboard shows: the page follows it (:data:`demoshape.viz.live.FOLLOW_PATH`).
-The page's process answers that path to this route only: the files' route refuses it. The
-cookie alone does not move the page: SameSite keeps other sites' pages out but not a page on
-another port of the same host, so the route also needs this server's own ``Origin`` or an
-``Authorization`` header (which no other origin's page can send without a CORS preflight
-this server never grants); 403 otherwise.
-
-Both directions run on the server's event loop without blocking it: the files through an
-``httpx.AsyncClient``, the WebSocket's frames (binary msgpack, as viser sends them) through
-the ``websockets`` client, each frame passed on as it arrives; when either side closes, the
-other is closed. The price: every frame of the page crosses the server's process once more
-(a copy on its event loop), and the page's policy (:data:`VIZ_POLICY`) must allow inline
-scripts and styles, WebAssembly and blob: workers, because viser's client unpacks itself
-from its one ``index.html`` (a script that decompresses the app and inserts it as inline
-``<script>`` and ``<style>``), and ``eval``, because the Emscripten bindings of a WebAssembly
-module it loads at start build their calls with ``Function(...)``. With inline scripts
-allowed, ``eval`` adds no way in that was not open; the relaxation holds under ``/viz/``
-only, and the page shows the experimenter's own data, to the experimenter alone.
+The design and its trade-offs: ``docs/design/web-viz_proxy.md``.
 """
 
 from __future__ import annotations

@@ -1,24 +1,6 @@
 """``serve --workers K``: a parent process and K worker processes serving one listening socket.
 
-The parent does the start-up once (the migrations, the admin, every study's planner on disk, the
-3D page's process), holds the station's robot (attached from ``DEMOSHAPE_ROBOT_URL`` or later by
-any worker's request: :mod:`demoshape.station.link`), binds the socket, and starts K
-workers with multiprocessing's ``spawn``: each imports the app afresh, so no connection pool,
-thread or lock is inherited half-used from a fork. Each worker runs its own uvicorn and event
-loop on the socket, and the kernel hands each new connection to whichever worker accepts it
-first. A worker asks the kernel for SIGTERM when its parent dies (Linux's ``PR_SET_PDEATHSIG``),
-so a parent killed with SIGKILL leaves no worker behind; the 3D page's process watches its
-parent by itself (:mod:`demoshape.viz.process`), and every worker proxies ``/viz/`` to that one
-process.
-
-What must hold across workers is kept in the database (the robot: in the parent), which is why
-several workers need PostgreSQL (:func:`demoshape.services.startup.workers_refusal`): on SQLite
-the workers would queue on one file's lock through SQLite's busy handler, which sleeps in steps
-of milliseconds.
-
-The price: a worker that exits is not replaced. The parent then stops the others and exits
-with code 1, so whatever restarts the server (systemd, a container's restart policy) runs the
-start-up again; a worker that crashes at every start cannot loop unseen.
+The design and its trade-offs: ``docs/design/web-workers.md``.
 """
 
 from __future__ import annotations
