@@ -3,7 +3,7 @@ import pytest
 
 from demoshape.core.teacher import response_probabilities, transition_matrix
 from demoshape.planning.adaptive import AdaptivePlanner, OraclePlanner, aim_grid
-from demoshape.planning.base import Decision, Observation, decide
+from demoshape.planning.base import Observation, PlannerDecision, decide
 from demoshape.planning.collection_episodes import SimulatedTeacher, collect_active
 from demoshape.planning.exact import ExactPlanner, solve
 from demoshape.planning.induction import backward_induction
@@ -93,7 +93,7 @@ def test_adaptive_decision_carries_its_belief_and_expectation() -> None:
     planner = AdaptivePlanner(PAPER)
     history = [Observation(2.5, 3.2), Observation(0.5, 1.1)]
     decision = planner.decide(np.array([0, 1, 0, 1, 0, 0]), history)
-    assert isinstance(decision, Decision)
+    assert isinstance(decision, PlannerDecision)
     assert decision.belief is not None and decision.belief["observations"] == 2
     assert decision.belief["bias_mean"] > 0.2
     assert decision.expected_deviation is not None and 0 <= decision.expected_deviation < 1

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.core.teacher import response_probabilities
-from demoshape.planning.base import Decision, Observation
+from demoshape.planning.base import Observation, PlannerDecision
 from demoshape.planning.induction import Induction, Objective, backward_induction
 from demoshape.planning.problem import CollectionProblem, one_dimensional
 from demoshape.planning.teacher_estimation import TeacherPosterior
@@ -88,7 +88,7 @@ class AdaptivePlanner:
         posterior.update(history)
         return posterior
 
-    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> Decision:
+    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> PlannerDecision:
         """The aim point that minimises the expected final e_dev under the current posterior."""
         counts = _checked(counts, self.problem)
         posterior = self.posterior(history)
@@ -97,7 +97,7 @@ class AdaptivePlanner:
             self.problem.target - counts, responses, self.problem.horizon, self.objective
         )
         best = int(plan.actions[0][0])
-        return Decision(
+        return PlannerDecision(
             aim=float(self.aims[best]),
             interval=int(np.argmax(responses[best])),
             belief=posterior.belief().as_dict(),
@@ -132,13 +132,15 @@ class OraclePlanner:
             {"planner": self.name, **problem.describe(), "bias": bias, "spread": spread}
         )
 
-    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> Decision:
+    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> PlannerDecision:
         """The optimal aim for ``counts`` (the history adds nothing to a known teacher)."""
         counts = _checked(counts, self.problem)
         k = int(counts.sum())
         rank = int(self.plan.index.rank(counts[None, :])[0])
         best = int(self.plan.actions[k][rank])
-        return Decision(aim=float(self.aims[best]), interval=int(np.argmax(self.responses[best])))
+        return PlannerDecision(
+            aim=float(self.aims[best]), interval=int(np.argmax(self.responses[best]))
+        )
 
     def next_interval(self, counts: NDArray[np.int64]) -> int | None:
         """The interval the optimal aim lands in most often."""

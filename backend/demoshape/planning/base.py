@@ -46,7 +46,7 @@ class Observation:
 
 
 @dataclass(frozen=True)
-class Decision:
+class PlannerDecision:
     """Where the robot asks the teacher to aim and the interval it hopes for.
 
     ``belief`` and ``expected_deviation`` are what a model-learning planner believed when it
@@ -63,7 +63,7 @@ class Decision:
 class AimingPlanner(Planner, Protocol):
     """A planner that may aim anywhere and may learn from the teacher's history."""
 
-    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> Decision:
+    def decide(self, counts: NDArray[np.int64], history: Sequence[Observation]) -> PlannerDecision:
         """The decision after the demonstrations counted in ``counts`` and seen in ``history``."""
         ...
 
@@ -75,7 +75,7 @@ _AIMING: dict[type, bool] = {}
 
 def decide(
     planner: Planner, counts: NDArray[np.int64], history: Sequence[Observation]
-) -> Decision | None:
+) -> PlannerDecision | None:
     """Ask any planner for a decision: the paper's planners aim at the interval's centre."""
     aiming = _AIMING.get(type(planner))
     if aiming is None:
@@ -83,4 +83,4 @@ def decide(
     if aiming:
         return cast(AimingPlanner, planner).decide(counts, history)
     interval = planner.next_interval(counts)
-    return None if interval is None else Decision(aim=interval + 0.5, interval=interval)
+    return None if interval is None else PlannerDecision(aim=interval + 0.5, interval=interval)

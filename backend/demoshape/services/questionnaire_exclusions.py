@@ -26,7 +26,7 @@ MAX_REASON = 1000
 
 
 @dataclass(frozen=True)
-class Decision:
+class ExclusionDecision:
     """One decision on a questionnaire answer."""
 
     excluded: bool
@@ -41,7 +41,7 @@ class ExclusionState:
 
     participant_id: int
     excluded: bool
-    decisions: tuple[Decision, ...]
+    decisions: tuple[ExclusionDecision, ...]
 
 
 def exclude(
@@ -70,9 +70,9 @@ def is_excluded(rows: Sequence[QuestionnaireExclusion]) -> bool:
     return bool(rows) and rows[-1].excluded
 
 
-def decision(row: QuestionnaireExclusion) -> Decision:
+def decision(row: QuestionnaireExclusion) -> ExclusionDecision:
     """A stored decision."""
-    return Decision(row.excluded, row.reason, row.decided_by, row.created_at)
+    return ExclusionDecision(row.excluded, row.reason, row.decided_by, row.created_at)
 
 
 def _decide(

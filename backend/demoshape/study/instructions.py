@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from demoshape.planning.base import Decision, Observation, Planner, decide
+from demoshape.planning.base import Observation, Planner, PlannerDecision, decide
 from demoshape.planning.baselines import NaturalPlanner
 from demoshape.study.planner_state import PlannerStatus
 from demoshape.study.session import FamiliarisationStatus, SessionView, StepStatus
@@ -183,7 +183,7 @@ def _sideways_fields(sideways: _Sideways) -> dict[str, Any]:
 
 
 def _aim(
-    view: SessionView, task: str, area: float, decision: Decision | None
+    view: SessionView, task: str, area: float, decision: PlannerDecision | None
 ) -> tuple[float, int | None, tuple[float, float] | None, _Sideways]:
     """The desired x, the interval (or cell) asked for, its distance bounds and the y
     placement: the paper's placement along the throw, and over two features the cell's."""
