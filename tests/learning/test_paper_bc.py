@@ -5,12 +5,13 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from demoshape import sim
 from demoshape.analysis.paper_data import Condition, Demonstration, read_paper_data
 from demoshape.learning.bc import BCConfig, train_bc
 from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import evaluate
 from demoshape.learning.policy_rollout import rollout
+from demoshape.sim.kinematics import hand_positions
+from demoshape.sim.throw_simulator import closed_form_landing_distance
 from shared_data import FORWARD, needs_shared
 
 pytestmark = needs_shared
@@ -60,9 +61,9 @@ def test_evaluation_with_the_simulated_pepper() -> None:
     )
 
     def fk(q: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.asarray(sim.hand_positions(q)[0], dtype=np.float64)
+        return np.asarray(hand_positions(q)[0], dtype=np.float64)
 
-    overall, unseen = evaluate({"active": policy}, fk, sim.closed_form_landing_distance)
+    overall, unseen = evaluate({"active": policy}, fk, closed_form_landing_distance)
     assert overall.errors["active"].shape == (18,)
     assert unseen.errors["active"].shape == (19,)
     assert np.all(np.isfinite(overall.landings["active"]))

@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 from demoshape.analysis.bc_experiment_stats import over_seeds, paired_row
 from demoshape.analysis.paper_data import read_paper_data
 from demoshape.core.reward import deviation
+from demoshape.experiments.session_walk import SessionStuckError, WalkLimits, walk_session
 from demoshape.learning.bc import BCConfig, BCPolicy, train_bc
 from demoshape.learning.dataset import transitions
 from demoshape.learning.evaluation import TEST_SETS, evaluate
@@ -56,8 +57,8 @@ from demoshape.study.records import Throw
 from demoshape.study.snapshot import SessionSnapshot
 
 CONDITIONS = ("natural", "active")
-# A session of two 12-throw blocks takes about 30 throws; this many means it is stuck.
-_THROW_LIMIT = 500
+# A session of two 12-throw blocks takes about 30 throws; 500 means it is stuck. No practice.
+_LIMITS = WalkLimits(practice=0, throws=500)
 
 
 class ExperimentError(RuntimeError):
@@ -115,31 +116,52 @@ def _aim(snapshot: SessionSnapshot, protocol: Protocol) -> float | None:
     return float(protocol.binning().position(instruction.robot_to_target_m))
 
 
-def walk_session(
-    context: ServiceContext, participant_id: int, teacher: PopulationTeacher, protocol: Protocol
-) -> int:
-    """Walk one participant's session to its end, as a station would; returns the throws."""
-    snapshot = sessions.session(context, participant_id)
-    throws = 0
-    while snapshot.instruction.state != "done":
-        state = snapshot.instruction.state
-        if state == "familiarisation":
-            snapshot = session_events.end_familiarisation(
-                context, participant_id, "simulated teacher: no practice needed"
-            )
-        elif state == "block" and throws < _THROW_LIMIT:
-            throw = teacher.demonstrate(_aim(snapshot, protocol), protocol.binning())
-            entry = Throw(
-                landing_distance_m=round(max(throw.landing_distance_m, 0.0), 4),
-                robot_base_position_m=snapshot.instruction.base_position_m,
-                joints=tuple(tuple(float(v) for v in r) for r in throw.joint_trajectory),
-                hand_poses=tuple(tuple(float(v) for v in r) for r in throw.hand_trajectory),
-            )
-            snapshot = demonstrations.record(context, participant_id, entry).snapshot
-            throws += 1
-        else:
-            raise ExperimentError(f"participant {participant_id} is stuck in {state}")
-    return throws
+class ServiceStation:
+    """A simulated station walking one participant's session through the use cases
+    in-process; its familiarisation is ended at once (a practice throw would teach nothing)."""
+
+    def __init__(
+        self,
+        context: ServiceContext,
+        participant_id: int,
+        teacher: PopulationTeacher,
+        protocol: Protocol,
+    ) -> None:
+        self.context, self.participant_id = context, participant_id
+        self.teacher, self.protocol = teacher, protocol
+        self.snapshot = sessions.session(context, participant_id)
+
+    def state(self) -> str:
+        """The session's state as last read."""
+        return self.snapshot.instruction.state
+
+    def waiting_for_planner(self) -> bool:
+        """Never: the experiment's planners are solved before the study is created."""
+        return False
+
+    def answer_questionnaire(self) -> None:
+        """The experiment's protocol has no questionnaire."""
+        raise SessionStuckError("the experiment's protocol asks for no questionnaire")
+
+    def end_familiarisation(self) -> None:
+        """End the practice step by the experimenter's event."""
+        self.snapshot = session_events.end_familiarisation(
+            self.context, self.participant_id, "simulated teacher: no practice needed"
+        )
+
+    def throw(self, index: int) -> None:
+        """The teacher throws at the instruction's aim; the throw is recorded."""
+        throw = self.teacher.demonstrate(
+            _aim(self.snapshot, self.protocol), self.protocol.binning()
+        )
+        entry = Throw(
+            landing_distance_m=round(max(throw.landing_distance_m, 0.0), 4),
+            robot_base_position_m=self.snapshot.instruction.base_position_m,
+            joints=tuple(tuple(float(v) for v in r) for r in throw.joint_trajectory),
+            hand_poses=tuple(tuple(float(v) for v in r) for r in throw.hand_trajectory),
+        )
+        recorded = demonstrations.record(self.context, self.participant_id, entry)
+        self.snapshot = recorded.snapshot
 
 
 def collect(
@@ -153,7 +175,11 @@ def collect(
         participant = enrolment.enrol(context, study.id)
         teacher_seed = int(child.generate_state(1)[0])
         with PopulationTeacher(trait, teacher_seed, task) as teacher:
-            walk_session(context, participant.id, teacher, protocol)
+            station = ServiceStation(context, participant.id, teacher, protocol)
+            try:
+                walk_session(station, _LIMITS)
+            except SessionStuckError as exc:
+                raise ExperimentError(f"participant {participant.id}: {exc}") from exc
     return read_study(context, study.id)
 
 

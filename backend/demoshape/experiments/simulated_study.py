@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from demoshape.client import ApiClient, ApiError, Demonstration, connect, paths
+from demoshape.experiments.session_walk import SessionStuckError, WalkLimits, walk_session
 from demoshape.experiments.simulated_study_report import analyse_export
 from demoshape.sim.lateral import LateralTeachers
 from demoshape.sim.robot_hands import RobotHands
@@ -154,6 +155,57 @@ class PlannerWait:
         return True
 
 
+class ApiStation:
+    """A simulated station walking one participant's session through the REST API."""
+
+    def __init__(
+        self,
+        api: ApiClient,
+        participant_id: int,
+        teachers: TaskTeachers,
+        seed: int,
+        hands: RobotHands | None,
+        planner: PlannerWait,
+    ) -> None:
+        self.api, self.participant_id = api, participant_id
+        self.teachers, self.hands, self.planner = teachers, hands, planner
+        self.rng = np.random.default_rng(seed)
+        self.sideways = LateralTeachers(seed)
+        self.session = api.session(participant_id)
+
+    def state(self) -> str:
+        """The session's state as last read."""
+        return str(self.session["state"])
+
+    def waiting_for_planner(self) -> bool:
+        """Whether an active block waits for its planner being solved (then read again)."""
+        if not self.planner.waited(self.session["next"]):
+            return False
+        self.session = self.api.session(self.participant_id)
+        return True
+
+    def answer_questionnaire(self) -> None:
+        """Answer with plausible ratings (:func:`questionnaire_answers`)."""
+        _answer_questionnaire(self.api, self.participant_id, self.rng)
+        self.session = self.api.session(self.participant_id)
+
+    def end_familiarisation(self) -> None:
+        """End the practice step as the experimenter does."""
+        self.api.end_familiarisation(self.participant_id)
+        self.session = self.api.session(self.participant_id)
+
+    def throw(self, index: int) -> None:
+        """The task's teacher throws at the instruction's aim; the answer carries the
+        session's state and next instruction, so no extra read."""
+        instruction = self.session["next"]
+        throw = self.teachers.for_task(instruction.get("task")).demonstrate(aim_of(instruction))
+        lateral = _lateral(instruction, self.sideways)
+        body = _throw_body(self.api, self.participant_id, throw, instruction, self.hands, lateral)
+        self.session = self.api.submit_demonstration(
+            self.participant_id, body, idempotency_key=f"sim-{self.participant_id}-{index}"
+        )
+
+
 def run_session(
     api: ApiClient,
     participant_id: int,
@@ -166,43 +218,13 @@ def run_session(
 
     With ``hands`` each throw waits for the station's robot and is recorded on it; an active
     block waits for its planner (``planner``). A refused request raises
-    :class:`~demoshape.client.ApiError`.
+    :class:`~demoshape.client.ApiError`, a session that cannot go on :class:`StudyRunError`.
     """
-    rng = np.random.default_rng(seed)
-    sideways = LateralTeachers(seed)
-    waiting = planner or PlannerWait()
-    throws = 0
-    practice = 0
-    session = api.session(participant_id)
-    while session["state"] != "done":
-        state = session["state"]
-        instruction = session["next"]
-        if waiting.waited(instruction):  # an active block whose planner is being solved
-            session = api.session(participant_id)
-            continue
-        if state == "questionnaire":
-            _answer_questionnaire(api, participant_id, rng)
-        elif state == "familiarisation" and practice >= PRACTICE_LIMIT:
-            api.end_familiarisation(participant_id)
-            practice = 0
-        elif state in ("familiarisation", "block"):
-            if throws >= SESSION_THROW_LIMIT:
-                raise StudyRunError(f"participant {participant_id} never finished the session")
-            throw = teachers.for_task(instruction.get("task")).demonstrate(aim_of(instruction))
-            lateral = _lateral(instruction, sideways)
-            # The answer carries the session's state and next instruction: no extra GET.
-            session = api.submit_demonstration(
-                participant_id,
-                _throw_body(api, participant_id, throw, instruction, hands, lateral),
-                idempotency_key=f"sim-{participant_id}-{throws}",
-            )
-            throws += 1
-            practice = practice + 1 if state == "familiarisation" else 0
-            continue
-        else:
-            raise StudyRunError(f"participant {participant_id} is {state}; cannot continue")
-        session = api.session(participant_id)
-    return throws
+    station = ApiStation(api, participant_id, teachers, seed, hands, planner or PlannerWait())
+    try:
+        return walk_session(station, WalkLimits(PRACTICE_LIMIT, SESSION_THROW_LIMIT))
+    except SessionStuckError as exc:
+        raise StudyRunError(f"participant {participant_id}: {exc}") from exc
 
 
 def _study_id(api: ApiClient, study: str | None, preset: str) -> int:
