@@ -1,5 +1,4 @@
-"""Behavioural cloning on a stored study, ``train-bc`` and ``evaluate-bc`` (§V-B), and the
-simulator it is evaluated in, ``replay-paper-data``."""
+"""BC commands on a stored study (§V-B): ``train-bc``, ``evaluate-bc``, ``replay-paper-data``."""
 
 from __future__ import annotations
 

@@ -1,5 +1,8 @@
-"""The robot: ``robot simulate`` serves the simulated Pepper over qi for the adapter's tests
-and for trying the app without a robot."""
+"""The robot's commands: ``robot simulate`` serves the simulated Pepper over qi.
+
+The robot: ``robot simulate`` serves the simulated Pepper over qi for the adapter's tests
+and for trying the app without a robot.
+"""
 
 from __future__ import annotations
 

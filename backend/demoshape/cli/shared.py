@@ -1,4 +1,6 @@
-"""What every command area shares: one-line usage errors, the ``--json`` output, ``--study``,
+"""What every command area shares: usage errors, ``--json``, ``--study``, help texts.
+
+What every command area shares: one-line usage errors, the ``--json`` output, ``--study``,
 and help texts made from docstrings without their reST markup.
 
 A bad argument raises :class:`UsageError` (or ``ValueError``) inside :func:`usage_errors`, which

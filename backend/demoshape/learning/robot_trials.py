@@ -1,4 +1,6 @@
-"""The paper's BC evaluation played on a robot (§V-B.2): the trial order, the trajectories
+"""The paper's BC evaluation played on a robot (§V-B.2): order, trajectories, errors.
+
+The paper's BC evaluation played on a robot (§V-B.2): the trial order, the trajectories
 played, and the landing errors as the paper's table.
 
 Every target of the test set is thrown once by each condition's policy. The order is drawn

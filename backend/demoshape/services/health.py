@@ -1,4 +1,6 @@
-"""Health, polled by Docker every few seconds: the database, its migrations, planner files,
+"""Health, polled by Docker every few seconds: the database, migrations, files, storage.
+
+Health, polled by Docker every few seconds: the database, its migrations, planner files,
 and what keeps the data (disk, WAL checkpoints, backups: :mod:`.storage_health`).
 
 ``ok`` when every check passes. ``unavailable`` when the database does not answer, cannot be

@@ -1,4 +1,6 @@
-"""The questionnaire answers as a long-format CSV: one row per participant and item, with
+"""The questionnaire answers as a long-format CSV, one row per participant and item.
+
+The questionnaire answers as a long-format CSV: one row per participant and item, with
 whether the answer is excluded from the analysis and the reason of the decision in effect.
 
 Withdrawn participants' answers are listed too (the analysis leaves them out on its own); the

@@ -1,4 +1,6 @@
-"""Kinesthetic recording through the server: the dashboard's record and stop, and the throw
+"""Kinesthetic recording through the server: record, stop, and the throw that stores it.
+
+Kinesthetic recording through the server: the dashboard's record and stop, and the throw
 that stores what was recorded.
 
 The design and its trade-offs: ``docs/design/services-robot_recording.md``.

@@ -1,5 +1,8 @@
-"""Start-up: migrate the database (after backing it up), create the admin on first run, make
-the planners ready, and say whether several server processes may serve the settings' database."""
+"""Start-up: migrate (after a backup), create the admin, make the planners ready.
+
+Start-up: migrate the database (after backing it up), create the admin on first run, make
+the planners ready, and say whether several server processes may serve the settings' database.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""Studies: create one from a protocol, rename or archive it, replace its protocol before
+"""Studies: create, rename, archive, replace a protocol before enrolment, read, find.
+
+Studies: create one from a protocol, rename or archive it, replace its protocol before
 enrolment, read them, find one by id or name.
 
 Names are unique, checked here under :func:`repo.lock_study_names` rather than by a unique

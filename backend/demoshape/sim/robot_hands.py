@@ -1,4 +1,6 @@
-"""``simulate-study --robot``: the experimenter's and the teacher's hands at a station whose
+"""``simulate-study --robot``: the experimenter's and the teacher's hands at the station.
+
+``simulate-study --robot``: the experimenter's and the teacher's hands at a station whose
 server drives the simulated Pepper.
 
 The server moves the robot (``DEMOSHAPE_ROBOT_URL``) and records it; what a person would do

@@ -1,4 +1,6 @@
-"""Attaching the station's robot: at start-up from ``DEMOSHAPE_ROBOT_URL``, or by address
+"""Attaching the station's robot: from ``DEMOSHAPE_ROBOT_URL`` or the session page.
+
+Attaching the station's robot: at start-up from ``DEMOSHAPE_ROBOT_URL``, or by address
 from the dashboard's session page.
 
 The desk of the process that holds the robot does the attaching

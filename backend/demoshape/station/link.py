@@ -1,4 +1,6 @@
-"""The station's robot across processes: the parent of ``serve --workers K`` holds it, and
+"""The station's robot across processes: the parent holds it, workers reach it by socket.
+
+The station's robot across processes: the parent of ``serve --workers K`` holds it, and
 every worker reaches it over a Unix socket.
 
 The design and its trade-offs: ``docs/design/station-link.md``.

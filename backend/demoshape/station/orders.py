@@ -1,4 +1,6 @@
-"""The vocabulary of the station's robot: what it needs of a robot, where it goes, what a
+"""The vocabulary of the station's robot: goals, statuses, orders, lost recordings.
+
+The vocabulary of the station's robot: what it needs of a robot, where it goes, what a
 session shows of it, the recording orders its owner thread carries out, and the trace of a
 recording that broke.
 

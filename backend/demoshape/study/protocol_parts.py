@@ -1,4 +1,6 @@
-"""Parts of the study protocol that stand on their own: tasks, familiarisation, questionnaire,
+"""Parts of the study protocol that stand on their own.
+
+Parts of the study protocol that stand on their own: tasks, familiarisation, questionnaire,
 the target, the planner and the robot's geometry.
 
 Kept apart from :mod:`demoshape.study.protocol` to keep that module to its size; the price is

@@ -1,4 +1,6 @@
-"""The grid of a block over two features on the 3D page's floor: one tile per cell, labelled
+"""The grid of a block over two features on the 3D page's floor.
+
+The grid of a block over two features on the 3D page's floor: one tile per cell, labelled
 with its count against its target.
 
 Tiles lie in the valid area's frame (which moves with the robot in x and y and turns with it),

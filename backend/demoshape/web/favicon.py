@@ -1,4 +1,6 @@
-"""The site's icon, ``/favicon.svg``, from the built frontend (``frontend/public`` goes into
+"""The site's icon, ``/favicon.svg`` and ``/favicon.ico``, from the built frontend.
+
+The site's icon, ``/favicon.svg``, from the built frontend (``frontend/public`` goes into
 ``dist``); ``/favicon.ico``, which browsers ask for on their own, answers the same picture.
 
 An SVG under the ``.ico`` name trades the old format for one file kept as text in the

@@ -1,5 +1,4 @@
-"""The station's robot for a session: the dashboard's record and stop of a kinesthetic
-demonstration.
+"""The station's robot for a session: record and stop a kinesthetic demonstration.
 
 Neither is a write of the session: the recording is kept by the station for the session's
 next throw, which stores it, so neither takes ``If-Match`` nor advances the version. Each
