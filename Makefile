@@ -70,7 +70,8 @@ run: setup frontend
 	$(BIN)/demoshape serve
 
 # Ruff (style, complexity at most 15), the layers (import-linter, contracts in pyproject.toml)
-# and the size rules (tests/house/sizes.py: files <= 400 lines, functions <= 60).
+# and the size rules (tests/house/sizes.py: files <= 400 lines, functions <= 60, module
+# docstrings a one-line summary and <= 16 lines).
 lint: setup api-types-check
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .

@@ -1,8 +1,10 @@
-"""The house's size rules, which ``make lint`` runs: short modules, short functions.
+"""The house's size rules, which ``make lint`` runs: short modules, short functions, short memos.
 
 A backend file has at most :data:`MAX_FILE_LINES` lines and a function (or method) at most
 :data:`MAX_FUNCTION_LINES`, counted from its ``def`` line to its last line, docstring,
-comments and nested functions included: what a reader has to hold at once. Ruff's statement
+comments and nested functions included: what a reader has to hold at once. A module's
+docstring opens with a one-line summary and has at most :data:`MAX_MODULE_DOCSTRING_LINES`
+lines: a longer design memo belongs in ``docs/design/``, named by the module. Ruff's statement
 counts are not line counts, hence this script. The migrations (top-level ``migrations/``) are
 the one exception and are not read: a migration replays a schema's history once and is never
 edited after it has run somewhere.
@@ -21,6 +23,7 @@ from pathlib import Path
 
 MAX_FILE_LINES = 400
 MAX_FUNCTION_LINES = 60
+MAX_MODULE_DOCSTRING_LINES = 16
 
 
 @dataclass(frozen=True)
@@ -32,9 +35,13 @@ class Breach:
     what: str
     lines: int
     limit: int
+    bound: str = "at most"
 
     def __str__(self) -> str:
-        return f"{self.path}:{self.line}: {self.what} has {self.lines} lines (at most {self.limit})"
+        return (
+            f"{self.path}:{self.line}: {self.what} has {self.lines} lines "
+            f"({self.bound} {self.limit})"
+        )
 
 
 def function_lengths(source: str) -> Iterator[tuple[str, int, int]]:
@@ -56,6 +63,21 @@ def function_lengths(source: str) -> Iterator[tuple[str, int, int]]:
     yield from visit(tree, "")
 
 
+def docstring_breaches(path: Path, tree: ast.Module) -> list[Breach]:
+    """The module docstring's breaches: none, a summary over several lines, or too long."""
+    docstring = ast.get_docstring(tree, clean=False)
+    if docstring is None:
+        return [Breach(path, 1, "the module docstring's summary", 0, 1, "at least")]
+    found: list[Breach] = []
+    summary = len(docstring.split("\n\n")[0].splitlines())
+    if summary != 1:
+        found.append(Breach(path, 1, "the module docstring's summary", summary, 1))
+    total = len(docstring.splitlines())
+    if total > MAX_MODULE_DOCSTRING_LINES:
+        found.append(Breach(path, 1, "the module docstring", total, MAX_MODULE_DOCSTRING_LINES))
+    return found
+
+
 def breaches(path: Path) -> list[Breach]:
     """The rules ``path`` (a Python file) breaks."""
     source = path.read_text(encoding="utf-8")
@@ -66,7 +88,7 @@ def breaches(path: Path) -> list[Breach]:
     for name, line, length in function_lengths(source):
         if length > MAX_FUNCTION_LINES:
             found.append(Breach(path, line, f"function {name}", length, MAX_FUNCTION_LINES))
-    return found
+    return found + docstring_breaches(path, ast.parse(source))
 
 
 def main(roots: Sequence[str]) -> int:

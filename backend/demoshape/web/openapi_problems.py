@@ -1,4 +1,6 @@
-"""The app whose OpenAPI document has the problem schema its refusals refer to, and links between
+"""The app's OpenAPI document: the problem schema its refusals refer to, and links.
+
+The app whose OpenAPI document has the problem schema its refusals refer to, and links between
 operations (what a response's id opens), so that a client or a stateful fuzzer can follow
 them: create a study, enrol a participant in it, submit that participant's throws.
 

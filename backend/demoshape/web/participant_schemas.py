@@ -1,6 +1,9 @@
-"""The answer for one participant: :class:`ParticipantOut` with the demographics typed at
+"""The answer for one participant, with the demographics typed at enrolment.
+
+The answer for one participant: :class:`ParticipantOut` with the demographics typed at
 enrolment, which the participant list leaves out (kept apart from the session data, they are
-read only when an experimenter asks for that participant)."""
+read only when an experimenter asks for that participant).
+"""
 
 from __future__ import annotations
 

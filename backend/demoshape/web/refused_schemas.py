@@ -1,5 +1,8 @@
-"""Request and response bodies of the refused entries: a throw a station typed that the server
-refused, kept until re-entered or dismissed."""
+"""Request and response bodies of the refused entries.
+
+Request and response bodies of the refused entries: a throw a station typed that the server
+refused, kept until re-entered or dismissed.
+"""
 
 from __future__ import annotations
 

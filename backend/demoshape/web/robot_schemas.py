@@ -1,5 +1,8 @@
-"""The station's robot as a session shows it, how a throw's robot got to its position, why
-its recording was lost, and the robot attached to the station."""
+"""The station's robot as a session shows it and as attached to the station.
+
+The station's robot as a session shows it, how a throw's robot got to its position, why
+its recording was lost, and the robot attached to the station.
+"""
 
 from __future__ import annotations
 

@@ -1,6 +1,9 @@
-"""The bodies of a study: its creation (a preset or a protocol), its protocol's replacement, its
+"""The bodies of a study: creation, protocol replacement, name and archive, answers.
+
+The bodies of a study: its creation (a preset or a protocol), its protocol's replacement, its
 name and archive (``PATCH /api/studies/{id}``), and the study as answered, with its
-participants' counts and its planner's state."""
+participants' counts and its planner's state.
+"""
 
 from __future__ import annotations
 

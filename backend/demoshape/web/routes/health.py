@@ -1,4 +1,6 @@
-"""``GET /api/health`` (anyone: the status and the failed checks' names) and
+"""``GET /api/health`` for anyone and ``GET /api/health/details`` for experimenters.
+
+``GET /api/health`` (anyone: the status and the failed checks' names) and
 ``GET /api/health/details`` (experimenters: what each check found, the server's backups); 200
 for ``ok`` and ``warning`` (everything is stored), 503 otherwise.
 
