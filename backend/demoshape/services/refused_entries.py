@@ -26,6 +26,7 @@ from demoshape.services.lookups import find_participant
 from demoshape.store import refused as store
 from demoshape.store.models import RefusedEntry
 from demoshape.study.errors import InvalidInputError, NotFoundError, StateConflictError
+from demoshape.study.records import Measurement, measured
 from demoshape.study.steps import Step
 
 # Answers after which a queued entry stays queued and is sent again, so never a refusal.
@@ -35,21 +36,17 @@ DISMISSED: Literal["dismissed"] = "dismissed"
 Resolution = Literal["re-entered", "dismissed"]
 
 
-@dataclass(frozen=True)
-class Refusal:
-    """What a station knows of a refused entry: the entry, what it was typed under, why."""
+@dataclass(frozen=True, kw_only=True)
+class Refusal(Measurement):
+    """What a station knows of a refused entry: the entry as typed (its measurement), what it
+    was typed under, why."""
 
     key: str
-    landing_distance_m: float | None
-    robot_base_position_m: float | None
     instruction: Mapping[str, Any]
     station: str
     status: int
     reason: str
     typed_at: datetime
-    # Over two features: the lateral offset as typed and where the robot stood sideways.
-    lateral_offset_m: float | None = None
-    robot_base_position_y_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -76,7 +73,7 @@ def record(context: ServiceContext, participant_id: int, refusal: Refusal) -> Re
             earlier = store.refused_entry_by_key(session, participant_id, refusal.key)
             if earlier is not None:
                 return Recorded(earlier, True)
-            entry = _row(participant_id, refusal, context.clock())
+            entry = refusal_row(participant_id, refusal, context.clock())
             session.add(entry)
             session.flush()
             return Recorded(entry)
@@ -89,14 +86,12 @@ def record(context: ServiceContext, participant_id: int, refusal: Refusal) -> Re
         return Recorded(earlier, True)
 
 
-def _row(participant_id: int, refusal: Refusal, now: datetime) -> RefusedEntry:
+def refusal_row(participant_id: int, refusal: Refusal, now: datetime) -> RefusedEntry:
+    """The new row of ``refusal`` (not yet added to a session), its reason stripped."""
     return RefusedEntry(
         participant_id=participant_id,
         idempotency_key=refusal.key,
-        landing_distance_m=refusal.landing_distance_m,
-        robot_base_position_m=refusal.robot_base_position_m,
-        lateral_offset_m=refusal.lateral_offset_m,
-        robot_base_position_y_m=refusal.robot_base_position_y_m,
+        **measured(refusal),
         instruction=dict(refusal.instruction),
         station=refusal.station,
         status=refusal.status,

@@ -13,7 +13,14 @@ from typing import Any
 
 from demoshape.study.errors import PlannerNotReadyError
 from demoshape.study.instructions import Instruction
-from demoshape.study.records import MovedBy, RecordingLost, Throw, check_throw, classify
+from demoshape.study.records import (
+    MovedBy,
+    RecordingLost,
+    Throw,
+    check_throw,
+    classify,
+    measured,
+)
 from demoshape.study.session import SessionView, check_accepts_throw
 from demoshape.study.shapes import DemonstrationRecord
 from demoshape.study.snapshot import SessionSnapshot
@@ -87,6 +94,15 @@ class Entry:
     robot_base_position_y_m: float | None = None
     recording_lost: RecordingLost | None = None
     re_entered_from_step_index: int | None = None
+
+    def measurement(self) -> dict[str, Any]:
+        """The throw's :class:`~demoshape.study.records.Measurement` as stored, by field name:
+        as typed, with where the robot stood (the instructed position unless it said not)."""
+        placed = {
+            "robot_base_position_m": self.robot_base_position_m,
+            "robot_base_position_y_m": self.robot_base_position_y_m,
+        }
+        return measured(self.throw) | placed
 
 
 def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:

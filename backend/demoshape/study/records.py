@@ -6,8 +6,9 @@ import hashlib
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from enum import StrEnum
+from typing import Any
 
 from demoshape.core.trajectory import TRAJECTORY_SHAPE
 from demoshape.study.errors import InvalidInputError
@@ -41,35 +42,60 @@ class RecordingLost(StrEnum):
 
 
 @dataclass(frozen=True)
-class Throw:
-    """One measured throw.
+class Measurement:
+    """What is typed or reported for one throw and stored as given, with the throw and with a
+    refused entry: the one declaration of these fields.
 
-    ``landing_distance_m`` is ``None`` for a ball that missed the landing area unmeasured.
-    ``robot_base_position_m`` is where the robot actually stood, when not where instructed.
-    Over two features, ``lateral_offset_m`` is the landing's offset from the throw line (+ to
-    the robot's left) and ``robot_base_position_y_m`` the robot's y, when not as instructed.
+    The store's rows, the API's bodies and the answers take these fields by name from here
+    (:func:`measured`), and ``tests/study/test_throw_fields.py`` checks that every layer
+    declares each of them with its type. ``landing_distance_m`` is ``None`` for a ball that
+    missed the landing area unmeasured. ``robot_base_position_m`` is where the robot actually
+    stood, when not where instructed. Over two features, ``lateral_offset_m`` is the landing's
+    offset from the throw line (+ to the robot's left) and ``robot_base_position_y_m`` the
+    robot's y, when not as instructed.
     """
 
     landing_distance_m: float | None
     robot_base_position_m: float | None = None
-    joints: tuple[tuple[float, ...], ...] | None = None
-    hand_poses: tuple[tuple[float, ...], ...] | None = None
     lateral_offset_m: float | None = None
     robot_base_position_y_m: float | None = None
+
+
+MEASURED = tuple(f.name for f in fields(Measurement))
+"""The names of :class:`Measurement`'s fields, in their order."""
+
+
+def measured(source: object) -> dict[str, Any]:
+    """The :class:`Measurement` fields of ``source`` (a throw, a request body, a stored row),
+    by name: what each layer passes on to the next."""
+    return {name: getattr(source, name) for name in MEASURED}
+
+
+@dataclass(frozen=True)
+class Throw(Measurement):
+    """One measured throw: its :class:`Measurement`, and its trajectory when one was sent."""
+
+    joints: tuple[tuple[float, ...], ...] | None = None
+    hand_poses: tuple[tuple[float, ...], ...] | None = None
 
     def fingerprint(self) -> str:
         """sha256 of the throw's content, to tell a retry from a different submission.
 
-        The two-feature fields count only when given, so a one-feature throw's fingerprint is
-        what it was before they existed (a stored key's retry still matches)."""
-        content = asdict(self)
-        for name in _SECOND_FEATURE_FIELDS:
-            if content[name] is None:
-                del content[name]
+        Fields other than the landing distance, the robot's x and the trajectory count only when
+        given, so that a throw without one has the fingerprint it had before that field
+        existed (a stored key's retry still matches)."""
+        content = {
+            name: value
+            for name, value in asdict(self).items()
+            if value is not None or name in _ALWAYS_FINGERPRINTED
+        }
         text = json.dumps(content, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
 
+_ALWAYS_FINGERPRINTED = frozenset(
+    {"landing_distance_m", "robot_base_position_m", "joints", "hand_poses"}
+)
 _SECOND_FEATURE_FIELDS = ("lateral_offset_m", "robot_base_position_y_m")
 
 

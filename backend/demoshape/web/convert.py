@@ -19,7 +19,7 @@ from demoshape.services.studies import StudyInfo
 from demoshape.station.orders import RobotStatus
 from demoshape.study.instructions import Instruction
 from demoshape.study.planner_state import PlannerStatus
-from demoshape.study.records import MovedBy, RecordingLost
+from demoshape.study.records import MovedBy, RecordingLost, measured
 from demoshape.study.session import StepStatus
 from demoshape.study.shapes import DemonstrationRecord, ParticipantRecord
 from demoshape.study.snapshot import SessionSnapshot
@@ -110,15 +110,12 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         condition=demo.condition,
         step_index=demo.step_index,
         attempt=demo.attempt,
-        landing_distance_m=demo.landing_distance_m,
+        **measured(demo),
         valid=demo.valid,
         interval=demo.interval,
-        robot_base_position_m=demo.robot_base_position_m,
         robot_moved_by=MovedBy(demo.robot_moved_by).value,
         recording_lost=_lost(demo.recording_lost),
         re_entered_from_step_index=demo.re_entered_from_step_index,
-        lateral_offset_m=demo.lateral_offset_m,
-        robot_base_position_y_m=demo.robot_base_position_y_m,
         decision=DecisionOut(
             counts_before=demo.counts_before,
             target_interval=demo.target_interval,

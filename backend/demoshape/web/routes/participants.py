@@ -15,7 +15,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.demonstrations import Recorded
 from demoshape.services.transactions import run_transaction
 from demoshape.station import follow
-from demoshape.study.records import Throw
+from demoshape.study.records import Throw, measured
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import (
     demonstration_out,
@@ -54,12 +54,9 @@ router = APIRouter(
 def _throw(body: DemonstrationIn) -> Throw:
     trajectory = body.trajectory
     return Throw(
-        landing_distance_m=body.landing_distance_m,
-        robot_base_position_m=body.robot_base_position_m,
+        **measured(body),
         joints=None if trajectory is None else tuple(tuple(r) for r in trajectory.joints),
         hand_poses=None if trajectory is None else tuple(tuple(r) for r in trajectory.hand_poses),
-        lateral_offset_m=body.lateral_offset_m,
-        robot_base_position_y_m=body.robot_base_position_y_m,
     )
 
 

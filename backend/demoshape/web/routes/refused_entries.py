@@ -13,6 +13,7 @@ from fastapi import APIRouter, Path, Response
 
 from demoshape.services import refused_entries
 from demoshape.services.transactions import run_transaction
+from demoshape.study.records import measured
 from demoshape.study.shapes import RefusedEntryRecord
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.refused_schemas import (
@@ -41,10 +42,7 @@ def refused_entry_out(entry: RefusedEntryRecord) -> RefusedEntryOut:
         id=entry.id,
         participant_id=entry.participant_id,
         key=entry.idempotency_key,
-        landing_distance_m=entry.landing_distance_m,
-        robot_base_position_m=entry.robot_base_position_m,
-        lateral_offset_m=entry.lateral_offset_m,
-        robot_base_position_y_m=entry.robot_base_position_y_m,
+        **measured(entry),
         instruction=ShownInstruction.model_validate(entry.instruction),
         station=entry.station,
         status=entry.status,
@@ -77,12 +75,9 @@ async def record_refused_entry(
     record (header ``Idempotent-Replayed: true``). The session's version is left alone.
     """
     refusal = refused_entries.Refusal(
+        **measured(body),
         key=body.key,
-        landing_distance_m=body.landing_distance_m,
-        robot_base_position_m=body.robot_base_position_m,
         instruction=body.instruction.stored(),
-        lateral_offset_m=body.lateral_offset_m,
-        robot_base_position_y_m=body.robot_base_position_y_m,
         station=body.station,
         status=body.status,
         reason=body.reason,
