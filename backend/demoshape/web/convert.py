@@ -97,7 +97,7 @@ def participant_detail_out(detail: ParticipantDetail, public_url: str) -> Partic
 
 
 def _lost(recording_lost: str | None) -> RecordingLostOut | None:
-    return None if recording_lost is None else RecordingLost(recording_lost).value
+    return None if recording_lost is None else RecordingLost(recording_lost)
 
 
 def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
@@ -113,7 +113,7 @@ def demonstration_out(demo: DemonstrationRecord) -> DemonstrationOut:
         **measured(demo),
         valid=demo.valid,
         interval=demo.interval,
-        robot_moved_by=MovedBy(demo.robot_moved_by).value,
+        robot_moved_by=MovedBy(demo.robot_moved_by),
         recording_lost=_lost(demo.recording_lost),
         re_entered_from_step_index=demo.re_entered_from_step_index,
         decision=DecisionOut(

@@ -1,19 +1,20 @@
-"""The station's robot as a session shows it and as attached to the station.
+"""The station's robot as a session shows it, how a throw's robot got there, why its recording was lost.
 
-The station's robot as a session shows it, how a throw's robot got to its position, why
-its recording was lost, and the robot attached to the station.
+The robot attached to the station (its address and state) is ``web.routes.station``'s.
 """
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field
 
-from demoshape.station.attachment import ADDRESS_PATTERN
+from demoshape.station.orders import Recording
+from demoshape.study.records import MovedBy, RecordingLost
+from demoshape.web.json_types import inline_enum
 
-MovedByOut = Literal["robot", "manual", "unconfirmed"]
-RecordingLostOut = Literal["connection", "detached", "taken_over", "restarted"]
+MovedByOut = Annotated[str, inline_enum(MovedBy)]
+RecordingLostOut = Annotated[str, inline_enum(RecordingLost)]
 
 
 class RobotOut(BaseModel):
@@ -37,7 +38,7 @@ class RobotOut(BaseModel):
     problem: str | None = Field(
         default=None, description="Why the robot did not reach the instructed position."
     )
-    recording: Literal["none", "recording", "recorded", "lost"] = Field(
+    recording: Recording = Field(
         default="none",
         description="The kinesthetic recording: ``recording`` under way (the arm is "
         "compliant); ``recorded``, kept for this session's next throw, which stores it; "
@@ -48,35 +49,3 @@ class RobotOut(BaseModel):
         "only until the session's next write); ``none``. A server restarted forgets what it "
         "held: the throw then says ``restarted``.",
     )
-
-
-class RobotAddressIn(BaseModel):
-    """The robot to attach to the station: its address only (a ``tcps`` robot's user and
-    password are the server's settings, never sent)."""
-
-    url: str = Field(
-        min_length=1,
-        max_length=300,
-        description="``tcp://HOST:PORT`` (NAOqi 2.5, port 9559) or ``tcps://HOST:PORT`` "
-        "(NAOqi 2.9, port 9503), without a user or password.",
-        examples=["tcp://192.0.2.10:9559"],
-        json_schema_extra={"pattern": ADDRESS_PATTERN},
-    )
-
-
-class StationRobotOut(BaseModel):
-    """The robot attached to the station (the server's one process holds its connection)."""
-
-    url: str | None = Field(description="Its address (null: no robot attached).")
-    state: (
-        Literal[
-            "disconnected",
-            "connecting",
-            "connected",
-            "moving",
-            "recording",
-            "playing",
-            "unavailable",
-        ]
-        | None
-    ) = Field(description="What the adapter last saw (null: no robot attached).")

@@ -9,9 +9,11 @@ from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema, model_validat
 
 from demoshape.study.protocol import Condition
 from demoshape.study.protocol_parts import IDENTIFIER_PATTERN, MAX_ITEMS, Identifier
+from demoshape.study.records import MovedBy
 from demoshape.study.schema_rules import together_or_none
 from demoshape.study.text import NOT_BLANK, PlainText
-from demoshape.web.json_types import Whole
+from demoshape.web.json_types import Whole, inline_enum
+from demoshape.web.request_body import RequestBody
 from demoshape.web.robot_schemas import MovedByOut, RecordingLostOut, RobotOut
 from demoshape.web.study_schemas import PlannerStatusOut
 
@@ -34,11 +36,7 @@ ShortText = Annotated[str, Field(strict=True, min_length=1, max_length=40), Plai
 _UNIQUE = {"uniqueItems": True}
 
 
-class _In(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class DemographicsIn(_In):
+class DemographicsIn(RequestBody):
     """Optional demographics, stored apart from the session data."""
 
     age_bracket: ShortText | None = None
@@ -47,12 +45,11 @@ class DemographicsIn(_In):
     ball_throwing_experience: ShortText | None = None
 
 
-class ParticipantIn(_In):
+class ParticipantIn(RequestBody):
     """Enrolment; orders given by hand override counterbalancing and need a reason: the
     condition and task orders are each the protocol's conditions and task ids, each once."""
 
     model_config = ConfigDict(
-        extra="forbid",
         json_schema_extra=together_or_none(("condition_order", "task_order", "override_reason")),
     )
 
@@ -98,14 +95,14 @@ class ParticipantOut(BaseModel):
     state: str
 
 
-class TrajectoryIn(_In):
+class TrajectoryIn(RequestBody):
     """The paper's 30 x 6 joint values and 30 x 6 hand poses of a throw."""
 
     joints: Trajectory30
     hand_poses: Trajectory30
 
 
-class DemonstrationIn(_In):
+class DemonstrationIn(RequestBody):
     """One throw: the landing distance from the robot (``null``: missed, not measured)."""
 
     landing_distance_m: Distance | None
@@ -132,20 +129,20 @@ class SubmissionIn(DemonstrationIn):
         default=None,
         description="The participant's open refused entry this throw re-enters.",
     )
-    robot_moved_by: Literal["manual"] | None = Field(
+    robot_moved_by: Annotated[str, inline_enum(MovedBy, MovedBy.MANUAL)] | None = Field(
         default=None,
         description="``manual``: the experimenter moved the robot by hand (stored with the throw).",
     )
 
 
-class CorrectionIn(_In):
+class CorrectionIn(RequestBody):
     """Void a demonstration with a reason, optionally re-entering it."""
 
     reason: Reason
     re_enter: DemonstrationIn | None = None
 
 
-class ReasonIn(_In):
+class ReasonIn(RequestBody):
     """An optional reason for a session step."""
 
     reason: Note | None = None
@@ -355,7 +352,7 @@ class QuestionnaireOut(BaseModel):
     answers: dict[str, int] | None
 
 
-class QuestionnaireIn(_In):
+class QuestionnaireIn(RequestBody):
     """Every item's score."""
 
     answers: Annotated[

@@ -16,6 +16,7 @@ from demoshape.study.names import MAX_LENGTH, is_id
 from demoshape.study.protocol import PRESETS, Protocol, paper_ballthrow
 from demoshape.study.schema_rules import at_least_one, exactly_one
 from demoshape.study.text import REFUSED, PlainText
+from demoshape.web.request_body import RequestBody
 
 
 def _not_digits(value: str) -> str:
@@ -48,10 +49,10 @@ StudyName = Annotated[
 ]
 
 
-class StudyPatchIn(BaseModel):
+class StudyPatchIn(RequestBody):
     """A new name and/or the archive flag; what is left out stays as it is."""
 
-    model_config = ConfigDict(extra="forbid", json_schema_extra=at_least_one("name", "archived"))
+    model_config = ConfigDict(json_schema_extra=at_least_one("name", "archived"))
 
     name: StudyName | None = None
     archived: bool | None = Field(
@@ -94,15 +95,10 @@ PAPER_PROTOCOL = paper_ballthrow().model_dump(mode="json")
 """The paper's protocol as a request gives it: the documented example of a protocol."""
 
 
-class _StudyBody(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class StudyIn(_StudyBody):
+class StudyIn(RequestBody):
     """A study from a preset or from a full protocol."""
 
     model_config = ConfigDict(
-        extra="forbid",
         json_schema_extra=exactly_one("preset", "protocol")
         | {"examples": [{"preset": "paper-ballthrow"}, {"protocol": PAPER_PROTOCOL}]},
     )
@@ -132,12 +128,11 @@ def _resolved(preset: str | None, protocol: Protocol | None) -> Protocol:
     return protocol if protocol is not None else PRESETS[str(preset)]()
 
 
-class ProtocolIn(_StudyBody):
+class ProtocolIn(RequestBody):
     """A replacement protocol, from a preset or given whole (allowed until the first
     participant is enrolled)."""
 
     model_config = ConfigDict(
-        extra="forbid",
         json_schema_extra=exactly_one("preset", "protocol")
         | {"examples": [{"preset": "paper-ballthrow-adaptive"}, {"protocol": PAPER_PROTOCOL}]},
     )

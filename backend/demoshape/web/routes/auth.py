@@ -2,19 +2,61 @@
 
 from __future__ import annotations
 
-from typing import Any
+from datetime import datetime
+from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Request, Response
+from pydantic import BaseModel, Field
 
 from demoshape.services import accounts, tokens
 from demoshape.services.login_limits import LONGEST_WAIT_S, RULES, TooManyAttempts
 from demoshape.services.password_checks import BUSY_RETRY_AFTER_S, MAX_WAITING, ChecksBusy
+from demoshape.services.tokens import MAX_EXPIRY_S
 from demoshape.services.transactions import run_transaction
-from demoshape.web.auth_schemas import LoginIn, TokenIn, TokenInfoOut, TokenOut
+from demoshape.study.text import NoNul, PlainText
 from demoshape.web.deps import ContextDep, CurrentPrincipal, SettingsDep
+from demoshape.web.json_types import Whole
+from demoshape.web.request_body import RequestBody
 from demoshape.web.routes.ids import TokenId
 from demoshape.web.routing import ApiRoute
 from demoshape.web.viz_cookie import clear_viz_cookie, set_viz_cookie
+
+
+class LoginIn(RequestBody):
+    """Experimenter credentials."""
+
+    # Looked up, never stored or shown: a name refused at creation simply finds no account.
+    username: Annotated[str, Field(strict=True, min_length=1, max_length=80), NoNul]
+    password: Annotated[str, Field(strict=True, min_length=1, max_length=200), NoNul]
+
+
+class TokenIn(RequestBody):
+    """A name for a new API token, and optionally its lifetime in seconds (default: that of
+    the token the request is sent with; capped as ``POST /api/tokens`` says)."""
+
+    name: Annotated[str, Field(strict=True, min_length=1, max_length=120), PlainText]
+    expires_in_s: Annotated[int, Field(strict=True, ge=1, le=MAX_EXPIRY_S), Whole] | None = None
+
+
+class TokenOut(BaseModel):
+    """A new API token; its value is shown only now. ``expires_at`` null: it never expires."""
+
+    id: int
+    token: str
+    name: str
+    expires_at: datetime | None
+
+
+class TokenInfoOut(BaseModel):
+    """An API token as listed: never its value. ``user`` null: issued before there were users
+    (it speaks for the first admin)."""
+
+    id: int
+    name: str
+    user: str | None
+    created_at: datetime
+    expires_at: datetime | None
+
 
 router = APIRouter(prefix="/api", tags=["auth"], route_class=ApiRoute)
 LOGIN_PATH = "/api/auth/login"

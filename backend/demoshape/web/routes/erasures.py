@@ -7,14 +7,51 @@ held while it waits (see :mod:`demoshape.store.scrub`), so other requests go on 
 
 from __future__ import annotations
 
+from datetime import datetime
+
 from fastapi import APIRouter
+from pydantic import BaseModel, Field
 from starlette.concurrency import run_in_threadpool
 
 from demoshape.services import erasure
 from demoshape.web.deps import Actor, Admin, ContextDep
-from demoshape.web.erasure_schemas import ErasureIn, ErasureOut, ScrubOut
+from demoshape.web.request_body import RequestBody
 from demoshape.web.routes.ids import ParticipantId
 from demoshape.web.routing import ApiRoute
+from demoshape.web.schemas import Reason
+
+
+class ErasureIn(RequestBody):
+    """Why a participant's data are erased (kept in the erasure's audit: nothing personal)."""
+
+    reason: Reason
+    vacuum: bool = Field(
+        default=False,
+        description="On PostgreSQL, rewrite the erased tables (VACUUM (FULL), then CHECKPOINT) "
+        "so their files no longer hold the deleted rows; each table is locked while it is "
+        "rewritten. Nothing to do on SQLite, which scrubs every time.",
+    )
+
+
+class ScrubOut(BaseModel):
+    """What an erasure's traces left in the database's files."""
+
+    scrubbed: bool = Field(
+        description="True when no file of the database holds the erased data any more (never "
+        "on PostgreSQL, whose pg_wal the app cannot scrub). False: see remains, and scrub "
+        "again (POST /api/erasures/scrub) once the cause is gone."
+    )
+    remains: list[str] = Field(description="Where the erased data may still be, in words.")
+
+
+class ErasureOut(ScrubOut):
+    """The erasure's audit (nothing personal) and what the scrub after it left."""
+
+    erasure_id: int = Field(description="The audit row's id.")
+    study_id: int
+    erased_at: datetime
+    erased_by: str = Field(description="Who erased: the token or system user.")
+
 
 router = APIRouter(tags=["sessions"], dependencies=[Admin], route_class=ApiRoute)
 

@@ -15,7 +15,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.demonstrations import Recorded
 from demoshape.services.transactions import run_transaction
 from demoshape.station import follow
-from demoshape.study.records import Throw, measured
+from demoshape.study.records import MovedBy, Throw, measured
 from demoshape.study.snapshot import SessionSnapshot
 from demoshape.web.convert import (
     demonstration_out,
@@ -220,7 +220,7 @@ async def submit_demonstration(
         idempotency_key,
         expected,
         body.resolves_refused_entry_id,
-        body.robot_moved_by == "manual",
+        body.robot_moved_by is MovedBy.MANUAL,
         queued,
     )
     out = _submission(context, recorded)

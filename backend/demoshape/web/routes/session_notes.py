@@ -6,21 +6,63 @@ version, and neither gates a throw.
 
 from __future__ import annotations
 
+from datetime import datetime
+from typing import Annotated
+
 from fastapi import APIRouter, Response
+from pydantic import BaseModel, Field
 
 from demoshape.services import briefings, questionnaire_exclusions
 from demoshape.services.questionnaire_exclusions import ExclusionState
 from demoshape.services.transactions import run_transaction
 from demoshape.web.deps import Actor, ContextDep, Experimenter
-from demoshape.web.notes_schemas import (
-    BriefingIn,
-    BriefingOut,
-    ExclusionDecisionOut,
-    ExclusionIn,
-    ExclusionOut,
-)
+from demoshape.web.json_types import Whole
+from demoshape.web.request_body import RequestBody
 from demoshape.web.routes.ids import ParticipantId
 from demoshape.web.routing import ApiRoute
+from demoshape.web.schemas import Reason
+
+StepIndex = Annotated[int, Field(strict=True, ge=0, le=1000), Whole]
+
+
+class BriefingIn(RequestBody):
+    """The step whose briefing the experimenter was shown and acknowledged."""
+
+    step_index: StepIndex
+
+
+class BriefingOut(BaseModel):
+    """A briefing recorded as shown: the block's step, its condition, the text, when."""
+
+    step_index: int
+    condition: str
+    text: str
+    shown_at: datetime
+
+
+class ExclusionIn(RequestBody):
+    """Why a questionnaire answer is excluded from the analysis, or included again."""
+
+    reason: Reason
+
+
+class ExclusionDecisionOut(BaseModel):
+    """One decision on a questionnaire answer: excluded, or included again."""
+
+    excluded: bool
+    reason: str
+    decided_by: str
+    decided_at: datetime
+
+
+class ExclusionOut(BaseModel):
+    """Whether the participant's questionnaire answer is left out of the analysis now, and
+    every decision on it, oldest first."""
+
+    participant_id: int
+    excluded: bool
+    decisions: list[ExclusionDecisionOut]
+
 
 router = APIRouter(
     prefix="/api/participants", tags=["sessions"], dependencies=[Experimenter], route_class=ApiRoute

@@ -10,14 +10,43 @@ process holds the robot, whichever worker takes the request
 
 from __future__ import annotations
 
+from typing import Annotated
+
 from fastapi import APIRouter
+from pydantic import BaseModel, Field
 from starlette.concurrency import run_in_threadpool
 
+from demoshape.robot.adapter import RobotState
 from demoshape.station import attachment
+from demoshape.station.attachment import ADDRESS_PATTERN
 from demoshape.station.desk import AttachedRobot
 from demoshape.web.deps import ContextDep, Experimenter, SettingsDep
-from demoshape.web.robot_schemas import RobotAddressIn, StationRobotOut
+from demoshape.web.json_types import inline_enum
 from demoshape.web.routing import ApiRoute
+
+
+class RobotAddressIn(BaseModel):
+    """The robot to attach to the station: its address only (a ``tcps`` robot's user and
+    password are the server's settings, never sent)."""
+
+    url: str = Field(
+        min_length=1,
+        max_length=300,
+        description="``tcp://HOST:PORT`` (NAOqi 2.5, port 9559) or ``tcps://HOST:PORT`` "
+        "(NAOqi 2.9, port 9503), without a user or password.",
+        examples=["tcp://192.0.2.10:9559"],
+        json_schema_extra={"pattern": ADDRESS_PATTERN},
+    )
+
+
+class StationRobotOut(BaseModel):
+    """The robot attached to the station (the server's one process holds its connection)."""
+
+    url: str | None = Field(description="Its address (null: no robot attached).")
+    state: Annotated[str, inline_enum(RobotState)] | None = Field(
+        description="What the adapter last saw (null: no robot attached)."
+    )
+
 
 router = APIRouter(
     prefix="/api/station", tags=["station"], dependencies=[Experimenter], route_class=ApiRoute
