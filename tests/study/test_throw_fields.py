@@ -95,15 +95,16 @@ def test_each_record_shape_reads_it(record: type, name: str) -> None:
 
 
 @pytest.mark.parametrize("name", MEASURED)
-def test_the_client_sends_it_and_the_exports_carry_it(name: str) -> None:
+def test_the_client_sends_it(name: str) -> None:
     assert name in typing.get_type_hints(DemonstrationBody)
+
+
+@pytest.mark.parametrize("name", MEASURED)
+def test_the_exports_carry_it(name: str) -> None:
     assert name in CSV_COLUMNS
-    demo = Demonstration(created_at=datetime(2026, 1, 1, tzinfo=UTC))
-    entry = RefusedEntry(
-        typed_at=datetime(2026, 1, 1, tzinfo=UTC), created_at=datetime(2026, 1, 1, tzinfo=UTC)
-    )
-    assert name in demonstration_json(demo)
-    assert name in refused_json(entry)
+    at = datetime(2026, 1, 1, tzinfo=UTC)
+    assert name in demonstration_json(Demonstration(created_at=at))
+    assert name in refused_json(RefusedEntry(typed_at=at, created_at=at))
 
 
 def _distinct() -> dict[str, float]:

@@ -2,7 +2,8 @@
 
 A throw, the re-entry of a corrected throw and an imported throw all arrive as a
 :class:`~demoshape.study.entries.Entry`; the columns the store adds (the participant, the
-time, the idempotency key, the row it replaces) are the arguments.
+time, the idempotency key, the row it replaces) are the arguments, and the throw's
+measurement columns take ``records.Measurement``'s fields by name (``Entry.measurement``).
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """A new demonstration's values, as the domain decides them from the session and the throw.
 
 The store turns an :class:`Entry` into its row in one place (``store.rows``), whichever use
-case made it: a throw, the re-entry of a corrected one, or an imported one. A new column is
-then added to :class:`Entry` (or :class:`Decision`), the model and a migration.
+case made it: a throw, the re-entry of a corrected one, or an imported one. A value typed
+for a throw is a field of ``records.Measurement`` (docs/design/adding-a-field.md); one the
+domain decides is added to :class:`Entry` (or :class:`Decision`), the model and a migration.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Domain records to response bodies, built field by field.
+"""Domain records to response bodies, built field by field (a throw's measurement by name).
 
 Where a response's fields are a value's own attributes and the route is not on a station's
 path (health, tokens), the route lets pydantic read them with ``from_attributes``. These

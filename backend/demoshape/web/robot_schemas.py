@@ -1,4 +1,4 @@
-"""The station's robot as a session shows it, how a throw's robot got there, why its recording was lost.
+"""The robot as a session shows it: its state, how a throw's robot got there, a lost recording.
 
 The robot attached to the station (its address and state) is ``web.routes.station``'s.
 """
