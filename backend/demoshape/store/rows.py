@@ -2,7 +2,8 @@
 
 A throw, the re-entry of a corrected throw and an imported throw all arrive as a
 :class:`~demoshape.study.entries.Entry`; the columns the store adds (the participant, the
-time, the idempotency key, the row it replaces) are the arguments.
+time, the idempotency key, the row it replaces) are the arguments, and the throw's
+measurement columns take ``records.Measurement``'s fields by name (``Entry.measurement``).
 """
 
 from __future__ import annotations
@@ -36,10 +37,9 @@ def demonstration_row(
         task=str(step.task),
         condition=step.condition,
         attempt=entry.attempt,
-        landing_distance_m=throw.landing_distance_m,
+        **entry.measurement(),
         valid=entry.valid,
         interval=entry.interval,
-        robot_base_position_m=entry.robot_base_position_m,
         robot_moved_by=entry.robot_moved_by.value,
         counts_before=None if decision.counts_before is None else list(decision.counts_before),
         target_interval=decision.target_interval,
@@ -55,8 +55,6 @@ def demonstration_row(
         idempotency_key=idempotency_key,
         request_sha256=request_sha256 or throw.fingerprint(),
         replaces_id=replaces_id,
-        lateral_offset_m=throw.lateral_offset_m,
-        robot_base_position_y_m=entry.robot_base_position_y_m,
         target_cell=None if decision.target_cell is None else list(decision.target_cell),
         recording_lost=None if entry.recording_lost is None else entry.recording_lost.value,
         re_entered_from_step_index=entry.re_entered_from_step_index,
