@@ -25,7 +25,7 @@ from demoshape.services.exports import CSV_COLUMNS
 from demoshape.services.refused_entries import Refusal, refusal_row
 from demoshape.store.models import Base, Demonstration, RefusedEntry
 from demoshape.store.rows import demonstration_row
-from demoshape.study.entries import Decision, Entry
+from demoshape.study.entries import Entry, InstructionGiven
 from demoshape.study.records import MEASURED, Measurement, Throw, measured
 from demoshape.study.shapes import DemonstrationRecord, RefusedEntryRecord
 from demoshape.study.steps import Step, StepKind
@@ -124,7 +124,7 @@ def test_a_throw_reaches_its_row_and_its_answer_field_for_field() -> None:
         interval=0,
         robot_base_position_m=values["robot_base_position_m"],
         robot_base_position_y_m=values["robot_base_position_y_m"],
-        decision=Decision(),
+        decision=InstructionGiven(),
     )
     row = demonstration_row(1, entry, datetime(2026, 1, 1, tzinfo=UTC))
     assert measured(row) == values

@@ -18,7 +18,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.studies import claim_name
 from demoshape.store.models import Demonstration, Participant, ProtocolVersion, SessionEvent, Study
 from demoshape.store.rows import demonstration_row
-from demoshape.study.entries import Decision, Entry
+from demoshape.study.entries import Entry, InstructionGiven
 from demoshape.study.errors import InvalidInputError
 from demoshape.study.names import checked_name
 from demoshape.study.protocol import Protocol, paper_ballthrow
@@ -223,7 +223,7 @@ class _Importer:
                 valid=valid,
                 interval=interval,
                 robot_base_position_m=self.protocol.geometry.natural_base_x,
-                decision=Decision(counts_before=tuple(counts)),
+                decision=InstructionGiven(counts_before=tuple(counts)),
             )
             row = demonstration_row(participant.id, entry, self.context.clock())
             self.session.add(row)

@@ -3,7 +3,7 @@
 The store turns an :class:`Entry` into its row in one place (``store.rows``), whichever use
 case made it: a throw, the re-entry of a corrected one, or an imported one. A value typed
 for a throw is a field of ``records.Measurement`` (docs/design/adding-a-field.md); one the
-domain decides is added to :class:`Entry` (or :class:`Decision`), the model and a migration.
+domain decides is added to :class:`Entry` (or :class:`InstructionGiven`), the model and a migration.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from demoshape.study.steps import Step, StepKind
 
 
 @dataclass(frozen=True)
-class Decision:
+class InstructionGiven:
     """What the robot was told for a throw: the block's counts before it, the planner's aim
     (over two features ``target_interval`` is the cell, ``target_cell`` its two intervals)."""
 
@@ -43,7 +43,7 @@ class Decision:
     planner_belief: Mapping[str, float] | None = None
 
     @classmethod
-    def of_instruction(cls, instruction: Instruction, in_block: bool) -> Decision:
+    def of_instruction(cls, instruction: Instruction, in_block: bool) -> InstructionGiven:
         """The decision an instruction carries (counts only for a block's throws)."""
         counts = instruction.counts if in_block and instruction.counts else None
         return cls(
@@ -58,7 +58,7 @@ class Decision:
         )
 
     @classmethod
-    def of_record(cls, demo: DemonstrationRecord) -> Decision:
+    def of_record(cls, demo: DemonstrationRecord) -> InstructionGiven:
         """The decision a stored demonstration was made under."""
         return cls(
             counts_before=None if demo.counts_before is None else tuple(demo.counts_before),
@@ -90,7 +90,7 @@ class Entry:
     valid: bool
     interval: int | None
     robot_base_position_m: float
-    decision: Decision
+    decision: InstructionGiven
     robot_moved_by: MovedBy = MovedBy.UNCONFIRMED
     robot_base_position_y_m: float | None = None
     recording_lost: RecordingLost | None = None
@@ -128,7 +128,7 @@ def throw_entry(snapshot: SessionSnapshot, throw: Throw) -> Entry:
         valid=valid,
         interval=interval,
         robot_base_position_m=float(placed if placed is not None else 0.0),
-        decision=Decision.of_instruction(instruction, current.step.kind is StepKind.BLOCK),
+        decision=InstructionGiven.of_instruction(instruction, current.step.kind is StepKind.BLOCK),
         robot_base_position_y_m=instruction.base_position_y_m if placed_y is None else placed_y,
     )
 
@@ -148,7 +148,7 @@ def replacement_entry(view: SessionView, original: DemonstrationRecord, throw: T
         valid=valid,
         interval=interval,
         robot_base_position_m=original.robot_base_position_m if placed is None else placed,
-        decision=Decision.of_record(original),
+        decision=InstructionGiven.of_record(original),
         robot_moved_by=MovedBy(original.robot_moved_by),
         robot_base_position_y_m=original.robot_base_position_y_m if placed_y is None else placed_y,
         recording_lost=None if lost is None else RecordingLost(lost),

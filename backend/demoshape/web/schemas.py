@@ -7,6 +7,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema, model_validator
 
+from demoshape.core.trajectory import TRAJECTORY_SHAPE
 from demoshape.study.protocol import Condition
 from demoshape.study.protocol_parts import IDENTIFIER_PATTERN, MAX_ITEMS, Identifier
 from demoshape.study.records import MovedBy
@@ -21,8 +22,9 @@ from demoshape.web.study_schemas import PlannerStatusOut
 Distance = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0, le=1000.0)]
 Position = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1000.0, le=1000.0)]
 TrajectoryValue = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-1e6, le=1e6)]
-TrajectoryRow = Annotated[list[TrajectoryValue], Field(min_length=6, max_length=6)]
-Trajectory30 = Annotated[list[TrajectoryRow], Field(min_length=30, max_length=30)]
+_SAMPLES, _VALUES = TRAJECTORY_SHAPE
+TrajectoryRow = Annotated[list[TrajectoryValue], Field(min_length=_VALUES, max_length=_VALUES)]
+Trajectory30 = Annotated[list[TrajectoryRow], Field(min_length=_SAMPLES, max_length=_SAMPLES)]
 Note = Annotated[str, Field(strict=True, min_length=1, max_length=1000), PlainText]
 # The services refuse a reason that is all spaces (each with a message of its own).
 Reason = Annotated[
