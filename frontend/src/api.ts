@@ -87,7 +87,11 @@ export interface ExportParticipant {
   ordinal: number;
   code: string;
   /** The answer, whether it is excluded from the analysis now and every decision on it. */
-  questionnaire: { submitted_at: string; excluded: boolean; exclusions: { excluded: boolean; reason: string; created_at: string }[] } | null;
+  questionnaire: {
+    submitted_at: string;
+    excluded: boolean;
+    exclusions: { excluded: boolean; reason: string; created_at: string }[];
+  } | null;
   state: string;
   demonstrations: { phase: string; valid: boolean; voided_at: string | null }[];
 }
@@ -209,11 +213,16 @@ export type ReEntry = Pick<Schemas["DemonstrationIn"], "landing_distance_m" | "l
 
 export const api = {
   login: (username: string, password: string) =>
-    call<Schemas["TokenOut"]>("/api/auth/login", { method: "POST", body: { username, password } satisfies Schemas["LoginIn"], auth: false }),
+    call<Schemas["TokenOut"]>("/api/auth/login", {
+      method: "POST",
+      body: { username, password } satisfies Schemas["LoginIn"],
+      auth: false,
+    }),
   /** Revokes the token this browser holds (the server forgets it at once). */
   logout: () => raw("/api/auth/logout", { method: "POST" }),
   /** The studies that are not archived; with ``includeArchived`` every study. */
-  studies: (includeArchived = false) => call<Study[]>(includeArchived ? "/api/studies?include_archived=true" : "/api/studies"),
+  studies: (includeArchived = false) =>
+    call<Study[]>(includeArchived ? "/api/studies?include_archived=true" : "/api/studies"),
   updateStudy: (id: number, body: StudyPatch) => call<Study>(`/api/studies/${id}`, { method: "PATCH", body }),
   study: (id: number) => call<Study>(`/api/studies/${id}`),
   createStudy: (body: StudyIn) => call<Study>("/api/studies", { method: "POST", body }),
@@ -255,17 +264,29 @@ export const api = {
   briefings: (id: number) => call<Briefing[]>(`/api/participants/${id}/briefings`),
   /** Record a block's briefing as shown (once: recording it again stores nothing). */
   recordBriefing: (id: number, stepIndex: number) =>
-    call<Briefing>(`/api/participants/${id}/briefings`, { method: "POST", body: { step_index: stepIndex } satisfies Schemas["BriefingIn"] }),
+    call<Briefing>(`/api/participants/${id}/briefings`, {
+      method: "POST",
+      body: { step_index: stepIndex } satisfies Schemas["BriefingIn"],
+    }),
   /** Exclude a questionnaire answer from the analysis (``exclude``), or count it again. */
   exclusion: (id: number, exclude: boolean, reason: string) =>
-    call<Exclusion>(`/api/participants/${id}/questionnaire/exclusion`, { method: exclude ? "POST" : "DELETE", body: { reason } satisfies Schemas["ExclusionIn"] }),
+    call<Exclusion>(`/api/participants/${id}/questionnaire/exclusion`, {
+      method: exclude ? "POST" : "DELETE",
+      body: { reason } satisfies Schemas["ExclusionIn"],
+    }),
   /** Start (``on``) or stop the station robot's kinesthetic recording of the session's next throw. */
-  recording: (id: number, on: boolean) => call<RobotStatus>(`/api/participants/${id}/robot/recording`, { method: on ? "POST" : "DELETE" }),
+  recording: (id: number, on: boolean) =>
+    call<RobotStatus>(`/api/participants/${id}/robot/recording`, { method: on ? "POST" : "DELETE" }),
   /** The robot attached to the station; attaching replaces it, detaching releases it. */
   stationRobot: () => call<StationRobot>("/api/station/robot"),
-  attachRobot: (url: string) => call<StationRobot>("/api/station/robot", { method: "PUT", body: { url } satisfies Schemas["RobotAddressIn"] }),
+  attachRobot: (url: string) =>
+    call<StationRobot>("/api/station/robot", { method: "PUT", body: { url } satisfies Schemas["RobotAddressIn"] }),
   detachRobot: () => call<StationRobot>("/api/station/robot", { method: "DELETE" }),
   questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
   answer: (token: string, answers: Record<string, number>) =>
-    call<QuestionnaireView>(`/api/questionnaire/${token}`, { method: "POST", body: { answers } satisfies Schemas["QuestionnaireIn"], auth: false }),
+    call<QuestionnaireView>(`/api/questionnaire/${token}`, {
+      method: "POST",
+      body: { answers } satisfies Schemas["QuestionnaireIn"],
+      auth: false,
+    }),
 };

@@ -34,14 +34,18 @@ export function heatmap(data: HeatmapData): SVGSVGElement {
   svg.setAttribute("viewBox", `0 0 ${width} ${height}`);
   svg.setAttribute("class", "heatmap");
   svg.setAttribute("role", "img");
-  const range = (edges: number[], i: number): string => `${(edges[i] ?? 0).toFixed(2)}–${(edges[i + 1] ?? 0).toFixed(2)} m`;
+  const range = (edges: number[], i: number): string =>
+    `${(edges[i] ?? 0).toFixed(2)}–${(edges[i + 1] ?? 0).toFixed(2)} m`;
   const summary = data.counts.map((c, k) => {
     const i1 = Math.floor(k / n2);
     const i2 = k % n2;
     const asked = k === data.highlight ? " (asked for)" : "";
     return `cell ${i1 + 1},${i2 + 1} (distance ${range(data.distanceEdges, i1)}, lateral ${range(data.lateralEdges, i2)})${asked}: ${c}${data.target ? ` of ${data.target[k]}` : ""}`;
   });
-  svg.setAttribute("aria-label", `This block's throws per cell: ${summary.join("; ")}; outside either range: ${data.outside}`);
+  svg.setAttribute(
+    "aria-label",
+    `This block's throws per cell: ${summary.join("; ")}; outside either range: ${data.outside}`,
+  );
   const scale = Math.max(1, ...data.counts, ...(data.target ?? []));
   for (let i1 = 0; i1 < n1; i1++) {
     for (let i2 = 0; i2 < n2; i2++) {
@@ -53,18 +57,53 @@ export function heatmap(data: HeatmapData): SVGSVGElement {
       const y = top + (n1 - 1 - i1) * cell;
       const full = target !== undefined && target > 0 ? Math.min(count / target, 1.5) / 1.5 : count / scale;
       const cls = k === data.highlight ? "cell cell-target" : "cell";
-      svg.append(el("rect", { x: x + 2, y: y + 2, width: cell - 4, height: cell - 4, class: cls, "fill-opacity": (0.1 + 0.4 * full).toFixed(2), "data-cell": k }));
+      svg.append(
+        el("rect", {
+          x: x + 2,
+          y: y + 2,
+          width: cell - 4,
+          height: cell - 4,
+          class: cls,
+          "fill-opacity": (0.1 + 0.4 * full).toFixed(2),
+          "data-cell": k,
+        }),
+      );
       const label = target === undefined ? String(count) : `${count}/${target}`;
-      svg.append(el("text", { x: x + cell / 2, y: y + cell / 2 + 5, "text-anchor": "middle", class: count > (target ?? Infinity) ? "count over" : "count" }, label));
+      svg.append(
+        el(
+          "text",
+          {
+            x: x + cell / 2,
+            y: y + cell / 2 + 5,
+            "text-anchor": "middle",
+            class: count > (target ?? Infinity) ? "count over" : "count",
+          },
+          label,
+        ),
+      );
     }
   }
   data.distanceEdges.forEach((edge, i) => {
-    svg.append(el("text", { x: left - 6, y: top + (n1 - i) * cell + 4, "text-anchor": "end", class: "tick" }, edge.toFixed(1)));
+    svg.append(
+      el("text", { x: left - 6, y: top + (n1 - i) * cell + 4, "text-anchor": "end", class: "tick" }, edge.toFixed(1)),
+    );
   });
   data.lateralEdges.forEach((edge, i) => {
-    svg.append(el("text", { x: left + (n2 - i) * cell, y: top + n1 * cell + 16, "text-anchor": "middle", class: "tick" }, edge.toFixed(1)));
+    svg.append(
+      el(
+        "text",
+        { x: left + (n2 - i) * cell, y: top + n1 * cell + 16, "text-anchor": "middle", class: "tick" },
+        edge.toFixed(1),
+      ),
+    );
   });
   const legend = data.target ? "count/target · " : "";
-  svg.append(el("text", { x: left, y: height - 8, class: "legend" }, `${legend}rows: distance (m) · columns: lateral (m, robot's left ←) · outside: ${data.outside}`));
+  svg.append(
+    el(
+      "text",
+      { x: left, y: height - 8, class: "legend" },
+      `${legend}rows: distance (m) · columns: lateral (m, robot's left ←) · outside: ${data.outside}`,
+    ),
+  );
   return svg;
 }

@@ -44,19 +44,32 @@ export function histogram(data: HistogramData): SVGSVGElement {
     const x = left + i * barW;
     const cls = i === data.highlight ? "bar bar-target" : "bar";
     svg.append(el("rect", { x: x + 4, y: y(count), width: barW - 8, height: y(0) - y(count), class: cls }));
-    if (count > 0) svg.append(el("text", { x: x + barW / 2, y: y(count) - 3, "text-anchor": "middle", class: "count" }, String(count)));
+    if (count > 0)
+      svg.append(
+        el("text", { x: x + barW / 2, y: y(count) - 3, "text-anchor": "middle", class: "count" }, String(count)),
+      );
     const target = data.target?.[i];
     if (target !== undefined) {
       svg.append(el("line", { x1: x + 2, x2: x + barW - 2, y1: y(target), y2: y(target), class: "target-line" }));
     }
   });
   data.edges.forEach((edge, i) => {
-    svg.append(el("text", { x: left + i * barW, y: height - bottom + 16, "text-anchor": "middle", class: "tick" }, edge.toFixed(1)));
+    svg.append(
+      el(
+        "text",
+        { x: left + i * barW, y: height - bottom + 16, "text-anchor": "middle", class: "tick" },
+        edge.toFixed(1),
+      ),
+    );
   });
   svg.append(el("line", { x1: left, x2: width - right, y1: y(0), y2: y(0), class: "axis" }));
   const legend = data.target ? "bars: this block · line: target · " : "";
   svg.append(
-    el("text", { x: left, y: height - 6, class: "legend" }, `${legend}landing distance (m) · outside the area: ${data.outside}`),
+    el(
+      "text",
+      { x: left, y: height - 6, class: "legend" },
+      `${legend}landing distance (m) · outside the area: ${data.outside}`,
+    ),
   );
   return svg;
 }

@@ -58,7 +58,8 @@ export interface Rejected {
 
 const QUEUE_KEY = "demoshape.pending";
 /** Why an entry of an older page, which named no entry before it, is not sent. */
-const UNPLACED = "queued by an older version of this page, which did not name the entry before it: it may follow a refused one";
+const UNPLACED =
+  "queued by an older version of this page, which did not name the entry before it: it may follow a refused one";
 const STATION_KEY = "demoshape.station";
 
 export function newKey(): string {
@@ -285,7 +286,13 @@ export interface Typed {
   movedByHand?: boolean;
 }
 
-function entryOf(participantId: number, distance: number | null, version: number, typed: Typed, lateral: number | null | undefined): Pending {
+function entryOf(
+  participantId: number,
+  distance: number | null,
+  version: number,
+  typed: Typed,
+  lateral: number | null | undefined,
+): Pending {
   knowVersion(participantId, version);
   const waiting = unsent().filter((p) => p.participantId === participantId);
   return {
@@ -311,7 +318,13 @@ function entryOf(participantId: number, distance: number | null, version: number
  * still waiting ahead of it (every stored throw advances the version by one), and names the
  * last of those (or none): the server stores it only after that one.
  */
-export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed, lateral?: number | null): Pending {
+export function enqueue(
+  participantId: number,
+  distance: number | null,
+  version: number,
+  typed: Typed,
+  lateral?: number | null,
+): Pending {
   const entry = entryOf(participantId, distance, version, typed, lateral);
   save([...pending(), entry]);
   changed();
@@ -323,7 +336,14 @@ export function enqueue(participantId: number, distance: number | null, version:
  * it is listed under Not stored at once, survives a reload, and its refusal is recorded on the
  * server once the entries ahead of it are sent, so every station lists it.
  */
-export function refuseHere(participantId: number, distance: number | null, version: number, typed: Typed, reason: string, lateral?: number | null): Pending {
+export function refuseHere(
+  participantId: number,
+  distance: number | null,
+  version: number,
+  typed: Typed,
+  reason: string,
+  lateral?: number | null,
+): Pending {
   const entry = { ...entryOf(participantId, distance, version, typed, lateral), refusal: { status: 409, reason } };
   save([...pending(), entry]);
   changed();

@@ -8,9 +8,7 @@ export interface Limits {
 }
 
 export type Check =
-  | { kind: "empty" }
-  | { kind: "error"; message: string }
-  | { kind: "ok"; value: number; warning: string | null };
+  { kind: "empty" } | { kind: "error"; message: string } | { kind: "ok"; value: number; warning: string | null };
 
 const NUMBER = /^[+-]?(\d+([.,]\d*)?|[.,]\d+)$/;
 
@@ -25,7 +23,8 @@ export function checkDistance(text: string, limits: Limits): Check {
   if (trimmed === "") return { kind: "empty" };
   if (!NUMBER.test(trimmed)) return { kind: "error", message: "Not a number: type the distance in metres, e.g. 0.85" };
   const value = Number(trimmed.replace(",", "."));
-  if (!Number.isFinite(value)) return { kind: "error", message: "Not a number: type the distance in metres, e.g. 0.85" };
+  if (!Number.isFinite(value))
+    return { kind: "error", message: "Not a number: type the distance in metres, e.g. 0.85" };
   if (value < 0) return { kind: "error", message: "A landing distance cannot be negative" };
   if (value > limits.plausibleMax) {
     return {

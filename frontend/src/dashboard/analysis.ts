@@ -45,7 +45,21 @@ function comparisonTable(id: string, first: string, groups: [string, string], ro
     h(
       "table",
       { class: "table", id },
-      h("thead", {}, h("tr", {}, h("th", {}, first), h("th", {}, `${groups[0]} M (SD)`), h("th", {}, `${groups[1]} M (SD)`), h("th", {}, "t(df)"), h("th", {}, "p"), h("th", {}, "d"), h("th", {}, "n"))),
+      h(
+        "thead",
+        {},
+        h(
+          "tr",
+          {},
+          h("th", {}, first),
+          h("th", {}, `${groups[0]} M (SD)`),
+          h("th", {}, `${groups[1]} M (SD)`),
+          h("th", {}, "t(df)"),
+          h("th", {}, "p"),
+          h("th", {}, "d"),
+          h("th", {}, "n"),
+        ),
+      ),
       h("tbody", {}, rows),
     ),
   );
@@ -55,7 +69,11 @@ function comparisonTable(id: string, first: string, groups: [string, string], ro
 function excludedNote(analysis: StudyAnalysis): HTMLElement | null {
   const excluded = analysis.questionnaire_answers.excluded;
   if (excluded === 0) return null;
-  return h("p", { class: "muted", id: "questionnaire-excluded" }, `${excluded} answer${excluded === 1 ? "" : "s"} excluded from this analysis (see Questionnaire answers).`);
+  return h(
+    "p",
+    { class: "muted", id: "questionnaire-excluded" },
+    `${excluded} answer${excluded === 1 ? "" : "s"} excluded from this analysis (see Questionnaire answers).`,
+  );
 }
 
 export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElement {
@@ -68,26 +86,50 @@ export function analysisSection(study: Study, analysis: StudyAnalysis): HTMLElem
   const items = new Map((study.protocol.questionnaire?.items ?? []).map((i) => [i.id, i.text]));
   const itemRows = analysis.questionnaire.map((item) => {
     const n = Object.values(item.summaries).reduce((sum, s) => sum + s.n, 0);
-    return h("tr", { "data-item": item.item }, h("td", { class: "question" }, items.get(item.item) ?? item.item), comparisonCells(item, n));
+    return h(
+      "tr",
+      { "data-item": item.item },
+      h("td", { class: "question" }, items.get(item.item) ?? item.item),
+      comparisonCells(item, n),
+    );
   });
   const bcRows = Object.entries(analysis.bc ?? {}).flatMap(([task, sets]) =>
-    Object.entries(sets).map(([set, groups]) => h("tr", {}, h("td", {}, `${task} · ${set}`), comparisonCells(groups, groups.summaries.natural?.n ?? 0))),
+    Object.entries(sets).map(([set, groups]) =>
+      h("tr", {}, h("td", {}, `${task} · ${set}`), comparisonCells(groups, groups.summaries.natural?.n ?? 0)),
+    ),
   );
   return h(
     "section",
     { class: "card", "aria-labelledby": "analysis-title", id: "analysis" },
     h("h2", { id: "analysis-title" }, "Analysis"),
-    h("p", { class: "muted" }, "e_dev per task: natural vs active, paired t-test over the participants with both blocks complete; population SD; Cohen's d."),
+    h(
+      "p",
+      { class: "muted" },
+      "e_dev per task: natural vs active, paired t-test over the participants with both blocks complete; population SD; Cohen's d.",
+    ),
     comparisonTable("analysis-tasks", "Task", ["natural", "active"], taskRows),
-    pending ? h("p", { class: "muted", id: "analysis-pending" }, `${NOT_YET}: the paired test needs two participants with complete natural and active blocks of a task.`) : null,
+    pending
+      ? h(
+          "p",
+          { class: "muted", id: "analysis-pending" },
+          `${NOT_YET}: the paired test needs two participants with complete natural and active blocks of a task.`,
+        )
+      : null,
     h("h3", {}, "Questionnaire (by the condition met first)"),
     itemRows.length === 0
       ? h("p", { class: "muted", id: "questionnaire-pending" }, `${NOT_YET}: no questionnaire answered.`)
       : [
           comparisonTable("analysis-questionnaire", "Question", ["natural first", "active first"], itemRows),
-          analysis.questionnaire.some((i) => i.comparison === null) ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`) : null,
+          analysis.questionnaire.some((i) => i.comparison === null)
+            ? h("p", { class: "muted" }, `${NOT_YET} for some items: the test needs two answers in each group.`)
+            : null,
         ],
     excludedNote(analysis),
-    bcRows.length === 0 ? null : [h("h3", {}, "Behavioural cloning (landing error e_dist, m)"), comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows)],
+    bcRows.length === 0
+      ? null
+      : [
+          h("h3", {}, "Behavioural cloning (landing error e_dist, m)"),
+          comparisonTable("analysis-bc", "Task · test set", ["natural", "active"], bcRows),
+        ],
   );
 }

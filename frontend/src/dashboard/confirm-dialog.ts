@@ -15,7 +15,8 @@ export interface Confirmation {
 /** Ask in ``dialog``: the reason typed ("" when none is asked), or null when cancelled. */
 export function confirmAction(dialog: HTMLDialogElement, ask: Confirmation): Promise<string | null> {
   return new Promise((resolve) => {
-    const reason = ask.reason === undefined ? null : h("input", { id: "confirm-reason", required: true, autocomplete: "off" });
+    const reason =
+      ask.reason === undefined ? null : h("input", { id: "confirm-reason", required: true, autocomplete: "off" });
     const error = h("p", { class: "error", role: "alert", id: "confirm-error" });
     const yes = h("button", { type: "submit", class: "danger", id: "confirm-yes" }, ask.confirm);
     const no = h("button", { type: "button", id: "confirm-no", onclick: () => dialog.close() }, ask.cancel);

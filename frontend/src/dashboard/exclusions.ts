@@ -19,7 +19,12 @@ export function exclusionButtonId(id: number): string {
   return `exclusion-${id}`;
 }
 
-function row(p: Answered, dialog: HTMLDialogElement, status: HTMLElement, decided: (focus: string) => void): HTMLElement {
+function row(
+  p: Answered,
+  dialog: HTMLDialogElement,
+  status: HTMLElement,
+  decided: (focus: string) => void,
+): HTMLElement {
   const excluded = p.questionnaire.excluded;
   const ask = async (): Promise<void> => {
     const reason = await confirmAction(dialog, {
@@ -40,7 +45,11 @@ function row(p: Answered, dialog: HTMLDialogElement, status: HTMLElement, decide
         status.textContent = errorText(e);
       });
   };
-  const button = h("button", { type: "button", id: exclusionButtonId(p.id), onclick: () => void ask() }, excluded ? `Count ${p.code} again…` : `Exclude ${p.code}…`);
+  const button = h(
+    "button",
+    { type: "button", id: exclusionButtonId(p.id), onclick: () => void ask() },
+    excluded ? `Count ${p.code} again…` : `Exclude ${p.code}…`,
+  );
   return h(
     "tr",
     { "data-participant": p.code },
@@ -52,7 +61,11 @@ function row(p: Answered, dialog: HTMLDialogElement, status: HTMLElement, decide
 }
 
 /** The questionnaire answers and their exclusions; ``decided`` reloads the page. */
-export function exclusionsSection(participants: ExportParticipant[], analysis: StudyAnalysis, decided: (focus: string) => void): HTMLElement | null {
+export function exclusionsSection(
+  participants: ExportParticipant[],
+  analysis: StudyAnalysis,
+  decided: (focus: string) => void,
+): HTMLElement | null {
   const answered = participants.filter((p): p is Answered => p.questionnaire !== null);
   if (answered.length === 0) return null;
   const dialog = h("dialog", { id: "exclusion-dialog", "aria-labelledby": "dialog-title" });
@@ -62,15 +75,34 @@ export function exclusionsSection(participants: ExportParticipant[], analysis: S
     "section",
     { class: "card", "aria-labelledby": "answers-title", id: "answers" },
     h("h2", { id: "answers-title" }, "Questionnaire answers"),
-    h("p", { id: "answers-counted" }, `${counts.analysed} answer${counts.analysed === 1 ? "" : "s"} analysed, ${counts.excluded} excluded by hand.`),
+    h(
+      "p",
+      { id: "answers-counted" },
+      `${counts.analysed} answer${counts.analysed === 1 ? "" : "s"} analysed, ${counts.excluded} excluded by hand.`,
+    ),
     h(
       "div",
       { class: "scroll", tabindex: "0", role: "region", "aria-label": "Questionnaire answers table" },
       h(
         "table",
         { class: "table", id: "answers-table" },
-        h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", {}, "Code"), h("th", {}, "In the analysis"), h("th", {}, h("span", { class: "visually-hidden" }, "Decision")))),
-        h("tbody", {}, answered.map((p) => row(p, dialog, status, decided))),
+        h(
+          "thead",
+          {},
+          h(
+            "tr",
+            {},
+            h("th", {}, "#"),
+            h("th", {}, "Code"),
+            h("th", {}, "In the analysis"),
+            h("th", {}, h("span", { class: "visually-hidden" }, "Decision")),
+          ),
+        ),
+        h(
+          "tbody",
+          {},
+          answered.map((p) => row(p, dialog, status, decided)),
+        ),
       ),
     ),
     status,

@@ -1,7 +1,17 @@
 // The dashboard's two forms: a study from a protocol, and a participant's enrolment (with
 // optional demographics and an override of the counterbalanced orders).
 
-import { ApiError, api, type DemographicsIn, type Participant, type ParticipantIn, type PlannerSpec, type Protocol, type Study, type Target } from "../api";
+import {
+  ApiError,
+  api,
+  type DemographicsIn,
+  type Participant,
+  type ParticipantIn,
+  type PlannerSpec,
+  type Protocol,
+  type Study,
+  type Target,
+} from "../api";
 import { h } from "../dom";
 
 /** An API error with the fields it names. */
@@ -14,9 +24,18 @@ export function errorText(error: unknown): string {
 }
 
 const PAPER_ITEMS = [
-  { id: "landing_distance_diversity", text: "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?" },
-  { id: "arm_average_velocity", text: "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?" },
-  { id: "hand_final_position", text: "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?" },
+  {
+    id: "landing_distance_diversity",
+    text: "How important is the diversity of landing distances in the demonstrations for the robot to master ball-throwing?",
+  },
+  {
+    id: "arm_average_velocity",
+    text: "How important is the robot arm's average velocity in the demonstrations for the robot to master ball-throwing?",
+  },
+  {
+    id: "hand_final_position",
+    text: "How important is the robot hand's final stopping position in the demonstrations for the robot to master ball-throwing?",
+  },
 ];
 
 interface FieldSpec {
@@ -35,7 +54,12 @@ const FORM_FIELDS: FieldSpec[] = [
   { name: "interval", label: "Interval length (m)", value: "0.2", step: "0.01" },
   { name: "plausible_max", label: "Largest plausible distance (m)", value: "10", step: "0.1" },
   { name: "sigma_d", label: "sigma_d (teacher spread, intervals)", value: "0.5", step: "0.05" },
-  { name: "target_area_distance", label: "Target area distance from the natural position (m)", value: "0.9", step: "0.01" },
+  {
+    name: "target_area_distance",
+    label: "Target area distance from the natural position (m)",
+    value: "0.9",
+    step: "0.01",
+  },
   { name: "travel_min", label: "Base travel limit, back (m)", value: "-0.5", step: "0.01" },
   { name: "travel_max", label: "Base travel limit, forward (m)", value: "0.5", step: "0.01" },
   { name: "consecutive_valid", label: "Familiarisation: consecutive valid throws", value: "3", step: "1" },
@@ -49,7 +73,11 @@ const PLANNERS: [PlannerSpec["kind"], string][] = [
 const TARGET_KINDS: Target["kind"][] = ["uniform", "normal", "bimodal"];
 
 /** The protocol the form's inputs describe (the selects offer only the values they are cast to). */
-function formProtocol(inputs: Map<string, HTMLInputElement>, planner: HTMLSelectElement, target: HTMLSelectElement): Protocol {
+function formProtocol(
+  inputs: Map<string, HTMLInputElement>,
+  planner: HTMLSelectElement,
+  target: HTMLSelectElement,
+): Protocol {
   const num = (name: string): number => Number(inputs.get(name)?.value);
   const on = (name: string): boolean => inputs.get(name)?.checked ?? false;
   const tasks = [
@@ -61,14 +89,33 @@ function formProtocol(inputs: Map<string, HTMLInputElement>, planner: HTMLSelect
     tasks,
     conditions: (["natural", "active"] as const).filter(on),
     demonstrations_per_block: num("demonstrations_per_block"),
-    feature: { name: "landing_distance", unit: "m", low: num("low"), high: num("high"), interval: num("interval"), plausible_max: num("plausible_max") },
+    feature: {
+      name: "landing_distance",
+      unit: "m",
+      low: num("low"),
+      high: num("high"),
+      interval: num("interval"),
+      plausible_max: num("plausible_max"),
+    },
     target: { kind: target.value as Target["kind"], counts: null },
     sigma_d: num("sigma_d"),
     planner: { kind: planner.value as PlannerSpec["kind"], objective: "deviation", model_path: null, checksum: null },
-    geometry: { natural_base_x: 0, target_area_distance: num("target_area_distance"), travel_min: num("travel_min"), travel_max: num("travel_max") },
+    geometry: {
+      natural_base_x: 0,
+      target_area_distance: num("target_area_distance"),
+      travel_min: num("travel_min"),
+      travel_max: num("travel_max"),
+    },
     familiarisation: { consecutive_valid: num("consecutive_valid"), time_limit_s: num("time_limit_s") },
     questionnaire: on("questionnaire")
-      ? { items: PAPER_ITEMS, scale_min: 1, scale_max: 5, low_label: "not important at all", high_label: "extremely important", after_condition: 1 }
+      ? {
+          items: PAPER_ITEMS,
+          scale_min: 1,
+          scale_max: 5,
+          low_label: "not important at all",
+          high_label: "extremely important",
+          after_condition: 1,
+        }
       : null,
   };
 }
@@ -77,7 +124,14 @@ export function protocolForm(onCreated: (study: Study) => void): HTMLElement {
   const error = h("p", { class: "error", role: "alert" });
   const inputs = new Map<string, HTMLInputElement>();
   const fields = FORM_FIELDS.map((spec) => {
-    const input = h("input", { id: `pf-${spec.name}`, name: spec.name, type: spec.type ?? "number", step: spec.step, value: spec.value, required: true });
+    const input = h("input", {
+      id: `pf-${spec.name}`,
+      name: spec.name,
+      type: spec.type ?? "number",
+      step: spec.step,
+      value: spec.value,
+      required: true,
+    });
     inputs.set(spec.name, input);
     return h("div", { class: "field" }, h("label", { for: input.id }, spec.label), input);
   });
@@ -86,13 +140,32 @@ export function protocolForm(onCreated: (study: Study) => void): HTMLElement {
     inputs.set(name, input);
     return h("label", { class: "check" }, input, ` ${label}`) as unknown as HTMLInputElement;
   };
-  const planner = h("select", { id: "pf-planner" }, PLANNERS.map(([kind, text]) => h("option", { value: kind }, text)));
+  const planner = h(
+    "select",
+    { id: "pf-planner" },
+    PLANNERS.map(([kind, text]) => h("option", { value: kind }, text)),
+  );
   const target = h("select", { id: "pf-target" }, ...TARGET_KINDS.map((k) => h("option", { value: k }, k)));
   const form = h(
     "form",
     { class: "protocol-form", "aria-label": "Protocol" },
-    h("fieldset", {}, h("legend", {}, "Tasks and conditions"), check("forward", "Forward ball-throwing"), check("backward", "Backward ball-throwing"), check("natural", "Natural condition"), check("active", "Active condition"), check("questionnaire", "Questionnaire after the first condition (the paper's three items)")),
-    h("div", { class: "grid" }, ...fields, h("div", { class: "field" }, h("label", { for: "pf-planner" }, "Planner"), planner), h("div", { class: "field" }, h("label", { for: "pf-target" }, "Target distribution"), target)),
+    h(
+      "fieldset",
+      {},
+      h("legend", {}, "Tasks and conditions"),
+      check("forward", "Forward ball-throwing"),
+      check("backward", "Backward ball-throwing"),
+      check("natural", "Natural condition"),
+      check("active", "Active condition"),
+      check("questionnaire", "Questionnaire after the first condition (the paper's three items)"),
+    ),
+    h(
+      "div",
+      { class: "grid" },
+      ...fields,
+      h("div", { class: "field" }, h("label", { for: "pf-planner" }, "Planner"), planner),
+      h("div", { class: "field" }, h("label", { for: "pf-target" }, "Target distribution"), target),
+    ),
     error,
     h("button", { type: "submit", class: "primary" }, "Create study from this protocol"),
   );
@@ -125,16 +198,27 @@ interface OrderPicker<T extends string> {
 /** One select per position, each offering the items: an order is every item exactly once. */
 function orderPicker<T extends string>(id: string, label: string, items: T[]): OrderPicker<T> {
   const selects = items.map((_, i) =>
-    h("select", { id: `${id}-${i + 1}`, "aria-label": `${label}, position ${i + 1}` }, h("option", { value: "" }, "(counterbalanced)"), items.map((item) => h("option", { value: item }, item))),
+    h(
+      "select",
+      { id: `${id}-${i + 1}`, "aria-label": `${label}, position ${i + 1}` },
+      h("option", { value: "" }, "(counterbalanced)"),
+      items.map((item) => h("option", { value: item }, item)),
+    ),
   );
   // Each select offers the items only (or nothing): its value is one of them or "".
   const chosen = (): T[] => selects.map((s) => s.value as T);
   return {
-    element: h("fieldset", { class: "field", id }, h("legend", {}, label), ...selects.map((s, i) => h("label", {}, `${i + 1}. `, s))),
+    element: h(
+      "fieldset",
+      { class: "field", id },
+      h("legend", {}, label),
+      ...selects.map((s, i) => h("label", {}, `${i + 1}. `, s)),
+    ),
     order: () => (chosen().every((v) => v === "") ? null : chosen()),
     problem: () => {
       const values = chosen();
-      if (values.some((v) => v === "")) return `${label}: choose every position (or none, for the counterbalanced order)`;
+      if (values.some((v) => v === ""))
+        return `${label}: choose every position (or none, for the counterbalanced order)`;
       if (new Set(values).size !== values.length) return `${label}: each of ${orderText(items)} exactly once`;
       return null;
     },
@@ -161,9 +245,23 @@ function givenDemographics(): DemographicsIn {
 export function enrolForm(study: Study, onEnrolled: (p: Participant) => void): HTMLElement {
   const error = h("p", { class: "error", role: "alert" });
   const select = (id: string, label: string, options: string[]): HTMLElement =>
-    h("div", { class: "field" }, h("label", { for: id }, label), h("select", { id }, h("option", { value: "" }, "(not given)"), options.map((o) => h("option", { value: o }, o))));
+    h(
+      "div",
+      { class: "field" },
+      h("label", { for: id }, label),
+      h(
+        "select",
+        { id },
+        h("option", { value: "" }, "(not given)"),
+        options.map((o) => h("option", { value: o }, o)),
+      ),
+    );
   const conditions = orderPicker("override-conditions", "Condition order", study.protocol.conditions);
-  const tasks = orderPicker("override-tasks", "Task order", study.protocol.tasks.map((t) => t.id));
+  const tasks = orderPicker(
+    "override-tasks",
+    "Task order",
+    study.protocol.tasks.map((t) => t.id),
+  );
   const reason = h("input", { id: "override-reason" });
   const form = h(
     "form",
@@ -185,7 +283,13 @@ export function enrolForm(study: Study, onEnrolled: (p: Participant) => void): H
       "details",
       {},
       h("summary", {}, "Override the counterbalanced orders (needs a reason)"),
-      h("div", { class: "grid" }, conditions.element, tasks.element, h("div", { class: "field" }, h("label", { for: reason.id }, "Reason (required for an override)"), reason)),
+      h(
+        "div",
+        { class: "grid" },
+        conditions.element,
+        tasks.element,
+        h("div", { class: "field" }, h("label", { for: reason.id }, "Reason (required for an override)"), reason),
+      ),
     ),
     error,
     h("button", { type: "submit", class: "primary", id: "enrol" }, "Enrol a participant"),
@@ -198,7 +302,9 @@ export function enrolForm(study: Study, onEnrolled: (p: Participant) => void): H
     const conditionOrder = conditions.order();
     const taskOrder = tasks.order();
     if (conditionOrder !== null || taskOrder !== null) {
-      const problem = [conditions.problem(), tasks.problem()].find((p) => p !== null) ?? (reason.value.trim() ? null : "Give the reason for the override");
+      const problem =
+        [conditions.problem(), tasks.problem()].find((p) => p !== null) ??
+        (reason.value.trim() ? null : "Give the reason for the override");
       if (problem !== null || conditionOrder === null || taskOrder === null) {
         error.textContent = problem;
         return;

@@ -14,7 +14,12 @@ const NUMBER = /^[+-]?(\d+([.,]\d*)?|[.,]\d+)$/;
 export function lateralLimits(study: Study): Limits | null {
   const lateral = study.protocol.lateral;
   if (lateral === null || lateral === undefined) return null;
-  return { low: lateral.low, high: lateral.high, tolerance: lateral.tolerance ?? 0, plausibleMax: lateral.plausible_max };
+  return {
+    low: lateral.low,
+    high: lateral.high,
+    tolerance: lateral.tolerance ?? 0,
+    plausibleMax: lateral.plausible_max,
+  };
 }
 
 export function lateralHelp(limits: Limits): string {
@@ -23,8 +28,19 @@ export function lateralHelp(limits: Limits): string {
 }
 
 /** The second field of the form: its label, input and help. */
-export function lateralField(limits: Limits): { label: HTMLElement; input: HTMLInputElement; help: HTMLParagraphElement } {
-  const input = h("input", { id: "lateral", name: "lateral", inputmode: "decimal", autocomplete: "off", "aria-describedby": "lateral-help", "aria-invalid": "false" });
+export function lateralField(limits: Limits): {
+  label: HTMLElement;
+  input: HTMLInputElement;
+  help: HTMLParagraphElement;
+} {
+  const input = h("input", {
+    id: "lateral",
+    name: "lateral",
+    inputmode: "decimal",
+    autocomplete: "off",
+    "aria-describedby": "lateral-help",
+    "aria-invalid": "false",
+  });
   const label = h("label", { for: "lateral", class: "big-label" }, "Lateral offset (m, + = robot's left)");
   const help = h("p", { id: "lateral-help", class: "help" }, lateralHelp(limits));
   return { label, input, help };
@@ -35,26 +51,38 @@ export function checkLateral(text: string, limits: Limits): Check {
   const trimmed = text.trim();
   if (trimmed === "") return { kind: "empty" };
   const value = Number(trimmed.replace(",", "."));
-  if (!NUMBER.test(trimmed) || !Number.isFinite(value)) return { kind: "error", message: "Not a number: type the offset in metres, e.g. -0.12" };
-  if (Math.abs(value) > limits.plausibleMax) return { kind: "error", message: `More than ${limits.plausibleMax} m to the side is not a plausible throw` };
+  if (!NUMBER.test(trimmed) || !Number.isFinite(value))
+    return { kind: "error", message: "Not a number: type the offset in metres, e.g. -0.12" };
+  if (Math.abs(value) > limits.plausibleMax)
+    return { kind: "error", message: `More than ${limits.plausibleMax} m to the side is not a plausible throw` };
   const inside = value >= limits.low - limits.tolerance && value <= limits.high + limits.tolerance;
-  return { kind: "ok", value: Math.round(value * 1000) / 1000, warning: inside ? null : "Outside the valid lateral range: stored as an invalid throw" };
+  return {
+    kind: "ok",
+    value: Math.round(value * 1000) / 1000,
+    warning: inside ? null : "Outside the valid lateral range: stored as an invalid throw",
+  };
 }
 
 /** Where the robot stands sideways, for the instruction (null over one feature). */
 export function sidewaysLine(s: State): HTMLElement | null {
   const next = s.session.next;
   if (next.base_position_y_m === null || next.base_position_y_m === undefined) return null;
-  const side = (v: number): string => (Math.abs(v) < 0.0005 ? "on the throw line" : `${metres(Math.abs(v))} to its ${v > 0 ? "left" : "right"}`);
+  const side = (v: number): string =>
+    Math.abs(v) < 0.0005 ? "on the throw line" : `${metres(Math.abs(v))} to its ${v > 0 ? "left" : "right"}`;
   const move = next.base_offset_y_m ?? 0;
-  const step = Math.abs(move) < 0.0005 ? "stays sideways" : `moves ${metres(Math.abs(move))} to its ${move > 0 ? "left" : "right"}`;
+  const step =
+    Math.abs(move) < 0.0005
+      ? "stays sideways"
+      : `moves ${metres(Math.abs(move))} to its ${move > 0 ? "left" : "right"}`;
   const cell = next.target_cell;
   const lat = next.target_lateral_m;
   return h(
     "p",
     { class: "where", id: "sideways" },
     `Sideways the robot ${step}: base y ${metres(next.base_position_y_m)}; the target area ${side(next.robot_to_target_y_m ?? 0)}.`,
-    cell && lat ? ` Cell asked for: ${cell[0] + 1},${cell[1] + 1} (lateral ${lat[0].toFixed(2)} to ${lat[1].toFixed(2)} m).` : "",
+    cell && lat
+      ? ` Cell asked for: ${cell[0] + 1},${cell[1] + 1} (lateral ${lat[0].toFixed(2)} to ${lat[1].toFixed(2)} m).`
+      : "",
   );
 }
 

@@ -19,7 +19,13 @@ export function go(hash: string): void {
 }
 
 function pendingNotice(): HTMLElement {
-  const notice = h("div", { id: "pending-notice", class: "notice notice-warn", role: "status", "aria-live": "polite", hidden: true });
+  const notice = h("div", {
+    id: "pending-notice",
+    class: "notice notice-warn",
+    role: "status",
+    "aria-live": "polite",
+    hidden: true,
+  });
   const refresh = (): void => {
     const waiting = unsent();
     const refused = refusedHere();
@@ -29,10 +35,16 @@ function pendingNotice(): HTMLElement {
     const reason = last?.lastError ? ` (${last.lastError})` : "";
     replace(
       notice,
-      waiting.length === 0 ? null : h("strong", {}, `${waiting.length} ${waiting.length === 1 ? "entry" : "entries"} not yet sent`),
+      waiting.length === 0
+        ? null
+        : h("strong", {}, `${waiting.length} ${waiting.length === 1 ? "entry" : "entries"} not yet sent`),
       waiting.length === 0 ? null : ` — kept on this device and retried automatically${reason}. `,
-      refused.length === 0 ? null : h("strong", {}, `${refused.length} refused ${refused.length === 1 ? "entry" : "entries"} not stored`),
-      refused.length === 0 ? null : " — kept on this device until the server records the refusal (see the participant's page). ",
+      refused.length === 0
+        ? null
+        : h("strong", {}, `${refused.length} refused ${refused.length === 1 ? "entry" : "entries"} not stored`),
+      refused.length === 0
+        ? null
+        : " — kept on this device until the server records the refusal (see the participant's page). ",
       h("button", { type: "button", class: "link", onclick: () => void flush() }, "Retry now"),
     );
   };
@@ -83,8 +95,20 @@ function layout(participantId: number | null): HTMLElement {
 
 function renderLogin(): void {
   const error = h("p", { class: "error", role: "alert", id: "login-error" });
-  const username = h("input", { id: "username", name: "username", autocomplete: "username", required: true, value: "admin" });
-  const password = h("input", { id: "password", name: "password", type: "password", autocomplete: "current-password", required: true });
+  const username = h("input", {
+    id: "username",
+    name: "username",
+    autocomplete: "username",
+    required: true,
+    value: "admin",
+  });
+  const password = h("input", {
+    id: "password",
+    name: "password",
+    type: "password",
+    autocomplete: "current-password",
+    required: true,
+  });
   const form = h(
     "form",
     { class: "card login", "aria-labelledby": "login-title" },
@@ -95,7 +119,11 @@ function renderLogin(): void {
     password,
     error,
     h("button", { type: "submit", class: "primary" }, "Sign in"),
-    h("p", { class: "muted" }, "The admin's password was printed by the server on its first start (or set in DEMOSHAPE_ADMIN_PASSWORD)."),
+    h(
+      "p",
+      { class: "muted" },
+      "The admin's password was printed by the server on its first start (or set in DEMOSHAPE_ADMIN_PASSWORD).",
+    ),
   );
   form.addEventListener("submit", (event) => {
     event.preventDefault();
@@ -108,7 +136,8 @@ function renderLogin(): void {
         void flush(); // entries kept while signed out go now
       })
       .catch((e: unknown) => {
-        error.textContent = e instanceof ApiError && e.status === 401 ? "Wrong username or password" : String((e as Error).message);
+        error.textContent =
+          e instanceof ApiError && e.status === 401 ? "Wrong username or password" : String((e as Error).message);
       });
   });
   replace(root, h("main", { id: "view", class: "centred" }, form));
@@ -134,7 +163,15 @@ async function route(): Promise<void> {
     else teardown = await renderStudies(view);
   } catch (error) {
     if (error instanceof ApiError && error.status === 401) return;
-    replace(view, h("div", { class: "card" }, h("p", { class: "error", role: "alert" }, `Could not load this page: ${(error as Error).message}`), h("button", { type: "button", onclick: () => void route() }, "Try again")));
+    replace(
+      view,
+      h(
+        "div",
+        { class: "card" },
+        h("p", { class: "error", role: "alert" }, `Could not load this page: ${(error as Error).message}`),
+        h("button", { type: "button", onclick: () => void route() }, "Try again"),
+      ),
+    );
   }
 }
 

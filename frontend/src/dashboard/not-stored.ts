@@ -19,7 +19,9 @@ function value(distance: number | null): string {
 /** The value typed: the distance and, over two features, the lateral offset. */
 function typedValue(entry: { landing_distance_m: number | null; lateral_offset_m?: number | null }): string {
   const lateral = entry.lateral_offset_m;
-  return lateral === null || lateral === undefined ? value(entry.landing_distance_m) : `${value(entry.landing_distance_m)}, ${metres(lateral, 3)} lateral`;
+  return lateral === null || lateral === undefined
+    ? value(entry.landing_distance_m)
+    : `${value(entry.landing_distance_m)}, ${metres(lateral, 3)} lateral`;
 }
 
 /** Where the robot stood: x, and y over two features. */
@@ -34,7 +36,8 @@ export function shown(instruction: ShownInstruction, edges: readonly number[]): 
   else if (instruction.state === "block") parts.push(`${instruction.condition ?? ""} · ${instruction.task ?? ""}`);
   else parts.push(instruction.state);
   const k = instruction.demonstration_number;
-  if (instruction.state === "block" && k !== null && k !== undefined) parts.push(`demonstration ${k} of ${instruction.demonstrations_needed ?? "?"}`);
+  if (instruction.state === "block" && k !== null && k !== undefined)
+    parts.push(`demonstration ${k} of ${instruction.demonstrations_needed ?? "?"}`);
   const aim = instruction.target_interval;
   const cell = instruction.target_cell;
   if (cell !== null && cell !== undefined) parts.push(`planner asked for cell ${cell[0] + 1},${cell[1] + 1}`);
@@ -65,7 +68,16 @@ function item(page: Page, s: State, entry: RefusedEntry): HTMLElement {
     h(
       "div",
       { class: "row" },
-      h("button", { type: "button", class: "small primary", disabled: !accepting(page), onclick: () => openReEntry(page, s, entry) }, "Re-enter"),
+      h(
+        "button",
+        {
+          type: "button",
+          class: "small primary",
+          disabled: !accepting(page),
+          onclick: () => openReEntry(page, s, entry),
+        },
+        "Re-enter",
+      ),
       h("button", { type: "button", class: "small", onclick: () => openDismissal(page, entry) }, "Dismiss"),
     ),
   );
@@ -86,13 +98,24 @@ function localItem(entry: Pending): HTMLElement {
           "span",
           {},
           `The server would not record the refusal either (${unrecorded}): it is kept only on this device. `,
-          h("button", { type: "button", class: "small", onclick: () => window.confirm("Forget this entry on this device? It was not stored.") && forget(entry.key) }, "Forget"),
+          h(
+            "button",
+            {
+              type: "button",
+              class: "small",
+              onclick: () =>
+                window.confirm("Forget this entry on this device? It was not stored.") && forget(entry.key),
+            },
+            "Forget",
+          ),
         ),
   );
 }
 
 export function renderNotStored(page: Page, s: State): void {
-  const local = refusedHere().filter((p) => p.participantId === page.participantId && !s.refused.some((r) => r.key === p.key));
+  const local = refusedHere().filter(
+    (p) => p.participantId === page.participantId && !s.refused.some((r) => r.key === p.key),
+  );
   const section = page.el.notStored;
   section.hidden = s.refused.length === 0 && local.length === 0;
   if (section.hidden) {
@@ -103,8 +126,17 @@ export function renderNotStored(page: Page, s: State): void {
   replace(
     section,
     h("h2", {}, `Not stored (${count})`),
-    h("p", {}, "The server refused these entries: the throws are not in the data. Re-enter each one, or dismiss it with a reason."),
-    h("ul", { class: "not-stored-list" }, s.refused.map((entry) => item(page, s, entry)), local.map(localItem)),
+    h(
+      "p",
+      {},
+      "The server refused these entries: the throws are not in the data. Re-enter each one, or dismiss it with a reason.",
+    ),
+    h(
+      "ul",
+      { class: "not-stored-list" },
+      s.refused.map((entry) => item(page, s, entry)),
+      local.map(localItem),
+    ),
   );
 }
 
@@ -125,12 +157,17 @@ function number(input: HTMLInputElement): number | null {
 
 /** The second measurement and the robot's y of a re-entry over two features ({} over one),
  * or the message that says what is missing. */
-function secondFeature(page: Page, fields: Fields): { lateral_offset_m?: number; robot_base_position_y_m?: number } | { message: string; input: HTMLInputElement } {
+function secondFeature(
+  page: Page,
+  fields: Fields,
+): { lateral_offset_m?: number; robot_base_position_y_m?: number } | { message: string; input: HTMLInputElement } {
   if (page.lateral === null || fields.lateral === null || fields.positionY === null) return {};
   const check = checkLateral(fields.lateral.value, page.lateral.limits);
-  if (check.kind !== "ok") return { message: check.kind === "error" ? check.message : "Type the lateral offset", input: fields.lateral };
+  if (check.kind !== "ok")
+    return { message: check.kind === "error" ? check.message : "Type the lateral offset", input: fields.lateral };
   const y = number(fields.positionY);
-  if (y === null) return { message: "Type where the robot stood sideways for this throw, in metres", input: fields.positionY };
+  if (y === null)
+    return { message: "Type where the robot stood sideways for this throw, in metres", input: fields.positionY };
   return { lateral_offset_m: check.value, robot_base_position_y_m: y };
 }
 
@@ -153,14 +190,30 @@ function confirmOtherStep(page: Page, entry: RefusedEntry, steps: { typed: strin
   return new Promise((resolve) => {
     let answer = false;
     const no = h("button", { type: "button", id: "reenter-step-cancel", onclick: () => dialog.close() }, "Cancel");
-    const yes = h("button", { type: "button", class: "warn", id: "reenter-step-confirm", onclick: () => { answer = true; dialog.close(); } }, `Store it in ${steps.now}`);
+    const yes = h(
+      "button",
+      {
+        type: "button",
+        class: "warn",
+        id: "reenter-step-confirm",
+        onclick: () => {
+          answer = true;
+          dialog.close();
+        },
+      },
+      `Store it in ${steps.now}`,
+    );
     replace(
       dialog,
       h(
         "form",
         { method: "dialog", novalidate: true },
         h("h2", { id: "dialog-title" }, `Re-enter ${typedValue(entry)} in another step?`),
-        h("p", { id: "reenter-step-text" }, `It was typed under ${steps.typed}; the session is now in ${steps.now}. Stored now, it counts in ${steps.now}, and the data say it was re-entered from ${steps.typed}.`),
+        h(
+          "p",
+          { id: "reenter-step-text" },
+          `It was typed under ${steps.typed}; the session is now in ${steps.now}. Stored now, it counts in ${steps.now}, and the data say it was re-entered from ${steps.typed}.`,
+        ),
         h("div", { class: "row" }, yes, no),
       ),
     );
@@ -188,7 +241,12 @@ async function reEnter(page: Page, entry: RefusedEntry, fields: Fields): Promise
     second.input.focus();
     return;
   }
-  const body = { landing_distance_m: check.value, robot_base_position_m: position, ...second, resolves_refused_entry_id: entry.id };
+  const body = {
+    landing_distance_m: check.value,
+    robot_base_position_m: position,
+    ...second,
+    resolves_refused_entry_id: entry.id,
+  };
   const steps = otherStep(page, entry);
   if (steps !== null && !(await confirmOtherStep(page, entry, steps))) {
     page.el.feedback.textContent = `Not re-entered: ${typedValue(entry)} stays under "Not stored".`;
@@ -224,10 +282,34 @@ function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
   const dialog = page.el.dialog;
   const two = page.lateral !== null;
   const fields: Fields = {
-    distance: h("input", { id: "reenter-distance", inputmode: "decimal", autocomplete: "off", value: entry.landing_distance_m ?? "" }),
-    position: h("input", { id: "reenter-position", inputmode: "decimal", autocomplete: "off", value: entry.robot_base_position_m ?? "" }),
-    lateral: two ? h("input", { id: "reenter-lateral", inputmode: "decimal", autocomplete: "off", value: entry.lateral_offset_m ?? "" }) : null,
-    positionY: two ? h("input", { id: "reenter-position-y", inputmode: "decimal", autocomplete: "off", value: entry.robot_base_position_y_m ?? entry.instruction.base_position_y_m ?? "" }) : null,
+    distance: h("input", {
+      id: "reenter-distance",
+      inputmode: "decimal",
+      autocomplete: "off",
+      value: entry.landing_distance_m ?? "",
+    }),
+    position: h("input", {
+      id: "reenter-position",
+      inputmode: "decimal",
+      autocomplete: "off",
+      value: entry.robot_base_position_m ?? "",
+    }),
+    lateral: two
+      ? h("input", {
+          id: "reenter-lateral",
+          inputmode: "decimal",
+          autocomplete: "off",
+          value: entry.lateral_offset_m ?? "",
+        })
+      : null,
+    positionY: two
+      ? h("input", {
+          id: "reenter-position-y",
+          inputmode: "decimal",
+          autocomplete: "off",
+          value: entry.robot_base_position_y_m ?? entry.instruction.base_position_y_m ?? "",
+        })
+      : null,
     error: h("p", { class: "error", role: "alert", id: "reenter-error" }),
   };
   const form = h(
@@ -249,7 +331,12 @@ function openReEntry(page: Page, s: State, entry: RefusedEntry): void {
     fields.position,
     ...secondInputs(page, fields),
     fields.error,
-    h("div", { class: "row" }, h("button", { type: "submit", class: "primary", id: "reenter-confirm" }, "Store this throw"), h("button", { type: "button", onclick: () => dialog.close() }, "Cancel")),
+    h(
+      "div",
+      { class: "row" },
+      h("button", { type: "submit", class: "primary", id: "reenter-confirm" }, "Store this throw"),
+      h("button", { type: "button", onclick: () => dialog.close() }, "Cancel"),
+    ),
   );
   form.addEventListener("submit", (event) => {
     event.preventDefault();
@@ -272,7 +359,12 @@ function openDismissal(page: Page, entry: RefusedEntry): void {
     h("label", { for: "dismiss-reason" }, "Reason (required)"),
     reason,
     error,
-    h("div", { class: "row" }, h("button", { type: "submit", class: "primary", id: "dismiss-confirm" }, "Dismiss"), h("button", { type: "button", onclick: () => dialog.close() }, "Cancel")),
+    h(
+      "div",
+      { class: "row" },
+      h("button", { type: "submit", class: "primary", id: "dismiss-confirm" }, "Dismiss"),
+      h("button", { type: "button", onclick: () => dialog.close() }, "Cancel"),
+    ),
   );
   form.addEventListener("submit", (event) => {
     event.preventDefault();

@@ -18,15 +18,29 @@ export function plannerText(status: PlannerStatus): string {
   if (status.state === "solving") {
     return `The planner's exact policy is being solved off the request path: the active blocks wait until it is ready (checked again every ${status.retry_after_s ?? 5} s); familiarisation and natural blocks run as usual.`;
   }
-  if (status.state === "failed") return `The planner's exact policy could not be solved: ${status.detail ?? "no reason given"}. The active blocks cannot run; restarting the server tries the solve again.`;
+  if (status.state === "failed")
+    return `The planner's exact policy could not be solved: ${status.detail ?? "no reason given"}. The active blocks cannot run; restarting the server tries the solve again.`;
   return "The planner is ready.";
 }
 
 function fill(notice: HTMLElement, status: PlannerStatus): void {
   notice.hidden = status.state === "ready" && notice.dataset.waited !== "true";
-  notice.className = status.state === "failed" ? "notice notice-warn" : status.state === "solving" ? "notice" : "notice notice-ok";
+  notice.className =
+    status.state === "failed" ? "notice notice-warn" : status.state === "solving" ? "notice" : "notice notice-ok";
   if (status.state !== "ready") notice.dataset.waited = "true";
-  replace(notice, h("strong", {}, status.state === "ready" ? "Planner ready. " : status.state === "solving" ? "Planner being solved. " : "Planner failed. "), plannerText(status));
+  replace(
+    notice,
+    h(
+      "strong",
+      {},
+      status.state === "ready"
+        ? "Planner ready. "
+        : status.state === "solving"
+          ? "Planner being solved. "
+          : "Planner failed. ",
+    ),
+    plannerText(status),
+  );
 }
 
 /**
@@ -53,7 +67,9 @@ export function plannerNotice(study: Study): { notice: HTMLElement; stop: () => 
 /** Why the session page takes no throw now: its active block waits for the planner (or null). */
 export function plannerWait(next: Instruction | undefined): string | null {
   if (next?.planner === null || next?.planner === undefined) return null;
-  return next.planner.state === "solving" ? "waiting for the planner: its exact policy is being solved" : "the planner failed: this block cannot take throws";
+  return next.planner.state === "solving"
+    ? "waiting for the planner: its exact policy is being solved"
+    : "the planner failed: this block cannot take throws";
 }
 
 /** The instruction of an active block waiting for its planner: no placement, and why. */
@@ -61,9 +77,20 @@ export function waitingInstruction(next: Instruction, status: PlannerStatus): HT
   const task = next.task === null ? "" : ` · ${next.task} throwing`;
   return [
     h("p", { class: "kicker" }, `Active collection${task}`),
-    h("p", { class: "headline", id: "headline" }, status.state === "solving" ? "Waiting for the planner" : "The planner failed"),
+    h(
+      "p",
+      { class: "headline", id: "headline" },
+      status.state === "solving" ? "Waiting for the planner" : "The planner failed",
+    ),
     h("p", { class: "where", id: "planner-wait" }, plannerText(status)),
-    h("p", { class: "tell", id: "tell" }, h("span", { class: "tell-label" }, "Tell the participant: "), status.state === "solving" ? "Please wait a moment: the robot is getting ready." : "The session is paused for now."),
+    h(
+      "p",
+      { class: "tell", id: "tell" },
+      h("span", { class: "tell-label" }, "Tell the participant: "),
+      status.state === "solving"
+        ? "Please wait a moment: the robot is getting ready."
+        : "The session is paused for now.",
+    ),
   ];
 }
 
@@ -79,5 +106,8 @@ export function stopRetrying(page: object): void {
 export function retryWhileSolving(page: object, next: Instruction, load: () => Promise<void>): void {
   stopRetrying(page);
   if (next.planner?.state !== "solving") return;
-  retries.set(page, window.setTimeout(() => void load(), (next.planner.retry_after_s ?? 5) * 1000));
+  retries.set(
+    page,
+    window.setTimeout(() => void load(), (next.planner.retry_after_s ?? 5) * 1000),
+  );
 }

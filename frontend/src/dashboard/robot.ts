@@ -45,7 +45,13 @@ function ui(page: Page): RobotUi {
   if (found === undefined) {
     const status = h("div", { id: "robot-status" });
     const attach = attachForm(page);
-    const card = h("section", { class: "card", id: "robot", "aria-labelledby": "robot-title" }, h("h2", { id: "robot-title" }, "Robot"), status, attach.form);
+    const card = h(
+      "section",
+      { class: "card", id: "robot", "aria-labelledby": "robot-title" },
+      h("h2", { id: "robot-title" }, "Robot"),
+      status,
+      attach.form,
+    );
     found = { card, status, attach, manual: false, timer: undefined, busy: false };
     uis.set(page, found);
   }
@@ -55,12 +61,35 @@ function ui(page: Page): RobotUi {
 function attachForm(page: Page): AttachUi {
   const error = h("p", { class: "error", id: "robot-url-error", "aria-live": "polite" });
   const note = h("p", { id: "robot-attached", role: "status" });
-  const input = h("input", { id: "robot-url", name: "url", type: "text", inputmode: "url", autocomplete: "off", spellcheck: "false", placeholder: "tcp://HOST:9559", "aria-describedby": "robot-url-help robot-url-error" });
-  const detach = h("button", { type: "button", id: "detach-robot", onclick: () => void attachRobot(page, null) }, "Detach");
+  const input = h("input", {
+    id: "robot-url",
+    name: "url",
+    type: "text",
+    inputmode: "url",
+    autocomplete: "off",
+    spellcheck: "false",
+    placeholder: "tcp://HOST:9559",
+    "aria-describedby": "robot-url-help robot-url-error",
+  });
+  const detach = h(
+    "button",
+    { type: "button", id: "detach-robot", onclick: () => void attachRobot(page, null) },
+    "Detach",
+  );
   const form = h(
     "form",
     { id: "robot-attach", novalidate: true, "aria-label": "The station's robot" },
-    h("div", { class: "field" }, h("label", { for: "robot-url" }, "Robot address"), input, h("p", { class: "help", id: "robot-url-help" }, "tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (NAOqi 2.9; its account is the server's settings)")),
+    h(
+      "div",
+      { class: "field" },
+      h("label", { for: "robot-url" }, "Robot address"),
+      input,
+      h(
+        "p",
+        { class: "help", id: "robot-url-help" },
+        "tcp://HOST:9559 (NAOqi 2.5) or tcps://HOST:9503 (NAOqi 2.9; its account is the server's settings)",
+      ),
+    ),
     h("div", { class: "row" }, h("button", { type: "submit", id: "attach-robot" }, "Attach"), detach),
     error,
     note,
@@ -114,7 +143,8 @@ export function robotWait(page: Page): string | null {
   const goal = goalOf(page);
   const byHand = `or move it there by hand and press "Moved by hand" (${KEYS.manual.toUpperCase()})`;
   if (robot.state === "moving") return `Waiting for the robot to arrive at ${goal}, ${byHand}.`;
-  if (robot.state === "unavailable") return `The robot is unavailable: move it to ${goal} by hand and press "Moved by hand" (${KEYS.manual.toUpperCase()}).`;
+  if (robot.state === "unavailable")
+    return `The robot is unavailable: move it to ${goal} by hand and press "Moved by hand" (${KEYS.manual.toUpperCase()}).`;
   const why = robot.problem ? `: ${robot.problem}` : "";
   return `The robot is not at ${goal}${why}; wait, ${byHand}.`;
 }
@@ -153,14 +183,29 @@ function stateText(robot: RobotStatus, goal: string): string {
 }
 
 function recordingText(robot: RobotStatus): string {
-  if (robot.recording === "recording") return `Recording: guide the arm through the throw, then Stop (${KEYS.stop.toUpperCase()}).`;
+  if (robot.recording === "recording")
+    return `Recording: guide the arm through the throw, then Stop (${KEYS.stop.toUpperCase()}).`;
   if (robot.recording === "recorded") return "Recorded: stored with the next throw.";
-  if (robot.recording === "lost") return "A recording was lost with the robot's connection: the throw after it is stored without a trajectory (record again once the robot is back).";
+  if (robot.recording === "lost")
+    return "A recording was lost with the robot's connection: the throw after it is stored without a trajectory (record again once the robot is back).";
   return "";
 }
 
-function button(id: string, label: string, key: string, onClick: () => void, disabled: boolean, pressed?: boolean): HTMLButtonElement {
-  const attrs = { type: "button", id, "aria-keyshortcuts": key.toUpperCase(), disabled, "aria-pressed": pressed === undefined ? null : String(pressed) };
+function button(
+  id: string,
+  label: string,
+  key: string,
+  onClick: () => void,
+  disabled: boolean,
+  pressed?: boolean,
+): HTMLButtonElement {
+  const attrs = {
+    type: "button",
+    id,
+    "aria-keyshortcuts": key.toUpperCase(),
+    disabled,
+    "aria-pressed": pressed === undefined ? null : String(pressed),
+  };
   return h("button", { ...attrs, onclick: () => onClick() }, `${label} `, h("kbd", {}, key.toUpperCase()));
 }
 
@@ -189,13 +234,27 @@ export function renderRobot(page: Page): void {
     h(
       "div",
       { class: "row" },
-      button("moved-by-hand", "Moved by hand", KEYS.manual, () => markManual(page), !takes || robot.state === "arrived", state.manual),
-      button("record-demo", "Record", KEYS.record, () => void order(page, true), !takes || state.busy || recording === "recording" || robot.state !== "arrived"),
+      button(
+        "moved-by-hand",
+        "Moved by hand",
+        KEYS.manual,
+        () => markManual(page),
+        !takes || robot.state === "arrived",
+        state.manual,
+      ),
+      button(
+        "record-demo",
+        "Record",
+        KEYS.record,
+        () => void order(page, true),
+        !takes || state.busy || recording === "recording" || robot.state !== "arrived",
+      ),
       button("stop-demo", "Stop", KEYS.stop, () => void order(page, false), state.busy || recording !== "recording"),
     ),
     h("p", { id: "recording-state", role: "status" }, recordingText(robot)),
   );
-  if (robotWait(page) !== null || recording === "recording") state.timer = window.setTimeout(() => void page.load(), FAST_REFRESH_MS);
+  if (robotWait(page) !== null || recording === "recording")
+    state.timer = window.setTimeout(() => void page.load(), FAST_REFRESH_MS);
 }
 
 function markManual(page: Page): void {
@@ -223,7 +282,9 @@ async function order(page: Page, on: boolean): Promise<void> {
 export function wireRobot(page: Page): void {
   const onKey = (event: KeyboardEvent): void => {
     if (event.ctrlKey || event.altKey || event.metaKey || robotOf(page) === null) return;
-    const id = { [KEYS.manual]: "moved-by-hand", [KEYS.record]: "record-demo", [KEYS.stop]: "stop-demo" }[event.key.toLowerCase()];
+    const id = { [KEYS.manual]: "moved-by-hand", [KEYS.record]: "record-demo", [KEYS.stop]: "stop-demo" }[
+      event.key.toLowerCase()
+    ];
     if (id === undefined) return;
     event.preventDefault(); // a letter the distance field would not take anyway
     const target = ui(page).card.querySelector<HTMLButtonElement>(`#${id}`);

@@ -89,7 +89,10 @@ export function intervalRange(edges: readonly number[], interval: number): strin
 
 export function errorText(error: unknown): string {
   if (error instanceof ApiError) {
-    const fields = error.errors.map((e) => e.message).filter((m) => m !== error.message).join("; ");
+    const fields = error.errors
+      .map((e) => e.message)
+      .filter((m) => m !== error.message)
+      .join("; ");
     return fields ? `${error.message}: ${fields}` : error.message;
   }
   return String(error);
@@ -127,7 +130,8 @@ function familiarisationEnds(page: Page, queued: Pending[]): boolean {
   const state = page.state;
   const f = state?.session.next.familiarisation;
   if (state === null || f === null || f === undefined) return false;
-  if (f.started_at !== null && f.elapsed_s + (performance.now() - state.fetchedAt) / 1000 >= f.time_limit_s) return true;
+  if (f.started_at !== null && f.elapsed_s + (performance.now() - state.fetchedAt) / 1000 >= f.time_limit_s)
+    return true;
   let run = f.consecutive_valid;
   for (const entry of queued) run = entry.valid === true ? run + 1 : 0;
   return run >= f.needed;
@@ -135,7 +139,8 @@ function familiarisationEnds(page: Page, queued: Pending[]): boolean {
 
 /** Why a throw typed in an active block before the server answered the one before it is not
  * sent: the robot's next position, the server's answer, was not known yet. */
-export const POSITION_UNKNOWN = "typed before the server answered the throw before it, while the robot's next position was unknown";
+export const POSITION_UNKNOWN =
+  "typed before the server answered the throw before it, while the robot's next position was unknown";
 
 /**
  * Whether a throw typed now goes under Not stored instead of being sent: in an active block
@@ -161,8 +166,10 @@ export function waitReason(page: Page): string | null {
   if (positionUnknown(page)) {
     return "waiting for the server: the robot's next position is unknown. A throw recorded now is kept under Not stored, not sent.";
   }
-  const ends = session.state === "block"
-    ? (session.current_step?.valid ?? 0) + queued.filter((e) => e.valid === true).length >= page.study.protocol.demonstrations_per_block
-    : familiarisationEnds(page, queued);
+  const ends =
+    session.state === "block"
+      ? (session.current_step?.valid ?? 0) + queued.filter((e) => e.valid === true).length >=
+        page.study.protocol.demonstrations_per_block
+      : familiarisationEnds(page, queued);
   return ends ? "waiting for the server: the throws typed end this step" : null;
 }

@@ -7,7 +7,16 @@ import { api, type Instruction, type Study } from "../api";
 import { h, metres, replace } from "../dom";
 import { histogram } from "../histogram";
 import { cellsChart, sidewaysLine } from "./lateral";
-import { failed, intervalRange, stepLabel, stepName, unsentCount, version, type Page, type State } from "./session-page";
+import {
+  failed,
+  intervalRange,
+  stepLabel,
+  stepName,
+  unsentCount,
+  version,
+  type Page,
+  type State,
+} from "./session-page";
 import { confirmAction } from "./confirm-dialog";
 import { waitingInstruction } from "./planner-state";
 import { openVoid } from "./void-dialog";
@@ -20,7 +29,8 @@ function title(text: string | null): string {
 /** What the experimenter does with the robot, relative to the task's target area. */
 function robotAction(next: Instruction): string {
   const offset = Math.abs(next.base_offset_m ?? 0);
-  if (next.toward_target_area === null || next.toward_target_area === undefined || offset < 0.0005) return "Robot stays where it is";
+  if (next.toward_target_area === null || next.toward_target_area === undefined || offset < 0.0005)
+    return "Robot stays where it is";
   return `Move the robot ${offset.toFixed(2)} m ${next.toward_target_area ? "toward" : "away from"} the target area`;
 }
 
@@ -77,7 +87,11 @@ export function renderProgress(page: Page, s: State): void {
       step?.condition ? h("span", { class: "pill" }, `Condition: ${step.condition}`) : null,
       step?.task ? h("span", { class: "pill" }, `Task: ${step.task}`) : null,
       k !== null && next.demonstrations_needed !== null && s.session.state === "block"
-        ? h("span", { class: "pill strong", id: "k-of-n" }, `Demonstration ${Math.min(k, next.demonstrations_needed)} of ${next.demonstrations_needed}`)
+        ? h(
+            "span",
+            { class: "pill strong", id: "k-of-n" },
+            `Demonstration ${Math.min(k, next.demonstrations_needed)} of ${next.demonstrations_needed}`,
+          )
         : null,
     ),
     h(
@@ -87,7 +101,14 @@ export function renderProgress(page: Page, s: State): void {
         const current = step?.index === st.index;
         const label = stepLabel(st);
         const count = st.kind === "block" ? ` ${st.valid}/${page.study.protocol.demonstrations_per_block}` : "";
-        return h("li", { class: `step ${st.complete ? "done" : ""} ${current ? "current" : ""}`, "aria-current": current ? "step" : null }, label + count);
+        return h(
+          "li",
+          {
+            class: `step ${st.complete ? "done" : ""} ${current ? "current" : ""}`,
+            "aria-current": current ? "step" : null,
+          },
+          label + count,
+        );
       }),
     ),
   );
@@ -96,9 +117,24 @@ export function renderProgress(page: Page, s: State): void {
 /** The headline of a session that takes no throw: its kicker, headline and one more line. */
 function restingInstruction(page: Page, st: string): (HTMLElement | null)[] {
   const headline = (text: string): HTMLElement => h("p", { class: "headline", id: "headline" }, text);
-  if (st === "questionnaire") return [h("p", { class: "kicker" }, "Questionnaire"), headline("Hand over the questionnaire"), h("p", {}, "The session continues once the participant has submitted it.")];
-  if (st === "paused") return [h("p", { class: "kicker" }, "Paused"), headline("Session paused"), h("p", {}, "Resume to continue where it stopped.")];
-  if (st === "done") return [h("p", { class: "kicker" }, "Done"), headline("Session complete"), h("p", {}, h("a", { href: `#/studies/${page.study.id}` }, "Back to the study overview"))];
+  if (st === "questionnaire")
+    return [
+      h("p", { class: "kicker" }, "Questionnaire"),
+      headline("Hand over the questionnaire"),
+      h("p", {}, "The session continues once the participant has submitted it."),
+    ];
+  if (st === "paused")
+    return [
+      h("p", { class: "kicker" }, "Paused"),
+      headline("Session paused"),
+      h("p", {}, "Resume to continue where it stopped."),
+    ];
+  if (st === "done")
+    return [
+      h("p", { class: "kicker" }, "Done"),
+      headline("Session complete"),
+      h("p", {}, h("a", { href: `#/studies/${page.study.id}` }, "Back to the study overview")),
+    ];
   return [h("p", { class: "kicker" }, title(st)), headline(st === "withdrawn" ? "Participant withdrawn" : title(st))];
 }
 
@@ -113,23 +149,42 @@ export function renderInstruction(page: Page, s: State): void {
     replace(page.el.instruction, ...waitingInstruction(next, next.planner));
     return;
   }
-  const where = next.base_position_m !== null
-    ? h("p", { class: "where" }, `Robot base at ${metres(next.base_position_m)} — ${metres(next.robot_to_target_m)} from the target area`, next.clamped ? h("strong", {}, " (at its travel limit)") : null)
-    : null;
-  const kicker = st === "familiarisation" ? `Familiarisation · ${title(next.task)} throwing` : `${title(next.condition)} collection · ${title(next.task)} throwing`;
+  const where =
+    next.base_position_m !== null
+      ? h(
+          "p",
+          { class: "where" },
+          `Robot base at ${metres(next.base_position_m)} — ${metres(next.robot_to_target_m)} from the target area`,
+          next.clamped ? h("strong", {}, " (at its travel limit)") : null,
+        )
+      : null;
+  const kicker =
+    st === "familiarisation"
+      ? `Familiarisation · ${title(next.task)} throwing`
+      : `${title(next.condition)} collection · ${title(next.task)} throwing`;
   const bounds = next.target_interval_m;
-  const planner = st !== "block"
-    ? null
-    : h("p", { class: "target", id: "target-interval" }, bounds
-      ? `For you, not the participant: the planner asks for a landing at ${bounds[0].toFixed(2)}–${bounds[1].toFixed(2)} m from the robot.`
-      : "Natural collection: the robot stays; the participant throws as they like.");
+  const planner =
+    st !== "block"
+      ? null
+      : h(
+          "p",
+          { class: "target", id: "target-interval" },
+          bounds
+            ? `For you, not the participant: the planner asks for a landing at ${bounds[0].toFixed(2)}–${bounds[1].toFixed(2)} m from the robot.`
+            : "Natural collection: the robot stays; the participant throws as they like.",
+        );
   replace(
     page.el.instruction,
     h("p", { class: "kicker" }, kicker),
     h("p", { class: "headline", id: "headline" }, robotAction(next)),
     where,
     sidewaysLine(s),
-    h("p", { class: "tell", id: "tell" }, h("span", { class: "tell-label" }, "Tell the participant: "), participantLine(page, next, st)),
+    h(
+      "p",
+      { class: "tell", id: "tell" },
+      h("span", { class: "tell-label" }, "Tell the participant: "),
+      participantLine(page, next, st),
+    ),
     planner,
   );
 }
@@ -158,13 +213,27 @@ export function renderFamiliarisation(page: Page, s: State): void {
       cancel: "Keep practising",
     });
     if (ok === null) return;
-    api.step(page.participantId, asked, "familiarisation/end", "ended by the experimenter").then(() => page.load()).catch((e: unknown) => failed(page, e));
+    api
+      .step(page.participantId, asked, "familiarisation/end", "ended by the experimenter")
+      .then(() => page.load())
+      .catch((e: unknown) => failed(page, e));
   };
   replace(
     section,
     h("h2", {}, "Familiarisation"),
-    h("p", { class: "fam-count" }, h("strong", { id: "fam-consecutive" }, `${f.consecutive_valid} of ${f.needed}`), " consecutive throws inside the valid area"),
-    h("p", {}, `Throws so far: ${f.throws}. Timer: `, time, f.started_at === null ? " (starts with the first throw)" : ""),
+    h(
+      "p",
+      { class: "fam-count" },
+      h("strong", { id: "fam-consecutive" }, `${f.consecutive_valid} of ${f.needed}`),
+      " consecutive throws inside the valid area",
+    ),
+    h(
+      "p",
+      {},
+      `Throws so far: ${f.throws}. Timer: `,
+      time,
+      f.started_at === null ? " (starts with the first throw)" : "",
+    ),
     h("button", { type: "button", id: "end-familiarisation", onclick: () => void end() }, "End familiarisation now"),
   );
 }
@@ -184,11 +253,21 @@ export function renderChart(page: Page, s: State): void {
     else outside += 1;
   }
   const isBlock = step.kind === "block";
-  const cells = page.lateral === null ? null : cellsChart(page, s, isBlock ? targetCounts(page.study, page.n * page.lateral.n) : null);
+  const cells =
+    page.lateral === null
+      ? null
+      : cellsChart(page, s, isBlock ? targetCounts(page.study, page.n * page.lateral.n) : null);
   replace(
     page.el.chart,
     h("h2", {}, isBlock ? `This block: ${step.condition} · ${step.task}` : `Practice: ${step.task}`),
-    cells ?? histogram({ edges: page.edges, counts, target: isBlock ? targetCounts(page.study, n) : null, outside, highlight: s.session.next.target_interval }),
+    cells ??
+      histogram({
+        edges: page.edges,
+        counts,
+        target: isBlock ? targetCounts(page.study, n) : null,
+        outside,
+        highlight: s.session.next.target_interval,
+      }),
   );
 }
 
@@ -204,11 +283,23 @@ export function renderBelief(page: Page, s: State): void {
       "dl",
       { class: "belief" },
       h("dt", {}, "Bias"),
-      h("dd", { id: "belief-bias" }, `${signed(b.bias_mean)} ± ${b.bias_sd.toFixed(2)} intervals (${signed(b.bias_mean * m)} m; ${b.bias_mean < -0.005 ? "lands short" : b.bias_mean > 0.005 ? "lands long" : "on target"})`),
+      h(
+        "dd",
+        { id: "belief-bias" },
+        `${signed(b.bias_mean)} ± ${b.bias_sd.toFixed(2)} intervals (${signed(b.bias_mean * m)} m; ${b.bias_mean < -0.005 ? "lands short" : b.bias_mean > 0.005 ? "lands long" : "on target"})`,
+      ),
       h("dt", {}, "Spread"),
-      h("dd", { id: "belief-spread" }, `${b.spread_mean.toFixed(2)} ± ${b.spread_sd.toFixed(2)} intervals (${(b.spread_mean * m).toFixed(2)} m)`),
+      h(
+        "dd",
+        { id: "belief-spread" },
+        `${b.spread_mean.toFixed(2)} ± ${b.spread_sd.toFixed(2)} intervals (${(b.spread_mean * m).toFixed(2)} m)`,
+      ),
       h("dt", {}, "From"),
-      h("dd", { id: "belief-observations" }, `${Math.round(b.observations)} observed throw${Math.round(b.observations) === 1 ? "" : "s"}`),
+      h(
+        "dd",
+        { id: "belief-observations" },
+        `${Math.round(b.observations)} observed throw${Math.round(b.observations) === 1 ? "" : "s"}`,
+      ),
     ),
   );
 }
@@ -248,27 +339,65 @@ export function renderEntries(page: Page, s: State): void {
     h("h2", {}, "Last entries"),
     last.length === 0
       ? h("p", { class: "muted" }, "No entry yet.")
-      : h("div", { class: "scroll" }, h(
-          "table",
-          { class: "table", id: "entries-table" },
-          h("thead", {}, h("tr", {}, h("th", { title: "The entry's id: practice and invalid throws are entries too" }, "Entry"), h("th", {}, "Step"), h("th", {}, "Distance"), h("th", {}, "Interval"), h("th", {}, "Status"), h("th", {}, h("span", { class: "visually-hidden" }, "Correction")))),
+      : h(
+          "div",
+          { class: "scroll" },
           h(
-            "tbody",
-            {},
-            last.map((d) =>
+            "table",
+            { class: "table", id: "entries-table" },
+            h(
+              "thead",
+              {},
               h(
                 "tr",
-                { class: d.voided_at ? "voided" : "", "data-id": d.id },
-                h("td", {}, d.id),
-                h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
-                h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
-                h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
-                h("td", {}, d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid", recordingLost(d.recording_lost), reEnteredFrom(s, d.re_entered_from_step_index)),
-                h("td", {}, d.voided_at ? "" : h("button", { type: "button", class: "small", onclick: () => openVoid(page, d), "aria-label": `Void / re-enter entry ${d.id}` }, "Void / re-enter")),
+                {},
+                h("th", { title: "The entry's id: practice and invalid throws are entries too" }, "Entry"),
+                h("th", {}, "Step"),
+                h("th", {}, "Distance"),
+                h("th", {}, "Interval"),
+                h("th", {}, "Status"),
+                h("th", {}, h("span", { class: "visually-hidden" }, "Correction")),
+              ),
+            ),
+            h(
+              "tbody",
+              {},
+              last.map((d) =>
+                h(
+                  "tr",
+                  { class: d.voided_at ? "voided" : "", "data-id": d.id },
+                  h("td", {}, d.id),
+                  h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
+                  h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
+                  h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
+                  h(
+                    "td",
+                    {},
+                    d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid",
+                    recordingLost(d.recording_lost),
+                    reEnteredFrom(s, d.re_entered_from_step_index),
+                  ),
+                  h(
+                    "td",
+                    {},
+                    d.voided_at
+                      ? ""
+                      : h(
+                          "button",
+                          {
+                            type: "button",
+                            class: "small",
+                            onclick: () => openVoid(page, d),
+                            "aria-label": `Void / re-enter entry ${d.id}`,
+                          },
+                          "Void / re-enter",
+                        ),
+                  ),
+                ),
               ),
             ),
           ),
-        )),
+        ),
   );
 }
 
@@ -291,7 +420,11 @@ export function renderQuestionnaire(page: Page, s: State): void {
     h("p", {}, "Hand the participant a tablet or phone with this link (or let them scan the code):"),
     h("p", {}, h("a", { href: url, target: "_blank", rel: "noopener", id: "questionnaire-link" }, url)),
     loopback(url)
-      ? h("p", { class: "notice notice-warn", id: "questionnaire-loopback", role: "alert" }, "This link points to this computer itself: a tablet or phone cannot open it. Set DEMOSHAPE_PUBLIC_URL to the address the tablet reaches this server at (for example http://192.168.1.20:8000), restart the server, and reload this page.")
+      ? h(
+          "p",
+          { class: "notice notice-warn", id: "questionnaire-loopback", role: "alert" },
+          "This link points to this computer itself: a tablet or phone cannot open it. Set DEMOSHAPE_PUBLIC_URL to the address the tablet reaches this server at (for example http://192.168.1.20:8000), restart the server, and reload this page.",
+        )
       : null,
     qr,
     h("button", { type: "button", onclick: () => void page.load() }, "Check whether it has been submitted"),
@@ -302,7 +435,10 @@ export function renderControls(page: Page, s: State): void {
   const st = s.session.state;
   const over = st === "done" || st === "withdrawn";
   const act = (action: "pause" | "resume" | "withdraw", reason?: string): void => {
-    api.step(page.participantId, version(page), action, reason).then(() => page.load()).catch((e: unknown) => failed(page, e));
+    api
+      .step(page.participantId, version(page), action, reason)
+      .then(() => page.load())
+      .catch((e: unknown) => failed(page, e));
   };
   const withdraw = async (): Promise<void> => {
     const reason = await confirmAction(page.el.dialog, {
@@ -322,7 +458,13 @@ export function renderControls(page: Page, s: State): void {
       : over
         ? null
         : h("button", { type: "button", id: "pause", onclick: () => act("pause") }, "Pause"),
-    over ? null : h("button", { type: "button", class: "danger", id: "withdraw", onclick: () => void withdraw() }, "Withdraw participant"),
+    over
+      ? null
+      : h(
+          "button",
+          { type: "button", class: "danger", id: "withdraw", onclick: () => void withdraw() },
+          "Withdraw participant",
+        ),
     vizLink(s.participant.id),
   );
 }
@@ -330,5 +472,8 @@ export function renderControls(page: Page, s: State): void {
 export function renderUnsent(page: Page): void {
   const count = unsentCount(page);
   page.el.unsent.hidden = count === 0;
-  page.el.unsent.textContent = count === 0 ? "" : `${count} ${count === 1 ? "entry" : "entries"} of this participant not yet sent — the instruction above updates once they reach the server.`;
+  page.el.unsent.textContent =
+    count === 0
+      ? ""
+      : `${count} ${count === 1 ? "entry" : "entries"} of this participant not yet sent — the instruction above updates once they reach the server.`;
 }

@@ -10,7 +10,17 @@ import { renderNotStored } from "./not-stored";
 import { plannerWait, retryWhileSolving, stopRetrying } from "./planner-state";
 import { renderRobot, robotCard, robotWait, takeMovedByHand, wireRobot } from "./robot";
 import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
-import { accepting, errorText, POSITION_UNKNOWN, positionUnknown, unsentCount, waitReason, type Page, type Skeleton, type State } from "./session-page";
+import {
+  accepting,
+  errorText,
+  POSITION_UNKNOWN,
+  positionUnknown,
+  unsentCount,
+  waitReason,
+  type Page,
+  type Skeleton,
+  type State,
+} from "./session-page";
 import {
   renderBelief,
   renderChart,
@@ -26,22 +36,41 @@ import {
 const REFRESH_FAILED = "Could not refresh from the server: ";
 /** The entry's help: what to type, and the range a throw is counted valid in. */
 function helpText(limits: Limits): string {
-  const band = limits.tolerance > 0 ? ` (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m and its ${limits.tolerance} m tolerance)` : "";
+  const band =
+    limits.tolerance > 0
+      ? ` (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m and its ${limits.tolerance} m tolerance)`
+      : "";
   return `Metres from the robot's standing position; valid ${appliedRange(limits)}${band}. Enter records it.`;
 }
 
 function skeleton(limits: Limits, lateral: Limits | null): Skeleton {
-  const input = h("input", { id: "distance", name: "distance", inputmode: "decimal", autocomplete: "off", "aria-describedby": "distance-help", "aria-invalid": "false" });
+  const input = h("input", {
+    id: "distance",
+    name: "distance",
+    inputmode: "decimal",
+    autocomplete: "off",
+    "aria-describedby": "distance-help",
+    "aria-invalid": "false",
+  });
   const help = h("p", { id: "distance-help", class: "help" }, helpText(limits));
   const record = h("button", { type: "submit", class: "primary big", id: "record" }, "Record throw");
-  const invalid = h("button", { type: "button", class: "big warn", id: "invalid-throw" }, "Invalid throw (not measurable)");
+  const invalid = h(
+    "button",
+    { type: "button", class: "big warn", id: "invalid-throw" },
+    "Invalid throw (not measurable)",
+  );
   const feedback = h("p", { id: "feedback", role: "status", "aria-live": "polite" });
   const wait = h("p", { id: "entry-wait", class: "notice notice-warn", role: "status", hidden: true });
   const side = lateral === null ? null : lateralField(lateral);
   const form = h(
     "form",
     // Hidden until the session has loaded: an Enter before then would have nowhere to go.
-    { class: "card entry", id: "entry", "aria-label": side ? "Landing distance and lateral offset" : "Landing distance", hidden: true },
+    {
+      class: "card entry",
+      id: "entry",
+      "aria-label": side ? "Landing distance and lateral offset" : "Landing distance",
+      hidden: true,
+    },
     h("label", { for: "distance", class: "big-label" }, "Landing distance (m)"),
     h("div", { class: "entry-row" }, input, side ? null : record),
     help,
@@ -56,7 +85,12 @@ function skeleton(limits: Limits, lateral: Limits | null): Skeleton {
     lateralInput: side?.input ?? null,
     lateralHelp: side?.help ?? null,
     progress: h("section", { class: "card progress", id: "progress", "aria-label": "Progress" }),
-    instruction: h("section", { class: "instruction", id: "instruction", "aria-live": "polite", "aria-label": "Instruction" }),
+    instruction: h("section", {
+      class: "instruction",
+      id: "instruction",
+      "aria-live": "polite",
+      "aria-label": "Instruction",
+    }),
     input,
     help,
     record,
@@ -64,16 +98,32 @@ function skeleton(limits: Limits, lateral: Limits | null): Skeleton {
     feedback,
     wait,
     form,
-    familiarisation: h("section", { class: "card", id: "familiarisation", "aria-label": "Familiarisation", hidden: true }),
+    familiarisation: h("section", {
+      class: "card",
+      id: "familiarisation",
+      "aria-label": "Familiarisation",
+      hidden: true,
+    }),
     chart: h("section", { class: "card", id: "histogram", "aria-label": "This block's landing distances" }),
     belief: h("section", { class: "card", id: "belief", "aria-label": "What the planner believes", hidden: true }),
     entries: h("section", { class: "card", id: "entries", "aria-label": "Last entries" }),
-    questionnaire: h("section", { class: "card", id: "questionnaire-step", "aria-label": "Questionnaire", hidden: true }),
+    questionnaire: h("section", {
+      class: "card",
+      id: "questionnaire-step",
+      "aria-label": "Questionnaire",
+      hidden: true,
+    }),
     controls: h("section", { class: "card row", id: "controls", "aria-label": "Session controls" }),
     unsent: h("p", { class: "notice notice-warn", id: "unsent", hidden: true, role: "status" }),
     notStored: h("section", { class: "card notice-warn", id: "not-stored", "aria-label": "Not stored", hidden: true }),
     dialog: h("dialog", { id: "void-dialog", "aria-labelledby": "dialog-title" }),
-    announce: h("dialog", { id: "step-announcement", class: "announce", role: "alertdialog", "aria-labelledby": "announce-title", "aria-describedby": "announce-tell" }),
+    announce: h("dialog", {
+      id: "step-announcement",
+      class: "announce",
+      role: "alertdialog",
+      "aria-labelledby": "announce-title",
+      "aria-describedby": "announce-tell",
+    }),
   };
 }
 
@@ -82,9 +132,32 @@ function layout(view: HTMLElement, page: Page, code: string): void {
   replace(
     view,
     h("h1", { class: "visually-hidden" }, `Session of ${code}`),
-    h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", h("a", { href: `#/studies/${page.study.id}` }, `Study ${page.study.id}`), " / ", code),
+    h(
+      "p",
+      { class: "crumbs" },
+      h("a", { href: "#/studies" }, "Studies"),
+      " / ",
+      h("a", { href: `#/studies/${page.study.id}` }, `Study ${page.study.id}`),
+      " / ",
+      code,
+    ),
     el.progress,
-    h("div", { class: "session-grid" }, h("div", { class: "col-main" }, el.instruction, robotCard(page), el.unsent, el.notStored, el.form, el.questionnaire, el.entries), h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls)),
+    h(
+      "div",
+      { class: "session-grid" },
+      h(
+        "div",
+        { class: "col-main" },
+        el.instruction,
+        robotCard(page),
+        el.unsent,
+        el.notStored,
+        el.form,
+        el.questionnaire,
+        el.entries,
+      ),
+      h("div", { class: "col-side" }, el.familiarisation, el.chart, el.belief, el.controls),
+    ),
     el.dialog,
     el.announce,
   );
@@ -98,7 +171,8 @@ function load(page: Page): Promise<void> {
       page.state = { session, participant, demonstrations, refused, fetchedAt: performance.now() };
       const change = stepChange(before, session);
       // A message belongs to its step, and a failed refresh to the time before this one.
-      if (change !== null || page.el.feedback.textContent?.startsWith(REFRESH_FAILED)) page.el.feedback.textContent = "";
+      if (change !== null || page.el.feedback.textContent?.startsWith(REFRESH_FAILED))
+        page.el.feedback.textContent = "";
       render(page);
       if (change !== null) announceChange(page, change);
       retryWhileSolving(page, session.next, page.load);
@@ -194,7 +268,12 @@ function renderWait(page: Page): void {
 /** Whether the form takes a throw now: the session accepts one, none waits in its way and
  * the robot (if one is attached) stands at the instruction or was moved there by hand. */
 function open(page: Page): boolean {
-  return accepting(page) && waitReason(page) === null && plannerWait(page.state?.session.next) === null && robotWait(page) === null;
+  return (
+    accepting(page) &&
+    waitReason(page) === null &&
+    plannerWait(page.state?.session.next) === null &&
+    robotWait(page) === null
+  );
 }
 
 /** Whether a throw recorded now is kept under Not stored (typed while the robot's next
@@ -215,13 +294,20 @@ function typedUnder(page: Page, state: State, distance: number | null): Typed {
     demonstrations_needed: next.demonstrations_needed,
     target_interval: next.target_interval,
     base_position_m: next.base_position_m,
-    ...(page.lateral === null ? {} : { target_cell: next.target_cell ?? null, base_position_y_m: next.base_position_y_m ?? null }),
+    ...(page.lateral === null
+      ? {}
+      : { target_cell: next.target_cell ?? null, base_position_y_m: next.base_position_y_m ?? null }),
   };
   const { low, high, tolerance } = page.limits;
   const valid = distance !== null && distance >= low - tolerance && distance <= high + tolerance;
   const robotPosition = next.base_position_m ?? state.session.robot_base_position_m;
   if (page.lateral === null) return { instruction, robotPosition, valid };
-  return { instruction, robotPosition, robotPositionY: next.base_position_y_m ?? state.session.robot_base_position_y_m ?? null, valid };
+  return {
+    instruction,
+    robotPosition,
+    robotPositionY: next.base_position_y_m ?? state.session.robot_base_position_y_m ?? null,
+    valid,
+  };
 }
 
 /** Show a check's message under its field (its help when there is nothing to say). */
@@ -242,7 +328,8 @@ function validate(page: Page): { distance: Check; lateral: Check | null } {
     lateral = checkLateral(lateralInput.value, page.lateral.limits);
     show(lateralInput, sideHelp, lateral, lateralHelp(page.lateral.limits));
   }
-  record.disabled = distance.kind !== "ok" || (lateral !== null && lateral.kind !== "ok") || !(open(page) || refusing(page));
+  record.disabled =
+    distance.kind !== "ok" || (lateral !== null && lateral.kind !== "ok") || !(open(page) || refusing(page));
   return { distance, lateral };
 }
 
@@ -270,10 +357,18 @@ async function send(page: Page, state: State, distance: number | null, lateral: 
   if (last) {
     actOnVersion(page, last.version);
     const d = last.demonstration;
-    const side = d.lateral_offset_m === null || d.lateral_offset_m === undefined ? "" : `, ${metres(d.lateral_offset_m, 3)} lateral`;
-    parts.push(`Recorded ${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)}${side}${d.valid ? "" : " (invalid)"}.`);
+    const side =
+      d.lateral_offset_m === null || d.lateral_offset_m === undefined
+        ? ""
+        : `, ${metres(d.lateral_offset_m, 3)} lateral`;
+    parts.push(
+      `Recorded ${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)}${side}${d.valid ? "" : " (invalid)"}.`,
+    );
   }
-  for (const r of result.rejected) parts.push(`Not stored: ${r.entry.landing_distance_m ?? "invalid throw"} — ${errorText(r.error)} (kept under "Not stored").`);
+  for (const r of result.rejected)
+    parts.push(
+      `Not stored: ${r.entry.landing_distance_m ?? "invalid throw"} — ${errorText(r.error)} (kept under "Not stored").`,
+    );
   if (result.waiting > 0) parts.push("Not yet sent: kept on this device, retrying.");
   feedback.textContent = parts.join(" ");
   await page.load();
@@ -284,7 +379,14 @@ async function send(page: Page, state: State, distance: number | null, lateral: 
 function keep(page: Page, state: State, distance: number, lateral: number | null): void {
   const { input, feedback, lateralInput } = page.el;
   const typed = typedUnder(page, state, distance);
-  refuseHere(page.participantId, distance, state.session.version, typed, POSITION_UNKNOWN, page.lateral === null ? undefined : lateral);
+  refuseHere(
+    page.participantId,
+    distance,
+    state.session.version,
+    typed,
+    POSITION_UNKNOWN,
+    page.lateral === null ? undefined : lateral,
+  );
   input.value = "";
   if (lateralInput !== null) lateralInput.value = "";
   validate(page);
@@ -348,12 +450,33 @@ export async function renderSession(view: HTMLElement, participantId: number): P
   const participant = await api.participant(participantId);
   const study = await api.study(participant.study_id);
   const feature = study.protocol.feature;
-  const limits: Limits = { low: feature.low, high: feature.high, tolerance: feature.tolerance ?? 0, plausibleMax: feature.plausible_max };
+  const limits: Limits = {
+    low: feature.low,
+    high: feature.high,
+    tolerance: feature.tolerance ?? 0,
+    plausibleMax: feature.plausible_max,
+  };
   const n = Math.round((feature.high - feature.low) / feature.interval);
   const edges = Array.from({ length: n + 1 }, (_, i) => feature.low + i * feature.interval);
   const side = lateralLimits(study);
-  const lateral = side === null || !study.protocol.lateral ? null : { limits: side, n: Math.round((side.high - side.low) / study.protocol.lateral.interval) };
-  const page: Page = { participantId, study, limits, n, edges, lateral, el: skeleton(limits, side), state: null, loading: null, timer: undefined, qrFor: null, load: () => load(page) };
+  const lateral =
+    side === null || !study.protocol.lateral
+      ? null
+      : { limits: side, n: Math.round((side.high - side.low) / study.protocol.lateral.interval) };
+  const page: Page = {
+    participantId,
+    study,
+    limits,
+    n,
+    edges,
+    lateral,
+    el: skeleton(limits, side),
+    state: null,
+    loading: null,
+    timer: undefined,
+    qrFor: null,
+    load: () => load(page),
+  };
   layout(view, page, participant.code);
   wireEntry(page);
   wireRobot(page);

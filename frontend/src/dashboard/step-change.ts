@@ -46,9 +46,13 @@ function toTell(previous: Step | null, next: Step | null, page: Page): string[] 
   if (next.kind === "questionnaire") return ["Hand over the questionnaire (the link and QR code are on this page)."];
   const lines: string[] = [];
   if (previous !== null && next.task !== previous.task) lines.push(`Now throw ${next.task ?? ""}.`);
-  if (next.kind === "familiarisation") lines.push(`Practice throws: try to land inside ${page.study.protocol.feature.low.toFixed(2)}–${page.study.protocol.feature.high.toFixed(2)} m.`);
+  if (next.kind === "familiarisation")
+    lines.push(
+      `Practice throws: try to land inside ${page.study.protocol.feature.low.toFixed(2)}–${page.study.protocol.feature.high.toFixed(2)} m.`,
+    );
   else if (briefingFor(page, next) !== null) lines.push("Read the briefing above to the participant.");
-  else if (next.condition === "active") lines.push("The robot may now move between throws: throw from where it stands.");
+  else if (next.condition === "active")
+    lines.push("The robot may now move between throws: throw from where it stands.");
   else lines.push("The robot stays where it is: throw as you like.");
   return lines;
 }
@@ -60,8 +64,22 @@ function finishedSummary(page: Page, finished: Step | null): HTMLElement[] {
   }
   const target = targetCounts(page.study, page.n);
   return [
-    h("div", { class: "announce-chart" }, histogram({ edges: page.edges, counts: finished.counts, target, outside: finished.attempts - finished.valid, highlight: null })),
-    h("p", { id: "announce-deviation" }, `e_dev ${finished.deviation?.toFixed(3) ?? "—"} (0: exactly the target; ${finished.valid} valid of ${finished.attempts} throws)`),
+    h(
+      "div",
+      { class: "announce-chart" },
+      histogram({
+        edges: page.edges,
+        counts: finished.counts,
+        target,
+        outside: finished.attempts - finished.valid,
+        highlight: null,
+      }),
+    ),
+    h(
+      "p",
+      { id: "announce-deviation" },
+      `e_dev ${finished.deviation?.toFixed(3) ?? "—"} (0: exactly the target; ${finished.valid} valid of ${finished.attempts} throws)`,
+    ),
   ];
 }
 
@@ -71,17 +89,42 @@ export function announce(page: Page, change: StepChange, acknowledged: () => voi
   const kept = h("p", { id: "announce-kept", class: "muted", "aria-live": "polite" });
   const next = change.next;
   const briefing = briefingFor(page, next);
-  const ok = h("button", { type: "submit", class: "primary big", id: "announce-ok" }, briefing === null ? "Continue (Enter)" : "Briefing given: continue (Enter)");
-  const title = change.finished === null ? `Before this block: ${next === null ? "" : stepName(next)}` : `Finished: ${stepName(change.finished)}`;
+  const ok = h(
+    "button",
+    { type: "submit", class: "primary big", id: "announce-ok" },
+    briefing === null ? "Continue (Enter)" : "Briefing given: continue (Enter)",
+  );
+  const title =
+    change.finished === null
+      ? `Before this block: ${next === null ? "" : stepName(next)}`
+      : `Finished: ${stepName(change.finished)}`;
   const form = h(
     "form",
     { method: "dialog" },
     h("h2", { id: "announce-title" }, title),
     ...finishedSummary(page, change.finished),
-    change.finished === null ? null : h("p", { class: "announce-next" }, h("strong", {}, "Next: "), next === null ? "the session is complete" : stepName(next)),
-    briefing === null ? null : h("section", { id: "announce-briefing", class: "briefing", "aria-labelledby": "briefing-title" }, h("h3", { id: "briefing-title" }, "Briefing: read it to the participant"), h("p", { id: "briefing-text" }, briefing)),
+    change.finished === null
+      ? null
+      : h(
+          "p",
+          { class: "announce-next" },
+          h("strong", {}, "Next: "),
+          next === null ? "the session is complete" : stepName(next),
+        ),
+    briefing === null
+      ? null
+      : h(
+          "section",
+          { id: "announce-briefing", class: "briefing", "aria-labelledby": "briefing-title" },
+          h("h3", { id: "briefing-title" }, "Briefing: read it to the participant"),
+          h("p", { id: "briefing-text" }, briefing),
+        ),
     h("p", {}, h("strong", {}, "Tell the participant: ")),
-    h("ul", { id: "announce-tell" }, toTell(change.finished, next, page).map((line) => h("li", {}, line))),
+    h(
+      "ul",
+      { id: "announce-tell" },
+      toTell(change.finished, next, page).map((line) => h("li", {}, line)),
+    ),
     kept,
     h("div", { class: "row" }, ok),
   );

@@ -15,14 +15,37 @@ type Act = (study: Study, action: Action) => void;
 
 function actionButton(study: Study, action: Action, act: Act): HTMLElement {
   const label = { rename: "Rename", archive: "Archive", unarchive: "Unarchive" }[action];
-  return h("button", { type: "button", class: "small", id: `${action}-${study.id}`, "aria-label": `${label} study ${study.id}`, onclick: () => act(study, action) }, label);
+  return h(
+    "button",
+    {
+      type: "button",
+      class: "small",
+      id: `${action}-${study.id}`,
+      "aria-label": `${label} study ${study.id}`,
+      onclick: () => act(study, action),
+    },
+    label,
+  );
 }
 
 function studiesTable(studies: Study[], act: Act): HTMLElement {
   return h(
     "table",
     { class: "table", id: "studies" },
-    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Planner"), h("th", {}, "Created"), h("th", {}, "Participants"), h("th", { class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Actions")))),
+    h(
+      "thead",
+      {},
+      h(
+        "tr",
+        {},
+        h("th", {}, "Id"),
+        h("th", {}, "Name"),
+        h("th", {}, "Planner"),
+        h("th", {}, "Created"),
+        h("th", {}, "Participants"),
+        h("th", { class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Actions")),
+      ),
+    ),
     h(
       "tbody",
       {},
@@ -35,7 +58,11 @@ function studiesTable(studies: Study[], act: Act): HTMLElement {
           h("td", { class: "planner" }, plannerCell(s)),
           h("td", {}, new Date(s.created_at).toLocaleString()),
           h("td", { class: "counts" }, countsText(s)),
-          h("td", { class: "actions sticky-action" }, h("div", { class: "row" }, actionButton(s, "rename", act), actionButton(s, "archive", act))),
+          h(
+            "td",
+            { class: "actions sticky-action" },
+            h("div", { class: "row" }, actionButton(s, "rename", act), actionButton(s, "archive", act)),
+          ),
         ),
       ),
     ),
@@ -46,7 +73,19 @@ function archivedTable(studies: Study[], act: Act): HTMLElement {
   return h(
     "table",
     { class: "table", id: "archived-studies" },
-    h("thead", {}, h("tr", {}, h("th", {}, "Id"), h("th", {}, "Name"), h("th", {}, "Archived"), h("th", {}, "Participants"), h("th", { class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Actions")))),
+    h(
+      "thead",
+      {},
+      h(
+        "tr",
+        {},
+        h("th", {}, "Id"),
+        h("th", {}, "Name"),
+        h("th", {}, "Archived"),
+        h("th", {}, "Participants"),
+        h("th", { class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Actions")),
+      ),
+    ),
     h(
       "tbody",
       {},
@@ -84,15 +123,33 @@ function acting(view: HTMLElement, dialog: HTMLDialogElement, status: HTMLElemen
       status.textContent = errorText(e);
     };
     if (action === "rename") {
-      void renameStudy(dialog, study).then((s) => done(s, (r) => `Study ${r.id} renamed “${r.name}”.`, (r) => `rename-${r.id}`));
+      void renameStudy(dialog, study).then((s) =>
+        done(
+          s,
+          (r) => `Study ${r.id} renamed “${r.name}”.`,
+          (r) => `rename-${r.id}`,
+        ),
+      );
     } else if (action === "archive") {
       archiveStudy(dialog, study)
-        .then((s) => done(s, (r) => `Study ${r.id} archived: it takes no enrolment until it is unarchived.`, (r) => `unarchive-${r.id}`))
+        .then((s) =>
+          done(
+            s,
+            (r) => `Study ${r.id} archived: it takes no enrolment until it is unarchived.`,
+            (r) => `unarchive-${r.id}`,
+          ),
+        )
         .catch(failed);
     } else {
       api
         .updateStudy(study.id, { archived: false })
-        .then((s) => done(s, (r) => `Study ${r.id} unarchived.`, (r) => `archive-${r.id}`))
+        .then((s) =>
+          done(
+            s,
+            (r) => `Study ${r.id} unarchived.`,
+            (r) => `archive-${r.id}`,
+          ),
+        )
         .catch(failed);
     }
   };
@@ -109,7 +166,11 @@ export async function renderStudies(view: HTMLElement, after?: Outcome): Promise
     location.hash = `#/studies/${study.id}`;
   };
   const created = h("p", { role: "status", "aria-live": "polite", class: "muted" });
-  const preset = h("button", { type: "button", class: "primary", id: "create-preset" }, "Create from the paper-ballthrow preset");
+  const preset = h(
+    "button",
+    { type: "button", class: "primary", id: "create-preset" },
+    "Create from the paper-ballthrow preset",
+  );
   preset.addEventListener("click", () => {
     created.textContent = "Creating (solving the planner)…";
     preset.disabled = true;
@@ -138,11 +199,27 @@ export async function renderStudies(view: HTMLElement, after?: Outcome): Promise
       "section",
       { class: "card", "aria-labelledby": "studies-title" },
       h("h2", { id: "studies-title" }, "All studies"),
-      studies.length === 0 ? h("p", { class: "muted" }, archived.length === 0 ? "No study yet." : "Every study is archived.") : studiesTable(studies, act),
+      studies.length === 0
+        ? h("p", { class: "muted" }, archived.length === 0 ? "No study yet." : "Every study is archived.")
+        : studiesTable(studies, act),
       status,
     ),
-    archived.length === 0 ? null : h("section", { class: "card", "aria-labelledby": "archived-title" }, h("h2", { id: "archived-title" }, `Archived studies (${archived.length})`), archivedTable(archived, act)),
-    h("section", { class: "card", "aria-labelledby": "create-title" }, h("h2", { id: "create-title" }, "New study"), h("div", { class: "row" }, preset, adaptive), created, h("details", {}, h("summary", {}, "…or create from a protocol form"), protocolForm(open))),
+    archived.length === 0
+      ? null
+      : h(
+          "section",
+          { class: "card", "aria-labelledby": "archived-title" },
+          h("h2", { id: "archived-title" }, `Archived studies (${archived.length})`),
+          archivedTable(archived, act),
+        ),
+    h(
+      "section",
+      { class: "card", "aria-labelledby": "create-title" },
+      h("h2", { id: "create-title" }, "New study"),
+      h("div", { class: "row" }, preset, adaptive),
+      created,
+      h("details", {}, h("summary", {}, "…or create from a protocol form"), protocolForm(open)),
+    ),
     dialog,
   );
   if (after !== undefined) {
@@ -171,15 +248,23 @@ function download(studyId: number, format: "csv" | "json" | "paper" | "questionn
     });
 }
 
-function overviewTable(study: Study, participants: Participant[], exported: ExportJson, analysis: StudyAnalysis): HTMLElement {
+function overviewTable(
+  study: Study,
+  participants: Participant[],
+  exported: ExportJson,
+  analysis: StudyAnalysis,
+): HTMLElement {
   const protocol = study.protocol;
   const byId = new Map(exported.participants.map((p) => [p.id, p]));
   const columns = protocol.conditions.flatMap((c) => protocol.tasks.map((t) => [c, t.id] as const));
   const total = columns.length * protocol.demonstrations_per_block;
   const rows = participants.map((p) => {
     const record = byId.get(p.id);
-    const done = record?.demonstrations.filter((d) => d.phase === "block" && d.valid && d.voided_at === null).length ?? 0;
-    const cells = columns.map(([c, t]) => h("td", { class: "num" }, fmt(analysis.tasks[t]?.deviation?.deviations[c]?.[String(p.ordinal)])));
+    const done =
+      record?.demonstrations.filter((d) => d.phase === "block" && d.valid && d.voided_at === null).length ?? 0;
+    const cells = columns.map(([c, t]) =>
+      h("td", { class: "num" }, fmt(analysis.tasks[t]?.deviation?.deviations[c]?.[String(p.ordinal)])),
+    );
     return h(
       "tr",
       { "data-participant": p.code },
@@ -188,9 +273,22 @@ function overviewTable(study: Study, participants: Participant[], exported: Expo
       h("td", {}, orderText(p.condition_order)),
       h("td", {}, orderText(p.task_order)),
       h("td", {}, p.state),
-      h("td", { class: "num" }, h("progress", { max: total, value: done, "aria-label": `${done} of ${total}` }), ` ${done}/${total}`),
+      h(
+        "td",
+        { class: "num" },
+        h("progress", { max: total, value: done, "aria-label": `${done} of ${total}` }),
+        ` ${done}/${total}`,
+      ),
       cells,
-      h("td", { class: "sticky-action" }, h("a", { href: `#/participants/${p.id}`, class: "button" }, p.state === "done" || p.state === "withdrawn" ? "Open" : "Run session")),
+      h(
+        "td",
+        { class: "sticky-action" },
+        h(
+          "a",
+          { href: `#/participants/${p.id}`, class: "button" },
+          p.state === "done" || p.state === "withdrawn" ? "Open" : "Run session",
+        ),
+      ),
     );
   });
   return h(
@@ -199,11 +297,36 @@ function overviewTable(study: Study, participants: Participant[], exported: Expo
     h(
       "thead",
       {},
-      h("tr", {}, h("th", { rowspan: 2 }, "#"), h("th", { rowspan: 2 }, "Code"), h("th", { rowspan: 2 }, "Conditions"), h("th", { rowspan: 2 }, "Tasks"), h("th", { rowspan: 2 }, "State"), h("th", { rowspan: 2 }, "Progress"), h("th", { colspan: columns.length, class: "wrap" }, "e_dev of complete blocks (lower is closer to the target)"), h("th", { rowspan: 2, class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Session"))),
-      h("tr", {}, columns.map(([c, t]) => h("th", { class: "wrap" }, `${c} · ${t}`))),
+      h(
+        "tr",
+        {},
+        h("th", { rowspan: 2 }, "#"),
+        h("th", { rowspan: 2 }, "Code"),
+        h("th", { rowspan: 2 }, "Conditions"),
+        h("th", { rowspan: 2 }, "Tasks"),
+        h("th", { rowspan: 2 }, "State"),
+        h("th", { rowspan: 2 }, "Progress"),
+        h("th", { colspan: columns.length, class: "wrap" }, "e_dev of complete blocks (lower is closer to the target)"),
+        h("th", { rowspan: 2, class: "sticky-action" }, h("span", { class: "visually-hidden" }, "Session")),
+      ),
+      h(
+        "tr",
+        {},
+        columns.map(([c, t]) => h("th", { class: "wrap" }, `${c} · ${t}`)),
+      ),
     ),
     h("tbody", {}, rows),
-    h("tfoot", {}, h("tr", {}, h("th", { colspan: 6 }, "M (SD) over participants"), columns.map(([c, t]) => h("td", { class: "num" }, meanSd(analysis.tasks[t]?.deviation?.summaries[c]))), h("td", { class: "sticky-action" }))),
+    h(
+      "tfoot",
+      {},
+      h(
+        "tr",
+        {},
+        h("th", { colspan: 6 }, "M (SD) over participants"),
+        columns.map(([c, t]) => h("td", { class: "num" }, meanSd(analysis.tasks[t]?.deviation?.summaries[c]))),
+        h("td", { class: "sticky-action" }),
+      ),
+    ),
   );
 }
 
@@ -240,7 +363,12 @@ function studyCard(study: Study, refresh: () => void): HTMLElement {
 let stopPlannerNotice = (): void => undefined;
 
 export async function renderStudy(view: HTMLElement, studyId: number): Promise<() => void> {
-  const [study, participants, exported, analysis] = await Promise.all([api.study(studyId), api.participants(studyId), api.exportJson(studyId), api.analysis(studyId)]);
+  const [study, participants, exported, analysis] = await Promise.all([
+    api.study(studyId),
+    api.participants(studyId),
+    api.exportJson(studyId),
+    api.analysis(studyId),
+  ]);
   stopPlannerNotice();
   const planner = plannerNotice(study);
   stopPlannerNotice = planner.stop;
@@ -271,15 +399,29 @@ export async function renderStudy(view: HTMLElement, studyId: number): Promise<(
     view,
     h("p", { class: "crumbs" }, h("a", { href: "#/studies" }, "Studies"), " / ", `Study ${study.id}`),
     h("h1", {}, study.name),
-    study.archived ? h("p", { class: "notice notice-warn", id: "archived-notice" }, "This study is archived: it takes no enrolment. Unarchive it in the list of studies to enrol again.") : null,
+    study.archived
+      ? h(
+          "p",
+          { class: "notice notice-warn", id: "archived-notice" },
+          "This study is archived: it takes no enrolment. Unarchive it in the list of studies to enrol again.",
+        )
+      : null,
     planner.notice,
     studyCard(study, refresh),
-    h("section", { class: "card", "aria-labelledby": "enrol-title" }, h("h2", { id: "enrol-title" }, "Enrol"), enrolForm(study, showEnrolled), enrolled),
+    h(
+      "section",
+      { class: "card", "aria-labelledby": "enrol-title" },
+      h("h2", { id: "enrol-title" }, "Enrol"),
+      enrolForm(study, showEnrolled),
+      enrolled,
+    ),
     h(
       "section",
       { class: "card", "aria-labelledby": "participants-title" },
       h("h2", { id: "participants-title" }, `Participants (${participants.length})`),
-      participants.length === 0 ? h("p", { class: "muted" }, "Nobody enrolled yet.") : h("div", { class: "scroll" }, overviewTable(study, participants, exported, analysis)),
+      participants.length === 0
+        ? h("p", { class: "muted" }, "Nobody enrolled yet.")
+        : h("div", { class: "scroll" }, overviewTable(study, participants, exported, analysis)),
     ),
     analysisSection(study, analysis),
     exclusionsSection(exported.participants, analysis, decided),

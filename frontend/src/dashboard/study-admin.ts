@@ -16,7 +16,14 @@ export function countsText(study: Study): string {
 /** Ask for a new name in ``dialog``; the renamed study, or null when cancelled. */
 export function renameStudy(dialog: HTMLDialogElement, study: Study): Promise<Study | null> {
   return new Promise((resolve) => {
-    const input = h("input", { id: "rename-name", value: study.name, required: true, autocomplete: "off", maxlength: 200, "aria-describedby": "rename-help rename-error" });
+    const input = h("input", {
+      id: "rename-name",
+      value: study.name,
+      required: true,
+      autocomplete: "off",
+      maxlength: 200,
+      "aria-describedby": "rename-help rename-error",
+    });
     const error = h("p", { class: "error", role: "alert", id: "rename-error" });
     const save = h("button", { type: "submit", class: "primary", id: "rename-save" }, "Rename");
     const form = h(
@@ -24,10 +31,19 @@ export function renameStudy(dialog: HTMLDialogElement, study: Study): Promise<St
       { method: "dialog", novalidate: true },
       h("h2", { id: "dialog-title" }, `Rename study ${study.id}`),
       h("label", { for: "rename-name" }, "New name"),
-      h("p", { class: "muted", id: "rename-help" }, "Unique among the studies, and not digits only (a number names a study by its id)."),
+      h(
+        "p",
+        { class: "muted", id: "rename-help" },
+        "Unique among the studies, and not digits only (a number names a study by its id).",
+      ),
       input,
       error,
-      h("div", { class: "row" }, save, h("button", { type: "button", id: "rename-cancel", onclick: () => dialog.close() }, "Cancel")),
+      h(
+        "div",
+        { class: "row" },
+        save,
+        h("button", { type: "button", id: "rename-cancel", onclick: () => dialog.close() }, "Cancel"),
+      ),
     );
     let renamed: Study | null = null;
     const refuse = (text: string): void => {

@@ -68,21 +68,42 @@ export function openVoid(page: Page, d: Demonstration): void {
   const fields: VoidFields = {
     reason: h("input", { id: "void-reason", required: true, "aria-describedby": "void-help" }),
     again: h("input", { id: "void-reenter", inputmode: "decimal", autocomplete: "off" }),
-    lateral: page.lateral === null ? null : h("input", { id: "void-reenter-lateral", inputmode: "decimal", autocomplete: "off" }),
+    lateral:
+      page.lateral === null
+        ? null
+        : h("input", { id: "void-reenter-lateral", inputmode: "decimal", autocomplete: "off" }),
     error: h("p", { class: "error", role: "alert", id: "void-error" }),
   };
   const reform = h(
     "form",
     { method: "dialog", novalidate: true },
-    h("h2", { id: "dialog-title" }, `Void entry #${d.id} (${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)})`),
-    h("p", { id: "void-help", class: "muted" }, "Nothing is overwritten: the entry is kept, marked void, with your reason."),
+    h(
+      "h2",
+      { id: "dialog-title" },
+      `Void entry #${d.id} (${d.landing_distance_m === null ? "invalid throw" : metres(d.landing_distance_m, 3)})`,
+    ),
+    h(
+      "p",
+      { id: "void-help", class: "muted" },
+      "Nothing is overwritten: the entry is kept, marked void, with your reason.",
+    ),
     h("label", { for: "void-reason" }, "Reason (required)"),
     fields.reason,
     h("label", { for: "void-reenter" }, "Re-enter the distance (m) — leave empty to void only"),
     fields.again,
-    ...(fields.lateral === null ? [] : [h("label", { for: "void-reenter-lateral" }, "Re-enter the lateral offset (m, + = robot's left)"), fields.lateral]),
+    ...(fields.lateral === null
+      ? []
+      : [
+          h("label", { for: "void-reenter-lateral" }, "Re-enter the lateral offset (m, + = robot's left)"),
+          fields.lateral,
+        ]),
     fields.error,
-    h("div", { class: "row" }, h("button", { type: "submit", class: "primary", id: "void-confirm" }, "Void"), h("button", { type: "button", id: "void-cancel", onclick: () => dialog.close() }, "Cancel")),
+    h(
+      "div",
+      { class: "row" },
+      h("button", { type: "submit", class: "primary", id: "void-confirm" }, "Void"),
+      h("button", { type: "button", id: "void-cancel", onclick: () => dialog.close() }, "Cancel"),
+    ),
   );
   reform.addEventListener("submit", (event) => {
     event.preventDefault();

@@ -10,12 +10,29 @@ const token = decodeURIComponent(location.pathname.replace(/\/+$/, "").split("/"
 function thanks(): void {
   document.title = "Thank you";
   const heading = h("h1", { tabindex: -1, id: "thanks" }, "Thank you!");
-  replace(root, h("div", { class: "card" }, heading, h("p", {}, "Your answers have been saved. Please hand the device back to the experimenter.")));
+  replace(
+    root,
+    h(
+      "div",
+      { class: "card" },
+      heading,
+      h("p", {}, "Your answers have been saved. Please hand the device back to the experimenter."),
+    ),
+  );
   heading.focus();
 }
 
 function message(title: string, text: string, retry = false): void {
-  replace(root, h("div", { class: "card" }, h("h1", {}, title), h("p", {}, text), retry ? h("button", { type: "button", class: "primary", onclick: () => void start() }, "Try again") : null));
+  replace(
+    root,
+    h(
+      "div",
+      { class: "card" },
+      h("h1", {}, title),
+      h("p", {}, text),
+      retry ? h("button", { type: "button", class: "primary", onclick: () => void start() }, "Try again") : null,
+    ),
+  );
 }
 
 function form(q: QuestionnaireView): void {
@@ -49,7 +66,11 @@ function form(q: QuestionnaireView): void {
     "form",
     { class: "card questionnaire", "aria-labelledby": "q-title", novalidate: true },
     h("h1", { id: "q-title" }, "Questionnaire"),
-    h("p", { id: "scale-help" }, `Answer every question on a scale from ${q.scale_min} (${q.low_label}) to ${q.scale_max} (${q.high_label}).`),
+    h(
+      "p",
+      { id: "scale-help" },
+      `Answer every question on a scale from ${q.scale_min} (${q.low_label}) to ${q.scale_max} (${q.high_label}).`,
+    ),
     items,
     error,
     submit,
@@ -81,7 +102,10 @@ function form(q: QuestionnaireView): void {
           void start();
           return;
         }
-        error.textContent = e instanceof ApiError && e.network ? "No connection: your answers are still here, please try again." : `Could not submit: ${(e as Error).message}`;
+        error.textContent =
+          e instanceof ApiError && e.network
+            ? "No connection: your answers are still here, please try again."
+            : `Could not submit: ${(e as Error).message}`;
       });
   });
   replace(root, element);
@@ -91,10 +115,16 @@ async function start(): Promise<void> {
   try {
     const q = await api.questionnaire(token);
     if (q.submitted) thanks();
-    else if (!q.open) message("Not open yet", "The questionnaire opens when the experimenter reaches this step. Please wait and reload this page.", true);
+    else if (!q.open)
+      message(
+        "Not open yet",
+        "The questionnaire opens when the experimenter reaches this step. Please wait and reload this page.",
+        true,
+      );
     else form(q);
   } catch (e) {
-    if (e instanceof ApiError && (e.status === 404 || e.status === 422)) message("Link not valid", "This questionnaire link is not valid. Please ask the experimenter.");
+    if (e instanceof ApiError && (e.status === 404 || e.status === 422))
+      message("Link not valid", "This questionnaire link is not valid. Please ask the experimenter.");
     else message("No connection", "The questionnaire could not be loaded.", true);
   }
 }
