@@ -8,7 +8,8 @@ FRONTEND_BUILD := frontend/dist/index.html
 FRONTEND_SOURCES := $(shell find frontend/src -type f 2>/dev/null) frontend/index.html \
 	frontend/questionnaire.html frontend/vite.config.ts frontend/tsconfig.json frontend/package.json
 
-.PHONY: run test lint types pytest setup frontend api-types api-types-check browser postgres sqlite-shell clean
+.PHONY: run test lint frontend-lint types pytest frontend-test setup frontend api-types api-types-check browser \
+	postgres sqlite-shell clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -69,10 +70,15 @@ run: setup frontend
 	@echo "  DEMOSHAPE_API_TOKEN=\$$($(BIN)/demoshape token create demo) $(BIN)/demoshape simulate-study --server http://127.0.0.1:8000 --participants 17 --seed 0"
 	$(BIN)/demoshape serve
 
-# Ruff (style, complexity at most 15), the layers (import-linter, contracts in pyproject.toml)
-# and the size rules (tests/house/sizes.py: files <= 400 lines, functions <= 60, module
-# docstrings a one-line summary and <= 16 lines).
-lint: setup api-types-check
+# The frontend's TypeScript: Biome's formatter and linter (frontend/biome.json) over every .ts
+# file but the generated api-schema.ts; `biome ci` changes nothing and fails on any finding.
+frontend-lint: frontend/node_modules/.package-lock.json
+	cd frontend && node_modules/.bin/biome ci --colors=off .
+
+# Ruff (style, complexity at most 15), the layers (import-linter, contracts in pyproject.toml),
+# the size rules (tests/house/sizes.py: files <= 400 lines, functions <= 60, module
+# docstrings a one-line summary and <= 16 lines) and frontend-lint.
+lint: setup api-types-check frontend-lint
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/lint-imports --no-cache

@@ -14,8 +14,9 @@ export class ApiError extends Error {
     readonly status: number,
     message: string,
     readonly errors: FieldError[] = [],
+    options?: ErrorOptions,
   ) {
-    super(message);
+    super(message, options);
   }
 
   /** True when the request never got an answer (offline, server down). */
@@ -193,7 +194,7 @@ export async function raw(path: string, options: RequestOptions = {}): Promise<R
   try {
     response = await fetch(path, { method: options.method ?? "GET", headers, body, cache: "no-store" });
   } catch (error) {
-    throw new ApiError(0, `no answer from the server (${String(error)})`);
+    throw new ApiError(0, `no answer from the server (${String(error)})`, [], { cause: error });
   }
   if (response.status === 401 && options.auth !== false) onUnauthorised();
   if (!response.ok) throw await problem(response);

@@ -22,6 +22,52 @@ export interface HeatmapData {
   highlight: number | null; // the cell the robot asks for
 }
 
+interface Grid {
+  n1: number;
+  n2: number;
+  left: number;
+  top: number;
+  cell: number;
+  scale: number;
+}
+
+/** Cell (``i1``, ``i2``): its square, shaded by its count against its target, and its label. */
+function drawCell(svg: SVGSVGElement, data: HeatmapData, grid: Grid, i1: number, i2: number): void {
+  const { n1, n2, left, top, cell, scale } = grid;
+  const k = i1 * n2 + i2;
+  const count = data.counts[k] ?? 0;
+  const target = data.target?.[k];
+  // Columns run from the robot's left (+) to its right, as the experimenter faces the throw.
+  const x = left + (n2 - 1 - i2) * cell;
+  const y = top + (n1 - 1 - i1) * cell;
+  const full = target !== undefined && target > 0 ? Math.min(count / target, 1.5) / 1.5 : count / scale;
+  const cls = k === data.highlight ? "cell cell-target" : "cell";
+  svg.append(
+    el("rect", {
+      x: x + 2,
+      y: y + 2,
+      width: cell - 4,
+      height: cell - 4,
+      class: cls,
+      "fill-opacity": (0.1 + 0.4 * full).toFixed(2),
+      "data-cell": k,
+    }),
+  );
+  const label = target === undefined ? String(count) : `${count}/${target}`;
+  svg.append(
+    el(
+      "text",
+      {
+        x: x + cell / 2,
+        y: y + cell / 2 + 5,
+        "text-anchor": "middle",
+        class: count > (target ?? Number.POSITIVE_INFINITY) ? "count over" : "count",
+      },
+      label,
+    ),
+  );
+}
+
 export function heatmap(data: HeatmapData): SVGSVGElement {
   const n1 = data.distanceEdges.length - 1;
   const n2 = data.lateralEdges.length - 1;
@@ -48,40 +94,7 @@ export function heatmap(data: HeatmapData): SVGSVGElement {
   );
   const scale = Math.max(1, ...data.counts, ...(data.target ?? []));
   for (let i1 = 0; i1 < n1; i1++) {
-    for (let i2 = 0; i2 < n2; i2++) {
-      const k = i1 * n2 + i2;
-      const count = data.counts[k] ?? 0;
-      const target = data.target?.[k];
-      // Columns run from the robot's left (+) to its right, as the experimenter faces the throw.
-      const x = left + (n2 - 1 - i2) * cell;
-      const y = top + (n1 - 1 - i1) * cell;
-      const full = target !== undefined && target > 0 ? Math.min(count / target, 1.5) / 1.5 : count / scale;
-      const cls = k === data.highlight ? "cell cell-target" : "cell";
-      svg.append(
-        el("rect", {
-          x: x + 2,
-          y: y + 2,
-          width: cell - 4,
-          height: cell - 4,
-          class: cls,
-          "fill-opacity": (0.1 + 0.4 * full).toFixed(2),
-          "data-cell": k,
-        }),
-      );
-      const label = target === undefined ? String(count) : `${count}/${target}`;
-      svg.append(
-        el(
-          "text",
-          {
-            x: x + cell / 2,
-            y: y + cell / 2 + 5,
-            "text-anchor": "middle",
-            class: count > (target ?? Infinity) ? "count over" : "count",
-          },
-          label,
-        ),
-      );
-    }
+    for (let i2 = 0; i2 < n2; i2++) drawCell(svg, data, { n1, n2, left, top, cell, scale }, i1, i2);
   }
   data.distanceEdges.forEach((edge, i) => {
     svg.append(

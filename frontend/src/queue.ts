@@ -105,8 +105,8 @@ function rewrite(change: (entry: Pending) => Pending | null): void {
   // Re-read: another tab may have changed the queue meanwhile.
   const entries: Pending[] = [];
   for (const entry of pending()) {
-    const changed = change(entry);
-    if (changed !== null) entries.push(changed);
+    const kept = change(entry);
+    if (kept !== null) entries.push(kept);
   }
   save(entries);
 }
@@ -233,7 +233,7 @@ async function recordRefusal(entry: Pending & { refusal: Refusal }): Promise<"ne
 
 async function flushOnce(): Promise<FlushResult> {
   const result: FlushResult = { sent: [], rejected: [], waiting: 0 };
-  for (;;) {
+  while (true) {
     // Re-read each time: entries queued during the pass are sent in the same pass.
     const entry = pending().find((e) => e.refusal?.unrecorded === undefined);
     if (entry === undefined) break;
@@ -301,7 +301,7 @@ function entryOf(
     landing_distance_m: distance,
     ...(lateral === undefined ? {} : { lateral_offset_m: lateral }),
     expectedVersion: (known.get(participantId) ?? version) + waiting.length,
-    predecessor: waiting[waiting.length - 1]?.key ?? null,
+    predecessor: waiting.at(-1)?.key ?? null,
     typedUnder: typed.instruction,
     robotPosition: typed.robotPosition,
     ...(typed.robotPositionY === undefined ? {} : { robotPositionY: typed.robotPositionY }),

@@ -34,10 +34,10 @@ export function checkDistance(text: string, limits: Limits): Check {
   }
   const inside = value >= limits.low - limits.tolerance && value <= limits.high + limits.tolerance;
   const band = inside && (value < limits.low || value > limits.high);
-  const warning = !inside
-    ? `Outside the valid area (${appliedRange(limits)}): stored as an invalid throw`
-    : band
+  const warning = inside
+    ? band
       ? `Within the ${limits.tolerance} m tolerance of the valid area (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m): stored as valid, in the nearest interval`
-      : null;
+      : null
+    : `Outside the valid area (${appliedRange(limits)}): stored as an invalid throw`;
   return { kind: "ok", value: Math.round(value * 1000) / 1000, warning };
 }

@@ -10,7 +10,7 @@ import { errorText } from "./forms";
 type Answered = ExportParticipant & { questionnaire: NonNullable<ExportParticipant["questionnaire"]> };
 
 function lastReason(p: Answered): string {
-  const last = p.questionnaire.exclusions[p.questionnaire.exclusions.length - 1];
+  const last = p.questionnaire.exclusions.at(-1);
   return last === undefined ? "" : last.reason;
 }
 

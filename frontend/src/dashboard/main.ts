@@ -3,12 +3,14 @@
 import "../style.css";
 import { ApiError, api, getToken, setToken, whenUnauthorised } from "../api";
 import { h, replace } from "../dom";
-import { flush, onQueueChange, refusedHere, unsent } from "../queue";
+import { flush, onQueueChange, type Pending, refusedHere, unsent } from "../queue";
 import { renderSession } from "./session";
 import { renderStudies, renderStudy } from "./studies";
 import { followInViz, vizLink } from "./viz-link";
 
 const root = document.getElementById("app") as HTMLElement;
+const STUDY_ROUTE = /^#\/studies\/(\d+)$/;
+const SESSION_ROUTE = /^#\/participants\/(\d+)$/;
 
 /** Cleanup of the current view (timers, listeners). */
 let teardown: (() => void) | null = null;
@@ -16,6 +18,30 @@ let teardown: (() => void) | null = null;
 export function go(hash: string): void {
   if (location.hash === hash) void route();
   else location.hash = hash;
+}
+
+function entries(n: number): string {
+  return n === 1 ? "entry" : "entries";
+}
+
+/** The notice's part on the entries still to be sent (none when there are none). */
+function waitingParts(waiting: Pending[]): (HTMLElement | string)[] {
+  if (waiting.length === 0) return [];
+  const last = waiting.at(-1);
+  const reason = last?.lastError ? ` (${last.lastError})` : "";
+  return [
+    h("strong", {}, `${waiting.length} ${entries(waiting.length)} not yet sent`),
+    ` — kept on this device and retried automatically${reason}. `,
+  ];
+}
+
+/** The notice's part on the refused entries whose refusal the server does not hold yet. */
+function refusedParts(refused: Pending[]): (HTMLElement | string)[] {
+  if (refused.length === 0) return [];
+  return [
+    h("strong", {}, `${refused.length} refused ${entries(refused.length)} not stored`),
+    " — kept on this device until the server records the refusal (see the participant's page). ",
+  ];
 }
 
 function pendingNotice(): HTMLElement {
@@ -31,20 +57,10 @@ function pendingNotice(): HTMLElement {
     const refused = refusedHere();
     notice.hidden = waiting.length === 0 && refused.length === 0;
     if (notice.hidden) return;
-    const last = waiting[waiting.length - 1];
-    const reason = last?.lastError ? ` (${last.lastError})` : "";
     replace(
       notice,
-      waiting.length === 0
-        ? null
-        : h("strong", {}, `${waiting.length} ${waiting.length === 1 ? "entry" : "entries"} not yet sent`),
-      waiting.length === 0 ? null : ` — kept on this device and retried automatically${reason}. `,
-      refused.length === 0
-        ? null
-        : h("strong", {}, `${refused.length} refused ${refused.length === 1 ? "entry" : "entries"} not stored`),
-      refused.length === 0
-        ? null
-        : " — kept on this device until the server records the refusal (see the participant's page). ",
+      ...waitingParts(waiting),
+      ...refusedParts(refused),
       h("button", { type: "button", class: "link", onclick: () => void flush() }, "Retry now"),
     );
   };
@@ -153,8 +169,8 @@ async function route(): Promise<void> {
     renderLogin();
     return;
   }
-  const study = /^#\/studies\/(\d+)$/.exec(hash);
-  const session = /^#\/participants\/(\d+)$/.exec(hash);
+  const study = STUDY_ROUTE.exec(hash);
+  const session = SESSION_ROUTE.exec(hash);
   const view = layout(session ? Number(session[1]) : null);
   if (session) followInViz(Number(session[1]));
   try {

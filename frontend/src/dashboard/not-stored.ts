@@ -7,10 +7,10 @@
 
 import { api, type RefusedEntry, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
-import { forget, newKey, refusedHere, type Pending } from "../queue";
+import { forget, newKey, type Pending, refusedHere } from "../queue";
 import { checkDistance } from "../validate";
 import { checkLateral } from "./lateral";
-import { accepting, errorText, intervalRange, stepName, version, type Page, type State } from "./session-page";
+import { accepting, errorText, intervalRange, type Page, type State, stepName, version } from "./session-page";
 
 function value(distance: number | null): string {
   return distance === null ? "invalid throw" : metres(distance, 3);
@@ -104,6 +104,7 @@ function localItem(entry: Pending): HTMLElement {
               type: "button",
               class: "small",
               onclick: () =>
+                // biome-ignore lint/suspicious/noAlert: the Forget button's prompt as it is; moving it to confirm-dialog.ts changes the page
                 window.confirm("Forget this entry on this device? It was not stored.") && forget(entry.key),
             },
             "Forget",
@@ -176,9 +177,9 @@ function secondFeature(
 function otherStep(page: Page, entry: RefusedEntry): { typed: string; now: string } | null {
   const s = page.state;
   const typed = entry.instruction.step_index;
-  const now = s?.session.current_step?.index;
-  if (s === null || typed === null || typed === undefined || now === undefined || typed === now) return null;
-  return { typed: stepName(s, typed), now: stepName(s, now) };
+  const current = s?.session.current_step?.index;
+  if (s === null || typed === null || typed === undefined || current === undefined || typed === current) return null;
+  return { typed: stepName(s, typed), now: stepName(s, current) };
 }
 
 /**

@@ -3,7 +3,7 @@
 
 import { ApiError, type Demonstration, type Participant, type RefusedEntry, type Session, type Study } from "../api";
 import type { components } from "../api-schema";
-import { unsent, type Pending } from "../queue";
+import { type Pending, unsent } from "../queue";
 import type { Limits } from "../validate";
 
 /** One load from the server: the session, its participant, demonstrations and refusals. */

@@ -3,24 +3,24 @@
 // the questionnaire step, the session controls and the notice of throws not yet sent.
 
 import QRCode from "qrcode";
-import { api, type Instruction, type Study } from "../api";
+import { api, type Demonstration, type Instruction, type Study } from "../api";
 import { h, metres, replace } from "../dom";
 import { histogram } from "../histogram";
+import { confirmAction } from "./confirm-dialog";
 import { cellsChart, sidewaysLine } from "./lateral";
+import { waitingInstruction } from "./planner-state";
 import {
   failed,
   intervalRange,
+  type Page,
+  type State,
   stepLabel,
   stepName,
   unsentCount,
   version,
-  type Page,
-  type State,
 } from "./session-page";
-import { confirmAction } from "./confirm-dialog";
-import { waitingInstruction } from "./planner-state";
-import { openVoid } from "./void-dialog";
 import { vizLink } from "./viz-link";
+import { openVoid } from "./void-dialog";
 
 function title(text: string | null): string {
   return text === null ? "" : text.charAt(0).toUpperCase() + text.slice(1);
@@ -55,9 +55,11 @@ function clock(seconds: number): string {
 }
 
 /** Whether ``url`` names this computer only (localhost, 127.0.0.0/8, ::1). */
+const LOOPBACK_V4 = /^127\./;
+
 function loopback(url: string): boolean {
   const host = new URL(url).hostname;
-  return host === "localhost" || host.endsWith(".localhost") || host === "[::1]" || /^127\./.test(host);
+  return host === "localhost" || host.endsWith(".localhost") || host === "[::1]" || LOOPBACK_V4.test(host);
 }
 
 /** Absolute questionnaire link (the server may give a path only). */
@@ -150,29 +152,29 @@ export function renderInstruction(page: Page, s: State): void {
     return;
   }
   const where =
-    next.base_position_m !== null
-      ? h(
+    next.base_position_m === null
+      ? null
+      : h(
           "p",
           { class: "where" },
           `Robot base at ${metres(next.base_position_m)} — ${metres(next.robot_to_target_m)} from the target area`,
           next.clamped ? h("strong", {}, " (at its travel limit)") : null,
-        )
-      : null;
+        );
   const kicker =
     st === "familiarisation"
       ? `Familiarisation · ${title(next.task)} throwing`
       : `${title(next.condition)} collection · ${title(next.task)} throwing`;
   const bounds = next.target_interval_m;
   const planner =
-    st !== "block"
-      ? null
-      : h(
+    st === "block"
+      ? h(
           "p",
           { class: "target", id: "target-interval" },
           bounds
             ? `For you, not the participant: the planner asks for a landing at ${bounds[0].toFixed(2)}–${bounds[1].toFixed(2)} m from the robot.`
             : "Natural collection: the robot stays; the participant throws as they like.",
-        );
+        )
+      : null;
   replace(
     page.el.instruction,
     h("p", { class: "kicker" }, kicker),
@@ -331,6 +333,40 @@ function reEnteredFrom(s: State, stepIndex: number | null | undefined): HTMLElem
   return h("span", { class: "re-entered-from" }, ` · re-entered from ${stepName(s, stepIndex)}`);
 }
 
+function entryStatus(d: Demonstration): string {
+  if (d.voided_at) return `void: ${d.void_reason ?? ""}`;
+  return d.valid ? "valid" : "invalid";
+}
+
+/** One row of the entries table: the entry, its step, value, interval, status and correction. */
+function entryRow(page: Page, s: State, d: Demonstration): HTMLTableRowElement {
+  return h(
+    "tr",
+    { class: d.voided_at ? "voided" : "", "data-id": d.id },
+    h("td", {}, d.id),
+    h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
+    h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
+    h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
+    h("td", {}, entryStatus(d), recordingLost(d.recording_lost), reEnteredFrom(s, d.re_entered_from_step_index)),
+    h(
+      "td",
+      {},
+      d.voided_at
+        ? ""
+        : h(
+            "button",
+            {
+              type: "button",
+              class: "small",
+              onclick: () => openVoid(page, d),
+              "aria-label": `Void / re-enter entry ${d.id}`,
+            },
+            "Void / re-enter",
+          ),
+    ),
+  );
+}
+
 export function renderEntries(page: Page, s: State): void {
   const last = [...s.demonstrations].reverse().slice(0, 8);
   if (unchanged(page.el.entries, last.map((d) => `${d.id}${d.voided_at ? "v" : ""}`).join(","))) return;
@@ -362,39 +398,7 @@ export function renderEntries(page: Page, s: State): void {
             h(
               "tbody",
               {},
-              last.map((d) =>
-                h(
-                  "tr",
-                  { class: d.voided_at ? "voided" : "", "data-id": d.id },
-                  h("td", {}, d.id),
-                  h("td", {}, `${d.phase === "block" ? d.condition : "practice"} · ${d.task}`),
-                  h("td", { class: "num" }, d.landing_distance_m === null ? "—" : metres(d.landing_distance_m, 3)),
-                  h("td", { class: "num" }, d.interval === null ? "—" : intervalRange(page.edges, d.interval)),
-                  h(
-                    "td",
-                    {},
-                    d.voided_at ? `void: ${d.void_reason ?? ""}` : d.valid ? "valid" : "invalid",
-                    recordingLost(d.recording_lost),
-                    reEnteredFrom(s, d.re_entered_from_step_index),
-                  ),
-                  h(
-                    "td",
-                    {},
-                    d.voided_at
-                      ? ""
-                      : h(
-                          "button",
-                          {
-                            type: "button",
-                            class: "small",
-                            onclick: () => openVoid(page, d),
-                            "aria-label": `Void / re-enter entry ${d.id}`,
-                          },
-                          "Void / re-enter",
-                        ),
-                  ),
-                ),
-              ),
+              last.map((d) => entryRow(page, s, d)),
             ),
           ),
         ),

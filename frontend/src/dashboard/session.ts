@@ -4,22 +4,21 @@
 import { api, type ShownInstruction } from "../api";
 import { h, metres, replace } from "../dom";
 import { enqueue, flush, onQueueChange, refuseHere, type Typed } from "../queue";
-import { appliedRange, checkDistance, type Check, type Limits } from "../validate";
+import { appliedRange, type Check, checkDistance, type Limits } from "../validate";
 import { checkLateral, lateralField, lateralHelp, lateralLimits } from "./lateral";
 import { renderNotStored } from "./not-stored";
 import { plannerWait, retryWhileSolving, stopRetrying } from "./planner-state";
 import { renderRobot, robotCard, robotWait, takeMovedByHand, wireRobot } from "./robot";
-import { announce, briefingFor, stepChange, type StepChange } from "./step-change";
 import {
   accepting,
   errorText,
+  type Page,
   POSITION_UNKNOWN,
   positionUnknown,
-  unsentCount,
-  waitReason,
-  type Page,
   type Skeleton,
   type State,
+  unsentCount,
+  waitReason,
 } from "./session-page";
 import {
   renderBelief,
@@ -32,6 +31,7 @@ import {
   renderQuestionnaire,
   renderUnsent,
 } from "./session-sections";
+import { announce, briefingFor, type StepChange, stepChange } from "./step-change";
 
 const REFRESH_FAILED = "Could not refresh from the server: ";
 /** The entry's help: what to type, and the range a throw is counted valid in. */
@@ -353,7 +353,7 @@ async function send(page: Page, state: State, distance: number | null, lateral: 
   feedback.textContent = `Sending ${distance === null ? "an invalid throw" : metres(distance, 3)}…`;
   const result = await flush();
   const parts: string[] = [];
-  const last = result.sent[result.sent.length - 1];
+  const last = result.sent.at(-1);
   if (last) {
     actOnVersion(page, last.version);
     const d = last.demonstration;
@@ -401,9 +401,9 @@ function wireEntry(page: Page): void {
     const { distance, lateral } = validate(page);
     if (distance.kind === "empty") help.textContent = "Type the landing distance first";
     else if (distance.kind === "ok" && (lateral === null || lateral.kind === "ok") && page.state !== null) {
-      const side = lateral?.kind === "ok" ? lateral.value : null;
-      if (open(page)) void send(page, page.state, distance.value, side);
-      else if (refusing(page)) keep(page, page.state, distance.value, side);
+      const offset = lateral?.kind === "ok" ? lateral.value : null;
+      if (open(page)) void send(page, page.state, distance.value, offset);
+      else if (refusing(page)) keep(page, page.state, distance.value, offset);
     }
   });
   input.addEventListener("input", () => validate(page));

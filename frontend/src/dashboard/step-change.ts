@@ -10,6 +10,9 @@ import { histogram } from "../histogram";
 import type { Page } from "./session-page";
 import { targetCounts } from "./session-sections";
 
+/** A key that starts a typed distance. */
+const DECIMAL_KEY = /^[0-9.,]$/;
+
 type Step = Session["steps"][number];
 
 /** The step finished (null: the page opened on ``next``) and the one now current. */
@@ -131,7 +134,7 @@ export function announce(page: Page, change: StepChange, acknowledged: () => voi
   replace(dialog, form);
   const input = page.el.input;
   const onKey = (event: KeyboardEvent): void => {
-    const typed = /^[0-9.,]$/.test(event.key) ? event.key : null;
+    const typed = DECIMAL_KEY.test(event.key) ? event.key : null;
     if (typed === null && event.key !== "Backspace") return;
     event.preventDefault();
     input.value = typed === null ? input.value.slice(0, -1) : input.value + typed;

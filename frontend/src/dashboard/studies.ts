@@ -2,13 +2,16 @@
 // overview with enrolment, progress, e_dev, exports (the forms are in forms.ts, the rename and
 // archive dialogs in study-admin.ts, the analysis section in analysis.ts).
 
-import { api, raw, type ExportJson, type Participant, type Study, type StudyAnalysis } from "../api";
+import { api, type ExportJson, type Participant, raw, type Study, type StudyAnalysis } from "../api";
 import { h, replace } from "../dom";
 import { analysisSection, fmt, meanSd } from "./analysis";
 import { exclusionsSection } from "./exclusions";
 import { enrolForm, errorText, orderText, protocolForm } from "./forms";
 import { plannerCell, plannerNotice } from "./planner-state";
 import { archiveStudy, countsText, renameStudy } from "./study-admin";
+
+/** The file name in a Content-Disposition header. */
+const FILENAME = /filename="([^"]+)"/;
 
 type Action = "rename" | "archive" | "unarchive";
 type Act = (study: Study, action: Action) => void;
@@ -234,7 +237,7 @@ function download(studyId: number, format: "csv" | "json" | "paper" | "questionn
   raw(`/api/studies/${studyId}/export?format=${format}`, { headers: { Accept: "*/*" } })
     .then(async (response) => {
       const disposition = response.headers.get("Content-Disposition") ?? "";
-      const name = /filename="([^"]+)"/.exec(disposition)?.[1] ?? `study-${studyId}.${format}`;
+      const name = FILENAME.exec(disposition)?.[1] ?? `study-${studyId}.${format}`;
       const url = URL.createObjectURL(await response.blob());
       const link = h("a", { href: url, download: name });
       document.body.append(link);

@@ -5,7 +5,7 @@ import { api, type Demonstration, type ReEntry } from "../api";
 import { h, metres, replace } from "../dom";
 import { checkDistance } from "../validate";
 import { checkLateral } from "./lateral";
-import { errorText, version, type Page } from "./session-page";
+import { errorText, type Page, version } from "./session-page";
 
 interface VoidFields {
   reason: HTMLInputElement;

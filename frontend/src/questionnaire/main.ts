@@ -115,13 +115,13 @@ async function start(): Promise<void> {
   try {
     const q = await api.questionnaire(token);
     if (q.submitted) thanks();
-    else if (!q.open)
+    else if (q.open) form(q);
+    else
       message(
         "Not open yet",
         "The questionnaire opens when the experimenter reaches this step. Please wait and reload this page.",
         true,
       );
-    else form(q);
   } catch (e) {
     if (e instanceof ApiError && (e.status === 404 || e.status === 422))
       message("Link not valid", "This questionnaire link is not valid. Please ask the experimenter.");
