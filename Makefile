@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 FRONTEND_BUILD := frontend/dist/index.html
-FRONTEND_SOURCES := $(shell find frontend/src -type f 2>/dev/null) frontend/index.html \
+FRONTEND_SOURCES := $(shell find frontend/src frontend/tests -type f 2>/dev/null) frontend/index.html \
 	frontend/questionnaire.html frontend/vite.config.ts frontend/tsconfig.json frontend/package.json
 
 .PHONY: run test lint frontend-lint types pytest frontend-test setup frontend api-types api-types-check browser \
@@ -93,7 +93,12 @@ pytest: setup frontend browser postgres sqlite-shell
 	$(BIN)/pytest -n 2 -m "not solo"
 	$(BIN)/pytest -m solo
 
-test: lint types pytest
+# The frontend's unit tests (vitest, frontend/tests/*.test.ts): the offline queue and the
+# checks of typed numbers, in Node over fakes of the browser's storage, timers and fetch.
+frontend-test: frontend/node_modules/.package-lock.json
+	cd frontend && node_modules/.bin/vitest run
+
+test: lint types frontend-test pytest
 
 clean:
 	rm -rf $(VENV) .mypy_cache .ruff_cache .pytest_cache frontend/node_modules frontend/dist
