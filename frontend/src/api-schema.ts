@@ -729,6 +729,18 @@ export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
         /**
+         * AnalysedStudyOut
+         * @description The study analysed.
+         */
+        AnalysedStudyOut: {
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            /** Protocol Checksum */
+            protocol_checksum: string;
+        };
+        /**
          * BackupOut
          * @description One of the server's own backups (``DATA_DIR/backups``).
          */
@@ -749,6 +761,24 @@ export interface components {
              * Format: date-time
              */
             taken_at: string;
+        };
+        /**
+         * BinningOut
+         * @description The intervals a feature's values were counted in.
+         */
+        BinningOut: {
+            /** Edge */
+            edge: string;
+            /** High */
+            high: number;
+            /** Interval */
+            interval: number;
+            /** Low */
+            low: number;
+            /** Outside */
+            outside: string;
+            /** Tolerance */
+            tolerance: number;
         };
         /**
          * BriefingIn
@@ -790,6 +820,31 @@ export interface components {
              * @enum {string}
              */
             severity: "critical" | "degraded" | "warning";
+        };
+        /**
+         * ComparedGroupsOut
+         * @description Two groups' summaries and their comparison (null: too few to test).
+         */
+        ComparedGroupsOut: {
+            comparison: components["schemas"]["ComparisonOut"] | null;
+            /** Summaries */
+            summaries: {
+                [key: string]: components["schemas"]["SummaryOut"];
+            };
+        };
+        /**
+         * ComparisonOut
+         * @description A t-test natural vs active with Cohen's d; a degenerate test has null statistics.
+         */
+        ComparisonOut: {
+            /** Cohens D */
+            cohens_d: number | null;
+            /** Df */
+            df: number | null;
+            /** P */
+            p: number | null;
+            /** T */
+            t: number | null;
         };
         /**
          * CorrectionIn
@@ -950,6 +1005,37 @@ export interface components {
             voided_at: string | null;
         };
         /**
+         * DeviationOut
+         * @description e_dev per condition and participant (keys: enrolment numbers as strings), its
+         *     summaries and the paired comparison.
+         */
+        DeviationOut: {
+            binning: components["schemas"]["BinningOut"];
+            /** Cohens D */
+            cohens_d: string;
+            comparison: components["schemas"]["ComparisonOut"] | null;
+            /** Deviations */
+            deviations: {
+                [key: string]: {
+                    [key: string]: number | null;
+                };
+            };
+            /** @description Over two features: the lateral intervals (present only then). */
+            lateral_binning?: components["schemas"]["BinningOut"] | null;
+            /** Paired Participants */
+            paired_participants: number[];
+            /** Sd */
+            sd: string;
+            /** Summaries */
+            summaries: {
+                [key: string]: components["schemas"]["SummaryOut"];
+            };
+            /** Uncounted */
+            uncounted: {
+                [key: string]: number;
+            };
+        };
+        /**
          * DismissalIn
          * @description Why a refused entry is dismissed without being stored.
          */
@@ -1053,6 +1139,262 @@ export interface components {
             excluded: boolean;
             /** Participant Id */
             participant_id: number;
+        };
+        /**
+         * ExportedBriefingOut
+         * @description A condition's briefing shown at the start of a block.
+         */
+        ExportedBriefingOut: {
+            /** Condition */
+            condition: string;
+            /** Shown At */
+            shown_at: string;
+            /** Step Index */
+            step_index: number;
+        };
+        /**
+         * ExportedDecisionOut
+         * @description The planner's decision a demonstration was made under.
+         */
+        ExportedDecisionOut: {
+            /** Base Offset M */
+            base_offset_m: number | null;
+            /** Counts Before */
+            counts_before: number[] | null;
+            /** Planner Belief */
+            planner_belief: {
+                [key: string]: unknown;
+            } | null;
+            /** Planner Checksum */
+            planner_checksum: string | null;
+            /** Planner Name */
+            planner_name: string | null;
+            /** Robot To Target M */
+            robot_to_target_m: number | null;
+            /** Target Cell */
+            target_cell: number[] | null;
+            /** Target Interval */
+            target_interval: number | null;
+        };
+        /**
+         * ExportedDemographicsOut
+         * @description The demographics typed at enrolment (each null when not given).
+         */
+        ExportedDemographicsOut: {
+            /** Age Bracket */
+            age_bracket: string | null;
+            /** Ball Throwing Experience */
+            ball_throwing_experience: string | null;
+            /** Coding Experience */
+            coding_experience: string | null;
+            /** Gender */
+            gender: string | null;
+        };
+        /**
+         * ExportedDemonstrationOut
+         * @description A demonstration, its decision and its trajectory (over two features with the lateral
+         *     offset and the robot's y; null over one).
+         */
+        ExportedDemonstrationOut: {
+            /** Attempt */
+            attempt: number;
+            /** Condition */
+            condition: string | null;
+            /** Created At */
+            created_at: string;
+            decision: components["schemas"]["ExportedDecisionOut"];
+            /** Hand Poses */
+            hand_poses: unknown[] | null;
+            /** Id */
+            id: number;
+            /** Interval */
+            interval: number | null;
+            /** Joints */
+            joints: unknown[] | null;
+            /** Landing Distance M */
+            landing_distance_m: number | null;
+            /** Lateral Offset M */
+            lateral_offset_m: number | null;
+            /** Phase */
+            phase: string;
+            /** Re Entered From Step Index */
+            re_entered_from_step_index: number | null;
+            /** Recording Lost */
+            recording_lost: string | null;
+            /** Replaces Id */
+            replaces_id: number | null;
+            /** Robot Base Position M */
+            robot_base_position_m: number;
+            /** Robot Base Position Y M */
+            robot_base_position_y_m: number | null;
+            /** Robot Moved By */
+            robot_moved_by: string;
+            /** Step Index */
+            step_index: number;
+            /** Task */
+            task: string;
+            /** Valid */
+            valid: boolean;
+            /** Void Reason */
+            void_reason: string | null;
+            /** Voided At */
+            voided_at: string | null;
+        };
+        /**
+         * ExportedEventOut
+         * @description A step the session took (a pause, a withdrawal, a block's end, ...).
+         */
+        ExportedEventOut: {
+            /** Created At */
+            created_at: string;
+            /** Kind */
+            kind: string;
+            /** Reason */
+            reason: string | null;
+            /** Step Index */
+            step_index: number;
+        };
+        /**
+         * ExportedExclusionOut
+         * @description A decision to exclude a questionnaire answer from the analysis, or to count it again.
+         */
+        ExportedExclusionOut: {
+            /** Created At */
+            created_at: string;
+            /** Decided By */
+            decided_by: string;
+            /** Excluded */
+            excluded: boolean;
+            /** Reason */
+            reason: string;
+        };
+        /**
+         * ExportedParticipantOut
+         * @description A participant with everything stored about them.
+         */
+        ExportedParticipantOut: {
+            /** Briefings Shown */
+            briefings_shown: components["schemas"]["ExportedBriefingOut"][];
+            /** Code */
+            code: string;
+            /** Condition Order */
+            condition_order: string[];
+            demographics: components["schemas"]["ExportedDemographicsOut"] | null;
+            /** Demonstrations */
+            demonstrations: components["schemas"]["ExportedDemonstrationOut"][];
+            /**
+             * E Dev
+             * @description e_dev per condition and task, for each complete block.
+             */
+            e_dev: {
+                [key: string]: {
+                    [key: string]: number;
+                };
+            };
+            /** Enrolled At */
+            enrolled_at: string;
+            /** Events */
+            events: components["schemas"]["ExportedEventOut"][];
+            /** Id */
+            id: number;
+            /** Ordinal */
+            ordinal: number;
+            /** Override Reason */
+            override_reason: string | null;
+            questionnaire: components["schemas"]["ExportedQuestionnaireOut"] | null;
+            /** Questionnaire Order */
+            questionnaire_order: string[];
+            /** Refused Entries */
+            refused_entries: components["schemas"]["ExportedRefusedEntryOut"][];
+            /** State */
+            state: string;
+            /** Task Order */
+            task_order: string[];
+        };
+        /**
+         * ExportedProtocolOut
+         * @description The study's current protocol version.
+         */
+        ExportedProtocolOut: {
+            /**
+             * Body
+             * @description The protocol, as `POST /api/studies` takes it.
+             */
+            body: {
+                [key: string]: unknown;
+            };
+            /** Checksum */
+            checksum: string;
+            /** Version */
+            version: number;
+        };
+        /**
+         * ExportedQuestionnaireOut
+         * @description A questionnaire answer, whether it is excluded now, and every decision on it.
+         */
+        ExportedQuestionnaireOut: {
+            /** Answers */
+            answers: {
+                [key: string]: number;
+            };
+            /** Excluded */
+            excluded: boolean;
+            /** Exclusions */
+            exclusions: components["schemas"]["ExportedExclusionOut"][];
+            /** Submitted At */
+            submitted_at: string;
+        };
+        /**
+         * ExportedRefusedEntryOut
+         * @description A refused entry, open or closed.
+         */
+        ExportedRefusedEntryOut: {
+            /** Closed At */
+            closed_at: string | null;
+            /** Created At */
+            created_at: string;
+            /** Demonstration Id */
+            demonstration_id: number | null;
+            /** Dismiss Reason */
+            dismiss_reason: string | null;
+            /** Id */
+            id: number;
+            /** Instruction */
+            instruction: {
+                [key: string]: unknown;
+            };
+            /** Key */
+            key: string;
+            /** Landing Distance M */
+            landing_distance_m: number | null;
+            /** Lateral Offset M */
+            lateral_offset_m: number | null;
+            /** Reason */
+            reason: string;
+            /** Resolution */
+            resolution: string | null;
+            /** Robot Base Position M */
+            robot_base_position_m: number | null;
+            /** Robot Base Position Y M */
+            robot_base_position_y_m: number | null;
+            /** Station */
+            station: string;
+            /** Status */
+            status: number;
+            /** Typed At */
+            typed_at: string;
+        };
+        /**
+         * ExportedStudyOut
+         * @description The study exported.
+         */
+        ExportedStudyOut: {
+            /** Created At */
+            created_at: string;
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
         };
         /**
          * Familiarisation
@@ -1304,6 +1646,19 @@ export interface components {
             toward_target_area?: boolean | null;
         };
         /**
+         * ItemComparisonOut
+         * @description One questionnaire item's scores by the condition met first, and their comparison.
+         */
+        ItemComparisonOut: {
+            comparison: components["schemas"]["ComparisonOut"] | null;
+            /** Item */
+            item: string;
+            /** Summaries */
+            summaries: {
+                [key: string]: components["schemas"]["SummaryOut"];
+            };
+        };
+        /**
          * LateralFeature
          * @description The second binned feature: the landing's lateral offset from the throw line, metres,
          *     + to the robot's left; ``plausible_max`` bounds its magnitude. ``sigma_d`` is the teacher
@@ -1483,6 +1838,26 @@ export interface components {
          * @enum {string}
          */
         PilotMode: "exclude" | "separate" | "include";
+        /**
+         * PilotsOut
+         * @description The pilot mode, how many pilots the study has and how many are analysed.
+         */
+        PilotsOut: {
+            /** Analysed */
+            analysed: number;
+            /** In Study */
+            in_study: number;
+            /**
+             * Mode
+             * @description `exclude`, `separate` or `include`.
+             */
+            mode: string;
+            /**
+             * Note
+             * @description Why no pilot is analysed (present only then).
+             */
+            note?: string | null;
+        };
         /**
          * PlannerSpec
          * @description The active condition's planner; ``checksum`` is filled in when the study is created.
@@ -1797,6 +2172,16 @@ export interface components {
              * @constant
              */
             scale_min?: 1;
+        };
+        /**
+         * QuestionnaireAnswersOut
+         * @description How many questionnaire answers the analysis counts, and how many were excluded.
+         */
+        QuestionnaireAnswersOut: {
+            /** Analysed */
+            analysed: number;
+            /** Excluded */
+            excluded: number;
         };
         /**
          * QuestionnaireIn
@@ -2119,6 +2504,51 @@ export interface components {
             valid: number;
         };
         /**
+         * StudyAnalysisOut
+         * @description A study's analysis (paper §V-B): e_dev per task, the questionnaire, BC results.
+         */
+        StudyAnalysisOut: {
+            /**
+             * Bc
+             * @description Per task and BC test set, e_dist by condition (null: not evaluated).
+             */
+            bc: {
+                [key: string]: {
+                    [key: string]: components["schemas"]["ComparedGroupsOut"];
+                };
+            } | null;
+            /** Edge Rule */
+            edge_rule: string;
+            /**
+             * Participants
+             * @description Enrolment number -> participant code.
+             */
+            participants: {
+                [key: string]: string;
+            };
+            pilots: components["schemas"]["PilotsOut"];
+            /** Questionnaire */
+            questionnaire: components["schemas"]["ItemComparisonOut"][];
+            questionnaire_answers: components["schemas"]["QuestionnaireAnswersOut"];
+            study: components["schemas"]["AnalysedStudyOut"];
+            /** Tasks */
+            tasks: {
+                [key: string]: components["schemas"]["TaskAnalysisOut"];
+            };
+        };
+        /**
+         * StudyExportOut
+         * @description Everything stored about a study (``schema_version`` names the layout).
+         */
+        StudyExportOut: {
+            /** Participants */
+            participants: components["schemas"]["ExportedParticipantOut"][];
+            protocol: components["schemas"]["ExportedProtocolOut"];
+            /** Schema Version */
+            schema_version: string;
+            study: components["schemas"]["ExportedStudyOut"];
+        };
+        /**
          * StudyIn
          * @description A study from a preset or from a full protocol.
          * @example {
@@ -2313,6 +2743,18 @@ export interface components {
             version: number;
         };
         /**
+         * SummaryOut
+         * @description Mean and population SD of a sample (null mean or SD: not finite).
+         */
+        SummaryOut: {
+            /** Mean */
+            mean: number | null;
+            /** N */
+            n: number;
+            /** Sd */
+            sd: number | null;
+        };
+        /**
          * Target
          * @description The target distribution: a named kind (over a grid: the kind along both axes, their
          *     product), or explicit counts per interval (over a grid: per cell, row-major).
@@ -2348,6 +2790,19 @@ export interface components {
             id: string;
             /** Label */
             label: string;
+        };
+        /**
+         * TaskAnalysisOut
+         * @description One task's e_dev analysis (``deviation`` null: no complete block).
+         */
+        TaskAnalysisOut: {
+            /** Blocks */
+            blocks: number;
+            deviation: components["schemas"]["DeviationOut"] | null;
+            /** Excluded Blocks */
+            excluded_blocks: number;
+            /** Task */
+            task: string;
         };
         /**
          * TokenIn
@@ -5063,9 +5518,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["StudyAnalysisOut"];
                 };
             };
             /** @description No token, or an unknown, expired or revoked one */
@@ -5120,13 +5573,13 @@ export interface operations {
         };
         requestBody?: never;
         responses: {
-            /** @description Successful Response */
+            /** @description The export; with `format=json` the body is a `StudyExportOut`. */
             200: {
                 headers: {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": unknown;
+                    "application/json": components["schemas"]["StudyExportOut"];
                     "application/zip": unknown;
                     "text/csv; charset=utf-8": unknown;
                 };

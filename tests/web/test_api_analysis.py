@@ -17,8 +17,11 @@ from demoshape.analysis.paper_data import (
     ParticipantData,
     write_paper_data,
 )
+from demoshape.analysis.study_analysis import PilotMode, analyse_study
 from demoshape.client import ApiClient, paths
+from demoshape.core.binning import EdgeRule
 from demoshape.services import bc_files
+from demoshape.services.analysis_records import read_study_data
 from demoshape.services.context import ServiceContext
 from demoshape.services.paper_import import import_paper_data
 from demoshape.web.app import create_app
@@ -142,3 +145,33 @@ def test_unknown_studies_and_missing_tokens(api: TestClient) -> None:
     assert ApiClient(api).raw.analysis(0).status_code == 422
     anonymous = ApiClient(api, headers={"Authorization": ""}).raw.analysis(1)
     assert anonymous.status_code == 401
+
+
+def test_the_answer_is_the_analysis_dicts_byte_for_byte(api: TestClient, tmp_path: Path) -> None:
+    """The response model (StudyAnalysisOut) types the answer without changing a byte: the
+    keys in the analysis's order, each number of its type, an absent key still absent."""
+    study_id = imported(api, tmp_path)
+    folder = bc_files.default_models_dir(tmp_path / "data", study_id)
+    folder.mkdir(parents=True)
+    errors = {"natural": [0.4, 0.6, 0.5], "active": [0.1, 0.2, 0.1]}
+    evaluation = {
+        "schema_version": bc_files.EVALUATION_SCHEMA,
+        "study": {"name": "api"},
+        "tasks": {"forward": [{"name": "unseen", "errors": errors}]},
+    }
+    (folder / bc_files.EVALUATION).write_text(json.dumps(evaluation))
+    context: ServiceContext = api.app.state.context  # type: ignore[attr-defined]
+    bc = bc_files.read_evaluation(folder, study_id, "api")
+    for pilots in PilotMode:
+        data = read_study_data(context, study_id, pilots)
+        expected = analyse_study(data, bc, EdgeRule.TRUNCATE).as_dict()
+        answer = api.get(
+            paths.analysis(study_id), params={"edge_rule": "truncate", "pilots": pilots}
+        )
+        assert answer.status_code == 200, answer.text
+        assert (
+            answer.content
+            == json.dumps(
+                expected, ensure_ascii=False, allow_nan=False, separators=(",", ":")
+            ).encode()
+        )

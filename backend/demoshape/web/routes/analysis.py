@@ -10,6 +10,7 @@ from demoshape.analysis.study_analysis import PilotMode, analyse_study
 from demoshape.core.binning import EdgeRule
 from demoshape.services import bc_files
 from demoshape.services.analysis_records import read_study_data
+from demoshape.web.analysis_schemas import StudyAnalysisOut
 from demoshape.web.deps import ContextDep, Experimenter
 from demoshape.web.routes.ids import StudyId
 from demoshape.web.routing import ApiRoute
@@ -19,7 +20,9 @@ router = APIRouter(
 )
 
 
-@router.get("/{study_id}/analysis")
+@router.get(
+    "/{study_id}/analysis", response_model=StudyAnalysisOut, response_model_exclude_unset=True
+)
 def study_analysis(
     study_id: StudyId,
     context: ContextDep,

@@ -11,6 +11,7 @@ from demoshape.services import enrolment, exports, questionnaire_export, session
 from demoshape.services.enrolment import DemographicsInput, OrderOverride
 from demoshape.web.convert import participant_detail_out, participant_out, study_out
 from demoshape.web.deps import Admin, ContextDep, Experimenter, SettingsDep
+from demoshape.web.export_schemas import StudyExportOut
 from demoshape.web.openapi_problems import links
 from demoshape.web.participant_schemas import ParticipantDetailOut
 from demoshape.web.routes.ids import StudyId
@@ -165,7 +166,13 @@ _MEDIA = {
 @router.get(
     "/{study_id}/export",
     response_class=Response,
-    responses={200: {"content": {media: {} for media in _MEDIA.values()}}},
+    responses={
+        200: {
+            "model": StudyExportOut,
+            "description": "The export; with `format=json` the body is a `StudyExportOut`.",
+            "content": {media: {} for media in _MEDIA.values()},
+        }
+    },
 )
 def export_study(
     study_id: StudyId,
