@@ -1,29 +1,12 @@
-// A thin client of the study server's REST API (errors are RFC 9457 problem+json). Its types are
-// the generated ones of the server's OpenAPI document (api-schema.ts, `make api-types`).
+// The pages' client of the study server's REST API: every call a page makes, each typed by the
+// generated `paths` and `components` of the server's OpenAPI document (api-schema.ts, `make
+// api-types`); the transport, errors and token are in api-client.ts.
 
-import type { components } from "./api-schema";
+import { answer, etag, outside, signedIn, tokenless } from "./api-client";
+import type { components, paths } from "./api-schema";
 
-export interface FieldError {
-  field: string;
-  message: string;
-}
-
-/** An error answer of the API, or a network failure (status 0). */
-export class ApiError extends Error {
-  constructor(
-    readonly status: number,
-    message: string,
-    readonly errors: FieldError[] = [],
-    options?: ErrorOptions,
-  ) {
-    super(message, options);
-  }
-
-  /** True when the request never got an answer (offline, server down). */
-  get network(): boolean {
-    return this.status === 0;
-  }
-}
+export type { FieldError } from "./api-client";
+export { ApiError, getToken, setToken, whenUnauthorised } from "./api-client";
 
 type Schemas = components["schemas"];
 
@@ -76,135 +59,16 @@ export type Briefing = Schemas["BriefingOut"];
 /** Whether a questionnaire answer is left out of the analysis, and every decision on it. */
 export type Exclusion = Schemas["ExclusionOut"];
 
-/** The If-Match header of a write made from the session at ``version``. */
-export function ifMatch(version: number): Record<string, string> {
-  return { "If-Match": `"${version}"` };
-}
-
-// The JSON export and the analysis are plain objects in the server's OpenAPI document (no
-// response model), so their shapes are written out here.
-export interface ExportParticipant {
-  id: number;
-  ordinal: number;
-  code: string;
-  /** The answer, whether it is excluded from the analysis now and every decision on it. */
-  questionnaire: {
-    submitted_at: string;
-    excluded: boolean;
-    exclusions: { excluded: boolean; reason: string; created_at: string }[];
-  } | null;
-  state: string;
-  demonstrations: { phase: string; valid: boolean; voided_at: string | null }[];
-}
-
-export interface ExportJson {
-  participants: ExportParticipant[];
-}
-
-export interface Summary {
-  mean: number | null;
-  sd: number | null;
-  n: number;
-}
-
+/** The JSON export (``GET /api/studies/{id}/export?format=json``). */
+export type ExportJson = Schemas["StudyExportOut"];
+export type ExportParticipant = Schemas["ExportedParticipantOut"];
+export type Summary = Schemas["SummaryOut"];
 /** A t-test natural vs active; a degenerate test has null statistics. */
-export interface Comparison {
-  t: number | null;
-  df: number | null;
-  p: number | null;
-  cohens_d: number | null;
-}
-
-export interface TaskAnalysis {
-  task: string;
-  blocks: number;
-  excluded_blocks: number;
-  deviation: {
-    deviations: Record<string, Record<string, number | null>>;
-    summaries: Record<string, Summary>;
-    paired_participants: number[];
-    comparison: Comparison | null;
-  } | null;
-}
-
-export interface ComparedGroups {
-  summaries: Record<string, Summary>;
-  comparison: Comparison | null;
-}
-
+export type Comparison = Schemas["ComparisonOut"];
+export type TaskAnalysis = Schemas["TaskAnalysisOut"];
+export type ComparedGroups = Schemas["ComparedGroupsOut"];
 /** GET /api/studies/{id}/analysis (participant keys are enrolment numbers as strings). */
-export interface StudyAnalysis {
-  participants: Record<string, string>;
-  tasks: Record<string, TaskAnalysis>;
-  questionnaire: (ComparedGroups & { item: string })[];
-  /** How many questionnaire answers the analysis counts, and how many were excluded by hand. */
-  questionnaire_answers: { analysed: number; excluded: number };
-  bc: Record<string, Record<string, ComparedGroups>> | null;
-}
-
-const TOKEN_KEY = "demoshape.token";
-
-export function getToken(): string | null {
-  return localStorage.getItem(TOKEN_KEY);
-}
-
-export function setToken(token: string | null): void {
-  if (token === null) localStorage.removeItem(TOKEN_KEY);
-  else localStorage.setItem(TOKEN_KEY, token);
-}
-
-/** Called when the server answers 401 (the token is gone or wrong). */
-let onUnauthorised: () => void = () => undefined;
-
-export function whenUnauthorised(handler: () => void): void {
-  onUnauthorised = handler;
-}
-
-async function problem(response: Response): Promise<ApiError> {
-  let message = `${response.status} ${response.statusText}`;
-  let errors: FieldError[] = [];
-  try {
-    const body = (await response.json()) as { title?: string; detail?: string; errors?: FieldError[] };
-    message = body.detail ?? body.title ?? message;
-    errors = body.errors ?? [];
-  } catch {
-    // not JSON: keep the status line
-  }
-  return new ApiError(response.status, message, errors);
-}
-
-export interface RequestOptions {
-  method?: string;
-  body?: unknown;
-  headers?: Record<string, string>;
-  auth?: boolean;
-}
-
-/** The raw response of an API call; throws ApiError on failure or a non-2xx answer. */
-export async function raw(path: string, options: RequestOptions = {}): Promise<Response> {
-  const headers: Record<string, string> = { Accept: "application/json", ...options.headers };
-  const token = getToken();
-  if (options.auth !== false && token !== null) headers.Authorization = `Bearer ${token}`;
-  let body: string | undefined;
-  if (options.body !== undefined) {
-    headers["Content-Type"] = "application/json";
-    body = JSON.stringify(options.body);
-  }
-  let response: Response;
-  try {
-    response = await fetch(path, { method: options.method ?? "GET", headers, body, cache: "no-store" });
-  } catch (error) {
-    throw new ApiError(0, `no answer from the server (${String(error)})`, [], { cause: error });
-  }
-  if (response.status === 401 && options.auth !== false) onUnauthorised();
-  if (!response.ok) throw await problem(response);
-  return response;
-}
-
-export async function call<T>(path: string, options: RequestOptions = {}): Promise<T> {
-  const response = await raw(path, options);
-  return (await response.json()) as T;
-}
+export type StudyAnalysis = Schemas["StudyAnalysisOut"];
 
 /** The steps the experimenter takes by hand, each a POST with an optional reason. */
 type StepAction = "familiarisation/end" | "pause" | "resume" | "withdraw";
@@ -212,82 +76,163 @@ type StepAction = "familiarisation/end" | "pause" | "resume" | "withdraw";
 /** A voided throw typed again: its distance and, over two features, its lateral offset. */
 export type ReEntry = Pick<Schemas["DemonstrationIn"], "landing_distance_m" | "lateral_offset_m">;
 
+/** Where a queued throw goes: its key, the version it expects and the entry queued before it. */
+export interface Placement {
+  key: string;
+  /** The session version it was typed against (absent: sent without If-Match). */
+  expectedVersion?: number;
+  /** The key of the participant's entry queued before it, or "none". */
+  predecessor: string;
+}
+
+export type ExportFormat = "csv" | "json" | "paper" | "questionnaire";
+
+/** The headers a route takes, as the document names them (a renamed one fails `tsc`). */
+type HeadersOf<P extends keyof paths> = paths[P] extends { post: { parameters: { header?: infer H } } }
+  ? NonNullable<H>
+  : never;
+type ThrowHeaders = HeadersOf<"/api/participants/{participant_id}/demonstrations">;
+type StepHeaders = HeadersOf<"/api/participants/{participant_id}/pause">;
+type CorrectionHeaders = HeadersOf<"/api/participants/{participant_id}/demonstrations/{demonstration_id}/correction">;
+
+/** The If-Match header of a write made from the session at ``version``. */
+function ifMatch(version: number): StepHeaders & CorrectionHeaders {
+  return { "If-Match": etag(version) };
+}
+type ExportQuery = NonNullable<paths["/api/studies/{study_id}/export"]["get"]["parameters"]["query"]>;
+
+const participant = (id: number) => ({ path: { participant_id: id } });
+const study = (id: number) => ({ path: { study_id: id } });
+
+function step(id: number, version: number, action: StepAction, reason?: string): Promise<Session> {
+  const header: StepHeaders = ifMatch(version);
+  const params = { path: { participant_id: id }, header };
+  const body: Schemas["ReasonIn"] = reason === undefined ? {} : { reason };
+  const sent =
+    action === "familiarisation/end"
+      ? signedIn.POST("/api/participants/{participant_id}/familiarisation/end", { params, body })
+      : action === "pause"
+        ? signedIn.POST("/api/participants/{participant_id}/pause", { params, body })
+        : action === "resume"
+          ? signedIn.POST("/api/participants/{participant_id}/resume", { params, body })
+          : signedIn.POST("/api/participants/{participant_id}/withdraw", { params, body });
+  return answer(sent) as Promise<Session>;
+}
+
 export const api = {
   login: (username: string, password: string) =>
-    call<Schemas["TokenOut"]>("/api/auth/login", {
-      method: "POST",
-      body: { username, password } satisfies Schemas["LoginIn"],
-      auth: false,
-    }),
+    answer(tokenless.POST("/api/auth/login", { body: { username, password } })),
   /** Revokes the token this browser holds (the server forgets it at once). */
-  logout: () => raw("/api/auth/logout", { method: "POST" }),
+  logout: () => answer(signedIn.POST("/api/auth/logout")),
   /** The studies that are not archived; with ``includeArchived`` every study. */
   studies: (includeArchived = false) =>
-    call<Study[]>(includeArchived ? "/api/studies?include_archived=true" : "/api/studies"),
-  updateStudy: (id: number, body: StudyPatch) => call<Study>(`/api/studies/${id}`, { method: "PATCH", body }),
-  study: (id: number) => call<Study>(`/api/studies/${id}`),
-  createStudy: (body: StudyIn) => call<Study>("/api/studies", { method: "POST", body }),
-  participants: (studyId: number) => call<Participant[]>(`/api/studies/${studyId}/participants`),
+    answer(
+      signedIn.GET("/api/studies", { params: { query: includeArchived ? { include_archived: true } : {} } }),
+    ) as Promise<Study[]>,
+  updateStudy: (id: number, body: StudyPatch) =>
+    answer(signedIn.PATCH("/api/studies/{study_id}", { params: study(id), body })) as Promise<Study>,
+  study: (id: number) => answer(signedIn.GET("/api/studies/{study_id}", { params: study(id) })) as Promise<Study>,
+  createStudy: (body: StudyIn) => answer(signedIn.POST("/api/studies", { body })) as Promise<Study>,
+  participants: (studyId: number) =>
+    answer(signedIn.GET("/api/studies/{study_id}/participants", { params: study(studyId) })),
   enrol: (studyId: number, body: ParticipantIn) =>
-    call<ParticipantDetail>(`/api/studies/${studyId}/participants`, { method: "POST", body }),
-  exportJson: (studyId: number) => call<ExportJson>(`/api/studies/${studyId}/export?format=json`),
-  analysis: (studyId: number) => call<StudyAnalysis>(`/api/studies/${studyId}/analysis`),
-  participant: (id: number) => call<ParticipantDetail>(`/api/participants/${id}`),
-  session: (id: number) => call<Session>(`/api/participants/${id}/session`),
-  demonstrations: (id: number) => call<Demonstration[]>(`/api/participants/${id}/demonstrations`),
+    answer(signedIn.POST("/api/studies/{study_id}/participants", { params: study(studyId), body })),
+  exportJson: (studyId: number) =>
+    answer(
+      signedIn.GET("/api/studies/{study_id}/export", {
+        params: { path: { study_id: studyId }, query: { format: "json" } },
+      }),
+    ),
+  /** An export as the file the server names (``Content-Disposition``), whatever its format. */
+  exportFile: async (studyId: number, format: ExportFormat) => {
+    const query: ExportQuery = { format };
+    const params = { path: { study_id: studyId }, query };
+    const sent = signedIn.GET("/api/studies/{study_id}/export", {
+      params,
+      parseAs: "blob",
+      headers: { Accept: "*/*" },
+    });
+    const file = await answer(sent);
+    return { file, disposition: (await sent).response.headers.get("Content-Disposition") ?? "" };
+  },
+  analysis: (studyId: number) => answer(signedIn.GET("/api/studies/{study_id}/analysis", { params: study(studyId) })),
+  participant: (id: number) => answer(signedIn.GET("/api/participants/{participant_id}", { params: participant(id) })),
+  session: (id: number) =>
+    answer(signedIn.GET("/api/participants/{participant_id}/session", { params: participant(id) })) as Promise<Session>,
+  demonstrations: (id: number) =>
+    answer(signedIn.GET("/api/participants/{participant_id}/demonstrations", { params: participant(id) })),
+  /** Store a queued throw in its place (see queue.ts): Idempotency-Key, If-Match, Queue-Predecessor. */
+  submit: (id: number, placement: Placement, body: SubmissionIn) => {
+    const header: ThrowHeaders = {
+      "Idempotency-Key": placement.key,
+      "Queue-Predecessor": placement.predecessor,
+      "If-Match": placement.expectedVersion === undefined ? undefined : etag(placement.expectedVersion),
+    };
+    const params = { path: { participant_id: id }, header };
+    return answer(signedIn.POST("/api/participants/{participant_id}/demonstrations", { params, body }));
+  },
   correct: (id: number, version: number, demonstrationId: number, reason: string, reEnter: ReEntry | undefined) =>
-    call<Submission>(`/api/participants/${id}/demonstrations/${demonstrationId}/correction`, {
-      method: "POST",
-      headers: ifMatch(version),
-      body: (reEnter === undefined ? { reason } : { reason, re_enter: reEnter }) satisfies Schemas["CorrectionIn"],
-    }),
-  step: (id: number, version: number, action: StepAction, reason?: string) =>
-    call<Session>(`/api/participants/${id}/${action}`, {
-      method: "POST",
-      headers: ifMatch(version),
-      body: (reason === undefined ? {} : { reason }) satisfies Schemas["ReasonIn"],
-    }),
-  refusedEntries: (id: number) => call<RefusedEntry[]>(`/api/participants/${id}/refused-entries`),
+    answer(
+      signedIn.POST("/api/participants/{participant_id}/demonstrations/{demonstration_id}/correction", {
+        params: {
+          path: { participant_id: id, demonstration_id: demonstrationId },
+          header: ifMatch(version),
+        },
+        body: reEnter === undefined ? { reason } : { reason, re_enter: reEnter },
+      }),
+    ),
+  step,
+  refusedEntries: (id: number) =>
+    answer(signedIn.GET("/api/participants/{participant_id}/refused-entries", { params: participant(id) })),
   recordRefusal: (id: number, body: RefusedEntryIn) =>
-    call<RefusedEntry>(`/api/participants/${id}/refused-entries`, { method: "POST", body }),
+    answer(signedIn.POST("/api/participants/{participant_id}/refused-entries", { params: participant(id), body })),
   dismissRefusal: (id: number, refusalId: number, reason: string) =>
-    call<RefusedEntry>(`/api/participants/${id}/refused-entries/${refusalId}/dismissal`, {
-      method: "POST",
-      body: { reason } satisfies Schemas["DismissalIn"],
-    }),
+    answer(
+      signedIn.POST("/api/participants/{participant_id}/refused-entries/{refusal_id}/dismissal", {
+        params: { path: { participant_id: id, refusal_id: refusalId } },
+        body: { reason },
+      }),
+    ),
   /** Store a refused entry's throw, from where it was thrown, closing the refusal with it. */
-  reEnter: (id: number, version: number, key: string, body: SubmissionIn) =>
-    call<Submission>(`/api/participants/${id}/demonstrations`, {
-      method: "POST",
-      headers: { ...ifMatch(version), "Idempotency-Key": key },
-      body,
-    }),
-  briefings: (id: number) => call<Briefing[]>(`/api/participants/${id}/briefings`),
+  reEnter: (id: number, version: number, key: string, body: SubmissionIn) => {
+    const header: ThrowHeaders = { "If-Match": etag(version), "Idempotency-Key": key };
+    return answer(
+      signedIn.POST("/api/participants/{participant_id}/demonstrations", {
+        params: { path: { participant_id: id }, header },
+        body,
+      }),
+    );
+  },
+  briefings: (id: number) =>
+    answer(signedIn.GET("/api/participants/{participant_id}/briefings", { params: participant(id) })),
   /** Record a block's briefing as shown (once: recording it again stores nothing). */
   recordBriefing: (id: number, stepIndex: number) =>
-    call<Briefing>(`/api/participants/${id}/briefings`, {
-      method: "POST",
-      body: { step_index: stepIndex } satisfies Schemas["BriefingIn"],
-    }),
+    answer(
+      signedIn.POST("/api/participants/{participant_id}/briefings", {
+        params: participant(id),
+        body: { step_index: stepIndex },
+      }),
+    ),
   /** Exclude a questionnaire answer from the analysis (``exclude``), or count it again. */
-  exclusion: (id: number, exclude: boolean, reason: string) =>
-    call<Exclusion>(`/api/participants/${id}/questionnaire/exclusion`, {
-      method: exclude ? "POST" : "DELETE",
-      body: { reason } satisfies Schemas["ExclusionIn"],
-    }),
+  exclusion: (id: number, exclude: boolean, reason: string) => {
+    const request = { params: participant(id), body: { reason } };
+    const path = "/api/participants/{participant_id}/questionnaire/exclusion";
+    return answer(exclude ? signedIn.POST(path, request) : signedIn.DELETE(path, request));
+  },
   /** Start (``on``) or stop the station robot's kinesthetic recording of the session's next throw. */
-  recording: (id: number, on: boolean) =>
-    call<RobotStatus>(`/api/participants/${id}/robot/recording`, { method: on ? "POST" : "DELETE" }),
+  recording: (id: number, on: boolean) => {
+    const path = "/api/participants/{participant_id}/robot/recording";
+    const request = { params: participant(id) };
+    return answer(on ? signedIn.POST(path, request) : signedIn.DELETE(path, request));
+  },
   /** The robot attached to the station; attaching replaces it, detaching releases it. */
-  stationRobot: () => call<StationRobot>("/api/station/robot"),
-  attachRobot: (url: string) =>
-    call<StationRobot>("/api/station/robot", { method: "PUT", body: { url } satisfies Schemas["RobotAddressIn"] }),
-  detachRobot: () => call<StationRobot>("/api/station/robot", { method: "DELETE" }),
-  questionnaire: (token: string) => call<QuestionnaireView>(`/api/questionnaire/${token}`, { auth: false }),
+  stationRobot: () => answer(signedIn.GET("/api/station/robot")),
+  attachRobot: (url: string) => answer(signedIn.PUT("/api/station/robot", { body: { url } })),
+  detachRobot: () => answer(signedIn.DELETE("/api/station/robot")),
+  questionnaire: (token: string) =>
+    answer(tokenless.GET("/api/questionnaire/{token}", { params: { path: { token } } })),
   answer: (token: string, answers: Record<string, number>) =>
-    call<QuestionnaireView>(`/api/questionnaire/${token}`, {
-      method: "POST",
-      body: { answers } satisfies Schemas["QuestionnaireIn"],
-      auth: false,
-    }),
+    answer(tokenless.POST("/api/questionnaire/{token}", { params: { path: { token } }, body: { answers } })),
+  /** Make the 3D page follow ``participantId`` (a route of the 3D page, not of the API). */
+  followInViz: (participantId: number) => outside(`/viz/follow?participant=${participantId}`, "POST"),
 };

@@ -16,7 +16,7 @@
 // (and asks for sign-in); 429, 5xx and no answer keep it and retry. The station refuses an
 // entry itself when it cannot be sent as typed (see ``refuseHere``): it is kept the same way.
 
-import { ApiError, api, ifMatch, raw, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
+import { ApiError, api, type Placement, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
 
 export interface Refusal {
   status: number;
@@ -159,12 +159,12 @@ function markRefused(key: string, refusal: Refusal): void {
   update(key, (e) => ({ ...e, refusal, lastError: null }));
 }
 
-/** The headers that place an entry: its key, the version it expects, the entry before it. */
-function placing(entry: Pending & { predecessor: string | null }): Record<string, string> {
+/** What places an entry: its key, the version it expects, the entry before it. */
+function placing(entry: Pending & { predecessor: string | null }): Placement {
   return {
-    "Idempotency-Key": entry.key,
-    "Queue-Predecessor": entry.predecessor ?? "none",
-    ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)),
+    key: entry.key,
+    predecessor: entry.predecessor ?? "none",
+    ...(entry.expectedVersion === undefined ? {} : { expectedVersion: entry.expectedVersion }),
   };
 }
 
@@ -175,16 +175,12 @@ async function submit(entry: Pending, result: FlushResult): Promise<"next" | "st
     return "next";
   }
   try {
-    const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
-      method: "POST",
-      headers: placing({ ...entry, predecessor }),
-      body: {
-        landing_distance_m: entry.landing_distance_m,
-        ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }),
-        ...(entry.movedByHand === true ? { robot_moved_by: "manual" } : {}),
-      } satisfies SubmissionIn,
-    });
-    const submission = (await response.json()) as Submission;
+    const body: SubmissionIn = {
+      landing_distance_m: entry.landing_distance_m,
+      ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }),
+      ...(entry.movedByHand === true ? { robot_moved_by: "manual" } : {}),
+    };
+    const submission: Submission = await api.submit(entry.participantId, placing({ ...entry, predecessor }), body);
     knowVersion(entry.participantId, submission.version);
     result.sent.push(submission);
     update(entry.key, () => null);

@@ -51,21 +51,37 @@ export class FakeServer {
 
   constructor(public handler: Handler) {}
 
-  readonly fetch = (input: RequestInfo | URL, init: RequestInit = {}): Promise<Response> => {
-    const headers = Object.fromEntries(new Headers(init.headers).entries());
-    const body = typeof init.body === "string" ? (JSON.parse(init.body) as unknown) : undefined;
-    const request: Received = { method: init.method ?? "GET", path: String(input), headers, body };
+  readonly fetch = async (input: RequestInfo | URL, init: RequestInit = {}): Promise<Response> => {
+    const sent = input instanceof Request ? input : new PageRequest(input, init);
+    const url = new URL(sent.url);
+    const text = await sent.text();
+    const request: Received = {
+      method: sent.method,
+      path: url.pathname + url.search,
+      headers: Object.fromEntries(sent.headers.entries()),
+      body: text === "" ? undefined : (JSON.parse(text) as unknown),
+    };
     this.received.push(request);
     const answer = this.handler(request);
-    if (answer === "no answer") return Promise.reject(new TypeError("Failed to fetch"));
+    if (answer === "no answer") throw new TypeError("Failed to fetch");
     const type = answer.status >= 400 ? "application/problem+json" : "application/json";
-    const text = answer.body === undefined ? null : JSON.stringify(answer.body);
-    return Promise.resolve(new Response(text, { status: answer.status, headers: { "Content-Type": type } }));
+    const body = answer.body === undefined ? null : JSON.stringify(answer.body);
+    return new Response(body, { status: answer.status, headers: { "Content-Type": type } });
   };
 
   /** The requests to ``path`` (by method and path), in the order they were made. */
   to(method: string, path: string): Received[] {
     return this.received.filter((r) => r.method === method && r.path === path);
+  }
+}
+
+/** The page's origin: a path the page fetches is relative to it. */
+export const ORIGIN = "http://station.test";
+
+/** A Request that, like a page's, reads a path as relative to the page's origin. */
+export class PageRequest extends Request {
+  constructor(input: RequestInfo | URL, init?: RequestInit) {
+    super(typeof input === "string" && input.startsWith("/") ? new URL(input, ORIGIN) : input, init);
   }
 }
 
@@ -83,5 +99,6 @@ export function installBrowser(storage = new FakeStorage(), server = new FakeSer
   vi.stubGlobal("localStorage", storage);
   vi.stubGlobal("window", window);
   vi.stubGlobal("fetch", server.fetch);
+  vi.stubGlobal("Request", PageRequest);
   return { storage, server, window };
 }

@@ -2,7 +2,7 @@
 // overview with enrolment, progress, e_dev, exports (the forms are in forms.ts, the rename and
 // archive dialogs in study-admin.ts, the analysis section in analysis.ts).
 
-import { api, type ExportJson, type Participant, raw, type Study, type StudyAnalysis } from "../api";
+import { api, type ExportFormat, type ExportJson, type Participant, type Study, type StudyAnalysis } from "../api";
 import { h, replace } from "../dom";
 import { analysisSection, fmt, meanSd } from "./analysis";
 import { exclusionsSection } from "./exclusions";
@@ -232,13 +232,13 @@ export async function renderStudies(view: HTMLElement, after?: Outcome): Promise
   return () => undefined;
 }
 
-function download(studyId: number, format: "csv" | "json" | "paper" | "questionnaire", status: HTMLElement): void {
+function download(studyId: number, format: ExportFormat, status: HTMLElement): void {
   status.textContent = `Preparing the ${format} export…`;
-  raw(`/api/studies/${studyId}/export?format=${format}`, { headers: { Accept: "*/*" } })
-    .then(async (response) => {
-      const disposition = response.headers.get("Content-Disposition") ?? "";
+  api
+    .exportFile(studyId, format)
+    .then(({ file, disposition }) => {
       const name = FILENAME.exec(disposition)?.[1] ?? `study-${studyId}.${format}`;
-      const url = URL.createObjectURL(await response.blob());
+      const url = URL.createObjectURL(file);
       const link = h("a", { href: url, download: name });
       document.body.append(link);
       link.click();

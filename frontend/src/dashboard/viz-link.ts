@@ -2,7 +2,7 @@
 // this tab has opened the 3D page, each session page shown here tells the server whom it
 // shows, and the 3D page follows. A tab that never opened it (another station) sends nothing.
 
-import { raw } from "../api";
+import { api } from "../api";
 import { h } from "../dom";
 
 const OPENED = "demoshape.viz-opened";
@@ -20,5 +20,5 @@ export function vizLink(participantId: number | null): HTMLAnchorElement {
 /** Make the 3D page follow `participantId` if this tab opened it (errors change nothing here). */
 export function followInViz(participantId: number): void {
   if (sessionStorage.getItem(OPENED) === null) return;
-  void raw(`/viz/follow?participant=${participantId}`, { method: "POST" }).catch(() => undefined);
+  api.followInViz(participantId).catch(() => undefined);
 }
