@@ -16,7 +16,7 @@
 // (and asks for sign-in); 429, 5xx and no answer keep it and retry. The station refuses an
 // entry itself when it cannot be sent as typed (see ``refuseHere``): it is kept the same way.
 
-import { ApiError, api, ifMatch, raw, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
+import { ApiError, api, type Placement, type ShownInstruction, type Submission, type SubmissionIn } from "./api";
 
 export interface Refusal {
   status: number;
@@ -58,7 +58,8 @@ export interface Rejected {
 
 const QUEUE_KEY = "demoshape.pending";
 /** Why an entry of an older page, which named no entry before it, is not sent. */
-const UNPLACED = "queued by an older version of this page, which did not name the entry before it: it may follow a refused one";
+const UNPLACED =
+  "queued by an older version of this page, which did not name the entry before it: it may follow a refused one";
 const STATION_KEY = "demoshape.station";
 
 export function newKey(): string {
@@ -104,8 +105,8 @@ function rewrite(change: (entry: Pending) => Pending | null): void {
   // Re-read: another tab may have changed the queue meanwhile.
   const entries: Pending[] = [];
   for (const entry of pending()) {
-    const changed = change(entry);
-    if (changed !== null) entries.push(changed);
+    const kept = change(entry);
+    if (kept !== null) entries.push(kept);
   }
   save(entries);
 }
@@ -158,12 +159,12 @@ function markRefused(key: string, refusal: Refusal): void {
   update(key, (e) => ({ ...e, refusal, lastError: null }));
 }
 
-/** The headers that place an entry: its key, the version it expects, the entry before it. */
-function placing(entry: Pending & { predecessor: string | null }): Record<string, string> {
+/** What places an entry: its key, the version it expects, the entry before it. */
+function placing(entry: Pending & { predecessor: string | null }): Placement {
   return {
-    "Idempotency-Key": entry.key,
-    "Queue-Predecessor": entry.predecessor ?? "none",
-    ...(entry.expectedVersion === undefined ? {} : ifMatch(entry.expectedVersion)),
+    key: entry.key,
+    predecessor: entry.predecessor ?? "none",
+    ...(entry.expectedVersion === undefined ? {} : { expectedVersion: entry.expectedVersion }),
   };
 }
 
@@ -174,16 +175,12 @@ async function submit(entry: Pending, result: FlushResult): Promise<"next" | "st
     return "next";
   }
   try {
-    const response = await raw(`/api/participants/${entry.participantId}/demonstrations`, {
-      method: "POST",
-      headers: placing({ ...entry, predecessor }),
-      body: {
-        landing_distance_m: entry.landing_distance_m,
-        ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }),
-        ...(entry.movedByHand === true ? { robot_moved_by: "manual" } : {}),
-      } satisfies SubmissionIn,
-    });
-    const submission = (await response.json()) as Submission;
+    const body: SubmissionIn = {
+      landing_distance_m: entry.landing_distance_m,
+      ...(entry.lateral_offset_m === undefined ? {} : { lateral_offset_m: entry.lateral_offset_m }),
+      ...(entry.movedByHand === true ? { robot_moved_by: "manual" } : {}),
+    };
+    const submission: Submission = await api.submit(entry.participantId, placing({ ...entry, predecessor }), body);
     knowVersion(entry.participantId, submission.version);
     result.sent.push(submission);
     update(entry.key, () => null);
@@ -232,7 +229,7 @@ async function recordRefusal(entry: Pending & { refusal: Refusal }): Promise<"ne
 
 async function flushOnce(): Promise<FlushResult> {
   const result: FlushResult = { sent: [], rejected: [], waiting: 0 };
-  for (;;) {
+  while (true) {
     // Re-read each time: entries queued during the pass are sent in the same pass.
     const entry = pending().find((e) => e.refusal?.unrecorded === undefined);
     if (entry === undefined) break;
@@ -285,7 +282,13 @@ export interface Typed {
   movedByHand?: boolean;
 }
 
-function entryOf(participantId: number, distance: number | null, version: number, typed: Typed, lateral: number | null | undefined): Pending {
+function entryOf(
+  participantId: number,
+  distance: number | null,
+  version: number,
+  typed: Typed,
+  lateral: number | null | undefined,
+): Pending {
   knowVersion(participantId, version);
   const waiting = unsent().filter((p) => p.participantId === participantId);
   return {
@@ -294,7 +297,7 @@ function entryOf(participantId: number, distance: number | null, version: number
     landing_distance_m: distance,
     ...(lateral === undefined ? {} : { lateral_offset_m: lateral }),
     expectedVersion: (known.get(participantId) ?? version) + waiting.length,
-    predecessor: waiting[waiting.length - 1]?.key ?? null,
+    predecessor: waiting.at(-1)?.key ?? null,
     typedUnder: typed.instruction,
     robotPosition: typed.robotPosition,
     ...(typed.robotPositionY === undefined ? {} : { robotPositionY: typed.robotPositionY }),
@@ -311,7 +314,13 @@ function entryOf(participantId: number, distance: number | null, version: number
  * still waiting ahead of it (every stored throw advances the version by one), and names the
  * last of those (or none): the server stores it only after that one.
  */
-export function enqueue(participantId: number, distance: number | null, version: number, typed: Typed, lateral?: number | null): Pending {
+export function enqueue(
+  participantId: number,
+  distance: number | null,
+  version: number,
+  typed: Typed,
+  lateral?: number | null,
+): Pending {
   const entry = entryOf(participantId, distance, version, typed, lateral);
   save([...pending(), entry]);
   changed();
@@ -323,7 +332,14 @@ export function enqueue(participantId: number, distance: number | null, version:
  * it is listed under Not stored at once, survives a reload, and its refusal is recorded on the
  * server once the entries ahead of it are sent, so every station lists it.
  */
-export function refuseHere(participantId: number, distance: number | null, version: number, typed: Typed, reason: string, lateral?: number | null): Pending {
+export function refuseHere(
+  participantId: number,
+  distance: number | null,
+  version: number,
+  typed: Typed,
+  reason: string,
+  lateral?: number | null,
+): Pending {
   const entry = { ...entryOf(participantId, distance, version, typed, lateral), refusal: { status: 409, reason } };
   save([...pending(), entry]);
   changed();

@@ -8,9 +8,7 @@ export interface Limits {
 }
 
 export type Check =
-  | { kind: "empty" }
-  | { kind: "error"; message: string }
-  | { kind: "ok"; value: number; warning: string | null };
+  { kind: "empty" } | { kind: "error"; message: string } | { kind: "ok"; value: number; warning: string | null };
 
 const NUMBER = /^[+-]?(\d+([.,]\d*)?|[.,]\d+)$/;
 
@@ -25,7 +23,8 @@ export function checkDistance(text: string, limits: Limits): Check {
   if (trimmed === "") return { kind: "empty" };
   if (!NUMBER.test(trimmed)) return { kind: "error", message: "Not a number: type the distance in metres, e.g. 0.85" };
   const value = Number(trimmed.replace(",", "."));
-  if (!Number.isFinite(value)) return { kind: "error", message: "Not a number: type the distance in metres, e.g. 0.85" };
+  if (!Number.isFinite(value))
+    return { kind: "error", message: "Not a number: type the distance in metres, e.g. 0.85" };
   if (value < 0) return { kind: "error", message: "A landing distance cannot be negative" };
   if (value > limits.plausibleMax) {
     return {
@@ -35,10 +34,10 @@ export function checkDistance(text: string, limits: Limits): Check {
   }
   const inside = value >= limits.low - limits.tolerance && value <= limits.high + limits.tolerance;
   const band = inside && (value < limits.low || value > limits.high);
-  const warning = !inside
-    ? `Outside the valid area (${appliedRange(limits)}): stored as an invalid throw`
-    : band
+  const warning = inside
+    ? band
       ? `Within the ${limits.tolerance} m tolerance of the valid area (${limits.low.toFixed(2)}–${limits.high.toFixed(2)} m): stored as valid, in the nearest interval`
-      : null;
+      : null
+    : `Outside the valid area (${appliedRange(limits)}): stored as an invalid throw`;
   return { kind: "ok", value: Math.round(value * 1000) / 1000, warning };
 }
