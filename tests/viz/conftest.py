@@ -17,7 +17,7 @@ from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
-from demoshape.viz import VizHandle, start_viz
+from demoshape.viz.live import VizHandle, start_viz
 
 SECRET = "the-viz-secret-of-the-tests"
 """What the page started by :func:`viz` admits (in the ``X-Demoshape-Viz-Secret`` header)."""

@@ -17,8 +17,8 @@ from playwright.sync_api import Page, Playwright
 
 from demoshape.services.context import ServiceContext
 from demoshape.sim.teacher import SimulatedTeacher
-from demoshape.viz import VizHandle
 from demoshape.viz.gate import SECRET_HEADER
+from demoshape.viz.live import VizHandle
 from e2e.conftest import ARGS, CHROMIUM, screenshot_directory
 from viz.conftest import SECRET, enrol_active_first, practise, record_aimed, wait_for
 

@@ -11,8 +11,8 @@ from demoshape.services import demonstrations, enrolment, session_events, sessio
 from demoshape.services.context import ServiceContext
 from demoshape.services.enrolment import OrderOverride
 from demoshape.study.records import Throw
-from demoshape.viz import VizHandle
 from demoshape.viz.cells import cell_centre, cell_colour, cell_label
+from demoshape.viz.live import VizHandle
 from demoshape.viz.motion import move_motion
 from demoshape.viz.state import CellsView, VizState
 from two_features import small_grid_protocol

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from demoshape.services import enrolment, erasure, sessions
 from demoshape.services.context import ServiceContext
-from demoshape.viz import VizHandle
+from demoshape.viz.live import VizHandle
 from viz.conftest import enrol_active_first, practise, wait_for
 
 

@@ -6,9 +6,8 @@ from __future__ import annotations
 import httpx
 
 from demoshape.services.context import ServiceContext
-from demoshape.viz import VizHandle
 from demoshape.viz.gate import SECRET_HEADER
-from demoshape.viz.live import FOLLOW_PATH
+from demoshape.viz.live import FOLLOW_PATH, VizHandle
 from viz.conftest import SECRET, enrol_active_first, wait_for
 
 GATE = {SECRET_HEADER: SECRET}

@@ -11,7 +11,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.throw_simulator import BallisticSimulator
 from demoshape.study.records import Throw
-from demoshape.viz import VizHandle
+from demoshape.viz.live import VizHandle
 from demoshape.viz.motion import REST_ARM, rest_hand, throw_motion
 from demoshape.viz.scene import LEGEND, interval_label_positions, outline_bars
 from demoshape.viz.state import LatestThrow, current_landing, metres, state_of

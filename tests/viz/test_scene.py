@@ -19,8 +19,8 @@ from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.sim.throw_simulator import BallisticSimulator
 from demoshape.sim.urdf import urdf_path
 from demoshape.study.records import Throw
-from demoshape.viz import VizHandle
 from demoshape.viz.gate import SECRET_HEADER
+from demoshape.viz.live import VizHandle
 from demoshape.viz.motion import REST_ARM, parabola, throw_motion
 from demoshape.viz.scene import histogram_series
 from demoshape.viz.state import LatestThrow

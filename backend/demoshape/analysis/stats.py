@@ -4,7 +4,9 @@ Means come with the population SD (ddof = 0), which is what the paper's tables g
 is the mean difference over the root-mean-square of the two sample SDs (ddof = 1), which is the
 formula that reproduces the paper's effect sizes. For paired samples, d_z and d_av follow
 Lakens (2013), "Calculating and reporting effect sizes to facilitate cumulative science",
-Frontiers in Psychology 4:863, eq. 6 and 10, with sample SDs (ddof = 1).
+Frontiers in Psychology 4:863, eq. 6 and 10, with sample SDs (ddof = 1). The t-tests import
+``scipy.stats`` when first called, so that the server starts without it; the price is that a
+process's first test pays the import (a few tenths of a second).
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import stats
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,8 @@ def paired(first: ArrayLike, second: ArrayLike) -> Comparison:
     b = np.asarray(second, dtype=np.float64)
     if a.shape != b.shape or a.size < 2:
         raise ValueError("a paired test needs two samples of the same size, at least 2")
+    from scipy import stats
+
     result = stats.ttest_rel(a, b)
     return Comparison(
         float(result.statistic), float(a.size - 1), float(result.pvalue), cohens_d(a, b)
@@ -103,6 +106,8 @@ def independent(first: ArrayLike, second: ArrayLike) -> Comparison:
     b = np.asarray(second, dtype=np.float64)
     if a.size < 2 or b.size < 2:
         raise ValueError("an independent test needs at least 2 values in each group")
+    from scipy import stats
+
     result = stats.ttest_ind(a, b)
     return Comparison(
         float(result.statistic), float(a.size + b.size - 2), float(result.pvalue), cohens_d(a, b)

@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from demoshape.cli.shared import UsageError
-from demoshape.core import grid as grids
-from demoshape.core import targets
-from demoshape.planning.problem import CollectionProblem
+
+if TYPE_CHECKING:
+    from demoshape.core import grid as grids
+    from demoshape.planning.problem import CollectionProblem
 
 BinsOption = Annotated[
     int | None, typer.Option("--bins", help="Number of intervals N (one feature).")
@@ -84,6 +85,9 @@ def resolve_shape(bins: int | None, grid: str | None, default_bins: int) -> grid
 def _counts(
     cells: int, shape: grids.Shape | None, horizon: int | None, target: str | None
 ) -> tuple[int, ...]:
+    from demoshape.core import grid as grids
+    from demoshape.core import targets
+
     horizon = 2 * cells if horizon is None else horizon
     if horizon < 1:
         raise UsageError("--horizon must be at least 1")
@@ -108,6 +112,9 @@ def build_problem(
     default_bins: int = 6,
 ) -> CollectionProblem:
     """The MDP parameters from the shared CLI options (a bad one raises :class:`UsageError`)."""
+    from demoshape.core import targets
+    from demoshape.planning.problem import CollectionProblem
+
     shape = resolve_shape(bins, grid, default_bins)
     cells = (default_bins if bins is None else bins) if shape is None else shape[0] * shape[1]
     sigmas = parse_sigmas(sigma, 1 if shape is None else 2)

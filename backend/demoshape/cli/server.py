@@ -15,7 +15,6 @@ from typing import Annotated
 import typer
 
 from demoshape.cli.shared import JsonOption, UsageError, emit, usage_errors
-from demoshape.settings import MIN_PASSWORD_LENGTH
 
 MIN_API_TOKEN_LENGTH = 32
 
@@ -23,6 +22,8 @@ MIN_API_TOKEN_LENGTH = 32
 def _check_secrets() -> None:
     # Read from the environment itself: nothing (settings, database) is loaded before this.
     # Empty means unset, as for the settings.
+    from demoshape.settings import MIN_PASSWORD_LENGTH
+
     token = os.environ.get("DEMOSHAPE_API_TOKEN")
     if token and len(token) < MIN_API_TOKEN_LENGTH:
         raise UsageError(

@@ -7,7 +7,8 @@ when ``reward="deviation"``. With ``grid=(N1, N2)`` the intervals are a grid's c
 (``core.grid``), row-major, the second axis' sigma_d ``second_sigma``. The episode
 terminates after T demonstrations. The step itself is
 :func:`demoshape.planning.transition.step` on a batch of one episode, drawing from the env's
-``np_random`` (so ``reset(seed=...)`` makes an episode reproducible).
+``np_random`` (so ``reset(seed=...)`` makes an episode reproducible). Importing this module
+registers the env with gymnasium as :data:`demoshape.planning.ENV_ID`.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from demoshape.core.reward import deviation
+from demoshape.planning import ENV_ID
 from demoshape.planning.problem import CollectionProblem
 from demoshape.planning.transition import REWARD_KINDS, RewardKind, check_actions, step
 
@@ -69,3 +71,7 @@ class ActiveCollectionEnv(gym.Env[NDArray[np.float32], np.int64]):
         if done:
             info["deviation"] = float(deviation(self._counts[0], self.problem.target))
         return self._counts[0].astype(np.float32), float(moved.rewards[0]), done, False, info
+
+
+if ENV_ID not in gym.registry:
+    gym.register(id=ENV_ID, entry_point="demoshape.planning.env:ActiveCollectionEnv")

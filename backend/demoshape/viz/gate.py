@@ -16,8 +16,7 @@ import websockets.asyncio.server as ws_server
 from websockets.asyncio.server import ServerConnection
 from websockets.http11 import Request, Response
 
-SECRET_HEADER = "X-Demoshape-Viz-Secret"
-"""The header that carries the per-start secret from the proxy to the page's process."""
+from demoshape.viz.wire import SECRET_HEADER
 
 Intercept = Callable[[ServerConnection, Request], Response | None]
 """Looks at an admitted request first: a response answers it, None passes it on to viser."""

@@ -27,15 +27,12 @@ from demoshape.study.errors import StudyError
 from demoshape.viz.gate import gated_viser
 from demoshape.viz.scene import VizScene
 from demoshape.viz.state import VizState, state_of
+from demoshape.viz.wire import FOLLOW_PARAM, FOLLOW_PATH
 
 POLL_PERIOD_S = 0.25
 LIST_PERIOD_S = 1.0
 """How often the study and participant lists are refreshed."""
 _NONE = "(none)"
-FOLLOW_PATH = "/demoshape-follow"
-"""Answered 204 after following the ``participant`` of its query (404: no such participant)."""
-FOLLOW_PARAM = "participant"
-"""The query parameter, of the page's address or :data:`FOLLOW_PATH`, naming a participant."""
 
 
 class VizHandle:

@@ -20,7 +20,7 @@ from demoshape.settings import Settings
 from demoshape.station import attachment
 from demoshape.station.desk import LocalDesk, RobotDesk
 from demoshape.station.link import LinkAddress, RemoteDesk
-from demoshape.viz import VizAddress, VizProcess, start_viz_process
+from demoshape.viz.process import VizAddress, VizProcess, start_viz_process
 from demoshape.web import api_docs, favicon, pages, problems, request_log, viz_proxy
 from demoshape.web.body_limit import BodyLimit
 from demoshape.web.login_gate import LoginGate

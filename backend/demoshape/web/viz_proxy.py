@@ -17,9 +17,8 @@ from starlette.requests import HTTPConnection
 from starlette.websockets import WebSocketDisconnect, WebSocketState
 from websockets.asyncio.client import ClientConnection
 
-from demoshape.viz import VizAddress
-from demoshape.viz.gate import SECRET_HEADER
-from demoshape.viz.live import FOLLOW_PARAM, FOLLOW_PATH
+from demoshape.viz.process import VizAddress
+from demoshape.viz.wire import FOLLOW_PARAM, FOLLOW_PATH, SECRET_HEADER
 from demoshape.web.deps import token_accepted
 from demoshape.web.viz_cookie import VIZ_COOKIE
 

@@ -26,7 +26,7 @@ from demoshape.settings import Settings
 from demoshape.station import attachment
 from demoshape.station.desk import LocalDesk
 from demoshape.station.link import DeskHost, LinkAddress
-from demoshape.viz import VizAddress, start_viz_process
+from demoshape.viz.process import VizAddress, start_viz_process
 from demoshape.web.app import WorkerOf, announce, create_app
 
 _PR_SET_PDEATHSIG = 1
