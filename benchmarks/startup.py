@@ -28,7 +28,7 @@ from demoshape.client import paths
 from serving import free_port
 
 COMMAND = [str(Path(sys.executable).parent / "demoshape")]
-HEAVY = ("torch", "stable_baselines3", "pybullet", "viser", "gymnasium", "scipy")
+HEAVY = ("torch", "stable_baselines3", "pybullet", "viser", "gymnasium", "scipy", "scipy.stats")
 POLL_S = 0.02
 TOKEN = "startup-benchmark-token-of-at-least-32-characters"
 
