@@ -4,7 +4,7 @@ Each measure is a whole process, as a user or a test fixture meets it: ``demosha
 from spawn to exit, and ``demoshape serve`` (a fresh SQLite file, the 3D page off) from spawn
 to its first ``200`` on ``GET /api/health`` (polled every 20 ms), then stopped. Each is run
 ``--rounds`` times (after one warm-up round, so the files are in the page cache); the table
-gives min / median / max in seconds. ``--modules`` also lists which heavy libraries importing
+gives min / median / max in seconds. It also lists which heavy libraries importing
 the web app and the command's entry module pulls in.
 
     PYTHONPATH=backend:benchmarks .venv/bin/python benchmarks/startup.py [--rounds 5] [--json]
