@@ -30,6 +30,7 @@ from demoshape.study.records import MEASURED, Measurement, Throw, measured
 from demoshape.study.shapes import DemonstrationRecord, RefusedEntryRecord
 from demoshape.study.steps import Step, StepKind
 from demoshape.web.convert import demonstration_out
+from demoshape.web.export_schemas import ExportedDemonstrationOut, ExportedRefusedEntryOut
 from demoshape.web.routes.participants import _throw
 from demoshape.web.routes.refused_entries import (
     RefusedEntryIn,
@@ -44,6 +45,8 @@ MODELS: tuple[type[BaseModel], ...] = (
     DemonstrationOut,
     RefusedEntryIn,
     RefusedEntryOut,
+    ExportedDemonstrationOut,
+    ExportedRefusedEntryOut,
 )
 RECORDS = (DemonstrationRecord, RefusedEntryRecord)
 TABLES: tuple[type[Base], ...] = (Demonstration, RefusedEntry)
