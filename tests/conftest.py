@@ -10,14 +10,14 @@ from pathlib import Path
 import pytest
 from playwright.sync_api import Playwright, sync_playwright
 
-from databases import BACKENDS, fresh_database
 from demoshape.store.migrate import upgrade
-from postgres import PostgresServer, PostgresUnavailableError, postgres_server
+from support.databases import BACKENDS, fresh_database
+from support.postgres import PostgresServer, PostgresUnavailableError, postgres_server
 
 
 @pytest.fixture(scope="session", name="postgres_server")
 def postgres_server_fixture() -> Iterator[PostgresServer]:
-    """The PostgreSQL server of this test process (see ``tests/postgres.py``).
+    """The PostgreSQL server of this test process (see ``tests/support/postgres.py``).
 
     A server that cannot be reached or started fails the tests that need it; it never skips.
     """

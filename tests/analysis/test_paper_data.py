@@ -12,7 +12,7 @@ from demoshape.analysis.paper_data import (
     read_paper_data,
     write_paper_data,
 )
-from shared_data import FORWARD, needs_shared
+from support.shared_data import FORWARD, needs_shared
 
 
 def participant(k: int, condition: Condition, n: int = 3, pilot: bool = False) -> ParticipantData:

@@ -17,7 +17,7 @@ from demoshape.analysis.real_world import (
 )
 from demoshape.analysis.report import write_report
 from demoshape.core.binning import Binning, OutsideRule
-from shared_data import FORWARD, needs_shared
+from support.shared_data import FORWARD, needs_shared
 
 # Two throws in each of the paper's six intervals: e_dev = 0.
 BALANCED = [0.3, 0.45, 0.5, 0.65, 0.7, 0.85, 0.9, 1.05, 1.1, 1.25, 1.3, 1.5]

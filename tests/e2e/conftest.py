@@ -1,48 +1,26 @@
 """End-to-end fixtures: a real uvicorn server on a fresh SQLite file, real Chromium via Playwright.
 
-Needs Debian's ``chromium`` (``make browser``) and the built frontend (``make frontend``).
-Screenshots go to ``docs/screenshots/`` when ``DEMOSHAPE_SCREENSHOTS=1`` (else to a temp dir).
+Needs Debian's ``chromium`` (``make browser``) and the built frontend (``make frontend``); the
+browser's arguments, contexts and screenshots are in ``tests/support/browser.py``.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import pytest
-from PIL import Image
 from playwright.sync_api import (
     Browser,
     BrowserContext,
     Page,
     Playwright,
-    ViewportSize,
-    expect,
 )
 
 from demoshape.client import ApiClient, connect
-from web.conftest import TOKEN
-from web.server import Server
-
-CHROMIUM = Path("/usr/bin/chromium")
-REPO = Path(__file__).resolve().parents[2]
-DIST = REPO / "frontend" / "dist"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
-DESKTOP: ViewportSize = {"width": 1280, "height": 800}
-PHONE: ViewportSize = {"width": 390, "height": 844}
-TIMEOUT_MS = 20_000
-expect.set_options(timeout=TIMEOUT_MS)
+from support.api import TOKEN
+from support.browser import ARGS, CHROMIUM, DIST, new_context, screenshot_directory
+from support.server import Server
 
 
 def _require() -> None:
@@ -87,18 +65,6 @@ def browser(playwright: Playwright) -> Iterator[Browser]:
     launched.close()
 
 
-def new_context(browser: Browser, *, signed_in: bool, **options: Any) -> BrowserContext:
-    """A fresh context (empty localStorage); ``signed_in`` stores the API token first."""
-    context = browser.new_context(**({"viewport": DESKTOP} | options))
-    context.set_default_timeout(TIMEOUT_MS)
-    if signed_in:
-        context.add_init_script(
-            f"if (!localStorage.getItem('demoshape.token')) "
-            f"localStorage.setItem('demoshape.token', '{TOKEN}');"
-        )
-    return context
-
-
 @pytest.fixture
 def context(browser: Browser) -> Iterator[BrowserContext]:
     """A signed-in desktop context."""
@@ -126,55 +92,3 @@ def stations(browser: Browser) -> Iterator[tuple[BrowserContext, BrowserContext]
 def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Where screenshots go."""
     return screenshot_directory(tmp_path_factory.mktemp("screenshots"))
-
-
-def screenshot_directory(fallback: Path) -> Path:
-    """``docs/screenshots`` when ``DEMOSHAPE_SCREENSHOTS=1``, else ``fallback``."""
-    if os.environ.get("DEMOSHAPE_SCREENSHOTS") == "1":
-        target = REPO / "docs" / "screenshots"
-        target.mkdir(parents=True, exist_ok=True)
-        return target
-    return fallback
-
-
-def screenshot(page: Page, directory: Path, name: str, selector: str | None = None) -> None:
-    """``name-desktop.png`` and ``name-phone.png`` of the page (or of ``selector``) as it is now."""
-    viewport = page.viewport_size or DESKTOP
-    for label, size in (("desktop", DESKTOP), ("phone", PHONE)):
-        page.set_viewport_size(size)
-        page.evaluate("() => { window.scrollTo(0, 0); return new Promise(requestAnimationFrame); }")
-        path = directory / f"{name}-{label}.png"
-        if selector is None:
-            page.screenshot(path=str(path), animations="disabled")
-        else:
-            page.locator(selector).screenshot(path=str(path), animations="disabled")
-        _shrink(path)
-    page.set_viewport_size(viewport)
-
-
-def _shrink(path: Path) -> None:
-    """A 128-colour palette PNG: a third of the size, and still sharp for flat UI colours."""
-    with Image.open(path) as image:
-        small = image.convert("RGB").quantize(colors=128, method=Image.Quantize.MEDIANCUT)
-    small.save(path, optimize=True)
-
-
-def study_with_participant(api: ApiClient) -> tuple[int, dict[str, Any]]:
-    """A paper-preset study and one enrolled participant, over the API."""
-    study = api.raw.create_study("paper-ballthrow")
-    assert study.status_code == 201, study.text
-    study_id = int(study.json()["id"])
-    participant = api.raw.enrol(study_id)
-    assert participant.status_code == 201, participant.text
-    return study_id, participant.json()
-
-
-def acknowledge_step(page: Page) -> str | None:
-    """Dismiss the announcement of a change of step with Enter, if one shows: its title."""
-    announcement = page.locator("#step-announcement")
-    if not announcement.is_visible():
-        return None
-    title = page.locator("#announce-title").inner_text()
-    page.keyboard.press("Enter")
-    expect(announcement).to_be_hidden()
-    return title

@@ -9,10 +9,10 @@ from typing import Any
 from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import PHONE, REPO, new_context, study_with_participant
 from e2e.test_briefings import active_first
 from e2e.test_exclusions import answered
-from web.server import Server
+from support.browser import PHONE, REPO, new_context, study_with_participant
+from support.server import Server
 
 AXE = REPO / "frontend" / "node_modules" / "axe-core" / "axe.min.js"
 RULES = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa", "best-practice"]

@@ -7,8 +7,8 @@ from pathlib import Path
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import acknowledge_step, screenshot
-from web.server import Server
+from support.browser import acknowledge_step, screenshot
+from support.server import Server
 
 
 def test_planner_belief_is_shown(page: Page, server: Server, api: ApiClient, shots: Path) -> None:

@@ -10,9 +10,9 @@ from typing import Any
 from playwright.sync_api import Page, ViewportSize, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import PHONE, screenshot, study_with_participant
-from web.server import Server
-from web.walk import walk
+from support.browser import PHONE, screenshot, study_with_participant
+from support.server import Server
+from support.walk import walk
 
 LAPTOP: ViewportSize = {"width": 1366, "height": 768}
 

@@ -10,9 +10,9 @@ from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
 from demoshape.study.protocol import PAPER_ACTIVE_BRIEFING
-from e2e.conftest import screenshot
 from e2e.test_station import stored, type_throw
-from web.server import Server
+from support.browser import screenshot
+from support.server import Server
 
 
 def active_first(api: ApiClient) -> dict[str, Any]:

@@ -8,9 +8,9 @@ from pathlib import Path
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient, paths
-from e2e.conftest import screenshot, study_with_participant
-from web.server import Server
-from web.walk import walk
+from support.browser import screenshot, study_with_participant
+from support.server import Server
+from support.walk import walk
 
 
 def answered(api: ApiClient, study_id: int, pid: int, seed: int) -> None:

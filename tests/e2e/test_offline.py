@@ -10,9 +10,9 @@ import pytest
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient, connect
-from e2e.conftest import acknowledge_step, study_with_participant
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.browser import acknowledge_step, study_with_participant
+from support.server import Server
 
 
 def stored(api: ApiClient, pid: int) -> list[float | None]:

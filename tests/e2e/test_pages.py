@@ -8,7 +8,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from web.conftest import settings_for
+from support.api import settings_for
 
 
 def test_missing_frontend_is_a_clear_503(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

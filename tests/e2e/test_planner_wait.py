@@ -20,10 +20,10 @@ from demoshape.client import ApiClient
 from demoshape.planning.files import file_lock
 from demoshape.services import planners
 from demoshape.study.protocol import Protocol
-from e2e.conftest import new_context
 from e2e.test_accessibility import assert_accessible
-from two_features import solved_in_background_body
-from web.server import Server
+from support.browser import new_context
+from support.server import Server
+from support.two_features import solved_in_background_body
 
 RETRIED_MS = 30_000
 """Bounds the page's next ask after the server's Retry-After (5 s) and the solve (0.3 s)."""

@@ -20,9 +20,9 @@ from typing import Any
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import acknowledge_step
 from e2e.test_refused_entries import enrolled, open_refusals, open_session, stored
-from web.server import Server
+from support.browser import acknowledge_step
+from support.server import Server
 
 EARLIER_REFUSED = "an earlier entry was refused"
 POSITION_UNKNOWN = "typed before the server answered the throw before it"

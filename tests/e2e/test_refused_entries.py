@@ -15,7 +15,7 @@ from typing import Any
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient
-from web.server import Server
+from support.server import Server
 
 
 def enrolled(api: ApiClient, condition: str) -> int:

@@ -16,11 +16,10 @@ import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient, connect
-from e2e.conftest import acknowledge_step, new_context, study_with_participant
 from e2e.test_accessibility import assert_accessible
-from robot.simulated import SimulatedRobot
-from web.conftest import TOKEN
-from web.robot_station import (
+from support.api import TOKEN
+from support.browser import acknowledge_step, new_context, study_with_participant
+from support.robot_station import (
     arrived_at_instruction,
     at_instruction,
     enrol_in_a_new_study,
@@ -29,7 +28,8 @@ from web.robot_station import (
     submit_throw,
     teach,
 )
-from web.server import Server
+from support.server import Server
+from support.simulated_robot import SimulatedRobot
 
 
 @pytest.fixture

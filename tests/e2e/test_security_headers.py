@@ -8,9 +8,9 @@ from urllib.parse import urlsplit
 from playwright.sync_api import Browser, Page, Request, expect
 
 from demoshape.client import connect
-from e2e.conftest import new_context, study_with_participant
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.browser import new_context, study_with_participant
+from support.server import Server
 
 # Records every violation of the page's policy, from before the page's own scripts run.
 RECORD_VIOLATIONS = """

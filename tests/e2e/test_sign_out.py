@@ -5,8 +5,8 @@ from __future__ import annotations
 from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient, bearer
-from e2e.conftest import new_context
-from web.server import Server
+from support.browser import new_context
+from support.server import Server
 
 
 def test_sign_out_revokes_the_token(browser: Browser, server: Server, api: ApiClient) -> None:

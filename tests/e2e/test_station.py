@@ -9,8 +9,8 @@ from typing import Any
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import study_with_participant
-from web.server import Server
+from support.browser import study_with_participant
+from support.server import Server
 
 
 def stored(api: ApiClient, pid: int) -> list[tuple[float | None, int]]:

@@ -7,7 +7,7 @@ import re
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
-from web.server import Server
+from support.server import Server
 
 
 def test_create_from_the_protocol_form(page: Page, server: Server, api: ApiClient) -> None:

@@ -9,8 +9,8 @@ from pathlib import Path
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import screenshot
-from web.server import Server
+from support.browser import screenshot
+from support.server import Server
 
 
 def _study(api: ApiClient, name: str) -> dict[str, object]:

@@ -11,10 +11,10 @@ import pytest
 from playwright.sync_api import Browser, BrowserContext, Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import new_context
 from e2e.test_accessibility import assert_accessible
-from two_features import in_active_block
-from web.server import Server
+from support.browser import new_context
+from support.server import Server
+from support.two_features import in_active_block
 
 
 @pytest.fixture

@@ -5,8 +5,8 @@ from __future__ import annotations
 from playwright.sync_api import Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import study_with_participant
-from web.server import Server
+from support.browser import study_with_participant
+from support.server import Server
 
 
 def stored(api: ApiClient, pid: int) -> list[float | None]:

@@ -9,9 +9,9 @@ from typing import Any
 from playwright.sync_api import Browser, BrowserContext, Locator, Page, expect
 
 from demoshape.client import connect
-from e2e.conftest import new_context, screenshot, study_with_participant
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.browser import new_context, screenshot, study_with_participant
+from support.server import Server
 
 PASSWORD = "correct horse battery"
 VIEWER_MS = 60_000

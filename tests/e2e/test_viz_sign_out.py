@@ -6,10 +6,10 @@ from playwright.sync_api import Browser, WebSocket, expect
 from websockets.sync.client import connect as socket_connect
 
 from demoshape.client import connect
-from e2e.conftest import new_context, study_with_participant
 from e2e.test_viz import VIEWER_MS, signed_in_page, status
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.browser import new_context, study_with_participant
+from support.server import Server
 
 STOPPED_MS = 10_000
 """The proxy re-checks an open page's credential every 5 s and at each revocation."""

@@ -10,9 +10,9 @@ from typing import Any
 from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient
-from e2e.conftest import PHONE, acknowledge_step, new_context, screenshot
 from e2e.test_analysis import fixed
-from web.server import Server
+from support.browser import PHONE, acknowledge_step, new_context, screenshot
+from support.server import Server
 
 
 def session_of(api: ApiClient, pid: int) -> dict[str, Any]:

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from demoshape.cli import app
-from shared_data import PAPER_DATA, needs_shared
+from support.shared_data import PAPER_DATA, needs_shared
 
 runner = CliRunner()
 REDUCED = ("experiment", "bc", "--seeds", "1", "--teachers", "3", "--epochs", "3")

@@ -5,8 +5,7 @@ from torch import nn
 
 from demoshape.learning.bc import BCConfig, BCPolicy, network, train_bc
 from demoshape.learning.dataset import transitions
-
-from .conftest import demos
+from learning.throwing_world import demos
 
 
 def test_defaults_are_the_papers_settings() -> None:

@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 
 from demoshape.learning.dataset import transitions
-
-from .conftest import START, demo
+from learning.throwing_world import START, demo
 
 
 def test_pairs_are_next_joint_targets() -> None:

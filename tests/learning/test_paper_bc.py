@@ -12,7 +12,7 @@ from demoshape.learning.evaluation import evaluate
 from demoshape.learning.policy_rollout import rollout
 from demoshape.sim.kinematics import hand_positions
 from demoshape.sim.throw_simulator import closed_form_landing_distance
-from shared_data import FORWARD, needs_shared
+from support.shared_data import FORWARD, needs_shared
 
 pytestmark = needs_shared
 

@@ -7,8 +7,7 @@ from numpy.typing import NDArray
 from demoshape.learning.bc import BCPolicy
 from demoshape.learning.evaluation import TEST_SETS, evaluate
 from demoshape.learning.policy_rollout import rollout
-
-from .conftest import START, demo, fk, land
+from learning.throwing_world import START, demo, fk, land
 
 
 def test_rollout_is_closed_loop_through_fk(balanced_policy: BCPolicy) -> None:

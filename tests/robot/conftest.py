@@ -6,7 +6,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from robot.simulated import SimulatedRobot
+from support.simulated_robot import SimulatedRobot
 
 
 @pytest.fixture(scope="module")

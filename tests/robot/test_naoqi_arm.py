@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from demoshape.robot.adapter import RECORDING_PERIOD_S, RobotBusyError, RobotError, RobotState
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.sim.kinematics import hand_trajectory
-from robot.simulated import SimulatedRobot, StepPacer
+from support.simulated_robot import SimulatedRobot, StepPacer
 
 DURATION_S = 29 * RECORDING_PERIOD_S
 

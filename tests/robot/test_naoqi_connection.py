@@ -14,7 +14,7 @@ from demoshape.robot.adapter import Backoff, RobotState, RobotUnavailableError
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.qi_runtime import Credentials
 from demoshape.settings import Settings
-from robot.simulated import SimulatedRobot, move_under_way, wait_for
+from support.simulated_robot import SimulatedRobot, move_under_way, wait_for
 
 QUICK = Backoff(first_s=0.05, factor=2.0, max_s=0.2)
 

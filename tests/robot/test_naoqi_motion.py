@@ -17,7 +17,7 @@ from demoshape.robot.adapter import (
 )
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.sim.naoqi.motion import BASE_SPEED_M_S
-from robot.simulated import SimulatedRobot, move_under_way, wait_for
+from support.simulated_robot import SimulatedRobot, move_under_way, wait_for
 
 
 @pytest.fixture

@@ -19,9 +19,9 @@ import pytest
 from demoshape.robot.adapter import RobotState, RobotUnavailableError
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.qi_runtime import Credentials
-from robot.capture import certificate_sha256
-from robot.simulated import SimulatedRobot, wait_for
-from robot.tls_relay import TlsRelay, self_signed
+from support.qi_capture import certificate_sha256
+from support.simulated_robot import SimulatedRobot, wait_for
+from support.tls_relay import TlsRelay, self_signed
 
 ACCOUNT = Credentials("nao", "s3cret-pw")
 

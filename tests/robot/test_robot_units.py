@@ -16,7 +16,7 @@ from demoshape.robot.adapter import Backoff, MoveRefusedError, TravelLimits, res
 from demoshape.robot.recording import Recorder
 from demoshape.sim.naoqi.clock import SimClock
 from demoshape.sim.naoqi.motion import BASE_SPEED_M_S, BASE_TURN_RAD_S, ArmMotion, BaseMove
-from robot.simulated import StepPacer
+from support.simulated_robot import StepPacer
 
 
 def test_resampling_keeps_the_ends_and_interpolates_between() -> None:

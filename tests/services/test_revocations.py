@@ -6,7 +6,7 @@ import asyncio
 import threading
 
 from demoshape.services.revocations import Revocations
-from event_loops import run_apart
+from support.event_loops import run_apart
 
 
 def test_a_revocation_in_another_thread_wakes_every_subscriber() -> None:

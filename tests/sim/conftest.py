@@ -8,7 +8,7 @@ import pytest
 
 from demoshape.analysis.paper_data import Demonstration, read_paper_data
 from demoshape.sim.throw_simulator import BallisticSimulator
-from shared_data import FORWARD
+from support.shared_data import FORWARD
 
 
 @pytest.fixture(scope="session")

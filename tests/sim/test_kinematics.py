@@ -19,7 +19,7 @@ from demoshape.sim.kinematics import (
     rotation_to_naoqi_angles,
 )
 from demoshape.sim.model import PepperModel, load_pepper
-from shared_data import needs_shared
+from support.shared_data import needs_shared
 
 STRAIGHT = LegPosture()
 # Hand-computed from the URDF numbers: torso 0.820 m up, shoulder (-0.057, -0.14974, 0.08682),

@@ -13,7 +13,7 @@ from demoshape.sim.population import (
     TeacherTraits,
     fit_population,
 )
-from shared_data import PAPER_DATA, needs_shared
+from support.shared_data import PAPER_DATA, needs_shared
 
 BINNING = Binning(0.3, 1.5, 0.2)
 

@@ -15,7 +15,7 @@ from demoshape.sim.release import ReleaseModel
 from demoshape.sim.replay import RecordedThrow, cross_validated_replay, fidelity, replay
 from demoshape.sim.tasks import ReplayFidelity, ThrowConfig, calibration
 from demoshape.sim.throw_simulator import closed_form_landing_distance
-from shared_data import PAPER_DATA, needs_shared
+from support.shared_data import PAPER_DATA, needs_shared
 
 TASKS = ("forward", "backward")
 

@@ -9,12 +9,12 @@ from contextlib import closing
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
-from clocks import Clock
 from demoshape.store.backup_files import listed, take
 from demoshape.store.backup_schedule import BackupScheduler, first_delay
 from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.store.models import Study
+from support.clocks import Clock
 
 HOUR = 3600.0
 

@@ -12,7 +12,7 @@ from demoshape.store.database import Database
 from demoshape.store.migrate import alembic_config, upgrade
 from demoshape.store.models import BriefingShown, ProtocolVersion, QuestionnaireExclusion, Study
 from demoshape.study.protocol import Protocol
-from study.test_briefings import STORED_CHECKSUM, stored_body
+from support.briefings import STORED_CHECKSUM, stored_body
 
 
 def test_a_stored_protocol_keeps_its_checksum_after_0007(empty_database_url: str) -> None:

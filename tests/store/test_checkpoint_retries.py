@@ -12,11 +12,11 @@ from pathlib import Path
 
 from sqlalchemy import text
 
-from clocks import Clock
 from demoshape.store.checkpoint import MAX_BACKOFF_S, WalCheckpointer, error_kind, next_delay
 from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.store.models import Study
+from support.clocks import Clock
 
 
 def _database(folder: Path) -> Database:

@@ -17,7 +17,7 @@ from demoshape.services import bc_files, exports, planners, studies
 from demoshape.services.context import ServiceContext
 from demoshape.store.backup import backup, restore
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
 
 
 @pytest.fixture

@@ -28,10 +28,10 @@ import httpx
 import pytest
 
 from demoshape.client import connect
-from shared_data import FORWARD, needs_shared
-from web.conftest import TOKEN
-from web.server import Server
-from web.walk import throw_for
+from support.api import TOKEN
+from support.server import Server
+from support.shared_data import FORWARD, needs_shared
+from support.walk import throw_for
 
 pytestmark = pytest.mark.slow
 

@@ -10,16 +10,7 @@ import pytest
 from pydantic import ValidationError
 
 from demoshape.study.protocol import MAX_BRIEFING, PAPER_ACTIVE_BRIEFING, Protocol, paper_ballthrow
-
-# The checksum the paper's preset had before protocols could carry briefings.
-STORED_CHECKSUM = "e4fa7b3e344cb6b535c0804f477cf0b322e00fe21d0d7d1676a43224fbb1df41"
-
-
-def stored_body() -> dict[str, Any]:
-    """The preset's body as a study created before briefings stored it."""
-    body = paper_ballthrow().model_dump(mode="json")
-    del body["briefings"]
-    return body
+from support.briefings import STORED_CHECKSUM, stored_body
 
 
 def test_a_stored_protocol_without_briefings_keeps_its_canonical_json_and_checksum() -> None:

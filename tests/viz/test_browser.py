@@ -19,8 +19,8 @@ from demoshape.services.context import ServiceContext
 from demoshape.sim.teacher import SimulatedTeacher
 from demoshape.viz import VizHandle
 from demoshape.viz.gate import SECRET_HEADER
-from e2e.conftest import ARGS, CHROMIUM, screenshot_directory
-from viz.conftest import SECRET, enrol_active_first, practise, record_aimed, wait_for
+from support.browser import ARGS, CHROMIUM, screenshot_directory
+from viz.steps import SECRET, enrol_active_first, practise, record_aimed, wait_for
 
 pytestmark = pytest.mark.slow
 

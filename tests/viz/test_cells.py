@@ -15,8 +15,8 @@ from demoshape.viz import VizHandle
 from demoshape.viz.cells import cell_centre, cell_colour, cell_label
 from demoshape.viz.motion import move_motion
 from demoshape.viz.state import CellsView, VizState
-from two_features import small_grid_protocol
-from viz.conftest import wait_for
+from support.two_features import small_grid_protocol
+from viz.steps import wait_for
 
 
 def test_a_cell_is_grey_green_red_or_asked() -> None:

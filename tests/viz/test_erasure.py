@@ -5,7 +5,7 @@ from __future__ import annotations
 from demoshape.services import enrolment, erasure, sessions
 from demoshape.services.context import ServiceContext
 from demoshape.viz import VizHandle
-from viz.conftest import enrol_active_first, practise, wait_for
+from viz.steps import enrol_active_first, practise, wait_for
 
 
 def test_an_erased_participant_leaves_the_page(viz: VizHandle, context: ServiceContext) -> None:

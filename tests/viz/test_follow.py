@@ -9,7 +9,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.viz import VizHandle
 from demoshape.viz.gate import SECRET_HEADER
 from demoshape.viz.live import FOLLOW_PATH
-from viz.conftest import SECRET, enrol_active_first, wait_for
+from viz.steps import SECRET, enrol_active_first, wait_for
 
 GATE = {SECRET_HEADER: SECRET}
 

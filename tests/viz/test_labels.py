@@ -15,7 +15,7 @@ from demoshape.viz import VizHandle
 from demoshape.viz.motion import REST_ARM, rest_hand, throw_motion
 from demoshape.viz.scene import LEGEND, interval_label_positions, outline_bars
 from demoshape.viz.state import LatestThrow, current_landing, metres, state_of
-from viz.conftest import enrol_active_first, practise, wait_for
+from viz.steps import enrol_active_first, practise, wait_for
 
 
 def test_an_interval_is_named_by_its_range_in_metres() -> None:

@@ -8,8 +8,8 @@ from pathlib import Path
 import httpx
 import pytest
 
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.server import Server
 
 
 def _serving(url: str, headers: dict[str, str]) -> bool:

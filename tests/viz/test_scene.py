@@ -25,8 +25,8 @@ from demoshape.viz.motion import REST_ARM, parabola, throw_motion
 from demoshape.viz.scene import histogram_series
 from demoshape.viz.state import LatestThrow
 from demoshape.web.app import create_app
-from viz.conftest import enrol_active_first, practise, record_aimed, simulated, wait_for
-from web.conftest import settings_for
+from support.api import settings_for
+from viz.steps import enrol_active_first, practise, record_aimed, simulated, wait_for
 
 
 def test_port_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:

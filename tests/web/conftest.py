@@ -9,28 +9,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from demoshape.settings import Settings
 from demoshape.web.app import create_app
-from robot.simulated import SimulatedRobot
-
-TOKEN = "test-token-0123456789"
-AUTH = {"Authorization": f"Bearer {TOKEN}"}
-START_POSE = (1.0, 0.5, 0.3)
-"""The simulated robot's odometry pose at start (the station's frame starts there)."""
-
-
-def settings_for(tmp_path: Path, database_url: str | None = None) -> Settings:
-    """Settings on ``database_url`` (default: a SQLite file), with files under ``tmp_path``;
-    passwords are hashed at the cheapest cost (the real servers of tests/web/server.py use
-    the full cost)."""
-    return Settings(
-        database_url=database_url or f"sqlite:///{tmp_path / 'demoshape.db'}",
-        data_dir=tmp_path / "data",
-        api_token=TOKEN,
-        admin_password="correct horse battery",
-        viz_port=0,
-        password_hash_cost="minimal",
-    )
+from support.api import AUTH, START_POSE, settings_for
+from support.simulated_robot import SimulatedRobot
 
 
 @pytest.fixture

@@ -26,8 +26,7 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.paper_import import import_paper_data
 from demoshape.web.app import create_app
 from demoshape.web.routes import analysis
-
-from .conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
 
 ROUTE = paths.ANALYSIS
 # Natural heaps the throws in the first intervals of [0.3, 1.5], active spreads them.

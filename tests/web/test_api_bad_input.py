@@ -14,10 +14,10 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from sqlalchemy import create_engine, text
 
-from databases import BACKENDS, fresh_database
 from demoshape.client import ApiClient, paths
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
+from support.databases import BACKENDS, fresh_database
 
 TABLES = (
     "studies",

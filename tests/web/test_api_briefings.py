@@ -14,8 +14,7 @@ from demoshape.client import ApiClient
 from demoshape.services.context import ServiceContext
 from demoshape.store.models import BriefingShown
 from demoshape.study.protocol import PAPER_ACTIVE_BRIEFING, paper_ballthrow
-
-from .walk import submit, throw_for, walk
+from support.walk import submit, throw_for, walk
 
 
 def _steps(api: ApiClient, pid: int, kind: str, condition: str | None = None) -> list[int]:

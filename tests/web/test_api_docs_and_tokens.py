@@ -10,7 +10,7 @@ from demoshape.client import ApiClient, bearer
 from demoshape.services import tokens
 from demoshape.services.context import open_context
 from demoshape.web.app import create_app
-from web.conftest import settings_for
+from support.api import settings_for
 
 
 def test_openapi_lists_the_contract_routes(client: TestClient, api: ApiClient) -> None:

@@ -27,8 +27,8 @@ from demoshape.store.models import (
     SessionEvent,
 )
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
-from web.erased import (
+from support.api import AUTH, settings_for
+from support.erased import (
     DEMOGRAPHICS,
     DISTANCE,
     EXCLUSION_REASON,

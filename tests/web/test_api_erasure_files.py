@@ -25,9 +25,9 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.erasure import POSTGRES_TABLES, POSTGRES_WAL, SQLITE_READER
 from demoshape.store.database import sqlite_file
 from demoshape.web.app import create_app
-from postgres import PostgresServer
-from web.conftest import AUTH, settings_for
-from web.erased import DEMOGRAPHICS, EXCLUSION_REASON, PAUSE_REASON, full_participant, holds
+from support.api import AUTH, settings_for
+from support.erased import DEMOGRAPHICS, EXCLUSION_REASON, PAUSE_REASON, full_participant, holds
+from support.postgres import PostgresServer
 
 NEEDLES = [PAUSE_REASON.encode(), EXCLUSION_REASON.encode(), DEMOGRAPHICS["gender"].encode()]
 # A second process: a read transaction on the file until a line arrives on its stdin.

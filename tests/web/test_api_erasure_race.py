@@ -12,12 +12,12 @@ from functools import partial
 import pytest
 from sqlalchemy import func, select
 
-from databases import BACKENDS
 from demoshape.client import connect
 from demoshape.store.database import make_engine
 from demoshape.store.models import Demonstration, Participant
-from web.conftest import TOKEN
-from web.server import Server, race, server_on_each_backend
+from support.api import TOKEN
+from support.databases import BACKENDS
+from support.server import Server, race, server_on_each_backend
 
 ROUNDS = 6
 

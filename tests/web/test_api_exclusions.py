@@ -8,8 +8,7 @@ import io
 from typing import Any
 
 from demoshape.client import ApiClient, paths
-
-from .walk import walk
+from support.walk import walk
 
 
 def _answered(api: ApiClient, study_id: int, seed: int) -> int:

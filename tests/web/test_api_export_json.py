@@ -10,8 +10,7 @@ from typing import Any
 from demoshape.client import ApiClient, paths
 from demoshape.web.export_schemas import StudyExportOut
 from demoshape.web.openapi_document import document
-
-from .walk import submit, walk
+from support.walk import submit, walk
 
 DEMOGRAPHICS = {
     "age_bracket": "25-34",

@@ -25,8 +25,8 @@ from demoshape.services.context import ServiceContext
 from demoshape.services.health import HealthChecks
 from demoshape.store.checkpoint import CheckpointState
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
-from web.walk import submit
+from support.api import AUTH, settings_for
+from support.walk import submit
 
 
 @dataclass(frozen=True)

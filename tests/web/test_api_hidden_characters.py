@@ -15,15 +15,15 @@ from fastapi.testclient import TestClient
 from pydantic import ValidationError
 from sqlalchemy import update
 
-from cli_runner import run
 from demoshape.client import ApiClient
 from demoshape.services.context import ServiceContext
 from demoshape.store.models import Demographics, Demonstration, SessionEvent, Study
 from demoshape.study.protocol import Protocol, paper_ballthrow
 from demoshape.study.text import STORED
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
-from web.erased import refusal
+from support.api import AUTH, settings_for
+from support.cli_runner import run
+from support.erased import refusal
 
 HIDDEN = ["\u202a", "\u202e", "\u2066", "\u2069", "\u200b", "\u200f", "\u2060", "\ufeff"]
 # Sent, never stored or shown: only U+0000 is refused (a name refused at creation finds no one).

@@ -14,7 +14,7 @@ from demoshape.study.protocol_parts import MAX_INTERVALS
 from demoshape.web.app import create_app
 from demoshape.web.body_limit import MAX_BODY_BYTES
 from demoshape.web.problems import MEDIA_TYPE
-from web.conftest import settings_for
+from support.api import settings_for
 
 
 def _protocol(**changes: Any) -> dict[str, Any]:

@@ -15,8 +15,8 @@ from demoshape.study.protocol import paper_ballthrow
 from demoshape.web.app import create_app
 from demoshape.web.body_limit import MAX_BODY_BYTES
 from demoshape.web.problems import MEDIA_TYPE
-from web.conftest import AUTH, settings_for
-from web.server import Server
+from support.api import AUTH, settings_for
+from support.server import Server
 
 
 @pytest.fixture

@@ -9,11 +9,11 @@ from functools import partial
 
 import pytest
 
-from databases import BACKENDS
 from demoshape.client import ApiClient, connect, paths
-from web.conftest import TOKEN
-from web.server import Server, race, server_on_each_backend
-from web.walk import walk
+from support.api import TOKEN
+from support.databases import BACKENDS
+from support.server import Server, race, server_on_each_backend
+from support.walk import walk
 
 STATIONS = 4
 

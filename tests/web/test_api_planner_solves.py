@@ -14,15 +14,15 @@ from typing import Any
 
 import pytest
 
-from databases import fresh_database
 from demoshape.client import ApiClient, connect
 from demoshape.planning.files import file_lock
 from demoshape.services import planners
 from demoshape.study.protocol import Protocol
-from two_features import solved_in_background_body
-from web.conftest import TOKEN
-from web.pinned import on, pinned
-from web.server import Server
+from support.api import TOKEN
+from support.databases import fresh_database
+from support.pinned import on, pinned
+from support.server import Server
+from support.two_features import solved_in_background_body
 
 pytestmark = pytest.mark.slow
 

@@ -15,7 +15,7 @@ from fastapi import FastAPI
 from demoshape.client import ApiClient, paths
 from demoshape.web.app import create_app
 from demoshape.web.problems import MEDIA_TYPE, PREDECESSOR_NOT_STORED
-from web.conftest import settings_for
+from support.api import settings_for
 from web.test_api_refused_entries import refusal
 
 

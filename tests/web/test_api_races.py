@@ -16,10 +16,10 @@ from typing import Any
 import httpx
 import pytest
 
-from databases import BACKENDS
 from demoshape.client import ApiClient, connect
-from web.conftest import TOKEN
-from web.server import Server, race, server_on_each_backend
+from support.api import TOKEN
+from support.databases import BACKENDS
+from support.server import Server, race, server_on_each_backend
 
 ROUNDS = 8
 

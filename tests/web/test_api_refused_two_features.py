@@ -7,7 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 from demoshape.client import ApiClient
-from two_features import in_active_block
+from support.two_features import in_active_block
 from web.test_api_refused_entries import open_entries, record, refusal, submit
 
 

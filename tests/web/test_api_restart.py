@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from demoshape.client import connect
-from web.conftest import TOKEN
-from web.server import Server
-from web.walk import submit, throw_for
+from support.api import TOKEN
+from support.server import Server
+from support.walk import submit, throw_for
 
 pytestmark = pytest.mark.slow
 

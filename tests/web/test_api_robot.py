@@ -9,9 +9,8 @@ import io
 import math
 
 from demoshape.client import ApiClient
-from robot.simulated import SimulatedRobot
-from web.conftest import START_POSE
-from web.robot_station import (
+from support.api import START_POSE
+from support.robot_station import (
     Body,
     arrived_at_instruction,
     at_instruction,
@@ -19,6 +18,7 @@ from web.robot_station import (
     session_when,
     submit_throw,
 )
+from support.simulated_robot import SimulatedRobot
 
 
 def test_without_a_robot_the_session_shows_none_and_throws_are_unconfirmed(

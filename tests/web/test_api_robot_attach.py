@@ -17,9 +17,9 @@ from fastapi.testclient import TestClient
 from demoshape.client import ApiClient
 from demoshape.station.link import LinkAddress
 from demoshape.web.app import WorkerOf, create_app
-from robot.simulated import SimulatedRobot
-from web.conftest import AUTH, settings_for
-from web.robot_station import arrived_at_instruction, enrol_active_first, session_when
+from support.api import AUTH, settings_for
+from support.robot_station import arrived_at_instruction, enrol_active_first, session_when
+from support.simulated_robot import SimulatedRobot
 
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
 

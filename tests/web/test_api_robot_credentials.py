@@ -24,10 +24,10 @@ from pydantic import SecretStr
 
 from demoshape.client import ApiClient
 from demoshape.web.app import create_app
-from robot.capture import QI_HELLO, Capture, certificate_sha256
-from robot.simulated import wait_for
-from robot.tls_relay import self_signed
-from web.conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
+from support.qi_capture import QI_HELLO, Capture, certificate_sha256
+from support.simulated_robot import wait_for
+from support.tls_relay import self_signed
 
 SECRET = b"s3cret-robot-pw"
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)

@@ -16,16 +16,16 @@ import httpx
 import pytest
 
 from demoshape.client import ApiClient, connect
-from robot.simulated import SimulatedRobot
-from web.conftest import TOKEN
-from web.robot_station import (
+from support.api import TOKEN
+from support.robot_station import (
     arrived_at_instruction,
     at_instruction,
     robot_server,
     robot_state,
     session_when,
 )
-from web.server import free_port
+from support.server import free_port
+from support.simulated_robot import SimulatedRobot
 
 INVALID_M = 5.0
 """A plausible landing outside the valid area: the block never completes, the aim stays."""

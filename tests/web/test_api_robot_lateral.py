@@ -12,10 +12,10 @@ from demoshape.client import ApiClient
 from demoshape.robot.adapter import TravelLimits
 from demoshape.station.follow import limits
 from demoshape.study.protocol import paper_ballthrow, paper_ballthrow_2d
-from robot.simulated import SimulatedRobot
-from two_features import in_active_block
-from web.conftest import START_POSE
-from web.robot_station import Body, session_when
+from support.api import START_POSE
+from support.robot_station import Body, session_when
+from support.simulated_robot import SimulatedRobot
+from support.two_features import in_active_block
 
 
 def _arrived_in_x_and_y(body: Body) -> bool:

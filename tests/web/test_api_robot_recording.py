@@ -15,9 +15,8 @@ from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
 from demoshape.web.app import create_app
-from robot.simulated import SimulatedRobot, wait_for
-from web.conftest import AUTH, settings_for
-from web.robot_station import (
+from support.api import AUTH, settings_for
+from support.robot_station import (
     arrived_at_instruction,
     at_instruction,
     enrol_active_first,
@@ -27,6 +26,7 @@ from web.robot_station import (
     teach,
     teacher,
 )
+from support.simulated_robot import SimulatedRobot, wait_for
 
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
 """For tests of the robot alone: the database's part is the first test's, on both backends."""

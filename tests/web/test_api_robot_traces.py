@@ -21,9 +21,8 @@ import httpx
 import pytest
 
 from demoshape.client import ApiClient
-from robot.simulated import SimulatedRobot, wait_for
-from web.conftest import AUTH
-from web.robot_station import (
+from support.api import AUTH
+from support.robot_station import (
     Body,
     arrived_at_instruction,
     at_instruction,
@@ -34,7 +33,8 @@ from web.robot_station import (
     submit_throw,
     teach,
 )
-from web.server import Server, free_port
+from support.server import Server, free_port
+from support.simulated_robot import SimulatedRobot, wait_for
 
 SQLITE_ONLY = pytest.mark.parametrize("database_backend", ["sqlite"], indirect=True)
 INVALID_M = 5.0

@@ -6,7 +6,7 @@ from collections import Counter
 from typing import Any
 
 from demoshape.client import ApiClient
-from web.walk import submit, walk
+from support.walk import submit, walk
 
 
 def _enrol(api: ApiClient, study_id: int, **body: Any) -> dict[str, Any]:

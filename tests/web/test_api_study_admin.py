@@ -9,7 +9,7 @@ from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient, bearer, paths
 from demoshape.services import users
-from web.walk import walk
+from support.walk import walk
 
 PRESET_NAME = "Shaping imbalance into balance: forward and backward ball-throwing"
 

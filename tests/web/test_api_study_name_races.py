@@ -9,10 +9,10 @@ from functools import partial
 
 import pytest
 
-from databases import BACKENDS
 from demoshape.client import ApiClient, connect
-from web.conftest import TOKEN
-from web.server import Server, race, server_on_each_backend
+from support.api import TOKEN
+from support.databases import BACKENDS
+from support.server import Server, race, server_on_each_backend
 
 AT_ONCE = 4
 

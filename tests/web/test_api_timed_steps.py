@@ -14,10 +14,10 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
-from clocks import Clock
 from demoshape.client import ApiClient
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
+from support.clocks import Clock
 
 TIME_LIMIT_S = 300  # the paper's protocol
 INVALID = {"landing_distance_m": None}  # a practice throw that does not end familiarisation

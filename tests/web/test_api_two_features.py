@@ -15,7 +15,7 @@ from demoshape.client import ApiClient
 from demoshape.planning.files import file_lock
 from demoshape.services import planners
 from demoshape.services.context import ServiceContext
-from two_features import in_active_block, small_grid_body, small_grid_protocol
+from support.two_features import in_active_block, small_grid_body, small_grid_protocol
 
 
 def test_a_block_over_the_cells_end_to_end(api: ApiClient) -> None:

@@ -9,7 +9,7 @@ import json
 import zipfile
 
 from demoshape.client import ApiClient
-from web.walk import submit, walk
+from support.walk import submit, walk
 
 CENTRES = [0.4, 0.6, 0.8, 1.0, 1.2, 1.4]
 

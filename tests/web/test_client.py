@@ -13,7 +13,7 @@ from demoshape.client import ApiClient, ApiError, paths
 from demoshape.client import api as client_api
 from demoshape.client.api import Call, Endpoints
 from demoshape.web.app import create_app
-from web.conftest import settings_for
+from support.api import settings_for
 
 # One call of every endpoint, with arguments of the right kinds.
 CALLS: dict[str, tuple[Any, ...]] = {

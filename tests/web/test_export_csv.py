@@ -11,7 +11,7 @@ from fastapi.testclient import TestClient
 from demoshape.client import ApiClient
 from demoshape.services import exports
 from demoshape.services.context import ServiceContext
-from web.walk import submit
+from support.walk import submit
 
 
 @pytest.mark.parametrize(

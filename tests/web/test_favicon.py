@@ -7,7 +7,7 @@ from pathlib import Path
 from fastapi.testclient import TestClient
 
 from demoshape.web.app import create_app
-from web.conftest import settings_for
+from support.api import settings_for
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -15,7 +15,7 @@ from demoshape.web.api_docs import DOCS_POLICY
 from demoshape.web.app import create_app
 from demoshape.web.body_limit import MAX_BODY_BYTES
 from demoshape.web.security_headers import CONTENT_SECURITY_POLICY
-from web.conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
 
 JSON = {"Content-Type": "application/json"}
 

@@ -19,13 +19,13 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
-from clocks import Seconds
 from demoshape.client import paths
 from demoshape.services import accounts
 from demoshape.services.login_limits import LoginLimiter
 from demoshape.web.app import create_app
-from event_loops import run_apart
-from web.conftest import settings_for
+from support.api import settings_for
+from support.clocks import Seconds
+from support.event_loops import run_apart
 
 PASSWORD = "correct horse battery"
 

@@ -22,8 +22,8 @@ from typing import Any
 import pytest
 
 from demoshape.client import connect, paths
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.server import Server
 
 FLOODERS = 8
 THROWS = 100

@@ -21,13 +21,13 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
-from clocks import Seconds
 from demoshape.client import paths
 from demoshape.services.login_limits import LoginLimiter
 from demoshape.services.password_checks import PasswordChecks
 from demoshape.web.app import create_app
-from event_loops import run_apart
-from web.conftest import TOKEN, settings_for
+from support.api import TOKEN, settings_for
+from support.clocks import Seconds
+from support.event_loops import run_apart
 
 PASSWORD = "correct horse battery"
 BOUND_S = 30.0  # how long a condition may take to come before the test fails

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from demoshape.web.app import create_app
-from web.conftest import settings_for
+from support.api import settings_for
 
 ROUTES = {
     "/api/auth/login",

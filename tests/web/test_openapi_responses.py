@@ -16,7 +16,7 @@ from demoshape.web.preconditions import ExpectedVersion
 from demoshape.web.problems import MEDIA_TYPE
 from demoshape.web.routes.ids import ParticipantId
 from demoshape.web.routing import PROBLEM_REF, ApiRoute
-from web.conftest import settings_for
+from support.api import settings_for
 
 METHODS = {"get", "post", "put", "patch", "delete"}
 

@@ -19,7 +19,7 @@ from demoshape.services import users
 from demoshape.store import accounts
 from demoshape.store.passwords import PasswordHashing
 from demoshape.web.app import create_app
-from web.conftest import settings_for
+from support.api import settings_for
 
 PASSWORD = "a long enough password"
 

@@ -13,9 +13,9 @@ from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient, paths
 from demoshape.services import questionnaire
-from web.conftest import TOKEN
-from web.server import Server
-from web.walk import walk
+from support.api import TOKEN
+from support.server import Server
+from support.walk import walk
 
 FIELDS = {"time", "request_id", "method", "route", "status", "duration_ms"}
 

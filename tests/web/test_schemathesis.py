@@ -26,8 +26,8 @@ from pathlib import Path
 
 import pytest
 
-from web.conftest import TOKEN
-from web.server import Server
+from support.api import TOKEN
+from support.server import Server
 
 CHECKS = (
     "not_a_server_error,status_code_conformance,content_type_conformance,"

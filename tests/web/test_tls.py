@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 from demoshape.cli import app
 from demoshape.client import paths
-from web.server import Server
+from support.server import Server
 
 
 def self_signed(directory: Path) -> tuple[Path, Path]:

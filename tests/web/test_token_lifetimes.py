@@ -15,13 +15,13 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from clocks import Clock
 from demoshape.client import ApiClient, bearer, paths
 from demoshape.services import accounts, tokens, users
 from demoshape.store.types import utc_now
 from demoshape.study.errors import StateConflictError
 from demoshape.web.app import create_app
-from web.conftest import AUTH, settings_for
+from support.api import AUTH, settings_for
+from support.clocks import Clock
 
 PASSWORD = "a long enough password"
 TTL_S = 600

@@ -16,12 +16,12 @@ import pytest
 import websockets
 from websockets.sync.client import connect
 
-from cli_runner import run
 from demoshape import client as rest
 from demoshape.client import paths
 from demoshape.web.viz_proxy import RECHECK_S, VIZ_POLICY
-from web.conftest import AUTH, TOKEN
-from web.server import Server
+from support.api import AUTH, TOKEN
+from support.cli_runner import run
+from support.server import Server
 
 PASSWORD = "correct horse battery"
 SUBPROTOCOL = "viser-v" + __import__("viser").__version__

@@ -15,14 +15,14 @@ from pathlib import Path
 
 import pytest
 
-from cli_runner import run
-from databases import fresh_database
 from demoshape.planning.files import file_lock
 from demoshape.services import planners
 from demoshape.study.protocol import Protocol
-from two_features import solved_in_background_body
-from web.pinned import on, pinned
-from web.server import Server, race
+from support.cli_runner import run
+from support.databases import fresh_database
+from support.pinned import on, pinned
+from support.server import Server, race
+from support.two_features import solved_in_background_body
 
 PASSWORD = "correct horse battery"
 DEADLINE_S = 60.0

@@ -16,10 +16,9 @@ from urllib.parse import urlsplit
 import numpy as np
 import pytest
 
-from databases import fresh_database
-from robot.simulated import SimulatedRobot
-from web.pinned import on, pinned
-from web.robot_station import (
+from support.databases import fresh_database
+from support.pinned import on, pinned
+from support.robot_station import (
     arrived_at_instruction,
     enrol_active_first,
     enrol_in_a_new_study,
@@ -28,7 +27,8 @@ from web.robot_station import (
     teach,
     teacher,
 )
-from web.server import Server
+from support.server import Server
+from support.simulated_robot import SimulatedRobot
 
 DEADLINE_S = 60.0
 _ESTABLISHED = "01"

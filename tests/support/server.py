@@ -1,0 +1,168 @@
+"""A real uvicorn server in a subprocess on a free loopback port."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import socket
+import ssl
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
+from pathlib import Path
+
+import httpx
+import pytest
+
+from demoshape.client import paths
+from support.api import TOKEN
+from support.databases import fresh_database
+
+
+def free_port() -> int:
+    """A loopback port nobody listens on right now."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+class Server:
+    """``demoshape.web.server.serve`` in a child process, with its files under ``root``.
+
+    Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
+    is on when ``viz_port`` is not 0. With ``tls`` (a PEM certificate and its key) it serves
+    HTTPS, and :attr:`verify` trusts that certificate. ``env`` adds to its environment. With
+    ``workers`` above 1 it serves from that many worker processes (PostgreSQL only).
+    """
+
+    def __init__(
+        self,
+        root: Path,
+        database_url: str | None = None,
+        viz_port: int = 0,
+        tls: tuple[Path, Path] | None = None,
+        env: dict[str, str] | None = None,
+        workers: int = 1,
+    ) -> None:
+        self.root = root
+        self.workers = workers
+        self.env = env or {}
+        self.database_url = database_url or f"sqlite:///{root / 'demoshape.db'}"
+        self.viz_port = viz_port
+        self.tls = tls
+        self.port = free_port()
+        self.url = f"{'https' if tls else 'http'}://127.0.0.1:{self.port}"
+        self.verify: ssl.SSLContext | bool = (
+            ssl.create_default_context(cafile=str(tls[0])) if tls else True
+        )
+        self.process: subprocess.Popen[bytes] | None = None
+        self._started_at = 0
+
+    def start(self, timeout: float | None = None) -> None:
+        """Start the server and wait until its health check answers 200.
+
+        A start takes 7-13 s on a 2-core machine under a load of 5 (the imports of torch and
+        pybullet dominate); the bound (120 s, and 240 s more for each further worker, which
+        imports the app itself) leaves room for a loaded CI run, and a server that exits is
+        reported at once.
+        """
+        timeout = 120.0 * (2 * self.workers - 1) if timeout is None else timeout
+        env = (
+            os.environ
+            | {
+                "DATABASE_URL": self.database_url,
+                "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
+                "DEMOSHAPE_API_TOKEN": TOKEN,
+                "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
+                "DEMOSHAPE_VIZ_PORT": str(self.viz_port),
+            }
+            | self.env
+        )
+        files = f", {str(self.tls[0])!r}, {str(self.tls[1])!r}" if self.tls else ""
+        files = files or ", None, None"
+        code = (
+            "from demoshape.web.server import serve; "
+            f"serve('127.0.0.1', {self.port}{files}, workers={self.workers})"
+        )
+        log = (self.root / "server.log").open("ab")
+        self._started_at = log.tell()
+        self.process = subprocess.Popen(
+            [sys.executable, "-c", code], env=env, stdout=log, stderr=log
+        )
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                raise RuntimeError((self.root / "server.log").read_text())
+            try:
+                health = httpx.get(f"{self.url}{paths.HEALTH}", timeout=1.0, verify=self.verify)
+                if health.status_code == 200:
+                    return
+            except httpx.TransportError:
+                pass
+            time.sleep(0.1)
+        self.kill()  # its workers die with it
+        raise TimeoutError("the server did not start")
+
+    def viz_process_port(self) -> int:
+        """The loopback port of the 3D page's process, as the server's log names it."""
+        log = (self.root / "server.log").read_text()
+        found = re.search(r"its process on http://127\.0\.0\.1:(\d+)", log)
+        assert found is not None, log
+        return int(found.group(1))
+
+    def worker_pids(self) -> list[int]:
+        """The worker processes' ids, as the server's log names them since its last start
+        (none with 1 worker)."""
+        with (self.root / "server.log").open("rb") as log:
+            log.seek(self._started_at)
+            text = log.read().decode(errors="replace")
+        return [int(pid) for pid in re.findall(r"worker \d+ of \d+ \(pid (\d+)\)", text)]
+
+    def kill(self) -> None:
+        """SIGKILL the server (no clean shutdown) and reap it."""
+        if self.process is not None and self.process.poll() is None:
+            self.process.send_signal(signal.SIGKILL)
+            self.process.wait(timeout=10)
+        self.process = None
+
+    def stop(self) -> None:
+        """Stop the server cleanly."""
+        if self.process is not None and self.process.poll() is None:
+            self.process.terminate()
+            self.process.wait(timeout=30)
+        self.process = None
+
+
+@contextmanager
+def server_on_each_backend(
+    request: pytest.FixtureRequest,
+    tmp_path_factory: pytest.TempPathFactory,
+    label: str,
+) -> Iterator[Server]:
+    """A started server on a fresh database of ``request.param``'s backend, stopped after;
+    ``postgresql:2`` is PostgreSQL served by 2 workers."""
+    root = tmp_path_factory.mktemp(label)
+    backend, _, count = str(request.param).partition(":")
+    workers = int(count or 1)
+    with fresh_database(backend, root, request) as url:
+        running = Server(root, url, workers=workers)
+        running.start()
+        yield running
+        running.stop()
+
+
+def race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
+    """Run ``calls`` at once: every thread waits at a barrier, then sends."""
+    barrier = threading.Barrier(len(calls))
+
+    def run(call: Callable[[], httpx.Response]) -> httpx.Response:
+        barrier.wait()
+        return call()
+
+    with ThreadPoolExecutor(len(calls)) as pool:
+        return list(pool.map(run, calls))
