@@ -3,7 +3,7 @@
 6 intervals, 12 demonstrations, uniform target, sigma_d = 0.5 for the fixed model. Two teacher
 populations: biased (bias ~ N(0, 0.5^2), spread ~ U(0.3, 1.0)) and matched (bias 0, spread 0.5).
 Also the adaptive decision latency at its worst (the first step, the broad prior).
-Usage: .venv/bin/python benchmarks/adaptive_planner.py [TRIALS]
+Usage: PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/adaptive_planner.py [TRIALS]
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ Also prints the CPU time the server and this client spent per timed submission (
 requests included; the server's is read from ``/proc``, so only on Linux): on a 2-core machine
 the two share the cores.
 
-    .venv/bin/python benchmarks/api_roundtrip.py [--participants 8] [--think-ms 0]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/api_roundtrip.py \
+        [--participants 8] [--think-ms 0]
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from pathlib import Path
 from typing import Any
 
 from demoshape.client import connect, paths
-from serving import TOKEN, running_server
+from support.api import TOKEN
+from support.server import running_server
 
 FLOOR_P99_MS = 25.0
 
@@ -124,9 +126,10 @@ def main() -> None:
     args = parser.parse_args()
     with (
         tempfile.TemporaryDirectory() as tmp,
-        running_server(Path(tmp), viz=True) as (port, server),
+        running_server(Path(tmp), viz_port=None) as server,
     ):
-        with connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
+        port = server.port
+        with connect(server.url, TOKEN) as admin:
             study = admin.create_study("paper-ballthrow")
             people = [admin.enrol(study["id"]) for _ in range(args.participants)]
         results: list[list[float]] = [[] for _ in people]

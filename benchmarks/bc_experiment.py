@@ -6,7 +6,8 @@ one after the other in this process. Prints one JSON object (machine, load avera
 after, wall time, per-seed timings, the over-seed spread) and the Markdown table on stderr;
 ``--report DIR`` also writes the report and its figure, ``--out FILE`` the whole result.
 
-    .venv/bin/python benchmarks/bc_experiment.py --task forward [--seeds 5] [--workers 2]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/bc_experiment.py \
+        --task forward [--seeds 5] [--workers 2]
         [--report DIR] [--out FILE]
 """
 

@@ -17,8 +17,10 @@ database (else the run fails). ``--backend DIR`` runs the server from another tr
 ``backend`` folder, to measure older code beside the current one (for example ``git archive
 <commit> backend migrations | tar -x -C DIR``, then ``--backend DIR/backend``).
 
-    .venv/bin/python benchmarks/cache_soak.py                    # 16 stations, 10 minutes
-    .venv/bin/python benchmarks/cache_soak.py --minutes 2 --stations 4 --json
+    # 16 stations, 10 minutes:
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/cache_soak.py
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/cache_soak.py \
+        --minutes 2 --stations 4 --json
 """
 
 from __future__ import annotations
@@ -35,8 +37,9 @@ from pathlib import Path
 from typing import Any
 
 from demoshape.client import connect, paths
-from serving import TOKEN, running_server
 from station_load import Connection, _throw, _trajectory
+from support.api import TOKEN
+from support.server import running_server
 
 FLAT_FROM_MIN = 2.0
 FLAT_WITHIN = 0.10
@@ -160,7 +163,8 @@ def verdict(samples: list[dict[str, float]]) -> dict[str, Any]:
 def soak(args: Any, root: Path) -> dict[str, Any]:
     """Start the server, run the stations for ``args.minutes``, return the measurements."""
     tally = Tally()
-    with running_server(root) as (port, process), connect(f"http://127.0.0.1:{port}", TOKEN) as api:
+    with running_server(root) as server, connect(server.url, TOKEN) as api:
+        port = server.port
         study_id = int(api.create_study("paper-ballthrow")["id"])
         threads = [
             threading.Thread(target=run_station, args=(port, study_id, i, args, tally))
@@ -169,7 +173,7 @@ def soak(args: Any, root: Path) -> dict[str, Any]:
         started = time.monotonic()
         for thread in threads:
             thread.start()
-        samples = _sample(process.pid, args, tally, started)
+        samples = _sample(server.pids()[0], args, tally, started)
         tally.stop.set()
         for thread in threads:
             thread.join()

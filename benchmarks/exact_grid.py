@@ -2,7 +2,7 @@
 
 Each case runs in a fresh subprocess so that its peak resident memory is its own; the load
 average of the machine is printed with the results, since the machine is shared.
-Usage: .venv/bin/python benchmarks/exact_grid.py [--quick]
+Usage: PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/exact_grid.py [--quick]
 """
 
 from __future__ import annotations

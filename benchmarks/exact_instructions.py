@@ -13,8 +13,8 @@ under ``valgrind --tool=callgrind`` (every thread counted, one at a time):
 Under valgrind OpenBLAS may pick another kernel than on the bare machine (valgrind hides
 AVX-512); the counts are of that kernel.
 
-    PYTHONPATH=backend nice -n 19 .venv/bin/python benchmarks/exact_instructions.py \
-        --bins 8 --horizon 14 --old COMMIT
+    PYTHONPATH=backend:benchmarks:tests nice -n 19 .venv/bin/python \
+        benchmarks/exact_instructions.py --bins 8 --horizon 14 --old COMMIT
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Exact-solver time and peak memory by (N, T), and planner query latency.
 
 Each (N, T) case runs in a fresh subprocess so that its peak resident memory is its own.
-Usage: .venv/bin/python benchmarks/exact_solve.py [--quick]
+Usage: PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/exact_solve.py [--quick]
 """
 
 from __future__ import annotations

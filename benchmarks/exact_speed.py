@@ -16,7 +16,8 @@ own (``wait4``; the solver runs in one process). The reference's actions are com
 for byte with the policy file the new command writes in the timed commands' environment. Run it
 under ``nice``; it prints the load before and after.
 
-    PYTHONPATH=backend nice .venv/bin/python benchmarks/exact_speed.py [--rounds 3] [--simulate]
+    PYTHONPATH=backend:benchmarks:tests nice .venv/bin/python benchmarks/exact_speed.py \
+        [--rounds 3] [--simulate]
 """
 
 from __future__ import annotations

@@ -14,8 +14,9 @@ grid, sigma_d = 0.5 per axis, then reports two things:
 Natural collection subsamples T of the stated pool of 40; when T exceeds the pool it draws T
 with replacement from it (the pool as the teachers' own distribution): the price is that such a
 trial may repeat a demonstration, which a real pool would not.
-Usage: PYTHONPATH=backend .venv/bin/python benchmarks/grid_planners.py 3x3 18 [--episodes E]
-[--no-exact] [--episodes-eval M] [--trials K] [--seed S]
+Usage:
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/grid_planners.py 3x3 18 \
+        [--episodes E] [--no-exact] [--episodes-eval M] [--trials K] [--seed S]
 """
 
 from __future__ import annotations

@@ -17,7 +17,8 @@ own connection (asyncio streams, one client thread); its answer, status and ``Re
 are counted. The table gives, per phase, the station's throws and session reads (p50, p99 by
 nearest rank, max), the health check's max, the errors, and the flood's answers.
 
-    PYTHONPATH=backend .venv/bin/python benchmarks/login_flood.py [--backend postgresql] [--json]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/login_flood.py \
+        [--backend postgresql] [--json]
 """
 
 from __future__ import annotations
@@ -38,8 +39,9 @@ from pathlib import Path
 from typing import Any
 
 from demoshape.client import connect, paths
-from pg_cluster import fresh_database, postgres_cluster
-from serving import TOKEN, running_server
+from support.api import TOKEN
+from support.postgres import throwaway_cluster
+from support.server import running_server
 
 OUTSIDE_VALID_AREA_M = 0.1
 WAVES, PER_WAVE, WAVE_GAP_S = 4, 120, 2.5
@@ -225,15 +227,15 @@ def _render(line: dict[str, Any]) -> str:
 @contextmanager
 def _server(backend: str, root: Path) -> Iterator[int]:
     if backend == "sqlite":
-        with running_server(root) as (port, _):
-            yield port
+        with running_server(root) as server:
+            yield server.port
         return
     with (
-        postgres_cluster() as cluster,
-        fresh_database(cluster) as url,
-        running_server(root, url, workers=2) as (port, _),
+        throwaway_cluster(durable=True) as cluster,
+        cluster.database() as url,
+        running_server(root, url, workers=2) as server,
     ):
-        yield port
+        yield server.port
 
 
 def main() -> None:

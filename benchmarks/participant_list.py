@@ -12,8 +12,10 @@ records cache holds every session, as in a server that has served them) and *col
 context over the same database, as in a worker just started or one whose entries another
 worker made stale). The statements each listing runs are counted too.
 
-    .venv/bin/python benchmarks/participant_list.py [--participants 8] [--throws 10]
-    .venv/bin/python benchmarks/participant_list.py --studies 20 --databases sqlite,postgres
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/participant_list.py \
+        [--participants 8] [--throws 10]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/participant_list.py \
+        --studies 20 --databases sqlite,postgres
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from demoshape.store.database import Database
 from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import PRESETS
 from demoshape.study.records import Throw
-from pg_cluster import fresh_database, postgres_cluster
+from support.postgres import throwaway_cluster
 
 
 def _populate(context: ServiceContext, args: argparse.Namespace) -> list[int]:
@@ -127,7 +129,8 @@ def main() -> None:
             root = Path(folder)
             url = f"sqlite:///{root / 'demoshape.db'}"
             if backend == "postgres":
-                url = stack.enter_context(fresh_database(stack.enter_context(postgres_cluster())))
+                cluster = stack.enter_context(throwaway_cluster(durable=True))
+                url = stack.enter_context(cluster.database())
             for listing, f in _measure(url, root, args).items():
                 print(
                     f"{backend} studies={args.studies} participants={args.participants} "

@@ -5,7 +5,8 @@ Each is timed ``--repeats`` times on one core (the server checks one password at
 ``demoshape.services.accounts``); the memory is what the parameters require (Argon2: m KiB;
 scrypt: 128 * N * r bytes). The table gives the median and the slowest check.
 
-    PYTHONPATH=backend .venv/bin/python benchmarks/password_hash.py [--repeats 20] [--json]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/password_hash.py \
+        [--repeats 20] [--json]
 """
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ One "plain" row trains SB3's PPO with only the paper's settings (batch 64, lr 3e
 SB3's other defaults, a single ``ActiveCollectionEnv`` with the eq. 5 reward and counts / T as
 observation, for the paper's 4000 episodes.
 
-    .venv/bin/python benchmarks/ppo_training.py [--budgets 1000 4000 ...] [--seeds 0 1 2]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/ppo_training.py \
+        [--budgets 1000 4000 ...] [--seeds 0 1 2] \
         [--eval-episodes 10000] [--no-plain] [--set batch_size=64 n_epochs=10 ...]
 
 With ``--command`` it times the whole ``demoshape train-ppo --json`` command (default budget and
@@ -16,7 +17,8 @@ with ``--old BACKEND``, on another checkout's ``backend`` directory (PYTHONPATH)
 turn for every seed (``--old-seeds``: only these for the old code). Each model file is
 evaluated here the same way; the load average is printed before, during and after.
 
-    .venv/bin/python benchmarks/ppo_training.py --command --old ../main/backend --seeds 0 1 2
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/ppo_training.py \
+        --command --old ../main/backend --seeds 0 1 2
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ bytes traced after the throws, less those before, per throw: once with the cache
 left it, once after every participant was dropped from it (what the rest of the process keeps).
 With ``PYTHONPATH`` on another tree's ``backend/`` it measures that tree's cache.
 
-    PYTHONPATH=backend .venv/bin/python benchmarks/records_cache_size.py
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/records_cache_size.py
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ the exact planner still accepts (the most throws under ``MAX_EXACT_WORK``, solve
 request). Prints the median and the worst of ``--repeat`` runs of each refusal; exits 1 when
 one's worst takes 50 ms or more, or an accepted study 2 s or more.
 
-    .venv/bin/python benchmarks/refusals.py [--repeat 20]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/refusals.py [--repeat 20]
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ from pathlib import Path
 from demoshape.client import paths
 from demoshape.services.planners import MAX_EXACT_WORK
 from demoshape.study.protocol import paper_ballthrow
-from serving import TOKEN, running_server
+from support.api import TOKEN
+from support.server import running_server
 
 FLOOR_REFUSAL_MS = 50.0
 FLOOR_ACCEPTED_S = 2.0
@@ -103,8 +104,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=20)
     args = parser.parse_args()
     failed = False
-    with tempfile.TemporaryDirectory() as scratch, running_server(Path(scratch)) as (port, _):
-        connection = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+    with tempfile.TemporaryDirectory() as scratch, running_server(Path(scratch)) as server:
+        connection = http.client.HTTPConnection("127.0.0.1", server.port, timeout=60)
         for name, (send, status) in _refusals(connection).items():
             times = [_timed(connection, send, status) * 1000 for _ in range(args.repeat)]
             if status == 413:  # the server closes a connection whose body it did not read

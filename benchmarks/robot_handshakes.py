@@ -9,7 +9,8 @@ handshake bounded by a timer thread) beside the standard library's ``Client`` to
 host (the same handshake, unbounded); and :func:`peer_certificate_sha256` against a loopback
 TLS server with a self-signed P-256 certificate (``openssl``), a TLS handshake of its own.
 
-    .venv/bin/python benchmarks/robot_handshakes.py [--connections 300] [--checks 100] [--json]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/robot_handshakes.py \
+        [--connections 300] [--checks 100] [--json]
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ every worker pays: its flag says so, and it asks nothing), and the simulated Pep
 over qi (``--robot``, a separate ``demoshape robot simulate`` process), whose ``attend``
 follows the session and reads the station's state without calling the robot.
 
-    .venv/bin/python benchmarks/robot_link.py [--callers 1,8] [--calls 2000] [--robot] [--json]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/robot_link.py \
+        [--callers 1,8] [--calls 2000] [--robot] [--json]
 """
 
 from __future__ import annotations

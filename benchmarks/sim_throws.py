@@ -1,6 +1,6 @@
 """Simulated throws per second: pybullet flights, closed-form landings and teacher demos.
 
-Usage: .venv/bin/python benchmarks/sim_throws.py [--quick]
+Usage: PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/sim_throws.py [--quick]
 Prints one JSON object. Single process (one pybullet DIRECT client), 1 ms physics step.
 """
 

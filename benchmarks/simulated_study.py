@@ -7,7 +7,8 @@ questionnaire) over the REST API, each throw a simulated teacher's pybullet thro
 trajectories, then the export and the analysis. Prints one JSON object (timings, counts and
 the analysis table's numbers) and the table on stderr.
 
-    .venv/bin/python benchmarks/simulated_study.py [--participants 17] [--seed 0]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/simulated_study.py \
+        [--participants 17] [--seed 0]
         [--protocol paper-ballthrow-2d]
 
 The wall time includes the creation of the study: for ``paper-ballthrow-2d`` its 3 x 3 exact
@@ -27,7 +28,8 @@ from typing import Any
 
 from demoshape.experiments.simulated_study import run_simulated_study
 from demoshape.experiments.simulated_study_report import render_table
-from serving import TOKEN, running_server
+from support.api import TOKEN
+from support.server import running_server
 
 
 def main() -> None:
@@ -37,8 +39,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--protocol", default="paper-ballthrow")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as tmp, running_server(Path(tmp)) as (port, _process):
-        url = f"http://127.0.0.1:{port}"
+    with tempfile.TemporaryDirectory() as tmp, running_server(Path(tmp)) as server:
+        url = server.url
         result = run_simulated_study(url, TOKEN, args.participants, args.seed, preset=args.protocol)
     throws = int(result["demonstrations_submitted"])
     tasks: dict[str, Any] = result["analysis"]["tasks"]

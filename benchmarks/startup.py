@@ -7,7 +7,7 @@ to its first ``200`` on ``GET /api/health`` (polled every 20 ms), then stopped. 
 gives min / median / max in seconds. ``--modules`` also lists which heavy libraries importing
 the web app and the command's entry module pulls in.
 
-    PYTHONPATH=backend:benchmarks .venv/bin/python benchmarks/startup.py [--rounds 5] [--json]
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/startup.py [--rounds 5] [--json]
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from pathlib import Path
 import httpx
 
 from demoshape.client import paths
-from serving import free_port
+from support.ports import free_port
 
 COMMAND = [str(Path(sys.executable).parent / "demoshape")]
 HEAVY = ("torch", "stable_baselines3", "pybullet", "viser", "gymnasium", "scipy")

@@ -32,11 +32,16 @@ every frame read). ``--workers 1,2`` alternates 1 and 2 worker processes within 
 counted in the database: a run whose stored throws differ from its submissions fails. The
 last lines are a table of all runs pooled (nearest-rank p99) with the throughput.
 
-    .venv/bin/python benchmarks/station_load.py                            # SQLite, both pacings
-    .venv/bin/python benchmarks/station_load.py --databases sqlite,postgres --runs 3
-    .venv/bin/python benchmarks/station_load.py --database-url URL --pace back-to-back --json
-    .venv/bin/python benchmarks/station_load.py --pace station --viz off,closed,open --runs 2
-    .venv/bin/python benchmarks/station_load.py --databases postgres --workers 1,2 --stations 64
+    # SQLite, both pacings:
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/station_load.py
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/station_load.py \
+        --databases sqlite,postgres --runs 3
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/station_load.py \
+        --database-url URL --pace back-to-back --json
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/station_load.py \
+        --pace station --viz off,closed,open --runs 2
+    PYTHONPATH=backend:benchmarks:tests .venv/bin/python benchmarks/station_load.py \
+        --databases postgres --workers 1,2 --stations 64
 """
 
 from __future__ import annotations
@@ -55,9 +60,11 @@ from pathlib import Path
 from typing import Any
 
 from demoshape.client import connect, paths
-from pg_cluster import fresh_database, postgres_cluster
-from serving import TOKEN, cpu_seconds, run_queue_seconds, running_server, server_pids
+from process_times import cpu_seconds, run_queue_seconds
 from station_report import describe, render
+from support.api import TOKEN
+from support.postgres import PostgresServer, throwaway_cluster
+from support.server import running_server
 from viz_page import OpenPage
 
 VALID_AREA_M = (0.3, 1.5)
@@ -183,11 +190,14 @@ def one_run(
 
     ``viz``: the 3D page ``off``, on and ``closed``, or ``open`` (one page connected all along).
     """
-    serving = running_server(root, database_url, viz=viz != "off", workers=workers)
-    with serving as (port, process), connect(f"http://127.0.0.1:{port}", TOKEN) as admin:
+    serving = running_server(
+        root, database_url, viz_port=None if viz != "off" else 0, workers=workers
+    )
+    with serving as server, connect(server.url, TOKEN) as admin:
+        port = server.port
         study = admin.create_study("paper-ballthrow")
         people = [admin.enrol(study["id"]) for _ in range(stations)]
-        pids = server_pids(root, process.pid)
+        pids = server.pids()
         with OpenPage(port) if viz == "open" else nullcontext() as page:
             measured = _stations(port, pids, people, pace_s, trajectories, seed)
         if page is not None:
@@ -310,7 +320,9 @@ def main() -> None:
     runs: list[dict[str, Any]] = []
     with (
         tempfile.TemporaryDirectory(prefix="station-load-") as tmp,
-        postgres_cluster() if needs_cluster else _given(args.database_url) as postgres,
+        throwaway_cluster(durable=True)
+        if needs_cluster
+        else _given_server(args.database_url) as postgres,
     ):
         for pace_s in paces[args.pace]:
             for run in range(args.runs):
@@ -320,7 +332,7 @@ def main() -> None:
                     root = Path(tmp, f"{database}-pace{pace_s:g}-run{run}-viz-{viz}-w{workers}")
                     root.mkdir()
                     fresh = (
-                        fresh_database(postgres)
+                        postgres.database()
                         if database == "postgres" and postgres
                         else _given(f"sqlite:///{root / 'demoshape.db'}")
                     )
@@ -388,6 +400,12 @@ def _pooled(
 @contextmanager
 def _given(value: str | None) -> Iterator[str | None]:
     yield value
+
+
+@contextmanager
+def _given_server(url: str | None) -> Iterator[PostgresServer | None]:
+    """The PostgreSQL server at ``--database-url``, if one was named."""
+    yield PostgresServer(url) if url else None
 
 
 if __name__ == "__main__":

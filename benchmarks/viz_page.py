@@ -15,7 +15,7 @@ from types import TracebackType
 import viser
 import websockets
 
-from serving import TOKEN
+from support.api import TOKEN
 
 CONNECT_TIMEOUT_S = 60.0
 

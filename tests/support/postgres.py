@@ -1,21 +1,20 @@
 """A PostgreSQL server for the tests: ``DEMOSHAPE_TEST_POSTGRES_URL``, or a throwaway cluster.
 
 Without a reachable ``DEMOSHAPE_TEST_POSTGRES_URL`` (a superuser's URL, e.g.
-``postgresql://postgres@127.0.0.1:5432/postgres``), :func:`postgres_server` starts a cluster
-of its own with Debian's ``initdb``/``pg_ctl`` (``/usr/lib/postgresql/*/bin``, ``make
-postgres`` installs them): in a temporary directory, listening on 127.0.0.1 on a free port with
-its socket in that directory, trust authentication, and no fsync (a test cluster need not
-survive a power cut). As root it runs as the ``postgres`` user, since ``initdb`` refuses root.
-It is stopped and removed when the block ends; a cluster left behind by a test process that
-was killed is stopped and removed by the next one. Each test database is created from
-``template0`` and dropped (connections and all) afterwards.
+``postgresql://postgres@127.0.0.1:5432/postgres``), :func:`postgres_server` starts a cluster of its
+own with Debian's ``initdb``/``pg_ctl`` (``/usr/lib/postgresql/*/bin``, ``make postgres`` installs
+them): in a temporary directory, listening on 127.0.0.1 on a free port with its socket in that
+directory, trust authentication, and no fsync (a test cluster need not survive a power cut); the
+benchmarks ask for the default durability instead (``durable``). As root it runs as the ``postgres``
+user, since ``initdb`` refuses root. It is stopped and removed when the block ends; a cluster left
+behind by a test process that was killed is stopped and removed by the next one. Each test database
+is created from ``template0`` and dropped (connections and all) afterwards.
 """
 
 from __future__ import annotations
 
 import os
 import shutil
-import socket
 import subprocess
 import tempfile
 import uuid
@@ -28,15 +27,17 @@ import psycopg
 from psycopg import sql
 from sqlalchemy.engine import URL, make_url
 
+from support.ports import free_port
+
 URL_VARIABLE = "DEMOSHAPE_TEST_POSTGRES_URL"
 INSTALL_ROOT = Path("/usr/lib/postgresql")
 SYSTEM_USER = "postgres"
 DIR_PREFIX = "demoshape-pg-"
 OWNER_FILE = "owner.pid"
 START_ATTEMPTS = 3
-SERVER_OPTIONS = (
-    "-c fsync=off -c synchronous_commit=off -c full_page_writes=off "
-    "-c max_connections=200 -c listen_addresses=127.0.0.1"
+LISTEN_OPTIONS = "-c listen_addresses=127.0.0.1"
+TEST_OPTIONS = (
+    "-c fsync=off -c synchronous_commit=off -c full_page_writes=off -c max_connections=200"
 )
 
 
@@ -99,12 +100,6 @@ def bin_dir() -> Path:
             f"(apt-get install postgresql) or set {URL_VARIABLE}"
         )
     return found[-1]
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
 
 
 def _as_server_user(command: list[str]) -> list[str]:
@@ -177,8 +172,12 @@ def _owned_temp_dir() -> Path:
 
 
 @contextmanager
-def throwaway_cluster() -> Iterator[PostgresServer]:
-    """A new cluster on a free loopback port, stopped and deleted when the block ends."""
+def throwaway_cluster(*, durable: bool = False) -> Iterator[PostgresServer]:
+    """A new cluster on a free loopback port, stopped and deleted when the block ends.
+
+    ``durable`` keeps PostgreSQL's default durability and connection settings (fsync and
+    synchronous_commit on), as a deployment runs it: what a benchmark measures.
+    """
     programs = bin_dir()
     remove_abandoned(programs)
     root = _owned_temp_dir()
@@ -196,7 +195,8 @@ def throwaway_cluster() -> Iterator[PostgresServer]:
             ],
             "initdb",
         )
-        port = _start(programs, data, root, log)
+        options = LISTEN_OPTIONS if durable else f"{TEST_OPTIONS} {LISTEN_OPTIONS}"
+        port = _start(programs, data, root, log, options)
         try:
             yield PostgresServer(f"postgresql://{SYSTEM_USER}@127.0.0.1:{port}/postgres")
         finally:
@@ -205,12 +205,12 @@ def throwaway_cluster() -> Iterator[PostgresServer]:
         shutil.rmtree(root, ignore_errors=True)
 
 
-def _start(programs: Path, data: Path, socket_dir: Path, log: Path) -> int:
+def _start(programs: Path, data: Path, socket_dir: Path, log: Path, settings: str) -> int:
     """Start the cluster at ``data`` on a free port (tried again if another took it)."""
     failure = PostgresUnavailableError("pg_ctl start was not run")
     for _ in range(START_ATTEMPTS):
-        port = _free_port()
-        options = f"-p {port} -k {socket_dir} {SERVER_OPTIONS}"
+        port = free_port()
+        options = f"-p {port} -k {socket_dir} {settings}"
         try:
             _run(
                 [

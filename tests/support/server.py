@@ -1,11 +1,16 @@
-"""A real uvicorn server in a subprocess on a free loopback port."""
+"""A real uvicorn server in a subprocess on a free loopback port: the tests' and the benchmarks'.
+
+``demoshape.web.server.serve`` in a child process, its database (by default a fresh SQLite file)
+and its data and log (``server.log``, one line per request: a file, since nobody reads a pipe
+while it runs) under one folder, :data:`~support.api.TOKEN` accepted as an API token. The same
+launcher serves both, so a benchmark measures the server the tests prove.
+"""
 
 from __future__ import annotations
 
 import os
 import re
 import signal
-import socket
 import ssl
 import subprocess
 import sys
@@ -22,29 +27,24 @@ import pytest
 from demoshape.client import paths
 from support.api import TOKEN
 from support.databases import fresh_database
-
-
-def free_port() -> int:
-    """A loopback port nobody listens on right now."""
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
+from support.ports import free_port
 
 
 class Server:
     """``demoshape.web.server.serve`` in a child process, with its files under ``root``.
 
-    Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page
-    is on when ``viz_port`` is not 0. With ``tls`` (a PEM certificate and its key) it serves
-    HTTPS, and :attr:`verify` trusts that certificate. ``env`` adds to its environment. With
-    ``workers`` above 1 it serves from that many worker processes (PostgreSQL only).
+    Its database is ``database_url``, by default a SQLite file under ``root``; the 3D page is on
+    when ``viz_port`` is not 0 (``None``: as the environment sets it, on by default). With ``tls``
+    (a PEM certificate and its key) it serves HTTPS, and :attr:`verify` trusts that certificate.
+    ``env`` adds to its environment. With ``workers`` above 1 it serves from that many worker
+    processes (PostgreSQL only).
     """
 
     def __init__(
         self,
         root: Path,
         database_url: str | None = None,
-        viz_port: int = 0,
+        viz_port: int | None = 0,
         tls: tuple[Path, Path] | None = None,
         env: dict[str, str] | None = None,
         workers: int = 1,
@@ -72,28 +72,26 @@ class Server:
         reported at once.
         """
         timeout = 120.0 * (2 * self.workers - 1) if timeout is None else timeout
-        env = (
-            os.environ
-            | {
-                "DATABASE_URL": self.database_url,
-                "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
-                "DEMOSHAPE_API_TOKEN": TOKEN,
-                "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
-                "DEMOSHAPE_VIZ_PORT": str(self.viz_port),
-            }
-            | self.env
-        )
+        env = os.environ | {
+            "DATABASE_URL": self.database_url,
+            "DEMOSHAPE_DATA_DIR": str(self.root / "data"),
+            "DEMOSHAPE_API_TOKEN": TOKEN,
+            "DEMOSHAPE_ADMIN_PASSWORD": "correct horse battery",
+        }
+        if self.viz_port is not None:
+            env["DEMOSHAPE_VIZ_PORT"] = str(self.viz_port)
+        env |= self.env
         files = f", {str(self.tls[0])!r}, {str(self.tls[1])!r}" if self.tls else ""
         files = files or ", None, None"
         code = (
             "from demoshape.web.server import serve; "
             f"serve('127.0.0.1', {self.port}{files}, workers={self.workers})"
         )
-        log = (self.root / "server.log").open("ab")
-        self._started_at = log.tell()
-        self.process = subprocess.Popen(
-            [sys.executable, "-c", code], env=env, stdout=log, stderr=log
-        )
+        with (self.root / "server.log").open("ab") as log:
+            self._started_at = log.tell()
+            self.process = subprocess.Popen(
+                [sys.executable, "-c", code], env=env, stdout=log, stderr=log
+            )
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
@@ -123,6 +121,11 @@ class Server:
             text = log.read().decode(errors="replace")
         return [int(pid) for pid in re.findall(r"worker \d+ of \d+ \(pid (\d+)\)", text)]
 
+    def pids(self) -> list[int]:
+        """The server's process id and its workers' (the processes whose CPU it uses)."""
+        assert self.process is not None, "the server is not running"
+        return [self.process.pid, *self.worker_pids()]
+
     def kill(self) -> None:
         """SIGKILL the server (no clean shutdown) and reap it."""
         if self.process is not None and self.process.poll() is None:
@@ -139,6 +142,20 @@ class Server:
 
 
 @contextmanager
+def running_server(
+    root: Path, database_url: str | None = None, *, viz_port: int | None = 0, workers: int = 1
+) -> Iterator[Server]:
+    """A :class:`Server` started on ``database_url`` (default: a SQLite file under ``root``),
+    stopped cleanly (SIGTERM) when the block ends."""
+    running = Server(root, database_url, viz_port=viz_port, workers=workers)
+    running.start()
+    try:
+        yield running
+    finally:
+        running.stop()
+
+
+@contextmanager
 def server_on_each_backend(
     request: pytest.FixtureRequest,
     tmp_path_factory: pytest.TempPathFactory,
@@ -149,11 +166,11 @@ def server_on_each_backend(
     root = tmp_path_factory.mktemp(label)
     backend, _, count = str(request.param).partition(":")
     workers = int(count or 1)
-    with fresh_database(backend, root, request) as url:
-        running = Server(root, url, workers=workers)
-        running.start()
+    with (
+        fresh_database(backend, root, request) as url,
+        running_server(root, url, workers=workers) as running,
+    ):
         yield running
-        running.stop()
 
 
 def race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
