@@ -1,18 +1,20 @@
-"""Fixtures shared by the test folders: the databases of the storage, study and API tests, and
-Playwright (one per test process: a second ``sync_playwright`` in the same process fails).
+"""Fixtures shared by the test folders: the databases of the storage, study and API tests, the
+real servers a test process shares (``tests/support/shared_servers.py``), and Playwright (one
+per test process: a second ``sync_playwright`` in the same process fails).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 
 import pytest
 from playwright.sync_api import Playwright, sync_playwright
 
-from demoshape.store.migrate import upgrade
-from support.databases import BACKENDS, fresh_database
+from support.databases import BACKENDS, fresh_database, migrated_database, migrated_sqlite_file
 from support.postgres import PostgresServer, PostgresUnavailableError, postgres_server
+from support.shared_servers import BackendServers, SharedServers
 
 
 @pytest.fixture(scope="session", name="postgres_server")
@@ -43,11 +45,23 @@ def empty_database_url(
         yield url
 
 
+@pytest.fixture(scope="session")
+def migrated_sqlite_template(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A SQLite file the real migrations brought to the newest revision, once per test process."""
+    return migrated_sqlite_file(tmp_path_factory.mktemp("migrated-template"))
+
+
 @pytest.fixture
-def database_url(empty_database_url: str) -> str:
-    """A fresh database migrated to the newest revision by the real migrations."""
-    upgrade(empty_database_url)
-    return empty_database_url
+def database_url(
+    database_backend: str,
+    tmp_path: Path,
+    request: pytest.FixtureRequest,
+    migrated_sqlite_template: Path,
+) -> Iterator[str]:
+    """A fresh database at the newest revision of the real migrations (a copy of one they
+    brought there once per test process), removed afterwards."""
+    with migrated_database(database_backend, tmp_path, request, migrated_sqlite_template) as url:
+        yield url
 
 
 @pytest.fixture(scope="session")
@@ -55,3 +69,21 @@ def playwright() -> Iterator[Playwright]:
     """Playwright's sync API, shared by the browser tests of every folder."""
     with sync_playwright() as running:
         yield running
+
+
+@pytest.fixture(scope="session")
+def shared_servers(tmp_path_factory: pytest.TempPathFactory) -> Iterator[SharedServers]:
+    """The plain server (SQLite, the 3D page off) and the 3D page's, shared by this test process."""
+    with ExitStack() as stack:
+        yield SharedServers(stack, tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def backend_servers(
+    tmp_path_factory: pytest.TempPathFactory,
+    shared_servers: SharedServers,
+    postgres_server: PostgresServer,
+) -> Iterator[BackendServers]:
+    """A server per database backend (``postgresql:2``: 2 workers), shared by this test process."""
+    with ExitStack() as stack:
+        yield BackendServers(stack, tmp_path_factory, shared_servers, postgres_server)

@@ -21,6 +21,7 @@ from demoshape.client import ApiClient, connect
 from support.api import TOKEN
 from support.browser import ARGS, CHROMIUM, DIST, new_context, screenshot_directory
 from support.server import Server
+from support.shared_servers import SharedServers
 
 
 def _require() -> None:
@@ -31,23 +32,17 @@ def _require() -> None:
 
 
 @pytest.fixture(scope="session")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    """One server per test worker, on its own fresh database."""
+def server(shared_servers: SharedServers) -> Server:
+    """The test process's plain shared server (each test makes its own studies)."""
     _require()
-    running = Server(tmp_path_factory.mktemp("e2e-server"))
-    running.start()
-    yield running
-    running.stop()
+    return shared_servers.plain()
 
 
 @pytest.fixture(scope="session")
-def viz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    """One server per test worker with the 3D page on (at ``/viz/``), on its own database."""
+def viz_server(shared_servers: SharedServers) -> Server:
+    """The test process's shared server with the 3D page on (at ``/viz/``)."""
     _require()
-    running = Server(tmp_path_factory.mktemp("e2e-viz-server"), viz_port=1)
-    running.start()
-    yield running
-    running.stop()
+    return shared_servers.viz()
 
 
 @pytest.fixture

@@ -20,7 +20,14 @@ from typing import Any
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient
-from e2e.test_refused_entries import enrolled, open_refusals, open_session, stored
+from e2e.two_stations import (
+    enrolled,
+    in_first_block,
+    open_refusals,
+    open_session,
+    opened_on_both,
+    stored,
+)
 from support.browser import acknowledge_step
 from support.server import Server
 
@@ -90,10 +97,8 @@ def test_a_throw_queued_after_a_refused_one_is_refused_too_and_both_are_kept_in_
     station stores 2.4; A reloads with its writes still cut; back online, 0.81 is refused
     (412) and 0.82 as well, both under Not stored in the order typed, on both stations."""
     pid = enrolled(api, "natural")
-    station_a, station_b = stations
-    a, b = station_a.new_page(), station_b.new_page()
-    open_session(a, server, pid, "familiarisation")
-    open_session(b, server, pid, "familiarisation")
+    station_a = stations[0]
+    a, b = opened_on_both(stations, server, pid, "familiarisation")
     station_a.set_offline(True)
     type_throw(a, "0.81")
     type_throw(a, "0.82")
@@ -127,10 +132,8 @@ def test_four_queued_throws_after_a_pause_and_resume_elsewhere_are_all_kept_unst
     stations: tuple[BrowserContext, BrowserContext], server: Server, api: ApiClient
 ) -> None:
     pid = enrolled(api, "natural")
-    station_a, station_b = stations
-    a, b = station_a.new_page(), station_b.new_page()
-    open_session(a, server, pid, "familiarisation")
-    open_session(b, server, pid, "familiarisation")
+    station_a = stations[0]
+    a, b = opened_on_both(stations, server, pid, "familiarisation")
     station_a.set_offline(True)
     typed = ["0.9", "1.0", "2.5", "1.1"]
     for value in typed:
@@ -157,13 +160,9 @@ def test_four_queued_throws_after_a_pause_and_resume_elsewhere_are_all_kept_unst
 def test_a_second_active_throw_typed_before_the_answer_is_kept_and_survives_a_reload(
     stations: tuple[BrowserContext, BrowserContext], server: Server, api: ApiClient
 ) -> None:
-    pid = enrolled(api, "active")
-    api.end_familiarisation(pid)
-    api.record_briefing(pid, api.session(pid)["current_step"]["index"])
-    station_a, station_b = stations
-    a, b = station_a.new_page(), station_b.new_page()
-    open_session(a, server, pid, "block")
-    open_session(b, server, pid, "block")
+    pid = in_first_block(api)
+    station_a = stations[0]
+    a, b = opened_on_both(stations, server, pid, "block")
     station_a.set_offline(True)
     type_throw(a, "0.7")
     expect(a.locator("#entry-wait")).to_contain_text("the robot's next position is unknown")
@@ -199,10 +198,8 @@ def test_re_entering_in_another_step_asks_first_and_enter_cancels(
     stations: tuple[BrowserContext, BrowserContext], server: Server, api: ApiClient
 ) -> None:
     pid = enrolled(api, "natural")
-    station_a, station_b = stations
-    a, b = station_a.new_page(), station_b.new_page()
-    open_session(a, server, pid, "familiarisation")
-    open_session(b, server, pid, "familiarisation")
+    station_a = stations[0]
+    a, b = opened_on_both(stations, server, pid, "familiarisation")
     station_a.set_offline(True)
     type_throw(a, "0.95")
     for value in ("1.0", "1.1", "1.2"):  # B's three valid throws end the familiarisation

@@ -10,31 +10,19 @@ mode; each station is its own browser context (its own localStorage, its own que
 from __future__ import annotations
 
 import json
-from typing import Any
 
 from playwright.sync_api import BrowserContext, Page, Route, expect
 
 from demoshape.client import ApiClient
+from e2e.two_stations import (
+    enrolled,
+    in_first_block,
+    open_refusals,
+    open_session,
+    opened_on_both,
+    stored,
+)
 from support.server import Server
-
-
-def enrolled(api: ApiClient, condition: str) -> int:
-    """A participant whose first block is ``condition`` (forward first), in familiarisation."""
-    study = api.create_study("paper-ballthrow")
-    other = "natural" if condition == "active" else "active"
-    participant = api.enrol(
-        study["id"],
-        condition_order=[condition, other],
-        task_order=["forward", "backward"],
-        override_reason="test order",
-    )
-    return int(participant["id"])
-
-
-def open_session(page: Page, server: Server, pid: int, state: str) -> None:
-    page.goto(f"{server.url}/#/participants/{pid}")
-    expect(page.locator("#session-state")).to_have_text(state)
-    expect(page.locator("#distance")).to_be_focused()
 
 
 def throw(page: Page, value: str) -> None:
@@ -42,25 +30,13 @@ def throw(page: Page, value: str) -> None:
     page.locator("#distance").press("Enter")
 
 
-def stored(api: ApiClient, pid: int) -> list[dict[str, Any]]:
-    return [d for d in api.demonstrations(pid) if d["voided_at"] is None]
-
-
-def open_refusals(api: ApiClient, pid: int) -> list[dict[str, Any]]:
-    return list(api.refused_entries(pid))
-
-
 def test_a_refused_entry_is_listed_on_every_station_and_re_entered_where_it_was_thrown(
     stations: tuple[BrowserContext, BrowserContext], server: Server, api: ApiClient
 ) -> None:
-    pid = enrolled(api, "active")
-    api.end_familiarisation(pid)
     # The active block's briefing was given already, so neither station shows it on opening.
-    api.record_briefing(pid, api.session(pid)["current_step"]["index"])
-    station_a, station_b = stations
-    a, b = station_a.new_page(), station_b.new_page()
-    open_session(a, server, pid, "block")
-    open_session(b, server, pid, "block")
+    pid = in_first_block(api)
+    station_a = stations[0]
+    a, b = opened_on_both(stations, server, pid, "block")
     shown_position = api.session(pid)["next"]["base_position_m"]
 
     station_a.set_offline(True)
@@ -121,10 +97,8 @@ def test_a_refused_entry_is_dismissed_with_a_reason_on_another_station(
     stations: tuple[BrowserContext, BrowserContext], server: Server, api: ApiClient
 ) -> None:
     pid = enrolled(api, "natural")
-    station_a, station_b = stations
-    a, b = station_a.new_page(), station_b.new_page()
-    open_session(a, server, pid, "familiarisation")
-    open_session(b, server, pid, "familiarisation")
+    station_a = stations[0]
+    a, b = opened_on_both(stations, server, pid, "familiarisation")
     station_a.set_offline(True)
     throw(a, "0.9")
     expect(a.locator("#pending-notice")).to_contain_text("1 entry not yet sent")

@@ -4,54 +4,37 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
 
-from playwright.sync_api import Browser, BrowserContext, Locator, Page, expect
+from playwright.sync_api import Browser, expect
 
 from demoshape.client import connect
+from e2e.viz_pages import VIEWER_MS, signed_in_beside_a_participant, signed_in_page, status
 from support.api import TOKEN
 from support.browser import new_context, screenshot, study_with_participant
 from support.server import Server
-
-PASSWORD = "correct horse battery"
-VIEWER_MS = 60_000
-"""viser's client unpacks itself and draws in software here: room for a loaded machine."""
-
-
-def signed_in_page(context: BrowserContext, server: Server) -> Page:
-    """The dashboard signed in with the password, as an experimenter does (it sets the cookie)."""
-    page = context.new_page()
-    page.goto(server.url + "/")
-    page.locator("#password").fill(PASSWORD)
-    page.locator("#password").press("Enter")
-    expect(page.get_by_role("heading", name="Studies", exact=True)).to_be_visible()
-    return page
 
 
 def test_the_3d_view_opens_from_the_dashboard_and_shows_the_next_throw(
     browser: Browser, viz_server: Server
 ) -> None:
-    with connect(viz_server.url, TOKEN, timeout_s=30.0) as api:
-        _, participant = study_with_participant(api)
-        context = new_context(browser, signed_in=False)
-        try:
-            page = signed_in_page(context, viz_server)
-            page.goto(viz_server.url + f"/#/participants/{participant['id']}")
-            top = page.get_by_role("navigation", name="Main")
-            with context.expect_page() as opened:
-                top.get_by_role("link", name="3D view", exact=True).click()
-            viewer = opened.value
-            viewer.wait_for_load_state()
-            assert viewer.url == viz_server.url + f"/viz/?participant={participant['id']}"
-            # The page shows the participant of the session page: its code is in the status.
-            expect(status(viewer, participant)).to_be_visible(timeout=VIEWER_MS)
-            # The theme has arrived (it sets the status's text too): no share button.
-            expect(viewer.locator("svg.tabler-icon-share")).to_have_count(0)
-            thrown = api.raw.submit_demonstration(participant["id"], {"landing_distance_m": 1.234})
-            assert thrown.status_code == 201, thrown.text
-            expect(viewer.get_by_text("last landing: 1.234 m")).to_be_visible(timeout=VIEWER_MS)
-        finally:
-            context.close()
+    with signed_in_beside_a_participant(browser, viz_server) as signed_in:
+        participant, page = signed_in.participant, signed_in.dashboard
+        page.goto(viz_server.url + f"/#/participants/{participant['id']}")
+        top = page.get_by_role("navigation", name="Main")
+        with signed_in.context.expect_page() as opened:
+            top.get_by_role("link", name="3D view", exact=True).click()
+        viewer = opened.value
+        viewer.wait_for_load_state()
+        assert viewer.url == viz_server.url + f"/viz/?participant={participant['id']}"
+        # The page shows the participant of the session page: its code is in the status.
+        expect(status(viewer, participant)).to_be_visible(timeout=VIEWER_MS)
+        # The theme has arrived (it sets the status's text too): no share button.
+        expect(viewer.locator("svg.tabler-icon-share")).to_have_count(0)
+        thrown = signed_in.api.raw.submit_demonstration(
+            participant["id"], {"landing_distance_m": 1.234}
+        )
+        assert thrown.status_code == 201, thrown.text
+        expect(viewer.get_by_text("last landing: 1.234 m")).to_be_visible(timeout=VIEWER_MS)
 
 
 def test_without_signing_in_the_3d_view_sends_the_browser_to_sign_in(
@@ -65,11 +48,6 @@ def test_without_signing_in_the_3d_view_sends_the_browser_to_sign_in(
         expect(page.locator("#password")).to_be_visible()
     finally:
         context.close()
-
-
-def status(viewer: Page, participant: dict[str, Any]) -> Locator:
-    """The 3D page's status line when it shows ``participant``'s session (its code first)."""
-    return viewer.get_by_text(re.compile(f"^{re.escape(participant['code'])} · "))
 
 
 def test_the_3d_view_opens_on_the_session_pages_participant_and_follows_the_dashboard(

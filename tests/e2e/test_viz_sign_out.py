@@ -5,10 +5,7 @@ from __future__ import annotations
 from playwright.sync_api import Browser, WebSocket, expect
 from websockets.sync.client import connect as socket_connect
 
-from demoshape.client import connect
-from e2e.test_viz import VIEWER_MS, signed_in_page, status
-from support.api import TOKEN
-from support.browser import new_context, study_with_participant
+from e2e.viz_pages import VIEWER_MS, signed_in_beside_a_participant, status
 from support.server import Server
 
 STOPPED_MS = 10_000
@@ -18,30 +15,27 @@ STOPPED_MS = 10_000
 def test_signing_out_in_one_tab_stops_the_3d_page_of_another(
     browser: Browser, viz_server: Server
 ) -> None:
-    with connect(viz_server.url, TOKEN, timeout_s=30.0) as api:
-        _, participant = study_with_participant(api)
-        context = new_context(browser, signed_in=False)
-        try:
-            dashboard = signed_in_page(context, viz_server)
-            viewer = context.new_page()
-            sockets: list[WebSocket] = []
-            viewer.on("websocket", sockets.append)
-            viewer.goto(viz_server.url + f"/viz/?participant={participant['id']}")
-            expect(status(viewer, participant)).to_be_visible(timeout=VIEWER_MS)
-            thrown = api.raw.submit_demonstration(participant["id"], {"landing_distance_m": 1.5})
-            assert thrown.status_code == 201, thrown.text
-            expect(viewer.get_by_text("last landing: 1.500 m")).to_be_visible(timeout=VIEWER_MS)
-            cookie = next(c for c in context.cookies() if c["name"] == "demoshape_viz")
-            live = [socket for socket in sockets if not socket.is_closed()]
-            assert len(live) == 1
-            with live[0].expect_event("close", timeout=STOPPED_MS):
-                dashboard.get_by_role("button", name="Sign out").click()
-            expect(dashboard.locator("#login-title")).to_be_visible()
-            # The page cannot come back by reconnecting: its cookie (cleared in this browser,
-            # but a copy could have been kept) no longer opens a socket.
-            assert refused_status(viz_server, cookie["value"]) == 403
-        finally:
-            context.close()
+    with signed_in_beside_a_participant(browser, viz_server) as signed_in:
+        participant, dashboard = signed_in.participant, signed_in.dashboard
+        viewer = signed_in.context.new_page()
+        sockets: list[WebSocket] = []
+        viewer.on("websocket", sockets.append)
+        viewer.goto(viz_server.url + f"/viz/?participant={participant['id']}")
+        expect(status(viewer, participant)).to_be_visible(timeout=VIEWER_MS)
+        thrown = signed_in.api.raw.submit_demonstration(
+            participant["id"], {"landing_distance_m": 1.5}
+        )
+        assert thrown.status_code == 201, thrown.text
+        expect(viewer.get_by_text("last landing: 1.500 m")).to_be_visible(timeout=VIEWER_MS)
+        cookie = next(c for c in signed_in.context.cookies() if c["name"] == "demoshape_viz")
+        live = [socket for socket in sockets if not socket.is_closed()]
+        assert len(live) == 1
+        with live[0].expect_event("close", timeout=STOPPED_MS):
+            dashboard.get_by_role("button", name="Sign out").click()
+        expect(dashboard.locator("#login-title")).to_be_visible()
+        # The page cannot come back by reconnecting: its cookie (cleared in this browser,
+        # but a copy could have been kept) no longer opens a socket.
+        assert refused_status(viz_server, cookie["value"]) == 403
 
 
 def refused_status(server: Server, token: str) -> int | None:

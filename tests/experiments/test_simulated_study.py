@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from typer.testing import CliRunner, Result
 
 from demoshape.cli import app
 from demoshape.client import connect
@@ -21,17 +20,28 @@ from demoshape.experiments.simulated_study import (
 from demoshape.experiments.simulated_study_report import render_table
 from support.api import TOKEN
 from support.server import Server
+from support.shared_servers import SharedServers
 
 pytestmark = pytest.mark.slow
 
+NO_SUCH_STUDY = 999_999_999
+"""A study id the shared server, whatever other tests stored on it, does not hold."""
 
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    """One study server for the module, on its own database file."""
-    running = Server(tmp_path_factory.mktemp("simulate-study"))
-    running.start()
-    yield running
-    running.stop()
+
+@pytest.fixture
+def server(shared_servers: SharedServers) -> Server:
+    """The test process's plain shared server (each run makes its own study)."""
+    return shared_servers.plain()
+
+
+def simulate_study(url: str, *arguments: str) -> Result:
+    """``demoshape simulate-study`` of one participant against the server at ``url``, with the
+    API token in its environment (``arguments`` may name another count)."""
+    return CliRunner().invoke(
+        app,
+        ["simulate-study", "--server", url, "--participants", "1", *arguments],
+        env={"DEMOSHAPE_API_TOKEN": TOKEN},
+    )
 
 
 def test_two_participants_end_to_end(server: Server) -> None:
@@ -62,22 +72,7 @@ def test_two_participants_end_to_end(server: Server) -> None:
 def test_two_features_end_to_end(server: Server) -> None:
     """The 2-D preset: its 3 x 3 exact policy is solved in the background (an active block
     waiting for it asks again after each retry_after_s), then every block covers the cells."""
-    result = CliRunner().invoke(
-        app,
-        [
-            "simulate-study",
-            "--server",
-            server.url,
-            "--participants",
-            "1",
-            "--seed",
-            "4",
-            "--protocol",
-            "paper-ballthrow-2d",
-            "--json",
-        ],
-        env={"DEMOSHAPE_API_TOKEN": TOKEN},
-    )
+    result = simulate_study(server.url, "--seed", "4", "--protocol", "paper-ballthrow-2d", "--json")
     assert result.exit_code == 0, result.output
     run = json.loads(result.stdout)
     with connect(server.url, TOKEN) as api:
@@ -125,22 +120,7 @@ def test_long_practice_is_ended_by_the_experimenter(
 def test_cli_json_into_an_existing_study(server: Server, by: str) -> None:
     with connect(server.url, TOKEN) as api:
         study = api.create_study("paper-ballthrow", name=f"Simulated by {by}")
-    result = CliRunner().invoke(
-        app,
-        [
-            "simulate-study",
-            "--server",
-            server.url,
-            "--participants",
-            "1",
-            "--seed",
-            "3",
-            "--study",
-            str(study[by]),
-            "--json",
-        ],
-        env={"DEMOSHAPE_API_TOKEN": TOKEN},
-    )
+    result = simulate_study(server.url, "--seed", "3", "--study", str(study[by]), "--json")
     assert result.exit_code == 0, result.output
     assert json.loads(result.stdout)["study_id"] == study["id"]
 
@@ -150,29 +130,21 @@ def test_cli_json_into_an_existing_study(server: Server, by: str) -> None:
     [
         (["--participants", "0"], "--participants must be at least 1"),
         (["--token", "wrong"], "401"),
-        (["--study", "999"], "404"),
+        (["--study", str(NO_SUCH_STUDY)], "404"),
         (["--study", "no such study"], "there is no study named 'no such study'"),
         (["--protocol", "paper-ballthrow-3d"], "--protocol must be one of"),
         (["--protocol", "paper-ballthrow-2d", "--study", "1"], "--study names an existing"),
     ],
 )
 def test_cli_errors_are_one_line(server: Server, arguments: list[str], message: str) -> None:
-    result = CliRunner().invoke(
-        app,
-        ["simulate-study", "--server", server.url, "--participants", "1", *arguments],
-        env={"DEMOSHAPE_API_TOKEN": TOKEN},
-    )
+    result = simulate_study(server.url, *arguments)
     assert result.exit_code == 2
     assert message in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
 
 
 def test_cli_unreachable_server() -> None:
-    result = CliRunner().invoke(
-        app,
-        ["simulate-study", "--server", "http://127.0.0.1:9", "--participants", "1"],
-        env={"DEMOSHAPE_API_TOKEN": TOKEN},
-    )
+    result = simulate_study("http://127.0.0.1:9")
     assert result.exit_code == 2
     assert result.stderr.startswith("error: cannot reach")
 

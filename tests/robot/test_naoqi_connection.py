@@ -14,6 +14,7 @@ from demoshape.robot.adapter import Backoff, RobotState, RobotUnavailableError
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.qi_runtime import Credentials
 from demoshape.settings import Settings
+from robot.attempts import disconnected_while_connecting, silent_peer
 from support.simulated_robot import SimulatedRobot, move_under_way, wait_for
 
 QUICK = Backoff(first_s=0.05, factor=2.0, max_s=0.2)
@@ -36,24 +37,10 @@ def test_an_unreachable_robot_is_unavailable() -> None:
 
 
 def test_disconnecting_ends_an_attempt_to_reach_a_robot_that_does_not_answer() -> None:
-    with socket.socket() as silent:  # accepts the connection, never speaks qi
-        silent.bind(("127.0.0.1", 0))
-        silent.listen()
-        adapter = NaoqiRobot(f"tcp://127.0.0.1:{silent.getsockname()[1]}", call_timeout_s=60)
-        failure: list[BaseException] = []
-
-        def connect() -> None:
-            try:
-                adapter.connect()
-            except RobotUnavailableError as exc:
-                failure.append(exc)
-
-        attempt = threading.Thread(target=connect, daemon=True)
-        attempt.start()
-        wait_for(lambda: adapter.state == RobotState.CONNECTING)
-        adapter.disconnect()
-        attempt.join(2.0)  # not the 60 s the attempt would otherwise have waited
-        assert not attempt.is_alive() and failure
+    with silent_peer() as port:  # accepts the connection, never speaks qi
+        adapter = NaoqiRobot(f"tcp://127.0.0.1:{port}", call_timeout_s=60)
+        # Within 2 s, not the 60 s the attempt would otherwise have waited.
+        assert disconnected_while_connecting(adapter)
         assert adapter.state == RobotState.DISCONNECTED
 
 

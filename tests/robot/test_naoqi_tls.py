@@ -9,8 +9,6 @@ so what the test checks is that the adapter speaks TLS and sends the credentials
 
 from __future__ import annotations
 
-import socket
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -19,8 +17,9 @@ import pytest
 from demoshape.robot.adapter import RobotState, RobotUnavailableError
 from demoshape.robot.naoqi import NaoqiRobot
 from demoshape.robot.qi_runtime import Credentials
+from robot.attempts import disconnected_while_connecting, silent_peer
 from support.qi_capture import certificate_sha256
-from support.simulated_robot import SimulatedRobot, wait_for
+from support.simulated_robot import SimulatedRobot
 from support.tls_relay import TlsRelay, self_signed
 
 ACCOUNT = Credentials("nao", "s3cret-pw")
@@ -83,22 +82,8 @@ def test_another_certificate_than_the_pinned_is_refused_before_the_account_is_se
 
 
 def test_disconnecting_ends_a_certificate_check_on_a_peer_that_never_answers() -> None:
-    with socket.socket() as silent:  # accepts the connection, never speaks TLS
-        silent.bind(("127.0.0.1", 0))
-        silent.listen()
-        url = f"tcps://127.0.0.1:{silent.getsockname()[1]}"
+    with silent_peer() as port:  # accepts the connection, never speaks TLS
+        url = f"tcps://127.0.0.1:{port}"
         adapter = NaoqiRobot(url, ACCOUNT, call_timeout_s=60, pins=frozenset({bytes(32)}))
-        failure: list[BaseException] = []
-
-        def connect() -> None:
-            try:
-                adapter.connect()
-            except RobotUnavailableError as exc:
-                failure.append(exc)
-
-        attempt = threading.Thread(target=connect, daemon=True)
-        attempt.start()
-        wait_for(lambda: adapter.state == RobotState.CONNECTING)
-        adapter.disconnect()
-        attempt.join(2.0)  # a slice of the check, not its 60 s
-        assert not attempt.is_alive() and failure
+        # Within a slice of the check, not its 60 s.
+        assert disconnected_while_connecting(adapter)

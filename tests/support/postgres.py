@@ -27,6 +27,7 @@ import psycopg
 from psycopg import sql
 from sqlalchemy.engine import URL, make_url
 
+from demoshape.store.migrate import upgrade
 from support.ports import free_port
 
 URL_VARIABLE = "DEMOSHAPE_TEST_POSTGRES_URL"
@@ -50,28 +51,60 @@ class PostgresServer:
 
     def __init__(self, admin_url: str) -> None:
         self.admin_url = admin_url
+        self._template: str | None = None
 
     def _admin(self) -> psycopg.Connection[tuple[object, ...]]:
         return psycopg.connect(_libpq(make_url(self.admin_url)), autocommit=True)
 
-    @contextmanager
-    def database(self) -> Iterator[str]:
-        """A new empty database's SQLAlchemy URL (``postgresql+psycopg``), dropped afterwards."""
+    def _url(self, name: str) -> str:
+        url = make_url(self.admin_url).set(drivername="postgresql+psycopg", database=name)
+        return url.render_as_string(hide_password=False)
+
+    def _create(self, template: str) -> str:
         name = f"demoshape_test_{uuid.uuid4().hex[:16]}"
         with self._admin() as connection:
             connection.execute(
-                sql.SQL("CREATE DATABASE {} TEMPLATE template0 ENCODING 'UTF8'").format(
-                    sql.Identifier(name)
+                sql.SQL("CREATE DATABASE {} TEMPLATE {} ENCODING 'UTF8'").format(
+                    sql.Identifier(name), sql.Identifier(template)
                 )
             )
-        url = make_url(self.admin_url).set(drivername="postgresql+psycopg", database=name)
+        return name
+
+    def _drop(self, name: str) -> None:
+        with self._admin() as connection:
+            connection.execute(
+                sql.SQL("DROP DATABASE {} WITH (FORCE)").format(sql.Identifier(name))
+            )
+
+    @contextmanager
+    def database(self) -> Iterator[str]:
+        """A new empty database's SQLAlchemy URL (``postgresql+psycopg``), dropped afterwards."""
+        name = self._create("template0")
         try:
-            yield url.render_as_string(hide_password=False)
+            yield self._url(name)
         finally:
-            with self._admin() as connection:
-                connection.execute(
-                    sql.SQL("DROP DATABASE {} WITH (FORCE)").format(sql.Identifier(name))
-                )
+            self._drop(name)
+
+    @contextmanager
+    def migrated_database(self) -> Iterator[str]:
+        """A new database at the newest migration, dropped afterwards: a copy of a template that
+        the real migrations brought there once, on first use (a copy takes a tenth of the time
+        the migrations take)."""
+        if self._template is None:
+            template = self._create("template0")
+            upgrade(self._url(template))
+            self._template = template
+        name = self._create(self._template)
+        try:
+            yield self._url(name)
+        finally:
+            self._drop(name)
+
+    def drop_template(self) -> None:
+        """Drop the migrated template, if one was made."""
+        if self._template is not None:
+            self._drop(self._template)
+            self._template = None
 
 
 def _libpq(url: URL) -> str:
@@ -238,7 +271,11 @@ def postgres_server() -> Iterator[PostgresServer]:
     given = os.environ.get(URL_VARIABLE)
     if given:
         if reachable(given):
-            yield PostgresServer(given)
+            server = PostgresServer(given)
+            try:
+                yield server
+            finally:
+                server.drop_template()
             return
         warnings.warn(f"{URL_VARIABLE} does not answer: starting a throwaway cluster", stacklevel=2)
     with throwaway_cluster() as server:

@@ -22,11 +22,9 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
-import pytest
 
 from demoshape.client import paths
 from support.api import TOKEN
-from support.databases import fresh_database
 from support.ports import free_port
 
 
@@ -106,6 +104,17 @@ class Server:
         self.kill()  # its workers die with it
         raise TimeoutError("the server did not start")
 
+    def log_size(self) -> int:
+        """How many bytes the server's log holds now (where :meth:`log_since` starts)."""
+        path = self.root / "server.log"
+        return path.stat().st_size if path.exists() else 0
+
+    def log_since(self, offset: int) -> str:
+        """What the server logged after the log held ``offset`` bytes."""
+        with (self.root / "server.log").open("rb") as log:
+            log.seek(offset)
+            return log.read().decode(errors="replace")
+
     def viz_process_port(self) -> int:
         """The loopback port of the 3D page's process, as the server's log names it."""
         log = (self.root / "server.log").read_text()
@@ -153,24 +162,6 @@ def running_server(
         yield running
     finally:
         running.stop()
-
-
-@contextmanager
-def server_on_each_backend(
-    request: pytest.FixtureRequest,
-    tmp_path_factory: pytest.TempPathFactory,
-    label: str,
-) -> Iterator[Server]:
-    """A started server on a fresh database of ``request.param``'s backend, stopped after;
-    ``postgresql:2`` is PostgreSQL served by 2 workers."""
-    root = tmp_path_factory.mktemp(label)
-    backend, _, count = str(request.param).partition(":")
-    workers = int(count or 1)
-    with (
-        fresh_database(backend, root, request) as url,
-        running_server(root, url, workers=workers) as running,
-    ):
-        yield running
 
 
 def race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:

@@ -1,4 +1,9 @@
-"""API fixtures: an app over a fresh database (SQLite and PostgreSQL), migrated at start-up."""
+"""API fixtures: an app over a fresh database at the newest migration (SQLite and PostgreSQL).
+
+The app starts on a copy of a database the real migrations brought there once per test process
+(``database_url``), so its start-up finds nothing to migrate; the tests that start an app on an
+empty database (``empty_database_url``) see its start-up migrate it.
+"""
 
 from __future__ import annotations
 
@@ -15,9 +20,9 @@ from support.simulated_robot import SimulatedRobot
 
 
 @pytest.fixture
-def client(tmp_path: Path, empty_database_url: str) -> Iterator[TestClient]:
-    """A client of a fresh app on each backend (start-up runs the migrations)."""
-    app = create_app(settings_for(tmp_path, empty_database_url))
+def client(tmp_path: Path, database_url: str) -> Iterator[TestClient]:
+    """A client of a fresh app on a fresh database of each backend."""
+    app = create_app(settings_for(tmp_path, database_url))
     with TestClient(app, headers=AUTH) as test_client:
         yield test_client
 
@@ -45,12 +50,8 @@ def simulated() -> Iterator[SimulatedRobot]:
 
 
 @pytest.fixture
-def station(
-    tmp_path: Path, empty_database_url: str, simulated: SimulatedRobot
-) -> Iterator[ApiClient]:
+def station(tmp_path: Path, database_url: str, simulated: SimulatedRobot) -> Iterator[ApiClient]:
     """The API of an app whose station has the simulated robot attached."""
-    settings = settings_for(tmp_path, empty_database_url).model_copy(
-        update={"robot_url": simulated.url}
-    )
+    settings = settings_for(tmp_path, database_url).model_copy(update={"robot_url": simulated.url})
     with TestClient(create_app(settings), headers=AUTH) as client:
         yield ApiClient(client)

@@ -13,10 +13,13 @@ from __future__ import annotations
 import subprocess
 import sys
 import threading
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import httpx
+import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import text
 
@@ -130,44 +133,55 @@ def _checkpoint(client: TestClient) -> None:
         connection.execution_options(isolation_level="AUTOCOMMIT").execute(text("CHECKPOINT"))
 
 
-def test_a_vacuum_scrubs_the_postgres_tables_but_pg_wal_keeps_the_data(
-    tmp_path: Path, postgres_server: PostgresServer
-) -> None:
+@dataclass(frozen=True)
+class OnPostgres:
+    """An app on a new PostgreSQL database: its test client, its API's client and a paper
+    study's id."""
+
+    client: TestClient
+    api: ApiClient
+    study_id: int
+
+
+@pytest.fixture
+def on_postgres(tmp_path: Path, postgres_server: PostgresServer) -> Iterator[OnPostgres]:
+    """A paper study of an app on a new PostgreSQL database."""
     with (
         postgres_server.database() as url,
         TestClient(create_app(settings_for(tmp_path, url)), headers=AUTH) as client,
     ):
         api = ApiClient(client)
-        study_id = int(api.create_study("paper-ballthrow")["id"])
-        erased = full_participant(api, study_id, 4)
-        full_participant(api, study_id, 5, distinctive=False)
-        tables, wal = _cluster_folders(client)
-        _checkpoint(client)
-        assert _strings(tables, NEEDLES) == NEEDLES
+        yield OnPostgres(client, api, int(api.create_study("paper-ballthrow")["id"]))
 
-        answer = api.erase(erased["id"], "the participant asked")
-        assert (answer["scrubbed"], answer["remains"]) == (False, [POSTGRES_TABLES, POSTGRES_WAL])
-        _checkpoint(client)
-        assert _strings(tables, NEEDLES) == NEEDLES
 
-        assert api.scrub_erasures() == {"scrubbed": False, "remains": [POSTGRES_WAL]}
-        assert _strings(tables, NEEDLES) == []
-        assert _strings(wal, NEEDLES) == NEEDLES
+def test_a_vacuum_scrubs_the_postgres_tables_but_pg_wal_keeps_the_data(
+    on_postgres: OnPostgres,
+) -> None:
+    client, api, study_id = on_postgres.client, on_postgres.api, on_postgres.study_id
+    erased = full_participant(api, study_id, 4)
+    full_participant(api, study_id, 5, distinctive=False)
+    tables, wal = _cluster_folders(client)
+    _checkpoint(client)
+    assert _strings(tables, NEEDLES) == NEEDLES
+
+    answer = api.erase(erased["id"], "the participant asked")
+    assert (answer["scrubbed"], answer["remains"]) == (False, [POSTGRES_TABLES, POSTGRES_WAL])
+    _checkpoint(client)
+    assert _strings(tables, NEEDLES) == NEEDLES
+
+    assert api.scrub_erasures() == {"scrubbed": False, "remains": [POSTGRES_WAL]}
+    assert _strings(tables, NEEDLES) == []
+    assert _strings(wal, NEEDLES) == NEEDLES
 
 
 def test_an_erasure_with_vacuum_scrubs_the_postgres_tables_at_once(
-    tmp_path: Path, postgres_server: PostgresServer
+    on_postgres: OnPostgres,
 ) -> None:
-    with (
-        postgres_server.database() as url,
-        TestClient(create_app(settings_for(tmp_path, url)), headers=AUTH) as client,
-    ):
-        api = ApiClient(client)
-        study_id = int(api.create_study("paper-ballthrow")["id"])
-        erased = full_participant(api, study_id, 6)
-        tables, _wal = _cluster_folders(client)
-        _checkpoint(client)
-        assert _strings(tables, NEEDLES) == NEEDLES
-        answer = api.erase(erased["id"], "the participant asked", vacuum=True)
-        assert (answer["scrubbed"], answer["remains"]) == (False, [POSTGRES_WAL])
-        assert _strings(tables, NEEDLES) == []
+    client, api = on_postgres.client, on_postgres.api
+    erased = full_participant(api, on_postgres.study_id, 6)
+    tables, _wal = _cluster_folders(client)
+    _checkpoint(client)
+    assert _strings(tables, NEEDLES) == NEEDLES
+    answer = api.erase(erased["id"], "the participant asked", vacuum=True)
+    assert (answer["scrubbed"], answer["remains"]) == (False, [POSTGRES_WAL])
+    assert _strings(tables, NEEDLES) == []

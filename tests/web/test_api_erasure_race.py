@@ -6,7 +6,6 @@ either lands before the erasure (and is deleted with the rest) or finds no parti
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from functools import partial
 
 import pytest
@@ -17,18 +16,16 @@ from demoshape.store.database import make_engine
 from demoshape.store.models import Demonstration, Participant
 from support.api import TOKEN
 from support.databases import BACKENDS
-from support.server import Server, race, server_on_each_backend
+from support.server import Server, race
+from support.shared_servers import BackendServers
 
 ROUNDS = 6
 
 
-@pytest.fixture(scope="module", params=BACKENDS)
-def server(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-) -> Iterator[Server]:
-    """One server per backend for this module's tests."""
-    with server_on_each_backend(request, tmp_path_factory, "erasure-races") as running:
-        yield running
+@pytest.fixture(params=BACKENDS)
+def server(request: pytest.FixtureRequest, backend_servers: BackendServers) -> Server:
+    """The test process's shared server of each backend (each test makes its own study)."""
+    return backend_servers.on(str(request.param))
 
 
 def _stored(server: Server, participant_id: int) -> tuple[int, int]:

@@ -17,18 +17,16 @@ from demoshape.web.body_limit import MAX_BODY_BYTES
 from demoshape.web.problems import MEDIA_TYPE
 from support.api import AUTH, settings_for
 from support.server import Server
+from support.shared_servers import SharedServers
 
 
 @pytest.fixture
-def server(tmp_path: Path) -> Iterator[Server]:
-    """A real server on a fresh SQLite database."""
-    running = Server(tmp_path)
-    running.start()
-    try:
-        yield running
-    finally:
-        running.stop()
-    assert "Traceback" not in (tmp_path / "server.log").read_text()
+def server(shared_servers: SharedServers) -> Iterator[Server]:
+    """The test process's plain shared server, which logs no traceback during the test."""
+    running = shared_servers.plain()
+    logged = running.log_size()
+    yield running
+    assert "Traceback" not in running.log_since(logged)
 
 
 def _connection(server: Server) -> http.client.HTTPConnection:

@@ -3,7 +3,6 @@ SQLite and on PostgreSQL: a briefing is recorded once, an exclusion decided once
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from contextlib import AbstractContextManager
 from functools import partial
 
@@ -12,19 +11,17 @@ import pytest
 from demoshape.client import ApiClient, connect, paths
 from support.api import TOKEN
 from support.databases import BACKENDS
-from support.server import Server, race, server_on_each_backend
+from support.server import Server, race
+from support.shared_servers import BackendServers
 from support.walk import walk
 
 STATIONS = 4
 
 
-@pytest.fixture(scope="module", params=BACKENDS)
-def server(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-) -> Iterator[Server]:
-    """One server per backend for this module's tests."""
-    with server_on_each_backend(request, tmp_path_factory, "notes-races") as running:
-        yield running
+@pytest.fixture(params=BACKENDS)
+def server(request: pytest.FixtureRequest, backend_servers: BackendServers) -> Server:
+    """The test process's shared server of each backend (each test makes its own study)."""
+    return backend_servers.on(str(request.param))
 
 
 def _client(server: Server) -> AbstractContextManager[ApiClient]:

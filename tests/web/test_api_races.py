@@ -8,7 +8,6 @@ counterbalancing exact. On PostgreSQL the tests run against 2 worker processes a
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterator
 from contextlib import AbstractContextManager, ExitStack
 from functools import partial
 from typing import Any
@@ -19,18 +18,16 @@ import pytest
 from demoshape.client import ApiClient, connect
 from support.api import TOKEN
 from support.databases import BACKENDS
-from support.server import Server, race, server_on_each_backend
+from support.server import Server, race
+from support.shared_servers import BackendServers
 
 ROUNDS = 8
 
 
-@pytest.fixture(scope="module", params=[*BACKENDS, "postgresql:2"])
-def server(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-) -> Iterator[Server]:
-    """One server per backend for this module's tests (each makes its own study)."""
-    with server_on_each_backend(request, tmp_path_factory, "races") as running:
-        yield running
+@pytest.fixture(params=[*BACKENDS, "postgresql:2"])
+def server(request: pytest.FixtureRequest, backend_servers: BackendServers) -> Server:
+    """The test process's shared server of each backend (each test makes its own study)."""
+    return backend_servers.on(str(request.param))
 
 
 def _client(server: Server) -> AbstractContextManager[ApiClient]:

@@ -3,7 +3,6 @@ once still get unique names, and of two claims of one name exactly one wins."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from contextlib import ExitStack
 from functools import partial
 
@@ -12,18 +11,16 @@ import pytest
 from demoshape.client import ApiClient, connect
 from support.api import TOKEN
 from support.databases import BACKENDS
-from support.server import Server, race, server_on_each_backend
+from support.server import Server, race
+from support.shared_servers import BackendServers
 
 AT_ONCE = 4
 
 
-@pytest.fixture(scope="module", params=BACKENDS)
-def server(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-) -> Iterator[Server]:
-    """One server per backend for this module's tests."""
-    with server_on_each_backend(request, tmp_path_factory, "name-races") as running:
-        yield running
+@pytest.fixture(params=BACKENDS)
+def server(request: pytest.FixtureRequest, backend_servers: BackendServers) -> Server:
+    """The test process's shared server of each backend (each test makes its own study)."""
+    return backend_servers.on(str(request.param))
 
 
 def _clients(stack: ExitStack, server: Server) -> list[ApiClient]:

@@ -7,7 +7,6 @@ per-start secret; the server's log names that port (:meth:`Server.viz_process_po
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 from http.cookies import SimpleCookie
 from typing import Any
 
@@ -22,18 +21,16 @@ from demoshape.web.viz_proxy import RECHECK_S, VIZ_POLICY
 from support.api import AUTH, TOKEN
 from support.cli_runner import run
 from support.server import Server
+from support.shared_servers import SharedServers
 
 PASSWORD = "correct horse battery"
 SUBPROTOCOL = "viser-v" + __import__("viser").__version__
 
 
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    """A real server with the 3D page on."""
-    running = Server(tmp_path_factory.mktemp("viz-proxy"), viz_port=1)
-    running.start()
-    yield running
-    running.stop()
+@pytest.fixture
+def server(shared_servers: SharedServers) -> Server:
+    """The test process's shared server with the 3D page on."""
+    return shared_servers.viz()
 
 
 def login_cookie(server: Server) -> SimpleCookie:
@@ -154,14 +151,19 @@ def test_the_socket_passes_frames_both_ways_and_closes_cleanly(server: Server) -
     )
 
 
-def test_the_dashboard_tells_the_page_whom_to_follow(server: Server) -> None:
+def enrolled(server: Server) -> int:
+    """A participant of a new paper study on ``server``: its id."""
     with rest.connect(server.url, TOKEN, timeout_s=30.0) as api:
         study = api.raw.create_study("paper-ballthrow")
         assert study.status_code == 201, study.text
-        enrolled = api.raw.enrol(int(study.json()["id"]))
-        assert enrolled.status_code == 201, enrolled.text
+        participant = api.raw.enrol(int(study.json()["id"]))
+        assert participant.status_code == 201, participant.text
+    return int(participant.json()["id"])
+
+
+def test_the_dashboard_tells_the_page_whom_to_follow(server: Server) -> None:
     follow = server.url + "/viz/follow"
-    participant = {"participant": enrolled.json()["id"]}
+    participant = {"participant": enrolled(server)}
     refused = httpx.post(follow, params=participant)
     assert (refused.status_code, refused.headers["content-type"]) == (
         401,
@@ -181,13 +183,8 @@ def test_the_dashboard_tells_the_page_whom_to_follow(server: Server) -> None:
 
 
 def test_the_follow_needs_this_origin_or_a_bearer_header(server: Server) -> None:
-    with rest.connect(server.url, TOKEN, timeout_s=30.0) as api:
-        study = api.raw.create_study("paper-ballthrow")
-        assert study.status_code == 201, study.text
-        enrolled = api.raw.enrol(int(study.json()["id"]))
-        assert enrolled.status_code == 201, enrolled.text
     follow = server.url + "/viz/follow"
-    participant = {"participant": enrolled.json()["id"]}
+    participant = {"participant": enrolled(server)}
     cookies = {"demoshape_viz": login_cookie(server)["demoshape_viz"].value}
     # A page on another port of this host is same-site: the browser sends it the cookie.
     other_port = server.url.rsplit(":", 1)[0] + ":8999"

@@ -216,27 +216,27 @@ def test_several_workers_need_postgresql(tmp_path: Path, monkeypatch: pytest.Mon
     assert not (tmp_path / "demoshape.db").exists()
 
 
-def test_a_robot_url_that_is_no_robots_address_is_refused_before_the_start(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+@pytest.mark.parametrize(
+    ("variable", "value", "named"),
+    [
+        ("DEMOSHAPE_ROBOT_URL", "tcps://nao:s3cret-pw@pepper:9503", "DEMOSHAPE_ROBOT_URL"),
+        (
+            "DEMOSHAPE_ROBOT_ALLOWED",
+            "tcps://pepper-1:9503, tcps://nao:s3cret@p:1",
+            "DEMOSHAPE_ROBOT_ALLOWED (its address 2)",
+        ),
+    ],
+    ids=["robot-url", "robot-allowed"],
+)
+def test_a_robot_setting_that_is_no_robots_address_is_refused_before_the_start(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, variable: str, value: str, named: str
 ) -> None:
     monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'demoshape.db'}")
-    monkeypatch.setenv("DEMOSHAPE_ROBOT_URL", "tcps://nao:s3cret-pw@pepper:9503")
+    monkeypatch.setenv(variable, value)
     code, _, stderr = run("serve")
     assert code == 2
     assert len(stderr.strip().splitlines()) == 1
-    assert "DEMOSHAPE_ROBOT_URL" in stderr and "s3cret" not in stderr
-    assert not (tmp_path / "demoshape.db").exists()
-
-
-def test_a_robot_allowed_address_that_is_no_robots_address_is_refused_before_the_start(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setenv("DATABASE_URL", f"sqlite:///{tmp_path / 'demoshape.db'}")
-    monkeypatch.setenv("DEMOSHAPE_ROBOT_ALLOWED", "tcps://pepper-1:9503, tcps://nao:s3cret@p:1")
-    code, _, stderr = run("serve")
-    assert code == 2
-    assert len(stderr.strip().splitlines()) == 1
-    assert "DEMOSHAPE_ROBOT_ALLOWED (its address 2)" in stderr and "s3cret" not in stderr
+    assert named in stderr and "s3cret" not in stderr
     assert not (tmp_path / "demoshape.db").exists()
 
 
