@@ -1,5 +1,7 @@
-"""What a benchmark reads of a server's processes: CPU seconds used and time spent waiting for a
-CPU (Linux ``/proc``)."""
+"""What a benchmark reads of a server's processes (Linux ``/proc``).
+
+CPU seconds used and time spent waiting for a CPU.
+"""
 
 from __future__ import annotations
 

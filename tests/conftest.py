@@ -1,6 +1,8 @@
-"""Fixtures shared by the test folders: the databases of the storage, study and API tests, the
-real servers a test process shares (``tests/support/shared_servers.py``), and Playwright (one
-per test process: a second ``sync_playwright`` in the same process fails).
+"""Fixtures shared by the test folders: databases, shared real servers and Playwright.
+
+The databases of the storage, study and API tests, the real servers a test process shares
+(``tests/support/shared_servers.py``), and Playwright (one per test process: a second
+``sync_playwright`` in the same process fails).
 """
 
 from __future__ import annotations

@@ -1,6 +1,8 @@
-"""Two stations on one participant's session, as the refused-entry and queue-order tests open
-them: a participant of a new study, a page of each station on its session, and what the server
-stored and refused."""
+"""Two stations on one participant's session, as the refused-entry and queue-order tests open it.
+
+A participant of a new study, a page of each station on its session, and what the server stored
+and refused.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,8 @@
-"""The 3D page's browser tests' steps: a dashboard signed in with the password, as an
-experimenter does (it sets the page's cookie), beside a participant of a new study."""
+"""The 3D page's browser tests' steps: a signed-in dashboard beside a new study's participant.
+
+The dashboard is signed in with the password, as an experimenter does (it sets the page's
+cookie).
+"""
 
 from __future__ import annotations
 

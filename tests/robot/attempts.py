@@ -1,5 +1,7 @@
-"""An attempt to connect the adapter that a disconnect ends: a peer that accepts and never
-speaks, and the attempt run on a thread of its own."""
+"""An attempt to connect the adapter that a disconnect ends.
+
+A peer that accepts and never speaks, and the attempt run on a thread of its own.
+"""
 
 from __future__ import annotations
 

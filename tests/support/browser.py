@@ -1,5 +1,6 @@
-"""The browser tests' Chromium and pages: its arguments, fresh contexts, screenshots and the
-first steps every page test takes.
+"""The browser tests' Chromium and pages.
+
+Its arguments, fresh contexts, screenshots and the first steps every page test takes.
 
 Needs Debian's ``chromium`` (``make browser``) and the built frontend (``make frontend``).
 Screenshots go to ``docs/screenshots/`` when ``DEMOSHAPE_SCREENSHOTS=1`` (else to a temp dir).

@@ -1,6 +1,8 @@
-"""A small synthetic study in the paper's file format: three participants whose natural throws
-heap at short distances while their active ones spread (the BC pipeline's and the robot
-evaluation's input)."""
+"""A small synthetic study in the paper's file format.
+
+Three participants whose natural throws heap at short distances while their active ones spread
+(the BC pipeline's and the robot evaluation's input).
+"""
 
 from __future__ import annotations
 

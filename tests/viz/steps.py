@@ -1,5 +1,7 @@
-"""The viz tests' steps: a participant of a new paper study, practice and aimed throws, and a
-wait on a condition; and the secret the page under test admits."""
+"""The viz tests' steps and the secret the page under test admits.
+
+A participant of a new paper study, practice and aimed throws, and a wait on a condition.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,8 @@
-"""The simulated Pepper's parts without qi or a process: its base and arm motions, its clock
-(stepped or at a speed factor), and ``demoshape robot simulate``'s refusals of bad input."""
+"""The simulated Pepper's parts without qi or a process.
+
+Its base and arm motions, its clock (stepped or at a speed factor), and ``demoshape robot
+simulate``'s refusals of bad input.
+"""
 
 from __future__ import annotations
 
