@@ -8,7 +8,7 @@ import httpx
 from demoshape.services.context import ServiceContext
 from demoshape.viz.gate import SECRET_HEADER
 from demoshape.viz.live import FOLLOW_PATH, VizHandle
-from viz.conftest import SECRET, enrol_active_first, wait_for
+from viz.steps import SECRET, enrol_active_first, wait_for
 
 GATE = {SECRET_HEADER: SECRET}
 

@@ -1,4 +1,9 @@
-"""API fixtures: an app over a fresh database (SQLite and PostgreSQL), migrated at start-up."""
+"""API fixtures: an app over a fresh database at the newest migration (SQLite and PostgreSQL).
+
+The app starts on a copy of a database the real migrations brought there once per test process
+(``database_url``), so its start-up finds nothing to migrate; the tests that start an app on an
+empty database (``empty_database_url``) see its start-up migrate it.
+"""
 
 from __future__ import annotations
 
@@ -9,34 +14,15 @@ import pytest
 from fastapi.testclient import TestClient
 
 from demoshape.client import ApiClient
-from demoshape.settings import Settings
 from demoshape.web.app import create_app
-from robot.simulated import SimulatedRobot
-
-TOKEN = "test-token-0123456789"
-AUTH = {"Authorization": f"Bearer {TOKEN}"}
-START_POSE = (1.0, 0.5, 0.3)
-"""The simulated robot's odometry pose at start (the station's frame starts there)."""
-
-
-def settings_for(tmp_path: Path, database_url: str | None = None) -> Settings:
-    """Settings on ``database_url`` (default: a SQLite file), with files under ``tmp_path``;
-    passwords are hashed at the cheapest cost (the real servers of tests/web/server.py use
-    the full cost)."""
-    return Settings(
-        database_url=database_url or f"sqlite:///{tmp_path / 'demoshape.db'}",
-        data_dir=tmp_path / "data",
-        api_token=TOKEN,
-        admin_password="correct horse battery",
-        viz_port=0,
-        password_hash_cost="minimal",
-    )
+from support.api import AUTH, START_POSE, settings_for
+from support.simulated_robot import SimulatedRobot
 
 
 @pytest.fixture
-def client(tmp_path: Path, empty_database_url: str) -> Iterator[TestClient]:
-    """A client of a fresh app on each backend (start-up runs the migrations)."""
-    app = create_app(settings_for(tmp_path, empty_database_url))
+def client(tmp_path: Path, database_url: str) -> Iterator[TestClient]:
+    """A client of a fresh app on a fresh database of each backend."""
+    app = create_app(settings_for(tmp_path, database_url))
     with TestClient(app, headers=AUTH) as test_client:
         yield test_client
 
@@ -64,12 +50,8 @@ def simulated() -> Iterator[SimulatedRobot]:
 
 
 @pytest.fixture
-def station(
-    tmp_path: Path, empty_database_url: str, simulated: SimulatedRobot
-) -> Iterator[ApiClient]:
+def station(tmp_path: Path, database_url: str, simulated: SimulatedRobot) -> Iterator[ApiClient]:
     """The API of an app whose station has the simulated robot attached."""
-    settings = settings_for(tmp_path, empty_database_url).model_copy(
-        update={"robot_url": simulated.url}
-    )
+    settings = settings_for(tmp_path, database_url).model_copy(update={"robot_url": simulated.url})
     with TestClient(create_app(settings), headers=AUTH) as client:
         yield ApiClient(client)
