@@ -24,7 +24,7 @@ from support.pinned import on, pinned
 from support.server import Server
 from support.two_features import solved_in_background_body
 
-pytestmark = pytest.mark.slow
+pytestmark = pytest.mark.slow(seconds=80)
 
 DEADLINE_S = 120.0
 
