@@ -19,17 +19,6 @@ from support.postgres import PostgresServer, PostgresUnavailableError, postgres_
 from support.shared_servers import BackendServers, SharedServers
 
 
-def _expected_seconds(item: pytest.Item) -> float:
-    slow = item.get_closest_marker("slow")
-    return 0.0 if slow is None else float(slow.kwargs.get("seconds", 1.0))
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The tests marked ``slow`` run first, the longest (``seconds=``) first, so that with
-    several workers the longest ones do not end the run on one worker while the others idle."""
-    items.sort(key=_expected_seconds, reverse=True)
-
-
 @pytest.fixture(scope="session", name="postgres_server")
 def postgres_server_fixture() -> Iterator[PostgresServer]:
     """The PostgreSQL server of this test process (see ``tests/support/postgres.py``).

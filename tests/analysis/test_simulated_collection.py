@@ -18,7 +18,6 @@ def test_pool_is_seeded_imbalanced_and_in_range() -> None:
     assert middle < 8
 
 
-@pytest.mark.slow
 def test_exact_planner_beats_natural_collection_and_matches_its_expectation(
     tmp_path: Path,
 ) -> None:

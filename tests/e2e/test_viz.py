@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import pytest
 from playwright.sync_api import Browser, expect
 
 from demoshape.client import connect
@@ -13,8 +12,6 @@ from e2e.viz_pages import VIEWER_MS, signed_in_beside_a_participant, signed_in_p
 from support.api import TOKEN
 from support.browser import new_context, screenshot, study_with_participant
 from support.server import Server
-
-pytestmark = pytest.mark.slow(seconds=65)
 
 
 def test_the_3d_view_opens_from_the_dashboard_and_shows_the_next_throw(

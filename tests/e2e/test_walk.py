@@ -7,15 +7,12 @@ import re
 from pathlib import Path
 from typing import Any
 
-import pytest
 from playwright.sync_api import Browser, Page, expect
 
 from demoshape.client import ApiClient
 from e2e.test_analysis import fixed
 from support.browser import PHONE, acknowledge_step, new_context, screenshot
 from support.server import Server
-
-pytestmark = pytest.mark.slow(seconds=70)
 
 
 def session_of(api: ApiClient, pid: int) -> dict[str, Any]:

@@ -79,7 +79,6 @@ def assert_arm_restored(robot: SimulatedRobot) -> None:
     assert robot.session.service("ALRobotPosture").getPosture() == "StandInit"
 
 
-@pytest.mark.slow
 def test_the_evaluation_runs_on_the_robot_and_resumes_after_each_interruption(
     tmp_path: Path, study: str, fast_robots: Callable[[], SimulatedRobot]
 ) -> None:

@@ -33,7 +33,7 @@ from support.server import Server
 from support.shared_data import FORWARD, needs_shared
 from support.walk import throw_for
 
-pytestmark = pytest.mark.slow(seconds=230)
+pytestmark = pytest.mark.slow
 
 ROUNDS = 3
 STATIONS = 3

@@ -22,7 +22,7 @@ from demoshape.viz.live import VizHandle
 from support.browser import ARGS, CHROMIUM, screenshot_directory
 from viz.steps import SECRET, enrol_active_first, practise, record_aimed, wait_for
 
-pytestmark = pytest.mark.slow(seconds=50)
+pytestmark = pytest.mark.slow
 
 
 def _pixels(png: bytes) -> np.ndarray:

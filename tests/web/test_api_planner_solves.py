@@ -24,7 +24,7 @@ from support.pinned import on, pinned
 from support.server import Server
 from support.two_features import solved_in_background_body
 
-pytestmark = pytest.mark.slow(seconds=80)
+pytestmark = pytest.mark.slow
 
 DEADLINE_S = 120.0
 

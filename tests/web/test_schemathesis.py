@@ -29,8 +29,6 @@ import pytest
 from support.api import TOKEN
 from support.server import Server
 
-pytestmark = pytest.mark.slow(seconds=100)
-
 CHECKS = (
     "not_a_server_error,status_code_conformance,content_type_conformance,"
     "response_schema_conformance"
