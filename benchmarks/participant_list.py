@@ -25,12 +25,9 @@ import random
 import statistics
 import tempfile
 import time
-from collections.abc import Callable, Iterator
-from contextlib import ExitStack, contextmanager
+from collections.abc import Callable
+from contextlib import ExitStack
 from pathlib import Path
-from typing import Any
-
-from sqlalchemy import event
 
 from demoshape.services import demonstrations, enrolment, session_events, sessions, studies
 from demoshape.services.context import ServiceContext
@@ -39,6 +36,7 @@ from demoshape.store.migrate import upgrade
 from demoshape.study.protocol import PRESETS
 from demoshape.study.records import Throw
 from support.postgres import throwaway_cluster
+from support.statements import counted
 
 
 def _populate(context: ServiceContext, args: argparse.Namespace) -> list[int]:
@@ -70,7 +68,7 @@ def _timed(
         cpu, wall = [], []
         for _ in range(repeats):
             context = warm if kind == "warm" else make()
-            with _counted(context) as statements:
+            with counted(context) as statements:
                 started_cpu, started = time.process_time(), time.perf_counter()
                 listing(context)
                 cpu.append(time.process_time() - started_cpu)
@@ -79,21 +77,6 @@ def _timed(
         figures[f"{kind}_cpu_ms"] = statistics.median(cpu) * 1e3
         figures[f"{kind}_wall_ms"] = statistics.median(wall) * 1e3
     return figures
-
-
-@contextmanager
-def _counted(context: ServiceContext) -> Iterator[list[Any]]:
-    statements: list[Any] = []
-
-    def on_execute(*args: Any) -> None:
-        statements.append(args[2])
-
-    engine = context.database.read_engine
-    event.listen(engine, "before_cursor_execute", on_execute)
-    try:
-        yield statements
-    finally:
-        event.remove(engine, "before_cursor_execute", on_execute)
 
 
 def _measure(url: str, root: Path, args: argparse.Namespace) -> dict[str, dict[str, float]]:

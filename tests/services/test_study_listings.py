@@ -3,12 +3,9 @@ studies and participants, and from a cold cache the same answer as from a warm o
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
-from typing import Any
+from collections.abc import Callable
 
 import pytest
-from sqlalchemy import event
 
 from demoshape.services import (
     demonstrations,
@@ -23,22 +20,7 @@ from demoshape.services.enrolment import OrderOverride
 from demoshape.study.errors import PlannerUnavailableError
 from demoshape.study.protocol import paper_ballthrow
 from demoshape.study.records import Throw
-
-
-@contextmanager
-def counted(context: ServiceContext) -> Iterator[list[str]]:
-    """The statements the context's read engine runs inside the block."""
-    statements: list[str] = []
-
-    def on_execute(*args: Any) -> None:
-        statements.append(args[2])
-
-    engine = context.database.read_engine
-    event.listen(engine, "before_cursor_execute", on_execute)
-    try:
-        yield statements
-    finally:
-        event.remove(engine, "before_cursor_execute", on_execute)
+from support.statements import counted
 
 
 def _populate(context: ServiceContext, participants_per_study: list[int]) -> list[int]:
