@@ -96,7 +96,8 @@ class Server:
                 raise RuntimeError((self.root / "server.log").read_text())
             try:
                 health = httpx.get(f"{self.url}{paths.HEALTH}", timeout=1.0, verify=self.verify)
-                if health.status_code == 200:
+                logged = len(self.worker_pids()) == (self.workers if self.workers > 1 else 0)
+                if health.status_code == 200 and logged:
                     return
             except httpx.TransportError:
                 pass
@@ -136,10 +137,14 @@ class Server:
         return [self.process.pid, *self.worker_pids()]
 
     def kill(self) -> None:
-        """SIGKILL the server (no clean shutdown) and reap it."""
+        """SIGKILL the server (no clean shutdown) and reap it; its workers, which the kernel
+        then sends SIGTERM, are waited for too, so that none of them answers on the port for
+        the next :meth:`start`."""
         if self.process is not None and self.process.poll() is None:
+            workers = self.worker_pids()
             self.process.send_signal(signal.SIGKILL)
             self.process.wait(timeout=10)
+            _wait_gone(workers)
         self.process = None
 
     def stop(self) -> None:
@@ -174,3 +179,19 @@ def race(calls: list[Callable[[], httpx.Response]]) -> list[httpx.Response]:
 
     with ThreadPoolExecutor(len(calls)) as pool:
         return list(pool.map(run, calls))
+
+
+def _wait_gone(pids: list[int], timeout_s: float = 30.0) -> None:
+    """Wait until none of ``pids`` (processes not ours to reap) exists any more."""
+    deadline = time.monotonic() + timeout_s
+    for pid in pids:
+        while Path(f"/proc/{pid}").exists() and _state(pid) != "Z":
+            assert time.monotonic() < deadline, f"worker {pid} outlived its server"
+            time.sleep(0.05)
+
+
+def _state(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, IndexError):
+        return "Z"
